@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.25)
+project(Lantern LANGUAGES C CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+# Validation layers are on in debug and test builds; LANTERN_VALIDATION=1 at run
+# time (set by ctest) or --validation turns them on in any build.
+option(LANTERN_WARNINGS_AS_ERRORS "Treat warnings in our own code as errors" ON)
+
+# Our own code: strict warnings. Third-party headers come in as SYSTEM.
+function(lantern_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+    -Wno-missing-field-initializers)
+  if(LANTERN_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_program(GLSLANG glslangValidator REQUIRED)
+
+enable_testing()
+
+add_subdirectory(shaders)
+add_subdirectory(runtime)
+add_subdirectory(runtime/cli)
+add_subdirectory(tools)
+add_subdirectory(content)
+add_subdirectory(tests)

@@ -1,0 +1,26 @@
+# GLSL → SPIR-V at build time, embedded as C arrays (build/shaders/<stage>.spv.h):
+# the binary carries its shaders, and nothing compiled is ever committed.
+# --depfile makes a change to an included shaders/shared/*.h rebuild its users.
+file(GLOB LANTERN_SHADER_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
+set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spv)
+file(MAKE_DIRECTORY ${out_dir})
+set(outputs)
+foreach(src ${LANTERN_SHADER_SOURCES})
+  get_filename_component(name ${src} NAME)
+  string(MAKE_C_IDENTIFIER ${name} ident)
+  set(out ${out_dir}/${name}.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${GLSLANG} --quiet --target-env vulkan1.3 -I${CMAKE_CURRENT_SOURCE_DIR}
+            --vn kSpv_${ident} --depfile ${out}.d -o ${out} ${src}
+    DEPENDS ${src}
+    DEPFILE ${out}.d
+    COMMENT "glslang ${name}")
+  list(APPEND outputs ${out})
+endforeach()
+add_custom_target(lantern_shaders_spv DEPENDS ${outputs})
+add_library(lantern_shaders INTERFACE)
+add_dependencies(lantern_shaders lantern_shaders_spv)
+target_include_directories(lantern_shaders INTERFACE ${CMAKE_CURRENT_BINARY_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,14 @@
+find_package(doctest REQUIRED)
+include(${doctest_DIR}/doctest.cmake)
+file(GLOB LANTERN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(lantern_tests ${LANTERN_TEST_SOURCES})
+lantern_warnings(lantern_tests)
+target_link_libraries(lantern_tests PRIVATE lantern_runtime doctest::doctest)
+target_compile_definitions(lantern_tests PRIVATE
+  LANTERN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  LANTERN_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  LANTERN_SAMPLES_DIR="${CMAKE_SOURCE_DIR}/../shared/gltf-samples")
+add_dependencies(lantern_tests lantern)
+doctest_discover_tests(lantern_tests
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+  PROPERTIES ENVIRONMENT "LANTERN_VALIDATION=1")
