@@ -1,0 +1,36 @@
+// Graphics pipeline creation from a GraphicsPipelineDesc with sensible defaults, for
+// dynamic rendering (no render passes). Contract: render thread, at start-up; the
+// shader modules live only as long as the call.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "vk/Owned.h"
+
+namespace lantern::render {
+
+struct ShaderCode {
+    const uint32_t* code = nullptr;
+    size_t size_bytes = 0;
+};
+
+struct GraphicsPipelineDesc {
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    ShaderCode vertex;
+    ShaderCode fragment;
+    bool scene_vertices = true;  // the Vertex layout of SceneData; false: no vertex input
+    VkFormat color_format = VK_FORMAT_UNDEFINED;  // UNDEFINED: depth-only
+    VkFormat depth_format = VK_FORMAT_UNDEFINED;
+    bool depth_test = true;
+    bool depth_write = true;
+    bool alpha_blend = false;
+    bool depth_bias = false;  // dynamic depth bias (shadow maps)
+};
+
+vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc);
+
+}  // namespace lantern::render
+
+#define LANTERN_SHADER(ident) \
+    ::lantern::render::ShaderCode { ident, sizeof(ident) }

@@ -1,0 +1,297 @@
+#include "render/Renderer.h"
+
+#include <cstdint>
+
+#include "render/EnvironmentGpu.h"
+#include "render/LightCuller.h"
+#include "render/Pipelines.h"
+#include "render/SceneGpu.h"
+#include "shared/Gpu.h"
+#include "spv/Forward.frag.h"
+#include "spv/Forward.vert.h"
+#include "spv/Fullscreen.vert.h"
+#include "spv/Shadow.frag.h"
+#include "spv/Shadow.vert.h"
+#include "spv/Sky.frag.h"
+#include "spv/Tonemap.frag.h"
+#include "vk/Device.h"
+#include "vk/VkCheck.h"
+
+namespace lantern::render {
+
+namespace {
+
+constexpr VkFormat kHdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
+
+VkDescriptorSetLayoutBinding binding(uint32_t index, VkDescriptorType type, uint32_t count,
+                                     VkShaderStageFlags stages) {
+    return {index, type, count, stages, nullptr};
+}
+
+}  // namespace
+
+Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
+                   const EnvironmentGpu& environment, const SceneLighting& lighting,
+                   const RendererDesc& desc)
+    : m_device(device), m_scene(scene), m_environment(environment), m_lighting(lighting), m_desc(desc) {
+    m_queries_per_frame = 2 + 6 * m_desc.max_views;
+    createLayouts();
+    createPipelines();
+    createTargets();
+    createFrameSlots();
+    writeDescriptors();
+}
+
+Renderer::~Renderer() { vkDeviceWaitIdle(m_device.handle()); }
+
+void Renderer::createLayouts() {
+    const VkDevice dev = m_device.handle();
+    const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    const VkDescriptorSetLayoutBinding scene_bindings[] = {
+        binding(0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf),
+        binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
+        binding(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
+        binding(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
+        binding(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
+        binding(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
+        binding(6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, vf),
+        binding(7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, vf),
+        binding(8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, vf),
+        binding(9, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, m_scene.textureCount(), vf),
+    };
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    info.bindingCount = static_cast<uint32_t>(std::size(scene_bindings));
+    info.pBindings = scene_bindings;
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
+    m_scene_layout = {dev, layout};
+
+    const VkDescriptorSetLayoutBinding tonemap_binding = binding(
+        0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS, VK_SHADER_STAGE_FRAGMENT_BIT);
+    const VkDescriptorBindingFlags partially_bound = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
+    VkDescriptorSetLayoutBindingFlagsCreateInfo flags{
+        VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
+    flags.bindingCount = 1;
+    flags.pBindingFlags = &partially_bound;
+    info.pNext = &flags;
+    info.bindingCount = 1;
+    info.pBindings = &tonemap_binding;
+    VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
+    m_tonemap_layout = {dev, layout};
+
+    VkPushConstantRange draw_push{vf, 0, sizeof(gpu::DrawPush)};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    const VkDescriptorSetLayout scene_layout = m_scene_layout.get();
+    pl.setLayoutCount = 1;
+    pl.pSetLayouts = &scene_layout;
+    pl.pushConstantRangeCount = 1;
+    pl.pPushConstantRanges = &draw_push;
+    VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    m_scene_pipeline_layout = {dev, pipeline_layout};
+
+    VkPushConstantRange tonemap_push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, 32};
+    const VkDescriptorSetLayout tonemap_layout = m_tonemap_layout.get();
+    pl.pSetLayouts = &tonemap_layout;
+    pl.pPushConstantRanges = &tonemap_push;
+    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    m_tonemap_pipeline_layout = {dev, pipeline_layout};
+}
+
+void Renderer::createPipelines() {
+    const VkDevice dev = m_device.handle();
+    GraphicsPipelineDesc shadow;
+    shadow.layout = m_scene_pipeline_layout.get();
+    shadow.vertex = LANTERN_SHADER(kSpv_Shadow_vert);
+    shadow.fragment = LANTERN_SHADER(kSpv_Shadow_frag);
+    shadow.depth_format = kDepthFormat;
+    shadow.depth_bias = true;
+    m_shadow_pipeline = createGraphicsPipeline(dev, shadow);
+
+    GraphicsPipelineDesc opaque;
+    opaque.layout = m_scene_pipeline_layout.get();
+    opaque.vertex = LANTERN_SHADER(kSpv_Forward_vert);
+    opaque.fragment = LANTERN_SHADER(kSpv_Forward_frag);
+    opaque.color_format = kHdrFormat;
+    opaque.depth_format = kDepthFormat;
+    m_opaque_pipeline = createGraphicsPipeline(dev, opaque);
+
+    GraphicsPipelineDesc blend = opaque;
+    blend.depth_write = false;
+    blend.alpha_blend = true;
+    m_blend_pipeline = createGraphicsPipeline(dev, blend);
+
+    GraphicsPipelineDesc sky = opaque;
+    sky.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+    sky.fragment = LANTERN_SHADER(kSpv_Sky_frag);
+    sky.scene_vertices = false;
+    sky.depth_test = false;
+    sky.depth_write = false;
+    m_sky_pipeline = createGraphicsPipeline(dev, sky);
+
+    GraphicsPipelineDesc tonemap;
+    tonemap.layout = m_tonemap_pipeline_layout.get();
+    tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+    tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
+    tonemap.scene_vertices = false;
+    tonemap.color_format = kLdrFormat;
+    tonemap.depth_test = false;
+    tonemap.depth_write = false;
+    m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
+}
+
+void Renderer::createTargets() {
+    vk::SamplerDesc shadow_sampler;
+    shadow_sampler.compare = true;
+    shadow_sampler.mip_mode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    shadow_sampler.address_u = shadow_sampler.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    m_shadow_sampler = vk::Sampler(m_device, shadow_sampler);
+    vk::SamplerDesc clamp;
+    clamp.address_u = VK_SAMPLER_ADDRESS_MODE_REPEAT;  // equirect u wraps around
+    clamp.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    m_linear_clamp = vk::Sampler(m_device, clamp);
+
+    vk::ImageDesc shadow{m_desc.shadow_size, m_desc.shadow_size, 1, kDepthFormat,
+                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                         VK_IMAGE_ASPECT_DEPTH_BIT};
+    m_shadow_map = vk::Image(m_device, shadow);
+    const uint32_t w = m_desc.max_width, h = m_desc.max_height;
+    for (uint32_t v = 0; v < m_desc.max_views; ++v) {
+        ViewTargets t;
+        t.hdr = vk::Image(m_device, {w, h, 1, kHdrFormat,
+                                     VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                                     VK_IMAGE_ASPECT_COLOR_BIT});
+        t.depth = vk::Image(m_device, {w, h, 1, kDepthFormat,
+                                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                       VK_IMAGE_ASPECT_DEPTH_BIT});
+        t.ldr = vk::Image(m_device, {w, h, 1, kLdrFormat,
+                                     VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                     VK_IMAGE_ASPECT_COLOR_BIT});
+        for (uint32_t r = 0; r < m_desc.readback_ring; ++r) {
+            t.readback.emplace_back(m_device, vk::BufferDesc{VkDeviceSize(w) * h * 4,
+                                                             VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                             vk::MemoryUse::Readback});
+        }
+        m_targets.push_back(std::move(t));
+    }
+}
+
+void Renderer::createFrameSlots() {
+    const VkDevice dev = m_device.handle();
+    const size_t light_count = std::max<size_t>(m_lighting.lights.size(), 1);
+    const size_t tile_words = size_t(tileWords(m_desc.max_width, m_desc.max_height)) * m_desc.max_views;
+    for (FrameSlot& slot : m_slots) {
+        VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+        pool.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+        pool.queueFamilyIndex = m_device.queueFamily();
+        VkCommandPool command_pool = VK_NULL_HANDLE;
+        VK_CHECK(vkCreateCommandPool(dev, &pool, nullptr, &command_pool));
+        slot.pool = {dev, command_pool};
+        VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        alloc.commandPool = command_pool;
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        VK_CHECK(vkAllocateCommandBuffers(dev, &alloc, &slot.cmd));
+        VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        VkFence fence_handle = VK_NULL_HANDLE;
+        VK_CHECK(vkCreateFence(dev, &fence, nullptr, &fence_handle));
+        slot.fence = {dev, fence_handle};
+        VkQueryPoolCreateInfo query{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+        query.queryType = VK_QUERY_TYPE_TIMESTAMP;
+        query.queryCount = m_queries_per_frame;
+        VkQueryPool query_pool = VK_NULL_HANDLE;
+        VK_CHECK(vkCreateQueryPool(dev, &query, nullptr, &query_pool));
+        slot.queries = {dev, query_pool};
+        slot.frame_ubo = vk::Buffer(m_device, {sizeof(gpu::FrameGpu), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                               vk::MemoryUse::Upload});
+        slot.views = vk::Buffer(m_device, {sizeof(gpu::ViewGpu) * m_desc.max_views,
+                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.lights = vk::Buffer(m_device, {sizeof(gpu::LightGpu) * light_count,
+                                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.tiles = vk::Buffer(m_device, {sizeof(uint32_t) * tile_words,
+                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+    }
+}
+
+void Renderer::writeDescriptors() {
+    const VkDevice dev = m_device.handle();
+    const VkDescriptorPoolSize sizes[] = {
+        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * kFramesInFlight},
+        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+         (3 + m_scene.textureCount()) * kFramesInFlight + LANTERN_MAX_VIEWS},
+    };
+    VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool.maxSets = kFramesInFlight + 1;
+    pool.poolSizeCount = static_cast<uint32_t>(std::size(sizes));
+    pool.pPoolSizes = sizes;
+    VkDescriptorPool pool_handle = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
+    m_pool = {dev, pool_handle};
+
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = pool_handle;
+    alloc.descriptorSetCount = 1;
+    const VkDescriptorSetLayout scene_layout = m_scene_layout.get();
+    alloc.pSetLayouts = &scene_layout;
+    std::vector<VkDescriptorImageInfo> textures;
+    for (uint32_t i = 0; i < m_scene.textureCount(); ++i) {
+        textures.push_back({m_scene.textureSampler(i), m_scene.textureView(i),
+                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+    }
+    const VkDescriptorImageInfo shadow{m_shadow_sampler.handle(), m_shadow_map.view(),
+                                       VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    const VkDescriptorImageInfo env{m_linear_clamp.handle(), m_environment.radianceView(),
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    const VkDescriptorImageInfo lut{m_linear_clamp.handle(), m_environment.brdfLutView(),
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    for (FrameSlot& slot : m_slots) {
+        VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &slot.set));
+        const VkDescriptorBufferInfo buffers[] = {
+            {slot.frame_ubo.handle(), 0, VK_WHOLE_SIZE}, {slot.views.handle(), 0, VK_WHOLE_SIZE},
+            {m_scene.instanceBuffer().handle(), 0, VK_WHOLE_SIZE},
+            {m_scene.materialBuffer().handle(), 0, VK_WHOLE_SIZE},
+            {slot.lights.handle(), 0, VK_WHOLE_SIZE}, {slot.tiles.handle(), 0, VK_WHOLE_SIZE},
+        };
+        std::vector<VkWriteDescriptorSet> writes;
+        for (uint32_t b = 0; b < 6; ++b) {
+            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            w.dstSet = slot.set;
+            w.dstBinding = b;
+            w.descriptorCount = 1;
+            w.descriptorType = b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            w.pBufferInfo = &buffers[b];
+            writes.push_back(w);
+        }
+        const VkDescriptorImageInfo* images[] = {&shadow, &env, &lut, textures.data()};
+        for (uint32_t b = 6; b < 10; ++b) {
+            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            w.dstSet = slot.set;
+            w.dstBinding = b;
+            w.descriptorCount = b == 9 ? m_scene.textureCount() : 1;
+            w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            w.pImageInfo = images[b - 6];
+            writes.push_back(w);
+        }
+        vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+    }
+
+    const VkDescriptorSetLayout tonemap_layout = m_tonemap_layout.get();
+    alloc.pSetLayouts = &tonemap_layout;
+    VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &m_tonemap_set));
+    std::vector<VkDescriptorImageInfo> hdr;
+    for (const auto& t : m_targets) {
+        hdr.push_back({m_linear_clamp.handle(), t.hdr.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+    }
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = m_tonemap_set;
+    w.dstBinding = 0;
+    w.descriptorCount = static_cast<uint32_t>(hdr.size());
+    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w.pImageInfo = hdr.data();
+    vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,152 @@
+// Renderer: draws N cameras of one scene in one command buffer per frame, sharing
+// every scene buffer, texture and the sun's shadow map, and reads views back into a
+// host-cached ring for encoders or PNG files.
+// Contract: owned and driven by the render thread alone. Two frames in flight: the
+// CPU records frame N while the GPU may still run N-1; render() waits only for
+// frame N-2, whose slot it reuses, and hands that finished frame to the caller.
+// Per-view targets are allocated once at RendererDesc's largest size; a smaller view
+// renders into a sub-rectangle, so nothing is allocated per frame.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "render/Camera.h"
+#include "render/FrameTimings.h"
+#include "render/SceneLighting.h"
+#include "vk/Owned.h"
+#include "vk/Resources.h"
+#include "vk/RetireList.h"
+
+namespace lantern::vk {
+class Device;
+}
+
+namespace lantern::render {
+
+class SceneGpu;
+class EnvironmentGpu;
+
+constexpr uint32_t kFramesInFlight = 2;
+
+struct RendererDesc {
+    uint32_t max_views = 4;
+    uint32_t max_width = 1280;
+    uint32_t max_height = 720;
+    uint32_t shadow_size = 2048;
+    uint32_t readback_ring = kFramesInFlight + 1;  // a consumer has one frame to copy out
+    uint32_t mutation_flags = 0;  // LANTERN_MUTATE_*: deliberately wrong shading for tests
+    float exposure = 1.0f;
+};
+
+struct ViewRequest {
+    Camera camera;
+    uint32_t width = 640;
+    uint32_t height = 360;
+    bool readback = true;
+};
+
+// One view's pixels, valid until render() is called readback_ring - 1 more times.
+struct ViewImage {
+    uint32_t view = 0;
+    uint32_t width = 0;
+    uint32_t height = 0;
+    const uint8_t* rgba = nullptr;  // tightly packed rows, width * 4 bytes each
+};
+
+struct CompletedFrame {
+    uint64_t frame = 0;
+    FrameTimings timings;
+    std::vector<ViewImage> images;
+};
+
+using FrameCallback = std::function<void(const CompletedFrame&)>;
+
+class Renderer {
+public:
+    Renderer(const vk::Device& device, const SceneGpu& scene, const EnvironmentGpu& environment,
+             const SceneLighting& lighting, const RendererDesc& desc);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Records and submits one frame of `views` (at most max_views, each within the
+    // largest size). Frame N-2, if it was still pending, is completed first and
+    // passed to on_complete. Returns the new frame's number.
+    uint64_t render(std::span<const ViewRequest> views, const FrameCallback& on_complete);
+    // Waits for every frame in flight and completes them in order.
+    void flush(const FrameCallback& on_complete);
+
+    const RendererDesc& desc() const { return m_desc; }
+
+private:
+    struct ViewTargets {
+        vk::Image hdr;
+        vk::Image depth;
+        vk::Image ldr;
+        std::vector<vk::Buffer> readback;  // ring
+    };
+    struct FrameSlot {
+        vk::Owned<VkCommandPool> pool;
+        VkCommandBuffer cmd = VK_NULL_HANDLE;
+        vk::Owned<VkFence> fence;
+        vk::Owned<VkQueryPool> queries;
+        vk::Buffer frame_ubo;
+        vk::Buffer views;
+        vk::Buffer lights;
+        vk::Buffer tiles;
+        VkDescriptorSet set = VK_NULL_HANDLE;
+        vk::RetireList retired;
+        bool pending = false;
+        uint64_t frame = 0;
+        std::vector<ViewRequest> requests;
+        double record_ms = 0.0;
+    };
+
+    void createLayouts();
+    void createPipelines();
+    void createTargets();
+    void createFrameSlots();
+    void writeDescriptors();
+    void complete(FrameSlot& slot, const FrameCallback& on_complete);
+    void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views);
+    void record(FrameSlot& slot, std::span<const ViewRequest> views);
+    void recordShadow(VkCommandBuffer cmd, FrameSlot& slot);
+    void recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view, const ViewRequest& request);
+    void recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view, const ViewRequest& request);
+    void recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view, const ViewRequest& request);
+    void drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow);
+
+    const vk::Device& m_device;
+    const SceneGpu& m_scene;
+    const EnvironmentGpu& m_environment;
+    SceneLighting m_lighting;
+    RendererDesc m_desc;
+    glm::mat4 m_shadow_view_proj{1.0f};
+    float m_shadow_texel_world = 0.0f;
+
+    vk::Owned<VkDescriptorSetLayout> m_scene_layout;
+    vk::Owned<VkDescriptorSetLayout> m_tonemap_layout;
+    vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
+    vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
+    vk::Owned<VkDescriptorPool> m_pool;
+    VkDescriptorSet m_tonemap_set = VK_NULL_HANDLE;
+    vk::Owned<VkPipeline> m_shadow_pipeline;
+    vk::Owned<VkPipeline> m_sky_pipeline;
+    vk::Owned<VkPipeline> m_opaque_pipeline;
+    vk::Owned<VkPipeline> m_blend_pipeline;
+    vk::Owned<VkPipeline> m_tonemap_pipeline;
+    vk::Sampler m_shadow_sampler;
+    vk::Sampler m_linear_clamp;
+    vk::Image m_shadow_map;
+    std::vector<ViewTargets> m_targets;
+    std::array<FrameSlot, kFramesInFlight> m_slots;
+    uint64_t m_next_frame = 0;
+    uint32_t m_queries_per_frame = 0;
+    double m_last_record_ms = 0.0;
+};
+
+}  // namespace lantern::render

@@ -1,0 +1,154 @@
+// Renderer, per frame: fill the frame's buffers, record, submit, complete.
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cstring>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "render/EnvironmentGpu.h"
+#include "render/LightCuller.h"
+#include "render/Renderer.h"
+#include "render/SceneGpu.h"
+#include "vk/Barriers.h"
+#include "vk/Device.h"
+#include "vk/VkCheck.h"
+
+namespace lantern::render {
+
+namespace {
+
+// Timestamp slots within a frame's query pool.
+constexpr uint32_t kShadowBegin = 0;
+constexpr uint32_t kShadowEnd = 1;
+uint32_t viewQuery(uint32_t view, uint32_t k) { return 2 + view * 6 + k; }
+
+// An orthographic sun camera around the scene's bounding sphere: the same for every
+// view, so one shadow map serves them all and a view's image does not depend on
+// which other views share its frame.
+glm::mat4 sunViewProj(glm::vec3 bmin, glm::vec3 bmax, glm::vec3 to_sun, float* radius_out) {
+    const glm::vec3 center = (bmin + bmax) * 0.5f;
+    const float radius = std::max(glm::length(bmax - bmin) * 0.5f, 1e-3f);
+    glm::vec3 up = std::abs(to_sun.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+    const glm::mat4 view = glm::lookAt(center + to_sun * radius * 2.0f, center, up);
+    const glm::mat4 proj = glm::ortho(-radius, radius, -radius, radius, radius * 0.5f, radius * 3.5f);
+    *radius_out = radius;
+    return proj * view;
+}
+
+}  // namespace
+
+uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallback& on_complete) {
+    assert(!views.empty() && views.size() <= m_desc.max_views);
+    FrameSlot& slot = m_slots[m_next_frame % kFramesInFlight];
+    if (slot.pending) complete(slot, on_complete);
+    const auto start = std::chrono::steady_clock::now();
+    slot.retired.release();
+    slot.frame = m_next_frame++;
+    slot.requests.assign(views.begin(), views.end());
+    writeFrameData(slot, views);
+    record(slot, views);
+
+    VkCommandBufferSubmitInfo cmd_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+    cmd_info.commandBuffer = slot.cmd;
+    VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+    submit.commandBufferInfoCount = 1;
+    submit.pCommandBufferInfos = &cmd_info;
+    VK_CHECK(vkQueueSubmit2(m_device.queue(), 1, &submit, slot.fence.get()));
+    slot.pending = true;
+    m_last_record_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    slot.record_ms = m_last_record_ms;
+    return slot.frame;
+}
+
+void Renderer::flush(const FrameCallback& on_complete) {
+    // Oldest first, so callers see frames in order.
+    for (uint64_t f = m_next_frame >= kFramesInFlight ? m_next_frame - kFramesInFlight : 0;
+         f < m_next_frame; ++f) {
+        FrameSlot& slot = m_slots[f % kFramesInFlight];
+        if (slot.pending && slot.frame == f) complete(slot, on_complete);
+    }
+}
+
+void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
+    const VkDevice dev = m_device.handle();
+    const VkFence fence = slot.fence.get();
+    VK_CHECK(vkWaitForFences(dev, 1, &fence, VK_TRUE, UINT64_MAX));
+    VK_CHECK(vkResetFences(dev, 1, &fence));
+    slot.pending = false;
+
+    CompletedFrame done;
+    done.frame = slot.frame;
+    const uint32_t view_count = static_cast<uint32_t>(slot.requests.size());
+    std::vector<uint64_t> stamps(m_queries_per_frame, 0);
+    const bool timestamps = m_device.info().timestamp_valid_bits > 0;
+    if (timestamps) {
+        const uint32_t used = 2 + 6 * view_count;
+        VK_CHECK(vkGetQueryPoolResults(dev, slot.queries.get(), 0, used, used * sizeof(uint64_t),
+                                       stamps.data(), sizeof(uint64_t),
+                                       VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        const double ns = m_device.info().timestamp_period_ns;
+        auto ms = [&](uint32_t a, uint32_t b) { return double(stamps[b] - stamps[a]) * ns * 1e-6; };
+        FrameTimings& t = done.timings;
+        t.valid = true;
+        t.shadow_ms = ms(kShadowBegin, kShadowEnd);
+        for (uint32_t v = 0; v < view_count; ++v) {
+            t.forward_ms.push_back(ms(viewQuery(v, 0), viewQuery(v, 1)));
+            t.tonemap_ms.push_back(ms(viewQuery(v, 2), viewQuery(v, 3)));
+            t.readback_ms.push_back(ms(viewQuery(v, 4), viewQuery(v, 5)));
+        }
+        t.gpu_total_ms = ms(kShadowBegin, viewQuery(view_count - 1, 5));
+    }
+    done.timings.cpu_record_ms = slot.record_ms;
+    const uint32_t ring = static_cast<uint32_t>(slot.frame % m_desc.readback_ring);
+    for (uint32_t v = 0; v < view_count; ++v) {
+        const ViewRequest& r = slot.requests[v];
+        if (!r.readback) continue;
+        const vk::Buffer& buffer = m_targets[v].readback[ring];
+        buffer.invalidate();
+        done.images.push_back({v, r.width, r.height, static_cast<const uint8_t*>(buffer.mapped())});
+    }
+    if (on_complete) on_complete(done);
+}
+
+void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views) {
+    float radius = 1.0f;
+    m_shadow_view_proj = sunViewProj(m_scene.boundsMin(), m_scene.boundsMax(),
+                                     m_lighting.sun_direction, &radius);
+    m_shadow_texel_world = 2.0f * radius / float(m_desc.shadow_size);
+    gpu::FrameGpu frame{};
+    frame.shadow_view_proj = m_shadow_view_proj;
+    frame.sun_direction = glm::vec4(m_lighting.sun_direction, m_shadow_texel_world);
+    frame.sun_radiance = glm::vec4(m_lighting.sun_radiance, m_desc.exposure);
+    for (int i = 0; i < 9; ++i) frame.irradiance_sh[i] = m_environment.irradianceSh()[size_t(i)];
+    frame.env_params = glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale,
+                                 0.0005f, 0.0f);
+    frame.counts = glm::uvec4(uint32_t(m_lighting.lights.size()), uint32_t(views.size()),
+                              m_desc.mutation_flags, 0u);
+    std::memcpy(slot.frame_ubo.mapped(), &frame, sizeof(frame));
+    if (!m_lighting.lights.empty()) {
+        std::memcpy(slot.lights.mapped(), m_lighting.lights.data(),
+                    m_lighting.lights.size() * sizeof(gpu::LightGpu));
+    }
+    auto* view_data = static_cast<gpu::ViewGpu*>(slot.views.mapped());
+    auto* tile_data = static_cast<uint32_t*>(slot.tiles.mapped());
+    uint32_t first_tile = 0;
+    for (uint32_t v = 0; v < views.size(); ++v) {
+        const ViewRequest& r = views[v];
+        assert(r.width <= m_desc.max_width && r.height <= m_desc.max_height);
+        gpu::ViewGpu g{};
+        g.view = viewMatrix(r.camera);
+        g.proj = projectionMatrix(r.camera, float(r.width) / float(r.height));
+        g.view_proj = g.proj * g.view;
+        g.inv_view_proj = glm::inverse(g.view_proj);
+        g.camera_position = glm::vec4(r.camera.eye, 0.0f);
+        g.viewport = glm::vec4(0.0f, 0.0f, float(r.width), float(r.height));
+        g.tiles = glm::uvec4(tilesAcross(r.width), tilesDown(r.height), 0u, first_tile);
+        view_data[v] = g;
+        cullLights(m_lighting.lights, g.view, g.proj, r.width, r.height,
+                   tile_data + size_t(first_tile) * (LANTERN_MAX_LIGHTS_PER_TILE + 1));
+        first_tile += g.tiles.x * g.tiles.y;
+    }
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,253 @@
+// Renderer, command recording: shadow map once, then per view sky + opaque +
+// blended → tonemap → copy into the view's readback ring slot.
+#include <algorithm>
+
+#include "render/Renderer.h"
+#include "render/SceneGpu.h"
+#include "shared/Gpu.h"
+#include "vk/Barriers.h"
+#include "vk/Device.h"
+#include "vk/VkCheck.h"
+
+namespace lantern::render {
+
+namespace {
+
+uint32_t viewQuery(uint32_t view, uint32_t k) { return 2 + view * 6 + k; }
+
+void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
+    const VkViewport viewport{0.0f, 0.0f, float(width), float(height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, {width, height}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+}
+
+VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkClearValue clear,
+                                     bool store = true) {
+    VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    a.imageView = view;
+    a.imageLayout = layout;
+    a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    a.storeOp = store ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    a.clearValue = clear;
+    return a;
+}
+
+}  // namespace
+
+void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views) {
+    VK_CHECK(vkResetCommandPool(m_device.handle(), slot.pool.get(), 0));
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    const VkCommandBuffer cmd = slot.cmd;
+    VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
+    vkCmdResetQueryPool(cmd, slot.queries.get(), 0, m_queries_per_frame);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
+                            1, &slot.set, 0, nullptr);
+    const VkDeviceSize offset = 0;
+    const VkBuffer vertices = m_scene.vertexBuffer();
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &offset);
+    vkCmdBindIndexBuffer(cmd, m_scene.indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
+    recordShadow(cmd, slot);
+    for (uint32_t v = 0; v < views.size(); ++v) {
+        recordView(cmd, slot, v, views[v]);
+        recordTonemap(cmd, slot, v, views[v]);
+        recordReadback(cmd, slot, v, views[v]);
+    }
+    VK_CHECK(vkEndCommandBuffer(cmd));
+}
+
+void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), 0);
+    vk::ImageTransition t;
+    t.image = m_shadow_map.handle();
+    t.range = m_shadow_map.range();
+    // The previous frame's views sampled it; wait for them before overwriting.
+    t.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    t.src_access = VK_ACCESS_2_NONE;
+    t.dst_stage = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    t.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    vk::transition(cmd, t);
+
+    VkClearValue clear{};
+    clear.depthStencil = {1.0f, 0};
+    const VkRenderingAttachmentInfo depth =
+        attachment(m_shadow_map.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, clear);
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, {m_desc.shadow_size, m_desc.shadow_size}};
+    info.layerCount = 1;
+    info.pDepthAttachment = &depth;
+    vkCmdBeginRendering(cmd, &info);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_shadow_pipeline.get());
+    setViewport(cmd, m_desc.shadow_size, m_desc.shadow_size);
+    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+    vkCmdSetDepthBias(cmd, 1.25f, 0.0f, 1.75f);
+    drawScene(cmd, 0, glm::vec3(0.0f), true);
+    vkCmdEndRendering(cmd);
+
+    t.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    t.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    t.old_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    t.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    vk::transition(cmd, t);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), 1);
+}
+
+void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
+    const ViewTargets& target = m_targets[v];
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), viewQuery(v, 0));
+    vk::ImageTransition hdr;
+    hdr.image = target.hdr.handle();
+    hdr.range = target.hdr.range();
+    hdr.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;  // last frame's tonemap read
+    hdr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    hdr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
+    hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    vk::ImageTransition depth;
+    depth.image = target.depth.handle();
+    depth.range = target.depth.range();
+    depth.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    depth.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    depth.dst_stage = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    depth.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    const VkImageMemoryBarrier2 barriers[2] = {vk::toBarrier(hdr), vk::toBarrier(depth)};
+    vk::imageBarriers(cmd, barriers, 2);
+
+    VkClearValue color_clear{};
+    VkClearValue depth_clear{};
+    depth_clear.depthStencil = {1.0f, 0};
+    const VkRenderingAttachmentInfo color =
+        attachment(target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, color_clear);
+    const VkRenderingAttachmentInfo depth_att =
+        attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_clear, false);
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, {r.width, r.height}};
+    info.layerCount = 1;
+    info.colorAttachmentCount = 1;
+    info.pColorAttachments = &color;
+    info.pDepthAttachment = &depth_att;
+    vkCmdBeginRendering(cmd, &info);
+    setViewport(cmd, r.width, r.height);
+    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_sky_pipeline.get());
+    const gpu::DrawPush push{0, 0, v, 0};
+    vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
+                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    drawScene(cmd, v, r.camera.eye, false);
+    vkCmdEndRendering(cmd);
+
+    hdr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    hdr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    hdr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    hdr.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    hdr.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    hdr.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    vk::transition(cmd, hdr);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), viewQuery(v, 1));
+}
+
+void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow) {
+    const auto& draws = m_scene.draws();
+    const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    auto issue = [&](const DrawItem& d) {
+        const gpu::DrawPush push{d.instance, d.material, view, 0};
+        vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(), stages, 0, sizeof(push), &push);
+        vkCmdDrawIndexed(cmd, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+    };
+    if (!shadow) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_opaque_pipeline.get());
+    VkCullModeFlags cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
+    std::vector<const DrawItem*> blended;
+    for (const DrawItem& d : draws) {
+        if (d.alpha_mode == AlphaMode::Blend && !shadow) {
+            blended.push_back(&d);
+            continue;
+        }
+        const VkCullModeFlags want = shadow || d.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
+        if (want != cull) vkCmdSetCullMode(cmd, cull = want);
+        issue(d);
+    }
+    if (blended.empty()) return;
+    // Back to front from this view's eye; ties keep scene order, so it is stable.
+    std::stable_sort(blended.begin(), blended.end(), [&](const DrawItem* a, const DrawItem* b) {
+        return glm::distance(a->world_center, eye) > glm::distance(b->world_center, eye);
+    });
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
+    for (const DrawItem* d : blended) {
+        const VkCullModeFlags want = d->double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
+        if (want != cull) vkCmdSetCullMode(cmd, cull = want);
+        issue(*d);
+    }
+}
+
+void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
+    const ViewTargets& target = m_targets[v];
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), viewQuery(v, 2));
+    vk::ImageTransition ldr;
+    ldr.image = target.ldr.handle();
+    ldr.range = target.ldr.range();
+    ldr.src_stage = VK_PIPELINE_STAGE_2_COPY_BIT;  // last frame's readback copy
+    ldr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    ldr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    ldr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    vk::transition(cmd, ldr);
+    VkClearValue clear{};
+    const VkRenderingAttachmentInfo color =
+        attachment(target.ldr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, clear);
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, {r.width, r.height}};
+    info.layerCount = 1;
+    info.colorAttachmentCount = 1;
+    info.pColorAttachments = &color;
+    vkCmdBeginRendering(cmd, &info);
+    setViewport(cmd, r.width, r.height);
+    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(), 0,
+                            1, &m_tonemap_set, 0, nullptr);
+    struct {
+        uint32_t rect[4];
+        float params[4];
+    } push{{v, 0, r.width, r.height}, {m_desc.exposure, 0, 0, 0}};
+    vkCmdPushConstants(cmd, m_tonemap_pipeline_layout.get(), VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                       sizeof(push), &push);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdEndRendering(cmd);
+    // The scene set is bound again for the next view's draws.
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
+                            1, &slot.set, 0, nullptr);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), viewQuery(v, 3));
+}
+
+void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
+    const ViewTargets& target = m_targets[v];
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), viewQuery(v, 4));
+    vk::ImageTransition ldr;
+    ldr.image = target.ldr.handle();
+    ldr.range = target.ldr.range();
+    ldr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    ldr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    ldr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    ldr.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
+    ldr.dst_access = VK_ACCESS_2_TRANSFER_READ_BIT;
+    ldr.new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    vk::transition(cmd, ldr);
+    if (r.readback) {
+        const vk::Buffer& buffer = target.readback[slot.frame % m_desc.readback_ring];
+        VkBufferImageCopy copy{};
+        copy.bufferRowLength = r.width;  // tightly packed rows of this view's size
+        copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        copy.imageExtent = {r.width, r.height, 1};
+        vkCmdCopyImageToBuffer(cmd, target.ldr.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                               buffer.handle(), 1, &copy);
+        vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+    }
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, slot.queries.get(), viewQuery(v, 5));
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,150 @@
+#include "render/SceneGpu.h"
+
+#include <algorithm>
+
+#include "render/Upload.h"
+#include "shared/Gpu.h"
+#include "vk/Device.h"
+
+namespace lantern::render {
+
+namespace {
+
+VkFilter toVk(Filter f) { return f == Filter::Nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR; }
+
+VkSamplerAddressMode toVk(Wrap w) {
+    switch (w) {
+        case Wrap::ClampToEdge:
+            return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+        case Wrap::MirroredRepeat:
+            return VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT;
+        default:
+            return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    }
+}
+
+vk::SamplerDesc toVk(const SamplerData& s, float anisotropy) {
+    vk::SamplerDesc d;
+    d.mag_filter = toVk(s.mag_filter);
+    d.min_filter = toVk(s.min_filter);
+    d.mip_mode = s.mip_filter == MipFilter::Nearest ? VK_SAMPLER_MIPMAP_MODE_NEAREST
+                                                     : VK_SAMPLER_MIPMAP_MODE_LINEAR;
+    d.max_lod = s.mip_filter == MipFilter::None ? 0.25f : VK_LOD_CLAMP_NONE;
+    d.address_u = toVk(s.wrap_s);
+    d.address_v = toVk(s.wrap_t);
+    d.anisotropy = s.mip_filter == MipFilter::Linear ? anisotropy : 0.0f;
+    return d;
+}
+
+}  // namespace
+
+SceneGpu::SceneGpu(const vk::Device& device, vk::ImmediateCommands& commands,
+                   const SceneData& scene)
+    : m_bounds_min(scene.bounds_min), m_bounds_max(scene.bounds_max) {
+    uploadGeometry(device, commands, scene);
+    uploadTextures(device, commands, scene);
+    buildMaterials(device, commands, scene);
+    buildDraws(scene);
+}
+
+void SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
+                              const SceneData& scene) {
+    m_vertices = uploadBuffer(device, commands, scene.vertices.data(),
+                              scene.vertices.size() * sizeof(Vertex),
+                              VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    m_indices = uploadBuffer(device, commands, scene.indices.data(),
+                             scene.indices.size() * sizeof(uint32_t),
+                             VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    std::vector<gpu::InstanceGpu> instances;
+    instances.reserve(scene.instances.size());
+    for (const auto& inst : scene.instances) {
+        instances.push_back({inst.world, glm::transpose(glm::inverse(inst.world))});
+    }
+    if (instances.empty()) instances.push_back({glm::mat4(1.0f), glm::mat4(1.0f)});
+    m_instances = uploadBuffer(device, commands, instances.data(),
+                               instances.size() * sizeof(gpu::InstanceGpu),
+                               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+}
+
+void SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
+                              const SceneData& scene) {
+    const uint8_t white[4] = {255, 255, 255, 255};
+    m_images.push_back(uploadTexture(device, commands, white, 1, 1, false));
+    for (const auto& image : scene.images) {
+        m_images.push_back(
+            uploadTexture(device, commands, image.rgba.data(), image.width, image.height, image.srgb));
+    }
+    const float anisotropy = device.info().sampler_anisotropy ? 8.0f : 0.0f;
+    m_samplers.emplace_back(device, toVk(SamplerData{}, anisotropy));
+    for (const auto& sampler : scene.samplers) m_samplers.emplace_back(device, toVk(sampler, anisotropy));
+    m_slots.push_back({0, 0});
+}
+
+int32_t SceneGpu::slotFor(const TextureRef& ref) {
+    if (ref.image < 0) return -1;
+    const TextureSlot slot{static_cast<uint32_t>(ref.image + 1),
+                           static_cast<uint32_t>(ref.sampler + 1)};
+    for (size_t i = 0; i < m_slots.size(); ++i) {
+        if (m_slots[i].image == slot.image && m_slots[i].sampler == slot.sampler) {
+            return static_cast<int32_t>(i);
+        }
+    }
+    m_slots.push_back(slot);
+    return static_cast<int32_t>(m_slots.size() - 1);
+}
+
+void SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
+                              const SceneData& scene) {
+    std::vector<MaterialData> materials = scene.materials;
+    materials.push_back(MaterialData{});  // glTF's default material, used by index -1
+    std::vector<gpu::MaterialGpu> gpu_materials;
+    for (const auto& m : materials) {
+        gpu::MaterialGpu g{};
+        g.base_color = m.base_color_factor;
+        g.emissive = glm::vec4(m.emissive_factor * m.emissive_strength, m.alpha_cutoff);
+        g.params = glm::vec4(m.metallic_factor, m.roughness_factor, m.normal.scale, m.occlusion.scale);
+        g.texture_a = glm::ivec4(slotFor(m.base_color), slotFor(m.metallic_roughness),
+                                 slotFor(m.normal), slotFor(m.occlusion));
+        const TextureRef* refs[5] = {&m.base_color, &m.metallic_roughness, &m.normal, &m.occlusion,
+                                     &m.emissive};
+        int uv_bits = 0;
+        for (int i = 0; i < 5; ++i) uv_bits |= refs[i]->tex_coord == 1 ? (1 << i) : 0;
+        g.texture_b = glm::ivec4(slotFor(m.emissive), static_cast<int>(m.alpha_mode),
+                                 m.double_sided ? 1 : 0, uv_bits);
+        gpu_materials.push_back(g);
+    }
+    m_materials = uploadBuffer(device, commands, gpu_materials.data(),
+                               gpu_materials.size() * sizeof(gpu::MaterialGpu),
+                               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+}
+
+void SceneGpu::buildDraws(const SceneData& scene) {
+    const uint32_t default_material = static_cast<uint32_t>(scene.materials.size());
+    for (uint32_t i = 0; i < scene.instances.size(); ++i) {
+        const auto& inst = scene.instances[i];
+        for (uint32_t p : scene.meshes[inst.mesh].primitives) {
+            const auto& prim = scene.primitives[p];
+            if (prim.index_count == 0) continue;
+            DrawItem d;
+            d.instance = i;
+            d.material = prim.material >= 0 ? static_cast<uint32_t>(prim.material) : default_material;
+            d.first_index = prim.first_index;
+            d.index_count = prim.index_count;
+            d.vertex_offset = static_cast<int32_t>(prim.vertex_offset);
+            if (prim.material >= 0) {
+                const auto& m = scene.materials[static_cast<size_t>(prim.material)];
+                d.alpha_mode = m.alpha_mode;
+                d.double_sided = m.double_sided;
+            }
+            d.world_center = glm::vec3(inst.world * glm::vec4((prim.bounds_min + prim.bounds_max) * 0.5f, 1.0f));
+            m_triangles += prim.index_count / 3;
+            m_draws.push_back(d);
+        }
+    }
+    // Opaque first, then masked, then blended (sorted per view at record time).
+    std::stable_sort(m_draws.begin(), m_draws.end(), [](const DrawItem& a, const DrawItem& b) {
+        return static_cast<int>(a.alpha_mode) < static_cast<int>(b.alpha_mode);
+    });
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,80 @@
+// SceneGpu: one copy of a loaded scene in GPU memory, shared by every view.
+// Contract: built once from SceneData on the render thread (uploads wait for the GPU
+// then, never per frame); owns its buffers, images and samplers; read-only after.
+// Draw items refer to instances and materials by index into its GPU buffers.
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/SceneData.h"
+#include "vk/Resources.h"
+
+namespace lantern::vk {
+class Device;
+class ImmediateCommands;
+}  // namespace lantern::vk
+
+namespace lantern::render {
+
+struct DrawItem {
+    uint32_t instance = 0;
+    uint32_t material = 0;
+    uint32_t first_index = 0;
+    uint32_t index_count = 0;
+    int32_t vertex_offset = 0;
+    AlphaMode alpha_mode = AlphaMode::Opaque;
+    bool double_sided = false;
+    glm::vec3 world_center{0.0f};  // for back-to-front sorting of blended draws
+};
+
+// A bindless slot: one image sampled through one sampler.
+struct TextureSlot {
+    uint32_t image = 0;
+    uint32_t sampler = 0;
+};
+
+class SceneGpu {
+public:
+    SceneGpu(const vk::Device& device, vk::ImmediateCommands& commands, const SceneData& scene);
+
+    VkBuffer vertexBuffer() const { return m_vertices.handle(); }
+    VkBuffer indexBuffer() const { return m_indices.handle(); }
+    const vk::Buffer& instanceBuffer() const { return m_instances; }
+    const vk::Buffer& materialBuffer() const { return m_materials; }
+    const std::vector<DrawItem>& draws() const { return m_draws; }
+    // Image views and samplers for descriptor slots [0, textureCount()).
+    uint32_t textureCount() const { return static_cast<uint32_t>(m_slots.size()); }
+    VkImageView textureView(uint32_t slot) const { return m_images[m_slots[slot].image].view(); }
+    VkSampler textureSampler(uint32_t slot) const {
+        return m_samplers[m_slots[slot].sampler].handle();
+    }
+    glm::vec3 boundsMin() const { return m_bounds_min; }
+    glm::vec3 boundsMax() const { return m_bounds_max; }
+    uint64_t triangleCount() const { return m_triangles; }
+
+private:
+    void uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
+                        const SceneData& scene);
+    void uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
+                        const SceneData& scene);
+    void buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
+                        const SceneData& scene);
+    void buildDraws(const SceneData& scene);
+    int32_t slotFor(const TextureRef& ref);
+
+    vk::Buffer m_vertices;
+    vk::Buffer m_indices;
+    vk::Buffer m_instances;
+    vk::Buffer m_materials;
+    std::vector<vk::Image> m_images;  // [0] is a 1x1 white default
+    std::vector<vk::Sampler> m_samplers;  // [0] is the glTF default sampler
+    std::vector<TextureSlot> m_slots;
+    std::vector<DrawItem> m_draws;
+    glm::vec3 m_bounds_min{0.0f};
+    glm::vec3 m_bounds_max{0.0f};
+    uint64_t m_triangles = 0;
+};
+
+}  // namespace lantern::render

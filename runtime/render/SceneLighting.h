@@ -1,0 +1,24 @@
+// SceneLighting: the lights a scene is drawn with, in the renderer's terms: the sun
+// (from the scene's first directional light, else a default moonlit sky) and the
+// point/spot lights sorted brightest first. Plain data, built once per scene.
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/SceneData.h"
+#include "shared/Gpu.h"
+
+namespace lantern::render {
+
+struct SceneLighting {
+    glm::vec3 sun_direction{0.35f, 0.8f, 0.45f};  // toward the sun, normalized
+    glm::vec3 sun_radiance{3.0f, 2.9f, 2.7f};
+    float ambient_scale = 1.0f;
+    std::vector<gpu::LightGpu> lights;
+};
+
+SceneLighting lightingFor(const SceneData& scene);
+
+}  // namespace lantern::render

@@ -1,0 +1,236 @@
+#include "vk/Device.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "vk/VkCheck.h"
+
+namespace lantern::vk {
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+bool hasLayer(const char* name) {
+    uint32_t count = 0;
+    vkEnumerateInstanceLayerProperties(&count, nullptr);
+    std::vector<VkLayerProperties> layers(count);
+    vkEnumerateInstanceLayerProperties(&count, layers.data());
+    return std::any_of(layers.begin(), layers.end(),
+                       [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+int typeRank(VkPhysicalDeviceType type) {
+    switch (type) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+            return 4;
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+            return 3;
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+            return 2;
+        case VK_PHYSICAL_DEVICE_TYPE_CPU:
+            return 1;
+        default:
+            return 0;
+    }
+}
+
+}  // namespace
+
+bool validationRequestedByEnvironment() {
+#ifndef NDEBUG
+    return true;
+#else
+    const char* env = std::getenv("LANTERN_VALIDATION");
+    return env != nullptr && env[0] != '\0' && std::strcmp(env, "0") != 0;
+#endif
+}
+
+Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
+    if (auto loaded = loadVulkanLoader(); !loaded) return makeError(loaded.error());
+    std::unique_ptr<Device> device(new Device());
+    device->m_quiet = desc.quiet;
+    const bool validation = desc.validation || validationRequestedByEnvironment();
+    if (auto r = device->createInstance(validation); !r) return makeError(r.error());
+    if (auto r = device->chooseDevice(desc.device_index); !r) return makeError(r.error());
+    if (auto r = device->createLogicalDevice(); !r) return makeError(r.error());
+    return device;
+}
+
+Result<void> Device::createInstance(bool validation) {
+    if (vkEnumerateInstanceVersion) vkEnumerateInstanceVersion(&m_instance_info.loader_version);
+    if (m_instance_info.loader_version < VK_API_VERSION_1_3) {
+        return makeError("the Vulkan loader is version " +
+                         versionString(m_instance_info.loader_version) + "; Lantern needs 1.3");
+    }
+    if (validation && !hasLayer(kValidationLayer)) {
+        return makeError(std::string("validation was asked for but ") + kValidationLayer +
+                         " is not installed (Debian: vulkan-validationlayers)");
+    }
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "lantern";
+    app.pEngineName = "lantern";
+    app.apiVersion = VK_API_VERSION_1_3;
+    std::vector<const char*> layers;
+    std::vector<const char*> extensions;
+    if (validation) {
+        layers.push_back(kValidationLayer);
+        extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    }
+    VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    info.pApplicationInfo = &app;
+    info.enabledLayerCount = static_cast<uint32_t>(layers.size());
+    info.ppEnabledLayerNames = layers.data();
+    info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
+    VkResult result = vkCreateInstance(&info, nullptr, &m_instance);
+    if (result == VK_ERROR_INCOMPATIBLE_DRIVER) {
+        return makeError("no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER)");
+    }
+    if (result != VK_SUCCESS) {
+        return makeError(std::string("vkCreateInstance failed: ") + resultName(result));
+    }
+    loadInstanceFunctions(m_instance);
+    m_instance_info.validation = validation;
+    if (validation) {
+        VkDebugUtilsMessengerCreateInfoEXT messenger{
+            VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+        messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                                    VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+        messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+        messenger.pfnUserCallback = &Device::onValidationMessage;
+        messenger.pUserData = this;
+        VK_CHECK(vkCreateDebugUtilsMessengerEXT(m_instance, &messenger, nullptr, &m_messenger));
+    }
+    return {};
+}
+
+Result<void> Device::chooseDevice(int index) {
+    uint32_t count = 0;
+    VK_CHECK(vkEnumeratePhysicalDevices(m_instance, &count, nullptr));
+    std::vector<VkPhysicalDevice> handles(count);
+    VK_CHECK(vkEnumeratePhysicalDevices(m_instance, &count, handles.data()));
+    if (count == 0) return makeError("no Vulkan device found (the loader lists none)");
+    for (uint32_t i = 0; i < count; ++i) {
+        m_instance_info.devices.push_back(queryPhysicalDevice(handles[i], i));
+    }
+    const auto& devices = m_instance_info.devices;
+    if (index >= 0) {
+        if (static_cast<uint32_t>(index) >= count) {
+            return makeError("--device " + std::to_string(index) + ": only " +
+                             std::to_string(count) + " Vulkan device(s) here");
+        }
+        const auto& chosen = devices[static_cast<size_t>(index)];
+        if (std::string why = chosen.rasterBlocker(); !why.empty()) {
+            return makeError("--device " + std::to_string(index) + " (" + chosen.name +
+                             ") cannot render: " + why);
+        }
+        m_info = chosen;
+        return {};
+    }
+    const PhysicalDeviceInfo* best = nullptr;
+    std::string reasons;
+    for (const auto& d : devices) {
+        if (std::string why = d.rasterBlocker(); !why.empty()) {
+            reasons += "\n  " + d.name + ": " + why;
+            continue;
+        }
+        if (best == nullptr || typeRank(d.type) > typeRank(best->type)) best = &d;
+    }
+    if (best == nullptr) return makeError("no Vulkan device can render Lantern:" + reasons);
+    m_info = *best;
+    return {};
+}
+
+Result<void> Device::createLogicalDevice() {
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    v13.dynamicRendering = VK_TRUE;
+    v13.synchronization2 = VK_TRUE;
+    v13.maintenance4 = m_info.maintenance4;
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v13};
+    v12.runtimeDescriptorArray = VK_TRUE;
+    v12.descriptorBindingPartiallyBound = VK_TRUE;
+    v12.descriptorBindingVariableDescriptorCount = VK_TRUE;
+    v12.shaderSampledImageArrayNonUniformIndexing = VK_TRUE;
+    v12.hostQueryReset = m_info.host_query_reset;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    features.features.samplerAnisotropy = m_info.sampler_anisotropy;
+
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queue.queueFamilyIndex = m_info.queue_family;
+    queue.queueCount = 1;
+    queue.pQueuePriorities = &priority;
+    VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    info.queueCreateInfoCount = 1;
+    info.pQueueCreateInfos = &queue;
+    VkResult result = vkCreateDevice(m_info.handle, &info, nullptr, &m_device);
+    if (result != VK_SUCCESS) {
+        return makeError("vkCreateDevice on " + m_info.name + " failed: " + resultName(result));
+    }
+    loadDeviceFunctions(m_device);
+    vkGetDeviceQueue(m_device, m_info.queue_family, 0, &m_queue);
+    vkGetPhysicalDeviceMemoryProperties(m_info.handle, &m_memory);
+    if (!m_quiet) {
+        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s\n", m_info.index,
+                     m_info.name.c_str(), deviceTypeName(m_info.type), m_info.driver_name.c_str(),
+                     m_info.driver_info.c_str(), validationEnabled() ? ", validation on" : "");
+    }
+    return {};
+}
+
+Device::~Device() {
+    if (m_device != VK_NULL_HANDLE) {
+        vkDeviceWaitIdle(m_device);
+        vkDestroyDevice(m_device, nullptr);
+    }
+    if (m_messenger != VK_NULL_HANDLE) vkDestroyDebugUtilsMessengerEXT(m_instance, m_messenger, nullptr);
+    if (m_instance != VK_NULL_HANDLE) vkDestroyInstance(m_instance, nullptr);
+}
+
+uint32_t Device::findMemoryType(uint32_t type_bits, VkMemoryPropertyFlags required,
+                                VkMemoryPropertyFlags preferred) const {
+    uint32_t fallback = UINT32_MAX;
+    for (uint32_t i = 0; i < m_memory.memoryTypeCount; ++i) {
+        if ((type_bits & (1u << i)) == 0) continue;
+        const VkMemoryPropertyFlags flags = m_memory.memoryTypes[i].propertyFlags;
+        if ((flags & required) != required) continue;
+        if ((flags & preferred) == preferred) return i;
+        if (fallback == UINT32_MAX) fallback = i;
+    }
+    return fallback;
+}
+
+std::vector<std::string> Device::validationMessages() const {
+    std::lock_guard lock(m_messages_mutex);
+    return m_messages;
+}
+
+void Device::resetValidationCounters() {
+    std::lock_guard lock(m_messages_mutex);
+    m_messages.clear();
+    m_validation_errors = 0;
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL Device::onValidationMessage(
+    VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT,
+    const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+    auto* self = static_cast<Device*>(user);
+    const bool error = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) != 0;
+    std::string text = std::string(error ? "validation error: " : "validation warning: ") +
+                       (data->pMessageIdName ? data->pMessageIdName : "") + " " +
+                       (data->pMessage ? data->pMessage : "");
+    std::fprintf(stderr, "lantern: %s\n", text.c_str());
+    if (error) {
+        self->m_validation_errors.fetch_add(1);
+        std::lock_guard lock(self->m_messages_mutex);
+        if (self->m_messages.size() < 64) self->m_messages.push_back(std::move(text));
+    }
+    return VK_FALSE;
+}
+
+}  // namespace lantern::vk

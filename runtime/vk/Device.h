@@ -1,0 +1,84 @@
+// Device: the process's one Vulkan instance, chosen physical device, logical device
+// and queue. Contract: created and destroyed on the main thread; move-only owner of
+// everything it creates; queue submission happens only from the render thread.
+// Validation (VK_LAYER_KHRONOS_validation) is on in debug builds, when
+// LANTERN_VALIDATION=1 is set (ctest sets it) or DeviceDesc::validation asks; every
+// error message it reports is counted, so a test can fail on it.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/Result.h"
+#include "vk/PhysicalDeviceInfo.h"
+#include "vk/VkApi.h"
+
+namespace lantern::vk {
+
+struct DeviceDesc {
+    int device_index = -1;  // -1: best by type (discrete > integrated > virtual > cpu)
+    bool validation = false;  // also on with LANTERN_VALIDATION=1 or in debug builds
+    bool quiet = false;       // no device line on stderr
+};
+
+// Instance-level view used before a device is chosen (`lantern caps` lists all).
+struct InstanceInfo {
+    uint32_t loader_version = 0;
+    bool validation = false;
+    std::vector<PhysicalDeviceInfo> devices;
+};
+
+class Device {
+public:
+    static Result<std::unique_ptr<Device>> create(const DeviceDesc& desc);
+    ~Device();
+    Device(const Device&) = delete;
+    Device& operator=(const Device&) = delete;
+
+    VkInstance instance() const { return m_instance; }
+    VkPhysicalDevice physical() const { return m_info.handle; }
+    VkDevice handle() const { return m_device; }
+    VkQueue queue() const { return m_queue; }
+    uint32_t queueFamily() const { return m_info.queue_family; }
+    const PhysicalDeviceInfo& info() const { return m_info; }
+    const InstanceInfo& instanceInfo() const { return m_instance_info; }
+    bool validationEnabled() const { return m_messenger != VK_NULL_HANDLE; }
+
+    // UINT32_MAX when no memory type matches.
+    uint32_t findMemoryType(uint32_t type_bits, VkMemoryPropertyFlags required,
+                            VkMemoryPropertyFlags preferred = 0) const;
+
+    // Validation messages of error severity since creation (or the last reset).
+    uint32_t validationErrorCount() const { return m_validation_errors.load(); }
+    std::vector<std::string> validationMessages() const;
+    void resetValidationCounters();
+
+private:
+    Device() = default;
+    Result<void> createInstance(bool validation);
+    Result<void> chooseDevice(int index);
+    Result<void> createLogicalDevice();
+    static VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(
+        VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
+        const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+
+    VkInstance m_instance = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT m_messenger = VK_NULL_HANDLE;
+    VkDevice m_device = VK_NULL_HANDLE;
+    VkQueue m_queue = VK_NULL_HANDLE;
+    PhysicalDeviceInfo m_info;
+    InstanceInfo m_instance_info;
+    VkPhysicalDeviceMemoryProperties m_memory{};
+    std::atomic<uint32_t> m_validation_errors{0};
+    mutable std::mutex m_messages_mutex;
+    std::vector<std::string> m_messages;
+    bool m_quiet = false;
+};
+
+// True when validation should be on: debug build, or LANTERN_VALIDATION=1.
+bool validationRequestedByEnvironment();
+
+}  // namespace lantern::vk

@@ -1,0 +1,30 @@
+// Bindings of the scene descriptor set, shared by every scene shader.
+#extension GL_EXT_nonuniform_qualifier : require
+#include "shared/Gpu.h"
+
+layout(set = 0, binding = 0, std140) uniform FrameBlock { FrameGpu frame; };
+layout(set = 0, binding = 1, std430) readonly buffer ViewBlock { ViewGpu views[]; };
+layout(set = 0, binding = 2, std430) readonly buffer InstanceBlock { InstanceGpu instances[]; };
+layout(set = 0, binding = 3, std430) readonly buffer MaterialBlock { MaterialGpu materials[]; };
+layout(set = 0, binding = 4, std430) readonly buffer LightBlock { LightGpu lights[]; };
+// Per tile: [count, index 0 .. LANTERN_MAX_LIGHTS_PER_TILE-1].
+layout(set = 0, binding = 5, std430) readonly buffer TileBlock { uint tiles[]; };
+layout(set = 0, binding = 6) uniform sampler2DShadow shadow_map;
+layout(set = 0, binding = 7) uniform sampler2D env_radiance;
+layout(set = 0, binding = 8) uniform sampler2D brdf_lut;
+layout(set = 0, binding = 9) uniform sampler2D textures[];
+
+layout(push_constant) uniform DrawBlock { DrawPush draw; };
+
+const float kPi = 3.14159265358979;
+
+// Equirect convention of runtime/render/Ibl.h: u = atan(x, -z) / 2pi + 0.5,
+// v = acos(y) / pi, v = 0 looks straight up.
+vec2 equirectUv(vec3 dir) {
+    return vec2(atan(dir.x, -dir.z) / (2.0 * kPi) + 0.5, acos(clamp(dir.y, -1.0, 1.0)) / kPi);
+}
+
+vec4 sampleMaterialTexture(int slot, int index, vec2 uv0, vec2 uv1, int uv_bits) {
+    vec2 uv = ((uv_bits >> slot) & 1) != 0 ? uv1 : uv0;
+    return texture(textures[nonuniformEXT(index)], uv);
+}

@@ -1,0 +1,104 @@
+// Gpu.h: every struct the CPU hands the GPU, one definition for C++ and GLSL.
+// Contract: std430/std140-safe layout (vec4-aligned members only, no vec3 arrays);
+// each struct has a static_assert on its size on the C++ side, so a change here that
+// would break the shaders' view of memory fails to compile.
+#ifndef LANTERN_SHADERS_SHARED_GPU_H
+#define LANTERN_SHADERS_SHARED_GPU_H
+
+#ifdef __cplusplus
+#include <glm/glm.hpp>
+#include <cstdint>
+namespace lantern::gpu {
+using vec2 = glm::vec2;
+using vec4 = glm::vec4;
+using ivec4 = glm::ivec4;
+using uvec4 = glm::uvec4;
+using mat4 = glm::mat4;
+using uint = uint32_t;
+#define LANTERN_GPU_SIZE(type, bytes) static_assert(sizeof(type) == (bytes), #type " layout")
+#else
+#define LANTERN_GPU_SIZE(type, bytes)
+#endif
+
+// Limits shared by both sides.
+#define LANTERN_MAX_VIEWS 8
+#define LANTERN_TILE_SIZE 32
+#define LANTERN_MAX_LIGHTS_PER_TILE 64
+#define LANTERN_MAX_TEXTURES 1024
+
+// Debug mutations (FrameGpu.flags): deliberately wrong shading, so tests can prove
+// the golden-image metric notices a broken term.
+#define LANTERN_MUTATE_NO_FRESNEL 1u
+#define LANTERN_MUTATE_NO_NORMAL_MAP 2u
+
+// Alpha modes as in glTF (MaterialGpu.texture_b.y).
+#define LANTERN_ALPHA_OPAQUE 0
+#define LANTERN_ALPHA_MASK 1
+#define LANTERN_ALPHA_BLEND 2
+
+// Light types (LightGpu.direction_type.w).
+#define LANTERN_LIGHT_POINT 0
+#define LANTERN_LIGHT_SPOT 1
+
+// Scene-wide values of one frame: the sun, its shadow map, the environment.
+struct FrameGpu {
+    mat4 shadow_view_proj;
+    vec4 sun_direction;  // xyz: toward the sun (world), w: shadow map texel size (world)
+    vec4 sun_radiance;   // rgb: illuminance (lux-like linear units), w: exposure
+    vec4 irradiance_sh[9];  // SH9 of irradiance / pi (diffuse = albedo * eval)
+    vec4 env_params;     // x: radiance mip count, y: ambient scale, z: shadow bias, w: time
+    uvec4 counts;        // x: light count, y: view count, z: flags (LANTERN_MUTATE_*), w: 0
+};
+LANTERN_GPU_SIZE(FrameGpu, 64 + 16 * 4 + 16 * 9);
+
+// One camera. The tile grid of its light lists starts at tiles.w in the tile buffer.
+struct ViewGpu {
+    mat4 view;
+    mat4 proj;
+    mat4 view_proj;
+    mat4 inv_view_proj;
+    vec4 camera_position;  // xyz world, w: 0
+    vec4 viewport;         // x, y, width, height in pixels of the view's sub-rectangle
+    uvec4 tiles;           // x: tiles across, y: tiles down, z: 0, w: first tile index
+};
+LANTERN_GPU_SIZE(ViewGpu, 64 * 4 + 16 * 3);
+
+struct InstanceGpu {
+    mat4 world;
+    mat4 normal_world;  // inverse transpose of world's upper 3x3
+};
+LANTERN_GPU_SIZE(InstanceGpu, 128);
+
+// Texture slots are indices into the bindless texture array, -1 when absent.
+struct MaterialGpu {
+    vec4 base_color;  // linear RGBA factor
+    vec4 emissive;    // rgb: emissive factor * strength, a: alpha cutoff
+    vec4 params;      // x: metallic, y: roughness, z: normal scale, w: occlusion strength
+    ivec4 texture_a;  // base colour, metallic-roughness, normal, occlusion
+    ivec4 texture_b;  // x: emissive, y: alpha mode, z: double sided, w: UV-set bits (bit i: slot i
+                      // reads TEXCOORD_1; slots 0..4 in the order above)
+};
+LANTERN_GPU_SIZE(MaterialGpu, 80);
+
+struct LightGpu {
+    vec4 position_range;   // xyz world, w: range (radius of influence)
+    vec4 color_intensity;  // rgb linear colour, w: intensity (candela)
+    vec4 direction_type;   // xyz: direction the light travels (spot), w: LANTERN_LIGHT_*
+    vec4 cone;             // x: cos(outer), y: 1 / max(cos(inner) - cos(outer), 1e-4)
+};
+LANTERN_GPU_SIZE(LightGpu, 64);
+
+// One draw: which instance, material and view. Pushed per draw.
+struct DrawPush {
+    uint instance;
+    uint material;
+    uint view;
+    uint pad;
+};
+LANTERN_GPU_SIZE(DrawPush, 16);
+
+#ifdef __cplusplus
+}  // namespace lantern::gpu
+#endif
+
+#endif
