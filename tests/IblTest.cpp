@@ -143,7 +143,7 @@ TEST_CASE("BRDF LUT is sane and matches known split-sum values") {
     CHECK(corner.y < 0.02f);
     // Reference values from an independent brute-force hemisphere quadrature of the same
     // integral (F = 1 split into (1 - Fc, Fc), Smith-Schlick k = alpha / 2), at texel
-    // centres. Scale falling with roughness and NdotV, bias only at grazing angles, also
+    // centres. Scale falls with roughness, bias matters only near grazing; this also
     // checks that the axes are not swapped.
     struct Reference {
         uint32_t x, y;
