@@ -1,9 +1,7 @@
-// The `lantern` program. main() only wires modules: see runtime/app/.
-#include <cstdio>
+// The `lantern` program. main() only wires modules: the commands live in runtime/app/.
+#include "app/Commands.h"
 
 int main(int argc, char** argv) {
-    (void)argc;
-    (void)argv;
-    std::puts("lantern: usage: lantern caps|render|bench");
-    return 0;
+    lantern::app::tuneMallocForSoftwareVulkan();
+    return lantern::app::runCli(argc, argv);
 }

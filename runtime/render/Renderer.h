@@ -81,6 +81,7 @@ public:
     void flush(const FrameCallback& on_complete);
 
     const RendererDesc& desc() const { return m_desc; }
+    uint64_t nextFrame() const { return m_next_frame; }
 
 private:
     struct ViewTargets {

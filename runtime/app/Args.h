@@ -1,0 +1,36 @@
+// Args: the command line as a list of flags and values, with errors that name the
+// flag. Plain data, main thread.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/Result.h"
+
+namespace lantern::app {
+
+class Args {
+public:
+    Args(int argc, char** argv, int first);
+    bool flag(const std::string& name);  // --name present (consumed)
+    std::optional<std::string> value(const std::string& name);  // --name VALUE
+    std::vector<std::string> values(const std::string& name);   // repeated --name VALUE
+    Result<uint32_t> number(const std::string& name, uint32_t fallback, uint32_t lo, uint32_t hi);
+    // Anything not consumed: an error naming the first unknown argument.
+    Result<void> finish() const;
+    const std::string& error() const { return m_error; }
+
+private:
+    std::vector<std::string> m_args;
+    std::vector<bool> m_used;
+    std::string m_error;
+};
+
+struct Size {
+    uint32_t width = 0;
+    uint32_t height = 0;
+};
+Result<Size> parseSize(const std::string& text, const std::string& flag);
+
+}  // namespace lantern::app

@@ -1,0 +1,139 @@
+// `lantern bench --render [--json]`: median host frame time for 1, 2 and 4 views at
+// 640x360 and 1280x720 on one scene, GPU time per pass, and each added view's
+// marginal cost as a ratio to the first. Measured side by side in one process.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "app/RenderOptions.h"
+#include "app/RenderSession.h"
+
+namespace lantern::app {
+
+namespace {
+
+using nlohmann::json;
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Case {
+    uint32_t views;
+    Size size;
+};
+
+json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
+    auto cameras = render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
+    std::vector<render::ViewRequest> requests;
+    for (const auto& cam : cameras) requests.push_back({cam, c.size.width, c.size.height, true});
+    std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
+    uint64_t first_measured = 0;
+    auto collect = [&](const render::CompletedFrame& f) {
+        if (f.frame < first_measured || !f.timings.valid) return;
+        gpu_ms.push_back(f.timings.gpu_total_ms);
+        shadow_ms.push_back(f.timings.shadow_ms);
+        record_ms.push_back(f.timings.cpu_record_ms);
+        double fw = 0, tm = 0, rb = 0;
+        for (size_t v = 0; v < f.timings.forward_ms.size(); ++v) {
+            fw += f.timings.forward_ms[v];
+            tm += f.timings.tonemap_ms[v];
+            rb += f.timings.readback_ms[v];
+        }
+        forward_ms.push_back(fw);
+        tonemap_ms.push_back(tm);
+        readback_ms.push_back(rb);
+    };
+    auto& renderer = session.renderer();
+    renderer.flush(nullptr);
+    first_measured = renderer.nextFrame() + warmup;
+    auto last = std::chrono::steady_clock::now();
+    for (uint32_t i = 0; i < warmup + frames; ++i) {
+        renderer.render(requests, collect);
+        const auto now = std::chrono::steady_clock::now();
+        // Steady state: render() returns once the slot two frames back is free, so
+        // the time between returns is the host's frame time.
+        if (i >= warmup) host_ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+        last = now;
+    }
+    renderer.flush(collect);
+    return {{"views", c.views},
+            {"width", c.size.width},
+            {"height", c.size.height},
+            {"frames", frames},
+            {"host_frame_ms_median", median(host_ms)},
+            {"gpu_frame_ms_median", median(gpu_ms)},
+            {"cpu_record_ms_median", median(record_ms)},
+            {"gpu_pass_ms_median",
+             {{"shadow", median(shadow_ms)},
+              {"forward_all_views", median(forward_ms)},
+              {"tonemap_all_views", median(tonemap_ms)},
+              {"readback_all_views", median(readback_ms)}}}};
+}
+
+}  // namespace
+
+int benchCommand(int argc, char** argv) {
+    Args args(argc, argv, 2);
+    const bool as_json = args.flag("--json");
+    const bool render_bench = args.flag("--render");
+    RenderSessionDesc session;
+    if (auto r = parseSessionFlags(args, session); !r) {
+        std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
+        return 2;
+    }
+    auto frames = args.number("--frames", 30, 3, 10000);
+    auto done = args.finish();
+    if (!frames || !done || !render_bench) {
+        std::fprintf(stderr, "lantern bench: %s\n",
+                     !frames ? frames.error().c_str()
+                     : !done ? done.error().c_str()
+                             : "which bench? --render (more arrive with the game and streaming work)");
+        return 2;
+    }
+    const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
+    json results = json::array();
+    std::string device_name;
+    for (const Size& size : sizes) {
+        // One session per size: targets are allocated once at the largest size.
+        session.renderer.max_views = 4;
+        session.renderer.max_width = size.width;
+        session.renderer.max_height = size.height;
+        auto s = RenderSession::create(session);
+        if (!s) {
+            std::fprintf(stderr, "lantern bench: %s\n", s.error().c_str());
+            return 1;
+        }
+        device_name = (*s)->device().info().name;
+        json first;
+        for (uint32_t views : {1u, 2u, 4u}) {
+            json r = runCase(**s, {views, size}, *frames, 5);
+            if (views == 1) first = r;
+            const double one = first["host_frame_ms_median"].get<double>();
+            const double t = r["host_frame_ms_median"].get<double>();
+            r["marginal_view_cost_ratio"] = views == 1 || one <= 0 ? 1.0 : (t - one) / (views - 1) / one;
+            results.push_back(r);
+            if (!as_json) {
+                std::printf("%ux%u %u view(s): host %.2f ms, GPU %.2f ms, marginal view %.2fx of the first\n",
+                            size.width, size.height, views, t, r["gpu_frame_ms_median"].get<double>(),
+                            r["marginal_view_cost_ratio"].get<double>());
+            }
+        }
+    }
+    json out = {{"schema", "lantern.bench.render/1"},
+                {"device", device_name},
+                {"scene", session.scene.string()},
+                {"results", results}};
+    if (as_json) std::cout << out.dump(2) << "\n";
+    return 0;
+}
+
+}  // namespace lantern::app

@@ -1,0 +1,161 @@
+// `lantern caps`: the devices, their tier-deciding features, and the possible tiers.
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "vk/Device.h"
+
+namespace lantern::app {
+
+namespace {
+
+using nlohmann::json;
+
+const char* vendorName(uint32_t id) {
+    switch (id) {
+        case 0x10DE:
+            return "NVIDIA";
+        case 0x1002:
+            return "AMD";
+        case 0x8086:
+            return "Intel";
+        case 0x10005:
+            return "Mesa";
+        case 0x13B5:
+            return "ARM";
+        case 0x5143:
+            return "Qualcomm";
+        default:
+            return "unknown";
+    }
+}
+
+// DESIGN §7: features make a tier possible; the calibration run decides what is
+// affordable. Until it lands the host renders raster.
+json tiers(const vk::PhysicalDeviceInfo& d) {
+    const std::string raster = d.rasterBlocker();
+    std::string rt;
+    if (!raster.empty()) rt = "raster is not possible: " + raster;
+    else if (!d.acceleration_structure) rt = "no VK_KHR_acceleration_structure";
+    else if (!d.ray_query && !d.ray_tracing_pipeline) rt = "neither ray queries nor an RT pipeline";
+    json list = json::array();
+    auto add = [&](const char* name, const std::string& blocker, const char* ok_reason) {
+        list.push_back({{"tier", name}, {"possible", blocker.empty()},
+                        {"reason", blocker.empty() ? ok_reason : blocker}});
+    };
+    add("raster", raster, "Vulkan 1.3 with dynamic rendering, synchronization2, descriptor indexing");
+    add("rt-shadows", rt, d.ray_query ? "acceleration structures + ray query" : "acceleration structures + RT pipeline");
+    add("restir-di", rt, "as rt-shadows");
+    add("restir-gi", rt, "as rt-shadows");
+    return list;
+}
+
+json deviceJson(const vk::PhysicalDeviceInfo& d) {
+    json heaps = json::array();
+    for (const auto& h : d.heaps) {
+        heaps.push_back({{"size_mib", h.size / (1024 * 1024)}, {"device_local", h.device_local}});
+    }
+    return {
+        {"index", d.index},
+        {"name", d.name},
+        {"type", vk::deviceTypeName(d.type)},
+        {"vendor_id", d.vendor_id},
+        {"vendor", vendorName(d.vendor_id)},
+        {"device_id", d.device_id},
+        {"driver_name", d.driver_name},
+        {"driver_info", d.driver_info},
+        {"driver_version", vk::driverVersionString(d.vendor_id, d.driver_version)},
+        {"api_version", vk::versionString(d.api_version)},
+        {"memory_heaps", heaps},
+        {"max_image_dimension_2d", d.max_image_dimension_2d},
+        {"features",
+         {{"dynamic_rendering", d.dynamic_rendering},
+          {"synchronization2", d.synchronization2},
+          {"buffer_device_address", d.buffer_device_address},
+          {"descriptor_indexing", d.descriptor_indexing},
+          {"timestamps",
+           {{"period_ns", d.timestamp_period_ns},
+            {"compute_and_graphics", d.timestamp_compute_and_graphics},
+            {"valid_bits", d.timestamp_valid_bits}}},
+          {"acceleration_structure", d.acceleration_structure},
+          {"ray_query", d.ray_query},
+          {"ray_tracing_pipeline", d.ray_tracing_pipeline},
+          {"invocation_reorder", d.invocation_reorder}}},
+        {"tiers", tiers(d)},
+    };
+}
+
+void printText(const json& caps) {
+    std::printf("Vulkan loader %s%s\n", caps["loader_version"].get<std::string>().c_str(),
+                caps["validation"].get<bool>() ? " (validation on)" : "");
+    for (const auto& d : caps["devices"]) {
+        const bool chosen = d["index"] == caps["chosen_device"];
+        std::printf("%s device %d: %s (%s, %s)\n", chosen ? "*" : " ", d["index"].get<int>(),
+                    d["name"].get<std::string>().c_str(), d["type"].get<std::string>().c_str(),
+                    d["vendor"].get<std::string>().c_str());
+        std::printf("    driver %s %s (%s), Vulkan %s, max image %u\n",
+                    d["driver_name"].get<std::string>().c_str(), d["driver_version"].get<std::string>().c_str(),
+                    d["driver_info"].get<std::string>().c_str(), d["api_version"].get<std::string>().c_str(),
+                    d["max_image_dimension_2d"].get<uint32_t>());
+        for (const auto& h : d["memory_heaps"]) {
+            std::printf("    heap %llu MiB%s\n", h["size_mib"].get<unsigned long long>(),
+                        h["device_local"].get<bool>() ? " device-local" : "");
+        }
+        const auto& f = d["features"];
+        std::printf("    features:");
+        for (auto it = f.begin(); it != f.end(); ++it) {
+            if (it.value().is_boolean()) std::printf(" %s=%s", it.key().c_str(), it.value().get<bool>() ? "yes" : "no");
+        }
+        std::printf("\n    timestamps: period %.3f ns, compute+graphics %s, %u valid bits\n",
+                    f["timestamps"]["period_ns"].get<double>(),
+                    f["timestamps"]["compute_and_graphics"].get<bool>() ? "yes" : "no",
+                    f["timestamps"]["valid_bits"].get<uint32_t>());
+        for (const auto& t : d["tiers"]) {
+            std::printf("    tier %-10s %s: %s\n", t["tier"].get<std::string>().c_str(),
+                        t["possible"].get<bool>() ? "possible" : "not possible",
+                        t["reason"].get<std::string>().c_str());
+        }
+    }
+    std::printf("chosen tier: %s (%s)\n", caps["chosen_tier"].get<std::string>().c_str(),
+                caps["tier_reason"].get<std::string>().c_str());
+}
+
+}  // namespace
+
+int capsCommand(int argc, char** argv) {
+    Args args(argc, argv, 2);
+    const bool as_json = args.flag("--json");
+    vk::DeviceDesc desc;
+    desc.validation = args.flag("--validation");
+    desc.quiet = true;
+    auto index = args.number("--device", UINT32_MAX, 0, UINT32_MAX);
+    if (auto done = args.finish(); !done || !index) {
+        std::fprintf(stderr, "lantern caps: %s\n", !index ? index.error().c_str() : done.error().c_str());
+        return 2;
+    }
+    desc.device_index = *index == UINT32_MAX ? -1 : static_cast<int>(*index);
+    auto device = vk::Device::create(desc);
+    if (!device) {
+        std::fprintf(stderr, "lantern caps: %s\n", device.error().c_str());
+        return 1;
+    }
+    const auto& info = (*device)->instanceInfo();
+    json caps = {{"schema", "lantern.caps/1"},
+                 {"loader_version", vk::versionString(info.loader_version)},
+                 {"validation", info.validation},
+                 {"chosen_device", (*device)->info().index},
+                 {"chosen_tier", "raster"},
+                 {"tier_reason",
+                  "the calibration run that picks an affordable tier arrives with the tier work; "
+                  "until then every host renders raster"}};
+    caps["devices"] = json::array();
+    for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
+    if (as_json) std::cout << caps.dump(2) << "\n";
+    else printText(caps);
+    return 0;
+}
+
+}  // namespace lantern::app

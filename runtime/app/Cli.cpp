@@ -1,0 +1,49 @@
+#include <malloc.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "app/Commands.h"
+
+namespace lantern::app {
+
+void tuneMallocForSoftwareVulkan() {
+    mallopt(M_MMAP_THRESHOLD, 64 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 128 * 1024 * 1024);
+}
+
+namespace {
+
+void usage(FILE* out) {
+    std::fputs(
+        "lantern: a peer-to-peer split-screen game runtime\n"
+        "usage:\n"
+        "  lantern caps [--json] [--device N]        what this machine's Vulkan devices can do\n"
+        "  lantern render [--scene PATH] [--views N] [--size WxH] [--frames K]\n"
+        "                 [--camera ex,ey,ez,tx,ty,tz[,fov]]... [--out DIR] [--device N]\n"
+        "                                            render N cameras in one frame, write PNGs\n"
+        "  lantern bench --render [--json] [--scene PATH] [--frames K]\n"
+        "                                            host frame cost for 1/2/4 views\n"
+        "  lantern demo [--out DIR]                  render the default scene from 4 cameras\n"
+        "common: --validation (Vulkan validation layers), --device N\n",
+        out);
+}
+
+}  // namespace
+
+int runCli(int argc, char** argv) {
+    if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "help") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    const char* command = argv[1];
+    if (std::strcmp(command, "caps") == 0) return capsCommand(argc, argv);
+    if (std::strcmp(command, "render") == 0) return renderCommand(argc, argv);
+    if (std::strcmp(command, "bench") == 0) return benchCommand(argc, argv);
+    if (std::strcmp(command, "demo") == 0) return demoCommand(argc, argv);
+    std::fprintf(stderr, "lantern: unknown command '%s'\n", command);
+    usage(stderr);
+    return 2;
+}
+
+}  // namespace lantern::app

@@ -1,0 +1,17 @@
+// The `lantern` subcommands. Each returns the process exit code and prints its own
+// errors (one line naming the file/field/flag and the reason). Main thread.
+#pragma once
+
+namespace lantern::app {
+
+int runCli(int argc, char** argv);
+int capsCommand(int argc, char** argv);
+int renderCommand(int argc, char** argv);
+int benchCommand(int argc, char** argv);
+int demoCommand(int argc, char** argv);
+
+// Raises glibc's mmap and trim thresholds: lavapipe 22 otherwise page-faults on every
+// frame's large allocations (32 ms -> 11 ms measured for a 51 k-triangle frame).
+void tuneMallocForSoftwareVulkan();
+
+}  // namespace lantern::app

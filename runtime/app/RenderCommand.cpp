@@ -1,0 +1,103 @@
+// `lantern render` and `lantern demo`: N cameras of one scene in one frame → PNGs.
+#include <cstdio>
+#include <filesystem>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "app/RenderOptions.h"
+#include "app/RenderSession.h"
+#include "image/Image.h"
+
+namespace lantern::app {
+
+namespace {
+
+void printTimings(const render::FrameTimings& t, uint32_t views) {
+    if (!t.valid) {
+        std::printf("GPU times: this device has no timestamps\n");
+        return;
+    }
+    std::printf("GPU times of the last frame (ms): shadow %.3f", t.shadow_ms);
+    for (uint32_t v = 0; v < views; ++v) {
+        std::printf(" | view%u forward %.3f tonemap %.3f readback %.3f", v, t.forward_ms[v],
+                    t.tonemap_ms[v], t.readback_ms[v]);
+    }
+    std::printf(" | frame %.3f; CPU record %.3f\n", t.gpu_total_ms, t.cpu_record_ms);
+}
+
+int runRender(RenderOptions& options, const char* who) {
+    auto session = RenderSession::create(options.session);
+    if (!session) {
+        std::fprintf(stderr, "%s: %s\n", who, session.error().c_str());
+        return 1;
+    }
+    auto requests = options.requests((*session)->scene());
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_dir, ec);
+    if (ec) {
+        std::fprintf(stderr, "%s: --out %s: %s\n", who, options.out_dir.c_str(), ec.message().c_str());
+        return 1;
+    }
+    render::CompletedFrame last;
+    std::vector<Image8> images(requests.size());
+    auto keep = [&](const render::CompletedFrame& frame) {
+        last.frame = frame.frame;
+        last.timings = frame.timings;
+        for (const auto& view : frame.images) {
+            Image8& img = images[view.view];
+            img.width = view.width;
+            img.height = view.height;
+            img.rgba.assign(view.rgba, view.rgba + size_t(view.width) * view.height * 4);
+        }
+    };
+    auto& renderer = (*session)->renderer();
+    for (uint32_t f = 0; f < options.frames; ++f) renderer.render(requests, keep);
+    renderer.flush(keep);
+    for (size_t i = 0; i < images.size(); ++i) {
+        const auto path = options.out_dir / ("view" + std::to_string(i) + ".png");
+        if (auto written = writePng(path, images[i]); !written) {
+            std::fprintf(stderr, "%s: %s\n", who, written.error().c_str());
+            return 1;
+        }
+        std::printf("wrote %s (%ux%u)\n", path.c_str(), images[i].width, images[i].height);
+    }
+    printTimings(last.timings, static_cast<uint32_t>(requests.size()));
+    const uint32_t errors = (*session)->device().validationErrorCount();
+    if (errors > 0) {
+        std::fprintf(stderr, "%s: %u validation error(s)\n", who, errors);
+        return 3;
+    }
+    return 0;
+}
+
+}  // namespace
+
+int renderCommand(int argc, char** argv) {
+    Args args(argc, argv, 2);
+    auto options = parseRenderOptions(args, {});
+    if (!options) {
+        std::fprintf(stderr, "lantern render: %s\n", options.error().c_str());
+        return 2;
+    }
+    return runRender(*options, "lantern render");
+}
+
+int demoCommand(int argc, char** argv) {
+    Args args(argc, argv, 2);
+    RenderDefaults defaults;
+    defaults.views = 4;
+    defaults.out_dir = "lantern-runs/demo";
+    auto options = parseRenderOptions(args, defaults);
+    if (!options) {
+        std::fprintf(stderr, "lantern demo: %s\n", options.error().c_str());
+        return 2;
+    }
+    std::printf("lantern demo: rendering %s from %u cameras headless (thin peers and the\n"
+                "multi-peer session arrive with the streaming work)\n",
+                options->session.scene.c_str(), options->views);
+    const int rc = runRender(*options, "lantern demo");
+    if (rc == 0) std::printf("images are in %s\n", std::filesystem::absolute(options->out_dir).c_str());
+    return rc;
+}
+
+}  // namespace lantern::app

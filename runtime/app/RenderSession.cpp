@@ -1,0 +1,56 @@
+#include "app/RenderSession.h"
+
+#include <unistd.h>
+
+#include "render/EnvironmentGpu.h"
+#include "render/SceneGpu.h"
+#include "render/SceneLighting.h"
+#include "scene/GltfLoader.h"
+#include "vk/Commands.h"
+
+namespace lantern::app {
+
+std::filesystem::path defaultScenePath() {
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const auto dir = ec ? std::filesystem::current_path() : exe.parent_path();
+    return dir / "content" / "default" / "scene.gltf";
+}
+
+Result<std::unique_ptr<RenderSession>> RenderSession::create(const RenderSessionDesc& desc) {
+    std::unique_ptr<RenderSession> s(new RenderSession());
+    auto scene = loadGltf(desc.scene);
+    if (!scene) return makeError(scene.error());
+    s->m_scene_data = std::move(scene.value());
+    if (s->m_scene_data.instances.empty()) {
+        return makeError(desc.scene.string() + ": scenes: nothing to draw (no node has a mesh)");
+    }
+    auto device = vk::Device::create(desc.device);
+    if (!device) return makeError(device.error());
+    s->m_device = std::move(device.value());
+    const auto& limits = s->m_device->info();
+    if (desc.renderer.max_width > limits.max_image_dimension_2d ||
+        desc.renderer.max_height > limits.max_image_dimension_2d) {
+        return makeError("--size: " + std::to_string(desc.renderer.max_width) + "x" +
+                         std::to_string(desc.renderer.max_height) + " exceeds the device's largest image (" +
+                         std::to_string(limits.max_image_dimension_2d) + ")");
+    }
+    s->m_commands = std::make_unique<vk::ImmediateCommands>(*s->m_device);
+    s->m_scene = std::make_unique<render::SceneGpu>(*s->m_device, *s->m_commands, s->m_scene_data);
+    const render::SceneLighting lighting = render::lightingFor(s->m_scene_data);
+    SkyParams sky;
+    sky.sun_direction = lighting.sun_direction;
+    // The sun is lit analytically with its shadow; the sky keeps only a faint disk
+    // so it is not counted twice.
+    sky.sun_intensity = 0.25f;
+    s->m_environment = std::make_unique<render::EnvironmentGpu>(*s->m_device, *s->m_commands, sky);
+    s->m_renderer = std::make_unique<render::Renderer>(*s->m_device, *s->m_scene, *s->m_environment,
+                                                       lighting, desc.renderer);
+    return s;
+}
+
+RenderSession::~RenderSession() {
+    if (m_device) vkDeviceWaitIdle(m_device->handle());
+}
+
+}  // namespace lantern::app
