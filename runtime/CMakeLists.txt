@@ -5,7 +5,7 @@ file(GLOB_RECURSE LANTERN_RUNTIME_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/image/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_library(lantern_runtime STATIC ${LANTERN_RUNTIME_SOURCES})
 lantern_warnings(lantern_runtime)
-target_include_directories(lantern_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+target_include_directories(lantern_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/shaders
   ${CMAKE_SOURCE_DIR})
 # The Vulkan loader is opened at run time (dlopen), so only the headers are used.
 target_compile_definitions(lantern_runtime PUBLIC VK_NO_PROTOTYPES GLM_FORCE_DEPTH_ZERO_TO_ONE

@@ -27,7 +27,7 @@ std::vector<Camera> orbitCameras(glm::vec3 bounds_min, glm::vec3 bounds_max, uin
     const float radius = std::max(glm::length(bounds_max - bounds_min) * 0.5f, 1e-3f);
     const float fov = 45.0f;
     // Far enough that the bounding sphere fits the vertical field of view.
-    const float distance = radius / std::sin(glm::radians(fov) * 0.5f) * 1.05f;
+    const float distance = radius / std::sin(glm::radians(fov) * 0.5f) * 0.8f;
     const float elevation = glm::radians(20.0f);
     std::vector<Camera> cameras;
     for (uint32_t i = 0; i < count; ++i) {

@@ -11,7 +11,8 @@ namespace lantern::render {
 namespace {
 
 VkPipelineVertexInputStateCreateInfo sceneVertexInput(VkVertexInputBindingDescription& binding,
-                                                      std::vector<VkVertexInputAttributeDescription>& attrs) {
+                                                      std::vector<VkVertexInputAttributeDescription>& attrs,
+                                                      bool position_uv_only) {
     binding = {0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
     attrs = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
@@ -21,6 +22,7 @@ VkPipelineVertexInputStateCreateInfo sceneVertexInput(VkVertexInputBindingDescri
         {4, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv1)},
         {5, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, color)},
     };
+    if (position_uv_only) attrs = {attrs[0], attrs[3], attrs[4]};
     VkPipelineVertexInputStateCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     info.vertexBindingDescriptionCount = 1;
     info.pVertexBindingDescriptions = &binding;
@@ -46,7 +48,7 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     std::vector<VkVertexInputAttributeDescription> attrs;
     VkPipelineVertexInputStateCreateInfo vertex_input{
         VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    if (desc.scene_vertices) vertex_input = sceneVertexInput(binding, attrs);
+    if (desc.scene_vertices) vertex_input = sceneVertexInput(binding, attrs, desc.position_uv_only);
     VkPipelineInputAssemblyStateCreateInfo assembly{
         VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;

@@ -20,6 +20,7 @@ struct GraphicsPipelineDesc {
     ShaderCode vertex;
     ShaderCode fragment;
     bool scene_vertices = true;  // the Vertex layout of SceneData; false: no vertex input
+    bool position_uv_only = false;  // only position and UVs (depth passes read no more)
     VkFormat color_format = VK_FORMAT_UNDEFINED;  // UNDEFINED: depth-only
     VkFormat depth_format = VK_FORMAT_UNDEFINED;
     bool depth_test = true;

@@ -108,6 +108,7 @@ void Renderer::createPipelines() {
     shadow.fragment = LANTERN_SHADER(kSpv_Shadow_frag);
     shadow.depth_format = kDepthFormat;
     shadow.depth_bias = true;
+    shadow.position_uv_only = true;
     m_shadow_pipeline = createGraphicsPipeline(dev, shadow);
 
     GraphicsPipelineDesc opaque;

@@ -214,6 +214,7 @@ void Device::resetValidationCounters() {
     std::lock_guard lock(m_messages_mutex);
     m_messages.clear();
     m_validation_errors = 0;
+    m_validation_any = 0;
 }
 
 VKAPI_ATTR VkBool32 VKAPI_CALL Device::onValidationMessage(
@@ -225,6 +226,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL Device::onValidationMessage(
                        (data->pMessageIdName ? data->pMessageIdName : "") + " " +
                        (data->pMessage ? data->pMessage : "");
     std::fprintf(stderr, "lantern: %s\n", text.c_str());
+    self->m_validation_any.fetch_add(1);
     if (error) {
         self->m_validation_errors.fetch_add(1);
         std::lock_guard lock(self->m_messages_mutex);

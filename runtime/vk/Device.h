@@ -53,6 +53,8 @@ public:
 
     // Validation messages of error severity since creation (or the last reset).
     uint32_t validationErrorCount() const { return m_validation_errors.load(); }
+    // Every message (warnings too), for tests that demand a silent run.
+    uint32_t validationMessageCount() const { return m_validation_any.load(); }
     std::vector<std::string> validationMessages() const;
     void resetValidationCounters();
 
@@ -73,6 +75,7 @@ private:
     InstanceInfo m_instance_info;
     VkPhysicalDeviceMemoryProperties m_memory{};
     std::atomic<uint32_t> m_validation_errors{0};
+    std::atomic<uint32_t> m_validation_any{0};
     mutable std::mutex m_messages_mutex;
     std::vector<std::string> m_messages;
     bool m_quiet = false;

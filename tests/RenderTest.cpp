@@ -1,0 +1,159 @@
+// The multi-view renderer on the real device: views in one frame, validation,
+// every sample model, and the program's start-up without a Vulkan loader.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "GpuTestUtil.h"
+#include "image/ImageCompare.h"
+#include "vk/Resources.h"
+
+using namespace lantern;
+
+namespace {
+
+std::unique_ptr<app::RenderSession> makeSession(const app::RenderSessionDesc& desc) {
+    auto session = app::RenderSession::create(desc);
+    REQUIRE_MESSAGE(session.ok(), (session.ok() ? "" : session.error()));
+    return std::move(session.value());
+}
+
+}  // namespace
+
+TEST_CASE("validation layer is really active: a known VUID is reported and counted") {
+    auto session = makeSession(test::sessionDesc(test::samplePath("Box"), 1, 64, 64));
+    auto& device = session->device();
+    REQUIRE(device.validationEnabled());
+    CHECK(device.validationErrorCount() == 0);
+    // usage = 0 breaks VUID-VkBufferCreateInfo-usage-requiredbitmask.
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = 256;
+    info.usage = 0;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    if (vkCreateBuffer(device.handle(), &info, nullptr, &buffer) == VK_SUCCESS && buffer) {
+        vkDestroyBuffer(device.handle(), buffer, nullptr);
+    }
+    CHECK(device.validationErrorCount() >= 1);
+    bool named = false;
+    for (const auto& m : device.validationMessages()) {
+        named |= m.find("VUID-VkBufferCreateInfo-usage-requiredbitmask") != std::string::npos;
+    }
+    CHECK_MESSAGE(named, "the layer reported something else than the provoked VUID");
+    device.resetValidationCounters();
+}
+
+TEST_CASE("N views in one frame equal N single-view renders, and the views differ") {
+    const uint32_t w = 160, h = 96, n = 3;
+    auto session = makeSession(test::sessionDesc(test::samplePath("DamagedHelmet"), n, w, h));
+    const auto& scene = session->scene();
+    const auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, n);
+    const auto together = test::renderFrames(session->renderer(), test::requestsFor(cameras, w, h));
+    REQUIRE(together.size() == n);
+    for (uint32_t i = 0; i < n; ++i) {
+        const auto alone = test::renderFrames(session->renderer(), test::requestsFor({cameras[i]}, w, h));
+        REQUIRE(alone.size() == 1);
+        const CompareResult diff = compareImages(alone[0], together[i], 0);
+        CHECK_MESSAGE(diff.max_diff == 0, "view " << i << " differs from its single-view render");
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+        for (uint32_t j = i + 1; j < n; ++j) {
+            const CompareResult diff = compareImages(together[i], together[j], 8);
+            CHECK_MESSAGE(diff.share_over > 0.05, "views " << i << " and " << j << " look alike");
+        }
+    }
+    CHECK(session->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("a smaller view renders into a sub-rectangle of the largest target") {
+    auto session = makeSession(test::sessionDesc(test::samplePath("BoxTextured"), 2, 128, 96));
+    const auto& scene = session->scene();
+    auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, 1);
+    std::vector<render::ViewRequest> requests = {{cameras[0], 128, 96, true}, {cameras[0], 64, 48, true}};
+    const auto images = test::renderFrames(session->renderer(), requests, 2);
+    REQUIRE(images.size() == 2);
+    CHECK(images[0].width == 128);
+    CHECK(images[1].width == 64);
+    CHECK(images[1].height == 48);
+    CHECK(images[1].rgba.size() == 64u * 48u * 4u);
+    CHECK(session->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("every shared glTF sample loads and renders with zero validation messages") {
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(LANTERN_SAMPLES_DIR)) {
+        if (entry.is_directory()) names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    REQUIRE(names.size() >= 5);
+    for (const auto& name : names) {
+        CAPTURE(name);
+        auto session = makeSession(test::sessionDesc(test::samplePath(name), 2, 96, 64));
+        const auto& scene = session->scene();
+        const auto images = test::renderFrames(
+            session->renderer(),
+            test::requestsFor(render::orbitCameras(scene.bounds_min, scene.bounds_max, 2), 96, 64));
+        REQUIRE(images.size() == 2);
+        // Something was drawn: the image is not the bare sky everywhere.
+        std::set<uint32_t> colours;
+        for (size_t p = 0; p < images[0].rgba.size(); p += 4) {
+            colours.insert(uint32_t(images[0].rgba[p]) << 16 | uint32_t(images[0].rgba[p + 1]) << 8 |
+                           images[0].rgba[p + 2]);
+        }
+        CHECK(colours.size() > 50);
+        CHECK(session->device().validationMessageCount() == 0);
+    }
+}
+
+TEST_CASE("the program does not link libvulkan and says so clearly without a loader") {
+    const auto elf = test::runProgram("readelf -d " + test::lanternProgram());
+    REQUIRE(elf.exit_code == 0);
+    CHECK(elf.output.find("NEEDED") != std::string::npos);
+    CHECK(elf.output.find("libvulkan") == std::string::npos);
+    const auto help = test::runProgram("LANTERN_VULKAN_LOADER=/nonexistent/libvulkan.so.1 " +
+                                       test::lanternProgram() + " --help");
+    CHECK(help.exit_code == 0);
+    const auto caps = test::runProgram("LANTERN_VULKAN_LOADER=/nonexistent/libvulkan.so.1 " +
+                                       test::lanternProgram() + " caps");
+    CHECK(caps.exit_code == 1);
+    CHECK(caps.output.find("no Vulkan loader") != std::string::npos);
+    CHECK(caps.output.find("/nonexistent/libvulkan.so.1") != std::string::npos);
+}
+
+TEST_CASE("lantern caps --json has the tier-deciding fields") {
+    const auto caps = test::runProgram(test::lanternProgram() + " caps --json");
+    REQUIRE(caps.exit_code == 0);
+    const auto json = nlohmann::json::parse(caps.output.substr(caps.output.find('{')));
+    CHECK(json["schema"] == "lantern.caps/1");
+    CHECK(json["chosen_tier"] == "raster");
+    REQUIRE(json["devices"].size() >= 1);
+    const auto& d = json["devices"][0];
+    for (const char* key : {"name", "type", "vendor_id", "driver_name", "driver_version", "api_version",
+                            "memory_heaps", "max_image_dimension_2d", "features", "tiers"}) {
+        CHECK_MESSAGE(d.contains(key), key);
+    }
+    for (const char* key : {"dynamic_rendering", "synchronization2", "buffer_device_address",
+                            "descriptor_indexing", "timestamps", "acceleration_structure", "ray_query",
+                            "ray_tracing_pipeline", "invocation_reorder"}) {
+        CHECK_MESSAGE(d["features"].contains(key), key);
+    }
+    CHECK(d["tiers"].size() == 4);
+}
+
+TEST_CASE("lantern render: bad input ends with a clear message and a non-zero exit") {
+    const std::string exe = test::lanternProgram();
+    auto missing = test::runProgram(exe + " render --scene /nonexistent/scene.gltf --out /tmp");
+    CHECK(missing.exit_code != 0);
+    CHECK(missing.output.find("/nonexistent/scene.gltf") != std::string::npos);
+    auto size = test::runProgram(exe + " render --size 12xfoo");
+    CHECK(size.exit_code == 2);
+    CHECK(size.output.find("--size '12xfoo'") != std::string::npos);
+    auto camera = test::runProgram(exe + " render --camera 1,2,3");
+    CHECK(camera.exit_code == 2);
+    CHECK(camera.output.find("--camera '1,2,3'") != std::string::npos);
+    auto unknown = test::runProgram(exe + " render --bogus");
+    CHECK(unknown.exit_code == 2);
+    CHECK(unknown.output.find("unknown argument '--bogus'") != std::string::npos);
+}
