@@ -15,7 +15,7 @@ namespace {
 
 constexpr uint32_t kWidth = 320;
 constexpr uint32_t kHeight = 180;
-const GoldenTolerance kTolerance{1.5, 0.005, 8};
+const GoldenTolerance kTolerance{1.0, 0.003, 8};
 
 std::filesystem::path goldenPath(const std::string& name) {
     return std::filesystem::path(LANTERN_SOURCE_DIR) / "tests" / "golden" / (name + ".png");
