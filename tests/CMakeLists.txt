@@ -12,3 +12,8 @@ add_dependencies(lantern_tests lantern)
 doctest_discover_tests(lantern_tests
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
   PROPERTIES ENVIRONMENT "LANTERN_VALIDATION=1")
+# ScenegenTest runs the generator binary from ${CMAKE_BINARY_DIR}/tools.
+if(TARGET lantern_scenegen)
+  add_dependencies(lantern_tests lantern_scenegen)
+endif()
+target_link_libraries(lantern_tests PRIVATE nlohmann_json::nlohmann_json glm::glm)
