@@ -31,7 +31,8 @@ Image8 renderSample(const std::string& model, uint32_t mutations, uint32_t* vali
     REQUIRE_MESSAGE(session.ok(), (session.ok() ? "" : session.error()));
     const auto& scene = (*session)->scene();
     const auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, 1);
-    auto images = test::renderFrames((*session)->renderer(), test::requestsFor(cameras, kWidth, kHeight));
+    auto images =
+        test::renderFrames((*session)->renderer(), test::requestsFor(cameras, kWidth, kHeight));
     *validation_messages = (*session)->device().validationMessageCount();
     return images.at(0);
 }
@@ -58,11 +59,21 @@ void checkMutationFails(const std::string& model, uint32_t mutation) {
 
 }  // namespace
 
-TEST_CASE("golden: DamagedHelmet") { checkSample("DamagedHelmet"); }
-TEST_CASE("golden: NormalTangentTest") { checkSample("NormalTangentTest"); }
-TEST_CASE("golden: AlphaBlendModeTest") { checkSample("AlphaBlendModeTest"); }
-TEST_CASE("golden: TextureCoordinateTest") { checkSample("TextureCoordinateTest"); }
-TEST_CASE("golden: MetalRoughSpheresNoTextures") { checkSample("MetalRoughSpheresNoTextures"); }
+TEST_CASE("golden: DamagedHelmet") {
+    checkSample("DamagedHelmet");
+}
+TEST_CASE("golden: NormalTangentTest") {
+    checkSample("NormalTangentTest");
+}
+TEST_CASE("golden: AlphaBlendModeTest") {
+    checkSample("AlphaBlendModeTest");
+}
+TEST_CASE("golden: TextureCoordinateTest") {
+    checkSample("TextureCoordinateTest");
+}
+TEST_CASE("golden: MetalRoughSpheresNoTextures") {
+    checkSample("MetalRoughSpheresNoTextures");
+}
 
 TEST_CASE("golden metric bites: no Fresnel fails MetalRoughSpheresNoTextures") {
     checkMutationFails("MetalRoughSpheresNoTextures", LANTERN_MUTATE_NO_FRESNEL);

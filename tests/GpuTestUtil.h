@@ -83,6 +83,8 @@ inline ProcessResult runProgram(const std::string& command) {
     return r;
 }
 
-inline std::string lanternProgram() { return std::string(LANTERN_BINARY_DIR) + "/lantern"; }
+inline std::string lanternProgram() {
+    return std::string(LANTERN_BINARY_DIR) + "/lantern";
+}
 
 }  // namespace lantern::test

@@ -53,7 +53,8 @@ TEST_CASE("N views in one frame equal N single-view renders, and the views diffe
     const auto together = test::renderFrames(session->renderer(), test::requestsFor(cameras, w, h));
     REQUIRE(together.size() == n);
     for (uint32_t i = 0; i < n; ++i) {
-        const auto alone = test::renderFrames(session->renderer(), test::requestsFor({cameras[i]}, w, h));
+        const auto alone =
+            test::renderFrames(session->renderer(), test::requestsFor({cameras[i]}, w, h));
         REQUIRE(alone.size() == 1);
         const CompareResult diff = compareImages(alone[0], together[i], 0);
         CHECK_MESSAGE(diff.max_diff == 0, "view " << i << " differs from its single-view render");
@@ -71,7 +72,8 @@ TEST_CASE("a smaller view renders into a sub-rectangle of the largest target") {
     auto session = makeSession(test::sessionDesc(test::samplePath("BoxTextured"), 2, 128, 96));
     const auto& scene = session->scene();
     auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, 1);
-    std::vector<render::ViewRequest> requests = {{cameras[0], 128, 96, true}, {cameras[0], 64, 48, true}};
+    std::vector<render::ViewRequest> requests = {{cameras[0], 128, 96, true},
+                                                 {cameras[0], 64, 48, true}};
     const auto images = test::renderFrames(session->renderer(), requests, 2);
     REQUIRE(images.size() == 2);
     CHECK(images[0].width == 128);
@@ -99,8 +101,8 @@ TEST_CASE("every shared glTF sample loads and renders with zero validation messa
         // Something was drawn: the image is not the bare sky everywhere.
         std::set<uint32_t> colours;
         for (size_t p = 0; p < images[0].rgba.size(); p += 4) {
-            colours.insert(uint32_t(images[0].rgba[p]) << 16 | uint32_t(images[0].rgba[p + 1]) << 8 |
-                           images[0].rgba[p + 2]);
+            colours.insert(uint32_t(images[0].rgba[p]) << 16 |
+                           uint32_t(images[0].rgba[p + 1]) << 8 | images[0].rgba[p + 2]);
         }
         CHECK(colours.size() > 50);
         CHECK(session->device().validationMessageCount() == 0);
@@ -130,13 +132,14 @@ TEST_CASE("lantern caps --json has the tier-deciding fields") {
     CHECK(json["chosen_tier"] == "raster");
     REQUIRE(json["devices"].size() >= 1);
     const auto& d = json["devices"][0];
-    for (const char* key : {"name", "type", "vendor_id", "driver_name", "driver_version", "api_version",
-                            "memory_heaps", "max_image_dimension_2d", "features", "tiers"}) {
+    for (const char* key :
+         {"name", "type", "vendor_id", "driver_name", "driver_version", "api_version",
+          "memory_heaps", "max_image_dimension_2d", "features", "tiers"}) {
         CHECK_MESSAGE(d.contains(key), key);
     }
     for (const char* key : {"dynamic_rendering", "synchronization2", "buffer_device_address",
-                            "descriptor_indexing", "timestamps", "acceleration_structure", "ray_query",
-                            "ray_tracing_pipeline", "invocation_reorder"}) {
+                            "descriptor_indexing", "timestamps", "acceleration_structure",
+                            "ray_query", "ray_tracing_pipeline", "invocation_reorder"}) {
         CHECK_MESSAGE(d["features"].contains(key), key);
     }
     CHECK(d["tiers"].size() == 4);

@@ -11,6 +11,7 @@ exe="$build_dir/lantern"
 rm -rf "$out"
 mkdir -p "$out/bin" "$out/lib"
 cp "$exe" "$out/bin/lantern"
+strip --strip-debug "$out/bin/lantern"
 if [ -d "$build_dir/content" ]; then cp -r "$build_dir/content" "$out/bin/content"; fi
 # glibc's own libraries stay: the target's glibc must match its loader.
 skip='^(linux-vdso|ld-linux|libc\.so|libm\.so|libdl\.so|libpthread\.so|librt\.so|libresolv\.so)'

@@ -43,7 +43,8 @@ std::vector<std::string> Args::values(const std::string& name) {
     return out;
 }
 
-Result<uint32_t> Args::number(const std::string& name, uint32_t fallback, uint32_t lo, uint32_t hi) {
+Result<uint32_t> Args::number(const std::string& name, uint32_t fallback, uint32_t lo,
+                              uint32_t hi) {
     auto text = value(name);
     if (!text) return fallback;
     uint32_t v = 0;

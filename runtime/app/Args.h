@@ -13,7 +13,7 @@ namespace lantern::app {
 class Args {
 public:
     Args(int argc, char** argv, int first);
-    bool flag(const std::string& name);  // --name present (consumed)
+    bool flag(const std::string& name);                         // --name present (consumed)
     std::optional<std::string> value(const std::string& name);  // --name VALUE
     std::vector<std::string> values(const std::string& name);   // repeated --name VALUE
     Result<uint32_t> number(const std::string& name, uint32_t fallback, uint32_t lo, uint32_t hi);

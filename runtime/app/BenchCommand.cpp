@@ -32,7 +32,8 @@ struct Case {
 };
 
 json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
-    auto cameras = render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
+    auto cameras =
+        render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
     std::vector<render::ViewRequest> requests;
     for (const auto& cam : cameras) requests.push_back({cam, c.size.width, c.size.height, true});
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
@@ -61,7 +62,8 @@ json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t wa
         const auto now = std::chrono::steady_clock::now();
         // Steady state: render() returns once the slot two frames back is free, so
         // the time between returns is the host's frame time.
-        if (i >= warmup) host_ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+        if (i >= warmup)
+            host_ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
         last = now;
     }
     renderer.flush(collect);
@@ -95,8 +97,9 @@ int benchCommand(int argc, char** argv) {
     if (!frames || !done || !render_bench) {
         std::fprintf(stderr, "lantern bench: %s\n",
                      !frames ? frames.error().c_str()
-                     : !done ? done.error().c_str()
-                             : "which bench? --render (more arrive with the game and streaming work)");
+                     : !done
+                         ? done.error().c_str()
+                         : "which bench? --render (more arrive with the game and streaming work)");
         return 2;
     }
     const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
@@ -119,12 +122,15 @@ int benchCommand(int argc, char** argv) {
             if (views == 1) first = r;
             const double one = first["host_frame_ms_median"].get<double>();
             const double t = r["host_frame_ms_median"].get<double>();
-            r["marginal_view_cost_ratio"] = views == 1 || one <= 0 ? 1.0 : (t - one) / (views - 1) / one;
+            r["marginal_view_cost_ratio"] =
+                views == 1 || one <= 0 ? 1.0 : (t - one) / (views - 1) / one;
             results.push_back(r);
             if (!as_json) {
-                std::printf("%ux%u %u view(s): host %.2f ms, GPU %.2f ms, marginal view %.2fx of the first\n",
-                            size.width, size.height, views, t, r["gpu_frame_ms_median"].get<double>(),
-                            r["marginal_view_cost_ratio"].get<double>());
+                std::printf(
+                    "%ux%u %u view(s): host %.2f ms, GPU %.2f ms, marginal view %.2fx of the "
+                    "first\n",
+                    size.width, size.height, views, t, r["gpu_frame_ms_median"].get<double>(),
+                    r["marginal_view_cost_ratio"].get<double>());
             }
         }
     }

@@ -38,16 +38,23 @@ const char* vendorName(uint32_t id) {
 json tiers(const vk::PhysicalDeviceInfo& d) {
     const std::string raster = d.rasterBlocker();
     std::string rt;
-    if (!raster.empty()) rt = "raster is not possible: " + raster;
-    else if (!d.acceleration_structure) rt = "no VK_KHR_acceleration_structure";
-    else if (!d.ray_query && !d.ray_tracing_pipeline) rt = "neither ray queries nor an RT pipeline";
+    if (!raster.empty())
+        rt = "raster is not possible: " + raster;
+    else if (!d.acceleration_structure)
+        rt = "no VK_KHR_acceleration_structure";
+    else if (!d.ray_query && !d.ray_tracing_pipeline)
+        rt = "neither ray queries nor an RT pipeline";
     json list = json::array();
     auto add = [&](const char* name, const std::string& blocker, const char* ok_reason) {
-        list.push_back({{"tier", name}, {"possible", blocker.empty()},
+        list.push_back({{"tier", name},
+                        {"possible", blocker.empty()},
                         {"reason", blocker.empty() ? ok_reason : blocker}});
     };
-    add("raster", raster, "Vulkan 1.3 with dynamic rendering, synchronization2, descriptor indexing");
-    add("rt-shadows", rt, d.ray_query ? "acceleration structures + ray query" : "acceleration structures + RT pipeline");
+    add("raster", raster,
+        "Vulkan 1.3 with dynamic rendering, synchronization2, descriptor indexing");
+    add("rt-shadows", rt,
+        d.ray_query ? "acceleration structures + ray query"
+                    : "acceleration structures + RT pipeline");
     add("restir-di", rt, "as rt-shadows");
     add("restir-gi", rt, "as rt-shadows");
     return list;
@@ -97,8 +104,10 @@ void printText(const json& caps) {
                     d["name"].get<std::string>().c_str(), d["type"].get<std::string>().c_str(),
                     d["vendor"].get<std::string>().c_str());
         std::printf("    driver %s %s (%s), Vulkan %s, max image %u\n",
-                    d["driver_name"].get<std::string>().c_str(), d["driver_version"].get<std::string>().c_str(),
-                    d["driver_info"].get<std::string>().c_str(), d["api_version"].get<std::string>().c_str(),
+                    d["driver_name"].get<std::string>().c_str(),
+                    d["driver_version"].get<std::string>().c_str(),
+                    d["driver_info"].get<std::string>().c_str(),
+                    d["api_version"].get<std::string>().c_str(),
                     d["max_image_dimension_2d"].get<uint32_t>());
         for (const auto& h : d["memory_heaps"]) {
             std::printf("    heap %llu MiB%s\n", h["size_mib"].get<unsigned long long>(),
@@ -107,7 +116,8 @@ void printText(const json& caps) {
         const auto& f = d["features"];
         std::printf("    features:");
         for (auto it = f.begin(); it != f.end(); ++it) {
-            if (it.value().is_boolean()) std::printf(" %s=%s", it.key().c_str(), it.value().get<bool>() ? "yes" : "no");
+            if (it.value().is_boolean())
+                std::printf(" %s=%s", it.key().c_str(), it.value().get<bool>() ? "yes" : "no");
         }
         std::printf("\n    timestamps: period %.3f ns, compute+graphics %s, %u valid bits\n",
                     f["timestamps"]["period_ns"].get<double>(),
@@ -133,7 +143,8 @@ int capsCommand(int argc, char** argv) {
     desc.quiet = true;
     auto index = args.number("--device", UINT32_MAX, 0, UINT32_MAX);
     if (auto done = args.finish(); !done || !index) {
-        std::fprintf(stderr, "lantern caps: %s\n", !index ? index.error().c_str() : done.error().c_str());
+        std::fprintf(stderr, "lantern caps: %s\n",
+                     !index ? index.error().c_str() : done.error().c_str());
         return 2;
     }
     desc.device_index = *index == UINT32_MAX ? -1 : static_cast<int>(*index);
@@ -153,8 +164,10 @@ int capsCommand(int argc, char** argv) {
                   "until then every host renders raster"}};
     caps["devices"] = json::array();
     for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
-    if (as_json) std::cout << caps.dump(2) << "\n";
-    else printText(caps);
+    if (as_json)
+        std::cout << caps.dump(2) << "\n";
+    else
+        printText(caps);
     return 0;
 }
 

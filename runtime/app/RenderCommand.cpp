@@ -35,7 +35,8 @@ int runRender(RenderOptions& options, const char* who) {
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
     if (ec) {
-        std::fprintf(stderr, "%s: --out %s: %s\n", who, options.out_dir.c_str(), ec.message().c_str());
+        std::fprintf(stderr, "%s: --out %s: %s\n", who, options.out_dir.c_str(),
+                     ec.message().c_str());
         return 1;
     }
     render::CompletedFrame last;
@@ -92,11 +93,13 @@ int demoCommand(int argc, char** argv) {
         std::fprintf(stderr, "lantern demo: %s\n", options.error().c_str());
         return 2;
     }
-    std::printf("lantern demo: rendering %s from %u cameras headless (thin peers and the\n"
-                "multi-peer session arrive with the streaming work)\n",
-                options->session.scene.c_str(), options->views);
+    std::printf(
+        "lantern demo: rendering %s from %u cameras headless (thin peers and the\n"
+        "multi-peer session arrive with the streaming work)\n",
+        options->session.scene.c_str(), options->views);
     const int rc = runRender(*options, "lantern demo");
-    if (rc == 0) std::printf("images are in %s\n", std::filesystem::absolute(options->out_dir).c_str());
+    if (rc == 0)
+        std::printf("images are in %s\n", std::filesystem::absolute(options->out_dir).c_str());
     return rc;
 }
 

@@ -26,9 +26,12 @@ Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
         session.device.device_index = static_cast<int>(index);
     }
     for (const auto& m : args.values("--mutate")) {
-        if (m == "no-fresnel") session.renderer.mutation_flags |= LANTERN_MUTATE_NO_FRESNEL;
-        else if (m == "no-normal-map") session.renderer.mutation_flags |= LANTERN_MUTATE_NO_NORMAL_MAP;
-        else return makeError("--mutate '" + m + "': expected no-fresnel or no-normal-map");
+        if (m == "no-fresnel")
+            session.renderer.mutation_flags |= LANTERN_MUTATE_NO_FRESNEL;
+        else if (m == "no-normal-map")
+            session.renderer.mutation_flags |= LANTERN_MUTATE_NO_NORMAL_MAP;
+        else
+            return makeError("--mutate '" + m + "': expected no-fresnel or no-normal-map");
     }
     if (auto exposure = args.value("--exposure")) {
         try {

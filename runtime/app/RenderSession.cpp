@@ -32,7 +32,8 @@ Result<std::unique_ptr<RenderSession>> RenderSession::create(const RenderSession
     if (desc.renderer.max_width > limits.max_image_dimension_2d ||
         desc.renderer.max_height > limits.max_image_dimension_2d) {
         return makeError("--size: " + std::to_string(desc.renderer.max_width) + "x" +
-                         std::to_string(desc.renderer.max_height) + " exceeds the device's largest image (" +
+                         std::to_string(desc.renderer.max_height) +
+                         " exceeds the device's largest image (" +
                          std::to_string(limits.max_image_dimension_2d) + ")");
     }
     s->m_commands = std::make_unique<vk::ImmediateCommands>(*s->m_device);

@@ -62,6 +62,8 @@ private:
     std::optional<std::string> m_error;
 };
 
-inline Error makeError(std::string message) { return Error{std::move(message)}; }
+inline Error makeError(std::string message) {
+    return Error{std::move(message)};
+}
 
 }  // namespace lantern

@@ -16,8 +16,8 @@ glm::mat4 viewMatrix(const Camera& camera) {
 }
 
 glm::mat4 projectionMatrix(const Camera& camera, float aspect) {
-    glm::mat4 proj = glm::perspective(glm::radians(camera.yfov_degrees), aspect, camera.znear,
-                                      camera.zfar);
+    glm::mat4 proj =
+        glm::perspective(glm::radians(camera.yfov_degrees), aspect, camera.znear, camera.zfar);
     proj[1][1] *= -1.0f;
     return proj;
 }

@@ -25,8 +25,8 @@ bool sphereTiles(const glm::vec3& center_view, float radius, const glm::mat4& pr
     }
     glm::vec2 lo(1e9f), hi(-1e9f);
     for (int i = 0; i < 8; ++i) {
-        glm::vec3 corner = center_view + radius * glm::vec3((i & 1) ? 1 : -1, (i & 2) ? 1 : -1,
-                                                            (i & 4) ? 1 : -1);
+        glm::vec3 corner =
+            center_view + radius * glm::vec3((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
         corner.z = std::min(corner.z, -1e-3f);
         glm::vec4 clip = proj * glm::vec4(corner, 1.0f);
         glm::vec2 ndc = glm::vec2(clip) / clip.w;
@@ -45,8 +45,12 @@ bool sphereTiles(const glm::vec3& center_view, float radius, const glm::mat4& pr
 
 }  // namespace
 
-uint32_t tilesAcross(uint32_t width) { return (width + kTile - 1) / kTile; }
-uint32_t tilesDown(uint32_t height) { return (height + kTile - 1) / kTile; }
+uint32_t tilesAcross(uint32_t width) {
+    return (width + kTile - 1) / kTile;
+}
+uint32_t tilesDown(uint32_t height) {
+    return (height + kTile - 1) / kTile;
+}
 uint32_t tileWords(uint32_t width, uint32_t height) {
     return tilesAcross(width) * tilesDown(height) * kStride;
 }
@@ -57,7 +61,8 @@ void cullLights(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
     const uint32_t tile_count = across * tilesDown(height);
     for (uint32_t t = 0; t < tile_count; ++t) out[t * kStride] = 0;
     for (uint32_t i = 0; i < lights.size(); ++i) {
-        const glm::vec3 center = glm::vec3(view * glm::vec4(glm::vec3(lights[i].position_range), 1.0f));
+        const glm::vec3 center =
+            glm::vec3(view * glm::vec4(glm::vec3(lights[i].position_range), 1.0f));
         TileRect r;
         if (!sphereTiles(center, lights[i].position_range.w, proj, width, height, &r)) continue;
         for (uint32_t y = r.y0; y <= r.y1; ++y) {

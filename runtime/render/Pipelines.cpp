@@ -10,9 +10,9 @@ namespace lantern::render {
 
 namespace {
 
-VkPipelineVertexInputStateCreateInfo sceneVertexInput(VkVertexInputBindingDescription& binding,
-                                                      std::vector<VkVertexInputAttributeDescription>& attrs,
-                                                      bool position_uv_only) {
+VkPipelineVertexInputStateCreateInfo sceneVertexInput(
+    VkVertexInputBindingDescription& binding, std::vector<VkVertexInputAttributeDescription>& attrs,
+    bool position_uv_only) {
     binding = {0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
     attrs = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
@@ -23,7 +23,8 @@ VkPipelineVertexInputStateCreateInfo sceneVertexInput(VkVertexInputBindingDescri
         {5, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(Vertex, color)},
     };
     if (position_uv_only) attrs = {attrs[0], attrs[3], attrs[4]};
-    VkPipelineVertexInputStateCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineVertexInputStateCreateInfo info{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     info.vertexBindingDescriptionCount = 1;
     info.pVertexBindingDescriptions = &binding;
     info.vertexAttributeDescriptionCount = static_cast<uint32_t>(attrs.size());
@@ -34,13 +35,13 @@ VkPipelineVertexInputStateCreateInfo sceneVertexInput(VkVertexInputBindingDescri
 }  // namespace
 
 vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc) {
-    vk::Owned<VkShaderModule> vs(device, vk::createShaderModule(device, desc.vertex.code,
-                                                                desc.vertex.size_bytes));
-    vk::Owned<VkShaderModule> fs(device, vk::createShaderModule(device, desc.fragment.code,
-                                                                desc.fragment.size_bytes));
+    vk::Owned<VkShaderModule> vs(
+        device, vk::createShaderModule(device, desc.vertex.code, desc.vertex.size_bytes));
+    vk::Owned<VkShaderModule> fs(
+        device, vk::createShaderModule(device, desc.fragment.code, desc.fragment.size_bytes));
     VkPipelineShaderStageCreateInfo stages[2] = {
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT,
-         vs.get(), "main", nullptr},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0,
+         VK_SHADER_STAGE_VERTEX_BIT, vs.get(), "main", nullptr},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0,
          VK_SHADER_STAGE_FRAGMENT_BIT, fs.get(), "main", nullptr},
     };
@@ -52,7 +53,8 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     VkPipelineInputAssemblyStateCreateInfo assembly{
         VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    VkPipelineViewportStateCreateInfo viewport{
+        VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
     viewport.viewportCount = 1;
     viewport.scissorCount = 1;
     VkPipelineRasterizationStateCreateInfo raster{
@@ -90,7 +92,8 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     std::vector<VkDynamicState> dynamic = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
                                            VK_DYNAMIC_STATE_CULL_MODE};
     if (desc.depth_bias) dynamic.push_back(VK_DYNAMIC_STATE_DEPTH_BIAS);
-    VkPipelineDynamicStateCreateInfo dynamic_state{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    VkPipelineDynamicStateCreateInfo dynamic_state{
+        VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dynamic_state.dynamicStateCount = static_cast<uint32_t>(dynamic.size());
     dynamic_state.pDynamicStates = dynamic.data();
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};

@@ -19,7 +19,7 @@ struct GraphicsPipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     ShaderCode vertex;
     ShaderCode fragment;
-    bool scene_vertices = true;  // the Vertex layout of SceneData; false: no vertex input
+    bool scene_vertices = true;     // the Vertex layout of SceneData; false: no vertex input
     bool position_uv_only = false;  // only position and UVs (depth passes read no more)
     VkFormat color_format = VK_FORMAT_UNDEFINED;  // UNDEFINED: depth-only
     VkFormat depth_format = VK_FORMAT_UNDEFINED;
@@ -33,5 +33,7 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
 
 }  // namespace lantern::render
 
-#define LANTERN_SHADER(ident) \
-    ::lantern::render::ShaderCode { ident, sizeof(ident) }
+#define LANTERN_SHADER(ident)       \
+    ::lantern::render::ShaderCode { \
+        ident, sizeof(ident)        \
+    }

@@ -35,7 +35,11 @@ VkDescriptorSetLayoutBinding binding(uint32_t index, VkDescriptorType type, uint
 Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
                    const EnvironmentGpu& environment, const SceneLighting& lighting,
                    const RendererDesc& desc)
-    : m_device(device), m_scene(scene), m_environment(environment), m_lighting(lighting), m_desc(desc) {
+    : m_device(device),
+      m_scene(scene),
+      m_environment(environment),
+      m_lighting(lighting),
+      m_desc(desc) {
     m_queries_per_frame = 2 + 6 * m_desc.max_views;
     createLayouts();
     createPipelines();
@@ -44,7 +48,9 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
     writeDescriptors();
 }
 
-Renderer::~Renderer() { vkDeviceWaitIdle(m_device.handle()); }
+Renderer::~Renderer() {
+    vkDeviceWaitIdle(m_device.handle());
+}
 
 void Renderer::createLayouts() {
     const VkDevice dev = m_device.handle();
@@ -68,8 +74,9 @@ void Renderer::createLayouts() {
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
     m_scene_layout = {dev, layout};
 
-    const VkDescriptorSetLayoutBinding tonemap_binding = binding(
-        0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS, VK_SHADER_STAGE_FRAGMENT_BIT);
+    const VkDescriptorSetLayoutBinding tonemap_binding =
+        binding(0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
+                VK_SHADER_STAGE_FRAGMENT_BIT);
     const VkDescriptorBindingFlags partially_bound = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
     VkDescriptorSetLayoutBindingFlagsCreateInfo flags{
         VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
@@ -154,26 +161,31 @@ void Renderer::createTargets() {
     clamp.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     m_linear_clamp = vk::Sampler(m_device, clamp);
 
-    vk::ImageDesc shadow{m_desc.shadow_size, m_desc.shadow_size, 1, kDepthFormat,
+    vk::ImageDesc shadow{m_desc.shadow_size,
+                         m_desc.shadow_size,
+                         1,
+                         kDepthFormat,
                          VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                          VK_IMAGE_ASPECT_DEPTH_BIT};
     m_shadow_map = vk::Image(m_device, shadow);
     const uint32_t w = m_desc.max_width, h = m_desc.max_height;
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
         ViewTargets t;
-        t.hdr = vk::Image(m_device, {w, h, 1, kHdrFormat,
-                                     VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
-                                     VK_IMAGE_ASPECT_COLOR_BIT});
-        t.depth = vk::Image(m_device, {w, h, 1, kDepthFormat,
-                                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                                       VK_IMAGE_ASPECT_DEPTH_BIT});
-        t.ldr = vk::Image(m_device, {w, h, 1, kLdrFormat,
-                                     VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                                     VK_IMAGE_ASPECT_COLOR_BIT});
+        t.hdr =
+            vk::Image(m_device, {w, h, 1, kHdrFormat,
+                                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                                 VK_IMAGE_ASPECT_COLOR_BIT});
+        t.depth =
+            vk::Image(m_device, {w, h, 1, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                 VK_IMAGE_ASPECT_DEPTH_BIT});
+        t.ldr = vk::Image(m_device,
+                          {w, h, 1, kLdrFormat,
+                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                           VK_IMAGE_ASPECT_COLOR_BIT});
         for (uint32_t r = 0; r < m_desc.readback_ring; ++r) {
-            t.readback.emplace_back(m_device, vk::BufferDesc{VkDeviceSize(w) * h * 4,
-                                                             VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                                             vk::MemoryUse::Readback});
+            t.readback.emplace_back(
+                m_device, vk::BufferDesc{VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                         vk::MemoryUse::Readback});
         }
         m_targets.push_back(std::move(t));
     }
@@ -182,7 +194,8 @@ void Renderer::createTargets() {
 void Renderer::createFrameSlots() {
     const VkDevice dev = m_device.handle();
     const size_t light_count = std::max<size_t>(m_lighting.lights.size(), 1);
-    const size_t tile_words = size_t(tileWords(m_desc.max_width, m_desc.max_height)) * m_desc.max_views;
+    const size_t tile_words =
+        size_t(tileWords(m_desc.max_width, m_desc.max_height)) * m_desc.max_views;
     for (FrameSlot& slot : m_slots) {
         VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         pool.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
@@ -205,14 +218,18 @@ void Renderer::createFrameSlots() {
         VkQueryPool query_pool = VK_NULL_HANDLE;
         VK_CHECK(vkCreateQueryPool(dev, &query, nullptr, &query_pool));
         slot.queries = {dev, query_pool};
-        slot.frame_ubo = vk::Buffer(m_device, {sizeof(gpu::FrameGpu), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                                               vk::MemoryUse::Upload});
-        slot.views = vk::Buffer(m_device, {sizeof(gpu::ViewGpu) * m_desc.max_views,
-                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
-        slot.lights = vk::Buffer(m_device, {sizeof(gpu::LightGpu) * light_count,
-                                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
-        slot.tiles = vk::Buffer(m_device, {sizeof(uint32_t) * tile_words,
-                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.frame_ubo = vk::Buffer(
+            m_device,
+            {sizeof(gpu::FrameGpu), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.views =
+            vk::Buffer(m_device, {sizeof(gpu::ViewGpu) * m_desc.max_views,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.lights =
+            vk::Buffer(m_device, {sizeof(gpu::LightGpu) * light_count,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.tiles =
+            vk::Buffer(m_device, {sizeof(uint32_t) * tile_words, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                  vk::MemoryUse::Upload});
     }
 }
 
@@ -251,10 +268,12 @@ void Renderer::writeDescriptors() {
     for (FrameSlot& slot : m_slots) {
         VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &slot.set));
         const VkDescriptorBufferInfo buffers[] = {
-            {slot.frame_ubo.handle(), 0, VK_WHOLE_SIZE}, {slot.views.handle(), 0, VK_WHOLE_SIZE},
+            {slot.frame_ubo.handle(), 0, VK_WHOLE_SIZE},
+            {slot.views.handle(), 0, VK_WHOLE_SIZE},
             {m_scene.instanceBuffer().handle(), 0, VK_WHOLE_SIZE},
             {m_scene.materialBuffer().handle(), 0, VK_WHOLE_SIZE},
-            {slot.lights.handle(), 0, VK_WHOLE_SIZE}, {slot.tiles.handle(), 0, VK_WHOLE_SIZE},
+            {slot.lights.handle(), 0, VK_WHOLE_SIZE},
+            {slot.tiles.handle(), 0, VK_WHOLE_SIZE},
         };
         std::vector<VkWriteDescriptorSet> writes;
         for (uint32_t b = 0; b < 6; ++b) {
@@ -262,7 +281,8 @@ void Renderer::writeDescriptors() {
             w.dstSet = slot.set;
             w.dstBinding = b;
             w.descriptorCount = 1;
-            w.descriptorType = b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            w.descriptorType =
+                b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
             w.pBufferInfo = &buffers[b];
             writes.push_back(w);
         }
@@ -276,7 +296,8 @@ void Renderer::writeDescriptors() {
             w.pImageInfo = images[b - 6];
             writes.push_back(w);
         }
-        vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+        vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0,
+                               nullptr);
     }
 
     const VkDescriptorSetLayout tonemap_layout = m_tonemap_layout.get();
@@ -284,7 +305,8 @@ void Renderer::writeDescriptors() {
     VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &m_tonemap_set));
     std::vector<VkDescriptorImageInfo> hdr;
     for (const auto& t : m_targets) {
-        hdr.push_back({m_linear_clamp.handle(), t.hdr.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+        hdr.push_back(
+            {m_linear_clamp.handle(), t.hdr.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
     }
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = m_tonemap_set;

@@ -116,9 +116,12 @@ private:
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views);
     void record(FrameSlot& slot, std::span<const ViewRequest> views);
     void recordShadow(VkCommandBuffer cmd, FrameSlot& slot);
-    void recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view, const ViewRequest& request);
-    void recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view, const ViewRequest& request);
-    void recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view, const ViewRequest& request);
+    void recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                    const ViewRequest& request);
+    void recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                       const ViewRequest& request);
+    void recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                        const ViewRequest& request);
     void drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow);
 
     const vk::Device& m_device;

@@ -21,7 +21,9 @@ namespace {
 // Timestamp slots within a frame's query pool.
 constexpr uint32_t kShadowBegin = 0;
 constexpr uint32_t kShadowEnd = 1;
-uint32_t viewQuery(uint32_t view, uint32_t k) { return 2 + view * 6 + k; }
+uint32_t viewQuery(uint32_t view, uint32_t k) {
+    return 2 + view * 6 + k;
+}
 
 // An orthographic sun camera around the scene's bounding sphere: the same for every
 // view, so one shadow map serves them all and a view's image does not depend on
@@ -31,7 +33,8 @@ glm::mat4 sunViewProj(glm::vec3 bmin, glm::vec3 bmax, glm::vec3 to_sun, float* r
     const float radius = std::max(glm::length(bmax - bmin) * 0.5f, 1e-3f);
     glm::vec3 up = std::abs(to_sun.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
     const glm::mat4 view = glm::lookAt(center + to_sun * radius * 2.0f, center, up);
-    const glm::mat4 proj = glm::ortho(-radius, radius, -radius, radius, radius * 0.5f, radius * 3.5f);
+    const glm::mat4 proj =
+        glm::ortho(-radius, radius, -radius, radius, radius * 0.5f, radius * 3.5f);
     *radius_out = radius;
     return proj * view;
 }
@@ -56,7 +59,8 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     submit.pCommandBufferInfos = &cmd_info;
     VK_CHECK(vkQueueSubmit2(m_device.queue(), 1, &submit, slot.fence.get()));
     slot.pending = true;
-    m_last_record_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    m_last_record_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     slot.record_ms = m_last_record_ms;
     return slot.frame;
 }
@@ -113,16 +117,16 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
 
 void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views) {
     float radius = 1.0f;
-    m_shadow_view_proj = sunViewProj(m_scene.boundsMin(), m_scene.boundsMax(),
-                                     m_lighting.sun_direction, &radius);
+    m_shadow_view_proj =
+        sunViewProj(m_scene.boundsMin(), m_scene.boundsMax(), m_lighting.sun_direction, &radius);
     m_shadow_texel_world = 2.0f * radius / float(m_desc.shadow_size);
     gpu::FrameGpu frame{};
     frame.shadow_view_proj = m_shadow_view_proj;
     frame.sun_direction = glm::vec4(m_lighting.sun_direction, m_shadow_texel_world);
     frame.sun_radiance = glm::vec4(m_lighting.sun_radiance, m_desc.exposure);
     for (int i = 0; i < 9; ++i) frame.irradiance_sh[i] = m_environment.irradianceSh()[size_t(i)];
-    frame.env_params = glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale,
-                                 0.0005f, 0.0f);
+    frame.env_params =
+        glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale, 0.0005f, 0.0f);
     frame.counts = glm::uvec4(uint32_t(m_lighting.lights.size()), uint32_t(views.size()),
                               m_desc.mutation_flags, 0u);
     std::memcpy(slot.frame_ubo.mapped(), &frame, sizeof(frame));

@@ -13,7 +13,9 @@ namespace lantern::render {
 
 namespace {
 
-uint32_t viewQuery(uint32_t view, uint32_t k) { return 2 + view * 6 + k; }
+uint32_t viewQuery(uint32_t view, uint32_t k) {
+    return 2 + view * 6 + k;
+}
 
 void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
     const VkViewport viewport{0.0f, 0.0f, float(width), float(height), 0.0f, 1.0f};
@@ -65,8 +67,10 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
     // The previous frame's views sampled it; wait for them before overwriting.
     t.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
     t.src_access = VK_ACCESS_2_NONE;
-    t.dst_stage = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    t.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    t.dst_stage =
+        VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    t.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                   VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
     t.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
     vk::transition(cmd, t);
 
@@ -98,7 +102,8 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
 
 void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), viewQuery(v, 0));
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
+                         viewQuery(v, 0));
     vk::ImageTransition hdr;
     hdr.image = target.hdr.handle();
     hdr.range = target.hdr.range();
@@ -111,8 +116,10 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     depth.range = target.depth.range();
     depth.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
     depth.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    depth.dst_stage = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    depth.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    depth.dst_stage =
+        VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    depth.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                       VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
     depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
     const VkImageMemoryBarrier2 barriers[2] = {vk::toBarrier(hdr), vk::toBarrier(depth)};
     vk::imageBarriers(cmd, barriers, 2);
@@ -122,8 +129,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     depth_clear.depthStencil = {1.0f, 0};
     const VkRenderingAttachmentInfo color =
         attachment(target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, color_clear);
-    const VkRenderingAttachmentInfo depth_att =
-        attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_clear, false);
+    const VkRenderingAttachmentInfo depth_att = attachment(
+        target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_clear, false);
     VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
     info.renderArea = {{0, 0}, {r.width, r.height}};
     info.layerCount = 1;
@@ -136,7 +143,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_sky_pipeline.get());
     const gpu::DrawPush push{0, 0, v, 0};
     vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
-                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
+                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+                       &push);
     vkCmdDraw(cmd, 3, 1, 0, 0);
     drawScene(cmd, v, r.camera.eye, false);
     vkCmdEndRendering(cmd);
@@ -148,7 +156,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     hdr.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
     hdr.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     vk::transition(cmd, hdr);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), viewQuery(v, 1));
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
+                         viewQuery(v, 1));
 }
 
 void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow) {
@@ -167,7 +176,8 @@ void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& ey
             blended.push_back(&d);
             continue;
         }
-        const VkCullModeFlags want = shadow || d.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
+        const VkCullModeFlags want =
+            shadow || d.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
         if (want != cull) vkCmdSetCullMode(cmd, cull = want);
         issue(d);
     }
@@ -184,9 +194,11 @@ void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& ey
     }
 }
 
-void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
+void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
+                             const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), viewQuery(v, 2));
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
+                         viewQuery(v, 2));
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
@@ -207,8 +219,8 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, c
     setViewport(cmd, r.width, r.height);
     vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline.get());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(), 0,
-                            1, &m_tonemap_set, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(),
+                            0, 1, &m_tonemap_set, 0, nullptr);
     struct {
         uint32_t rect[4];
         float params[4];
@@ -220,12 +232,15 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, c
     // The scene set is bound again for the next view's draws.
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
                             1, &slot.set, 0, nullptr);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), viewQuery(v, 3));
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
+                         viewQuery(v, 3));
 }
 
-void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
+void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
+                              const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), viewQuery(v, 4));
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
+                         viewQuery(v, 4));
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
@@ -247,7 +262,8 @@ void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, 
         vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
     }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, slot.queries.get(), viewQuery(v, 5));
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, slot.queries.get(),
+                         viewQuery(v, 5));
 }
 
 }  // namespace lantern::render

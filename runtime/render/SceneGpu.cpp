@@ -10,7 +10,9 @@ namespace lantern::render {
 
 namespace {
 
-VkFilter toVk(Filter f) { return f == Filter::Nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR; }
+VkFilter toVk(Filter f) {
+    return f == Filter::Nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR;
+}
 
 VkSamplerAddressMode toVk(Wrap w) {
     switch (w) {
@@ -28,7 +30,7 @@ vk::SamplerDesc toVk(const SamplerData& s, float anisotropy) {
     d.mag_filter = toVk(s.mag_filter);
     d.min_filter = toVk(s.min_filter);
     d.mip_mode = s.mip_filter == MipFilter::Nearest ? VK_SAMPLER_MIPMAP_MODE_NEAREST
-                                                     : VK_SAMPLER_MIPMAP_MODE_LINEAR;
+                                                    : VK_SAMPLER_MIPMAP_MODE_LINEAR;
     d.max_lod = s.mip_filter == MipFilter::None ? 0.25f : VK_LOD_CLAMP_NONE;
     d.address_u = toVk(s.wrap_s);
     d.address_v = toVk(s.wrap_t);
@@ -49,12 +51,12 @@ SceneGpu::SceneGpu(const vk::Device& device, vk::ImmediateCommands& commands,
 
 void SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
                               const SceneData& scene) {
-    m_vertices = uploadBuffer(device, commands, scene.vertices.data(),
-                              scene.vertices.size() * sizeof(Vertex),
-                              VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    m_indices = uploadBuffer(device, commands, scene.indices.data(),
-                             scene.indices.size() * sizeof(uint32_t),
-                             VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    m_vertices =
+        uploadBuffer(device, commands, scene.vertices.data(),
+                     scene.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    m_indices =
+        uploadBuffer(device, commands, scene.indices.data(),
+                     scene.indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     std::vector<gpu::InstanceGpu> instances;
     instances.reserve(scene.instances.size());
     for (const auto& inst : scene.instances) {
@@ -71,12 +73,13 @@ void SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCommands& c
     const uint8_t white[4] = {255, 255, 255, 255};
     m_images.push_back(uploadTexture(device, commands, white, 1, 1, false));
     for (const auto& image : scene.images) {
-        m_images.push_back(
-            uploadTexture(device, commands, image.rgba.data(), image.width, image.height, image.srgb));
+        m_images.push_back(uploadTexture(device, commands, image.rgba.data(), image.width,
+                                         image.height, image.srgb));
     }
     const float anisotropy = device.info().sampler_anisotropy ? 8.0f : 0.0f;
     m_samplers.emplace_back(device, toVk(SamplerData{}, anisotropy));
-    for (const auto& sampler : scene.samplers) m_samplers.emplace_back(device, toVk(sampler, anisotropy));
+    for (const auto& sampler : scene.samplers)
+        m_samplers.emplace_back(device, toVk(sampler, anisotropy));
     m_slots.push_back({0, 0});
 }
 
@@ -102,7 +105,8 @@ void SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& c
         gpu::MaterialGpu g{};
         g.base_color = m.base_color_factor;
         g.emissive = glm::vec4(m.emissive_factor * m.emissive_strength, m.alpha_cutoff);
-        g.params = glm::vec4(m.metallic_factor, m.roughness_factor, m.normal.scale, m.occlusion.scale);
+        g.params =
+            glm::vec4(m.metallic_factor, m.roughness_factor, m.normal.scale, m.occlusion.scale);
         g.texture_a = glm::ivec4(slotFor(m.base_color), slotFor(m.metallic_roughness),
                                  slotFor(m.normal), slotFor(m.occlusion));
         const TextureRef* refs[5] = {&m.base_color, &m.metallic_roughness, &m.normal, &m.occlusion,
@@ -127,7 +131,8 @@ void SceneGpu::buildDraws(const SceneData& scene) {
             if (prim.index_count == 0) continue;
             DrawItem d;
             d.instance = i;
-            d.material = prim.material >= 0 ? static_cast<uint32_t>(prim.material) : default_material;
+            d.material =
+                prim.material >= 0 ? static_cast<uint32_t>(prim.material) : default_material;
             d.first_index = prim.first_index;
             d.index_count = prim.index_count;
             d.vertex_offset = static_cast<int32_t>(prim.vertex_offset);
@@ -136,7 +141,8 @@ void SceneGpu::buildDraws(const SceneData& scene) {
                 d.alpha_mode = m.alpha_mode;
                 d.double_sided = m.double_sided;
             }
-            d.world_center = glm::vec3(inst.world * glm::vec4((prim.bounds_min + prim.bounds_max) * 0.5f, 1.0f));
+            d.world_center =
+                glm::vec3(inst.world * glm::vec4((prim.bounds_min + prim.bounds_max) * 0.5f, 1.0f));
             m_triangles += prim.index_count / 3;
             m_draws.push_back(d);
         }

@@ -68,7 +68,7 @@ private:
     vk::Buffer m_indices;
     vk::Buffer m_instances;
     vk::Buffer m_materials;
-    std::vector<vk::Image> m_images;  // [0] is a 1x1 white default
+    std::vector<vk::Image> m_images;      // [0] is a 1x1 white default
     std::vector<vk::Sampler> m_samplers;  // [0] is the glTF default sampler
     std::vector<TextureSlot> m_slots;
     std::vector<DrawItem> m_draws;

@@ -26,7 +26,8 @@ vk::Buffer uploadBuffer(const vk::Device& device, vk::ImmediateCommands& command
         VkBufferCopy copy{0, 0, padded};
         vkCmdCopyBuffer(cmd, staging.handle(), buffer.handle(), 1, &copy);
         vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_2_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT |
+                          VK_PIPELINE_STAGE_2_VERTEX_INPUT_BIT |
+                              VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT |
                               VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                           VK_ACCESS_2_MEMORY_READ_BIT);
     });

@@ -13,8 +13,8 @@ class ImmediateCommands;
 
 namespace lantern::render {
 
-vk::Buffer uploadBuffer(const vk::Device& device, vk::ImmediateCommands& commands,
-                        const void* data, size_t size, VkBufferUsageFlags usage);
+vk::Buffer uploadBuffer(const vk::Device& device, vk::ImmediateCommands& commands, const void* data,
+                        size_t size, VkBufferUsageFlags usage);
 
 // Uploads RGBA8 pixels into mip 0 and builds the rest of the chain by blits.
 // The image ends in SHADER_READ_ONLY_OPTIMAL.

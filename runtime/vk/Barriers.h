@@ -32,7 +32,8 @@ inline VkImageMemoryBarrier2 toBarrier(const ImageTransition& t) {
     return b;
 }
 
-inline void imageBarriers(VkCommandBuffer cmd, const VkImageMemoryBarrier2* barriers, uint32_t count) {
+inline void imageBarriers(VkCommandBuffer cmd, const VkImageMemoryBarrier2* barriers,
+                          uint32_t count) {
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.imageMemoryBarrierCount = count;
     dep.pImageMemoryBarriers = barriers;

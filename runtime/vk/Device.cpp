@@ -18,8 +18,9 @@ bool hasLayer(const char* name) {
     vkEnumerateInstanceLayerProperties(&count, nullptr);
     std::vector<VkLayerProperties> layers(count);
     vkEnumerateInstanceLayerProperties(&count, layers.data());
-    return std::any_of(layers.begin(), layers.end(),
-                       [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+    return std::any_of(layers.begin(), layers.end(), [&](const VkLayerProperties& l) {
+        return std::strcmp(l.layerName, name) == 0;
+    });
 }
 
 int typeRank(VkPhysicalDeviceType type) {
@@ -87,7 +88,8 @@ Result<void> Device::createInstance(bool validation) {
     info.ppEnabledExtensionNames = extensions.data();
     VkResult result = vkCreateInstance(&info, nullptr, &m_instance);
     if (result == VK_ERROR_INCOMPATIBLE_DRIVER) {
-        return makeError("no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER)");
+        return makeError(
+            "no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER)");
     }
     if (result != VK_SUCCESS) {
         return makeError(std::string("vkCreateInstance failed: ") + resultName(result));
@@ -151,7 +153,8 @@ Result<void> Device::createLogicalDevice() {
     v13.dynamicRendering = VK_TRUE;
     v13.synchronization2 = VK_TRUE;
     v13.maintenance4 = m_info.maintenance4;
-    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v13};
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES,
+                                         &v13};
     v12.runtimeDescriptorArray = VK_TRUE;
     v12.descriptorBindingPartiallyBound = VK_TRUE;
     v12.descriptorBindingVariableDescriptorCount = VK_TRUE;
@@ -188,7 +191,8 @@ Device::~Device() {
         vkDeviceWaitIdle(m_device);
         vkDestroyDevice(m_device, nullptr);
     }
-    if (m_messenger != VK_NULL_HANDLE) vkDestroyDebugUtilsMessengerEXT(m_instance, m_messenger, nullptr);
+    if (m_messenger != VK_NULL_HANDLE)
+        vkDestroyDebugUtilsMessengerEXT(m_instance, m_messenger, nullptr);
     if (m_instance != VK_NULL_HANDLE) vkDestroyInstance(m_instance, nullptr);
 }
 

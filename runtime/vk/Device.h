@@ -19,7 +19,7 @@
 namespace lantern::vk {
 
 struct DeviceDesc {
-    int device_index = -1;  // -1: best by type (discrete > integrated > virtual > cpu)
+    int device_index = -1;    // -1: best by type (discrete > integrated > virtual > cpu)
     bool validation = false;  // also on with LANTERN_VALIDATION=1 or in debug builds
     bool quiet = false;       // no device line on stderr
 };

@@ -13,10 +13,10 @@ namespace lantern::vk {
 template <typename Handle>
 struct Destroyer;
 
-#define LANTERN_VK_DESTROYER(Type, fn)                                                       \
-    template <>                                                                              \
-    struct Destroyer<Type> {                                                                 \
-        static void destroy(VkDevice d, Type h) { fn(d, h, nullptr); }                       \
+#define LANTERN_VK_DESTROYER(Type, fn)                                 \
+    template <>                                                        \
+    struct Destroyer<Type> {                                           \
+        static void destroy(VkDevice d, Type h) { fn(d, h, nullptr); } \
     };
 LANTERN_VK_DESTROYER(VkPipeline, vkDestroyPipeline)
 LANTERN_VK_DESTROYER(VkPipelineLayout, vkDestroyPipelineLayout)

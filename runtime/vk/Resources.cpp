@@ -89,7 +89,8 @@ void Buffer::reset() {
     m_mapped = nullptr;
 }
 
-Image::Image(const Device& device, const ImageDesc& desc) : m_device(device.handle()), m_desc(desc) {
+Image::Image(const Device& device, const ImageDesc& desc)
+    : m_device(device.handle()), m_desc(desc) {
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = desc.format;

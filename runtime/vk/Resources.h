@@ -76,9 +76,7 @@ public:
     VkImage handle() const { return m_image; }
     VkImageView view() const { return m_view; }
     const ImageDesc& desc() const { return m_desc; }
-    VkImageSubresourceRange range() const {
-        return {m_desc.aspect, 0, m_desc.mip_levels, 0, 1};
-    }
+    VkImageSubresourceRange range() const { return {m_desc.aspect, 0, m_desc.mip_levels, 0, 1}; }
     explicit operator bool() const { return m_image != VK_NULL_HANDLE; }
 
 private:

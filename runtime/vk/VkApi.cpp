@@ -50,7 +50,8 @@ void loadInstanceFunctions(VkInstance instance) {
 }
 
 void loadDeviceFunctions(VkDevice device) {
-#define LANTERN_VK_LOAD(name) name = reinterpret_cast<PFN_##name>(vkGetDeviceProcAddr(device, #name));
+#define LANTERN_VK_LOAD(name) \
+    name = reinterpret_cast<PFN_##name>(vkGetDeviceProcAddr(device, #name));
     LANTERN_VK_DEVICE_FUNCTIONS(LANTERN_VK_LOAD)
 #undef LANTERN_VK_LOAD
 }

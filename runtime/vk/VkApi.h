@@ -13,25 +13,25 @@
 
 #include "core/Result.h"
 
-#define LANTERN_VK_GLOBAL_FUNCTIONS(X)      \
-    X(vkCreateInstance)                     \
+#define LANTERN_VK_GLOBAL_FUNCTIONS(X)        \
+    X(vkCreateInstance)                       \
     X(vkEnumerateInstanceExtensionProperties) \
-    X(vkEnumerateInstanceLayerProperties)   \
+    X(vkEnumerateInstanceLayerProperties)     \
     X(vkEnumerateInstanceVersion)
 
-#define LANTERN_VK_INSTANCE_FUNCTIONS(X)          \
-    X(vkDestroyInstance)                          \
-    X(vkEnumeratePhysicalDevices)                 \
-    X(vkGetPhysicalDeviceProperties)              \
-    X(vkGetPhysicalDeviceProperties2)             \
-    X(vkGetPhysicalDeviceFeatures2)               \
-    X(vkGetPhysicalDeviceMemoryProperties)        \
-    X(vkGetPhysicalDeviceQueueFamilyProperties)   \
-    X(vkGetPhysicalDeviceFormatProperties)        \
-    X(vkEnumerateDeviceExtensionProperties)       \
-    X(vkCreateDevice)                             \
-    X(vkGetDeviceProcAddr)                        \
-    X(vkCreateDebugUtilsMessengerEXT)             \
+#define LANTERN_VK_INSTANCE_FUNCTIONS(X)        \
+    X(vkDestroyInstance)                        \
+    X(vkEnumeratePhysicalDevices)               \
+    X(vkGetPhysicalDeviceProperties)            \
+    X(vkGetPhysicalDeviceProperties2)           \
+    X(vkGetPhysicalDeviceFeatures2)             \
+    X(vkGetPhysicalDeviceMemoryProperties)      \
+    X(vkGetPhysicalDeviceQueueFamilyProperties) \
+    X(vkGetPhysicalDeviceFormatProperties)      \
+    X(vkEnumerateDeviceExtensionProperties)     \
+    X(vkCreateDevice)                           \
+    X(vkGetDeviceProcAddr)                      \
+    X(vkCreateDebugUtilsMessengerEXT)           \
     X(vkDestroyDebugUtilsMessengerEXT)
 
 #define LANTERN_VK_DEVICE_FUNCTIONS(X) \

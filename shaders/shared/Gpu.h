@@ -6,8 +6,8 @@
 #define LANTERN_SHADERS_SHARED_GPU_H
 
 #ifdef __cplusplus
-#include <glm/glm.hpp>
 #include <cstdint>
+#include <glm/glm.hpp>
 namespace lantern::gpu {
 using vec2 = glm::vec2;
 using vec4 = glm::vec4;
@@ -43,11 +43,11 @@ using uint = uint32_t;
 // Scene-wide values of one frame: the sun, its shadow map, the environment.
 struct FrameGpu {
     mat4 shadow_view_proj;
-    vec4 sun_direction;  // xyz: toward the sun (world), w: shadow map texel size (world)
-    vec4 sun_radiance;   // rgb: illuminance (lux-like linear units), w: exposure
+    vec4 sun_direction;     // xyz: toward the sun (world), w: shadow map texel size (world)
+    vec4 sun_radiance;      // rgb: illuminance (lux-like linear units), w: exposure
     vec4 irradiance_sh[9];  // SH9 of irradiance / pi (diffuse = albedo * eval)
-    vec4 env_params;     // x: radiance mip count, y: ambient scale, z: shadow bias, w: time
-    uvec4 counts;        // x: light count, y: view count, z: flags (LANTERN_MUTATE_*), w: 0
+    vec4 env_params;        // x: radiance mip count, y: ambient scale, z: shadow bias, w: time
+    uvec4 counts;           // x: light count, y: view count, z: flags (LANTERN_MUTATE_*), w: 0
 };
 LANTERN_GPU_SIZE(FrameGpu, 64 + 16 * 4 + 16 * 9);
 
