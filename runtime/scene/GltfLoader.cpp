@@ -70,15 +70,19 @@ std::string oneLine(std::string text) {
     return text;
 }
 
-std::string describeParseError(const std::string& err, const tinygltf::Model& partial) {
+std::string describeParseError(const std::string& err, const tinygltf::Model& partial,
+                               const std::string& base_dir) {
     if (err.rfind("[json.exception", 0) == 0) return "invalid JSON: " + oneLine(err);
     // A required file that is missing can only be a buffer (images are
     // optional to tinygltf); buffers load in order, so the ones before it
     // are already in the partial model.
-    if (err.find("File not found") != std::string::npos ||
-        err.find("File read error") != std::string::npos) {
-        return indexed("buffers", partial.buffers.size()) + ": " + oneLine(err);
+    const std::string buffer = indexed("buffers", partial.buffers.size());
+    const std::string_view not_found = "File not found : ";
+    if (err.rfind(not_found, 0) == 0) {
+        const std::string name = oneLine(err.substr(not_found.size()));
+        return buffer + ": file not found: " + (std::filesystem::path(base_dir) / name).string();
     }
+    if (err.rfind("File read error", 0) == 0) return buffer + ": " + oneLine(err);
     return oneLine(err);
 }
 
@@ -113,7 +117,7 @@ Result<Parsed> parseModel(const std::filesystem::path& path, const std::string& 
                            : loader.LoadASCIIFromString(
                                  &parsed.model, &err, &parsed.warnings,
                                  reinterpret_cast<const char*>(bytes->data()), size, base_dir);
-    if (!ok) return makeError(file + ": " + describeParseError(err, parsed.model));
+    if (!ok) return makeError(file + ": " + describeParseError(err, parsed.model, base_dir));
     return parsed;
 }
 
@@ -129,11 +133,22 @@ Result<void> checkExtensions(const LoadContext& ctx) {
     for (const auto& name : ctx.model.extensionsUsed) {
         if (!supported(name)) ctx.warn("extensionsUsed: '" + name + "' is ignored");
     }
+    if (!ctx.model.skins.empty() || !ctx.model.animations.empty()) {
+        ctx.warn("skins and animations are not supported; the rest pose is loaded");
+    }
     return {};
 }
 
 Result<glm::mat4> localMatrix(const LoadContext& ctx, const tinygltf::Node& node,
                               const std::string& field) {
+    for (const auto* values : {&node.matrix, &node.translation, &node.rotation, &node.scale}) {
+        // JSON cannot say NaN, but 1e999 parses as infinity and would poison
+        // every bound and matrix below this node.
+        if (!std::all_of(values->begin(), values->end(),
+                         [](double v) { return std::isfinite(v); })) {
+            return ctx.fail(field, "transform has a value that is not finite");
+        }
+    }
     if (!node.matrix.empty()) {
         if (node.matrix.size() != 16) {
             return ctx.fail(field + ".matrix",
