@@ -63,6 +63,17 @@ TEST_CASE("missing TANGENT: generated along +U, orthogonal, unit, right handedne
     }
 }
 
+TEST_CASE("without NORMAL, provided tangents are ignored (glTF 3.7.2.1)") {
+    TempDir dir;
+    AssetBuilder asset = quadAsset(false);
+    const std::vector<float> tangents = {0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
+    asset.gltf["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] =
+        asset.add(tangents, kFloat, "VEC4", 4);
+    for (const Vertex& v : loadOk(asset.writeGltf(dir.path(), "quad")).vertices) {
+        CHECK(near(glm::vec3(v.tangent), {1, 0, 0}));
+    }
+}
+
 TEST_CASE("generated tangents: mirrored UVs flip w, degenerate UVs still give a frame") {
     TempDir dir;
     AssetBuilder mirrored = quadAsset(true);

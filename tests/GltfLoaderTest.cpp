@@ -90,10 +90,17 @@ TEST_CASE("every sample model loads with sensible contents") {
         checkInvariants(*scene);
         CHECK(!scene->materials.empty());
         CHECK(!scene->instances.empty());
+        size_t drawn = 0;
+        for (const auto& instance : scene->instances) {
+            for (uint32_t p : scene->meshes[instance.mesh].primitives) {
+                drawn += scene->primitives[p].index_count / 3;
+            }
+        }
         std::printf(
-            "  %-32s %7zu vertices %7zu triangles %3zu prims %3zu inst %2zu images %8.1f ms\n",
+            "  %-34s %7zu vertices %7zu triangles (%7zu drawn) %3zu prims %3zu inst "
+            "%zu images %7.1f ms\n",
             file.filename().string().c_str(), scene->vertices.size(), scene->indices.size() / 3,
-            scene->primitives.size(), scene->instances.size(), scene->images.size(), ms);
+            drawn, scene->primitives.size(), scene->instances.size(), scene->images.size(), ms);
     }
 }
 

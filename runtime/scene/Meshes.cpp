@@ -123,7 +123,9 @@ Result<void> readVertices(const LoadContext& ctx, const tinygltf::Primitive& pri
     auto present = [&](size_t i) { return optional[i].present ? &optional[i].data : nullptr; };
     const Sources sources{&*position, present(0), present(1), present(2), present(3), present(4)};
     built.has_normal = optional[0].present;
-    built.has_tangent = optional[1].present;
+    // glTF 3.7.2.1: without normals, provided tangents MUST be ignored (they
+    // cannot match the flat normals that replace them).
+    built.has_tangent = optional[1].present && built.has_normal;
     built.vertices.resize(count);
     fillVertices(sources, built);
     return {};
