@@ -23,7 +23,7 @@ struct Vertex {
     glm::vec2 uv1{0.0f};
     glm::vec4 color{1.0f};  // COLOR_0, linear, white when absent
 };
-static_assert(sizeof(Vertex) == 76);
+static_assert(sizeof(Vertex) == 72);
 
 enum class AlphaMode : uint32_t { Opaque = 0, Mask = 1, Blend = 2 };
 
