@@ -53,10 +53,10 @@ struct ImageData {
 
 // A glTF texture reference: image + sampler + which UV set it reads.
 struct TextureRef {
-    int32_t image = -1;    // index into SceneData::images, -1 = none
-    int32_t sampler = -1;  // index into SceneData::samplers, -1 = default sampler
+    int32_t image = -1;      // index into SceneData::images, -1 = none
+    int32_t sampler = -1;    // index into SceneData::samplers, -1 = default sampler
     uint32_t tex_coord = 0;  // 0 or 1
-    float scale = 1.0f;  // normalTexture.scale or occlusionTexture.strength
+    float scale = 1.0f;      // normalTexture.scale or occlusionTexture.strength
 };
 
 struct MaterialData {
@@ -83,7 +83,7 @@ struct PrimitiveData {
     uint32_t index_count = 0;
     uint32_t vertex_offset = 0;
     uint32_t vertex_count = 0;
-    int32_t material = -1;  // -1 = the default material (glTF spec)
+    int32_t material = -1;       // -1 = the default material (glTF spec)
     glm::vec3 bounds_min{0.0f};  // object space
     glm::vec3 bounds_max{0.0f};
 };
