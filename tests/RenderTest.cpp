@@ -160,3 +160,22 @@ TEST_CASE("lantern render: bad input ends with a clear message and a non-zero ex
     CHECK(unknown.exit_code == 2);
     CHECK(unknown.output.find("unknown argument '--bogus'") != std::string::npos);
 }
+
+TEST_CASE("a retired buffer lives until the frame that may use it has completed") {
+    auto session = makeSession(test::sessionDesc(test::samplePath("Box"), 1, 64, 64));
+    auto& renderer = session->renderer();
+    const auto& scene = session->scene();
+    const auto requests =
+        test::requestsFor(render::orbitCameras(scene.bounds_min, scene.bounds_max, 1), 64, 64);
+    renderer.render(requests, nullptr);
+    renderer.retire(vk::Buffer(session->device(), {1024, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}));
+    CHECK(renderer.retiredPending() == 1);
+    renderer.render(requests, nullptr);  // frame 0 may still run: the buffer stays
+    CHECK(renderer.retiredPending() == 1);
+    renderer.render(requests, nullptr);  // reuses frame 0's slot: frame 0 completed first
+    CHECK(renderer.retiredPending() == 0);
+    renderer.flush(nullptr);
+    renderer.retire(vk::Buffer(session->device(), {1024, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}));
+    CHECK(renderer.retiredPending() == 0);  // nothing in flight: destroyed at once
+    CHECK(session->device().validationMessageCount() == 0);
+}

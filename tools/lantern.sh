@@ -19,6 +19,7 @@ packages=(
 )
 backports_packages=(mesa-vulkan-drivers)
 
+apt_updated=0
 log() { printf '[lantern] %s\n' "$*" >&2; }
 
 as_root() {
@@ -63,6 +64,7 @@ ensure_backports_source() {
     [ "$signed" = "-" ] || [ -z "$signed" ] || echo "Signed-By: $signed"
   } | as_root tee "$target" >/dev/null
   as_root apt-get update -qq
+  apt_updated=1
 }
 
 missing_packages() {
@@ -85,8 +87,10 @@ cmd_setup() {
   codename=$(. /etc/os-release && echo "$VERSION_CODENAME")
   local missing
   missing=$(missing_packages "${packages[@]}")
-  if [ -n "$missing" ] || ! lavapipe_is_backports; then
-    [ -f /var/lib/apt/periodic/lantern-updated ] || { as_root apt-get update -qq; as_root mkdir -p /var/lib/apt/periodic; as_root touch /var/lib/apt/periodic/lantern-updated; }
+  # Package lists may be empty or stale on a fresh machine: refresh them once,
+  # only when something has to be installed.
+  if { [ -n "$missing" ] || ! lavapipe_is_backports; } && [ "$apt_updated" = 0 ]; then
+    as_root apt-get update -qq
   fi
   if [ -n "$missing" ]; then
     log "installing: $(echo $missing)"

@@ -32,6 +32,59 @@ VkPipelineVertexInputStateCreateInfo sceneVertexInput(
     return info;
 }
 
+struct FixedState {
+    VkPipelineInputAssemblyStateCreateInfo assembly{
+        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    VkPipelineViewportStateCreateInfo viewport{
+        VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    VkPipelineRasterizationStateCreateInfo raster{
+        VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    VkPipelineMultisampleStateCreateInfo multisample{
+        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    VkPipelineDepthStencilStateCreateInfo depth{
+        VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    VkPipelineColorBlendAttachmentState blend{};
+    VkPipelineColorBlendStateCreateInfo blend_state{
+        VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    std::vector<VkDynamicState> dynamic;
+    VkPipelineDynamicStateCreateInfo dynamic_state{
+        VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+};
+
+// Viewport, scissor and cull mode are dynamic so one pipeline serves every view size
+// and both single- and double-sided materials.
+void fillFixedState(const GraphicsPipelineDesc& desc, FixedState& f) {
+    f.assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    f.viewport.viewportCount = 1;
+    f.viewport.scissorCount = 1;
+    f.raster.polygonMode = VK_POLYGON_MODE_FILL;
+    f.raster.cullMode = VK_CULL_MODE_NONE;
+    f.raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    f.raster.lineWidth = 1.0f;
+    f.raster.depthBiasEnable = desc.depth_bias ? VK_TRUE : VK_FALSE;
+    f.multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    f.depth.depthTestEnable = desc.depth_test ? VK_TRUE : VK_FALSE;
+    f.depth.depthWriteEnable = desc.depth_write ? VK_TRUE : VK_FALSE;
+    f.depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+    f.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                             VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    if (desc.alpha_blend) {
+        f.blend.blendEnable = VK_TRUE;
+        f.blend.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+        f.blend.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        f.blend.colorBlendOp = VK_BLEND_OP_ADD;
+        f.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        f.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        f.blend.alphaBlendOp = VK_BLEND_OP_ADD;
+    }
+    f.blend_state.attachmentCount = desc.color_format != VK_FORMAT_UNDEFINED ? 1 : 0;
+    f.blend_state.pAttachments = &f.blend;
+    f.dynamic = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_CULL_MODE};
+    if (desc.depth_bias) f.dynamic.push_back(VK_DYNAMIC_STATE_DEPTH_BIAS);
+    f.dynamic_state.dynamicStateCount = static_cast<uint32_t>(f.dynamic.size());
+    f.dynamic_state.pDynamicStates = f.dynamic.data();
+}
+
 }  // namespace
 
 vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc) {
@@ -50,52 +103,9 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     VkPipelineVertexInputStateCreateInfo vertex_input{
         VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     if (desc.scene_vertices) vertex_input = sceneVertexInput(binding, attrs, desc.position_uv_only);
-    VkPipelineInputAssemblyStateCreateInfo assembly{
-        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo viewport{
-        VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    viewport.viewportCount = 1;
-    viewport.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo raster{
-        VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.polygonMode = VK_POLYGON_MODE_FILL;
-    raster.cullMode = VK_CULL_MODE_NONE;
-    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    raster.lineWidth = 1.0f;
-    raster.depthBiasEnable = desc.depth_bias ? VK_TRUE : VK_FALSE;
-    VkPipelineMultisampleStateCreateInfo multisample{
-        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo depth{
-        VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depth.depthTestEnable = desc.depth_test ? VK_TRUE : VK_FALSE;
-    depth.depthWriteEnable = desc.depth_write ? VK_TRUE : VK_FALSE;
-    depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
-    VkPipelineColorBlendAttachmentState blend{};
-    blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
-                           VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    if (desc.alpha_blend) {
-        blend.blendEnable = VK_TRUE;
-        blend.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-        blend.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        blend.colorBlendOp = VK_BLEND_OP_ADD;
-        blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        blend.alphaBlendOp = VK_BLEND_OP_ADD;
-    }
+    FixedState f;
+    fillFixedState(desc, f);
     const bool has_color = desc.color_format != VK_FORMAT_UNDEFINED;
-    VkPipelineColorBlendStateCreateInfo blend_state{
-        VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    blend_state.attachmentCount = has_color ? 1 : 0;
-    blend_state.pAttachments = &blend;
-    std::vector<VkDynamicState> dynamic = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
-                                           VK_DYNAMIC_STATE_CULL_MODE};
-    if (desc.depth_bias) dynamic.push_back(VK_DYNAMIC_STATE_DEPTH_BIAS);
-    VkPipelineDynamicStateCreateInfo dynamic_state{
-        VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic_state.dynamicStateCount = static_cast<uint32_t>(dynamic.size());
-    dynamic_state.pDynamicStates = dynamic.data();
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
     rendering.colorAttachmentCount = has_color ? 1 : 0;
     rendering.pColorAttachmentFormats = &desc.color_format;
@@ -105,13 +115,13 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     info.stageCount = 2;
     info.pStages = stages;
     info.pVertexInputState = &vertex_input;
-    info.pInputAssemblyState = &assembly;
-    info.pViewportState = &viewport;
-    info.pRasterizationState = &raster;
-    info.pMultisampleState = &multisample;
-    info.pDepthStencilState = &depth;
-    info.pColorBlendState = &blend_state;
-    info.pDynamicState = &dynamic_state;
+    info.pInputAssemblyState = &f.assembly;
+    info.pViewportState = &f.viewport;
+    info.pRasterizationState = &f.raster;
+    info.pMultisampleState = &f.multisample;
+    info.pDepthStencilState = &f.depth;
+    info.pColorBlendState = &f.blend_state;
+    info.pDynamicState = &f.dynamic_state;
     info.layout = desc.layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
     VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));

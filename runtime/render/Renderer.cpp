@@ -248,61 +248,62 @@ void Renderer::writeDescriptors() {
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
     m_pool = {dev, pool_handle};
+    for (FrameSlot& slot : m_slots) writeSceneSet(slot);
+    writeTonemapSet();
+}
 
+void Renderer::writeSceneSet(FrameSlot& slot) {
+    const VkDevice dev = m_device.handle();
     VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = pool_handle;
+    alloc.descriptorPool = m_pool.get();
     alloc.descriptorSetCount = 1;
     const VkDescriptorSetLayout scene_layout = m_scene_layout.get();
     alloc.pSetLayouts = &scene_layout;
+    VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &slot.set));
     std::vector<VkDescriptorImageInfo> textures;
     for (uint32_t i = 0; i < m_scene.textureCount(); ++i) {
         textures.push_back({m_scene.textureSampler(i), m_scene.textureView(i),
                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
     }
-    const VkDescriptorImageInfo shadow{m_shadow_sampler.handle(), m_shadow_map.view(),
-                                       VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    const VkDescriptorImageInfo env{m_linear_clamp.handle(), m_environment.radianceView(),
-                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    const VkDescriptorImageInfo lut{m_linear_clamp.handle(), m_environment.brdfLutView(),
-                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-    for (FrameSlot& slot : m_slots) {
-        VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &slot.set));
-        const VkDescriptorBufferInfo buffers[] = {
-            {slot.frame_ubo.handle(), 0, VK_WHOLE_SIZE},
-            {slot.views.handle(), 0, VK_WHOLE_SIZE},
-            {m_scene.instanceBuffer().handle(), 0, VK_WHOLE_SIZE},
-            {m_scene.materialBuffer().handle(), 0, VK_WHOLE_SIZE},
-            {slot.lights.handle(), 0, VK_WHOLE_SIZE},
-            {slot.tiles.handle(), 0, VK_WHOLE_SIZE},
-        };
-        std::vector<VkWriteDescriptorSet> writes;
-        for (uint32_t b = 0; b < 6; ++b) {
-            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            w.dstSet = slot.set;
-            w.dstBinding = b;
-            w.descriptorCount = 1;
+    const VkImageLayout read = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    const VkDescriptorImageInfo shadow{m_shadow_sampler.handle(), m_shadow_map.view(), read};
+    const VkDescriptorImageInfo env{m_linear_clamp.handle(), m_environment.radianceView(), read};
+    const VkDescriptorImageInfo lut{m_linear_clamp.handle(), m_environment.brdfLutView(), read};
+    const VkDescriptorBufferInfo buffers[] = {
+        {slot.frame_ubo.handle(), 0, VK_WHOLE_SIZE},
+        {slot.views.handle(), 0, VK_WHOLE_SIZE},
+        {m_scene.instanceBuffer().handle(), 0, VK_WHOLE_SIZE},
+        {m_scene.materialBuffer().handle(), 0, VK_WHOLE_SIZE},
+        {slot.lights.handle(), 0, VK_WHOLE_SIZE},
+        {slot.tiles.handle(), 0, VK_WHOLE_SIZE},
+    };
+    const VkDescriptorImageInfo* images[] = {&shadow, &env, &lut, textures.data()};
+    std::vector<VkWriteDescriptorSet> writes;
+    for (uint32_t b = 0; b < 10; ++b) {
+        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w.dstSet = slot.set;
+        w.dstBinding = b;
+        w.descriptorCount = b == 9 ? m_scene.textureCount() : 1;
+        if (b < 6) {
             w.descriptorType =
                 b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
             w.pBufferInfo = &buffers[b];
-            writes.push_back(w);
-        }
-        const VkDescriptorImageInfo* images[] = {&shadow, &env, &lut, textures.data()};
-        for (uint32_t b = 6; b < 10; ++b) {
-            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            w.dstSet = slot.set;
-            w.dstBinding = b;
-            w.descriptorCount = b == 9 ? m_scene.textureCount() : 1;
+        } else {
             w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
             w.pImageInfo = images[b - 6];
-            writes.push_back(w);
         }
-        vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0,
-                               nullptr);
+        writes.push_back(w);
     }
+    vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+}
 
+void Renderer::writeTonemapSet() {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = m_pool.get();
+    alloc.descriptorSetCount = 1;
     const VkDescriptorSetLayout tonemap_layout = m_tonemap_layout.get();
     alloc.pSetLayouts = &tonemap_layout;
-    VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &m_tonemap_set));
+    VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &m_tonemap_set));
     std::vector<VkDescriptorImageInfo> hdr;
     for (const auto& t : m_targets) {
         hdr.push_back(
@@ -314,7 +315,7 @@ void Renderer::writeDescriptors() {
     w.descriptorCount = static_cast<uint32_t>(hdr.size());
     w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
     w.pImageInfo = hdr.data();
-    vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
+    vkUpdateDescriptorSets(m_device.handle(), 1, &w, 0, nullptr);
 }
 
 }  // namespace lantern::render

@@ -29,6 +29,7 @@ namespace lantern::render {
 
 class SceneGpu;
 class EnvironmentGpu;
+struct DrawItem;
 
 constexpr uint32_t kFramesInFlight = 2;
 
@@ -79,6 +80,11 @@ public:
     uint64_t render(std::span<const ViewRequest> views, const FrameCallback& on_complete);
     // Waits for every frame in flight and completes them in order.
     void flush(const FrameCallback& on_complete);
+    // A resource the last submitted frame may still read: destroyed once that frame
+    // has completed, never earlier (per-frame retire list, no captured lambdas).
+    void retire(vk::Buffer&& buffer);
+    void retire(vk::Image&& image);
+    size_t retiredPending() const;
 
     const RendererDesc& desc() const { return m_desc; }
     uint64_t nextFrame() const { return m_next_frame; }
@@ -112,7 +118,10 @@ private:
     void createTargets();
     void createFrameSlots();
     void writeDescriptors();
+    void writeSceneSet(FrameSlot& slot);
+    void writeTonemapSet();
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
+    FrameSlot& lastSubmitted();
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views);
     void record(FrameSlot& slot, std::span<const ViewRequest> views);
     void recordShadow(VkCommandBuffer cmd, FrameSlot& slot);
@@ -151,6 +160,7 @@ private:
     uint64_t m_next_frame = 0;
     uint32_t m_queries_per_frame = 0;
     double m_last_record_ms = 0.0;
+    std::vector<const DrawItem*> m_blended_scratch;  // reused: no allocation per frame
 };
 
 }  // namespace lantern::render

@@ -46,7 +46,6 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     FrameSlot& slot = m_slots[m_next_frame % kFramesInFlight];
     if (slot.pending) complete(slot, on_complete);
     const auto start = std::chrono::steady_clock::now();
-    slot.retired.release();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
     writeFrameData(slot, views);
@@ -74,12 +73,37 @@ void Renderer::flush(const FrameCallback& on_complete) {
     }
 }
 
+// With no frame pending the GPU holds no reference to the resource: it goes at once.
+void Renderer::retire(vk::Buffer&& buffer) {
+    if (lastSubmitted().pending)
+        lastSubmitted().retired.retire(std::move(buffer));
+    else
+        vk::Buffer gone = std::move(buffer);
+}
+void Renderer::retire(vk::Image&& image) {
+    if (lastSubmitted().pending)
+        lastSubmitted().retired.retire(std::move(image));
+    else
+        vk::Image gone = std::move(image);
+}
+
+size_t Renderer::retiredPending() const {
+    size_t n = 0;
+    for (const FrameSlot& slot : m_slots) n += slot.retired.pending();
+    return n;
+}
+
+Renderer::FrameSlot& Renderer::lastSubmitted() {
+    return m_slots[(m_next_frame + kFramesInFlight - 1) % kFramesInFlight];
+}
+
 void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     const VkDevice dev = m_device.handle();
     const VkFence fence = slot.fence.get();
     VK_CHECK(vkWaitForFences(dev, 1, &fence, VK_TRUE, UINT64_MAX));
     VK_CHECK(vkResetFences(dev, 1, &fence));
     slot.pending = false;
+    slot.retired.release();
 
     CompletedFrame done;
     done.frame = slot.frame;

@@ -35,6 +35,21 @@ VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkC
     return a;
 }
 
+// Begins dynamic rendering over the top-left `width` x `height` of the targets, with
+// the viewport and scissor to match and no culling until a draw asks for it.
+void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
+               const VkRenderingAttachmentInfo* color, const VkRenderingAttachmentInfo* depth) {
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, {width, height}};
+    info.layerCount = 1;
+    info.colorAttachmentCount = color != nullptr ? 1 : 0;
+    info.pColorAttachments = color;
+    info.pDepthAttachment = depth;
+    vkCmdBeginRendering(cmd, &info);
+    setViewport(cmd, width, height);
+    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+}
+
 }  // namespace
 
 void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views) {
@@ -78,14 +93,8 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
     clear.depthStencil = {1.0f, 0};
     const VkRenderingAttachmentInfo depth =
         attachment(m_shadow_map.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, clear);
-    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, {m_desc.shadow_size, m_desc.shadow_size}};
-    info.layerCount = 1;
-    info.pDepthAttachment = &depth;
-    vkCmdBeginRendering(cmd, &info);
+    beginPass(cmd, m_desc.shadow_size, m_desc.shadow_size, nullptr, &depth);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_shadow_pipeline.get());
-    setViewport(cmd, m_desc.shadow_size, m_desc.shadow_size);
-    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
     vkCmdSetDepthBias(cmd, 1.25f, 0.0f, 1.75f);
     drawScene(cmd, 0, glm::vec3(0.0f), true);
     vkCmdEndRendering(cmd);
@@ -131,15 +140,7 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
         attachment(target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, color_clear);
     const VkRenderingAttachmentInfo depth_att = attachment(
         target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_clear, false);
-    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, {r.width, r.height}};
-    info.layerCount = 1;
-    info.colorAttachmentCount = 1;
-    info.pColorAttachments = &color;
-    info.pDepthAttachment = &depth_att;
-    vkCmdBeginRendering(cmd, &info);
-    setViewport(cmd, r.width, r.height);
-    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+    beginPass(cmd, r.width, r.height, &color, &depth_att);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_sky_pipeline.get());
     const gpu::DrawPush push{0, 0, v, 0};
     vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
@@ -170,7 +171,8 @@ void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& ey
     };
     if (!shadow) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_opaque_pipeline.get());
     VkCullModeFlags cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
-    std::vector<const DrawItem*> blended;
+    std::vector<const DrawItem*>& blended = m_blended_scratch;
+    blended.clear();
     for (const DrawItem& d : draws) {
         if (d.alpha_mode == AlphaMode::Blend && !shadow) {
             blended.push_back(&d);
@@ -210,14 +212,7 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     VkClearValue clear{};
     const VkRenderingAttachmentInfo color =
         attachment(target.ldr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, clear);
-    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, {r.width, r.height}};
-    info.layerCount = 1;
-    info.colorAttachmentCount = 1;
-    info.pColorAttachments = &color;
-    vkCmdBeginRendering(cmd, &info);
-    setViewport(cmd, r.width, r.height);
-    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+    beginPass(cmd, r.width, r.height, &color, nullptr);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline.get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(),
                             0, 1, &m_tonemap_set, 0, nullptr);
