@@ -48,6 +48,10 @@ struct ArenaLayout {
     glm::vec3 firefly_max{14.0f, 3.5f, 14.0f};
 };
 
+// The seed of the arena that content/ ships and the game plays in by default: the
+// content tool and the simulation must use the same one.
+constexpr uint64_t kDefaultArenaSeed = 20240611;
+
 // scale >= 1 multiplies the props (crates, pillars rows, lantern posts) so the scene
 // can be made heavy for benchmarks; scale 1 is the play arena.
 ArenaLayout makeArenaLayout(uint64_t seed, uint32_t scale = 1);
