@@ -9,6 +9,7 @@ layout(location = 2) in vec4 in_tangent;
 layout(location = 3) in vec2 in_uv0;
 layout(location = 4) in vec2 in_uv1;
 layout(location = 5) in vec4 in_color;
+layout(location = 6) flat in vec4 in_tint;
 
 layout(location = 0) out vec4 out_color;
 
@@ -54,10 +55,16 @@ vec3 pointLights(Surface s, vec3 world) {
     return sum;
 }
 
+#include "Water.glsl"
+
 void main() {
     MaterialGpu m = materials[draw.material];
+    if (int(m.surface.x) == LANTERN_SURFACE_WATER) {
+        out_color = shadeWater(m, in_world, sunShadow(in_world, vec3(0.0, 1.0, 0.0)));
+        return;
+    }
     int uv_bits = m.texture_b.w;
-    vec4 base = m.base_color * in_color;
+    vec4 base = m.base_color * in_color * in_tint;
     if (m.texture_a.x >= 0) base *= sampleMaterialTexture(0, m.texture_a.x, in_uv0, in_uv1, uv_bits);
     if (m.texture_b.y == LANTERN_ALPHA_MASK && base.a < m.emissive.a) discard;
     if (m.texture_b.y == LANTERN_ALPHA_OPAQUE) base.a = 1.0;
@@ -103,5 +110,11 @@ void main() {
     color += shadeLight(s, l_sun, frame.sun_radiance.rgb) * sunShadow(in_world, normalize(in_normal));
     color += pointLights(s, in_world);
     color += emissive;
+    if (m.surface.y > 0.0 && m.texture_b.y == LANTERN_ALPHA_BLEND) {
+        // Transmission without a refraction pass: see through in proportion to the
+        // factor, but keep reflections where Fresnel says the surface is a mirror.
+        float f = fresnelSchlick(vec3(0.04), dot(s.n, s.v)).r;
+        base.a = clamp(base.a * (1.0 - 0.8 * m.surface.y) + f, 0.0, 1.0);
+    }
     out_color = vec4(color, base.a);
 }

@@ -15,6 +15,7 @@ layout(location = 2) out vec4 out_tangent;
 layout(location = 3) out vec2 out_uv0;
 layout(location = 4) out vec2 out_uv1;
 layout(location = 5) out vec4 out_color;
+layout(location = 6) flat out vec4 out_tint;
 
 void main() {
     InstanceGpu inst = instances[draw.instance];
@@ -25,5 +26,6 @@ void main() {
     out_uv0 = in_uv0;
     out_uv1 = in_uv1;
     out_color = in_color;
+    out_tint = inst.tint;
     gl_Position = views[draw.view].view_proj * world;
 }

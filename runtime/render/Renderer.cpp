@@ -1,6 +1,8 @@
 #include "render/Renderer.h"
 
+#include <cassert>
 #include <cstdint>
+#include <cstring>
 
 #include "render/EnvironmentGpu.h"
 #include "render/LightCuller.h"
@@ -40,6 +42,7 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
       m_environment(environment),
       m_lighting(lighting),
       m_desc(desc) {
+    assert(m_desc.max_views >= 1 && m_desc.max_views <= LANTERN_MAX_VIEWS);
     m_queries_per_frame = 2 + 6 * m_desc.max_views;
     createLayouts();
     createPipelines();
@@ -193,7 +196,9 @@ void Renderer::createTargets() {
 
 void Renderer::createFrameSlots() {
     const VkDevice dev = m_device.handle();
-    const size_t light_count = std::max<size_t>(m_lighting.lights.size(), 1);
+    const size_t light_count = m_lighting.lights.size() + m_desc.max_dynamic_lights + 1;
+    const auto& statics = m_scene.staticInstances();
+    const size_t instance_count = statics.size() + m_desc.max_dynamic_instances + 1;
     const size_t tile_words =
         size_t(tileWords(m_desc.max_width, m_desc.max_height)) * m_desc.max_views;
     for (FrameSlot& slot : m_slots) {
@@ -224,6 +229,13 @@ void Renderer::createFrameSlots() {
         slot.views =
             vk::Buffer(m_device, {sizeof(gpu::ViewGpu) * m_desc.max_views,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.instances =
+            vk::Buffer(m_device, {sizeof(gpu::InstanceGpu) * instance_count,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        if (!statics.empty()) {
+            std::memcpy(slot.instances.mapped(), statics.data(),
+                        statics.size() * sizeof(gpu::InstanceGpu));
+        }
         slot.lights =
             vk::Buffer(m_device, {sizeof(gpu::LightGpu) * light_count,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
@@ -272,7 +284,7 @@ void Renderer::writeSceneSet(FrameSlot& slot) {
     const VkDescriptorBufferInfo buffers[] = {
         {slot.frame_ubo.handle(), 0, VK_WHOLE_SIZE},
         {slot.views.handle(), 0, VK_WHOLE_SIZE},
-        {m_scene.instanceBuffer().handle(), 0, VK_WHOLE_SIZE},
+        {slot.instances.handle(), 0, VK_WHOLE_SIZE},
         {m_scene.materialBuffer().handle(), 0, VK_WHOLE_SIZE},
         {slot.lights.handle(), 0, VK_WHOLE_SIZE},
         {slot.tiles.handle(), 0, VK_WHOLE_SIZE},

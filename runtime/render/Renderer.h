@@ -16,6 +16,7 @@
 
 #include "render/Camera.h"
 #include "render/FrameTimings.h"
+#include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
 #include "vk/Owned.h"
 #include "vk/Resources.h"
@@ -27,9 +28,7 @@ class Device;
 
 namespace lantern::render {
 
-class SceneGpu;
 class EnvironmentGpu;
-struct DrawItem;
 
 constexpr uint32_t kFramesInFlight = 2;
 
@@ -41,6 +40,22 @@ struct RendererDesc {
     uint32_t readback_ring = kFramesInFlight + 1;  // a consumer has one frame to copy out
     uint32_t mutation_flags = 0;  // LANTERN_MUTATE_*: deliberately wrong shading for tests
     float exposure = 1.0f;
+    uint32_t max_dynamic_instances = 1024;  // the game's avatars, fireflies, lanterns
+    uint32_t max_dynamic_lights = 512;
+};
+
+// One mesh of the scene placed this frame (not part of the glTF's node tree).
+struct DynamicInstance {
+    uint32_t mesh = 0;
+    glm::mat4 world{1.0f};
+    glm::vec4 tint{1.0f};
+};
+
+// What changes from frame to frame besides the cameras. Empty: the static scene.
+struct FrameContent {
+    std::span<const DynamicInstance> instances;
+    std::span<const gpu::LightGpu> lights;
+    float time_seconds = 0.0f;  // drives animated surfaces (water)
 };
 
 struct ViewRequest {
@@ -77,7 +92,8 @@ public:
     // Records and submits one frame of `views` (at most max_views, each within the
     // largest size). Frame N-2, if it was still pending, is completed first and
     // passed to on_complete. Returns the new frame's number.
-    uint64_t render(std::span<const ViewRequest> views, const FrameCallback& on_complete);
+    uint64_t render(std::span<const ViewRequest> views, const FrameCallback& on_complete,
+                    const FrameContent& content = {});
     // Waits for every frame in flight and completes them in order.
     void flush(const FrameCallback& on_complete);
     // A resource the last submitted frame may still read: destroyed once that frame
@@ -103,6 +119,7 @@ private:
         vk::Owned<VkQueryPool> queries;
         vk::Buffer frame_ubo;
         vk::Buffer views;
+        vk::Buffer instances;  // static instances, then this frame's dynamic ones
         vk::Buffer lights;
         vk::Buffer tiles;
         VkDescriptorSet set = VK_NULL_HANDLE;
@@ -122,7 +139,9 @@ private:
     void writeTonemapSet();
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
     FrameSlot& lastSubmitted();
-    void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views);
+    void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
+                        const FrameContent& content);
+    void gatherContent(FrameSlot& slot, const FrameContent& content);
     void record(FrameSlot& slot, std::span<const ViewRequest> views);
     void recordShadow(VkCommandBuffer cmd, FrameSlot& slot);
     void recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
@@ -160,7 +179,10 @@ private:
     uint64_t m_next_frame = 0;
     uint32_t m_queries_per_frame = 0;
     double m_last_record_ms = 0.0;
-    std::vector<const DrawItem*> m_blended_scratch;  // reused: no allocation per frame
+    // Reused every frame, so recording allocates nothing once they have grown.
+    std::vector<const DrawItem*> m_blended_scratch;
+    std::vector<DrawItem> m_frame_draws;
+    std::vector<gpu::LightGpu> m_frame_lights;
 };
 
 }  // namespace lantern::render

@@ -41,14 +41,16 @@ glm::mat4 sunViewProj(glm::vec3 bmin, glm::vec3 bmax, glm::vec3 to_sun, float* r
 
 }  // namespace
 
-uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallback& on_complete) {
+uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallback& on_complete,
+                          const FrameContent& content) {
     assert(!views.empty() && views.size() <= m_desc.max_views);
     FrameSlot& slot = m_slots[m_next_frame % kFramesInFlight];
     if (slot.pending) complete(slot, on_complete);
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
-    writeFrameData(slot, views);
+    gatherContent(slot, content);
+    writeFrameData(slot, views, content);
     record(slot, views);
 
     VkCommandBufferSubmitInfo cmd_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
@@ -139,7 +141,32 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     if (on_complete) on_complete(done);
 }
 
-void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views) {
+void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
+    const size_t static_count = m_scene.staticInstances().size();
+    const size_t dynamic_count =
+        std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances);
+    auto* instances = static_cast<gpu::InstanceGpu*>(slot.instances.mapped()) + static_count;
+    m_frame_draws.assign(m_scene.draws().begin(), m_scene.draws().end());
+    for (size_t i = 0; i < dynamic_count; ++i) {
+        const DynamicInstance& d = content.instances[i];
+        if (d.mesh >= m_scene.meshCount()) continue;
+        instances[i] = {d.world, glm::transpose(glm::inverse(d.world)), d.tint};
+        m_scene.appendDraws(d.mesh, static_cast<uint32_t>(static_count + i), d.world,
+                            m_frame_draws);
+    }
+    m_frame_lights.assign(m_lighting.lights.begin(), m_lighting.lights.end());
+    const size_t light_count = std::min<size_t>(content.lights.size(), m_desc.max_dynamic_lights);
+    m_frame_lights.insert(m_frame_lights.end(), content.lights.begin(),
+                          content.lights.begin() + static_cast<std::ptrdiff_t>(light_count));
+    // Brightest first: a crowded tile keeps the lights that matter most.
+    std::stable_sort(m_frame_lights.begin(), m_frame_lights.end(),
+                     [](const gpu::LightGpu& a, const gpu::LightGpu& b) {
+                         return a.color_intensity.w > b.color_intensity.w;
+                     });
+}
+
+void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
+                              const FrameContent& content) {
     float radius = 1.0f;
     m_shadow_view_proj =
         sunViewProj(m_scene.boundsMin(), m_scene.boundsMax(), m_lighting.sun_direction, &radius);
@@ -149,14 +176,14 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     frame.sun_direction = glm::vec4(m_lighting.sun_direction, m_shadow_texel_world);
     frame.sun_radiance = glm::vec4(m_lighting.sun_radiance, m_desc.exposure);
     for (int i = 0; i < 9; ++i) frame.irradiance_sh[i] = m_environment.irradianceSh()[size_t(i)];
-    frame.env_params =
-        glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale, 0.0005f, 0.0f);
-    frame.counts = glm::uvec4(uint32_t(m_lighting.lights.size()), uint32_t(views.size()),
+    frame.env_params = glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale,
+                                 0.0005f, content.time_seconds);
+    frame.counts = glm::uvec4(uint32_t(m_frame_lights.size()), uint32_t(views.size()),
                               m_desc.mutation_flags, 0u);
     std::memcpy(slot.frame_ubo.mapped(), &frame, sizeof(frame));
-    if (!m_lighting.lights.empty()) {
-        std::memcpy(slot.lights.mapped(), m_lighting.lights.data(),
-                    m_lighting.lights.size() * sizeof(gpu::LightGpu));
+    if (!m_frame_lights.empty()) {
+        std::memcpy(slot.lights.mapped(), m_frame_lights.data(),
+                    m_frame_lights.size() * sizeof(gpu::LightGpu));
     }
     auto* view_data = static_cast<gpu::ViewGpu*>(slot.views.mapped());
     auto* tile_data = static_cast<uint32_t*>(slot.tiles.mapped());
@@ -173,7 +200,7 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.viewport = glm::vec4(0.0f, 0.0f, float(r.width), float(r.height));
         g.tiles = glm::uvec4(tilesAcross(r.width), tilesDown(r.height), 0u, first_tile);
         view_data[v] = g;
-        cullLights(m_lighting.lights, g.view, g.proj, r.width, r.height,
+        cullLights(m_frame_lights, g.view, g.proj, r.width, r.height,
                    tile_data + size_t(first_tile) * (LANTERN_MAX_LIGHTS_PER_TILE + 1));
         first_tile += g.tiles.x * g.tiles.y;
     }

@@ -162,7 +162,7 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
 }
 
 void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow) {
-    const auto& draws = m_scene.draws();
+    const auto& draws = m_frame_draws;
     const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     auto issue = [&](const DrawItem& d) {
         const gpu::DrawPush push{d.instance, d.material, view, 0};

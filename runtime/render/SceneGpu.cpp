@@ -57,15 +57,13 @@ void SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& c
     m_indices =
         uploadBuffer(device, commands, scene.indices.data(),
                      scene.indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-    std::vector<gpu::InstanceGpu> instances;
-    instances.reserve(scene.instances.size());
+    // Instances go into every frame slot's buffer (see Renderer), next to the game's
+    // dynamic ones, so only the CPU copy is kept here.
+    m_static_instances.reserve(scene.instances.size());
     for (const auto& inst : scene.instances) {
-        instances.push_back({inst.world, glm::transpose(glm::inverse(inst.world))});
+        m_static_instances.push_back(
+            {inst.world, glm::transpose(glm::inverse(inst.world)), glm::vec4(1.0f)});
     }
-    if (instances.empty()) instances.push_back({glm::mat4(1.0f), glm::mat4(1.0f)});
-    m_instances = uploadBuffer(device, commands, instances.data(),
-                               instances.size() * sizeof(gpu::InstanceGpu),
-                               VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
 }
 
 void SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
@@ -115,6 +113,8 @@ void SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& c
         for (int i = 0; i < 5; ++i) uv_bits |= refs[i]->tex_coord == 1 ? (1 << i) : 0;
         g.texture_b = glm::ivec4(slotFor(m.emissive), static_cast<int>(m.alpha_mode),
                                  m.double_sided ? 1 : 0, uv_bits);
+        g.surface = glm::vec4(float(m.water ? LANTERN_SURFACE_WATER : LANTERN_SURFACE_STANDARD),
+                              m.transmission, 0.0f, 0.0f);
         gpu_materials.push_back(g);
     }
     m_materials = uploadBuffer(device, commands, gpu_materials.data(),
@@ -124,13 +124,14 @@ void SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& c
 
 void SceneGpu::buildDraws(const SceneData& scene) {
     const uint32_t default_material = static_cast<uint32_t>(scene.materials.size());
-    for (uint32_t i = 0; i < scene.instances.size(); ++i) {
-        const auto& inst = scene.instances[i];
-        for (uint32_t p : scene.meshes[inst.mesh].primitives) {
+    // One template per primitive of every mesh: static instances and the game's
+    // dynamic ones are drawn from the same templates.
+    m_mesh_draws.resize(scene.meshes.size());
+    for (size_t mesh = 0; mesh < scene.meshes.size(); ++mesh) {
+        for (uint32_t p : scene.meshes[mesh].primitives) {
             const auto& prim = scene.primitives[p];
             if (prim.index_count == 0) continue;
             DrawItem d;
-            d.instance = i;
             d.material =
                 prim.material >= 0 ? static_cast<uint32_t>(prim.material) : default_material;
             d.first_index = prim.first_index;
@@ -141,16 +142,28 @@ void SceneGpu::buildDraws(const SceneData& scene) {
                 d.alpha_mode = m.alpha_mode;
                 d.double_sided = m.double_sided;
             }
-            d.world_center =
-                glm::vec3(inst.world * glm::vec4((prim.bounds_min + prim.bounds_max) * 0.5f, 1.0f));
-            m_triangles += prim.index_count / 3;
-            m_draws.push_back(d);
+            d.world_center = (prim.bounds_min + prim.bounds_max) * 0.5f;  // object space here
+            m_mesh_draws[mesh].push_back(d);
         }
+    }
+    for (uint32_t i = 0; i < scene.instances.size(); ++i) {
+        const auto& inst = scene.instances[i];
+        appendDraws(inst.mesh, i, inst.world, m_draws);
+        for (const DrawItem& d : m_mesh_draws[inst.mesh]) m_triangles += d.index_count / 3;
     }
     // Opaque first, then masked, then blended (sorted per view at record time).
     std::stable_sort(m_draws.begin(), m_draws.end(), [](const DrawItem& a, const DrawItem& b) {
         return static_cast<int>(a.alpha_mode) < static_cast<int>(b.alpha_mode);
     });
+}
+
+void SceneGpu::appendDraws(uint32_t mesh, uint32_t instance, const glm::mat4& world,
+                           std::vector<DrawItem>& out) const {
+    for (DrawItem d : m_mesh_draws[mesh]) {
+        d.instance = instance;
+        d.world_center = glm::vec3(world * glm::vec4(d.world_center, 1.0f));
+        out.push_back(d);
+    }
 }
 
 }  // namespace lantern::render

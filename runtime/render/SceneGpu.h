@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "scene/SceneData.h"
+#include "shared/Gpu.h"
 #include "vk/Resources.h"
 
 namespace lantern::vk {
@@ -41,9 +42,14 @@ public:
 
     VkBuffer vertexBuffer() const { return m_vertices.handle(); }
     VkBuffer indexBuffer() const { return m_indices.handle(); }
-    const vk::Buffer& instanceBuffer() const { return m_instances; }
     const vk::Buffer& materialBuffer() const { return m_materials; }
     const std::vector<DrawItem>& draws() const { return m_draws; }
+    const std::vector<gpu::InstanceGpu>& staticInstances() const { return m_static_instances; }
+    uint32_t meshCount() const { return static_cast<uint32_t>(m_mesh_draws.size()); }
+    // Draws of `mesh` placed by `world` as instance `instance` (its slot in the frame's
+    // instance buffer), appended to `out`.
+    void appendDraws(uint32_t mesh, uint32_t instance, const glm::mat4& world,
+                     std::vector<DrawItem>& out) const;
     // Image views and samplers for descriptor slots [0, textureCount()).
     uint32_t textureCount() const { return static_cast<uint32_t>(m_slots.size()); }
     VkImageView textureView(uint32_t slot) const { return m_images[m_slots[slot].image].view(); }
@@ -66,12 +72,13 @@ private:
 
     vk::Buffer m_vertices;
     vk::Buffer m_indices;
-    vk::Buffer m_instances;
     vk::Buffer m_materials;
     std::vector<vk::Image> m_images;      // [0] is a 1x1 white default
     std::vector<vk::Sampler> m_samplers;  // [0] is the glTF default sampler
     std::vector<TextureSlot> m_slots;
     std::vector<DrawItem> m_draws;
+    std::vector<std::vector<DrawItem>> m_mesh_draws;
+    std::vector<gpu::InstanceGpu> m_static_instances;
     glm::vec3 m_bounds_min{0.0f};
     glm::vec3 m_bounds_max{0.0f};
     uint64_t m_triangles = 0;

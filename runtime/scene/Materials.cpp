@@ -114,6 +114,22 @@ float emissiveStrength(const tinygltf::Material& material) {
     return value.IsNumber() ? float(value.GetNumberAsDouble()) : 1.0f;
 }
 
+// KHR_materials_transmission's factor: the renderer approximates transmission by
+// blending (it has no refraction pass), so only the factor is kept.
+float transmissionFactor(const tinygltf::Material& material) {
+    auto found = material.extensions.find("KHR_materials_transmission");
+    if (found == material.extensions.end() || !found->second.IsObject()) return 0.0f;
+    const auto& value = found->second.Get("transmissionFactor");
+    return value.IsNumber() ? float(value.GetNumberAsDouble()) : 0.0f;
+}
+
+// Lantern's own marker (glTF extras, so other viewers ignore it): animated water.
+bool isWater(const tinygltf::Material& material) {
+    if (!material.extras.IsObject() || !material.extras.Has("lantern_water")) return false;
+    const auto& value = material.extras.Get("lantern_water");
+    return value.IsBool() && value.Get<bool>();
+}
+
 AlphaMode alphaModeOf(const LoadContext& ctx, const tinygltf::Material& material,
                       const std::string& field) {
     if (material.alphaMode == "MASK") return AlphaMode::Mask;
@@ -144,6 +160,8 @@ MaterialData materialFactors(const LoadContext& ctx, const tinygltf::Material& m
     data.alpha_cutoff = float(material.alphaCutoff);
     data.alpha_mode = alphaModeOf(ctx, material, field);
     data.double_sided = material.doubleSided;
+    data.transmission = transmissionFactor(material);
+    data.water = isWater(material);
     return data;
 }
 

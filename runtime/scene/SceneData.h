@@ -69,6 +69,8 @@ struct MaterialData {
     float alpha_cutoff = 0.5f;
     AlphaMode alpha_mode = AlphaMode::Opaque;
     bool double_sided = false;
+    float transmission = 0.0f;  // KHR_materials_transmission factor
+    bool water = false;         // extras.lantern_water: animated waves, Fresnel reflection
     TextureRef base_color;
     TextureRef metallic_roughness;
     TextureRef normal;

@@ -36,6 +36,10 @@ using uint = uint32_t;
 #define LANTERN_ALPHA_MASK 1
 #define LANTERN_ALPHA_BLEND 2
 
+// Surface kinds (MaterialGpu.surface.x).
+#define LANTERN_SURFACE_STANDARD 0
+#define LANTERN_SURFACE_WATER 1
+
 // Light types (LightGpu.direction_type.w).
 #define LANTERN_LIGHT_POINT 0
 #define LANTERN_LIGHT_SPOT 1
@@ -66,8 +70,9 @@ LANTERN_GPU_SIZE(ViewGpu, 64 * 4 + 16 * 3);
 struct InstanceGpu {
     mat4 world;
     mat4 normal_world;  // inverse transpose of world's upper 3x3
+    vec4 tint;          // multiplies the material's base colour (player colours)
 };
-LANTERN_GPU_SIZE(InstanceGpu, 128);
+LANTERN_GPU_SIZE(InstanceGpu, 144);
 
 // Texture slots are indices into the bindless texture array, -1 when absent.
 struct MaterialGpu {
@@ -77,8 +82,9 @@ struct MaterialGpu {
     ivec4 texture_a;  // base colour, metallic-roughness, normal, occlusion
     ivec4 texture_b;  // x: emissive, y: alpha mode, z: double sided, w: UV-set bits (bit i: slot i
                       // reads TEXCOORD_1; slots 0..4 in the order above)
+    vec4 surface;     // x: LANTERN_SURFACE_*, y: transmission factor
 };
-LANTERN_GPU_SIZE(MaterialGpu, 80);
+LANTERN_GPU_SIZE(MaterialGpu, 96);
 
 struct LightGpu {
     vec4 position_range;   // xyz world, w: range (radius of influence)
