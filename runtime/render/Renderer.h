@@ -51,8 +51,18 @@ struct DynamicInstance {
     glm::vec4 tint{1.0f};
 };
 
+// A window's swapchain image this frame's views are copied into (split-screen).
+struct PresentTarget {
+    VkImage image = VK_NULL_HANDLE;
+    VkExtent2D extent{0, 0};
+    VkSemaphore acquired = VK_NULL_HANDLE;            // waited on before the copy
+    VkSemaphore done = VK_NULL_HANDLE;                // signalled when the image may be presented
+    std::array<VkRect2D, LANTERN_MAX_VIEWS> rects{};  // where view i goes
+};
+
 // What changes from frame to frame besides the cameras. Empty: the static scene.
 struct FrameContent {
+    const PresentTarget* present = nullptr;
     std::span<const DynamicInstance> instances;
     std::span<const gpu::LightGpu> lights;
     float time_seconds = 0.0f;  // drives animated surfaces (water)
@@ -94,6 +104,10 @@ public:
     // passed to on_complete. Returns the new frame's number.
     uint64_t render(std::span<const ViewRequest> views, const FrameCallback& on_complete,
                     const FrameContent& content = {});
+    // Completes the frame whose slot the next render() reuses (if still pending), so
+    // the caller may reuse that slot's per-frame objects (e.g. an acquire semaphore).
+    void prepareNextFrame(const FrameCallback& on_complete);
+    uint32_t nextSlot() const { return static_cast<uint32_t>(m_next_frame % kFramesInFlight); }
     // Waits for every frame in flight and completes them in order.
     void flush(const FrameCallback& on_complete);
     // A resource the last submitted frame may still read: destroyed once that frame
@@ -142,12 +156,14 @@ private:
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
                         const FrameContent& content);
     void gatherContent(FrameSlot& slot, const FrameContent& content);
-    void record(FrameSlot& slot, std::span<const ViewRequest> views);
+    void record(FrameSlot& slot, std::span<const ViewRequest> views, const FrameContent& content);
     void recordShadow(VkCommandBuffer cmd, FrameSlot& slot);
     void recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                     const ViewRequest& request);
     void recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                        const ViewRequest& request);
+    void recordPresent(VkCommandBuffer cmd, std::span<const ViewRequest> views,
+                       const PresentTarget& target);
     void recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                         const ViewRequest& request);
     void drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow);

@@ -51,19 +51,37 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     slot.requests.assign(views.begin(), views.end());
     gatherContent(slot, content);
     writeFrameData(slot, views, content);
-    record(slot, views);
+    record(slot, views, content);
 
     VkCommandBufferSubmitInfo cmd_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
     cmd_info.commandBuffer = slot.cmd;
     VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
     submit.commandBufferInfoCount = 1;
     submit.pCommandBufferInfos = &cmd_info;
+    VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    if (content.present != nullptr) {
+        // Only the copy into the swapchain image waits for it to be acquired.
+        wait.semaphore = content.present->acquired;
+        wait.stageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+        signal.semaphore = content.present->done;
+        signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+        submit.waitSemaphoreInfoCount = 1;
+        submit.pWaitSemaphoreInfos = &wait;
+        submit.signalSemaphoreInfoCount = 1;
+        submit.pSignalSemaphoreInfos = &signal;
+    }
     VK_CHECK(vkQueueSubmit2(m_device.queue(), 1, &submit, slot.fence.get()));
     slot.pending = true;
     m_last_record_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     slot.record_ms = m_last_record_ms;
     return slot.frame;
+}
+
+void Renderer::prepareNextFrame(const FrameCallback& on_complete) {
+    FrameSlot& slot = m_slots[m_next_frame % kFramesInFlight];
+    if (slot.pending) complete(slot, on_complete);
 }
 
 void Renderer::flush(const FrameCallback& on_complete) {

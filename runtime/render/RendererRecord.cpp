@@ -52,7 +52,8 @@ void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
 
 }  // namespace
 
-void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views) {
+void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
+                      const FrameContent& content) {
     VK_CHECK(vkResetCommandPool(m_device.handle(), slot.pool.get(), 0));
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -71,6 +72,7 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views) {
         recordTonemap(cmd, slot, v, views[v]);
         recordReadback(cmd, slot, v, views[v]);
     }
+    if (content.present != nullptr) recordPresent(cmd, views, *content.present);
     VK_CHECK(vkEndCommandBuffer(cmd));
 }
 
@@ -259,6 +261,46 @@ void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, slot.queries.get(),
                          viewQuery(v, 5));
+}
+
+void Renderer::recordPresent(VkCommandBuffer cmd, std::span<const ViewRequest> views,
+                             const PresentTarget& target) {
+    vk::ImageTransition t;
+    t.image = target.image;
+    t.src_stage = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;  // ordered after the acquire wait
+    t.dst_stage = VK_PIPELINE_STAGE_2_CLEAR_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT;
+    t.dst_access = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    vk::transition(cmd, t);
+    // Borders between views (odd sizes, 3 players) stay black.
+    const VkClearColorValue black{{0.0f, 0.0f, 0.0f, 1.0f}};
+    vkCmdClearColorImage(cmd, target.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1,
+                         &t.range);
+    t.src_stage = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+    t.src_access = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    t.old_layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    t.dst_stage = VK_PIPELINE_STAGE_2_BLIT_BIT;
+    vk::transition(cmd, t);
+    for (uint32_t v = 0; v < views.size(); ++v) {
+        const VkRect2D& r = target.rects[v];
+        if (r.extent.width == 0 || r.extent.height == 0) continue;
+        VkImageBlit blit{};
+        blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        blit.srcOffsets[1] = {int32_t(views[v].width), int32_t(views[v].height), 1};
+        blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        blit.dstOffsets[0] = {r.offset.x, r.offset.y, 0};
+        blit.dstOffsets[1] = {r.offset.x + int32_t(r.extent.width),
+                              r.offset.y + int32_t(r.extent.height), 1};
+        vkCmdBlitImage(cmd, m_targets[v].ldr.handle(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                       target.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit,
+                       VK_FILTER_LINEAR);
+    }
+    t.src_stage = VK_PIPELINE_STAGE_2_BLIT_BIT;
+    t.src_access = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    t.dst_stage = VK_PIPELINE_STAGE_2_NONE;  // the present waits on the semaphore
+    t.dst_access = VK_ACCESS_2_NONE;
+    t.new_layout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    vk::transition(cmd, t);
 }
 
 }  // namespace lantern::render

@@ -32,8 +32,8 @@ uint32_t appendMeshes(SceneData& scene, const SceneData& extra) {
         scene.meshes.push_back(std::move(m));
     }
     for (MaterialData m : extra.materials) {
-        for (TextureRef* ref : {&m.base_color, &m.metallic_roughness, &m.normal, &m.occlusion,
-                                &m.emissive}) {
+        for (TextureRef* ref :
+             {&m.base_color, &m.metallic_roughness, &m.normal, &m.occlusion, &m.emissive}) {
             offsetRef(*ref, image_base, sampler_base);
         }
         scene.materials.push_back(std::move(m));

@@ -54,13 +54,21 @@ Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
     std::unique_ptr<Device> device(new Device());
     device->m_quiet = desc.quiet;
     const bool validation = desc.validation || validationRequestedByEnvironment();
-    if (auto r = device->createInstance(validation); !r) return makeError(r.error());
+    if (auto r = device->createInstance(validation, desc.instance_extensions); !r) {
+        return makeError(r.error());
+    }
+    if (desc.create_surface) {
+        device->m_surface = desc.create_surface(device->m_instance);
+        if (device->m_surface == VK_NULL_HANDLE) {
+            return makeError("the window system could not make a Vulkan surface");
+        }
+    }
     if (auto r = device->chooseDevice(desc.device_index); !r) return makeError(r.error());
     if (auto r = device->createLogicalDevice(); !r) return makeError(r.error());
     return device;
 }
 
-Result<void> Device::createInstance(bool validation) {
+Result<void> Device::createInstance(bool validation, const std::vector<std::string>& wanted) {
     if (vkEnumerateInstanceVersion) vkEnumerateInstanceVersion(&m_instance_info.loader_version);
     if (m_instance_info.loader_version < VK_API_VERSION_1_3) {
         return makeError("the Vulkan loader is version " +
@@ -76,6 +84,7 @@ Result<void> Device::createInstance(bool validation) {
     app.apiVersion = VK_API_VERSION_1_3;
     std::vector<const char*> layers;
     std::vector<const char*> extensions;
+    for (const auto& e : wanted) extensions.push_back(e.c_str());
     if (validation) {
         layers.push_back(kValidationLayer);
         extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -168,7 +177,20 @@ Result<void> Device::createLogicalDevice() {
     queue.queueFamilyIndex = m_info.queue_family;
     queue.queueCount = 1;
     queue.pQueuePriorities = &priority;
+    std::vector<const char*> extensions;
+    if (m_surface != VK_NULL_HANDLE) {
+        VkBool32 present = VK_FALSE;
+        vkGetPhysicalDeviceSurfaceSupportKHR(m_info.handle, m_info.queue_family, m_surface,
+                                             &present);
+        if (present != VK_TRUE) {
+            return makeError(m_info.name +
+                             " cannot present to this window from its graphics queue");
+        }
+        extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    }
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queue;
     VkResult result = vkCreateDevice(m_info.handle, &info, nullptr, &m_device);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -22,6 +23,10 @@ struct DeviceDesc {
     int device_index = -1;    // -1: best by type (discrete > integrated > virtual > cpu)
     bool validation = false;  // also on with LANTERN_VALIDATION=1 or in debug builds
     bool quiet = false;       // no device line on stderr
+    // For a window: the instance extensions the windowing system needs (SDL tells),
+    // a callback that makes the surface once the instance exists, and swapchains.
+    std::vector<std::string> instance_extensions;
+    std::function<VkSurfaceKHR(VkInstance)> create_surface;
 };
 
 // Instance-level view used before a device is chosen (`lantern caps` lists all).
@@ -46,6 +51,8 @@ public:
     const PhysicalDeviceInfo& info() const { return m_info; }
     const InstanceInfo& instanceInfo() const { return m_instance_info; }
     bool validationEnabled() const { return m_messenger != VK_NULL_HANDLE; }
+    // VK_NULL_HANDLE when headless.
+    VkSurfaceKHR surface() const { return m_surface; }
 
     // UINT32_MAX when no memory type matches.
     uint32_t findMemoryType(uint32_t type_bits, VkMemoryPropertyFlags required,
@@ -60,7 +67,7 @@ public:
 
 private:
     Device() = default;
-    Result<void> createInstance(bool validation);
+    Result<void> createInstance(bool validation, const std::vector<std::string>& extensions);
     Result<void> chooseDevice(int index);
     Result<void> createLogicalDevice();
     static VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(
@@ -69,6 +76,7 @@ private:
 
     VkInstance m_instance = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT m_messenger = VK_NULL_HANDLE;
+    VkSurfaceKHR m_surface = VK_NULL_HANDLE;
     VkDevice m_device = VK_NULL_HANDLE;
     VkQueue m_queue = VK_NULL_HANDLE;
     PhysicalDeviceInfo m_info;

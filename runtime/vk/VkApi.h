@@ -19,20 +19,25 @@
     X(vkEnumerateInstanceLayerProperties)     \
     X(vkEnumerateInstanceVersion)
 
-#define LANTERN_VK_INSTANCE_FUNCTIONS(X)        \
-    X(vkDestroyInstance)                        \
-    X(vkEnumeratePhysicalDevices)               \
-    X(vkGetPhysicalDeviceProperties)            \
-    X(vkGetPhysicalDeviceProperties2)           \
-    X(vkGetPhysicalDeviceFeatures2)             \
-    X(vkGetPhysicalDeviceMemoryProperties)      \
-    X(vkGetPhysicalDeviceQueueFamilyProperties) \
-    X(vkGetPhysicalDeviceFormatProperties)      \
-    X(vkEnumerateDeviceExtensionProperties)     \
-    X(vkCreateDevice)                           \
-    X(vkGetDeviceProcAddr)                      \
-    X(vkCreateDebugUtilsMessengerEXT)           \
-    X(vkDestroyDebugUtilsMessengerEXT)
+#define LANTERN_VK_INSTANCE_FUNCTIONS(X)         \
+    X(vkDestroyInstance)                         \
+    X(vkEnumeratePhysicalDevices)                \
+    X(vkGetPhysicalDeviceProperties)             \
+    X(vkGetPhysicalDeviceProperties2)            \
+    X(vkGetPhysicalDeviceFeatures2)              \
+    X(vkGetPhysicalDeviceMemoryProperties)       \
+    X(vkGetPhysicalDeviceQueueFamilyProperties)  \
+    X(vkGetPhysicalDeviceFormatProperties)       \
+    X(vkEnumerateDeviceExtensionProperties)      \
+    X(vkCreateDevice)                            \
+    X(vkGetDeviceProcAddr)                       \
+    X(vkCreateDebugUtilsMessengerEXT)            \
+    X(vkDestroyDebugUtilsMessengerEXT)           \
+    X(vkDestroySurfaceKHR)                       \
+    X(vkGetPhysicalDeviceSurfaceSupportKHR)      \
+    X(vkGetPhysicalDeviceSurfaceCapabilitiesKHR) \
+    X(vkGetPhysicalDeviceSurfaceFormatsKHR)      \
+    X(vkGetPhysicalDeviceSurfacePresentModesKHR)
 
 #define LANTERN_VK_DEVICE_FUNCTIONS(X) \
     X(vkDestroyDevice)                 \
@@ -105,7 +110,15 @@
     X(vkCmdCopyBufferToImage)          \
     X(vkCmdCopyImageToBuffer)          \
     X(vkCmdBlitImage)                  \
-    X(vkCmdDispatch)
+    X(vkCmdDispatch)                   \
+    X(vkCmdClearColorImage)            \
+    X(vkCreateSemaphore)               \
+    X(vkDestroySemaphore)              \
+    X(vkCreateSwapchainKHR)            \
+    X(vkDestroySwapchainKHR)           \
+    X(vkGetSwapchainImagesKHR)         \
+    X(vkAcquireNextImageKHR)           \
+    X(vkQueuePresentKHR)
 
 #define LANTERN_VK_DECLARE(name) extern PFN_##name name;
 extern PFN_vkGetInstanceProcAddr vkGetInstanceProcAddr;
