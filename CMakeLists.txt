@@ -26,6 +26,8 @@ find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(TinyGLTF REQUIRED)
+# Debian's libsdl2-dev ships the CMake config that defines the imported target SDL2::SDL2.
+find_package(SDL2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_program(GLSLANG glslangValidator REQUIRED)
