@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "platform/BitmapFont.h"
 #include "render/EnvironmentGpu.h"
 #include "render/LightCuller.h"
 #include "render/Pipelines.h"
@@ -77,17 +78,22 @@ void Renderer::createLayouts() {
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
     m_scene_layout = {dev, layout};
 
-    const VkDescriptorSetLayoutBinding tonemap_binding =
+    const VkDescriptorSetLayoutBinding tonemap_bindings[] = {
         binding(0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
-                VK_SHADER_STAGE_FRAGMENT_BIT);
-    const VkDescriptorBindingFlags partially_bound = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
+                VK_SHADER_STAGE_FRAGMENT_BIT),
+        binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT),
+        binding(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT),
+    };
+    // Only as many HDR views as the renderer has are written.
+    const VkDescriptorBindingFlags tonemap_flags[] = {VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT, 0,
+                                                      0};
     VkDescriptorSetLayoutBindingFlagsCreateInfo flags{
         VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
-    flags.bindingCount = 1;
-    flags.pBindingFlags = &partially_bound;
+    flags.bindingCount = 3;
+    flags.pBindingFlags = tonemap_flags;
     info.pNext = &flags;
-    info.bindingCount = 1;
-    info.pBindings = &tonemap_binding;
+    info.bindingCount = 3;
+    info.pBindings = tonemap_bindings;
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
     m_tonemap_layout = {dev, layout};
 
@@ -239,6 +245,10 @@ void Renderer::createFrameSlots() {
         slot.lights =
             vk::Buffer(m_device, {sizeof(gpu::LightGpu) * light_count,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        slot.hud =
+            vk::Buffer(m_device, {sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        std::memset(slot.hud.mapped(), 0, sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views);
         slot.tiles =
             vk::Buffer(m_device, {sizeof(uint32_t) * tile_words, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                   vk::MemoryUse::Upload});
@@ -249,19 +259,25 @@ void Renderer::writeDescriptors() {
     const VkDevice dev = m_device.handle();
     const VkDescriptorPoolSize sizes[] = {
         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * kFramesInFlight},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-         (3 + m_scene.textureCount()) * kFramesInFlight + LANTERN_MAX_VIEWS},
+         (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight},
     };
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = kFramesInFlight + 1;
+    pool.maxSets = 2 * kFramesInFlight;
     pool.poolSizeCount = static_cast<uint32_t>(std::size(sizes));
     pool.pPoolSizes = sizes;
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
     m_pool = {dev, pool_handle};
-    for (FrameSlot& slot : m_slots) writeSceneSet(slot);
-    writeTonemapSet();
+    const std::vector<uint32_t> font = platform::packFontForGpu();
+    m_font = vk::Buffer(m_device, {font.size() * sizeof(uint32_t),
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+    std::memcpy(m_font.mapped(), font.data(), font.size() * sizeof(uint32_t));
+    for (FrameSlot& slot : m_slots) {
+        writeSceneSet(slot);
+        writeTonemapSet(slot);
+    }
 }
 
 void Renderer::writeSceneSet(FrameSlot& slot) {
@@ -309,25 +325,34 @@ void Renderer::writeSceneSet(FrameSlot& slot) {
     vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
 }
 
-void Renderer::writeTonemapSet() {
+void Renderer::writeTonemapSet(FrameSlot& slot) {
     VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     alloc.descriptorPool = m_pool.get();
     alloc.descriptorSetCount = 1;
     const VkDescriptorSetLayout tonemap_layout = m_tonemap_layout.get();
     alloc.pSetLayouts = &tonemap_layout;
-    VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &m_tonemap_set));
+    VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &slot.tonemap_set));
     std::vector<VkDescriptorImageInfo> hdr;
     for (const auto& t : m_targets) {
         hdr.push_back(
             {m_linear_clamp.handle(), t.hdr.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
     }
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = m_tonemap_set;
-    w.dstBinding = 0;
-    w.descriptorCount = static_cast<uint32_t>(hdr.size());
-    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-    w.pImageInfo = hdr.data();
-    vkUpdateDescriptorSets(m_device.handle(), 1, &w, 0, nullptr);
+    const VkDescriptorBufferInfo font{m_font.handle(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo hud{slot.hud.handle(), 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w[3] = {};
+    for (uint32_t i = 0; i < 3; ++i) {
+        w[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+        w[i].dstSet = slot.tonemap_set;
+        w[i].dstBinding = i;
+        w[i].descriptorCount = 1;
+        w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    }
+    w[0].descriptorCount = static_cast<uint32_t>(hdr.size());
+    w[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w[0].pImageInfo = hdr.data();
+    w[1].pBufferInfo = &font;
+    w[2].pBufferInfo = &hud;
+    vkUpdateDescriptorSets(m_device.handle(), 3, w, 0, nullptr);
 }
 
 }  // namespace lantern::render

@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "render/Camera.h"
@@ -65,7 +66,8 @@ struct FrameContent {
     const PresentTarget* present = nullptr;
     std::span<const DynamicInstance> instances;
     std::span<const gpu::LightGpu> lights;
-    float time_seconds = 0.0f;  // drives animated surfaces (water)
+    float time_seconds = 0.0f;         // drives animated surfaces (water)
+    std::span<const std::string> hud;  // one line per view (score, timer), may be empty
 };
 
 struct ViewRequest {
@@ -136,7 +138,10 @@ private:
         vk::Buffer instances;  // static instances, then this frame's dynamic ones
         vk::Buffer lights;
         vk::Buffer tiles;
+        vk::Buffer hud;  // LANTERN_HUD_CHARS uints per view
         VkDescriptorSet set = VK_NULL_HANDLE;
+        VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
+        std::array<uint32_t, LANTERN_MAX_VIEWS> hud_scale{};
         vk::RetireList retired;
         bool pending = false;
         uint64_t frame = 0;
@@ -150,7 +155,7 @@ private:
     void createFrameSlots();
     void writeDescriptors();
     void writeSceneSet(FrameSlot& slot);
-    void writeTonemapSet();
+    void writeTonemapSet(FrameSlot& slot);
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
     FrameSlot& lastSubmitted();
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
@@ -181,7 +186,7 @@ private:
     vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
     vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    VkDescriptorSet m_tonemap_set = VK_NULL_HANDLE;
+    vk::Buffer m_font;  // runtime/platform/BitmapFont.h's GPU glyph rows
     vk::Owned<VkPipeline> m_shadow_pipeline;
     vk::Owned<VkPipeline> m_sky_pipeline;
     vk::Owned<VkPipeline> m_opaque_pipeline;

@@ -172,6 +172,16 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
         m_scene.appendDraws(d.mesh, static_cast<uint32_t>(static_count + i), d.world,
                             m_frame_draws);
     }
+    auto* hud = static_cast<uint32_t*>(slot.hud.mapped());
+    for (uint32_t v = 0; v < m_desc.max_views; ++v) {
+        const std::string_view line =
+            v < content.hud.size() ? std::string_view(content.hud[v]) : "";
+        const size_t n = std::min<size_t>(line.size(), LANTERN_HUD_CHARS - 1);
+        for (size_t c = 0; c < LANTERN_HUD_CHARS; ++c) {
+            hud[v * LANTERN_HUD_CHARS + c] = c < n ? static_cast<unsigned char>(line[c]) : 0u;
+        }
+        slot.hud_scale[v] = n > 0 ? 1u : 0u;  // the view's height refines it at record time
+    }
     m_frame_lights.assign(m_lighting.lights.begin(), m_lighting.lights.end());
     const size_t light_count = std::min<size_t>(content.lights.size(), m_desc.max_dynamic_lights);
     m_frame_lights.insert(m_frame_lights.end(), content.lights.begin(),

@@ -217,11 +217,12 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     beginPass(cmd, r.width, r.height, &color, nullptr);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline.get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(),
-                            0, 1, &m_tonemap_set, 0, nullptr);
+                            0, 1, &slot.tonemap_set, 0, nullptr);
     struct {
         uint32_t rect[4];
         float params[4];
-    } push{{v, 0, r.width, r.height}, {m_desc.exposure, 0, 0, 0}};
+    } push{{v, slot.hud_scale[v] * std::max(1u, r.height / 180u), r.width, r.height},
+           {m_desc.exposure, 0, 0, 0}};
     vkCmdPushConstants(cmd, m_tonemap_pipeline_layout.get(), VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                        sizeof(push), &push);
     vkCmdDraw(cmd, 3, 1, 0, 0);

@@ -55,7 +55,8 @@ void Swapchain::destroy() {
     for (VkSemaphore s : m_render_done) vkDestroySemaphore(m_device.handle(), s, nullptr);
     m_render_done.clear();
     m_images.clear();
-    if (m_swapchain != VK_NULL_HANDLE) vkDestroySwapchainKHR(m_device.handle(), m_swapchain, nullptr);
+    if (m_swapchain != VK_NULL_HANDLE)
+        vkDestroySwapchainKHR(m_device.handle(), m_swapchain, nullptr);
     m_swapchain = VK_NULL_HANDLE;
 }
 
@@ -64,7 +65,8 @@ void Swapchain::recreate(uint32_t width, uint32_t height) {
     vkDeviceWaitIdle(m_device.handle());
     destroy();
     VkSurfaceCapabilitiesKHR caps{};
-    VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(m_device.physical(), m_device.surface(), &caps));
+    VK_CHECK(
+        vkGetPhysicalDeviceSurfaceCapabilitiesKHR(m_device.physical(), m_device.surface(), &caps));
     if (caps.currentExtent.width != UINT32_MAX) {
         width = caps.currentExtent.width;
         height = caps.currentExtent.height;
@@ -78,7 +80,8 @@ void Swapchain::recreate(uint32_t width, uint32_t height) {
     VkSwapchainCreateInfoKHR info{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
     info.surface = m_device.surface();
     info.minImageCount = std::max(caps.minImageCount, 2u);
-    if (caps.maxImageCount > 0) info.minImageCount = std::min(info.minImageCount + 1, caps.maxImageCount);
+    if (caps.maxImageCount > 0)
+        info.minImageCount = std::min(info.minImageCount + 1, caps.maxImageCount);
     info.imageFormat = format.format;
     info.imageColorSpace = format.colorSpace;
     info.imageExtent = m_extent;
@@ -94,13 +97,14 @@ void Swapchain::recreate(uint32_t width, uint32_t height) {
     VK_CHECK(vkGetSwapchainImagesKHR(m_device.handle(), m_swapchain, &count, nullptr));
     m_images.resize(count);
     VK_CHECK(vkGetSwapchainImagesKHR(m_device.handle(), m_swapchain, &count, m_images.data()));
-    for (uint32_t i = 0; i < count; ++i) m_render_done.push_back(createSemaphore(m_device.handle()));
+    for (uint32_t i = 0; i < count; ++i)
+        m_render_done.push_back(createSemaphore(m_device.handle()));
 }
 
 AcquireResult Swapchain::acquire(VkSemaphore signal, uint32_t* index) {
     if (!usable()) return AcquireResult::Minimised;
-    const VkResult r =
-        vkAcquireNextImageKHR(m_device.handle(), m_swapchain, UINT64_MAX, signal, VK_NULL_HANDLE, index);
+    const VkResult r = vkAcquireNextImageKHR(m_device.handle(), m_swapchain, UINT64_MAX, signal,
+                                             VK_NULL_HANDLE, index);
     if (r == VK_ERROR_OUT_OF_DATE_KHR) return AcquireResult::OutOfDate;
     if (r != VK_SUBOPTIMAL_KHR) VK_CHECK(r);  // SUBOPTIMAL still acquired: present it
     return AcquireResult::Ready;

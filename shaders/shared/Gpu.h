@@ -25,6 +25,7 @@ using uint = uint32_t;
 #define LANTERN_TILE_SIZE 32
 #define LANTERN_MAX_LIGHTS_PER_TILE 64
 #define LANTERN_MAX_TEXTURES 1024
+#define LANTERN_HUD_CHARS 64  // per view, one character per uint in the HUD buffer
 
 // Debug mutations (FrameGpu.flags): deliberately wrong shading, so tests can prove
 // the golden-image metric notices a broken term.
