@@ -33,6 +33,7 @@ find_program(GLSLANG glslangValidator REQUIRED)
 enable_testing()
 
 add_subdirectory(shaders)
+add_subdirectory(game)
 add_subdirectory(runtime)
 add_subdirectory(runtime/cli)
 add_subdirectory(tools)

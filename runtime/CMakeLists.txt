@@ -10,5 +10,5 @@ target_include_directories(lantern_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${
 # The Vulkan loader is opened at run time (dlopen), so only the headers are used.
 target_compile_definitions(lantern_runtime PUBLIC VK_NO_PROTOTYPES GLM_FORCE_DEPTH_ZERO_TO_ONE
   GLM_FORCE_RADIANS)
-target_link_libraries(lantern_runtime PUBLIC glm::glm nlohmann_json::nlohmann_json
+target_link_libraries(lantern_runtime PUBLIC lantern_game glm::glm nlohmann_json::nlohmann_json
   PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB lantern_shaders ${CMAKE_DL_LIBS} Threads::Threads)
