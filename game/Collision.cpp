@@ -285,6 +285,15 @@ float CollisionWorld::castSphere(glm::vec3 from, glm::vec3 to, float radius) con
                                      : rayCylinder(o, dl, s.half.x + radius, s.half.y + radius);
         if (t) best = std::min(best, std::max(*t, 0.0f));
     });
+    // The perimeter holds the camera as it holds the players, doorways or not.
+    const float limit = m_half_size - radius;
+    for (int axis : {0, 2}) {
+        if (std::abs(from[axis]) >= limit) return 0.0f;
+        if (std::abs(to[axis]) > limit) {
+            const float edge = to[axis] > 0.0f ? limit : -limit;
+            best = std::min(best, (edge - from[axis]) / (to[axis] - from[axis]));
+        }
+    }
     const float floor_y = std::min(groundHeight({from.x, from.z}), groundHeight({to.x, to.z}));
     const float plane = floor_y + radius;
     if (from.y <= plane) return 0.0f;

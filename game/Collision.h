@@ -33,8 +33,8 @@ public:
                                float height) const;
 
     // The fraction in [0, 1] of the segment from->to that a sphere of `radius` can
-    // travel before it touches a solid or the floor (1: nothing in the way). A start
-    // that already touches gives 0.
+    // travel before it touches a solid, the floor or the perimeter (1: nothing in the
+    // way). A start that already touches gives 0.
     float castSphere(glm::vec3 from, glm::vec3 to, float radius) const;
 
     bool sphereOverlaps(glm::vec3 center, float radius) const;

@@ -30,21 +30,35 @@ float distanceToCapsuleAxis(const Entity& body, glm::vec3 point) {
 
 }  // namespace
 
-Simulation::Simulation(const GameConfig& config) {
+Simulation::Simulation(const GameConfig& config) : Simulation(config, ArenaLayout{}) {}
+
+Simulation::Simulation(const GameConfig& config, ArenaLayout layout) {
+    // The delegating constructor passes an empty layout: no solids and no spawns means
+    // "make the arena from the seed".
+    m_custom_layout = !layout.solids.empty() || !layout.spawn_points.empty();
     m_state.config = config;
     m_state.config.arena_scale = std::clamp(config.arena_scale, 1u, kMaxArenaScale);
     m_state.config.firefly_count = std::min(config.firefly_count, kMaxFireflies);
     m_state.rng_state = mixSeed(config.seed, 0x51A7E);
     m_state.round.ticks_left = m_state.config.round_ticks;
     m_state.round.running = m_state.config.round_ticks > 0;
-    buildArena();
+    if (m_custom_layout) {
+        m_layout = std::move(layout);
+        m_world = std::make_unique<CollisionWorld>(m_layout);
+    } else {
+        buildArena();
+    }
+    scatterAllFireflies();
+    refreshDerived();
+}
+
+void Simulation::scatterAllFireflies() {
     m_state.fireflies.resize(m_state.config.firefly_count);
     m_paths.resize(m_state.fireflies.size());
     for (size_t i = 0; i < m_state.fireflies.size(); ++i) {
         scatterFirefly(m_state.fireflies[i], glm::vec3(0.0f), false);
         m_paths[i] = fireflyPath(m_state.fireflies[i].seed);
     }
-    refreshDerived();
 }
 
 void Simulation::buildArena() {
@@ -197,7 +211,7 @@ Status Simulation::restoreSnapshot(std::span<const uint8_t> bytes) {
     const bool same_arena = restored.config.seed == m_state.config.seed &&
                             restored.config.arena_scale == m_state.config.arena_scale;
     m_state = std::move(restored);
-    if (!same_arena) buildArena();
+    if (!same_arena && !m_custom_layout) buildArena();
     for (Player& player : m_state.players) initPlayerBodies(player);
     m_paths.resize(m_state.fireflies.size());
     for (size_t i = 0; i < m_state.fireflies.size(); ++i) {

@@ -26,6 +26,9 @@ namespace lantern::game {
 class Simulation {
 public:
     explicit Simulation(const GameConfig& config = {});
+    // With an explicit arena instead of makeArenaLayout(seed, scale) (tests, tools). It
+    // is kept across restores: a snapshot does not carry the arena.
+    Simulation(const GameConfig& config, ArenaLayout layout);
 
     // A new player with an avatar at a free spawn point, score 0; kNoPlayer when
     // kMaxPlayers are in. Names are cut to kMaxPlayerName bytes. Ids are never reused.
@@ -67,6 +70,7 @@ public:
 private:
     Player* findMutable(PlayerId id);
     void buildArena();
+    void scatterAllFireflies();
     void spawnPlayer(Player& player) const;
     void scatterFirefly(Firefly& fly, glm::vec3 avoid, bool avoid_point);
     void moveFireflies();
@@ -78,6 +82,7 @@ private:
     ArenaLayout m_layout;
     std::unique_ptr<CollisionWorld> m_world;
     std::vector<FireflyPath> m_paths;  // derived from each firefly's seed
+    bool m_custom_layout = false;
 };
 
 }  // namespace lantern::game
