@@ -33,6 +33,7 @@ struct ArenaShape {
 struct LanternPost {
     glm::vec3 base{0.0f};  // on the ground
     float height = 2.2f;   // the lamp hangs here
+    float radius = 0.08f;  // the pole; the simulation collides against it as a cylinder
 };
 
 struct ArenaLayout {
@@ -53,7 +54,10 @@ struct ArenaLayout {
 constexpr uint64_t kDefaultArenaSeed = 20240611;
 
 // scale >= 1 multiplies the props (crates, pillars rows, lantern posts) so the scene
-// can be made heavy for benchmarks; scale 1 is the play arena.
+// can be made heavy for benchmarks; scale 1 is the play arena. The courtyard is a grid
+// of ceil(sqrt(scale))^2 cells of 30 m (half_size grows with it) and `scale` of them
+// are furnished, so the density a player sees stays that of the play arena. There is
+// one pool and one arch at any scale, and always 8 spawn points.
 ArenaLayout makeArenaLayout(uint64_t seed, uint32_t scale = 1);
 
 }  // namespace lantern::game
