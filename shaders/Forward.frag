@@ -94,7 +94,7 @@ void main() {
         float ao = sampleMaterialTexture(3, m.texture_a.w, in_uv0, in_uv1, uv_bits).r;
         occlusion = 1.0 + m.params.w * (ao - 1.0);
     }
-    vec3 emissive = m.emissive.rgb;
+    vec3 emissive = m.emissive.rgb * in_tint.rgb;
     if (m.texture_b.x >= 0) emissive *= sampleMaterialTexture(4, m.texture_b.x, in_uv0, in_uv1, uv_bits).rgb;
 
     Surface s;

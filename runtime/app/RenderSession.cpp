@@ -6,6 +6,7 @@
 #include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
 #include "scene/GltfLoader.h"
+#include "scene/SceneMerge.h"
 #include "vk/Commands.h"
 
 namespace lantern::app {
@@ -22,6 +23,11 @@ Result<std::unique_ptr<RenderSession>> RenderSession::create(const RenderSession
     auto scene = loadGltf(desc.scene);
     if (!scene) return makeError(scene.error());
     s->m_scene_data = std::move(scene.value());
+    if (!desc.props.empty()) {
+        auto props = loadGltf(desc.props);
+        if (!props) return makeError(props.error());
+        appendMeshes(s->m_scene_data, *props);
+    }
     if (s->m_scene_data.instances.empty()) {
         return makeError(desc.scene.string() + ": scenes: nothing to draw (no node has a mesh)");
     }

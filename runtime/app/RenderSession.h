@@ -25,6 +25,8 @@ namespace lantern::app {
 
 struct RenderSessionDesc {
     std::filesystem::path scene;
+    // Meshes the game places every frame (avatars, fireflies, lanterns); optional.
+    std::filesystem::path props;
     vk::DeviceDesc device;
     render::RendererDesc renderer;
 };
