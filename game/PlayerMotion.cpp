@@ -62,10 +62,14 @@ void placeLantern(Player& player) {
 
 void applyPendingInputs(Player& player) {
     std::vector<PlayerInput>& queue = player.pending;
-    // Stable, so of two samples with one sequence the first received is applied.
-    std::stable_sort(queue.begin(), queue.end(), [](const PlayerInput& x, const PlayerInput& y) {
+    // Stable, so of two samples with one sequence the first received is applied. Samples
+    // mostly arrive in order, and then the sort (and its buffer) is skipped.
+    auto by_sequence = [](const PlayerInput& x, const PlayerInput& y) {
         return x.sequence < y.sequence;
-    });
+    };
+    if (!std::is_sorted(queue.begin(), queue.end(), by_sequence)) {
+        std::stable_sort(queue.begin(), queue.end(), by_sequence);
+    }
     for (const PlayerInput& in : queue) {
         if (in.sequence <= player.last_sequence) {
             ++player.dropped_inputs;

@@ -19,31 +19,44 @@ std::string cutName(std::string_view name) {
     return std::string(name.substr(0, end));
 }
 
-// Distance from a point to a vertical capsule's axis segment.
-float distanceToCapsuleAxis(const Entity& body, glm::vec3 point) {
+// One lookup for the const and the mutable accessor.
+template <typename Players>
+auto* findIn(Players& players, PlayerId id) {
+    auto it =
+        std::find_if(players.begin(), players.end(), [&](const Player& p) { return p.id == id; });
+    return it == players.end() ? nullptr : &*it;
+}
+
+// Squared distance from a point to a vertical capsule's axis segment.
+float distance2ToCapsuleAxis(const Entity& body, glm::vec3 point) {
     const float r = body.shape.radius;
     const float lo = body.position.y + r;
     const float hi = body.position.y + std::max(body.shape.height - r, r);
-    const glm::vec3 axis{body.position.x, std::clamp(point.y, lo, hi), body.position.z};
-    return glm::length(point - axis);
+    const glm::vec3 d =
+        point - glm::vec3(body.position.x, std::clamp(point.y, lo, hi), body.position.z);
+    return glm::dot(d, d);
 }
 
 }  // namespace
 
-Simulation::Simulation(const GameConfig& config) : Simulation(config, ArenaLayout{}) {}
+Simulation::Simulation(const GameConfig& config) {
+    init(config, std::nullopt);
+}
 
 Simulation::Simulation(const GameConfig& config, ArenaLayout layout) {
-    // The delegating constructor passes an empty layout: no solids and no spawns means
-    // "make the arena from the seed".
-    m_custom_layout = !layout.solids.empty() || !layout.spawn_points.empty();
+    init(config, std::move(layout));
+}
+
+void Simulation::init(const GameConfig& config, std::optional<ArenaLayout> layout) {
+    m_custom_layout = layout.has_value();
     m_state.config = config;
     m_state.config.arena_scale = std::clamp(config.arena_scale, 1u, kMaxArenaScale);
     m_state.config.firefly_count = std::min(config.firefly_count, kMaxFireflies);
     m_state.rng_state = mixSeed(config.seed, 0x51A7E);
     m_state.round.ticks_left = m_state.config.round_ticks;
     m_state.round.running = m_state.config.round_ticks > 0;
-    if (m_custom_layout) {
-        m_layout = std::move(layout);
+    if (layout) {
+        m_layout = std::move(*layout);
         m_world = std::make_unique<CollisionWorld>(m_layout);
     } else {
         buildArena();
@@ -166,7 +179,9 @@ void Simulation::collectFireflies() {
         Firefly& fly = m_state.fireflies[i];
         for (Player& player : m_state.players) {
             const float reach = player.avatar.shape.radius + kFireflyRadius + kPickupSlack;
-            if (distanceToCapsuleAxis(player.avatar, fly.body.position) >= reach) continue;
+            if (distance2ToCapsuleAxis(player.avatar, fly.body.position) >= reach * reach) {
+                continue;
+            }
             ++player.score;
             scatterFirefly(fly, player.avatar.position, true);
             m_paths[i] = fireflyPath(fly.seed);
@@ -239,14 +254,11 @@ void Simulation::refreshDerived() {
 }
 
 Player* Simulation::findMutable(PlayerId id) {
-    for (Player& p : m_state.players) {
-        if (p.id == id) return &p;
-    }
-    return nullptr;
+    return findIn(m_state.players, id);
 }
 
 const Player* Simulation::findPlayer(PlayerId id) const {
-    return const_cast<Simulation*>(this)->findMutable(id);
+    return findIn(m_state.players, id);
 }
 
 uint32_t Simulation::lastAppliedSequence(PlayerId id) const {

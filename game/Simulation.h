@@ -68,6 +68,7 @@ public:
     bool placePlayer(PlayerId id, glm::vec3 feet, float yaw, float pitch = 0.0f);
 
 private:
+    void init(const GameConfig& config, std::optional<ArenaLayout> layout);
     Player* findMutable(PlayerId id);
     void buildArena();
     void scatterAllFireflies();

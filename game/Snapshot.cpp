@@ -243,6 +243,8 @@ std::string checkConsistency(const SimulationState& s) {
         return "config.arena_scale out of range";
     if (c.firefly_count != s.fireflies.size()) return "firefly count differs from config";
     if (s.round.ticks_left > c.round_ticks) return "round.ticks_left beyond the round length";
+    if (s.round.intermission_left > c.intermission_ticks)
+        return "round.intermission_left beyond the intermission";
     uint32_t slots_used = 0;
     PlayerId last = kNoPlayer;
     for (const Player& p : s.players) {
