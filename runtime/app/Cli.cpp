@@ -25,6 +25,8 @@ void usage(FILE* out) {
         "  lantern bench --render [--json] [--scene PATH] [--frames K]\n"
         "                                            host frame cost for 1/2/4 views\n"
         "  lantern demo [--out DIR]                  render the default scene from 4 cameras\n"
+        "  lantern play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
+        "               [--size WxH] [--seed S]      split-screen on this machine\n"
         "common: --validation (Vulkan validation layers), --device N\n",
         out);
 }
@@ -41,6 +43,7 @@ int runCli(int argc, char** argv) {
     if (std::strcmp(command, "render") == 0) return renderCommand(argc, argv);
     if (std::strcmp(command, "bench") == 0) return benchCommand(argc, argv);
     if (std::strcmp(command, "demo") == 0) return demoCommand(argc, argv);
+    if (std::strcmp(command, "play") == 0) return playCommand(argc, argv);
     std::fprintf(stderr, "lantern: unknown command '%s'\n", command);
     usage(stderr);
     return 2;

@@ -1,0 +1,136 @@
+#include "app/GameHost.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "scene/SceneMerge.h"
+
+namespace lantern::app {
+
+namespace {
+
+constexpr const char* kMeshNames[3] = {"avatar", "firefly", "lantern"};
+
+render::Camera toCamera(const game::ViewCamera& c) {
+    render::Camera camera;
+    camera.eye = c.eye;
+    camera.target = c.target;
+    camera.yfov_degrees = c.vertical_fov_degrees;
+    camera.znear = 0.05f;
+    camera.zfar = 250.0f;
+    return camera;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
+    std::unique_ptr<GameHost> host(new GameHost());
+    RenderSessionDesc session;
+    session.scene = desc.content_dir / "scene.gltf";
+    session.props = desc.content_dir / "props.gltf";
+    session.device = desc.device;
+    session.renderer.max_views = std::clamp(desc.local_players, 1u, 4u);
+    session.renderer.max_width = desc.max_view_width;
+    session.renderer.max_height = desc.max_view_height;
+    auto created = RenderSession::create(session);
+    if (!created) return makeError(created.error());
+    host->m_session = std::move(created.value());
+    for (size_t kind = 0; kind < 3; ++kind) {
+        const int32_t mesh = findMesh(host->m_session->scene(), kMeshNames[kind]);
+        if (mesh < 0) {
+            return makeError(session.props.string() + ": meshes: no mesh named '" +
+                             kMeshNames[kind] + "' (the game draws it every frame)");
+        }
+        host->m_meshes[kind] = static_cast<uint32_t>(mesh);
+    }
+    game::GameConfig config;
+    config.seed = game::kDefaultArenaSeed;  // the arena content/ was generated from
+    host->m_sim = game::Simulation(config);
+    for (uint32_t i = 0; i < session.renderer.max_views; ++i) {
+        host->m_players.push_back(host->m_sim.joinPlayer("P" + std::to_string(i + 1)));
+        if (desc.bots) host->m_bots.emplace_back(desc.bot_seed * 7919 + i);
+    }
+    return host;
+}
+
+void GameHost::submitInput(uint32_t local_player, const game::PlayerInput& input) {
+    if (!m_bots.empty() || local_player >= m_players.size()) return;
+    m_sim.submitInput(m_players[local_player], input);
+}
+
+void GameHost::runTicks(uint32_t ticks) {
+    for (uint32_t t = 0; t < ticks; ++t) {
+        for (size_t i = 0; i < m_bots.size(); ++i) {
+            m_sim.submitInput(m_players[i], m_bots[i].next(game::sightFor(m_sim, m_players[i])));
+        }
+        m_sim.tick();
+    }
+}
+
+void GameHost::buildContent() {
+    m_instances.clear();
+    for (const auto& inst : m_description.instances) {
+        m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint});
+    }
+    m_lights.clear();
+    for (const auto& light : m_description.lights) {
+        gpu::LightGpu g{};
+        g.position_range = glm::vec4(light.position, light.range);
+        g.color_intensity = glm::vec4(light.colour, light.intensity_cd);
+        g.direction_type = glm::vec4(0.0f, 0.0f, -1.0f, float(LANTERN_LIGHT_POINT));
+        g.cone = glm::vec4(-1.0f, 1.0f, 0.0f, 0.0f);
+        m_lights.push_back(g);
+    }
+}
+
+void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
+                     const render::PresentTarget* present, const render::FrameCallback& on_complete) {
+    runTicks(m_clock.advance(real_seconds));
+    m_time += real_seconds;
+    m_sim.describe(std::clamp(m_clock.alpha(), 0.0f, 1.0f), m_description);
+    buildContent();
+    const auto& limits = m_session->renderer().desc();
+    m_requests.clear();
+    m_hud.clear();
+    for (size_t i = 0; i < m_players.size() && i < rects.size(); ++i) {
+        const auto cam = std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
+                                      [&](const game::ViewCamera& c) { return c.player == m_players[i]; });
+        if (cam == m_description.cameras.end()) continue;
+        render::ViewRequest r;
+        r.camera = toCamera(*cam);
+        r.width = std::clamp(rects[i].width, 16u, limits.max_width);
+        r.height = std::clamp(rects[i].height, 16u, limits.max_height);
+        m_requests.push_back(r);
+        const auto hud = std::find_if(m_description.hud.begin(), m_description.hud.end(),
+                                      [&](const game::HudLine& h) { return h.player == m_players[i]; });
+        m_hud.push_back(hud != m_description.hud.end() ? hud->text : std::string());
+    }
+    render::FrameContent content;
+    content.present = present;
+    content.instances = m_instances;
+    content.lights = m_lights;
+    content.time_seconds = static_cast<float>(m_time);
+    content.hud = m_hud;
+    m_session->renderer().render(m_requests, on_complete, content);
+}
+
+Image8 composeViews(const render::CompletedFrame& frame, std::span<const ViewRect> rects,
+                    uint32_t width, uint32_t height) {
+    Image8 out;
+    out.width = width;
+    out.height = height;
+    out.rgba.assign(size_t(width) * height * 4, 0);
+    for (size_t p = 3; p < out.rgba.size(); p += 4) out.rgba[p] = 255;
+    for (const auto& view : frame.images) {
+        if (view.view >= rects.size()) continue;
+        const ViewRect& r = rects[view.view];
+        const uint32_t w = std::min(view.width, r.width), h = std::min(view.height, r.height);
+        for (uint32_t y = 0; y < h; ++y) {
+            std::memcpy(&out.rgba[(size_t(r.y + int32_t(y)) * width + size_t(r.x)) * 4],
+                        view.rgba + size_t(y) * view.width * 4, size_t(w) * 4);
+        }
+    }
+    return out;
+}
+
+}  // namespace lantern::app

@@ -1,0 +1,74 @@
+// GameHost: one machine's game: the simulation, its local players and their views,
+// drawn by the multi-view renderer in one frame. Contract: main thread only (it owns
+// the simulation and drives the render thread's objects, which here is the same
+// thread). Time is passed in: frame() advances the fixed 60 Hz clock by the real
+// seconds given and renders with the interpolated state. Bots, when asked for, feed
+// every local player from a seed, so a headless run is deterministic.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "app/RenderSession.h"
+#include "app/SplitLayout.h"
+#include "game/BotInput.h"
+#include "game/FixedClock.h"
+#include "game/Simulation.h"
+#include "image/Image.h"
+
+namespace lantern::app {
+
+struct GameHostDesc {
+    uint32_t local_players = 1;
+    uint32_t max_view_width = 1280;  // per-view targets are allocated once at this size
+    uint32_t max_view_height = 720;
+    bool bots = false;
+    uint64_t bot_seed = 1;
+    std::filesystem::path content_dir;  // holds scene.gltf and props.gltf
+    vk::DeviceDesc device;
+};
+
+class GameHost {
+public:
+    static Result<std::unique_ptr<GameHost>> create(const GameHostDesc& desc);
+
+    // A local player's input (keyboard, controller); ignored while bots play.
+    void submitInput(uint32_t local_player, const game::PlayerInput& input);
+    // Advances the game by `real_seconds`, then records and submits one frame of every
+    // local view at `rects` (one per local player), copied into `present` if given.
+    void frame(double real_seconds, std::span<const ViewRect> rects,
+               const render::PresentTarget* present, const render::FrameCallback& on_complete);
+
+    RenderSession& session() { return *m_session; }
+    game::Simulation& simulation() { return m_sim; }
+    uint32_t localPlayers() const { return static_cast<uint32_t>(m_players.size()); }
+    const game::FrameDescription& lastDescription() const { return m_description; }
+
+private:
+    GameHost() = default;
+    void runTicks(uint32_t ticks);
+    void buildContent();
+
+    std::unique_ptr<RenderSession> m_session;
+    game::Simulation m_sim;
+    game::FixedClock m_clock;
+    std::vector<game::PlayerId> m_players;
+    std::vector<game::BotInput> m_bots;
+    std::array<uint32_t, 3> m_meshes{};  // game::MeshKind → scene mesh
+    double m_time = 0.0;
+    // Reused every frame.
+    game::FrameDescription m_description;
+    std::vector<render::ViewRequest> m_requests;
+    std::vector<render::DynamicInstance> m_instances;
+    std::vector<gpu::LightGpu> m_lights;
+    std::vector<std::string> m_hud;
+};
+
+// The last frame's views composed into one split-screen picture (for --screenshot).
+Image8 composeViews(const render::CompletedFrame& frame, std::span<const ViewRect> rects,
+                    uint32_t width, uint32_t height);
+
+}  // namespace lantern::app
