@@ -18,6 +18,10 @@ packages=(
   doctest-dev clang-format xvfb xauth binutils patchelf
 )
 backports_packages=(mesa-vulkan-drivers)
+# npm fetches the glTF validator (a test tool only); a machine whose Node.js already
+# brings npm keeps it, since Debian's npm package would conflict with that one.
+command -v npm >/dev/null || packages+=(nodejs npm)
+gltf_validator_version=2.0.0-dev.3.10
 
 log() { printf '[lantern] %s\n' "$*" >&2; }
 
@@ -72,6 +76,16 @@ missing_packages() {
   done
 }
 
+# The Khronos glTF validator into tools/node_modules (ignored by git), pinned, from the
+# registry npm is configured with; skipped when that version is already there.
+ensure_gltf_validator() {
+  local manifest=$root/tools/node_modules/gltf-validator/package.json
+  if grep -qs "\"version\": \"$gltf_validator_version\"" "$manifest"; then return 0; fi
+  log "installing gltf-validator $gltf_validator_version into tools/node_modules"
+  npm install --prefix "$root/tools" --no-save --no-package-lock --no-audit --no-fund \
+    --loglevel=error "gltf-validator@$gltf_validator_version" >&2
+}
+
 lavapipe_is_backports() {
   local v
   v=$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers 2>/dev/null || true)
@@ -97,6 +111,7 @@ cmd_setup() {
     log "installing Mesa's Vulkan drivers from ${codename}-backports"
     as_root apt-get install -y -qq --no-install-recommends -t "${codename}-backports" "${backports_packages[@]}"
   fi
+  ensure_gltf_validator
   log "setup done (mesa-vulkan-drivers $(dpkg-query -W -f='${Version}' mesa-vulkan-drivers))"
 }
 
