@@ -23,7 +23,6 @@ constexpr int kFloat = 5126;
 // The spec reserves the largest index value (primitive restart), so 16-bit
 // indices address at most 65535 vertices.
 constexpr std::size_t kMaxShortIndexedVertices = 65535;
-constexpr const char* kBinName = "scene.bin";
 
 Json vec(glm::vec3 v) {
     return Json::array({v.x, v.y, v.z});
@@ -208,22 +207,29 @@ Json GltfWriter::document() const {
     doc["asset"] = Json{{"version", "2.0"}, {"generator", "lantern_scenegen"}};
     if (!m_extensions.empty()) doc["extensionsUsed"] = m_extensions;
     doc["scene"] = 0;
-    doc["scenes"] = Json::array({Json{{"name", "courtyard"}, {"nodes", m_roots}}});
-    doc["nodes"] = m_nodes;
-    doc["meshes"] = m_meshes;
-    doc["materials"] = m_materials;
-    doc["textures"] = m_textures;
+    Json scene{{"name", m_scene_name}, {"nodes", m_roots}};
+    if (!m_scene_extras.is_null()) scene["extras"] = m_scene_extras;
+    doc["scenes"] = Json::array({std::move(scene)});
+    // The schema forbids empty top-level arrays: an asset without textures (props)
+    // leaves those keys out.
+    const auto put = [&doc](const char* key, const Json& list) {
+        if (!list.empty()) doc[key] = list;
+    };
+    put("nodes", m_nodes);
+    put("meshes", m_meshes);
+    put("materials", m_materials);
+    put("textures", m_textures);
     Json images = Json::array();
     for (const Image& image : m_images) {
         images.push_back(
             Json{{"name", image.name}, {"uri", image.name + ".png"}, {"mimeType", "image/png"}});
     }
-    doc["images"] = images;
-    doc["samplers"] = m_samplers;
-    doc["accessors"] = m_accessors;
-    doc["bufferViews"] = m_buffer_views;
+    put("images", images);
+    put("samplers", m_samplers);
+    put("accessors", m_accessors);
+    put("bufferViews", m_buffer_views);
     const std::size_t padded = (m_bin.size() + 3) / 4 * 4;
-    doc["buffers"] = Json::array({Json{{"byteLength", padded}, {"uri", kBinName}}});
+    doc["buffers"] = Json::array({Json{{"byteLength", padded}, {"uri", m_stem + ".bin"}}});
     if (!m_lights.empty()) doc["extensions"]["KHR_lights_punctual"]["lights"] = m_lights;
     return doc;
 }
@@ -234,7 +240,7 @@ Result<void> GltfWriter::write(const std::filesystem::path& dir) const {
     if (ec) return makeError(dir.string() + ": cannot create: " + ec.message());
     std::vector<std::uint8_t> bin = m_bin;
     bin.resize((bin.size() + 3) / 4 * 4, 0);
-    if (Result<void> r = writeFile(dir / kBinName, bin.data(), bin.size()); !r) return r;
+    if (Result<void> r = writeFile(dir / (m_stem + ".bin"), bin.data(), bin.size()); !r) return r;
     for (const Image& image : m_images) {
         std::vector<std::uint8_t> png;
         const int stride = image.width * image.channels;
@@ -246,7 +252,7 @@ Result<void> GltfWriter::write(const std::filesystem::path& dir) const {
         if (Result<void> r = writeFile(path, png.data(), png.size()); !r) return r;
     }
     const std::string text = document().dump(2) + "\n";
-    return writeFile(dir / "scene.gltf", text.data(), text.size());
+    return writeFile(dir / (m_stem + ".gltf"), text.data(), text.size());
 }
 
 }  // namespace lantern::scenegen

@@ -1,5 +1,6 @@
 // GltfWriter: collects meshes, materials, textures, nodes and lights and writes
-// one glTF 2.0 asset (scene.gltf + scene.bin + one PNG per image).
+// one glTF 2.0 asset (<stem>.gltf + <stem>.bin + one PNG per image). Several
+// writers may write into one folder if their stems and image names differ.
 // Contract: single-threaded builder; add*() return glTF indices that stay valid
 // for the writer's lifetime; it owns copies of all vertex and pixel data until
 // write(). Misuse (an attribute array of the wrong length, a duplicate image
@@ -54,7 +55,9 @@ struct NodeDesc {
 
 class GltfWriter {
 public:
-    GltfWriter() = default;
+    // stem names the .gltf and .bin files; scene_name names the one scene.
+    explicit GltfWriter(std::string stem = "scene", std::string scene_name = "scene")
+        : m_stem(std::move(stem)), m_scene_name(std::move(scene_name)) {}
 
     int addSampler(Json sampler);
     // The image becomes name + ".png" next to scene.gltf.
@@ -67,6 +70,8 @@ public:
     int addNode(const NodeDesc& node, int parent = -1);
     // Listed in extensionsUsed; never required, so viewers without it still load.
     void useExtension(const std::string& name);
+    // Application data on the scene (glTF `extras`), e.g. what the asset was made from.
+    void setSceneExtras(Json extras) { m_scene_extras = std::move(extras); }
 
     Result<void> write(const std::filesystem::path& dir) const;
 
@@ -78,6 +83,9 @@ private:
     int addIndices(const std::vector<std::uint32_t>& indices, std::size_t vertex_count);
     Json document() const;
 
+    std::string m_stem;
+    std::string m_scene_name;
+    Json m_scene_extras;
     std::vector<std::uint8_t> m_bin;
     std::vector<Image> m_images;
     std::vector<std::string> m_extensions;

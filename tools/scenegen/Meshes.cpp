@@ -3,51 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace lantern::scenegen {
 namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
-
-struct SurfacePoint {
-    glm::vec3 position;
-    glm::vec3 normal;
-    glm::vec2 uv0;
-    glm::vec2 uv1;
-};
-
-// A (cols+1) x (rows+1) vertex grid over a parametric surface. The caller orients
-// it so that cross(dP/ds, dP/dt) points along the normal, which makes the
-// triangles below counter-clockwise seen from the front. Triangles that collapse
-// (poles, disk centres) are dropped rather than emitted with zero area.
-template <typename Fn>
-void addSurface(MeshData& mesh, int cols, int rows, Fn&& fn) {
-    const auto base = static_cast<std::uint32_t>(mesh.positions.size());
-    for (int j = 0; j <= rows; ++j) {
-        for (int i = 0; i <= cols; ++i) {
-            const SurfacePoint p = fn(static_cast<float>(i) / static_cast<float>(cols),
-                                      static_cast<float>(j) / static_cast<float>(rows));
-            mesh.positions.push_back(p.position);
-            mesh.normals.push_back(glm::normalize(p.normal));
-            mesh.uv0.push_back(p.uv0);
-            mesh.uv1.push_back(p.uv1);
-        }
-    }
-    const auto stride = static_cast<std::uint32_t>(cols + 1);
-    auto emit = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-        const glm::vec3 e1 = mesh.positions[b] - mesh.positions[a];
-        const glm::vec3 e2 = mesh.positions[c] - mesh.positions[a];
-        if (glm::length(glm::cross(e1, e2)) < 1e-9f) return;
-        mesh.indices.insert(mesh.indices.end(), {a, b, c});
-    };
-    for (std::uint32_t j = 0; j < static_cast<std::uint32_t>(rows); ++j) {
-        for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(cols); ++i) {
-            const std::uint32_t a = base + j * stride + i;
-            emit(a, a + 1, a + stride + 1);
-            emit(a, a + stride + 1, a + stride);
-        }
-    }
-}
 
 // Any unit vector perpendicular to n, for vertices whose uv gives no direction.
 glm::vec3 anyPerpendicular(glm::vec3 n) {
@@ -55,9 +16,11 @@ glm::vec3 anyPerpendicular(glm::vec3 n) {
     return glm::normalize(glm::cross(axis, n));
 }
 
-// Per-vertex tangents from uv0 (Lengyel's method). The bitangent glTF derives,
-// cross(N, T) * w, must point toward decreasing v (image up, since glTF's uv
-// origin is the top-left corner), which fixes the sign of w.
+}  // namespace
+
+// Lengyel's method. The bitangent glTF derives, cross(N, T) * w, must point toward
+// decreasing v (image up, since glTF's uv origin is the top-left corner), which
+// fixes the sign of w.
 void computeTangents(MeshData& mesh) {
     const std::size_t count = mesh.positions.size();
     std::vector<glm::vec3> tan_u(count, glm::vec3(0.0f));
@@ -90,6 +53,8 @@ void computeTangents(MeshData& mesh) {
         mesh.tangents[v] = glm::vec4(t, w);
     }
 }
+
+namespace {
 
 // A flat rectangle from origin spanned by edge_u and edge_v; faces cross(edge_u, edge_v).
 void addQuad(MeshData& mesh, glm::vec3 origin, glm::vec3 edge_u, glm::vec3 edge_v, float uv_scale) {
@@ -193,42 +158,56 @@ MeshData makePanel(glm::vec2 size, glm::vec2 uv_repeat) {
     return mesh;
 }
 
-MeshData makeArch(float inner_radius, float outer_radius, float depth, float leg_height,
-                  int segments, float uv_scale) {
+MeshData makeFloorRect(glm::vec2 lo, glm::vec2 hi, glm::ivec2 cells, float uv_scale) {
     MeshData mesh;
-    const float half_depth = depth * 0.5f;
-    auto ring = [&](float theta, float r, float z, glm::vec3 n, glm::vec2 uv1) {
-        const glm::vec3 dir(std::cos(theta), std::sin(theta), 0.0f);
-        const glm::vec3 p = dir * r + glm::vec3(0.0f, leg_height, z);
-        const bool curved = n.z == 0.0f;
-        const glm::vec2 uv0 = curved ? glm::vec2(theta * r, z) : glm::vec2(p.x, -p.y);
-        return SurfacePoint{p, curved ? dir * n.x : n, uv0 * uv_scale, uv1};
-    };
-    // s runs the half circle from +X over the top to -X; t is chosen per face so
-    // that cross(dP/ds, dP/dt) faces outward.
-    addSurface(mesh, segments, 1, [&](float s, float t) {
-        return ring(kPi * s, outer_radius, -half_depth + depth * t, glm::vec3(1, 0, 0), {s, t});
+    // s runs along +X and t along -Z, so cross(dP/ds, dP/dt) points up.
+    addSurface(mesh, cells.x, cells.y, [&](float s, float t) {
+        const glm::vec3 p(glm::mix(lo.x, hi.x, s), 0.0f, glm::mix(hi.y, lo.y, t));
+        return SurfacePoint{p, glm::vec3(0, 1, 0), glm::vec2(p.x, p.z) * uv_scale,
+                            glm::vec2(s, 1.0f - t)};
     });
-    addSurface(mesh, segments, 1, [&](float s, float t) {
-        return ring(kPi * s, inner_radius, half_depth - depth * t, glm::vec3(-1, 0, 0), {s, t});
-    });
-    addSurface(mesh, segments, 1, [&](float s, float t) {
-        const float r = outer_radius + (inner_radius - outer_radius) * t;
-        return ring(kPi * s, r, half_depth, glm::vec3(0, 0, 1), {s, t});
-    });
-    addSurface(mesh, segments, 1, [&](float s, float t) {
-        const float r = inner_radius + (outer_radius - inner_radius) * t;
-        return ring(kPi * s, r, -half_depth, glm::vec3(0, 0, -1), {s, t});
-    });
-    // The ring's open ends rest on topless legs: together one closed surface.
-    const float leg_width = outer_radius - inner_radius;
-    const float leg_x = (inner_radius + outer_radius) * 0.5f;
-    for (float side : {-1.0f, 1.0f}) {
-        addBoxFaces(mesh, glm::vec3(leg_width, leg_height, depth),
-                    glm::vec3(side * leg_x, leg_height * 0.5f, 0.0f), false, uv_scale);
-    }
     computeTangents(mesh);
     return mesh;
+}
+
+MeshData makeBasin(glm::vec2 half_size, float depth, float uv_scale) {
+    MeshData mesh;
+    const glm::vec3 h(half_size.x, 0.0f, half_size.y);
+    const glm::vec3 x(2.0f * h.x, 0, 0), z(0, 0, 2.0f * h.z), y(0, depth, 0);
+    // Four walls seen from inside (the normals point at the pool's centre), then
+    // the floor; each wall's texture keeps +Y up.
+    addQuad(mesh, glm::vec3(-h.x, -depth, -h.z), x, y, uv_scale);
+    addQuad(mesh, glm::vec3(h.x, -depth, h.z), -x, y, uv_scale);
+    addQuad(mesh, glm::vec3(-h.x, -depth, h.z), -z, y, uv_scale);
+    addQuad(mesh, glm::vec3(h.x, -depth, -h.z), z, y, uv_scale);
+    addQuad(mesh, glm::vec3(-h.x, -depth, h.z), x, -z, uv_scale);
+    computeTangents(mesh);
+    return mesh;
+}
+
+MeshData translated(MeshData mesh, glm::vec3 offset) {
+    for (glm::vec3& p : mesh.positions) p += offset;
+    return mesh;
+}
+
+void append(MeshData& into, const MeshData& part) {
+    if (part.indices.empty() || (!into.positions.empty() && into.indices.empty())) {
+        throw std::logic_error("scenegen: append() joins indexed meshes only");
+    }
+    const auto base = static_cast<std::uint32_t>(into.positions.size());
+    auto join = [&](auto& to, const auto& from) {
+        if (!into.positions.empty() && to.empty() != from.empty()) {
+            throw std::logic_error("scenegen: append() needs the same attributes");
+        }
+        to.insert(to.end(), from.begin(), from.end());
+    };
+    join(into.normals, part.normals);
+    join(into.tangents, part.tangents);
+    join(into.uv0, part.uv0);
+    join(into.uv1, part.uv1);
+    join(into.colors, part.colors);
+    into.positions.insert(into.positions.end(), part.positions.begin(), part.positions.end());
+    for (std::uint32_t i : part.indices) into.indices.push_back(base + i);
 }
 
 MeshData deindex(const MeshData& mesh) {

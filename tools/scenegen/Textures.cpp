@@ -237,6 +237,89 @@ MaterialMaps makeWoodPlanks(std::uint64_t seed, int size) {
     return maps;
 }
 
+MaterialMaps makePlaster(std::uint64_t seed, int size) {
+    MaterialMaps maps;
+    maps.base_color = makeImage("plaster_basecolor", size, 3);
+    Field height(size);
+    for (int y = 0; y < size; ++y) {
+        for (int x = 0; x < size; ++x) {
+            const float u = static_cast<float>(x) / static_cast<float>(size);
+            const float v = static_cast<float>(y) / static_cast<float>(size);
+            // Broad trowel swirls, fine sand grain, and patches where the coat has
+            // fallen off and the rougher, darker render below shows.
+            const float swirl = fbm(u, v, 3, 4, seed);
+            const float grain = fbm(u, v, 64, 2, seed + 3);
+            const float spall = smoothstep(0.7f, 0.76f, fbm(u, v, 4, 5, seed + 7));
+            height.at(x, y) = 0.6f + 0.25f * swirl + 0.08f * grain - 0.4f * spall;
+            const glm::vec3 lime(0.78f, 0.74f, 0.66f), render(0.62f, 0.55f, 0.47f);
+            const glm::vec3 colour = glm::mix(lime * (0.9f + 0.15f * swirl), render, spall);
+            setPixel(maps.base_color, x, y, glm::vec4(colour * (0.93f + 0.1f * grain), 1.0f));
+        }
+    }
+    maps.normal = normalsFromHeight(height, 1.5f, "plaster_normal");
+    return maps;
+}
+
+MaterialMaps makeHammeredMetal(std::uint64_t seed, int size) {
+    const int dimples = 8;
+    const int cell = size / dimples;
+    MaterialMaps maps;
+    maps.base_color = makeImage("metal_basecolor", size, 3);
+    maps.metal_rough = makeImage("metal_metalrough", size, 3);
+    Field height(size);
+    for (int y = 0; y < size; ++y) {
+        for (int x = 0; x < size; ++x) {
+            const float u = static_cast<float>(x) / static_cast<float>(size);
+            const float v = static_cast<float>(y) / static_cast<float>(size);
+            const Cell c = cellAt(x, y, cell, cell, true);
+            // Hammer marks: one shallow cup per cell; rust gathers where noise says,
+            // and rust is a rough dielectric, so the map spans the metal-rough range.
+            const float cup = smoothstep(0.0f, static_cast<float>(cell) * 0.5f, c.edge);
+            const float n = fbm(u, v, 8, 4, seed);
+            const float rust = smoothstep(0.6f, 0.72f, fbm(u, v, 4, 5, seed + 11));
+            height.at(x, y) = 0.5f - 0.2f * cup + 0.1f * n + 0.15f * rust;
+            const glm::vec3 steel(0.62f, 0.62f, 0.64f), oxide(0.35f, 0.16f, 0.07f);
+            const glm::vec3 colour = glm::mix(steel * (0.85f + 0.2f * n), oxide, rust);
+            setPixel(maps.base_color, x, y, glm::vec4(colour, 1.0f));
+            const float rough = glm::mix(0.22f + 0.2f * n + 0.1f * cup, 0.85f, rust);
+            setPixel(maps.metal_rough, x, y, glm::vec4(1.0f, rough, 1.0f - rust, 1.0f));
+        }
+    }
+    maps.normal = normalsFromHeight(height, 2.0f, "metal_normal");
+    return maps;
+}
+
+MaterialMaps makePoolTiles(std::uint64_t seed, int size) {
+    const int tiles = 8;
+    const int cell = size / tiles;
+    const float grout = static_cast<float>(size) / 128.0f;
+    MaterialMaps maps;
+    maps.base_color = makeImage("pool_basecolor", size, 3);
+    maps.metal_rough = makeImage("pool_metalrough", size, 3);
+    Field height(size);
+    for (int y = 0; y < size; ++y) {
+        for (int x = 0; x < size; ++x) {
+            const float u = static_cast<float>(x) / static_cast<float>(size);
+            const float v = static_cast<float>(y) / static_cast<float>(size);
+            const Cell c = cellAt(x, y, cell, cell, false);
+            const bool in_grout = c.edge < grout;
+            const float n = fbm(u, v, 8, 3, seed);
+            // Glazed tiles in two blues with a few pale ones, so refraction through
+            // moving water shows as wobbling grout lines.
+            const float pick = cellRandom(c, tiles, seed, 0);
+            const glm::vec3 deep(0.1f, 0.32f, 0.4f), light(0.3f, 0.55f, 0.6f), pale(0.75f);
+            const glm::vec3 tile = pick < 0.1f ? pale : glm::mix(deep, light, pick);
+            const glm::vec3 colour = in_grout ? glm::vec3(0.4f, 0.42f, 0.4f) : tile;
+            setPixel(maps.base_color, x, y, glm::vec4(colour * (0.9f + 0.15f * n), 1.0f));
+            const float rough = in_grout ? 0.9f : 0.12f + 0.1f * n;
+            setPixel(maps.metal_rough, x, y, glm::vec4(1.0f, rough, 0.0f, 1.0f));
+            height.at(x, y) = in_grout ? 0.0f : 0.8f + 0.05f * n;
+        }
+    }
+    maps.normal = normalsFromHeight(height, 2.0f, "pool_normal");
+    return maps;
+}
+
 Image makeLeafLattice(std::uint64_t seed, int size) {
     struct Leaf {
         glm::vec2 centre;

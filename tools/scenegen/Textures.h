@@ -36,6 +36,16 @@ MaterialMaps makeStoneBlocks(std::uint64_t seed, int size);
 // Vertical planks with grain, for crates and posts: colour, metal-rough, normal.
 MaterialMaps makeWoodPlanks(std::uint64_t seed, int size);
 
+// Lime plaster with trowel swirls and spalled patches: colour and normal.
+MaterialMaps makePlaster(std::uint64_t seed, int size);
+
+// Hammered steel with rust patches (rough dielectric where rusted): colour,
+// metal-rough spanning metallic 0..1, normal.
+MaterialMaps makeHammeredMetal(std::uint64_t seed, int size);
+
+// Glazed square pool tiles (8 per side) with grout: colour, metal-rough, normal.
+MaterialMaps makePoolTiles(std::uint64_t seed, int size);
+
 // A diagonal lattice overgrown with leaves; alpha is 0 or 255 for alpha MASK.
 Image makeLeafLattice(std::uint64_t seed, int size);
 

@@ -1,5 +1,5 @@
-// lantern_scenegen: writes the default scene. main() only parses the command
-// line and wires the scene builder to the writer.
+// lantern_scenegen: writes the default arena and the props. main() only parses the
+// command line and wires the builders to their writers.
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
@@ -7,25 +7,30 @@
 #include <filesystem>
 #include <string_view>
 
+#include "Arena.h"
 #include "GltfWriter.h"
-#include "Scene.h"
+#include "Props.h"
 
 namespace {
 
 constexpr const char* kUsage =
-    "usage: lantern_scenegen --out DIR [--seed N]\n"
-    "  writes DIR/scene.gltf, DIR/scene.bin and DIR/*.png; the same seed always\n"
-    "  gives the same bytes\n";
+    "usage: lantern_scenegen --out DIR [--seed N] [--scale N]\n"
+    "  writes the arena (DIR/scene.gltf, scene.bin, *.png) and the game's dynamic\n"
+    "  props (DIR/props.gltf, props.bin); the same seed and scale always give the\n"
+    "  same bytes. --scale 1..64 multiplies the props (benchmark scenes; default 1)\n";
+
+constexpr std::uint64_t kMaxScale = 64;
 
 struct Options {
     std::filesystem::path out;
     std::uint64_t seed = lantern::scenegen::kDefaultSeed;
+    std::uint64_t scale = 1;
     bool help = false;
 };
 
-bool parseSeed(std::string_view text, std::uint64_t& seed) {
+bool parseNumber(std::string_view text, std::uint64_t& value) {
     const char* end = text.data() + text.size();
-    const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
+    const auto [ptr, ec] = std::from_chars(text.data(), end, value);
     return ec == std::errc() && ptr == end;
 }
 
@@ -40,8 +45,15 @@ bool parseOptions(int argc, char** argv, Options& options) {
         if (arg == "--out" && has_value) {
             options.out = argv[++i];
         } else if (arg == "--seed" && has_value) {
-            if (!parseSeed(argv[++i], options.seed)) {
+            if (!parseNumber(argv[++i], options.seed)) {
                 std::fprintf(stderr, "lantern_scenegen: --seed wants a decimal number\n");
+                return false;
+            }
+        } else if (arg == "--scale" && has_value) {
+            if (!parseNumber(argv[++i], options.scale) || options.scale < 1 ||
+                options.scale > kMaxScale) {
+                std::fprintf(stderr, "lantern_scenegen: --scale wants a number from 1 to %llu\n",
+                             static_cast<unsigned long long>(kMaxScale));
                 return false;
             }
         } else {
@@ -66,11 +78,17 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        lantern::scenegen::GltfWriter writer;
-        lantern::scenegen::buildCourtyard(writer, options.seed);
-        if (lantern::Result<void> written = writer.write(options.out); !written) {
-            std::fprintf(stderr, "lantern_scenegen: %s\n", written.error().c_str());
-            return 1;
+        using lantern::scenegen::GltfWriter;
+        GltfWriter scene("scene", "arena");
+        lantern::scenegen::buildArena(scene, options.seed,
+                                      static_cast<std::uint32_t>(options.scale));
+        GltfWriter props("props", "props");
+        lantern::scenegen::buildProps(props);
+        for (const GltfWriter* writer : {&scene, &props}) {
+            if (lantern::Result<void> written = writer->write(options.out); !written) {
+                std::fprintf(stderr, "lantern_scenegen: %s\n", written.error().c_str());
+                return 1;
+            }
         }
     } catch (const std::exception& e) {
         // Only generator bugs throw (see GltfWriter.h); report instead of aborting.

@@ -1,4 +1,4 @@
-#include "SceneMaterials.h"
+#include "ArenaMaterials.h"
 
 #include <string>
 
@@ -74,32 +74,52 @@ Json texturedMaterial(const std::string& name, const MapTextures& t, float rough
     return m;
 }
 
-void addSpheres(GltfWriter& writer, CourtyardMaterials& out) {
+void addSpheres(GltfWriter& writer, ArenaMaterials& out) {
     // Dielectric red and metallic gold: the two classic rows of a roughness chart.
     const glm::vec4 dielectric(0.75f, 0.12f, 0.1f, 1.0f);
     const glm::vec4 gold(1.0f, 0.77f, 0.34f, 1.0f);
     for (int metal = 0; metal < 2; ++metal) {
-        for (int step = 0; step < CourtyardMaterials::kSphereRoughnessSteps; ++step) {
+        for (int step = 0; step < ArenaMaterials::kSphereRoughnessSteps; ++step) {
             const float roughness = 0.1f + 0.2f * static_cast<float>(step);
             const std::string name =
                 "sphere_m" + std::to_string(metal) + "_r" + std::to_string(step);
             const Json block = pbr(metal ? gold : dielectric, static_cast<float>(metal), roughness);
-            out.spheres[static_cast<std::size_t>(metal * CourtyardMaterials::kSphereRoughnessSteps +
+            out.spheres[static_cast<std::size_t>(metal * ArenaMaterials::kSphereRoughnessSteps +
                                                  step)] = writer.addMaterial(material(name, block));
         }
     }
 }
 
-void addSpecialMaterials(GltfWriter& writer, CourtyardMaterials& out, int leaf_texture) {
-    out.iron = writer.addMaterial(material("iron", pbr({0.08f, 0.08f, 0.09f, 1.0f}, 1, 0.45f)));
-    Json glow = material("lantern_glow", pbr({1.0f, 0.9f, 0.7f, 1.0f}, 0.0f, 0.6f));
-    glow["emissiveFactor"] = Json::array({1.0f, 0.66f, 0.32f});
-    // Above 1 on purpose: the strength extension exists for emitters brighter than
-    // a [0, 1] factor can say.
-    glow["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = 6.0f;
-    writer.useExtension("KHR_materials_emissive_strength");
-    out.glow = writer.addMaterial(std::move(glow));
+struct Samplers {
+    int repeat = -1;
+    int clamp = -1;
+    int cutout = -1;
+};
 
+Samplers addSamplers(GltfWriter& writer) {
+    Samplers s;
+    s.repeat = writer.addSampler(Json{{"name", "repeat_trilinear"},
+                                      {"magFilter", kLinear},
+                                      {"minFilter", kLinearMipmapLinear},
+                                      {"wrapS", kRepeat},
+                                      {"wrapT", kRepeat}});
+    // A baked map spans its surface exactly once: clamping keeps the far edge from
+    // bleeding into the near one under bilinear filtering.
+    s.clamp = writer.addSampler(Json{{"name", "clamp_linear"},
+                                     {"magFilter", kLinear},
+                                     {"minFilter", kLinearMipmapLinear},
+                                     {"wrapS", kClampToEdge},
+                                     {"wrapT", kClampToEdge}});
+    // Cut-outs stay crisp up close with nearest magnification.
+    s.cutout = writer.addSampler(Json{{"name", "repeat_cutout"},
+                                      {"magFilter", kNearest},
+                                      {"minFilter", kLinearMipmapLinear},
+                                      {"wrapS", kRepeat},
+                                      {"wrapT", kRepeat}});
+    return s;
+}
+
+void addSpecialMaterials(GltfWriter& writer, ArenaMaterials& out, int leaf_texture) {
     Json leaves_block = pbr(glm::vec4(1.0f), 0.0f, 0.7f);
     leaves_block["baseColorTexture"] = textureRef(leaf_texture);
     Json leaves = material("leaf_lattice", std::move(leaves_block));
@@ -108,42 +128,52 @@ void addSpecialMaterials(GltfWriter& writer, CourtyardMaterials& out, int leaf_t
     leaves["doubleSided"] = true;
     out.leaves = writer.addMaterial(std::move(leaves));
 
-    Json glass = material("tinted_glass", pbr({0.55f, 0.78f, 0.72f, 0.35f}, 0.0f, 0.05f));
-    glass["alphaMode"] = "BLEND";
-    glass["doubleSided"] = true;
-    out.glass = writer.addMaterial(std::move(glass));
-
-    out.vertex_colour = writer.addMaterial(material("vertex_colour", pbr(glm::vec4(1), 0, 0.55f)));
+    // Dark, clear water: almost all of what shows is the renderer's reflection and
+    // refraction; the alpha is the fallback for a renderer that does neither.
+    Json water = material("water", pbr({0.02f, 0.05f, 0.06f, 0.6f}, 0.0f, 0.05f));
+    water["alphaMode"] = "BLEND";
+    water["extras"]["lantern_water"] = true;
+    out.water = writer.addMaterial(std::move(water));
 }
 
 }  // namespace
 
-CourtyardMaterials addCourtyardMaterials(GltfWriter& writer, std::uint64_t seed) {
+LanternMaterials addLanternMaterials(GltfWriter& writer) {
+    LanternMaterials out;
+    out.iron = writer.addMaterial(material("iron", pbr({0.08f, 0.08f, 0.09f, 1.0f}, 1, 0.45f)));
+    // Warm, nearly clear glass: transmission where the renderer has it, else a
+    // blended pane that still lets the glow through.
+    Json glass = material("lantern_glass", pbr({1.0f, 0.93f, 0.8f, 0.3f}, 0.0f, 0.08f));
+    glass["alphaMode"] = "BLEND";
+    glass["doubleSided"] = true;
+    glass["extensions"]["KHR_materials_transmission"]["transmissionFactor"] = 0.9f;
+    writer.useExtension("KHR_materials_transmission");
+    out.glass = writer.addMaterial(std::move(glass));
+    Json glow = material("lantern_glow", pbr({1.0f, 0.9f, 0.7f, 1.0f}, 0.0f, 0.6f));
+    glow["emissiveFactor"] = Json::array({1.0f, 0.66f, 0.32f});
+    // Above 1 on purpose: the strength extension exists for emitters brighter than
+    // a [0, 1] factor can say.
+    glow["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = 6.0f;
+    writer.useExtension("KHR_materials_emissive_strength");
+    out.glow = writer.addMaterial(std::move(glow));
+    return out;
+}
+
+ArenaMaterials addArenaMaterials(GltfWriter& writer, std::uint64_t seed) {
     Rng rng(seed);
-    const int repeat = writer.addSampler(Json{{"name", "repeat_trilinear"},
-                                              {"magFilter", kLinear},
-                                              {"minFilter", kLinearMipmapLinear},
-                                              {"wrapS", kRepeat},
-                                              {"wrapT", kRepeat}});
-    // A baked map spans its surface exactly once: clamping keeps the far edge from
-    // bleeding into the near one under bilinear filtering.
-    const int clamp = writer.addSampler(Json{{"name", "clamp_linear"},
-                                             {"magFilter", kLinear},
-                                             {"minFilter", kLinearMipmapLinear},
-                                             {"wrapS", kClampToEdge},
-                                             {"wrapT", kClampToEdge}});
-    // Cut-outs stay crisp up close with nearest magnification.
-    const int cutout = writer.addSampler(Json{{"name", "repeat_cutout"},
-                                              {"magFilter", kNearest},
-                                              {"minFilter", kLinearMipmapLinear},
-                                              {"wrapS", kRepeat},
-                                              {"wrapT", kRepeat}});
-    CourtyardMaterials out;
+    const Samplers samplers = addSamplers(writer);
+    const int repeat = samplers.repeat;
+    ArenaMaterials out;
+    // Drawn in a fixed order, one seed each: a new map added at the end leaves the
+    // others' pixels be.
     const MapTextures paving = addMaps(writer, makePavingTiles(rng.next(), kLargeMap), repeat);
     const MapTextures stone = addMaps(writer, makeStoneBlocks(rng.next(), kLargeMap), repeat);
     const MapTextures wood = addMaps(writer, makeWoodPlanks(rng.next(), kSmallMap), repeat);
-    const int leaf = writer.addTexture(makeLeafLattice(rng.next(), kSmallMap), cutout);
-    const int baked = writer.addTexture(makeEdgeOcclusion(rng.next(), kSmallMap), clamp);
+    const int leaf = writer.addTexture(makeLeafLattice(rng.next(), kSmallMap), samplers.cutout);
+    const int baked = writer.addTexture(makeEdgeOcclusion(rng.next(), kSmallMap), samplers.clamp);
+    const MapTextures plaster = addMaps(writer, makePlaster(rng.next(), kLargeMap), repeat);
+    const MapTextures metal = addMaps(writer, makeHammeredMetal(rng.next(), kSmallMap), repeat);
+    const MapTextures pool = addMaps(writer, makePoolTiles(rng.next(), kSmallMap), repeat);
 
     out.paving = writer.addMaterial(texturedMaterial("paving", paving, 1.0f));
     out.stone = writer.addMaterial(texturedMaterial("stone", stone, 0.9f));
@@ -152,7 +182,11 @@ CourtyardMaterials addCourtyardMaterials(GltfWriter& writer, std::uint64_t seed)
     stone_baked["occlusionTexture"]["strength"] = 1.0f;
     out.stone_baked = writer.addMaterial(std::move(stone_baked));
     out.wood = writer.addMaterial(texturedMaterial("wood", wood, 1.0f));
+    out.plaster = writer.addMaterial(texturedMaterial("plaster", plaster, 0.85f));
+    out.metal = writer.addMaterial(texturedMaterial("hammered_steel", metal, 1.0f));
+    out.pool_tiles = writer.addMaterial(texturedMaterial("pool_tiles", pool, 1.0f));
     addSpecialMaterials(writer, out, leaf);
+    out.lantern = addLanternMaterials(writer);
     addSpheres(writer, out);
     return out;
 }
