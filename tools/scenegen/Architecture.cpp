@@ -100,6 +100,24 @@ MeshData addBoxAt(MeshData into, glm::vec3 size, glm::vec3 centre) {
     return into;
 }
 
+// A box's top (+Y) and end (+-X) faces, each with its own four vertices.
+void appendTopAndEnds(MeshData& mesh, glm::vec3 half, float uv_scale) {
+    const MeshData box = makeBox(half * 2.0f, uv_scale);
+    for (std::size_t i = 0; i < box.indices.size(); i += 6) {
+        const glm::vec3 n = box.normals[box.indices[i]];
+        if (n.y < 0.5f && std::fabs(n.x) < 0.5f) continue;
+        const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+        for (std::uint32_t k = 0; k < 6; ++k) {
+            const std::uint32_t v = box.indices[i + k];
+            mesh.positions.push_back(box.positions[v]);
+            mesh.normals.push_back(box.normals[v]);
+            mesh.uv0.push_back(box.uv0[v]);
+            mesh.uv1.push_back(box.uv1[v]);
+            mesh.indices.push_back(base + k);
+        }
+    }
+}
+
 }  // namespace
 
 MeshData makeColumn(float radius, float half_height, Detail detail, float uv_scale) {
@@ -201,22 +219,8 @@ MeshData makeArchedLintel(glm::vec3 half, float opening_half, float rise, Detail
             return SurfacePoint{p, n, glm::vec2(p.x, p.z) * uv_scale, glm::vec2(s, t)};
         });
     }
-    // Top and end faces are plain rectangles: borrow a box's (its bottom lies inside).
-    MeshData box = makeBox(half * 2.0f, uv_scale);
-    for (std::size_t i = 0; i < box.indices.size(); i += 6) {
-        const glm::vec3 n = box.normals[box.indices[i]];
-        if (n.y > 0.5f || std::fabs(n.x) > 0.5f) {
-            const auto base = static_cast<std::uint32_t>(mesh.positions.size());
-            for (int k = 0; k < 6; ++k) {
-                const std::uint32_t v = box.indices[i + static_cast<std::size_t>(k)];
-                mesh.positions.push_back(box.positions[v]);
-                mesh.normals.push_back(box.normals[v]);
-                mesh.uv0.push_back(box.uv0[v]);
-                mesh.uv1.push_back(box.uv1[v]);
-                mesh.indices.push_back(base + static_cast<std::uint32_t>(k));
-            }
-        }
-    }
+    // Top and end faces are plain rectangles: borrow a box's.
+    appendTopAndEnds(mesh, half, uv_scale);
     computeTangents(mesh);
     return mesh;
 }

@@ -95,7 +95,7 @@ void addCoping(ArenaContext& arena, const ArenaShape& wall, int wall_node) {
 
 }  // namespace
 
-// Scale 8 has 56 columns; cut 3 x 2 finer than at scale 1 they carry it past a
+// Scale 8 has 64 columns; cut 3 x 2 finer than at scale 1 they carry it past a
 // million triangles (about 1.6 M in all) while scale 1 stays near 55 k.
 Detail detailForScale(std::uint32_t scale) {
     Detail detail;
