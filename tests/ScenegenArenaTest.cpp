@@ -129,6 +129,28 @@ void checkSolid(const json& doc, const std::set<int>& roots, const ArenaShape& s
     CHECK(material["name"] == expectedMaterial(shape));
 }
 
+// A lantern post stands at the layout's base (its group does not move), its pole is
+// the game's cylinder at the widest, and its lamp's centre hangs at the post's height.
+void checkPost(const json& doc, const std::string& name, const lantern::game::LanternPost& post) {
+    INFO(name);
+    const int node = nodeNamed(doc, name), pole = nodeNamed(doc, name + "_pole");
+    const int arm = nodeNamed(doc, name + "_arm"), lamp = nodeNamed(doc, name + "_lamp");
+    REQUIRE(node >= 0);
+    REQUIRE(pole >= 0);
+    REQUIRE(arm >= 0);
+    REQUIRE(lamp >= 0);
+    CHECK(near(vec3Of(doc["nodes"][node], "translation", glm::vec3(0.0f)), post.base, kCentimetre));
+    const auto [lo, hi] = meshBounds(doc, doc["meshes"][doc["nodes"][pole]["mesh"].get<int>()]);
+    CHECK(near(lo, glm::vec3(-post.radius, 0.0f, -post.radius), 1e-3f));
+    CHECK(near(glm::vec3(hi.x, 0.0f, hi.z), glm::vec3(post.radius, 0.0f, post.radius), 1e-3f));
+    const json& lamp_node = doc["nodes"][lamp];
+    const auto lamp_box = meshBounds(doc, doc["meshes"][lamp_node["mesh"].get<int>()]);
+    const float hook = vec3Of(doc["nodes"][arm], "translation", glm::vec3(0.0f)).y +
+                       vec3Of(lamp_node, "translation", glm::vec3(0.0f)).y;
+    CHECK(hook + 0.5f * (lamp_box[0].y + lamp_box[1].y) ==
+          doctest::Approx(post.height).epsilon(0.005));
+}
+
 // Triangles drawn: every node's mesh counted once per node that draws it.
 std::size_t drawnTriangles(const json& doc) {
     std::size_t total = 0;
@@ -158,15 +180,11 @@ TEST_CASE("scenegen: every layout solid is one node with its name, place and bou
         CHECK(scene["extras"]["lantern_arena"]["scale"] == scale);
         const std::set<int> roots(scene["nodes"].begin(), scene["nodes"].end());
         for (const ArenaShape& shape : layout.solids) checkSolid(doc, roots, shape);
-        // Lantern posts stand where the game puts them (their group does not move).
         const int group = nodeNamed(doc, "lantern_posts");
         REQUIRE(group >= 0);
         CHECK_FALSE(doc["nodes"][group].contains("translation"));
         for (std::size_t k = 0; k < layout.lantern_posts.size(); ++k) {
-            const int post = nodeNamed(doc, "lantern_post_" + std::to_string(k));
-            REQUIRE(post >= 0);
-            CHECK(near(vec3Of(doc["nodes"][post], "translation", glm::vec3(0.0f)),
-                       layout.lantern_posts[k].base, kCentimetre));
+            checkPost(doc, "lantern_post_" + std::to_string(k), layout.lantern_posts[k]);
         }
     }
 }
