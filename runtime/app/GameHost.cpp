@@ -70,7 +70,8 @@ void GameHost::runTicks(uint32_t ticks) {
 void GameHost::buildContent() {
     m_instances.clear();
     for (const auto& inst : m_description.instances) {
-        m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint});
+        m_instances.push_back(
+            {m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint});
     }
     m_lights.clear();
     for (const auto& light : m_description.lights) {
@@ -84,7 +85,8 @@ void GameHost::buildContent() {
 }
 
 void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
-                     const render::PresentTarget* present, const render::FrameCallback& on_complete) {
+                     const render::PresentTarget* present,
+                     const render::FrameCallback& on_complete) {
     runTicks(m_clock.advance(real_seconds));
     m_time += real_seconds;
     m_sim.describe(std::clamp(m_clock.alpha(), 0.0f, 1.0f), m_description);
@@ -93,16 +95,18 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
     m_requests.clear();
     m_hud.clear();
     for (size_t i = 0; i < m_players.size() && i < rects.size(); ++i) {
-        const auto cam = std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
-                                      [&](const game::ViewCamera& c) { return c.player == m_players[i]; });
+        const auto cam =
+            std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
+                         [&](const game::ViewCamera& c) { return c.player == m_players[i]; });
         if (cam == m_description.cameras.end()) continue;
         render::ViewRequest r;
         r.camera = toCamera(*cam);
         r.width = std::clamp(rects[i].width, 16u, limits.max_width);
         r.height = std::clamp(rects[i].height, 16u, limits.max_height);
         m_requests.push_back(r);
-        const auto hud = std::find_if(m_description.hud.begin(), m_description.hud.end(),
-                                      [&](const game::HudLine& h) { return h.player == m_players[i]; });
+        const auto hud =
+            std::find_if(m_description.hud.begin(), m_description.hud.end(),
+                         [&](const game::HudLine& h) { return h.player == m_players[i]; });
         m_hud.push_back(hud != m_description.hud.end() ? hud->text : std::string());
     }
     render::FrameContent content;

@@ -36,7 +36,8 @@ struct WindowedLoop {
                     resized = true;
                 }
             }
-            if (e.type == SDL_KEYDOWN && e.key.keysym.scancode == SDL_SCANCODE_ESCAPE) running = false;
+            if (e.type == SDL_KEYDOWN && e.key.keysym.scancode == SDL_SCANCODE_ESCAPE)
+                running = false;
             router.handle(e);
         }
     }
@@ -45,7 +46,8 @@ struct WindowedLoop {
     bool drawFrame(double dt, const render::FrameCallback& keep) {
         uint32_t w = 0, h = 0;
         window.drawableSize(&w, &h);
-        if (resized || (swapchain.usable() && (w != swapchain.extent().width || h != swapchain.extent().height))) {
+        if (resized || (swapchain.usable() &&
+                        (w != swapchain.extent().width || h != swapchain.extent().height))) {
             swapchain.recreate(w, h);
             resized = false;
         }
@@ -69,7 +71,8 @@ struct WindowedLoop {
             target.rects[i] = {{rects[i].x, rects[i].y}, {rects[i].width, rects[i].height}};
         }
         router.update(float(dt));
-        for (uint32_t p = 0; p < host.localPlayers(); ++p) host.submitInput(p, toPlayerInput(router.take(p)));
+        for (uint32_t p = 0; p < host.localPlayers(); ++p)
+            host.submitInput(p, toPlayerInput(router.take(p)));
         host.frame(dt, rects, &target, keep);
         if (!swapchain.present(index, target.done)) resized = true;
         return true;
@@ -81,7 +84,8 @@ struct WindowedLoop {
 int playWindowed(const PlayOptions& o) {
     SDL_SetHint(SDL_HINT_JOYSTICK_ALLOW_BACKGROUND_EVENTS, "1");
     if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_GAMECONTROLLER) != 0) {
-        std::fprintf(stderr, "lantern play: SDL cannot start video (%s); use --headless\n", SDL_GetError());
+        std::fprintf(stderr, "lantern play: SDL cannot start video (%s); use --headless\n",
+                     SDL_GetError());
         return 1;
     }
     int rc = 0;
@@ -95,7 +99,9 @@ int playWindowed(const PlayOptions& o) {
         GameHostDesc desc = o.host;
         desc.device.instance_extensions = (*window)->vulkanInstanceExtensions();
         platform::Window* win = window->get();
-        desc.device.create_surface = [win](VkInstance instance) { return win->createSurface(instance); };
+        desc.device.create_surface = [win](VkInstance instance) {
+            return win->createSurface(instance);
+        };
         auto host = GameHost::create(desc);
         if (!host) {
             std::fprintf(stderr, "lantern play: %s\n", host.error().c_str());
@@ -104,7 +110,8 @@ int playWindowed(const PlayOptions& o) {
         }
         auto& device = (*host)->session().device();
         vk::Swapchain swapchain(device, {o.size.width, o.size.height, true});
-        WindowedLoop loop{o, **host, **window, swapchain, platform::InputRouter(o.host.local_players)};
+        WindowedLoop loop{o, **host, **window, swapchain,
+                          platform::InputRouter(o.host.local_players)};
         for (auto& s : loop.acquired) s = vk::createSemaphore(device.handle());
         if (o.host.local_players == 1) SDL_SetRelativeMouseMode(SDL_TRUE);
         render::CompletedFrame last;
@@ -117,8 +124,10 @@ int playWindowed(const PlayOptions& o) {
             const auto now = std::chrono::steady_clock::now();
             const double dt = std::chrono::duration<double>(now - previous).count();
             previous = now;
-            if (loop.drawFrame(dt, keep)) ++drawn;
-            else SDL_Delay(16);  // minimised: no busy loop
+            if (loop.drawFrame(dt, keep))
+                ++drawn;
+            else
+                SDL_Delay(16);  // minimised: no busy loop
         }
         (*host)->session().renderer().flush(keep);
         vkDeviceWaitIdle(device.handle());

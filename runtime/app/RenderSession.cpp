@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+
 #include "render/EnvironmentGpu.h"
 #include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
@@ -50,6 +52,17 @@ Result<std::unique_ptr<RenderSession>> RenderSession::create(const RenderSession
     // The sun is lit analytically with its shadow; the sky keeps only a faint disk
     // so it is not counted twice.
     sky.sun_intensity = 0.25f;
+    const float sun =
+        std::max({lighting.sun_radiance.r, lighting.sun_radiance.g, lighting.sun_radiance.b});
+    if (sun < 1.5f) {
+        // A moonlit scene (the arena): a dark blue night sky, so the lanterns and
+        // fireflies light it.
+        sky.zenith_color = {0.02f, 0.035f, 0.08f};
+        sky.horizon_color = {0.06f, 0.07f, 0.10f};
+        sky.ground_color = {0.01f, 0.01f, 0.012f};
+        sky.sun_color = {0.75f, 0.82f, 1.0f};
+        sky.sun_intensity = 0.05f;
+    }
     s->m_environment = std::make_unique<render::EnvironmentGpu>(*s->m_device, *s->m_commands, sky);
     s->m_renderer = std::make_unique<render::Renderer>(*s->m_device, *s->m_scene, *s->m_environment,
                                                        lighting, desc.renderer);

@@ -11,10 +11,11 @@ std::vector<ViewRect> splitLayout(uint32_t players, uint32_t width, uint32_t hei
     if (players == 2) {
         return {{0, 0, half_w, height}, {int32_t(half_w), 0, width - half_w, height}};
     }
-    std::vector<ViewRect> rects = {{0, 0, half_w, half_h},
-                                   {int32_t(half_w), 0, width - half_w, half_h},
-                                   {0, int32_t(half_h), half_w, height - half_h},
-                                   {int32_t(half_w), int32_t(half_h), width - half_w, height - half_h}};
+    std::vector<ViewRect> rects = {
+        {0, 0, half_w, half_h},
+        {int32_t(half_w), 0, width - half_w, half_h},
+        {0, int32_t(half_h), half_w, height - half_h},
+        {int32_t(half_w), int32_t(half_h), width - half_w, height - half_h}};
     rects.resize(players);
     return rects;
 }

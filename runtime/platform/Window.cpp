@@ -40,6 +40,8 @@ void Window::drawableSize(uint32_t* width, uint32_t* height) const {
     *height = minimised() ? 0 : uint32_t(h);
 }
 
-bool Window::minimised() const { return (SDL_GetWindowFlags(m_window) & SDL_WINDOW_MINIMIZED) != 0; }
+bool Window::minimised() const {
+    return (SDL_GetWindowFlags(m_window) & SDL_WINDOW_MINIMIZED) != 0;
+}
 
 }  // namespace lantern::platform

@@ -131,7 +131,10 @@ Result<void> checkExtensions(const LoadContext& ctx) {
             return ctx.fail("extensionsRequired", "'" + name + "' is not supported");
     }
     for (const auto& name : ctx.model.extensionsUsed) {
-        if (!supported(name)) ctx.warn("extensionsUsed: '" + name + "' is ignored");
+        // Transmission is approximated by blending (MaterialData::transmission).
+        if (!supported(name) && name != "KHR_materials_transmission") {
+            ctx.warn("extensionsUsed: '" + name + "' is ignored");
+        }
     }
     if (!ctx.model.skins.empty() || !ctx.model.animations.empty()) {
         ctx.warn("skins and animations are not supported; the rest pose is loaded");
