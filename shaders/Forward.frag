@@ -43,6 +43,7 @@ vec3 pointLights(Surface s, vec3 world) {
         vec3 l = to_light * inversesqrt(d2);
         // Inverse square with a smooth window to zero at the range (UE4 style).
         float ratio = d2 / (light.position_range.w * light.position_range.w);
+        if (ratio >= 1.0) continue;  // tiles are conservative: most lights miss the pixel
         float window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
         float atten = window * window / d2;
         if (int(light.direction_type.w) == LANTERN_LIGHT_SPOT) {

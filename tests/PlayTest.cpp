@@ -94,7 +94,8 @@ TEST_CASE("lantern play --headless writes a split-screen screenshot of 4 players
     std::filesystem::remove(shot);
     const auto run = test::runProgram(test::lanternProgram() +
                                       " play --local-players 4 --headless --bot --frames 6 "
-                                      "--size 192x108 --validation --screenshot " + shot.string());
+                                      "--size 192x108 --validation --screenshot " +
+                                      shot.string());
     CHECK_MESSAGE(run.exit_code == 0, run.output);
     CHECK(run.output.find("P4") != std::string::npos);  // a HUD line per player
     auto image = readPng(shot);

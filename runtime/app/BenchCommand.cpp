@@ -10,8 +10,10 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "app/GameHost.h"
 #include "app/RenderOptions.h"
 #include "app/RenderSession.h"
+#include "game/GameBench.h"
 
 namespace lantern::app {
 
@@ -81,12 +83,91 @@ json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t wa
               {"readback_all_views", median(readback_ms)}}}};
 }
 
+// Host frame time of the game itself: bots play, 1/2/4 local views of the arena.
+json runGameViews(const RenderSessionDesc& session, uint32_t views, uint32_t frames) {
+    GameHostDesc desc;
+    desc.local_players = views;
+    desc.max_view_width = 640;
+    desc.max_view_height = 360;
+    desc.bots = true;
+    desc.content_dir = std::filesystem::path(session.scene).parent_path();
+    desc.device = session.device;
+    desc.device.quiet = true;
+    auto host = GameHost::create(desc);
+    if (!host) return {{"views", views}, {"error", host.error()}};
+    const auto rects = splitLayout(views, views == 1 ? 640 : 1280, views <= 2 ? 360 : 720);
+    std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms;
+    const uint32_t warmup = 5;
+    auto collect = [&](const render::CompletedFrame& f) {
+        if (f.frame < warmup || !f.timings.valid) return;
+        gpu_ms.push_back(f.timings.gpu_total_ms);
+        shadow_ms.push_back(f.timings.shadow_ms);
+        double fw = 0;
+        for (double v : f.timings.forward_ms) fw += v;
+        forward_ms.push_back(fw);
+    };
+    auto last = std::chrono::steady_clock::now();
+    for (uint32_t i = 0; i < warmup + frames; ++i) {
+        (*host)->frame(1.0 / 60.0, rects, nullptr, collect);
+        const auto now = std::chrono::steady_clock::now();
+        if (i >= warmup)
+            host_ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+        last = now;
+    }
+    (*host)->session().renderer().flush(collect);
+    return {{"views", views},
+            {"view_width", rects[0].width},
+            {"view_height", rects[0].height},
+            {"frames", frames},
+            {"host_frame_ms_median", median(host_ms)},
+            {"gpu_frame_ms_median", median(gpu_ms)},
+            {"gpu_pass_ms_median",
+             {{"shadow", median(shadow_ms)}, {"forward_all_views", median(forward_ms)}}}};
+}
+
+int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
+    const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
+    json views = json::array();
+    for (uint32_t n : {1u, 2u, 4u}) {
+        json r = runGameViews(session, n, frames);
+        if (r.contains("error")) {
+            std::fprintf(stderr, "lantern bench: %s\n", r["error"].get<std::string>().c_str());
+            return 1;
+        }
+        if (!as_json) {
+            std::printf(
+                "game, %u local view(s) of %ux%u: host %.2f ms, GPU %.2f ms (shadow %.2f, forward "
+                "%.2f)\n",
+                n, r["view_width"].get<uint32_t>(), r["view_height"].get<uint32_t>(),
+                r["host_frame_ms_median"].get<double>(), r["gpu_frame_ms_median"].get<double>(),
+                r["gpu_pass_ms_median"]["shadow"].get<double>(),
+                r["gpu_pass_ms_median"]["forward_all_views"].get<double>());
+        }
+        views.push_back(r);
+    }
+    json out = {{"schema", "lantern.bench.game/1"},
+                {"simulation",
+                 {{"players", sim.players},
+                  {"fireflies", sim.fireflies},
+                  {"ticks", sim.ticks},
+                  {"ticks_per_second", sim.ticks_per_second},
+                  {"describes_per_second", sim.describes_per_second}}},
+                {"local_views", views}};
+    if (as_json)
+        std::cout << out.dump(2) << "\n";
+    else
+        std::printf("simulation: %.0f ticks/s with %u players and %u fireflies\n",
+                    sim.ticks_per_second, sim.players, sim.fireflies);
+    return 0;
+}
+
 }  // namespace
 
 int benchCommand(int argc, char** argv) {
     Args args(argc, argv, 2);
     const bool as_json = args.flag("--json");
     const bool render_bench = args.flag("--render");
+    const bool game_bench = args.flag("--game");
     RenderSessionDesc session;
     if (auto r = parseSessionFlags(args, session); !r) {
         std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
@@ -94,12 +175,13 @@ int benchCommand(int argc, char** argv) {
     }
     auto frames = args.number("--frames", 30, 3, 10000);
     auto done = args.finish();
+    if (frames && done && game_bench) return benchGame(session, *frames, as_json);
     if (!frames || !done || !render_bench) {
-        std::fprintf(stderr, "lantern bench: %s\n",
-                     !frames ? frames.error().c_str()
-                     : !done
-                         ? done.error().c_str()
-                         : "which bench? --render (more arrive with the game and streaming work)");
+        std::fprintf(
+            stderr, "lantern bench: %s\n",
+            !frames ? frames.error().c_str()
+            : !done ? done.error().c_str()
+                    : "which bench? --render or --game (--stream arrives with the streaming work)");
         return 2;
     }
     const std::vector<Size> sizes = {{640, 360}, {1280, 720}};

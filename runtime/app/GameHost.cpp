@@ -70,8 +70,8 @@ void GameHost::runTicks(uint32_t ticks) {
 void GameHost::buildContent() {
     m_instances.clear();
     for (const auto& inst : m_description.instances) {
-        m_instances.push_back(
-            {m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint});
+        m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint,
+                               inst.mesh != game::MeshKind::Firefly});
     }
     m_lights.clear();
     for (const auto& light : m_description.lights) {

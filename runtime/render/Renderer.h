@@ -50,6 +50,7 @@ struct DynamicInstance {
     uint32_t mesh = 0;
     glm::mat4 world{1.0f};
     glm::vec4 tint{1.0f};
+    bool cast_shadow = true;  // small glowing things (fireflies) cast none
 };
 
 // A window's swapchain image this frame's views are copied into (split-screen).

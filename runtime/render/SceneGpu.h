@@ -27,6 +27,7 @@ struct DrawItem {
     int32_t vertex_offset = 0;
     AlphaMode alpha_mode = AlphaMode::Opaque;
     bool double_sided = false;
+    bool cast_shadow = true;
     glm::vec3 world_center{0.0f};  // for back-to-front sorting of blended draws
 };
 

@@ -23,7 +23,7 @@ using uint = uint32_t;
 // Limits shared by both sides.
 #define LANTERN_MAX_VIEWS 8
 #define LANTERN_TILE_SIZE 32
-#define LANTERN_MAX_LIGHTS_PER_TILE 64
+#define LANTERN_MAX_LIGHTS_PER_TILE 32
 #define LANTERN_MAX_TEXTURES 1024
 #define LANTERN_HUD_CHARS 64  // per view, one character per uint in the HUD buffer
 
