@@ -213,6 +213,7 @@ Device::~Device() {
         vkDeviceWaitIdle(m_device);
         vkDestroyDevice(m_device, nullptr);
     }
+    if (m_surface != VK_NULL_HANDLE) vkDestroySurfaceKHR(m_instance, m_surface, nullptr);
     if (m_messenger != VK_NULL_HANDLE)
         vkDestroyDebugUtilsMessengerEXT(m_instance, m_messenger, nullptr);
     if (m_instance != VK_NULL_HANDLE) vkDestroyInstance(m_instance, nullptr);
