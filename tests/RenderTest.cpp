@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <set>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
 #include "GpuTestUtil.h"
@@ -177,5 +178,39 @@ TEST_CASE("a retired buffer lives until the frame that may use it has completed"
     renderer.flush(nullptr);
     renderer.retire(vk::Buffer(session->device(), {1024, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}));
     CHECK(renderer.retiredPending() == 0);  // nothing in flight: destroyed at once
+    CHECK(session->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("dynamic instances: drawn where placed, hidden per view") {
+    const uint32_t w = 96, h = 64;
+    auto session = makeSession(test::sessionDesc(test::samplePath("Box"), 2, w, h));
+    const auto& scene = session->scene();
+    auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, 1);
+    const auto requests = test::requestsFor({cameras[0], cameras[0]}, w, h);
+    auto& renderer = session->renderer();
+    const auto plain = test::renderFrames(renderer, requests);
+    // A second box between the camera and the scene, hidden in view 1 only.
+    const glm::vec3 toward = glm::normalize(cameras[0].eye - cameras[0].target);
+    render::DynamicInstance box;
+    box.mesh = 0;
+    box.world = glm::translate(glm::mat4(1.0f), cameras[0].target + toward * 0.8f) *
+                glm::scale(glm::mat4(1.0f), glm::vec3(0.3f));
+    box.tint = glm::vec4(1.0f, 0.2f, 0.2f, 1.0f);
+    box.hidden_in_views = 1u << 1;
+    box.cast_shadow = false;  // a shadow would (rightly) show in view 1 too
+    render::FrameContent content;
+    content.instances = std::span<const render::DynamicInstance>(&box, 1);
+    std::vector<Image8> placed(2);
+    auto keep = [&](const render::CompletedFrame& f) {
+        for (const auto& v : f.images) {
+            placed[v.view].width = v.width;
+            placed[v.view].height = v.height;
+            placed[v.view].rgba.assign(v.rgba, v.rgba + size_t(v.width) * v.height * 4);
+        }
+    };
+    renderer.render(requests, keep, content);
+    renderer.flush(keep);
+    CHECK(compareImages(placed[0], plain[0], 8).share_over > 0.01);  // the box shows
+    CHECK(compareImages(placed[1], plain[1], 0).max_diff <= 1);      // hidden there
     CHECK(session->device().validationMessageCount() == 0);
 }

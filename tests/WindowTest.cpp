@@ -70,9 +70,11 @@ app::PlayOptions windowOptions(uint32_t players) {
 
 TEST_CASE("lantern play in a window under Xvfb presents split-screen frames") {
     XvfbServer x;
-    REQUIRE_MESSAGE(x.ready(), "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
-    const auto run = test::runProgram("DISPLAY=" + x.display() + " " + test::lanternProgram() +
-                                      " play --local-players 2 --bot --frames 8 --size 320x180 --validation");
+    REQUIRE_MESSAGE(x.ready(),
+                    "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
+    const auto run =
+        test::runProgram("DISPLAY=" + x.display() + " " + test::lanternProgram() +
+                         " play --local-players 2 --bot --frames 8 --size 320x180 --validation");
     CHECK_MESSAGE(run.exit_code == 0, run.output);
     CHECK(run.output.find("8 frames in a window, 2 local players") != std::string::npos);
     CHECK(run.output.find("validation error") == std::string::npos);
@@ -80,7 +82,8 @@ TEST_CASE("lantern play in a window under Xvfb presents split-screen frames") {
 
 TEST_CASE("the play window follows a resize and closes cleanly") {
     XvfbServer x;
-    REQUIRE_MESSAGE(x.ready(), "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
+    REQUIRE_MESSAGE(x.ready(),
+                    "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
     setenv("DISPLAY", x.display().c_str(), 1);
     REQUIRE(SDL_Init(SDL_INIT_VIDEO | SDL_INIT_GAMECONTROLLER) == 0);
     {

@@ -69,9 +69,21 @@ void GameHost::runTicks(uint32_t ticks) {
 
 void GameHost::buildContent() {
     m_instances.clear();
+    // A first-person player's own body and lantern would fill their view.
+    uint32_t first_person_views = 0;
+    for (size_t i = 0; i < m_players.size(); ++i) {
+        for (const auto& c : m_description.cameras) {
+            if (c.player == m_players[i] && c.first_person) first_person_views |= 1u << i;
+        }
+    }
     for (const auto& inst : m_description.instances) {
+        uint32_t hidden = 0;
+        for (size_t i = 0; i < m_players.size(); ++i) {
+            if (((first_person_views >> i) & 1u) != 0 && inst.owner == m_players[i])
+                hidden |= 1u << i;
+        }
         m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint,
-                               inst.mesh != game::MeshKind::Firefly});
+                               inst.mesh != game::MeshKind::Firefly, hidden});
     }
     m_lights.clear();
     for (const auto& light : m_description.lights) {

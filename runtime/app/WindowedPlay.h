@@ -32,7 +32,8 @@ public:
     const render::CompletedFrame& lastFrame() const { return m_last; }
 
 private:
-    WindowedPlay(const PlayOptions& options) : m_options(options), m_router(options.host.local_players) {}
+    WindowedPlay(const PlayOptions& options)
+        : m_options(options), m_router(options.host.local_players) {}
 
     PlayOptions m_options;
     std::unique_ptr<platform::Window> m_window;

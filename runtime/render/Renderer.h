@@ -50,7 +50,8 @@ struct DynamicInstance {
     uint32_t mesh = 0;
     glm::mat4 world{1.0f};
     glm::vec4 tint{1.0f};
-    bool cast_shadow = true;  // small glowing things (fireflies) cast none
+    bool cast_shadow = true;       // small glowing things (fireflies) cast none
+    uint32_t hidden_in_views = 0;  // bit v: not drawn in view v (a first-person player's own body)
 };
 
 // A window's swapchain image this frame's views are copied into (split-screen).

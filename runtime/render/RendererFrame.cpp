@@ -169,8 +169,13 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
         const DynamicInstance& d = content.instances[i];
         if (d.mesh >= m_scene.meshCount()) continue;
         instances[i] = {d.world, glm::transpose(glm::inverse(d.world)), d.tint};
+        const size_t first = m_frame_draws.size();
         m_scene.appendDraws(d.mesh, static_cast<uint32_t>(static_count + i), d.world,
                             m_frame_draws);
+        for (size_t k = first; k < m_frame_draws.size(); ++k) {
+            m_frame_draws[k].cast_shadow = d.cast_shadow;
+            m_frame_draws[k].hidden_in_views = d.hidden_in_views;
+        }
     }
     auto* hud = static_cast<uint32_t*>(slot.hud.mapped());
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {

@@ -176,6 +176,7 @@ void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& ey
     std::vector<const DrawItem*>& blended = m_blended_scratch;
     blended.clear();
     for (const DrawItem& d : draws) {
+        if (shadow ? !d.cast_shadow : ((d.hidden_in_views >> view) & 1u) != 0) continue;
         if (d.alpha_mode == AlphaMode::Blend && !shadow) {
             blended.push_back(&d);
             continue;

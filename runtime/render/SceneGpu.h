@@ -28,6 +28,7 @@ struct DrawItem {
     AlphaMode alpha_mode = AlphaMode::Opaque;
     bool double_sided = false;
     bool cast_shadow = true;
+    uint32_t hidden_in_views = 0;  // bit v: skipped in view v
     glm::vec3 world_center{0.0f};  // for back-to-front sorting of blended draws
 };
 
