@@ -109,3 +109,9 @@ TEST_CASE("lantern play refuses bad flags with a message") {
     CHECK(many.exit_code == 2);
     CHECK(many.output.find("--local-players 5") != std::string::npos);
 }
+
+TEST_CASE("lantern play without a display says to use --headless") {
+    auto run = test::runProgram("SDL_VIDEODRIVER=dummy " + test::lanternProgram() + " play --frames 2");
+    CHECK(run.exit_code == 1);
+    CHECK(run.output.find("run with --headless") != std::string::npos);
+}
