@@ -30,6 +30,9 @@ find_package(TinyGLTF REQUIRED)
 find_package(SDL2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# libjpeg API (not TurboJPEG's): slices are abbreviated streams, which need
+# jpeg_write_tables / jpeg_suppress_tables. Debian: libjpeg62-turbo-dev.
+pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 find_program(GLSLANG glslangValidator REQUIRED)
 
 enable_testing()

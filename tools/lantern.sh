@@ -14,7 +14,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools
   libtinygltf-dev nlohmann-json3-dev libstb-dev libglm-dev
-  libenet-dev libsdl2-dev libturbojpeg0-dev libpng-dev libsodium-dev
+  libenet-dev libsdl2-dev libturbojpeg0-dev libjpeg62-turbo-dev libpng-dev libsodium-dev
   doctest-dev clang-format xvfb xauth binutils patchelf
 )
 backports_packages=(mesa-vulkan-drivers)

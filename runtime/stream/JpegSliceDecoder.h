@@ -1,0 +1,56 @@
+// JpegSliceDecoder: the thin peer's side of JpegSlicer. Holds the tables blob of each
+// quality it was given and decodes one abbreviated slice into its band of an RGBA8
+// frame buffer. A slice that never arrives simply leaves that band's previous pixels
+// (DESIGN §5: "a lost slice costs that tile until the next frame").
+//
+// Bad input (DESIGN §9): a corrupt, truncated or mis-sized slice is rejected with an
+// error and counted; the frame buffer is not touched, because the slice is decoded
+// into a private scratch band and copied only once libjpeg reports no error and no
+// warning. libjpeg never aborts the process: errors longjmp back here.
+//
+// Ownership: owns its libjpeg decompressor, the tables and the scratch band; borrows
+// the frame buffer for the duration of one decodeSlice() call.
+// Threads: one decoder belongs to the peer's decode worker; not thread-safe. After
+// warm-up (widest band seen once) decodeSlice() allocates nothing.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "core/Result.h"
+#include "stream/JpegTypes.h"
+
+namespace lantern::stream {
+
+struct SliceDecodeStats {
+    uint64_t decoded = 0;
+    uint64_t rejected = 0;
+};
+
+class JpegSliceDecoder {
+public:
+    JpegSliceDecoder();
+    ~JpegSliceDecoder();
+    JpegSliceDecoder(const JpegSliceDecoder&) = delete;
+    JpegSliceDecoder& operator=(const JpegSliceDecoder&) = delete;
+
+    // Stores the tables of one quality (replacing any earlier blob of it) after checking
+    // that it parses as a tables-only JPEG.
+    Result<void> setTables(int quality, std::span<const uint8_t> tables);
+    bool hasTables(int quality) const;
+
+    // Decodes a slice made at `quality` whose band starts at row y. The slice's own SOF
+    // gives the band height; its width must equal the frame's and the band must lie
+    // inside the frame. On error the frame is unchanged and rejected is counted.
+    Result<void> decodeSlice(int quality, uint32_t y, std::span<const uint8_t> slice,
+                             const RgbaFrameBuffer& frame);
+
+    const SliceDecodeStats& stats() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace lantern::stream

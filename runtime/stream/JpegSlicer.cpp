@@ -1,0 +1,349 @@
+#include "stream/JpegSlicer.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <jerror.h>
+#include <jpeglib.h>
+
+#include "stream/JpegErrorManager.h"
+
+namespace lantern::stream {
+namespace {
+
+// Slices aim below the budget by this much when predicted from earlier bands, so a
+// prediction that is a little optimistic rarely costs a second encode.
+constexpr double kPredictFill = 0.9;
+// When a band comes out too big, the retry is cut to this share of the bytes it would
+// need to fit, for the same reason.
+constexpr double kShrinkFill = 0.95;
+constexpr size_t kMinBudget = 64;          // below this not even the slice's headers fit
+constexpr uint32_t kMaxDimension = 65500;  // JPEG's 16-bit size fields
+
+// Growable byte store that libjpeg writes into directly. malloc/realloc rather than
+// std::vector: growth happens inside a libjpeg callback, where an exception must not
+// unwind through C frames, and resize() would zero-fill bytes about to be written.
+struct ByteBuffer {
+    uint8_t* data = nullptr;
+    size_t size = 0;
+    size_t capacity = 0;
+
+    ByteBuffer() = default;
+    ByteBuffer(const ByteBuffer&) = delete;
+    ByteBuffer& operator=(const ByteBuffer&) = delete;
+    ~ByteBuffer() { std::free(data); }
+
+    bool reserve(size_t wanted) {
+        if (wanted <= capacity) return true;
+        const size_t grown = std::max({wanted, capacity * 2, size_t{4096}});
+        void* moved = std::realloc(data, grown);
+        if (moved == nullptr) return false;
+        data = static_cast<uint8_t*>(moved);
+        capacity = grown;
+        return true;
+    }
+};
+
+struct BufferDestination {
+    jpeg_destination_mgr pub{};  // first member: libjpeg's pointer is our address
+    ByteBuffer* out = nullptr;
+};
+
+BufferDestination& destinationOf(j_compress_ptr info) {
+    return *reinterpret_cast<BufferDestination*>(info->dest);
+}
+
+void initDestination(j_compress_ptr info) {
+    BufferDestination& dest = destinationOf(info);
+    ByteBuffer& out = *dest.out;
+    if (!out.reserve(out.size + 4096)) ERREXIT(info, JERR_OUT_OF_MEMORY);
+    dest.pub.next_output_byte = out.data + out.size;
+    dest.pub.free_in_buffer = out.capacity - out.size;
+}
+
+// libjpeg filled everything from the write position to the end: grow and go on.
+boolean emptyOutputBuffer(j_compress_ptr info) {
+    BufferDestination& dest = destinationOf(info);
+    ByteBuffer& out = *dest.out;
+    out.size = out.capacity;
+    if (!out.reserve(out.capacity * 2)) ERREXIT(info, JERR_OUT_OF_MEMORY);
+    dest.pub.next_output_byte = out.data + out.size;
+    dest.pub.free_in_buffer = out.capacity - out.size;
+    return TRUE;
+}
+
+void termDestination(j_compress_ptr info) {
+    BufferDestination& dest = destinationOf(info);
+    dest.out->size = dest.out->capacity - dest.pub.free_in_buffer;
+}
+
+struct SliceRecord {
+    uint32_t y = 0;
+    uint32_t height = 0;
+    size_t offset = 0;
+    size_t size = 0;
+};
+
+Result<void> checkInput(const RgbaFrameView& frame, const SliceConfig& config) {
+    if (frame.pixels == nullptr || frame.width == 0 || frame.height == 0 ||
+        frame.width > kMaxDimension || frame.height > kMaxDimension) {
+        return makeError("jpeg slicer: frame " + std::to_string(frame.width) + "x" +
+                         std::to_string(frame.height) + " is empty or too large");
+    }
+    if (frame.row_pitch < size_t{frame.width} * 4) {
+        return makeError("jpeg slicer: row pitch " + std::to_string(frame.row_pitch) +
+                         " is less than width*4");
+    }
+    if (config.quality < kMinQuality || config.quality > kMaxQuality) {
+        return makeError("jpeg slicer: quality " + std::to_string(config.quality) + " is outside " +
+                         std::to_string(kMinQuality) + ".." + std::to_string(kMaxQuality));
+    }
+    if (config.byte_budget < kMinBudget) {
+        return makeError("jpeg slicer: byte budget " + std::to_string(config.byte_budget) +
+                         " is below " + std::to_string(kMinBudget));
+    }
+    return {};
+}
+
+}  // namespace
+
+struct JpegSlicer::Impl {
+    jpeg_compress_struct cinfo{};
+    detail::JpegErrorManager errors;
+    BufferDestination destination;
+    bool created = false;
+    int loaded_quality = 0;  // quality whose tables cinfo holds, all marked as sent
+    std::array<std::unique_ptr<JpegTables>, kMaxQuality + 1> tables;
+    ByteBuffer tables_bytes;
+    ByteBuffer slice_bytes;
+    ByteBuffer whole_bytes;
+    std::vector<JSAMPROW> row_pointers;
+    std::vector<SliceRecord> records;
+    std::vector<JpegSlice> slices;
+    // Bytes each MCU row cost in the last frame of the same geometry and settings:
+    // consecutive frames look alike, so this predicts band heights that fit first time.
+    std::vector<double> row_cost;
+    uint64_t cost_key = 0;
+    uint32_t fallback_rows = 2;  // MCU rows a band when no prediction is known
+
+    bool create();
+    bool selectQuality(int quality);
+    bool buildTables(int quality);
+    bool encodeBand(const RgbaFrameView& frame, uint32_t y, uint32_t height, bool whole);
+    void prepare(const RgbaFrameView& frame, Subsampling subsampling);
+    uint32_t predictRows(uint32_t first_row, uint32_t rows_left, size_t budget) const;
+    void learnCost(uint32_t first_row, uint32_t rows, size_t size);
+    bool cutBands(const RgbaFrameView& frame, const SliceConfig& config, SlicedFrame& out);
+    Error libjpegError(const char* what) const {
+        return makeError(std::string("jpeg slicer: ") + what + ": " + errors.message);
+    }
+};
+
+bool JpegSlicer::Impl::create() {
+    cinfo.err = detail::installErrorManager(errors);
+    if (setjmp(errors.jump)) {
+        jpeg_destroy_compress(&cinfo);
+        return false;
+    }
+    jpeg_create_compress(&cinfo);
+    cinfo.in_color_space = JCS_EXT_RGBA;  // libjpeg-turbo reads RGBA8 directly, no copy
+    cinfo.input_components = 4;
+    jpeg_set_defaults(&cinfo);
+    // No JFIF APP0 (18 bytes a slice): 3 components with ids 1..3 decode as YCbCr.
+    cinfo.write_JFIF_header = FALSE;
+    // Standard Huffman tables: optimized ones would differ per slice and so would have
+    // to travel in every slice, which is what abbreviated streams avoid.
+    cinfo.optimize_coding = FALSE;
+    destination.pub.init_destination = initDestination;
+    destination.pub.empty_output_buffer = emptyOutputBuffer;
+    destination.pub.term_destination = termDestination;
+    cinfo.dest = &destination.pub;
+    created = true;
+    return true;
+}
+
+bool JpegSlicer::Impl::selectQuality(int quality) {
+    if (loaded_quality == quality) return true;
+    if (setjmp(errors.jump)) return false;
+    jpeg_set_quality(&cinfo, quality, TRUE);
+    // Peers already hold this quality's tables from its blob: keep them out of slices.
+    jpeg_suppress_tables(&cinfo, TRUE);
+    loaded_quality = quality;
+    return true;
+}
+
+// On success the caller records cinfo's tables as `quality` (not done here: a value
+// set after setjmp in this frame could be clobbered by the longjmp).
+bool JpegSlicer::Impl::buildTables(int quality) {
+    loaded_quality = 0;  // unknown until the tables are written
+    tables_bytes.size = 0;
+    destination.out = &tables_bytes;
+    if (setjmp(errors.jump)) return false;
+    jpeg_set_quality(&cinfo, quality, TRUE);
+    // Writes SOI, DQT, DHT, EOI and marks every table sent, so slices omit them.
+    jpeg_write_tables(&cinfo);
+    return true;
+}
+
+bool JpegSlicer::Impl::encodeBand(const RgbaFrameView& frame, uint32_t y, uint32_t height,
+                                  bool whole) {
+    for (uint32_t i = 0; i < height; ++i) {
+        row_pointers[i] = const_cast<JSAMPROW>(frame.pixels + (size_t{y} + i) * frame.row_pitch);
+    }
+    ByteBuffer& out = whole ? whole_bytes : slice_bytes;
+    const size_t start = out.size;
+    destination.out = &out;
+    if (setjmp(errors.jump)) {
+        jpeg_abort_compress(&cinfo);
+        out.size = start;
+        return false;
+    }
+    cinfo.image_width = frame.width;
+    cinfo.image_height = height;
+    // write_all_tables only for the whole-frame baseline; it leaves them marked sent.
+    jpeg_start_compress(&cinfo, whole ? TRUE : FALSE);
+    while (cinfo.next_scanline < cinfo.image_height) {
+        jpeg_write_scanlines(&cinfo, row_pointers.data() + cinfo.next_scanline,
+                             cinfo.image_height - cinfo.next_scanline);
+    }
+    jpeg_finish_compress(&cinfo);
+    return true;
+}
+
+// Sets sampling factors and sizes the row table and cost history for this frame;
+// allocates only when the geometry grows or changes.
+void JpegSlicer::Impl::prepare(const RgbaFrameView& frame, Subsampling subsampling) {
+    const int factor = subsampling == Subsampling::k420 ? 2 : 1;
+    cinfo.comp_info[0].h_samp_factor = factor;
+    cinfo.comp_info[0].v_samp_factor = factor;
+    for (int c = 1; c < 3; ++c) {
+        cinfo.comp_info[c].h_samp_factor = 1;
+        cinfo.comp_info[c].v_samp_factor = 1;
+    }
+    if (row_pointers.size() < frame.height) row_pointers.resize(frame.height);
+}
+
+uint32_t JpegSlicer::Impl::predictRows(uint32_t first_row, uint32_t rows_left,
+                                       size_t budget) const {
+    const double target = double(budget) * kPredictFill;
+    double sum = 0.0;
+    uint32_t count = 0;
+    while (count < rows_left) {
+        const double cost = row_cost[first_row + count];
+        if (cost <= 0.0) break;  // unknown from here: fall back
+        if (count > 0 && sum + cost > target) return count;
+        sum += cost;
+        ++count;
+    }
+    if (count == rows_left) return count;
+    return std::clamp(std::max(count, fallback_rows), 1u, rows_left);
+}
+
+void JpegSlicer::Impl::learnCost(uint32_t first_row, uint32_t rows, size_t size) {
+    const double per_row = double(size) / rows;
+    for (uint32_t i = 0; i < rows; ++i) row_cost[first_row + i] = per_row;
+}
+
+bool JpegSlicer::Impl::cutBands(const RgbaFrameView& frame, const SliceConfig& config,
+                                SlicedFrame& out) {
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    const size_t budget = config.byte_budget;
+    uint32_t y = 0;
+    while (y < frame.height) {
+        const uint32_t first_row = y / mcu;
+        const uint32_t rows_left = (frame.height - y + mcu - 1) / mcu;
+        uint32_t rows = predictRows(first_row, rows_left, budget);
+        for (;;) {
+            const uint32_t height = std::min(rows * mcu, frame.height - y);
+            const size_t start = slice_bytes.size;
+            if (!encodeBand(frame, y, height, false)) return false;
+            ++out.trial_encodes;
+            const size_t size = slice_bytes.size - start;
+            learnCost(first_row, rows, size);
+            if (size <= budget || rows == 1) {
+                records.push_back({y, height, start, size});
+                const double per_row = double(size) / rows;
+                fallback_rows = std::max(1u, uint32_t(double(budget) * kPredictFill / per_row));
+                y += height;
+                break;
+            }
+            slice_bytes.size = start;  // too big: drop it and cut a smaller band
+            const auto fit = uint32_t(double(rows) * double(budget) * kShrinkFill / double(size));
+            rows = std::clamp(fit, 1u, rows - 1);
+        }
+    }
+    return true;
+}
+
+JpegSlicer::JpegSlicer() : m_impl(std::make_unique<Impl>()) {
+    m_impl->create();
+}
+
+JpegSlicer::~JpegSlicer() {
+    if (m_impl->created) jpeg_destroy_compress(&m_impl->cinfo);
+}
+
+const JpegTables* JpegSlicer::tables(int quality) {
+    if (!m_impl->created || quality < kMinQuality || quality > kMaxQuality) return nullptr;
+    std::unique_ptr<JpegTables>& cached = m_impl->tables[size_t(quality)];
+    if (cached) return cached.get();
+    if (!m_impl->buildTables(quality)) return nullptr;
+    m_impl->loaded_quality = quality;
+    const ByteBuffer& bytes = m_impl->tables_bytes;
+    cached = std::make_unique<JpegTables>(
+        JpegTables{quality, std::vector<uint8_t>(bytes.data, bytes.data + bytes.size)});
+    return cached.get();
+}
+
+Result<SlicedFrame> JpegSlicer::encode(const RgbaFrameView& frame, const SliceConfig& config) {
+    Impl& impl = *m_impl;
+    if (Result<void> checked = checkInput(frame, config); !checked)
+        return makeError(checked.error());
+    if (!impl.created) return makeError("jpeg slicer: libjpeg compressor could not be created");
+    SlicedFrame out;
+    out.tables = tables(config.quality);
+    if (out.tables == nullptr) return impl.libjpegError("building tables");
+    if (!impl.selectQuality(config.quality)) return impl.libjpegError("setting quality");
+    impl.prepare(frame, config.subsampling);
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    const uint64_t key = uint64_t(frame.width) << 32 | uint64_t(frame.height) << 8 |
+                         uint64_t(config.quality) << 1 | (mcu == 16 ? 1u : 0u);
+    if (key != impl.cost_key) {
+        impl.row_cost.assign((frame.height + mcu - 1) / mcu, 0.0);
+        impl.cost_key = key;
+    }
+    impl.slice_bytes.size = 0;
+    impl.records.clear();
+    if (!impl.cutBands(frame, config, out)) return impl.libjpegError("encoding a slice");
+    // Spans are built only now: the byte store may have moved while it grew.
+    impl.slices.clear();
+    for (const SliceRecord& record : impl.records) {
+        const bool over = record.size > config.byte_budget;
+        impl.slices.push_back(
+            {record.y, record.height, {impl.slice_bytes.data + record.offset, record.size}, over});
+        out.total_bytes += record.size;
+        out.over_budget_slices += over ? 1 : 0;
+    }
+    out.slices = impl.slices;
+    return out;
+}
+
+Result<std::span<const uint8_t>> JpegSlicer::encodeWhole(const RgbaFrameView& frame,
+                                                         const SliceConfig& config) {
+    Impl& impl = *m_impl;
+    if (Result<void> checked = checkInput(frame, config); !checked)
+        return makeError(checked.error());
+    if (!impl.created) return makeError("jpeg slicer: libjpeg compressor could not be created");
+    if (tables(config.quality) == nullptr) return impl.libjpegError("building tables");
+    if (!impl.selectQuality(config.quality)) return impl.libjpegError("setting quality");
+    impl.prepare(frame, config.subsampling);
+    impl.whole_bytes.size = 0;
+    if (!impl.encodeBand(frame, 0, frame.height, true)) return impl.libjpegError("encoding");
+    return std::span<const uint8_t>(impl.whole_bytes.data, impl.whole_bytes.size);
+}
+
+}  // namespace lantern::stream

@@ -1,0 +1,338 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "stream/JpegSliceDecoder.h"
+#include "stream/JpegSlicer.h"
+
+using namespace lantern::stream;
+
+namespace {
+
+struct TestFrame {
+    uint32_t width = 0;
+    uint32_t height = 0;
+    size_t pitch = 0;
+    std::vector<uint8_t> pixels;
+
+    RgbaFrameView view() const { return {pixels.data(), width, height, pitch}; }
+    RgbaFrameBuffer buffer() { return {pixels.data(), width, height, pitch}; }
+};
+
+TestFrame blankFrame(uint32_t width, uint32_t height, size_t pad = 0) {
+    TestFrame frame{width, height, size_t{width} * 4 + pad, {}};
+    frame.pixels.assign(frame.pitch * height, 0);
+    return frame;
+}
+
+// Gradients (the bulk of a rendered view) plus detail: rings, a fine checker patch
+// and mild noise, so slices of very different cost appear in one frame. `phase`
+// moves everything, giving a different "next frame".
+TestFrame syntheticFrame(uint32_t width, uint32_t height, uint32_t phase = 0, size_t pad = 0) {
+    TestFrame frame = blankFrame(width, height, pad);
+    uint32_t noise = 12345u + phase;
+    for (uint32_t y = 0; y < height; ++y) {
+        for (uint32_t x = 0; x < width; ++x) {
+            uint8_t* p = &frame.pixels[y * frame.pitch + size_t{x} * 4];
+            const uint32_t xs = x + phase * 7;
+            double r = 255.0 * xs / (width + phase * 7), g = 255.0 * y / height;
+            double b = 128.0 + 100.0 * std::sin((xs + y) * 0.02);
+            const double dx = double(xs) - width * 0.3, dy = double(y) - height * 0.5;
+            if (dx * dx + dy * dy < 90.0 * 90.0)
+                g = 128.0 + 120.0 * std::sin(std::sqrt(dx * dx + dy * dy) * 0.15);
+            if (x > width * 0.6 && x < width * 0.8 && y > height * 0.2 && y < height * 0.4)
+                r = ((x / 8 + y / 8) % 2) ? 200.0 : 60.0;
+            noise = noise * 1664525u + 1013904223u;
+            const double n = double((noise >> 24) % 3) - 1.0;  // dither-like grain
+            p[0] = uint8_t(std::clamp(r + n, 0.0, 255.0));
+            p[1] = uint8_t(std::clamp(g + n, 0.0, 255.0));
+            p[2] = uint8_t(std::clamp(b + n, 0.0, 255.0));
+            p[3] = 255;
+        }
+    }
+    return frame;
+}
+
+double psnr(const TestFrame& a, const TestFrame& b, uint32_t y0 = 0, uint32_t y1 = 0) {
+    if (y1 == 0) y1 = a.height;
+    double sum = 0.0;
+    size_t count = 0;
+    for (uint32_t y = y0; y < y1; ++y) {
+        for (uint32_t x = 0; x < a.width; ++x) {
+            for (int c = 0; c < 3; ++c) {
+                const double d = double(a.pixels[y * a.pitch + x * 4 + c]) -
+                                 double(b.pixels[y * b.pitch + x * 4 + c]);
+                sum += d * d;
+                ++count;
+            }
+        }
+    }
+    const double mse = sum / double(count);
+    return mse == 0.0 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 / mse);
+}
+
+bool bandEqual(const TestFrame& a, const TestFrame& b, uint32_t y, uint32_t height) {
+    for (uint32_t row = y; row < y + height; ++row) {
+        if (std::memcmp(&a.pixels[row * a.pitch], &b.pixels[row * b.pitch], size_t{a.width} * 4))
+            return false;
+    }
+    return true;
+}
+
+void decodeAll(JpegSliceDecoder& decoder, const SlicedFrame& sliced, int quality, TestFrame& out,
+               int skip = -1) {
+    for (size_t i = 0; i < sliced.slices.size(); ++i) {
+        if (int(i) == skip) continue;
+        const JpegSlice& slice = sliced.slices[i];
+        const lantern::Result<void> decoded =
+            decoder.decodeSlice(quality, slice.y, slice.bytes, out.buffer());
+        REQUIRE_MESSAGE(decoded.ok(), (decoded.ok() ? "" : decoded.error()));
+    }
+}
+
+// Checks the slice geometry contract and returns the total PSNR after decoding.
+double roundTrip(const TestFrame& source, const SliceConfig& config, bool require_budget = true) {
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), config);
+    REQUIRE(sliced.ok());
+    if (require_budget) CHECK(sliced->withinBudget());
+    uint32_t next_y = 0;
+    for (size_t i = 0; i < sliced->slices.size(); ++i) {
+        const JpegSlice& slice = sliced->slices[i];
+        CHECK(slice.over_budget == (slice.bytes.size() > config.byte_budget));
+        if (slice.over_budget) CHECK(slice.height <= mcuHeight(config.subsampling));
+        CHECK(slice.y == next_y);
+        if (i + 1 < sliced->slices.size()) CHECK(slice.height % mcuHeight(config.subsampling) == 0);
+        next_y += slice.height;
+    }
+    CHECK(next_y == source.height);
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(config.quality, sliced->tables->bytes).ok());
+    TestFrame out = blankFrame(source.width, source.height);
+    decodeAll(decoder, *sliced, config.quality, out);
+    CHECK(decoder.stats().decoded == sliced->slices.size());
+    return psnr(source, out);
+}
+
+}  // namespace
+
+TEST_CASE("JpegSlice: 640x360 q75 slices fit the budget, decode alone and match") {
+    const TestFrame source = syntheticFrame(640, 360);
+    const SliceConfig config;  // q75, 4:2:0, 1100 bytes
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), config);
+    REQUIRE(sliced.ok());
+    REQUIRE(sliced->slices.size() > 4);
+    CHECK(roundTrip(source, config) >= 30.0);
+
+    // Each band alone, with a fresh decoder that has only the tables.
+    for (const JpegSlice& slice : sliced->slices) {
+        JpegSliceDecoder decoder;
+        REQUIRE(decoder.setTables(75, sliced->tables->bytes).ok());
+        TestFrame out = blankFrame(640, 360);
+        REQUIRE(decoder.decodeSlice(75, slice.y, slice.bytes, out.buffer()).ok());
+        CHECK(psnr(source, out, slice.y, slice.y + slice.height) >= 30.0);
+        if (slice.y > 0) CHECK(bandEqual(out, blankFrame(640, 360), 0, slice.y));
+    }
+
+    const lantern::Result<std::span<const uint8_t>> whole =
+        slicer.encodeWhole(source.view(), config);
+    REQUIRE(whole.ok());
+    const double ratio = double(sliced->total_bytes) / double(whole->size());
+    std::string bands;
+    for (const JpegSlice& slice : sliced->slices)
+        bands += std::to_string(slice.height) + ":" + std::to_string(slice.bytes.size()) + " ";
+    MESSAGE("bands (height:bytes) " << bands);
+    MESSAGE("640x360 q75: " << sliced->slices.size() << " slices, " << sliced->total_bytes
+                            << " bytes (+" << sliced->tables->bytes.size() << " tables once) vs "
+                            << whole->size() << " whole: ratio " << ratio << ", "
+                            << sliced->trial_encodes << " band encodes");
+    CHECK(ratio <= 1.15);
+}
+
+TEST_CASE("JpegSlice: encode and decode time at 640x360 q75") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(75, slicer.tables(75)->bytes).ok());
+    TestFrame out = blankFrame(640, 360);
+    REQUIRE(slicer.encode(source.view(), {}).ok());  // warm-up
+    constexpr int kRuns = 20;
+    using Clock = std::chrono::steady_clock;
+    double encode_ms = 0.0, decode_ms = 0.0;
+    uint32_t trials = 0;
+    size_t slices = 0;
+    for (int run = 0; run < kRuns; ++run) {
+        const auto t0 = Clock::now();
+        lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
+        const auto t1 = Clock::now();
+        REQUIRE(sliced.ok());
+        decodeAll(decoder, *sliced, 75, out);
+        const auto t2 = Clock::now();
+        encode_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+        decode_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+        trials = sliced->trial_encodes;
+        slices = sliced->slices.size();
+    }
+    const lantern::Result<std::span<const uint8_t>> whole = slicer.encodeWhole(source.view(), {});
+    const auto t0 = Clock::now();
+    for (int run = 0; run < kRuns; ++run) REQUIRE(slicer.encodeWhole(source.view(), {}).ok());
+    const double whole_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / kRuns;
+    MESSAGE("640x360 q75 steady state: encode "
+            << encode_ms / kRuns << " ms (" << trials << " band encodes for " << slices
+            << " slices), decode " << decode_ms / kRuns << " ms, whole-frame encode " << whole_ms
+            << " ms");
+    CHECK(trials <= slices + slices / 4);  // prediction from the last frame mostly fits
+}
+
+TEST_CASE("JpegSlice: a dropped slice keeps the previous frame's band") {
+    const TestFrame first = syntheticFrame(640, 360, 0);
+    const TestFrame second = syntheticFrame(640, 360, 5);
+    JpegSlicer slicer;
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(75, slicer.tables(75)->bytes).ok());
+    TestFrame shown = blankFrame(640, 360);
+    {
+        lantern::Result<SlicedFrame> a = slicer.encode(first.view(), {});
+        REQUIRE(a.ok());
+        decodeAll(decoder, *a, 75, shown);
+    }
+    const TestFrame previous = shown;
+    lantern::Result<SlicedFrame> b = slicer.encode(second.view(), {});
+    REQUIRE(b.ok());
+    TestFrame complete = blankFrame(640, 360);
+    decodeAll(decoder, *b, 75, complete);
+    const int dropped = int(b->slices.size() / 2);
+    decodeAll(decoder, *b, 75, shown, dropped);
+    for (size_t i = 0; i < b->slices.size(); ++i) {
+        const JpegSlice& slice = b->slices[i];
+        if (int(i) == dropped) {
+            CHECK(bandEqual(shown, previous, slice.y, slice.height));
+            CHECK_FALSE(bandEqual(shown, complete, slice.y, slice.height));
+        } else {
+            CHECK(bandEqual(shown, complete, slice.y, slice.height));
+        }
+    }
+}
+
+TEST_CASE("JpegSlice: truncated, garbage and mis-sized slices are rejected") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
+    REQUIRE(sliced.ok());
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(75, sliced->tables->bytes).ok());
+    TestFrame shown = blankFrame(640, 360);
+    decodeAll(decoder, *sliced, 75, shown);
+    const TestFrame before = shown;
+    const JpegSlice& slice = sliced->slices[1];
+
+    const std::span<const uint8_t> truncated = slice.bytes.first(slice.bytes.size() / 2);
+    const lantern::Result<void> cut = decoder.decodeSlice(75, slice.y, truncated, shown.buffer());
+    REQUIRE_FALSE(cut.ok());
+    MESSAGE("truncated: " << cut.error());
+
+    std::vector<uint8_t> garbage(700);
+    uint32_t state = 99;
+    for (uint8_t& byte : garbage) byte = uint8_t((state = state * 1103515245u + 12345u) >> 16);
+    CHECK_FALSE(decoder.decodeSlice(75, slice.y, garbage, shown.buffer()).ok());
+    garbage[0] = 0xFF;  // a plausible start, then noise
+    garbage[1] = 0xD8;
+    CHECK_FALSE(decoder.decodeSlice(75, slice.y, garbage, shown.buffer()).ok());
+
+    // A band running past the bottom of the frame, and a slice of another width.
+    CHECK_FALSE(decoder.decodeSlice(75, 352, slice.bytes, shown.buffer()).ok());
+    JpegSlicer other;
+    lantern::Result<SlicedFrame> narrow = other.encode(syntheticFrame(320, 64).view(), {});
+    REQUIRE(narrow.ok());
+    CHECK_FALSE(decoder.decodeSlice(75, 0, narrow->slices[0].bytes, shown.buffer()).ok());
+
+    CHECK(decoder.stats().rejected == 5);
+    CHECK(decoder.stats().decoded == sliced->slices.size());
+    CHECK(shown.pixels == before.pixels);
+    // Still usable after rejections.
+    CHECK(decoder.decodeSlice(75, slice.y, slice.bytes, shown.buffer()).ok());
+    CHECK(shown.pixels == before.pixels);
+}
+
+TEST_CASE("JpegSlice: a quality change uses that quality's tables blob") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    const JpegTables* q75 = slicer.tables(75);
+    const JpegTables* q50 = slicer.tables(50);
+    REQUIRE(q75 != nullptr);
+    REQUIRE(q50 != nullptr);
+    CHECK(slicer.tables(75) == q75);  // cached, not rebuilt
+    CHECK(q75->bytes != q50->bytes);
+    CHECK(slicer.tables(39) == nullptr);
+    CHECK(slicer.tables(91) == nullptr);
+
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(75, q75->bytes).ok());
+    lantern::Result<SlicedFrame> low = slicer.encode(source.view(), {50});
+    REQUIRE(low.ok());
+    CHECK(low->tables == q50);
+    TestFrame shown = blankFrame(640, 360);
+    const JpegSlice& first = low->slices[0];
+    CHECK_FALSE(decoder.decodeSlice(50, first.y, first.bytes, shown.buffer()).ok());
+    REQUIRE(decoder.setTables(50, q50->bytes).ok());
+    decodeAll(decoder, *low, 50, shown);
+    CHECK(psnr(source, shown) >= 28.0);
+    // And back: slices of q75 decode with the q75 tables again.
+    lantern::Result<SlicedFrame> high = slicer.encode(source.view(), {75});
+    REQUIRE(high.ok());
+    CHECK(high->slices.size() > low->slices.size());
+    decodeAll(decoder, *high, 75, shown);
+    CHECK(psnr(source, shown) >= 30.0);
+    CHECK_FALSE(decoder.setTables(60, std::vector<uint8_t>{1, 2, 3}).ok());
+}
+
+TEST_CASE("JpegSlice: 1280x720 with padded rows and 4:4:4 also work") {
+    const TestFrame source = syntheticFrame(1280, 720, 3, 64);
+    // A 1280-px MCU row of this content needs more than 1100 bytes at q75: those rows
+    // come back flagged, and the caller steps quality down until the frame fits.
+    CHECK(roundTrip(source, {}, false) >= 30.0);
+    JpegSlicer slicer;
+    int fitting = 0;
+    for (int quality = kDefaultQuality; quality >= kMinQuality && fitting == 0; quality -= 5) {
+        lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {quality});
+        REQUIRE(sliced.ok());
+        if (sliced->withinBudget()) fitting = quality;
+    }
+    MESSAGE("1280x720 fits 1100-byte slices from quality " << fitting);
+    REQUIRE(fitting >= kMinQuality);
+    CHECK(roundTrip(source, {fitting}) >= 30.0);
+    SliceConfig full;
+    full.subsampling = Subsampling::k444;
+    full.quality = 50;
+    CHECK(roundTrip(source, full, false) >= 30.0);
+}
+
+TEST_CASE("JpegSlice: one MCU row over budget is reported, bad input refused") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    SliceConfig tight;
+    tight.quality = 90;
+    tight.byte_budget = 300;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), tight);
+    REQUIRE(sliced.ok());
+    CHECK_FALSE(sliced->withinBudget());
+    for (const JpegSlice& slice : sliced->slices) {
+        // One MCU row, or the shorter last band.
+        if (slice.over_budget) CHECK((slice.height == 16 || slice.y + slice.height == 360));
+        CHECK(slice.over_budget == (slice.bytes.size() > tight.byte_budget));
+    }
+    CHECK_FALSE(slicer.encode(source.view(), {30}).ok());
+    RgbaFrameView bad = source.view();
+    bad.row_pitch = 100;
+    CHECK_FALSE(slicer.encode(bad, {}).ok());
+    CHECK(slicer.encode(source.view(), {}).ok());  // still fine afterwards
+}
