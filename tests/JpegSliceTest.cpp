@@ -157,6 +157,35 @@ TEST_CASE("JpegSlice: 640x360 q75 slices fit the budget, decode alone and match"
     CHECK(ratio <= 1.15);
 }
 
+TEST_CASE("JpegSlice: a smooth frame gets tall bands, still within budget and ratio") {
+    TestFrame source = blankFrame(640, 360);
+    for (uint32_t y = 0; y < 360; ++y) {
+        for (uint32_t x = 0; x < 640; ++x) {
+            uint8_t* p = &source.pixels[y * source.pitch + x * 4];
+            p[0] = uint8_t(x * 255 / 640);
+            p[1] = uint8_t(y * 255 / 360);
+            p[2] = uint8_t(128 + 60 * std::sin(x * 0.01));
+            p[3] = 255;
+        }
+    }
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
+    REQUIRE(sliced.ok());
+    CHECK(sliced->withinBudget());
+    uint32_t tallest = 0;
+    for (const JpegSlice& slice : sliced->slices) tallest = std::max(tallest, slice.height);
+    CHECK(tallest >= 32);  // more than one MCU row a band
+    lantern::Result<std::span<const uint8_t>> whole = slicer.encodeWhole(source.view(), {});
+    REQUIRE(whole.ok());
+    const double ratio = double(sliced->total_bytes) / double(whole->size());
+    MESSAGE("smooth 640x360 q75: " << sliced->slices.size() << " slices (tallest " << tallest
+                                   << " px), " << sliced->total_bytes << " bytes vs "
+                                   << whole->size() << " whole: ratio " << ratio << ", "
+                                   << sliced->trial_encodes << " band encodes");
+    CHECK(ratio <= 1.15);
+    CHECK(roundTrip(source, {}) >= 30.0);
+}
+
 TEST_CASE("JpegSlice: encode and decode time at 640x360 q75") {
     const TestFrame source = syntheticFrame(640, 360);
     JpegSlicer slicer;
@@ -191,6 +220,9 @@ TEST_CASE("JpegSlice: encode and decode time at 640x360 q75") {
             << " slices), decode " << decode_ms / kRuns << " ms, whole-frame encode " << whole_ms
             << " ms");
     CHECK(trials <= slices + slices / 4);  // prediction from the last frame mostly fits
+    // Buffers are reused: the slices of a new frame land in the same byte store.
+    const uint8_t* first = slicer.encode(source.view(), {})->slices[0].bytes.data();
+    CHECK(slicer.encode(source.view(), {})->slices[0].bytes.data() == first);
 }
 
 TEST_CASE("JpegSlice: a dropped slice keeps the previous frame's band") {
@@ -255,7 +287,16 @@ TEST_CASE("JpegSlice: truncated, garbage and mis-sized slices are rejected") {
     REQUIRE(narrow.ok());
     CHECK_FALSE(decoder.decodeSlice(75, 0, narrow->slices[0].bytes, shown.buffer()).ok());
 
-    CHECK(decoder.stats().rejected == 5);
+    // A whole JPEG of the right width: decodable, but its own tables would replace the
+    // shared ones for every later slice.
+    const TestFrame strip = syntheticFrame(640, 16);
+    lantern::Result<std::span<const uint8_t>> with_tables = other.encodeWhole(strip.view(), {50});
+    REQUIRE(with_tables.ok());
+    const lantern::Result<void> own = decoder.decodeSlice(75, 0, *with_tables, shown.buffer());
+    REQUIRE_FALSE(own.ok());
+    CHECK(own.error().find("tables") != std::string::npos);
+
+    CHECK(decoder.stats().rejected == 6);
     CHECK(decoder.stats().decoded == sliced->slices.size());
     CHECK(shown.pixels == before.pixels);
     // Still usable after rejections.

@@ -17,14 +17,25 @@ namespace {
 // datagram, so anything near this is hostile or broken.
 constexpr size_t kMaxSliceBytes = 64 * 1024;
 
+// True if the stream defines quantization or Huffman tables. libjpeg would load them
+// over the quality's shared tables and silently spoil the following slices, so a slice
+// that carries tables is refused. Entropy data stuffs every 0xFF as FF 00, so these
+// two-byte codes appear only as real markers.
+bool carriesTables(std::span<const uint8_t> bytes) {
+    for (size_t i = 0; i + 1 < bytes.size(); ++i) {
+        if (bytes[i] == 0xFF && (bytes[i + 1] == 0xDB || bytes[i + 1] == 0xC4)) return true;
+    }
+    return false;
+}
+
 }  // namespace
 
 struct JpegSliceDecoder::Impl {
     jpeg_decompress_struct dinfo{};
     detail::JpegErrorManager errors;
     bool created = false;
-    // Quality whose tables dinfo holds now; 0 when unknown (after a rejected slice,
-    // which might have carried tables of its own).
+    // Quality whose tables dinfo holds now; 0 when unknown (after a rejection, to be
+    // safe about what a failed parse left behind).
     int loaded_quality = 0;
     std::array<std::vector<uint8_t>, kMaxQuality + 1> tables;
     std::vector<uint8_t> scratch;  // one decoded band, RGBA8, width*4 a row
@@ -147,6 +158,7 @@ Result<void> JpegSliceDecoder::decodeSlice(int quality, uint32_t y, std::span<co
     if (slice.empty() || slice.size() > kMaxSliceBytes) {
         return impl.reject("slice of " + std::to_string(slice.size()) + " bytes");
     }
+    if (carriesTables(slice)) return impl.reject("slice carries its own tables");
     if (impl.loaded_quality != quality) {
         if (!impl.loadTables(impl.tables[size_t(quality)])) {
             return impl.reject(std::string("stored tables: ") + impl.errors.message);
