@@ -377,3 +377,32 @@ TEST_CASE("JpegSlice: one MCU row over budget is reported, bad input refused") {
     CHECK_FALSE(slicer.encode(bad, {}).ok());
     CHECK(slicer.encode(source.view(), {}).ok());  // still fine afterwards
 }
+
+TEST_CASE("JpegSlice: flipped bytes never crash the decoder and are always accounted") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
+    REQUIRE(sliced.ok());
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(75, sliced->tables->bytes).ok());
+    TestFrame shown = blankFrame(640, 360);
+    uint32_t state = 7;
+    constexpr int kTries = 300;
+    for (int attempt = 0; attempt < kTries; ++attempt) {
+        const JpegSlice& slice = sliced->slices[size_t(attempt) % sliced->slices.size()];
+        std::vector<uint8_t> bytes(slice.bytes.begin(), slice.bytes.end());
+        for (int flip = 0; flip < 3; ++flip) {
+            state = state * 1664525u + 1013904223u;
+            bytes[(state >> 8) % bytes.size()] ^= uint8_t(1u << ((state >> 4) % 8));
+        }
+        // Either outcome is fine (a flip in entropy data may decode to other pixels);
+        // what matters is no abort and every slice counted once.
+        (void)decoder.decodeSlice(75, slice.y, bytes, shown.buffer());
+    }
+    const SliceDecodeStats& stats = decoder.stats();
+    CHECK(stats.decoded + stats.rejected == uint64_t(kTries));
+    MESSAGE("bit flips: " << stats.rejected << " of " << kTries << " rejected");
+    // And it still decodes clean slices afterwards.
+    decodeAll(decoder, *sliced, 75, shown);
+    CHECK(psnr(source, shown) >= 30.0);
+}
