@@ -1,7 +1,6 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -186,41 +185,25 @@ TEST_CASE("JpegSlice: a smooth frame gets tall bands, still within budget and ra
     CHECK(roundTrip(source, {}) >= 30.0);
 }
 
-TEST_CASE("JpegSlice: encode and decode time at 640x360 q75") {
+// Speed is the bench's business (DESIGN: never timed tests); this checks the steady
+// state does the work once: predicted band heights fit, buffers are reused.
+TEST_CASE("JpegSlice: steady-state frames reuse the band prediction and the buffers") {
     const TestFrame source = syntheticFrame(640, 360);
     JpegSlicer slicer;
     JpegSliceDecoder decoder;
     REQUIRE(decoder.setTables(75, slicer.tables(75)->bytes).ok());
     TestFrame out = blankFrame(640, 360);
-    REQUIRE(slicer.encode(source.view(), {}).ok());  // warm-up
-    constexpr int kRuns = 20;
-    using Clock = std::chrono::steady_clock;
-    double encode_ms = 0.0, decode_ms = 0.0;
+    REQUIRE(slicer.encode(source.view(), {}).ok());  // warm-up: learns the row costs
     uint32_t trials = 0;
     size_t slices = 0;
-    for (int run = 0; run < kRuns; ++run) {
-        const auto t0 = Clock::now();
+    for (int run = 0; run < 5; ++run) {
         lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
-        const auto t1 = Clock::now();
         REQUIRE(sliced.ok());
         decodeAll(decoder, *sliced, 75, out);
-        const auto t2 = Clock::now();
-        encode_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-        decode_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
         trials = sliced->trial_encodes;
         slices = sliced->slices.size();
     }
-    const lantern::Result<std::span<const uint8_t>> whole = slicer.encodeWhole(source.view(), {});
-    const auto t0 = Clock::now();
-    for (int run = 0; run < kRuns; ++run) REQUIRE(slicer.encodeWhole(source.view(), {}).ok());
-    const double whole_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / kRuns;
-    MESSAGE("640x360 q75 steady state: encode "
-            << encode_ms / kRuns << " ms (" << trials << " band encodes for " << slices
-            << " slices), decode " << decode_ms / kRuns << " ms, whole-frame encode " << whole_ms
-            << " ms");
     CHECK(trials <= slices + slices / 4);  // prediction from the last frame mostly fits
-    // Buffers are reused: the slices of a new frame land in the same byte store.
     const uint8_t* first = slicer.encode(source.view(), {})->slices[0].bytes.data();
     CHECK(slicer.encode(source.view(), {})->slices[0].bytes.data() == first);
 }

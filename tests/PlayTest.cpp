@@ -111,7 +111,8 @@ TEST_CASE("lantern play refuses bad flags with a message") {
 }
 
 TEST_CASE("lantern play without a display says to use --headless") {
-    auto run = test::runProgram("SDL_VIDEODRIVER=dummy " + test::lanternProgram() + " play --frames 2");
+    auto run =
+        test::runProgram("SDL_VIDEODRIVER=dummy " + test::lanternProgram() + " play --frames 2");
     CHECK(run.exit_code == 1);
     CHECK(run.output.find("run with --headless") != std::string::npos);
 }
