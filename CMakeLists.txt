@@ -36,6 +36,7 @@ enable_testing()
 
 add_subdirectory(shaders)
 add_subdirectory(game)
+add_subdirectory(net)
 add_subdirectory(runtime)
 add_subdirectory(runtime/cli)
 add_subdirectory(tools)

@@ -12,6 +12,6 @@ target_include_directories(lantern_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${
 target_compile_definitions(lantern_runtime PUBLIC VK_NO_PROTOTYPES GLM_FORCE_DEPTH_ZERO_TO_ONE
   GLM_FORCE_RADIANS)
 # SDL2 is public: platform/InputRouter.h takes SDL_Event.
-target_link_libraries(lantern_runtime PUBLIC lantern_game glm::glm nlohmann_json::nlohmann_json
+target_link_libraries(lantern_runtime PUBLIC lantern_game lantern_net glm::glm nlohmann_json::nlohmann_json
   SDL2::SDL2
   PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB lantern_shaders ${CMAKE_DL_LIBS} Threads::Threads)
