@@ -2,6 +2,9 @@
 // serialize functions agree on sizes, and FrameSlices fit one datagram.
 #include <doctest/doctest.h>
 
+#include <fstream>
+#include <regex>
+
 #include "NetTestUtil.h"
 
 using namespace lantern::net;
@@ -113,4 +116,28 @@ TEST_CASE("net wire: drop counters count by reason and rate-limit logging") {
     CHECK(drops[DropReason::BadMagic] == 2);
     CHECK(drops.total() == 3);
     CHECK(std::string(dropReasonName(DropReason::WrongDirection)) == "wrong_direction");
+}
+
+TEST_CASE("net wire: PROTOCOL.md's receive table matches the code") {
+    // The spec is normative; this keeps its numbers from drifting from kRules.
+    std::ifstream in(std::string(LANTERN_SOURCE_DIR) + "/net/PROTOCOL.md");
+    REQUIRE(in);
+    std::string line;
+    int rows = 0;
+    std::regex row(R"(^\| (\d+) \| (\w+) \| (peer→host|host→peer|either) \| (\d) \| (\d+) \|$)");
+    while (std::getline(in, line)) {
+        std::smatch m;
+        if (!std::regex_match(line, m, row)) continue;
+        const ReceiveRule* rule = receiveRule(uint8_t(std::stoi(m[1])));
+        REQUIRE(rule != nullptr);
+        CHECK(m[2].str() == rule->name);
+        Direction dir = m[3] == "either"      ? Direction::Either
+                        : m[3] == "peer→host" ? Direction::PeerToHost
+                                              : Direction::HostToPeer;
+        CHECK(dir == rule->direction);
+        CHECK(std::stoi(m[4]) == int(rule->channel));
+        CHECK(size_t(std::stoul(m[5])) == rule->max_bytes);
+        ++rows;
+    }
+    CHECK(rows == kMessageTypeCount - 1);
 }
