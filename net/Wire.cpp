@@ -257,6 +257,22 @@ MessageType messageType(const Message& m) {
     return MessageType(m.index() + 1);
 }
 
+bool allowedBeforeWelcome(MessageType type, Direction received) {
+    switch (type) {
+        case MessageType::Ping:
+        case MessageType::Pong:
+        case MessageType::Bye:
+            return true;
+        case MessageType::Hello:
+            return received == Direction::PeerToHost;
+        case MessageType::Welcome:
+        case MessageType::Refuse:
+            return received == Direction::HostToPeer;
+        default:
+            return false;
+    }
+}
+
 std::vector<uint8_t> encode(const Message& message) {
     const ReceiveRule* rule = receiveRule(uint8_t(messageType(message)));
     Writer w;

@@ -354,6 +354,11 @@ struct ReceiveRule {
 const ReceiveRule* receiveRule(uint8_t type);
 MessageType messageType(const Message& m);
 
+// Whether a connection that has not completed the handshake may deliver this type: the
+// host takes only Hello/Ping/Pong/Bye before it sent Welcome, and a peer only
+// Welcome/Refuse/Ping/Pong/Bye before it got one (PROTOCOL.md, "Authority").
+bool allowedBeforeWelcome(MessageType type, Direction received);
+
 struct Decoded {
     bool ok = false;
     MessageType type = MessageType::None;  // known even for some failures (e.g. BadVersion)

@@ -248,3 +248,20 @@ TEST_CASE("net protocol fuzz: 20k random mutations never crash and never smuggle
     CHECK(rejected > 20000);
     CHECK(accepted > 0);  // some mutations only change values within their bounds
 }
+
+TEST_CASE("net protocol authority: only the handshake before Welcome") {
+    CHECK(allowedBeforeWelcome(MessageType::Hello, Direction::PeerToHost));
+    CHECK(allowedBeforeWelcome(MessageType::Ping, Direction::PeerToHost));
+    CHECK(allowedBeforeWelcome(MessageType::Bye, Direction::HostToPeer));
+    CHECK(allowedBeforeWelcome(MessageType::Welcome, Direction::HostToPeer));
+    CHECK(allowedBeforeWelcome(MessageType::Refuse, Direction::HostToPeer));
+    // No input, resize or telemetry from a connection that is not a player yet.
+    CHECK(!allowedBeforeWelcome(MessageType::Input, Direction::PeerToHost));
+    CHECK(!allowedBeforeWelcome(MessageType::Resize, Direction::PeerToHost));
+    CHECK(!allowedBeforeWelcome(MessageType::TelemetrySummary, Direction::PeerToHost));
+    CHECK(!allowedBeforeWelcome(MessageType::FrameSlice, Direction::HostToPeer));
+    CHECK(!allowedBeforeWelcome(MessageType::Hello, Direction::HostToPeer));
+    // Input carries no player id at all: the host applies it to the sender's player.
+    Input in = sampleInput();
+    CHECK(encode(in).size() == kHeaderBytes + 13 + in.count * 13);
+}
