@@ -3,7 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
-#include <regex>
+#include <sstream>
 
 #include "NetTestUtil.h"
 
@@ -118,25 +118,37 @@ TEST_CASE("net wire: drop counters count by reason and rate-limit logging") {
     CHECK(std::string(dropReasonName(DropReason::WrongDirection)) == "wrong_direction");
 }
 
+// The cells of a markdown table row "| a | b |", trimmed; empty for other lines.
+std::vector<std::string> tableCells(const std::string& line) {
+    std::vector<std::string> cells;
+    if (line.size() < 2 || line.front() != '|' || line.back() != '|') return cells;
+    std::istringstream in(line.substr(1));
+    for (std::string cell; std::getline(in, cell, '|');) {
+        size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
+        cells.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+    }
+    return cells;
+}
+
 TEST_CASE("net wire: PROTOCOL.md's receive table matches the code") {
-    // The spec is normative; this keeps its numbers from drifting from kRules.
+    // The spec is normative; this keeps its numbers from drifting from the code's table.
     std::ifstream in(std::string(LANTERN_SOURCE_DIR) + "/net/PROTOCOL.md");
     REQUIRE(in);
-    std::string line;
     int rows = 0;
-    std::regex row(R"(^\| (\d+) \| (\w+) \| (peer→host|host→peer|either) \| (\d) \| (\d+) \|$)");
-    while (std::getline(in, line)) {
-        std::smatch m;
-        if (!std::regex_match(line, m, row)) continue;
-        const ReceiveRule* rule = receiveRule(uint8_t(std::stoi(m[1])));
+    for (std::string line; std::getline(in, line);) {
+        auto c = tableCells(line);
+        bool is_row = c.size() == 5 && !c[0].empty() && std::isdigit(uint8_t(c[0][0])) &&
+                      (c[2] == "either" || c[2] == "peer→host" || c[2] == "host→peer");
+        if (!is_row) continue;
+        const ReceiveRule* rule = receiveRule(uint8_t(std::stoi(c[0])));
         REQUIRE(rule != nullptr);
-        CHECK(m[2].str() == rule->name);
-        Direction dir = m[3] == "either"      ? Direction::Either
-                        : m[3] == "peer→host" ? Direction::PeerToHost
+        CHECK(c[1] == rule->name);
+        Direction dir = c[2] == "either"      ? Direction::Either
+                        : c[2] == "peer→host" ? Direction::PeerToHost
                                               : Direction::HostToPeer;
         CHECK(dir == rule->direction);
-        CHECK(std::stoi(m[4]) == int(rule->channel));
-        CHECK(size_t(std::stoul(m[5])) == rule->max_bytes);
+        CHECK(std::stoi(c[3]) == int(rule->channel));
+        CHECK(size_t(std::stoul(c[4])) == rule->max_bytes);
         ++rows;
     }
     CHECK(rows == kMessageTypeCount - 1);
