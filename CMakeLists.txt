@@ -39,6 +39,7 @@ enable_testing()
 
 add_subdirectory(shaders)
 add_subdirectory(game)
+add_subdirectory(net)
 add_subdirectory(runtime)
 add_subdirectory(runtime/cli)
 add_subdirectory(tools)
