@@ -27,6 +27,8 @@ void usage(FILE* out) {
         "  lantern demo [--out DIR]                  render the default scene from 4 cameras\n"
         "  lantern play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
         "               [--size WxH] [--seed S]      split-screen on this machine\n"
+        "  lantern report FILE.jsonl... [--html OUT.html]\n"
+        "                                            telemetry percentiles, drop rates, plots\n"
         "common: --validation (Vulkan validation layers), --device N\n",
         out);
 }
@@ -44,6 +46,7 @@ int runCli(int argc, char** argv) {
     if (std::strcmp(command, "bench") == 0) return benchCommand(argc, argv);
     if (std::strcmp(command, "demo") == 0) return demoCommand(argc, argv);
     if (std::strcmp(command, "play") == 0) return playCommand(argc, argv);
+    if (std::strcmp(command, "report") == 0) return reportCommand(argc, argv);
     std::fprintf(stderr, "lantern: unknown command '%s'\n", command);
     usage(stderr);
     return 2;

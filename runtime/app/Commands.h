@@ -10,6 +10,7 @@ int renderCommand(int argc, char** argv);
 int benchCommand(int argc, char** argv);
 int demoCommand(int argc, char** argv);
 int playCommand(int argc, char** argv);
+int reportCommand(int argc, char** argv);
 
 // Raises glibc's mmap and trim thresholds: lavapipe 22 otherwise page-faults on every
 // frame's large allocations (32 ms -> 11 ms measured for a 51 k-triangle frame).
