@@ -33,6 +33,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 # libjpeg API (not TurboJPEG's): slices are abbreviated streams, which need
 # jpeg_write_tables / jpeg_suppress_tables. Debian: libjpeg62-turbo-dev.
 pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
+# Debian's libenet-dev (ENet 1.3.x): the transport of lantern_net (net/Transport.h).
+pkg_check_modules(ENET REQUIRED IMPORTED_TARGET libenet)
 find_program(GLSLANG glslangValidator REQUIRED)
 
 enable_testing()

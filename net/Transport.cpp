@@ -1,0 +1,240 @@
+// ENet glue. Everything here runs on the one thread that owns the Transport.
+#include "net/Transport.h"
+
+#include <enet/enet.h>
+
+#include <cstdlib>
+#include <mutex>
+
+namespace lantern::net {
+namespace {
+
+// enet_initialize is process-global (it is a no-op on Linux, but the API asks for it).
+bool initializeEnetOnce() {
+    static std::once_flag once;
+    static bool ok = false;
+    std::call_once(once, [] {
+        ok = enet_initialize() == 0;
+        if (ok) std::atexit(enet_deinitialize);
+    });
+    return ok;
+}
+
+// Ping often enough that a silent peer always has an unacknowledged reliable command in
+// flight: ENet only notices a dead peer through a missing acknowledgement.
+constexpr uint32_t kPingIntervalMs = 250;
+
+uint32_t flagsFor(Channel channel) {
+    switch (channel) {
+        case Channel::Control:
+            return ENET_PACKET_FLAG_RELIABLE;
+        case Channel::Input:
+            return 0;  // unreliable, sequenced (ENet's default)
+        case Channel::Frames:
+            // Unsequenced: slices are independent, a late one is still useful. The
+            // fragment flag keeps an oversized slice from turning the channel reliable.
+            return ENET_PACKET_FLAG_UNSEQUENCED | ENET_PACKET_FLAG_UNRELIABLE_FRAGMENT;
+        case Channel::Telemetry:
+            return 0;
+    }
+    return ENET_PACKET_FLAG_RELIABLE;
+}
+
+void* toData(PeerId id) {
+    return reinterpret_cast<void*>(static_cast<uintptr_t>(id));
+}
+PeerId fromData(void* data) {
+    return PeerId(reinterpret_cast<uintptr_t>(data));
+}
+
+// Bye is told apart from a timeout by the disconnect's 32-bit data: ENet reports a timeout
+// with data 0, and a remote enet_peer_disconnect with whatever the remote passed.
+constexpr enet_uint32 kByeData = 0x4C42;  // "BL"
+
+std::string formatAddress(const ENetAddress& address) {
+    char ip[64] = {};
+    if (enet_address_get_host_ip(&address, ip, sizeof ip) != 0) return "?";
+    return std::string(ip) + ":" + std::to_string(address.port);
+}
+
+}  // namespace
+
+std::unique_ptr<Transport> Transport::create(const TransportConfig& config, std::string& error) {
+    if (!initializeEnetOnce()) {
+        error = "enet_initialize failed";
+        return nullptr;
+    }
+    ENetAddress address{};
+    address.host = ENET_HOST_ANY;
+    address.port = config.port;
+    bool any = config.host.empty() || config.host == "0.0.0.0";
+    if (!any && enet_address_set_host(&address, config.host.c_str()) != 0) {
+        error = "cannot resolve '" + config.host + "'";
+        return nullptr;
+    }
+    std::unique_ptr<Transport> t(new Transport());
+    t->m_config = config;
+    bool server = config.role == TransportRole::Server;
+    t->m_host = enet_host_create(server ? &address : nullptr, server ? config.max_peers : 1,
+                                 kChannelCount, 0, 0);
+    if (t->m_host == nullptr) {
+        error = "cannot create ENet host on " + config.host + ":" + std::to_string(config.port);
+        return nullptr;
+    }
+    // Our datagram budget, not ENet's 1400 default: a slice must fit one datagram on any
+    // path (PROTOCOL.md). Reassembly of anything larger than the biggest message is refused.
+    t->m_host->mtu = enet_uint32(kDatagramBytes);
+    t->m_host->maximumPacketSize = config.max_packet_bytes;
+    t->m_host->maximumWaitingData = config.max_packet_bytes * 64;
+    if (!server) {
+        ENetPeer* peer = enet_host_connect(t->m_host, &address, kChannelCount, 0);
+        if (peer == nullptr) {
+            error = "enet_host_connect failed";
+            return nullptr;
+        }
+        // Named now, so a connection that never completes reports Disconnect(Timeout).
+        peer->data = toData(t->m_next_id++);
+        t->configurePeer(peer);
+    }
+    return t;
+}
+
+Transport::~Transport() {
+    // Without disconnectAll() first, peers just stop hearing from us: they see a timeout.
+    if (m_host != nullptr) enet_host_destroy(m_host);
+}
+
+uint16_t Transport::boundPort() const {
+    ENetAddress address{};
+    if (enet_socket_get_address(m_host->socket, &address) != 0) return 0;
+    return address.port;
+}
+
+// Throttle: ENet drops unreliable sends at random once its RTT-driven "packet throttle"
+// falls below its scale (32). With deceleration 0 it never falls, with acceleration = scale
+// it snaps back at once, so no unreliable packet (frames, input, telemetry) is ever dropped
+// by it. ENet's throttle is per peer, not per channel: the frame channel is paced by the
+// host itself (DESIGN §5), input and telemetry are tiny. Timeout: a peer is dropped once
+// its oldest unacknowledged reliable command (pings every 250 ms) is timeout_ms old.
+void Transport::configurePeer(ENetPeer* peer) {
+    enet_peer_throttle_configure(peer, ENET_PEER_PACKET_THROTTLE_INTERVAL,
+                                 ENET_PEER_PACKET_THROTTLE_SCALE, 0);
+    enet_peer_timeout(peer, ENET_PEER_TIMEOUT_LIMIT, m_config.timeout_ms * 2 / 3,
+                      m_config.timeout_ms);
+    enet_peer_ping_interval(peer, kPingIntervalMs);
+}
+
+PeerId Transport::idOf(ENetPeer* peer) {
+    if (peer->data == nullptr) peer->data = toData(m_next_id++);
+    return fromData(peer->data);
+}
+
+ENetPeer* Transport::find(PeerId id) const {
+    if (id == 0) return nullptr;
+    for (size_t i = 0; i < m_host->peerCount; ++i) {
+        ENetPeer* p = &m_host->peers[i];
+        if (p->state == ENET_PEER_STATE_CONNECTED && fromData(p->data) == id) return p;
+    }
+    return nullptr;
+}
+
+bool Transport::send(PeerId id, Channel channel, std::span<const uint8_t> bytes) {
+    ENetPeer* peer = find(id);
+    if (peer == nullptr || bytes.empty() || bytes.size() > m_config.max_packet_bytes ||
+        uint8_t(channel) >= kChannelCount) {
+        ++m_counters.send_refused;
+        return false;
+    }
+    ENetPacket* packet = enet_packet_create(bytes.data(), bytes.size(), flagsFor(channel));
+    if (packet == nullptr || enet_peer_send(peer, uint8_t(channel), packet) != 0) {
+        // enet_peer_send takes ownership only on success.
+        if (packet != nullptr) enet_packet_destroy(packet);
+        ++m_counters.send_refused;
+        return false;
+    }
+    return true;
+}
+
+void Transport::flush() {
+    enet_host_flush(m_host);
+}
+
+void Transport::service(uint32_t timeout_ms, const EventSink& sink, int max_events) {
+    ENetEvent event{};
+    int r = enet_host_service(m_host, &event, timeout_ms);
+    for (int n = 0; r > 0 && n < max_events; ++n) {
+        handle(&event, sink);
+        r = enet_host_service(m_host, &event, 0);
+    }
+    if (r > 0) handle(&event, sink);  // already dequeued from ENet: deliver, don't lose it
+}
+
+bool Transport::handle(const void* raw, const EventSink& sink) {
+    const ENetEvent& event = *static_cast<const ENetEvent*>(raw);
+    TransportEvent out;
+    switch (event.type) {
+        case ENET_EVENT_TYPE_CONNECT:
+            out.kind = TransportEvent::Kind::Connect;
+            out.peer = idOf(event.peer);
+            out.address = formatAddress(event.peer->address);
+            configurePeer(event.peer);
+            break;
+        case ENET_EVENT_TYPE_RECEIVE: {
+            ENetPacket* packet = event.packet;
+            // Never trust a size: ENet bounds reassembly by maximumPacketSize, and we check
+            // again here before copying a byte.
+            if (packet->dataLength > m_config.max_packet_bytes) {
+                ++m_counters.oversize_received;
+                enet_packet_destroy(packet);
+                return false;
+            }
+            if (event.channelID >= kChannelCount) {
+                ++m_counters.bad_channel_received;
+                enet_packet_destroy(packet);
+                return false;
+            }
+            out.kind = TransportEvent::Kind::Receive;
+            out.peer = idOf(event.peer);
+            out.channel = Channel(event.channelID);
+            out.bytes.assign(packet->data, packet->data + packet->dataLength);
+            enet_packet_destroy(packet);
+            break;
+        }
+        case ENET_EVENT_TYPE_DISCONNECT:
+            out.kind = TransportEvent::Kind::Disconnect;
+            out.peer = idOf(event.peer);
+            // A disconnect we started is a bye too (ENet reports it with data 0).
+            out.reason = event.data == kByeData || event.peer->eventData == kByeData
+                             ? DisconnectReason::Bye
+                             : DisconnectReason::Timeout;
+            event.peer->data = nullptr;  // the slot may be reused for a new connection
+            break;
+        case ENET_EVENT_TYPE_NONE:
+            return false;
+    }
+    sink(std::move(out));
+    return true;
+}
+
+void Transport::disconnect(PeerId id) {
+    if (ENetPeer* peer = find(id)) {
+        peer->eventData = kByeData;  // marks it ours, see handle()
+        enet_peer_disconnect(peer, kByeData);
+    }
+}
+
+void Transport::disconnectAll() {
+    for (size_t i = 0; i < m_host->peerCount; ++i) {
+        ENetPeer* p = &m_host->peers[i];
+        if (p->state == ENET_PEER_STATE_CONNECTED) {
+            p->eventData = kByeData;
+            enet_peer_disconnect(p, kByeData);
+        }
+    }
+}
+
+size_t Transport::connectedPeers() const {
+    return m_host->connectedPeers;
+}
+
+}  // namespace lantern::net
