@@ -94,7 +94,8 @@ std::unique_ptr<Transport> Transport::create(const TransportConfig& config, std:
         }
         // Named now, so a connection that never completes reports Disconnect(Timeout).
         peer->data = toData(t->m_next_id++);
-        t->configurePeer(peer);
+        // Throttle and timeout are configured on Connect: a throttle command queued while
+        // connecting breaks ENet's handshake.
     }
     return t;
 }
