@@ -235,7 +235,14 @@ void Transport::disconnectAll() {
 }
 
 size_t Transport::connectedPeers() const {
-    return m_host->connectedPeers;
+    // Not host->connectedPeers: enet_peer_disconnect() lowers that at once, before the
+    // disconnect command has gone out; a peer still disconnecting must keep being serviced.
+    size_t n = 0;
+    for (size_t i = 0; i < m_host->peerCount; ++i) {
+        const ENetPeerState state = m_host->peers[i].state;
+        if (state != ENET_PEER_STATE_DISCONNECTED && state != ENET_PEER_STATE_ZOMBIE) ++n;
+    }
+    return n;
 }
 
 }  // namespace lantern::net

@@ -90,6 +90,7 @@ public:
     // from service() once acknowledged or timed out.
     void disconnect(PeerId peer);
     void disconnectAll();
+    // Peers connected or still disconnecting (their bye not yet acknowledged).
     size_t connectedPeers() const;
     const TransportCounters& counters() const { return m_counters; }
 

@@ -170,8 +170,7 @@ TEST_CASE("net transport: a full queue keeps the latest frame per peer and count
     for (const NetEvent& e : p.server_seen) CHECK(countOf(e.bytes) >= 17);
 }
 
-// KNOWN BUG (open): the server sees Timeout instead of Bye; may_fail until fixed.
-TEST_CASE("net transport: a client that says bye is seen as bye" * doctest::may_fail()) {
+TEST_CASE("net transport: a client that says bye is seen as bye") {
     {
         Pair p;
         p.client->stop();
