@@ -2,6 +2,10 @@
 // split-screen golden image, and the arena content it plays in.
 #include <doctest/doctest.h>
 
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
 #include "GpuTestUtil.h"
 #include "app/GameHost.h"
 #include "image/ImageCompare.h"
@@ -115,4 +119,37 @@ TEST_CASE("lantern play without a display says to use --headless") {
         test::runProgram("SDL_VIDEODRIVER=dummy " + test::lanternProgram() + " play --frames 2");
     CHECK(run.exit_code == 1);
     CHECK(run.output.find("run with --headless") != std::string::npos);
+}
+
+TEST_CASE("lantern play --telemetry-dir writes a record per frame and per view that report reads") {
+    const auto dir = std::filesystem::path(LANTERN_BINARY_DIR) / "test-output" / "play-telemetry";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const auto run = test::runProgram(test::lanternProgram() +
+                                      " play --local-players 2 --headless --bot --frames 10 "
+                                      "--size 96x64 --telemetry-dir " +
+                                      dir.string());
+    REQUIRE_MESSAGE(run.exit_code == 0, run.output);
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path());
+    REQUIRE(files.size() == 1);
+    CHECK(files[0].filename().string().rfind("telemetry-", 0) == 0);
+    std::ifstream in(files[0]);
+    std::string line;
+    int frames = 0, views = 0;
+    while (std::getline(in, line)) {
+        const auto record = nlohmann::json::parse(line);
+        CHECK(record.contains("t_us"));
+        CHECK(record["role"] == "local");
+        if (record["kind"] == "host_frame") ++frames;
+        if (record["kind"] == "host_view_frame") {
+            ++views;
+            CHECK(record["gpu_forward_ms"].get<double>() > 0.0);
+        }
+    }
+    CHECK(frames == 10);
+    CHECK(views == 20);  // every frame completes, the last two at the end of the run
+    const auto report = test::runProgram(test::lanternProgram() + " report " + files[0].string());
+    CHECK_MESSAGE(report.exit_code == 0, report.output);
+    CHECK(report.output.find("gpu_forward_ms") != std::string::npos);
 }

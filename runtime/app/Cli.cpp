@@ -26,7 +26,8 @@ void usage(FILE* out) {
         "                                            host frame cost for 1/2/4 views\n"
         "  lantern demo [--out DIR]                  render the default scene from 4 cameras\n"
         "  lantern play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
-        "               [--size WxH] [--seed S]      split-screen on this machine\n"
+        "               [--size WxH] [--seed S] [--telemetry-dir DIR]\n"
+        "                                            split-screen on this machine\n"
         "  lantern report FILE.jsonl... [--html OUT.html]\n"
         "                                            telemetry percentiles, drop rates, plots\n"
         "common: --validation (Vulkan validation layers), --device N\n",

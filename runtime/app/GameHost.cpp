@@ -1,6 +1,9 @@
 #include "app/GameHost.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 
 #include "scene/SceneMerge.h"
@@ -42,6 +45,15 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
                              kMeshNames[kind] + "' (the game draws it every frame)");
         }
         host->m_meshes[kind] = static_cast<uint32_t>(mesh);
+    }
+    if (!desc.telemetry_dir.empty()) {
+        telemetry::SinkDesc sink;
+        sink.directory = desc.telemetry_dir;
+        sink.peer_id = (uint64_t(getpid()) << 32) ^ uint64_t(telemetry::steadyMicros());
+        sink.role = telemetry::Role::Local;
+        auto created_sink = telemetry::TelemetrySink::create(sink);
+        if (!created_sink) return makeError("--telemetry-dir: " + created_sink.error());
+        host->m_telemetry = std::move(created_sink.value());
     }
     game::GameConfig config;
     config.seed = game::kDefaultArenaSeed;  // the arena content/ was generated from
@@ -96,10 +108,44 @@ void GameHost::buildContent() {
     }
 }
 
+std::filesystem::path GameHost::telemetryPath() const {
+    return m_telemetry ? m_telemetry->path() : std::filesystem::path();
+}
+
+void GameHost::finish(const render::FrameCallback& on_complete) {
+    m_session->renderer().flush([&](const render::CompletedFrame& f) {
+        recordCompleted(f);
+        if (on_complete) on_complete(f);
+    });
+    flushTelemetry();
+}
+
+void GameHost::flushTelemetry() {
+    if (m_telemetry) m_telemetry->flush();
+}
+
+// Per view and frame, as DESIGN §8 asks of a host: GPU passes from timestamps.
+void GameHost::recordCompleted(const render::CompletedFrame& f) {
+    if (!m_telemetry || !f.timings.valid) return;
+    const auto& t = f.timings;
+    for (size_t v = 0; v < t.forward_ms.size(); ++v) {
+        m_telemetry->record("host_view_frame", {{"frame", f.frame},
+                                                {"view", uint64_t(v)},
+                                                {"gpu_shadow_ms", t.shadow_ms},
+                                                {"gpu_forward_ms", t.forward_ms[v]},
+                                                {"gpu_tonemap_ms", t.tonemap_ms[v]},
+                                                {"gpu_readback_ms", t.readback_ms[v]},
+                                                {"gpu_frame_ms", t.gpu_total_ms},
+                                                {"record_ms", t.cpu_record_ms}});
+    }
+}
+
 void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
                      const render::PresentTarget* present,
                      const render::FrameCallback& on_complete) {
-    runTicks(m_clock.advance(real_seconds));
+    const auto sim_start = std::chrono::steady_clock::now();
+    const uint32_t ticks = m_clock.advance(real_seconds);
+    runTicks(ticks);
     m_time += real_seconds;
     m_sim.describe(std::clamp(m_clock.alpha(), 0.0f, 1.0f), m_description);
     buildContent();
@@ -127,7 +173,23 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
     content.lights = m_lights;
     content.time_seconds = static_cast<float>(m_time);
     content.hud = m_hud;
-    m_session->renderer().render(m_requests, on_complete, content);
+    const double sim_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sim_start)
+            .count();
+    const uint64_t frame_id = m_session->renderer().render(
+        m_requests,
+        [&](const render::CompletedFrame& f) {
+            recordCompleted(f);
+            if (on_complete) on_complete(f);
+        },
+        content);
+    if (m_telemetry) {
+        m_telemetry->record("host_frame", {{"frame", frame_id},
+                                           {"tick", m_description.tick},
+                                           {"ticks_run", uint64_t(ticks)},
+                                           {"sim_and_record_ms", sim_ms},
+                                           {"views", uint64_t(m_requests.size())}});
+    }
 }
 
 Image8 composeViews(const render::CompletedFrame& frame, std::span<const ViewRect> rects,

@@ -18,6 +18,7 @@
 #include "game/FixedClock.h"
 #include "game/Simulation.h"
 #include "image/Image.h"
+#include "telemetry/TelemetrySink.h"
 
 namespace lantern::app {
 
@@ -29,6 +30,7 @@ struct GameHostDesc {
     uint64_t bot_seed = 1;
     std::filesystem::path content_dir;  // holds scene.gltf and props.gltf
     vk::DeviceDesc device;
+    std::filesystem::path telemetry_dir;  // empty: no telemetry file
 };
 
 class GameHost {
@@ -46,13 +48,20 @@ public:
     game::Simulation& simulation() { return m_sim; }
     uint32_t localPlayers() const { return static_cast<uint32_t>(m_players.size()); }
     const game::FrameDescription& lastDescription() const { return m_description; }
+    // Completes every frame in flight (recording their telemetry) and flushes the file.
+    void finish(const render::FrameCallback& on_complete);
+    // The telemetry file, empty when none is written.
+    std::filesystem::path telemetryPath() const;
+    void flushTelemetry();
 
 private:
     GameHost() = default;
     void runTicks(uint32_t ticks);
     void buildContent();
+    void recordCompleted(const render::CompletedFrame& frame);
 
     std::unique_ptr<RenderSession> m_session;
+    std::unique_ptr<telemetry::TelemetrySink> m_telemetry;
     game::Simulation m_sim;
     game::FixedClock m_clock;
     std::vector<game::PlayerId> m_players;

@@ -41,6 +41,7 @@ Result<PlayOptions> parsePlay(Args& args) {
         o.size = *parsed;
     }
     o.screenshot = args.value("--screenshot").value_or("");
+    o.host.telemetry_dir = args.value("--telemetry-dir").value_or("");
     if (auto done = args.finish(); !done) return makeError(done.error());
     if (o.headless && o.frames == 0) o.frames = 60;
     o.host.max_view_width = o.size.width;
@@ -101,7 +102,10 @@ int playHeadless(const PlayOptions& o) {
     std::vector<std::vector<uint8_t>> storage;
     auto keep = [&](const render::CompletedFrame& f) { keepFrame(last, f, storage); };
     for (uint32_t f = 0; f < o.frames; ++f) (*host)->frame(1.0 / 60.0, rects, nullptr, keep);
-    (*host)->session().renderer().flush(keep);
+    (*host)->finish(keep);
+    if (!(*host)->telemetryPath().empty()) {
+        std::printf("telemetry: %s\n", (*host)->telemetryPath().c_str());
+    }
     const auto& hud = (*host)->lastDescription().hud;
     std::printf("lantern play: %u frames headless, %u local players, tick %llu\n", o.frames,
                 o.host.local_players, (unsigned long long)(*host)->simulation().tickCount());

@@ -94,8 +94,10 @@ bool WindowedPlay::step(double dt) {
 }
 
 void WindowedPlay::finish() {
-    m_host->session().renderer().flush(
-        [this](const render::CompletedFrame& f) { keepFrame(m_last, f, m_storage); });
+    m_host->finish([this](const render::CompletedFrame& f) { keepFrame(m_last, f, m_storage); });
+    if (!m_host->telemetryPath().empty()) {
+        std::printf("telemetry: %s\n", m_host->telemetryPath().c_str());
+    }
 }
 
 int playWindowed(const PlayOptions& o) {
