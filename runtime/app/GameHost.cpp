@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstring>
 
+#include "render/SceneLighting.h"
 #include "scene/SceneMerge.h"
 
 namespace lantern::app {
@@ -99,12 +100,13 @@ void GameHost::buildContent() {
     }
     m_lights.clear();
     for (const auto& light : m_description.lights) {
-        gpu::LightGpu g{};
-        g.position_range = glm::vec4(light.position, light.range);
-        g.color_intensity = glm::vec4(light.colour, light.intensity_cd);
-        g.direction_type = glm::vec4(0.0f, 0.0f, -1.0f, float(LANTERN_LIGHT_POINT));
-        g.cone = glm::vec4(-1.0f, 1.0f, 0.0f, 0.0f);
-        m_lights.push_back(g);
+        LightData point;
+        point.type = LightType::Point;
+        point.position = light.position;
+        point.color = light.colour;
+        point.intensity = light.intensity_cd;
+        point.range = light.range;
+        m_lights.push_back(render::toGpuLight(point));
     }
 }
 

@@ -45,6 +45,7 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
       m_desc(desc) {
     assert(m_desc.max_views >= 1 && m_desc.max_views <= LANTERN_MAX_VIEWS);
     m_queries_per_frame = 2 + 6 * m_desc.max_views;
+    fitShadow();
     createLayouts();
     createPipelines();
     createTargets();

@@ -163,6 +163,7 @@ private:
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
                         const FrameContent& content);
     void gatherContent(FrameSlot& slot, const FrameContent& content);
+    void fitShadow();
     void record(FrameSlot& slot, std::span<const ViewRequest> views, const FrameContent& content);
     void recordShadow(VkCommandBuffer cmd, FrameSlot& slot);
     void recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
@@ -201,7 +202,6 @@ private:
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
     uint32_t m_queries_per_frame = 0;
-    double m_last_record_ms = 0.0;
     // Reused every frame, so recording allocates nothing once they have grown.
     std::vector<const DrawItem*> m_blended_scratch;
     std::vector<DrawItem> m_frame_draws;

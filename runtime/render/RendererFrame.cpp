@@ -73,9 +73,8 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     }
     VK_CHECK(vkQueueSubmit2(m_device.queue(), 1, &submit, slot.fence.get()));
     slot.pending = true;
-    m_last_record_ms =
+    slot.record_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    slot.record_ms = m_last_record_ms;
     return slot.frame;
 }
 
@@ -159,12 +158,20 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     if (on_complete) on_complete(done);
 }
 
+// The scene and the sun do not move, so the sun's camera is fitted once.
+void Renderer::fitShadow() {
+    float radius = 1.0f;
+    m_shadow_view_proj =
+        sunViewProj(m_scene.boundsMin(), m_scene.boundsMax(), m_lighting.sun_direction, &radius);
+    m_shadow_texel_world = 2.0f * radius / float(m_desc.shadow_size);
+}
+
 void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
     const size_t static_count = m_scene.staticInstances().size();
     const size_t dynamic_count =
         std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances);
     auto* instances = static_cast<gpu::InstanceGpu*>(slot.instances.mapped()) + static_count;
-    m_frame_draws.assign(m_scene.draws().begin(), m_scene.draws().end());
+    m_frame_draws.clear();  // dynamic draws only: the static ones are the scene's own list
     for (size_t i = 0; i < dynamic_count; ++i) {
         const DynamicInstance& d = content.instances[i];
         if (d.mesh >= m_scene.meshCount()) continue;
@@ -200,10 +207,6 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
 
 void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
                               const FrameContent& content) {
-    float radius = 1.0f;
-    m_shadow_view_proj =
-        sunViewProj(m_scene.boundsMin(), m_scene.boundsMax(), m_lighting.sun_direction, &radius);
-    m_shadow_texel_world = 2.0f * radius / float(m_desc.shadow_size);
     gpu::FrameGpu frame{};
     frame.shadow_view_proj = m_shadow_view_proj;
     frame.sun_direction = glm::vec4(m_lighting.sun_direction, m_shadow_texel_world);

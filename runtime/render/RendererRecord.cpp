@@ -164,7 +164,6 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
 }
 
 void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow) {
-    const auto& draws = m_frame_draws;
     const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     auto issue = [&](const DrawItem& d) {
         const gpu::DrawPush push{d.instance, d.material, view, 0};
@@ -175,16 +174,21 @@ void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& ey
     VkCullModeFlags cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
     std::vector<const DrawItem*>& blended = m_blended_scratch;
     blended.clear();
-    for (const DrawItem& d : draws) {
-        if (shadow ? !d.cast_shadow : ((d.hidden_in_views >> view) & 1u) != 0) continue;
-        if (d.alpha_mode == AlphaMode::Blend && !shadow) {
-            blended.push_back(&d);
-            continue;
+    // The scene's static draws, then this frame's dynamic ones; blended ones are kept
+    // back to be sorted together.
+    const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
+    for (const std::vector<DrawItem>* list : lists) {
+        for (const DrawItem& d : *list) {
+            if (shadow ? !d.cast_shadow : ((d.hidden_in_views >> view) & 1u) != 0) continue;
+            if (d.alpha_mode == AlphaMode::Blend && !shadow) {
+                blended.push_back(&d);
+                continue;
+            }
+            const VkCullModeFlags want =
+                shadow || d.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
+            if (want != cull) vkCmdSetCullMode(cmd, cull = want);
+            issue(d);
         }
-        const VkCullModeFlags want =
-            shadow || d.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
-        if (want != cull) vkCmdSetCullMode(cmd, cull = want);
-        issue(d);
     }
     if (blended.empty()) return;
     // Back to front from this view's eye; ties keep scene order, so it is stable.

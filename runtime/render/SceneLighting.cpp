@@ -16,6 +16,20 @@ float defaultRange(const LightData& light) {
 
 }  // namespace
 
+gpu::LightGpu toGpuLight(const LightData& light) {
+    gpu::LightGpu g{};
+    const float range = light.range > 0.0f ? light.range : defaultRange(light);
+    g.position_range = glm::vec4(light.position, range);
+    g.color_intensity = glm::vec4(light.color, light.intensity);
+    const bool spot = light.type == LightType::Spot;
+    g.direction_type = glm::vec4(glm::normalize(light.direction),
+                                 float(spot ? LANTERN_LIGHT_SPOT : LANTERN_LIGHT_POINT));
+    const float cos_outer = std::cos(light.outer_cone);
+    const float cos_inner = std::cos(light.inner_cone);
+    g.cone = glm::vec4(cos_outer, 1.0f / std::max(cos_inner - cos_outer, 1e-4f), 0, 0);
+    return g;
+}
+
 SceneLighting lightingFor(const SceneData& scene) {
     SceneLighting lighting;
     lighting.sun_direction = glm::normalize(lighting.sun_direction);
@@ -28,17 +42,7 @@ SceneLighting lightingFor(const SceneData& scene) {
     }
     for (const auto& light : scene.lights) {
         if (light.type == LightType::Directional) continue;
-        gpu::LightGpu g{};
-        const float range = light.range > 0.0f ? light.range : defaultRange(light);
-        g.position_range = glm::vec4(light.position, range);
-        g.color_intensity = glm::vec4(light.color, light.intensity);
-        const bool spot = light.type == LightType::Spot;
-        g.direction_type = glm::vec4(glm::normalize(light.direction),
-                                     float(spot ? LANTERN_LIGHT_SPOT : LANTERN_LIGHT_POINT));
-        const float cos_outer = std::cos(light.outer_cone);
-        const float cos_inner = std::cos(light.inner_cone);
-        g.cone = glm::vec4(cos_outer, 1.0f / std::max(cos_inner - cos_outer, 1e-4f), 0, 0);
-        lighting.lights.push_back(g);
+        lighting.lights.push_back(toGpuLight(light));
     }
     std::stable_sort(lighting.lights.begin(), lighting.lights.end(),
                      [](const gpu::LightGpu& a, const gpu::LightGpu& b) {

@@ -21,4 +21,7 @@ struct SceneLighting {
 
 SceneLighting lightingFor(const SceneData& scene);
 
+// A point or spot light in the GPU's terms; range 0 picks one from the intensity.
+gpu::LightGpu toGpuLight(const LightData& light);
+
 }  // namespace lantern::render
