@@ -80,6 +80,17 @@ void generateMips(VkCommandBuffer cmd, VkImage image, uint32_t width, uint32_t h
     vk::imageBarriers(cmd, barriers, count);
 }
 
+// A fresh image, every level, made ready for copies into it.
+vk::ImageTransition toTransferDst(const vk::Image& image) {
+    vk::ImageTransition t;
+    t.image = image.handle();
+    t.range = image.range();
+    t.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
+    t.dst_access = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    return t;
+}
+
 }  // namespace
 
 vk::Image uploadTexture(const vk::Device& device, vk::ImmediateCommands& commands,
@@ -97,12 +108,7 @@ vk::Image uploadTexture(const vk::Device& device, vk::ImmediateCommands& command
     vk::Buffer staging(device, {bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::Upload});
     std::memcpy(staging.mapped(), rgba, bytes);
     commands.run([&](VkCommandBuffer cmd) {
-        vk::ImageTransition t;
-        t.image = image.handle();
-        t.range = image.range();
-        t.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
-        t.dst_access = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        t.new_layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+        vk::ImageTransition t = toTransferDst(image);
         vk::transition(cmd, t);
         VkBufferImageCopy copy{};
         copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -142,12 +148,7 @@ vk::Image uploadMips(const vk::Device& device, vk::ImmediateCommands& commands, 
         copies.push_back(copy);
     }
     commands.run([&](VkCommandBuffer cmd) {
-        vk::ImageTransition t;
-        t.image = image.handle();
-        t.range = image.range();
-        t.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
-        t.dst_access = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        t.new_layout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+        vk::ImageTransition t = toTransferDst(image);
         vk::transition(cmd, t);
         vkCmdCopyBufferToImage(cmd, staging.handle(), image.handle(),
                                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
