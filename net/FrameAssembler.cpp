@@ -95,6 +95,7 @@ SliceVerdict FrameAssembler::accept(const FrameSlice& s, uint64_t receive_us) {
     ++f.slices_received;
     if (f.first_receive_us == 0) f.first_receive_us = receive_us;
     f.last_receive_us = std::max(f.last_receive_us, receive_us);
+    f.bytes += uint32_t(s.jpeg.size());
     if (coverNewer(s)) return SliceVerdict::Superseded;
     fill(s);
     ++f.slices_decoded;
@@ -114,6 +115,12 @@ uint32_t FrameAssembler::presented(uint64_t now_us) {
         m_frames.pop_front();
     }
     return m_newest_shown;
+}
+
+bool FrameAssembler::wholeFrame(uint32_t frame_id) const {
+    return !m_block_frame.empty() &&
+           std::all_of(m_block_frame.begin(), m_block_frame.end(),
+                       [&](uint32_t f) { return f == frame_id; });
 }
 
 std::vector<FrameRecord> FrameAssembler::takeRetired() {

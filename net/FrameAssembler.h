@@ -37,6 +37,7 @@ struct FrameRecord {
     uint8_t slice_count = 0;
     uint8_t slices_received = 0;
     uint8_t slices_decoded = 0;  // accepted for decode (not superseded)
+    uint32_t bytes = 0;          // JPEG bytes received
     uint64_t first_receive_us = 0, last_receive_us = 0;
     uint64_t render_done_us = 0, readback_done_us = 0, encode_done_us = 0, send_us = 0;
     uint64_t presented_us = 0;  // first present that showed any of it; 0 if never shown
@@ -64,6 +65,8 @@ public:
     // The newest frame that has had a slice accepted since the last present.
     bool dirty() const { return m_dirty; }
     uint32_t newestShown() const { return m_newest_shown; }
+    // Whether every block of the view was last filled by `frame_id` (a whole frame).
+    bool wholeFrame(uint32_t frame_id) const;
 
 private:
     FrameRecord* find(uint32_t frame_id);

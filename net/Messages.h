@@ -17,6 +17,7 @@ namespace lantern::net {
 // 'L','N','T','N' in wire order: read as a little-endian u32 it is 0x4E544E4C.
 inline constexpr uint32_t kMagic = 0x4E544E4Cu;
 inline constexpr uint16_t kProtocolVersion = 1;
+inline constexpr uint16_t kDefaultPort = 47300;  // UDP; `lantern host --port` changes it
 inline constexpr size_t kHeaderBytes = 10;  // magic u32, version u16, type u8, flags u8, len u16
 
 // One UDP datagram on the LAN: 1200 bytes stays under every MTU we expect (incl. IPv6

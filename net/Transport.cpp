@@ -220,7 +220,7 @@ bool Transport::handle(const void* raw, const EventSink& sink) {
 void Transport::disconnect(PeerId id) {
     if (ENetPeer* peer = find(id)) {
         peer->eventData = kByeData;  // marks it ours, see handle()
-        enet_peer_disconnect(peer, kByeData);
+        enet_peer_disconnect_later(peer, kByeData);  // queued Refuse/Bye go out first
     }
 }
 
@@ -229,7 +229,7 @@ void Transport::disconnectAll() {
         ENetPeer* p = &m_host->peers[i];
         if (p->state == ENET_PEER_STATE_CONNECTED) {
             p->eventData = kByeData;
-            enet_peer_disconnect(p, kByeData);
+            enet_peer_disconnect_later(p, kByeData);
         }
     }
 }

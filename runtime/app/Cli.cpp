@@ -24,10 +24,16 @@ void usage(FILE* out) {
         "                                            render N cameras in one frame, write PNGs\n"
         "  lantern bench --render [--json] [--scene PATH] [--frames K]\n"
         "                                            host frame cost for 1/2/4 views\n"
-        "  lantern demo [--out DIR]                  render the default scene from 4 cameras\n"
+        "  lantern demo [--peers N] [--seconds S] [--headless] [--out DIR]\n"
+        "                                            a host and N thin peers on loopback, bots play\n"
         "  lantern play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
         "               [--size WxH] [--seed S] [--telemetry-dir DIR]\n"
         "                                            split-screen on this machine\n"
+        "  lantern host [--port P] [--max-peers N] [--headless] [--max-kbps K] [--seconds S]\n"
+        "               [--telemetry-dir DIR]    run the game; thin peers join and get their view\n"
+        "  lantern join HOST[:PORT] [--headless] [--bot] [--seconds S] [--size WxH] [--name N]\n"
+        "               [--rejoin-token HEX] [--telemetry-dir DIR]\n"
+        "                                            play on a host as a thin peer (no Vulkan needed)\n"
         "  lantern report FILE.jsonl... [--html OUT.html]\n"
         "                                            telemetry percentiles, drop rates, plots\n"
         "common: --validation (Vulkan validation layers), --device N\n",
@@ -48,6 +54,8 @@ int runCli(int argc, char** argv) {
     if (std::strcmp(command, "demo") == 0) return demoCommand(argc, argv);
     if (std::strcmp(command, "play") == 0) return playCommand(argc, argv);
     if (std::strcmp(command, "report") == 0) return reportCommand(argc, argv);
+    if (std::strcmp(command, "host") == 0) return hostCommand(argc, argv);
+    if (std::strcmp(command, "join") == 0) return joinCommand(argc, argv);
     std::fprintf(stderr, "lantern: unknown command '%s'\n", command);
     usage(stderr);
     return 2;

@@ -11,6 +11,8 @@ int benchCommand(int argc, char** argv);
 int demoCommand(int argc, char** argv);
 int playCommand(int argc, char** argv);
 int reportCommand(int argc, char** argv);
+int hostCommand(int argc, char** argv);
+int joinCommand(int argc, char** argv);
 
 // Raises glibc's mmap and trim thresholds: lavapipe 22 otherwise page-faults on every
 // frame's large allocations (32 ms -> 11 ms measured for a 51 k-triangle frame).

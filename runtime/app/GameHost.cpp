@@ -33,7 +33,8 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
     session.scene = desc.content_dir / "scene.gltf";
     session.props = desc.content_dir / "props.gltf";
     session.device = desc.device;
-    session.renderer.max_views = std::clamp(desc.local_players, 1u, 4u);
+    session.renderer.max_views =
+        std::clamp(desc.local_players + desc.remote_views, 1u, uint32_t(LANTERN_MAX_VIEWS));
     session.renderer.max_width = desc.max_view_width;
     session.renderer.max_height = desc.max_view_height;
     auto created = RenderSession::create(session);
@@ -51,7 +52,7 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
         telemetry::SinkDesc sink;
         sink.directory = desc.telemetry_dir;
         sink.peer_id = (uint64_t(getpid()) << 32) ^ uint64_t(telemetry::steadyMicros());
-        sink.role = telemetry::Role::Local;
+        sink.role = desc.role;
         auto created_sink = telemetry::TelemetrySink::create(sink);
         if (!created_sink) return makeError("--telemetry-dir: " + created_sink.error());
         host->m_telemetry = std::move(created_sink.value());
@@ -59,7 +60,7 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
     game::GameConfig config;
     config.seed = game::kDefaultArenaSeed;  // the arena content/ was generated from
     host->m_sim = game::Simulation(config);
-    for (uint32_t i = 0; i < session.renderer.max_views; ++i) {
+    for (uint32_t i = 0; i < std::min(desc.local_players, 4u); ++i) {
         host->m_players.push_back(host->m_sim.joinPlayer("P" + std::to_string(i + 1)));
         if (desc.bots) host->m_bots.emplace_back(desc.bot_seed * 7919 + i);
     }
@@ -80,19 +81,45 @@ void GameHost::runTicks(uint32_t ticks) {
     }
 }
 
-void GameHost::buildContent() {
+game::PlayerId GameHost::addRemotePlayer(const std::string& name) {
+    const game::PlayerId id = m_sim.joinPlayer(name);
+    if (id != game::kNoPlayer) m_remote.push_back(id);
+    return id;
+}
+
+bool GameHost::submitRemoteInput(game::PlayerId player, const game::PlayerInput& input) {
+    if (std::find(m_remote.begin(), m_remote.end(), player) == m_remote.end()) return false;
+    return m_sim.submitInput(player, input);
+}
+
+bool GameHost::removeRemotePlayer(game::PlayerId player) {
+    auto it = std::find(m_remote.begin(), m_remote.end(), player);
+    if (it == m_remote.end()) return false;
+    m_remote.erase(it);
+    return m_sim.leavePlayer(player);
+}
+
+const FrameViews* GameHost::viewsOf(uint64_t frame) const {
+    const FrameViews& v = m_frame_views[frame % m_frame_views.size()];
+    return v.frame == frame ? &v : nullptr;
+}
+
+void GameHost::buildContent(std::span<const RemoteView> remote) {
     m_instances.clear();
-    // A first-person player's own body and lantern would fill their view.
+    // View v's player, local players first: a first-person player's own body and lantern
+    // would fill their view.
+    std::vector<game::PlayerId> owners(m_players.begin(), m_players.end());
+    for (const RemoteView& r : remote) owners.push_back(r.player);
     uint32_t first_person_views = 0;
-    for (size_t i = 0; i < m_players.size(); ++i) {
+    for (size_t i = 0; i < owners.size(); ++i) {
         for (const auto& c : m_description.cameras) {
-            if (c.player == m_players[i] && c.first_person) first_person_views |= 1u << i;
+            if (c.player == owners[i] && c.first_person) first_person_views |= 1u << i;
         }
     }
     for (const auto& inst : m_description.instances) {
         uint32_t hidden = 0;
-        for (size_t i = 0; i < m_players.size(); ++i) {
-            if (((first_person_views >> i) & 1u) != 0 && inst.owner == m_players[i])
+        for (size_t i = 0; i < owners.size(); ++i) {
+            if (((first_person_views >> i) & 1u) != 0 && inst.owner == owners[i])
                 hidden |= 1u << i;
         }
         m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint,
@@ -145,30 +172,49 @@ void GameHost::recordCompleted(const render::CompletedFrame& f) {
 void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
                      const render::PresentTarget* present,
                      const render::FrameCallback& on_complete) {
+    frame(real_seconds, rects, {}, present, on_complete);
+}
+
+void GameHost::addRequest(game::PlayerId player, uint32_t width, uint32_t height, bool readback,
+                          FrameViews& views) {
+    const auto& limits = m_session->renderer().desc();
+    const auto cam =
+        std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
+                     [&](const game::ViewCamera& c) { return c.player == player; });
+    render::ViewRequest r;
+    if (cam != m_description.cameras.end()) r.camera = toCamera(*cam);
+    r.width = std::clamp(width, 16u, limits.max_width);
+    r.height = std::clamp(height, 16u, limits.max_height);
+    r.readback = readback;
+    m_requests.push_back(r);
+    views.owners.push_back(
+        {player, cam != m_description.cameras.end() ? cam->input_sequence : 0u});
+    const auto hud = std::find_if(m_description.hud.begin(), m_description.hud.end(),
+                                  [&](const game::HudLine& h) { return h.player == player; });
+    m_hud.push_back(hud != m_description.hud.end() ? hud->text : std::string());
+}
+
+void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
+                     std::span<const RemoteView> remote, const render::PresentTarget* present,
+                     const render::FrameCallback& on_complete) {
     const auto sim_start = std::chrono::steady_clock::now();
     const uint32_t ticks = m_clock.advance(real_seconds);
     runTicks(ticks);
     m_time += real_seconds;
-    m_sim.describe(std::clamp(m_clock.alpha(), 0.0f, 1.0f), m_description);
-    buildContent();
-    const auto& limits = m_session->renderer().desc();
+    const float alpha = remote.empty() ? std::clamp(m_clock.alpha(), 0.0f, 1.0f) : 1.0f;
+    m_sim.describe(alpha, m_description);
+    buildContent(remote);
     m_requests.clear();
     m_hud.clear();
-    for (size_t i = 0; i < m_players.size() && i < rects.size(); ++i) {
-        const auto cam =
-            std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
-                         [&](const game::ViewCamera& c) { return c.player == m_players[i]; });
-        if (cam == m_description.cameras.end()) continue;
-        render::ViewRequest r;
-        r.camera = toCamera(*cam);
-        r.width = std::clamp(rects[i].width, 16u, limits.max_width);
-        r.height = std::clamp(rects[i].height, 16u, limits.max_height);
-        m_requests.push_back(r);
-        const auto hud =
-            std::find_if(m_description.hud.begin(), m_description.hud.end(),
-                         [&](const game::HudLine& h) { return h.player == m_players[i]; });
-        m_hud.push_back(hud != m_description.hud.end() ? hud->text : std::string());
-    }
+    const uint64_t frame_id = m_session->renderer().nextFrame();
+    FrameViews& views = m_frame_views[frame_id % m_frame_views.size()];
+    views.frame = frame_id;
+    views.tick = uint32_t(m_description.tick);
+    views.owners.clear();
+    for (size_t i = 0; i < m_players.size() && i < rects.size(); ++i)
+        addRequest(m_players[i], rects[i].width, rects[i].height, true, views);
+    views.local_views = uint32_t(m_requests.size());
+    for (const RemoteView& r : remote) addRequest(r.player, r.width, r.height, true, views);
     render::FrameContent content;
     content.present = present;
     content.instances = m_instances;
@@ -178,7 +224,7 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
     const double sim_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sim_start)
             .count();
-    const uint64_t frame_id = m_session->renderer().render(
+    m_session->renderer().render(
         m_requests,
         [&](const render::CompletedFrame& f) {
             recordCompleted(f);
@@ -190,7 +236,8 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
                                            {"tick", m_description.tick},
                                            {"ticks_run", uint64_t(ticks)},
                                            {"sim_and_record_ms", sim_ms},
-                                           {"views", uint64_t(m_requests.size())}});
+                                           {"views", uint64_t(m_requests.size())},
+                                           {"remote_views", uint64_t(remote.size())}});
     }
 }
 

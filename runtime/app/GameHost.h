@@ -23,7 +23,8 @@
 namespace lantern::app {
 
 struct GameHostDesc {
-    uint32_t local_players = 1;
+    uint32_t local_players = 1;  // 0: a dedicated host (thin peers only)
+    uint32_t remote_views = 0;   // thin-peer players the renderer must have views for
     uint32_t max_view_width = 1280;  // per-view targets are allocated once at this size
     uint32_t max_view_height = 720;
     bool bots = false;
@@ -31,6 +32,25 @@ struct GameHostDesc {
     std::filesystem::path content_dir;  // holds scene.gltf and props.gltf
     vk::DeviceDesc device;
     std::filesystem::path telemetry_dir;  // empty: no telemetry file
+    telemetry::Role role = telemetry::Role::Local;
+};
+
+// A thin peer's player drawn this frame at the size the host streams it.
+struct RemoteView {
+    game::PlayerId player = game::kNoPlayer;
+    uint32_t width = 0, height = 0;
+};
+
+// Who each view of a rendered frame belongs to, kept until that frame completes.
+struct FrameViews {
+    uint64_t frame = ~uint64_t(0);
+    uint32_t tick = 0;
+    uint32_t local_views = 0;  // views [0, local_views) are the local players'
+    struct Owner {
+        game::PlayerId player = game::kNoPlayer;
+        uint32_t input_sequence = 0;  // the player's newest input the frame shows
+    };
+    std::vector<Owner> owners;  // per view index
 };
 
 class GameHost {
@@ -43,6 +63,19 @@ public:
     // local view at `rects` (one per local player), copied into `present` if given.
     void frame(double real_seconds, std::span<const ViewRect> rects,
                const render::PresentTarget* present, const render::FrameCallback& on_complete);
+    // Same, plus one view per thin-peer player after the local ones. With remote views the
+    // frame shows the latest tick (no interpolation), so a frame that says it includes
+    // input s shows all of s (DESIGN §4: input-to-photon from the header's sequence).
+    void frame(double real_seconds, std::span<const ViewRect> rects,
+               std::span<const RemoteView> remote, const render::PresentTarget* present,
+               const render::FrameCallback& on_complete);
+    // Thin-peer players: join (kNoPlayer when the game is full), input, leave.
+    game::PlayerId addRemotePlayer(const std::string& name);
+    bool submitRemoteInput(game::PlayerId player, const game::PlayerInput& input);
+    bool removeRemotePlayer(game::PlayerId player);
+    // The owners of a frame's views while it is in flight or just completed.
+    const FrameViews* viewsOf(uint64_t frame) const;
+    telemetry::TelemetrySink* telemetry() { return m_telemetry.get(); }
 
     RenderSession& session() { return *m_session; }
     game::Simulation& simulation() { return m_sim; }
@@ -57,14 +90,18 @@ public:
 private:
     GameHost() = default;
     void runTicks(uint32_t ticks);
-    void buildContent();
+    void buildContent(std::span<const RemoteView> remote);
+    void addRequest(game::PlayerId player, uint32_t width, uint32_t height, bool readback,
+                    FrameViews& views);
     void recordCompleted(const render::CompletedFrame& frame);
 
     std::unique_ptr<RenderSession> m_session;
     std::unique_ptr<telemetry::TelemetrySink> m_telemetry;
     game::Simulation m_sim;
     game::FixedClock m_clock;
-    std::vector<game::PlayerId> m_players;
+    std::vector<game::PlayerId> m_players;  // local
+    std::vector<game::PlayerId> m_remote;
+    std::array<FrameViews, 4> m_frame_views;  // ring by frame number
     std::vector<game::BotInput> m_bots;
     std::array<uint32_t, 3> m_meshes{};  // game::MeshKind → scene mesh
     double m_time = 0.0;

@@ -57,7 +57,11 @@ void WindowedPlay::pollEvents() {
 }
 
 bool WindowedPlay::step(double dt) {
-    auto keep = [this](const render::CompletedFrame& f) { keepFrame(m_last, f, m_storage); };
+    if (m_session) m_session->pump(telemetry::steadyMicros());
+    auto keep = [this](const render::CompletedFrame& f) {
+        keepFrame(m_last, f, m_storage);
+        if (m_session) m_session->onFrameComplete(f);
+    };
     uint32_t w = 0, h = 0;
     m_window->drawableSize(&w, &h);
     const VkExtent2D have = m_swapchain->extent();
@@ -88,13 +92,18 @@ bool WindowedPlay::step(double dt) {
     for (uint32_t p = 0; p < m_host->localPlayers(); ++p) {
         m_host->submitInput(p, toPlayerInput(m_router.take(p)));
     }
-    m_host->frame(dt, rects, &target, keep);
+    m_host->frame(dt, rects,
+                  m_session ? m_session->remoteViews() : std::span<const RemoteView>(), &target,
+                  keep);
     if (!m_swapchain->present(index, target.done)) m_resized = true;
     return true;
 }
 
 void WindowedPlay::finish() {
-    m_host->finish([this](const render::CompletedFrame& f) { keepFrame(m_last, f, m_storage); });
+    m_host->finish([this](const render::CompletedFrame& f) {
+        keepFrame(m_last, f, m_storage);
+        if (m_session) m_session->onFrameComplete(f);
+    });
     if (!m_host->telemetryPath().empty()) {
         std::printf("telemetry: %s\n", m_host->telemetryPath().c_str());
     }

@@ -83,24 +83,4 @@ int renderCommand(int argc, char** argv) {
     return runRender(*options, "lantern render");
 }
 
-int demoCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    RenderDefaults defaults;
-    defaults.views = 4;
-    defaults.out_dir = "lantern-runs/demo";
-    auto options = parseRenderOptions(args, defaults);
-    if (!options) {
-        std::fprintf(stderr, "lantern demo: %s\n", options.error().c_str());
-        return 2;
-    }
-    std::printf(
-        "lantern demo: rendering %s from %u cameras headless (thin peers and the\n"
-        "multi-peer session arrive with the streaming work)\n",
-        options->session.scene.c_str(), options->views);
-    const int rc = runRender(*options, "lantern demo");
-    if (rc == 0)
-        std::printf("images are in %s\n", std::filesystem::absolute(options->out_dir).c_str());
-    return rc;
-}
-
 }  // namespace lantern::app

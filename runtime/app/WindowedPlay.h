@@ -9,6 +9,7 @@
 #include <array>
 #include <memory>
 
+#include "app/HostSession.h"
 #include "app/Play.h"
 #include "platform/Window.h"
 #include "vk/Swapchain.h"
@@ -30,12 +31,16 @@ public:
     GameHost& host() { return *m_host; }
     const vk::Swapchain& swapchain() const { return *m_swapchain; }
     const render::CompletedFrame& lastFrame() const { return m_last; }
+    // `lantern host` in a window: thin peers' views are drawn and streamed alongside the
+    // local players'. The session must be reset before this object.
+    void setSession(HostSession* session) { m_session = session; }
 
 private:
     WindowedPlay(const PlayOptions& options)
         : m_options(options), m_router(options.host.local_players) {}
 
     PlayOptions m_options;
+    HostSession* m_session = nullptr;
     std::unique_ptr<platform::Window> m_window;
     std::unique_ptr<GameHost> m_host;
     std::unique_ptr<vk::Swapchain> m_swapchain;

@@ -112,6 +112,10 @@ public:
     // the caller may reuse that slot's per-frame objects (e.g. an acquire semaphore).
     void prepareNextFrame(const FrameCallback& on_complete);
     uint32_t nextSlot() const { return static_cast<uint32_t>(m_next_frame % kFramesInFlight); }
+    // Completes, oldest first, the frames in flight whose fence has signalled; never
+    // waits. Lets a host that sleeps for its frame-rate cap stream a view as soon as it
+    // is read back instead of when its slot is reused. Returns how many completed.
+    size_t pollCompleted(const FrameCallback& on_complete);
     // Waits for every frame in flight and completes them in order.
     void flush(const FrameCallback& on_complete);
     // A resource the last submitted frame may still read: destroyed once that frame

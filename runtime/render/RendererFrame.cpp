@@ -92,6 +92,21 @@ void Renderer::flush(const FrameCallback& on_complete) {
     }
 }
 
+size_t Renderer::pollCompleted(const FrameCallback& on_complete) {
+    size_t done = 0;
+    for (uint64_t f = m_next_frame >= kFramesInFlight ? m_next_frame - kFramesInFlight : 0;
+         f < m_next_frame; ++f) {
+        FrameSlot& slot = m_slots[f % kFramesInFlight];
+        if (!slot.pending || slot.frame != f) continue;
+        const VkResult status = vkGetFenceStatus(m_device.handle(), slot.fence.get());
+        if (status == VK_NOT_READY) break;  // expected: the GPU is still on it; keep order
+        VK_CHECK(status);
+        complete(slot, on_complete);
+        ++done;
+    }
+    return done;
+}
+
 // With no frame pending the GPU holds no reference to the resource: it goes at once.
 void Renderer::retire(vk::Buffer&& buffer) {
     if (lastSubmitted().pending)

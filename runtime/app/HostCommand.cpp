@@ -1,0 +1,193 @@
+// `lantern host`: the game, its local player(s) in a window (or none, --headless), and
+// every thin peer's view streamed from the same multi-view frame.
+#include <SDL.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "app/HostSession.h"
+#include "app/RenderOptions.h"
+#include "app/WindowedPlay.h"
+#include "vk/Device.h"
+
+namespace lantern::app {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void onSignal(int) { g_stop.store(true); }
+
+struct HostOptions {
+    PlayOptions play;
+    HostSessionDesc session;
+    double seconds = 0.0;
+    uint32_t fps = 60;
+};
+
+Result<HostOptions> parseHost(Args& args) {
+    HostOptions o;
+    RenderSessionDesc render;
+    if (auto r = parseSessionFlags(args, render); !r) return makeError(r.error());
+    GameHostDesc& g = o.play.host;
+    g.device = render.device;
+    g.content_dir = std::filesystem::path(render.scene).parent_path();
+    g.role = telemetry::Role::Host;
+    o.play.headless = args.flag("--headless");
+    g.bots = args.flag("--bot");
+    auto port = args.number("--port", net::kDefaultPort, 0, 65535);
+    auto peers = args.number("--max-peers", 8, 1, LANTERN_MAX_VIEWS);
+    auto kbps = args.number("--max-kbps", 0, 0, 10'000'000);
+    auto seconds = args.number("--seconds", 0, 0, 86400);
+    auto encoders = args.number("--encoders", 0, 0, 64);
+    auto fps = args.number("--fps", 60, 1, 240);
+    auto dump_every = args.number("--dump-every", 10, 1, 100000);
+    auto local = args.number("--local-players", 1, 1, 4);
+    for (auto* r : {&port, &peers, &kbps, &seconds, &encoders, &fps, &dump_every, &local})
+        if (!*r) return makeError(r->error());
+    o.session.port = uint16_t(*port);
+    o.session.bind = args.value("--bind").value_or("0.0.0.0");
+    o.session.max_kbps = *kbps;
+    o.session.encoder_workers = *encoders;
+    o.session.dump_dir = args.value("--dump-frames").value_or("");
+    o.session.dump_every = o.session.dump_dir.empty() ? 0 : *dump_every;
+    o.seconds = *seconds;
+    o.fps = *fps;
+    g.local_players = o.play.headless ? 0 : *local;
+    // The renderer has LANTERN_MAX_VIEWS views for local players and thin peers together.
+    o.session.max_peers = std::min<uint32_t>(*peers, LANTERN_MAX_VIEWS - g.local_players);
+    g.remote_views = o.session.max_peers;
+    g.max_view_width = 1280;  // the largest view a thin peer gets
+    g.max_view_height = 720;
+    if (auto size = args.value("--size")) {
+        auto parsed = parseSize(*size, "--size");
+        if (!parsed) return makeError(parsed.error());
+        o.play.size = *parsed;
+    }
+    g.telemetry_dir = args.value("--telemetry-dir").value_or(".");
+    if (auto done = args.finish(); !done) return makeError(done.error());
+    return o;
+}
+
+void announce(const HostSession& s, const HostOptions& o, GameHost& game) {
+    std::printf("lantern host: listening on %s:%u (%s, up to %u thin peers%s), telemetry: %s\n",
+                o.session.bind.c_str(), s.port(), o.play.headless ? "headless" : "windowed",
+                o.session.max_peers,
+                o.session.max_kbps ? (", " + std::to_string(o.session.max_kbps) + " kbit/s per peer cap").c_str()
+                                   : "",
+                game.telemetryPath().c_str());
+    std::fflush(stdout);
+}
+
+// Sleeps out the rest of the frame period, still finishing frames and pumping the net.
+void waitFrame(GameHost& game, HostSession& s, std::chrono::steady_clock::time_point until,
+               const render::FrameCallback& done) {
+    while (std::chrono::steady_clock::now() < until && !g_stop.load()) {
+        game.session().renderer().pollCompleted(done);
+        s.pump(telemetry::steadyMicros());
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+}
+
+int hostHeadless(const HostOptions& o) {
+    auto game = GameHost::create(o.play.host);
+    if (!game) {
+        std::fprintf(stderr, "lantern host: %s\n", game.error().c_str());
+        return 1;
+    }
+    auto session = HostSession::create(**game, o.session);
+    if (!session) {
+        std::fprintf(stderr, "lantern host: %s\n", session.error().c_str());
+        return 1;
+    }
+    HostSession& s = **session;
+    announce(s, o, **game);
+    const auto done = [&](const render::CompletedFrame& f) { s.onFrameComplete(f); };
+    const auto period = std::chrono::microseconds(1'000'000 / o.fps);
+    const auto start = std::chrono::steady_clock::now();
+    auto previous = start;
+    uint64_t frames = 0;
+    while (!g_stop.load()) {
+        const auto now = std::chrono::steady_clock::now();
+        if (o.seconds > 0 && now - start >= std::chrono::duration<double>(o.seconds)) break;
+        s.pump(telemetry::steadyMicros());
+        const double dt = std::min(0.25, std::chrono::duration<double>(now - previous).count());
+        if (s.remoteViews().empty()) {  // nobody to draw for: keep the net alive, no frames
+            waitFrame(**game, s, now + period, done);
+            previous = now;
+            continue;
+        }
+        previous = now;
+        (*game)->frame(dt, {}, s.remoteViews(), nullptr, done);
+        ++frames;
+        waitFrame(**game, s, now + period, done);
+    }
+    (*game)->finish(done);
+    const bool validation_errors = (*game)->session().device().validationErrorCount() > 0;
+    session->reset();  // Bye to every peer, stop the sender and the pool
+    std::printf("lantern host: %llu frames; telemetry: %s\n", (unsigned long long)frames,
+                (*game)->telemetryPath().c_str());
+    return validation_errors ? 3 : 0;
+}
+
+int hostWindowed(const HostOptions& o) {
+    if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_GAMECONTROLLER) != 0) {
+        std::fprintf(stderr, "lantern host: SDL cannot start video (%s); use --headless\n", SDL_GetError());
+        return 1;
+    }
+    int rc = 0;
+    {
+        auto play = WindowedPlay::create(o.play);
+        if (!play) {
+            std::fprintf(stderr, "lantern host: %s\n", play.error().c_str());
+            SDL_Quit();
+            return 1;
+        }
+        auto session = HostSession::create((*play)->host(), o.session);
+        if (!session) {
+            std::fprintf(stderr, "lantern host: %s\n", session.error().c_str());
+            play->reset();
+            SDL_Quit();
+            return 1;
+        }
+        (*play)->setSession(session->get());
+        announce(**session, o, (*play)->host());
+        if (o.play.host.local_players == 1) SDL_SetRelativeMouseMode(SDL_TRUE);
+        const auto start = std::chrono::steady_clock::now();
+        auto previous = start;
+        while ((*play)->running() && !g_stop.load()) {
+            const auto now = std::chrono::steady_clock::now();
+            if (o.seconds > 0 && now - start >= std::chrono::duration<double>(o.seconds)) break;
+            (*play)->pollEvents();
+            const double dt = std::chrono::duration<double>(now - previous).count();
+            previous = now;
+            if (!(*play)->step(dt)) SDL_Delay(16);
+        }
+        (*play)->finish();
+        (*play)->setSession(nullptr);
+        session->reset();
+        if ((*play)->host().session().device().validationErrorCount() > 0) rc = 3;
+    }
+    SDL_Quit();
+    return rc;
+}
+
+}  // namespace
+
+int hostCommand(int argc, char** argv) {
+    Args args(argc, argv, 2);
+    auto options = parseHost(args);
+    if (!options) {
+        std::fprintf(stderr, "lantern host: %s\n", options.error().c_str());
+        return 2;
+    }
+    tuneMallocForSoftwareVulkan();
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    return options->play.headless ? hostHeadless(*options) : hostWindowed(*options);
+}
+
+}  // namespace lantern::app

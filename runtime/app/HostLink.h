@@ -1,0 +1,48 @@
+// HostSession::Link: what the host knows about one connected thin peer. Private to
+// HostSession's .cpp files. Threads: the main thread owns every field; the stream sender
+// reads peer/view/welcomed and reads-writes tables_sent and the sent_* counters, all under
+// HostSession::m_links_mutex (which the main thread also takes when it changes a link's
+// membership or those fields).
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "app/HostSession.h"
+
+namespace lantern::app {
+
+struct HostSession::Link {
+    net::PeerId peer = 0;
+    std::string address;
+    bool welcomed = false;
+    bool said_bye = false;
+    game::PlayerId player = game::kNoPlayer;
+    uint8_t view = 0;
+    net::DropCounters drops;
+    net::ClockSync clock;
+    uint32_t rtt_us = 0;
+    net::TelemetrySummary summary;
+    uint64_t summaries = 0;
+    uint64_t inputs = 0;
+    // Stream settings, chosen by the adaptive controller (main thread).
+    net::AdaptiveQuality adaptive;
+    int quality = 75;
+    float scale = 1.0f;
+    float fps_cap = 60.0f;
+    uint64_t last_submit_us = 0;
+    // Counters for the controller's window (main thread).
+    uint32_t frames_offered = 0;
+    uint32_t frames_submitted = 0;
+    uint64_t window_start_us = 0;
+    uint64_t prev_bytes_sent = 0, prev_frames_sent = 0, prev_slices_sent = 0;
+    uint64_t prev_superseded = 0, prev_sent_bytes = 0, prev_summaries = 0;
+    // Sender thread, under m_links_mutex.
+    std::array<bool, 101> tables_sent{};
+    uint64_t sent_frames = 0, sent_slices = 0, sent_bytes = 0;
+};
+
+net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps);
+void recordSummary(telemetry::TelemetrySink* sink, const HostSession::Link& link);
+
+}  // namespace lantern::app

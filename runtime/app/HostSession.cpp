@@ -1,0 +1,330 @@
+// HostSession: connections, the handshake, input authority, parking and the periodic
+// work. The frame path (encode, slices, send) is in HostStreams.cpp.
+#include "app/HostSession.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include "app/HostLink.h"
+
+namespace lantern::app {
+
+namespace {
+
+net::RejoinToken randomToken() {
+    static thread_local std::random_device device;
+    net::RejoinToken t{};
+    for (size_t i = 0; i < t.size(); i += 4) {
+        const uint32_t r = device();
+        for (size_t b = 0; b < 4; ++b) t[i + b] = uint8_t(r >> (8 * b));
+    }
+    return t;
+}
+
+game::PlayerInput toGameInput(uint32_t sequence, const net::InputSample& s) {
+    game::PlayerInput in;
+    in.sequence = sequence;
+    in.move_x = net::moveFromWire(s.move_x);
+    in.move_y = net::moveFromWire(s.move_y);
+    in.look_x = s.look_x;
+    in.look_y = s.look_y;
+    in.jump = (s.buttons & net::kButtonJump) != 0;
+    in.boost = (s.buttons & net::kButtonBoost) != 0;
+    in.interact = (s.buttons & net::kButtonInteract) != 0;
+    return in;
+}
+
+}  // namespace
+
+HostSession::HostSession(GameHost& game, const HostSessionDesc& desc)
+    : m_game(game), m_desc(desc), m_seats(desc.max_peers) {}
+
+Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
+                                                         const HostSessionDesc& desc) {
+    std::unique_ptr<HostSession> s(new HostSession(game, desc));
+    s->m_telemetry = game.telemetry();
+    net::TransportConfig config;
+    config.role = net::TransportRole::Server;
+    config.host = desc.bind;
+    config.port = desc.port;
+    config.max_peers = desc.max_peers;
+    s->m_net = std::make_unique<net::NetThread>(config, &telemetry::steadyMicros);
+    std::string error;
+    if (!s->m_net->start(error)) {
+        return makeError("cannot listen on " + desc.bind + ":" + std::to_string(desc.port) +
+                         ": " + error);
+    }
+    stream::EncoderPoolDesc pool;
+    pool.workers = desc.encoder_workers;
+    s->m_pool = std::make_unique<stream::EncoderPool>(pool);
+    s->m_sender = std::thread([raw = s.get()] { raw->senderLoop(); });
+    if (s->m_telemetry) {
+        s->m_telemetry->record("role", {{"port", uint64_t(s->port())},
+                                        {"max_peers", uint64_t(desc.max_peers)},
+                                        {"max_kbps", uint64_t(desc.max_kbps)},
+                                        {"encoder_workers", uint64_t(s->m_pool->workers())}});
+        // One tier exists so far; say so, so a reader knows why (DESIGN §7, §8).
+        s->m_telemetry->record("tier", {{"tier", "raster"}, {"reason", "only tier built"}});
+    }
+    return s;
+}
+
+HostSession::~HostSession() {
+    {
+        std::lock_guard lock(m_links_mutex);
+        for (auto& l : m_links) {
+            if (l->welcomed) send(l->peer, net::Channel::Control, net::Bye{net::ByeReason::HostShutdown});
+        }
+    }
+    m_running = false;
+    if (m_sender.joinable()) m_sender.join();
+    m_pool.reset();
+    m_net->stop();
+    if (m_telemetry) m_game.flushTelemetry();
+}
+
+HostSession::Link* HostSession::linkOf(net::PeerId peer) {
+    for (auto& l : m_links)
+        if (l->peer == peer) return l.get();
+    return nullptr;
+}
+
+void HostSession::send(net::PeerId peer, net::Channel channel, const net::Message& message) {
+    std::vector<uint8_t> bytes = net::encode(message);
+    if (!bytes.empty()) m_net->send(peer, channel, std::move(bytes));
+}
+
+void HostSession::drop(const char* stage, const char* reason, net::PeerId peer, uint64_t frame) {
+    if (m_telemetry) {
+        m_telemetry->record("drop", {{"stage", stage},
+                                     {"reason", reason},
+                                     {"conn", uint64_t(peer)},
+                                     {"frame", frame}});
+    }
+}
+
+void HostSession::pump(uint64_t now_us) {
+    for (net::NetEvent& e : m_net->drainEvents()) handle(e, now_us);
+    expireSeats(now_us);
+    if (now_us - m_last_periodic_us >= 250'000) {
+        m_last_periodic_us = now_us;
+        periodic(now_us);
+    }
+    rebuildViews();
+}
+
+void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
+    if (e.kind == net::NetEvent::Kind::Connect) {
+        auto link = std::make_unique<Link>();
+        link->peer = e.peer;
+        link->address = e.address;
+        link->quality = stream::kDefaultQuality;
+        link->adaptive = net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps));
+        std::lock_guard lock(m_links_mutex);
+        m_links.push_back(std::move(link));
+        if (m_telemetry)
+            m_telemetry->record("peer_connected", {{"conn", uint64_t(e.peer)}, {"address", e.address}});
+        return;
+    }
+    if (e.kind == net::NetEvent::Kind::Disconnect) {
+        dropLink(e.peer, e.reason == net::DisconnectReason::Bye ? "bye" : "timeout", now_us);
+        return;
+    }
+    Link* link = linkOf(e.peer);
+    if (link == nullptr) return;
+    net::Decoded d = net::decode(e.bytes, net::Direction::PeerToHost, e.channel, link->drops,
+                                 e.receive_us);
+    if (!d.ok) {
+        drop("receive", net::dropReasonName(d.reason), e.peer, 0);
+        if (link->drops.logged_once && link->drops.last_log_us == e.receive_us) {
+            std::fprintf(stderr, "lantern host: peer %u (%s): dropped a packet: %s\n", e.peer,
+                         link->address.c_str(), d.error.c_str());
+        }
+        if (d.reason == net::DropReason::BadVersion && d.type == net::MessageType::Hello) {
+            net::Refuse r{net::RefuseReason::VersionMismatch, net::kProtocolVersion,
+                          "peer speaks " + std::to_string(d.peer_version) + ", host speaks " +
+                              std::to_string(net::kProtocolVersion)};
+            send(e.peer, net::Channel::Control, r);
+            m_net->disconnect(e.peer);
+        }
+        return;
+    }
+    if (!link->welcomed && !net::allowedBeforeWelcome(d.type, net::Direction::PeerToHost)) {
+        drop("receive", "before_welcome", e.peer, 0);
+        return;
+    }
+    handleMessage(*link, d, e.receive_us);
+}
+
+void HostSession::handleMessage(Link& link, net::Decoded& d, uint64_t receive_us) {
+    const uint64_t now = telemetry::steadyMicros();
+    if (auto* hello = std::get_if<net::Hello>(&d.message)) {
+        admit(link, *hello, now);
+    } else if (auto* input = std::get_if<net::Input>(&d.message)) {
+        applyInput(link, *input);
+    } else if (auto* resize = std::get_if<net::Resize>(&d.message)) {
+        m_seats.resize(link.peer, *resize);
+    } else if (auto* ping = std::get_if<net::Ping>(&d.message)) {
+        send(link.peer, net::Channel::Telemetry,
+             net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now)});
+    } else if (auto* pong = std::get_if<net::Pong>(&d.message)) {
+        if (link.clock.addSample(pong->t0_us, pong->t1_us, pong->t2_us, receive_us))
+            link.rtt_us = uint32_t(std::min<int64_t>(link.clock.best()->rtt_us, UINT32_MAX));
+    } else if (auto* summary = std::get_if<net::TelemetrySummary>(&d.message)) {
+        link.summary = *summary;
+        link.summaries += 1;
+        recordSummary(m_telemetry, link);
+    } else if (std::holds_alternative<net::Bye>(d.message)) {
+        link.said_bye = true;  // the Disconnect event follows and parks the seat
+    }
+}
+
+void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
+    if (link.welcomed) {
+        drop("receive", "second_hello", link.peer, 0);
+        return;
+    }
+    net::Admission a = m_seats.admit(link.peer, hello);
+    if (a.kind == net::Admission::Kind::NewSeat) {
+        const std::string name = hello.name.empty() ? "peer" + std::to_string(link.peer) : hello.name;
+        const game::PlayerId player = m_game.addRemotePlayer(name);
+        if (player == game::kNoPlayer) {
+            a.kind = net::Admission::Kind::Refused;
+            a.refuse = {net::RefuseReason::Full, net::kProtocolVersion, "the game is full"};
+        } else {
+            a.seat = &m_seats.addSeat(link.peer, hello, player, randomToken());
+        }
+    } else if (a.kind == net::Admission::Kind::Rejoined) {
+        a.seat->input_base = m_game.simulation().lastAppliedSequence(a.seat->player_id);
+    }
+    if (a.kind == net::Admission::Kind::Refused) {
+        std::fprintf(stderr, "lantern host: refused peer %u (%s): %s\n", link.peer,
+                     link.address.c_str(), a.refuse.text.c_str());
+        send(link.peer, net::Channel::Control, a.refuse);
+        m_net->disconnect(link.peer);
+        return;
+    }
+    const auto& limits = m_game.session().renderer().desc();
+    net::Welcome w;
+    w.player_id = a.seat->player_id;
+    w.rejoin_token = a.seat->token;
+    w.tick_rate_hz = 60;
+    w.view = a.seat->view;
+    w.view_width = uint16_t(std::min<uint32_t>(a.seat->view_width, limits.max_width));
+    w.view_height = uint16_t(std::min<uint32_t>(a.seat->view_height, limits.max_height));
+    a.seat->view_width = w.view_width;
+    a.seat->view_height = w.view_height;
+    {
+        std::lock_guard lock(m_links_mutex);
+        link.welcomed = true;
+        link.player = w.player_id;
+        link.view = w.view;
+        link.tables_sent.fill(false);
+    }
+    send(link.peer, net::Channel::Control, w);
+    const bool rejoined = a.kind == net::Admission::Kind::Rejoined;
+    std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u\n",
+                rejoined ? "rejoined" : "joined", a.seat->name.c_str(), link.peer,
+                link.address.c_str(), w.player_id, w.view, w.view_width, w.view_height);
+    std::fflush(stdout);
+    if (m_telemetry) {
+        m_telemetry->record("peer_joined", {{"conn", uint64_t(link.peer)},
+                                            {"player", uint64_t(w.player_id)},
+                                            {"view", uint64_t(w.view)},
+                                            {"name", a.seat->name},
+                                            {"width", uint64_t(w.view_width)},
+                                            {"height", uint64_t(w.view_height)},
+                                            {"rejoined", rejoined ? 1 : 0},
+                                            {"at_us", now_us}});
+    }
+}
+
+// Authority: the seat comes from the connection, never from the message.
+void HostSession::applyInput(Link& link, const net::Input& input) {
+    net::Seat* seat = m_seats.seatOf(link.peer);
+    if (seat == nullptr) return;
+    for (const auto& fresh : m_seats.freshInputs(*seat, input))
+        m_game.submitRemoteInput(seat->player_id, toGameInput(fresh.game_sequence, fresh.sample));
+    link.inputs += 1;
+}
+
+void HostSession::dropLink(net::PeerId peer, const char* reason, uint64_t now_us) {
+    std::unique_ptr<Link> gone;
+    {
+        std::lock_guard lock(m_links_mutex);
+        auto it = std::find_if(m_links.begin(), m_links.end(),
+                               [&](const auto& l) { return l->peer == peer; });
+        if (it == m_links.end()) return;
+        gone = std::move(*it);
+        m_links.erase(it);
+    }
+    if (!m_seats.park(peer, now_us)) return;
+    std::printf("lantern host: peer %u left (%s); player %u parked for 10 s\n", peer, reason,
+                gone->player);
+    std::fflush(stdout);
+    if (m_telemetry) {
+        m_telemetry->record("player_parked", {{"conn", uint64_t(peer)},
+                                              {"player", uint64_t(gone->player)},
+                                              {"reason", reason}});
+    }
+}
+
+void HostSession::expireSeats(uint64_t now_us) {
+    for (const net::Seat& s : m_seats.expire(now_us)) {
+        m_game.removeRemotePlayer(s.player_id);
+        std::printf("lantern host: player %u (%s) removed: not back within 10 s\n", s.player_id,
+                    s.name.c_str());
+        std::fflush(stdout);
+        if (m_telemetry)
+            m_telemetry->record("player_removed", {{"player", uint64_t(s.player_id)}, {"name", s.name}});
+    }
+}
+
+void HostSession::periodic(uint64_t now_us) {
+    const bool roster_due = now_us - m_last_roster_us >= 1'000'000;
+    net::Roster roster;
+    if (roster_due) {
+        m_last_roster_us = now_us;
+        for (const net::Seat& s : m_seats.seats()) {
+            const game::Player* p = m_game.simulation().findPlayer(s.player_id);
+            roster.players.push_back(
+                {s.player_id, s.name, p ? int32_t(p->score) : 0, s.state});
+        }
+    }
+    for (auto& l : m_links) {
+        if (!l->welcomed) continue;
+        send(l->peer, net::Channel::Telemetry, net::Ping{++m_ping_id, now_us});
+        if (roster_due) send(l->peer, net::Channel::Control, roster);
+        adapt(*l, now_us);
+    }
+}
+
+void HostSession::rebuildViews() {
+    m_remote_views.clear();
+    m_view_peers.clear();
+    for (auto& l : m_links) {
+        const net::Seat* seat = m_seats.seatOf(l->peer);
+        if (!l->welcomed || seat == nullptr) continue;
+        const auto scaled = [&](uint16_t side) {
+            return std::max(16u, uint32_t(float(side) * l->scale + 0.5f) & ~1u);
+        };
+        m_remote_views.push_back({seat->player_id, scaled(seat->view_width), scaled(seat->view_height)});
+        m_view_peers.push_back(l->peer);
+    }
+}
+
+std::string HostSession::statusLine() const {
+    std::string out;
+    char line[160];
+    for (const auto& l : m_links) {
+        if (!l->welcomed) continue;
+        std::snprintf(line, sizeof line, "[peer %u: q%d x%.2f %.0f fps cap, rtt %.1f ms] ",
+                      l->peer, l->quality, double(l->scale), double(l->fps_cap),
+                      double(l->rtt_us) / 1000.0);
+        out += line;
+    }
+    return out;
+}
+
+}  // namespace lantern::app

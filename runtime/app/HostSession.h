@@ -1,0 +1,102 @@
+// HostSession: the host's side of thin peers (DESIGN §3, §5, §9). It owns the net
+// thread, the seat table, the encoder pool and the stream sender, and plugs into a
+// GameHost: pump() handles what the peers said, remoteViews() tells the game which
+// thin-peer views to draw this frame, and onFrameComplete() hands each finished remote
+// view to the encoder pool. It never waits on encode or network: the newest frame
+// replaces a waiting one, and every skip is a telemetry `drop` with its stage and reason.
+//
+// Threads: pump(), remoteViews(), onFrameComplete() and the destructor run on the main
+// thread (the one that drives the GameHost). The net thread owns ENet; the encoder pool
+// has its own workers; the stream sender thread turns encoded frames into FrameSlices and
+// queues them on the net thread. The links table is shared by main and sender threads
+// under m_links_mutex (held only for lookups, never across encode or send).
+// Lifetime: borrows the GameHost (must outlive the session). The destructor says Bye
+// (HostShutdown) to every peer, stops the sender and the pool and flushes telemetry.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/GameHost.h"
+#include "net/AdaptiveQuality.h"
+#include "net/ClockSync.h"
+#include "net/NetThread.h"
+#include "net/SeatTable.h"
+#include "net/Wire.h"
+#include "stream/EncoderPool.h"
+
+namespace lantern::app {
+
+struct HostSessionDesc {
+    std::string bind = "0.0.0.0";
+    uint16_t port = net::kDefaultPort;  // 0: any free port (tests), read back with port()
+    uint32_t max_peers = 8;
+    uint32_t max_kbps = 0;        // per peer; 0: no hard cap, the link decides
+    uint32_t encoder_workers = 0;  // 0: cores - 1, at least 1
+    std::string dump_dir;          // tests: PNGs of remote views' readbacks
+    uint32_t dump_every = 0;       // every n-th frame id (0: off)
+};
+
+class HostSession {
+public:
+    static Result<std::unique_ptr<HostSession>> create(GameHost& game,
+                                                       const HostSessionDesc& desc);
+    ~HostSession();
+    HostSession(const HostSession&) = delete;
+    HostSession& operator=(const HostSession&) = delete;
+
+    uint16_t port() const { return m_net->port(); }
+    // Net events, parking and expiry, pings, roster, adaptive quality. Main thread.
+    void pump(uint64_t now_us);
+    std::span<const RemoteView> remoteViews() const { return m_remote_views; }
+    void onFrameComplete(const render::CompletedFrame& frame);
+    size_t playingPeers() const { return m_seats.playing(); }
+    // One line per peer for the console (fps sent, kbps, quality, scale, RTT).
+    std::string statusLine() const;
+
+    struct Link;  // one connected thin peer: seat, clock, controller, counters (HostLink.h)
+
+private:
+    HostSession(GameHost& game, const HostSessionDesc& desc);
+    void handle(net::NetEvent& event, uint64_t now_us);
+    void handleMessage(Link& link, net::Decoded& decoded, uint64_t receive_us);
+    void admit(Link& link, const net::Hello& hello, uint64_t now_us);
+    void applyInput(Link& link, const net::Input& input);
+    void dropLink(net::PeerId peer, const char* reason, uint64_t now_us);
+    void expireSeats(uint64_t now_us);
+    void periodic(uint64_t now_us);
+    void adapt(Link& link, uint64_t now_us);
+    void rebuildViews();
+    void submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
+                    uint64_t done_us);
+    void send(net::PeerId peer, net::Channel channel, const net::Message& message);
+    void senderLoop();
+    void sendEncoded(stream::EncodedFrame& frame);
+    void dumpView(const render::ViewImage& image, uint8_t view, uint64_t frame);
+    void drop(const char* stage, const char* reason, net::PeerId peer, uint64_t frame);
+    Link* linkOf(net::PeerId peer);
+
+    GameHost& m_game;
+    HostSessionDesc m_desc;
+    telemetry::TelemetrySink* m_telemetry = nullptr;
+    std::unique_ptr<net::NetThread> m_net;
+    std::unique_ptr<stream::EncoderPool> m_pool;
+    net::SeatTable m_seats;
+    mutable std::mutex m_links_mutex;
+    std::vector<std::unique_ptr<Link>> m_links;
+    std::vector<RemoteView> m_remote_views;
+    std::vector<net::PeerId> m_view_peers;  // per remote view: its link's peer
+    std::thread m_sender;
+    std::atomic<bool> m_running{true};
+    uint64_t m_last_periodic_us = 0;
+    uint64_t m_last_roster_us = 0;
+    uint32_t m_ping_id = 0;
+};
+
+}  // namespace lantern::app

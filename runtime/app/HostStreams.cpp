@@ -1,0 +1,270 @@
+// HostSession's frame path: finished remote view → copy out of the readback ring →
+// encoder pool (latest frame wins) → stream sender thread → JpegTables once per quality
+// → one FrameSlice datagram per tile, paced by the net thread. Plus the adaptive
+// controller's window. Every skip is a `drop` record with stage and reason.
+#include <cstring>
+#include <thread>
+
+#include "app/HostLink.h"
+#include "image/Image.h"
+
+namespace lantern::app {
+
+void HostSession::onFrameComplete(const render::CompletedFrame& frame) {
+    const FrameViews* views = m_game.viewsOf(frame.frame);
+    if (views == nullptr) return;
+    const uint64_t done_us = telemetry::steadyMicros();
+    for (const render::ViewImage& image : frame.images) {
+        if (image.view < views->local_views || image.view >= views->owners.size()) continue;
+        const game::PlayerId player = views->owners[image.view].player;
+        for (auto& l : m_links) {
+            if (l->welcomed && l->player == player && m_seats.seatOf(l->peer) != nullptr) {
+                submitView(*l, image, *views, done_us);
+                break;
+            }
+        }
+    }
+}
+
+void HostSession::submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
+                             uint64_t done_us) {
+    link.frames_offered += 1;
+    // The frame-rate cap: a small slack so a 30 fps cap on a 60 fps loop keeps every other.
+    const double period_us = 1e6 / double(std::max(1.0f, link.fps_cap));
+    if (link.last_submit_us != 0 && double(done_us - link.last_submit_us) < period_us * 0.9) {
+        drop("encode", "rate_cap", link.peer, views.frame);
+        return;
+    }
+    link.last_submit_us = done_us;
+    link.frames_submitted += 1;
+    const net::Seat* seat = m_seats.seatOf(link.peer);
+    const uint32_t game_seq = views.owners[image.view].input_sequence;
+    stream::EncodeJob job;
+    job.meta.stream = link.peer;
+    job.meta.view = link.view;
+    job.meta.frame_id = uint32_t(views.frame);
+    job.meta.tick = views.tick;
+    job.meta.last_input_applied =
+        seat != nullptr && game_seq > seat->input_base ? game_seq - seat->input_base : 0;
+    job.meta.render_done_us = done_us;
+    job.meta.scale = link.scale;
+    job.width = image.width;
+    job.height = image.height;
+    job.rgba = m_pool->takeBuffer(size_t(image.width) * image.height * 4);
+    std::memcpy(job.rgba.data(), image.rgba, job.rgba.size());
+    job.meta.readback_done_us = telemetry::steadyMicros();
+    job.config.quality = link.quality;
+    if (m_desc.dump_every != 0 && views.frame % m_desc.dump_every == 0)
+        dumpView(image, link.view, views.frame);
+    const stream::SubmitResult r = m_pool->submit(std::move(job));
+    if (r.outcome == stream::SubmitOutcome::ReplacedWaiting)
+        drop("encode", "encoder_busy", link.peer, r.dropped.frame_id);
+}
+
+void HostSession::dumpView(const render::ViewImage& image, uint8_t view, uint64_t frame) {
+    Image8 out;
+    out.width = image.width;
+    out.height = image.height;
+    out.rgba.assign(image.rgba, image.rgba + size_t(image.width) * image.height * 4);
+    const std::string name = "host-view" + std::to_string(view) + "-frame" +
+                             std::to_string(frame) + ".png";
+    if (auto w = writePng(std::filesystem::path(m_desc.dump_dir) / name, out); !w)
+        std::fprintf(stderr, "lantern host: --dump-frames: %s\n", w.error().c_str());
+}
+
+void HostSession::senderLoop() {
+    stream::EncodedFrame frame;
+    while (m_running.load()) {
+        if (m_pool->poll(frame)) {
+            sendEncoded(frame);
+            m_pool->recycle(std::move(frame.rgba));
+        } else {
+            std::this_thread::sleep_for(std::chrono::microseconds(250));
+        }
+    }
+}
+
+void HostSession::sendEncoded(stream::EncodedFrame& f) {
+    const net::PeerId peer = f.meta.stream;
+    if (!f.error.empty()) {
+        drop("encode", "encode_failed", peer, f.meta.frame_id);
+        return;
+    }
+    if (f.tiles.size() > net::kMaxSlicesPerFrame) {
+        drop("encode", "too_many_slices", peer, f.meta.frame_id);
+        return;
+    }
+    bool need_tables = false;
+    {
+        std::lock_guard lock(m_links_mutex);
+        Link* link = linkOf(peer);
+        if (link == nullptr || !link->welcomed) {
+            drop("send", "peer_gone", peer, f.meta.frame_id);
+            return;
+        }
+        need_tables = !link->tables_sent[size_t(f.quality)];
+        link->tables_sent[size_t(f.quality)] = true;
+    }
+    if (need_tables) send(peer, net::Channel::Control, net::JpegTables{uint8_t(f.quality), m_pool->tables(f.quality)});
+    net::FrameSlice s;
+    s.view = f.meta.view;
+    s.frame_id = f.meta.frame_id;
+    s.tick = f.meta.tick;
+    s.last_input_applied = f.meta.last_input_applied;
+    s.slice_count = uint8_t(f.tiles.size());
+    s.view_width = uint16_t(f.width);
+    s.view_height = uint16_t(f.height);
+    s.quality = uint8_t(f.quality);
+    s.render_done_us = f.meta.render_done_us;
+    s.readback_done_us = std::max(f.meta.readback_done_us, s.render_done_us);
+    s.encode_done_us = std::max(f.encode_done_us, s.readback_done_us);
+    const uint64_t send_start = telemetry::steadyMicros();
+    size_t bytes = 0, slices = 0, oversize = 0;
+    for (size_t i = 0; i < f.tiles.size(); ++i) {
+        stream::EncodedTile& t = f.tiles[i];
+        s.slice_index = uint8_t(i);
+        s.x = t.x, s.y = t.y, s.width = t.width, s.height = t.height;
+        s.send_us = std::max(telemetry::steadyMicros(), s.encode_done_us);
+        s.jpeg = std::move(t.jpeg);
+        std::vector<uint8_t> wire = net::encode(s);
+        if (wire.empty()) {
+            ++oversize;  // a tile over the datagram budget: the controller lowers quality
+            continue;
+        }
+        bytes += wire.size();
+        ++slices;
+        m_net->send(peer, net::Channel::Frames, std::move(wire), uint64_t(s.frame_id) + 1);
+    }
+    if (oversize > 0) drop("send", "slice_over_budget", peer, f.meta.frame_id);
+    const uint64_t send_done = telemetry::steadyMicros();
+    {
+        std::lock_guard lock(m_links_mutex);
+        if (Link* link = linkOf(peer)) {
+            link->sent_frames += 1;
+            link->sent_slices += slices;
+            link->sent_bytes += bytes;
+        }
+    }
+    if (!m_telemetry) return;
+    const auto ms = [](uint64_t a, uint64_t b) { return b > a ? double(b - a) / 1000.0 : 0.0; };
+    m_telemetry->record("host_stream_frame",
+                        {{"frame", uint64_t(f.meta.frame_id)},
+                         {"conn", uint64_t(peer)},
+                         {"view", uint64_t(f.meta.view)},
+                         {"tick", uint64_t(f.meta.tick)},
+                         {"input_seq", uint64_t(f.meta.last_input_applied)},
+                         {"width", uint64_t(f.width)},
+                         {"height", uint64_t(f.height)},
+                         {"scale", double(f.meta.scale)},
+                         {"quality", uint64_t(f.quality)},
+                         {"slices", uint64_t(slices)},
+                         {"bytes", uint64_t(bytes)},
+                         {"copy_ms", ms(f.meta.render_done_us, f.meta.readback_done_us)},
+                         {"queue_wait_ms", ms(f.submit_us, f.encode_start_us)},
+                         {"encode_ms", ms(f.encode_start_us, f.encode_done_us)},
+                         {"send_ms", ms(send_start, send_done)},
+                         {"done_to_sent_ms", ms(f.meta.render_done_us, send_done)}});
+}
+
+}  // namespace lantern::app
+
+namespace lantern::app {
+
+net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps) {
+    net::AdaptiveConfig c;
+    c.max_kbps = max_kbps;
+    c.min_quality = stream::kMinQuality;
+    c.max_quality = stream::kMaxQuality;
+    return c;
+}
+
+void recordSummary(telemetry::TelemetrySink* sink, const HostSession::Link& l) {
+    if (sink == nullptr) return;
+    const net::TelemetrySummary& s = l.summary;
+    sink->record("peer_summary", {{"conn", uint64_t(l.peer)},
+                                  {"window_ms", double(s.window_us) / 1000.0},
+                                  {"frames_complete", uint64_t(s.frames_complete)},
+                                  {"frames_partial", uint64_t(s.frames_partial)},
+                                  {"frames_dropped", uint64_t(s.frames_dropped)},
+                                  {"slices_received", uint64_t(s.slices_received)},
+                                  {"slices_lost", uint64_t(s.slices_lost)},
+                                  {"decode_p50_ms", double(s.decode_p50_us) / 1000.0},
+                                  {"input_to_photon_p50_ms", double(s.input_to_photon_p50_us) / 1000.0},
+                                  {"input_to_photon_p95_ms", double(s.input_to_photon_p95_us) / 1000.0},
+                                  {"age_p50_ms", double(s.frame_age_p50_us) / 1000.0},
+                                  {"age_p95_ms", double(s.frame_age_p95_us) / 1000.0},
+                                  {"rtt_ms", double(s.rtt_p50_us) / 1000.0}});
+}
+
+// One controller window per peer (DESIGN §9): the net thread's send counters, the sender's
+// frame counts and the peer's latest summary in; quality, scale, fps cap and pacing out.
+void HostSession::adapt(Link& link, uint64_t now_us) {
+    const net::PeerSendStats ps = m_net->peerStats(link.peer);
+    uint64_t sent_frames = 0, sent_bytes = 0;
+    {
+        std::lock_guard lock(m_links_mutex);
+        sent_frames = link.sent_frames;
+        sent_bytes = link.sent_bytes;
+    }
+    if (link.window_start_us == 0) {
+        link.window_start_us = now_us;
+        return;
+    }
+    net::LinkReport r;
+    r.now_us = now_us;
+    r.window_us = now_us - link.window_start_us;
+    r.bytes_sent = ps.frame_bytes_sent - link.prev_bytes_sent;
+    r.frames_sent = uint32_t(sent_frames - link.prev_frames_sent);
+    r.frames_offered = link.frames_offered;
+    r.slices_sent = uint32_t(ps.frame_packets_sent - link.prev_slices_sent);
+    if (link.summaries != link.prev_summaries) {  // fresh feedback from the peer
+        r.slices_received = link.summary.slices_received;
+        r.slices_lost = link.summary.slices_lost;
+    }
+    r.rtt_us = link.rtt_us;
+    r.pacer_oldest_wait_us = uint32_t(std::min<uint64_t>(ps.oldest_wait_us, UINT32_MAX));
+    r.pacer_superseded = ps.pacer_superseded - link.prev_superseded;
+    r.mean_bytes_per_frame =
+        r.frames_sent > 0 ? double(sent_bytes - link.prev_sent_bytes) / r.frames_sent : 0.0;
+    const net::QualityDecision& d = link.adaptive.update(r);
+    link.quality = d.settings.quality;
+    link.scale = float(d.settings.scale);
+    link.fps_cap = float(d.settings.fps_cap);
+    m_net->setPacing(link.peer, d.pacing_bytes_per_second);
+    if (m_telemetry) {
+        const double secs = double(r.window_us) / 1e6;
+        if (d.changed) {
+            m_telemetry->record("quality", {{"conn", uint64_t(link.peer)},
+                                            {"quality", uint64_t(d.settings.quality)},
+                                            {"scale", d.settings.scale},
+                                            {"fps_cap", uint64_t(d.settings.fps_cap)},
+                                            {"deliverable_kbps", double(d.deliverable_bps) / 1000.0},
+                                            {"predicted_kbps", d.predicted_bps / 1000.0},
+                                            {"reason", d.reason}});
+        }
+        m_telemetry->record("net", {{"conn", uint64_t(link.peer)},
+                                    {"rtt_ms", double(link.rtt_us) / 1000.0},
+                                    {"offset_us", link.clock.best() ? double(link.clock.best()->offset_us) : 0.0},
+                                    {"kbps_sent", double(r.bytes_sent) * 8.0 / secs / 1000.0},
+                                    {"fps_sent", double(r.frames_sent) / secs},
+                                    {"fps_offered", double(r.frames_offered) / secs},
+                                    {"slices_sent", uint64_t(r.slices_sent)},
+                                    {"slices_lost", uint64_t(r.slices_lost)},
+                                    {"pacer_wait_ms", double(r.pacer_oldest_wait_us) / 1000.0},
+                                    {"pacer_superseded", r.pacer_superseded},
+                                    {"pacing_kbps", double(d.pacing_bytes_per_second) * 8.0 / 1000.0},
+                                    {"quality", uint64_t(d.settings.quality)},
+                                    {"scale", d.settings.scale}});
+    }
+    link.window_start_us = now_us;
+    link.prev_bytes_sent = ps.frame_bytes_sent;
+    link.prev_frames_sent = sent_frames;
+    link.prev_sent_bytes = sent_bytes;
+    link.prev_slices_sent = ps.frame_packets_sent;
+    link.prev_superseded = ps.pacer_superseded;
+    link.prev_summaries = link.summaries;
+    link.frames_offered = 0;
+    link.frames_submitted = 0;
+}
+
+}  // namespace lantern::app

@@ -1,0 +1,243 @@
+// PeerSession: the loop, input, the periodic figures and the end of a thin peer's run.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "app/PeerSession.h"
+#include "app/Play.h"
+#include "game/BotInput.h"
+#include "telemetry/Report.h"
+
+namespace lantern::app {
+
+namespace {
+
+constexpr uint64_t kInputPeriodUs = 16'667;  // 60 Hz, DESIGN §4
+constexpr uint64_t kMinInputGapUs = 4'000;   // on change, at most 250 Hz
+constexpr float kQuarterTurn = 1.5707964f;
+
+uint32_t p(std::vector<double> v, double pct) {
+    return uint32_t(std::min(telemetry::percentile(std::move(v), pct), 4.0e9));
+}
+
+}  // namespace
+
+std::string tokenToHex(const net::RejoinToken& token) {
+    static const char* kHex = "0123456789abcdef";
+    std::string s;
+    for (uint8_t b : token) {
+        s += kHex[b >> 4];
+        s += kHex[b & 15];
+    }
+    return s;
+}
+
+std::optional<net::RejoinToken> tokenFromHex(const std::string& hex) {
+    if (hex.size() != 32) return std::nullopt;
+    net::RejoinToken t{};
+    for (size_t i = 0; i < t.size(); ++i) {
+        unsigned v = 0;
+        if (std::sscanf(hex.substr(i * 2, 2).c_str(), "%2x", &v) != 1) return std::nullopt;
+        t[i] = uint8_t(v);
+    }
+    return t;
+}
+
+net::InputSample PeerSession::nextSample() {
+    net::InputSample s;
+    if (m_desc.turn_at >= 0.0) {
+        // Test script: stand still, then one quarter turn right, logged with its sequence.
+        const double since = double(now() - m_welcome_us) / 1e6;
+        if (!m_turned && m_welcomed && since >= m_desc.turn_at) {
+            m_turned = true;
+            s.look_x = kQuarterTurn;
+            m_telemetry->record("input_turn", {{"seq", uint64_t(m_sequence + 1)}, {"look_x", double(s.look_x)}});
+        }
+        return s;
+    }
+    if (m_desc.bot) {
+        if (!m_bot) m_bot = std::make_unique<game::BotInput>(m_desc.bot_seed);
+        const game::PlayerInput in = m_bot->next();
+        s.move_x = net::moveToWire(in.move_x);
+        s.move_y = net::moveToWire(in.move_y);
+        s.look_x = std::clamp(in.look_x, -net::kMaxLookDelta, net::kMaxLookDelta);
+        s.look_y = std::clamp(in.look_y, -net::kMaxLookDelta, net::kMaxLookDelta);
+        s.buttons = uint8_t((in.jump ? net::kButtonJump : 0) | (in.boost ? net::kButtonBoost : 0));
+        return s;
+    }
+    const game::PlayerInput in = toPlayerInput(m_input->take(0));
+    s.move_x = net::moveToWire(in.move_x);
+    s.move_y = net::moveToWire(in.move_y);
+    s.look_x = std::isfinite(in.look_x) ? std::clamp(in.look_x, -net::kMaxLookDelta, net::kMaxLookDelta) : 0.0f;
+    s.look_y = std::isfinite(in.look_y) ? std::clamp(in.look_y, -net::kMaxLookDelta, net::kMaxLookDelta) : 0.0f;
+    s.buttons = uint8_t((in.jump ? net::kButtonJump : 0) | (in.boost ? net::kButtonBoost : 0) |
+                        (in.interact ? net::kButtonInteract : 0));
+    return s;
+}
+
+void PeerSession::sendInput(bool changed) {
+    const uint64_t t = now();
+    const uint64_t gap = t - m_last_input_us;
+    if (!m_welcomed || !(gap >= kInputPeriodUs || (changed && gap >= kMinInputGapUs))) return;
+    m_last_input_us = t;
+    const net::InputSample sample = nextSample();
+    ++m_sequence;
+    for (size_t i = m_recent.size() - 1; i > 0; --i) m_recent[i] = m_recent[i - 1];
+    m_recent[0] = sample;
+    m_sent_us[m_sequence % m_sent_us.size()] = t;
+    net::Input in;
+    in.sequence = m_sequence;
+    in.peer_time_us = t;
+    in.count = uint8_t(std::min<uint32_t>(m_sequence, net::kMaxInputsPerMessage));
+    in.samples = m_recent;
+    send(net::Channel::Input, in);
+}
+
+void PeerSession::periodic() {
+    const uint64_t t = now();
+    if (m_connected && t - m_last_ping_us >= 250'000) {
+        m_last_ping_us = t;
+        send(net::Channel::Telemetry, net::Ping{++m_ping_id, t});
+    }
+    if (m_welcomed && t - m_last_summary_us >= 500'000) sendSummary();
+}
+
+void PeerSession::sendSummary() {
+    const uint64_t t = now();
+    PeerWindowStats& w = m_window_stats;
+    net::TelemetrySummary s;
+    s.window_us = uint32_t(std::min<uint64_t>(t - (w.start_us ? w.start_us : m_welcome_us), UINT32_MAX));
+    s.frames_complete = w.frames_complete;
+    s.frames_partial = w.frames_partial;
+    s.frames_dropped = w.frames_dropped;
+    s.slices_received = w.slices_received;
+    s.slices_lost = w.slices_lost;
+    s.decode_p50_us = p(w.decode_us, 50);
+    s.decode_p95_us = std::max(s.decode_p50_us, p(w.decode_us, 95));
+    s.input_to_photon_p50_us = p(w.input_to_photon_us, 50);
+    s.input_to_photon_p95_us = std::max(s.input_to_photon_p50_us, p(w.input_to_photon_us, 95));
+    s.frame_age_p50_us = p(w.age_us, 50);
+    s.frame_age_p95_us = std::max(s.frame_age_p50_us, p(w.age_us, 95));
+    const auto best = m_clock.best();
+    s.rtt_p50_us = s.rtt_p95_us = best ? uint32_t(std::min<int64_t>(best->rtt_us, UINT32_MAX)) : 0;
+    send(net::Channel::Telemetry, s);
+    m_telemetry->record("net", {{"rtt_ms", best ? double(best->rtt_us) / 1000.0 : -1.0},
+                                {"offset_us", double(hostOffset())},
+                                {"clock_samples", uint64_t(m_clock.sampleCount())},
+                                {"kbps_in", double(w.bytes) * 8.0 / (double(s.window_us) / 1e6) / 1000.0},
+                                {"frames_complete", uint64_t(w.frames_complete)},
+                                {"frames_partial", uint64_t(w.frames_partial)},
+                                {"frames_dropped", uint64_t(w.frames_dropped)},
+                                {"slices_lost", uint64_t(w.slices_lost)},
+                                {"decode_queue_drops", m_decoder->queueDrops()}});
+    m_last_stats = std::move(m_window_stats);
+    m_window_stats = PeerWindowStats{};
+    m_window_stats.start_us = t;
+    m_last_summary_us = t;
+}
+
+std::vector<std::string> PeerSession::overlayLines() const {
+    const PeerWindowStats& w = m_last_stats;
+    const double secs = std::max(1e-3, double(m_last_summary_us - w.start_us) / 1e6);
+    char buf[4][96];
+    std::snprintf(buf[0], sizeof buf[0], "FPS %.1f  IN->PHOTON %.0f/%.0f MS", double(w.presents) / secs,
+                  telemetry::percentile(w.input_to_photon_us, 50) / 1000.0,
+                  telemetry::percentile(w.input_to_photon_us, 95) / 1000.0);
+    std::snprintf(buf[1], sizeof buf[1], "STREAM %.0f/%.0f MS  DECODE %.1f MS  RTT %.1f MS",
+                  telemetry::percentile(w.age_us, 50) / 1000.0, telemetry::percentile(w.age_us, 95) / 1000.0,
+                  telemetry::percentile(w.decode_us, 50) / 1000.0,
+                  m_clock.best() ? double(m_clock.best()->rtt_us) / 1000.0 : 0.0);
+    std::snprintf(buf[2], sizeof buf[2], "Q%u %ux%u  %.0f KBIT/S", unsigned(m_quality), m_assembler.width(),
+                  m_assembler.height(), double(w.bytes) * 8.0 / secs / 1000.0);
+    std::snprintf(buf[3], sizeof buf[3], "DROPS: PARTIAL %u LOST %u SKIPPED %u CORRUPT %llu", w.frames_partial,
+                  w.slices_lost, w.frames_dropped, (unsigned long long)m_totals.corrupt);
+    return {buf[0], buf[1], buf[2], buf[3]};
+}
+
+void PeerSession::loop() {
+    const uint64_t deadline = m_desc.seconds > 0 ? m_start_us + uint64_t(m_desc.seconds * 1e6) : 0;
+    const uint64_t welcome_deadline = m_start_us + 5'000'000;
+    while (!m_done && !m_stop.load()) {
+        const platform::PeerWindowEvents ev = m_window->pollEvents(*m_input);
+        if (ev.quit) break;
+        if (ev.resized && m_welcomed) {
+            send(net::Channel::Control, net::Resize{uint16_t(std::clamp<uint32_t>(ev.width, 16, 4096)),
+                                                    uint16_t(std::clamp<uint32_t>(ev.height, 16, 4096)),
+                                                    std::clamp(float(ev.width) / float(ev.height), 0.2f, 5.0f)});
+        }
+        for (net::NetEvent& e : m_net->drainEvents()) handleEvent(e);
+        sendInput(ev.resized);
+        drainDecodes();
+        presentIfNew();
+        periodic();
+        const uint64_t t = now();
+        if (deadline != 0 && t >= deadline) break;
+        if (!m_welcomed && !m_done && t >= welcome_deadline) {
+            m_end_reason = "no answer from " + m_desc.host + ":" + std::to_string(m_desc.port) + " within 5 s";
+            m_exit = 1;
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+}
+
+void PeerSession::finish() {
+    if (m_connected) send(net::Channel::Control, net::Bye{net::ByeReason::Quit});
+    m_net->stop();  // flushes the Bye, then disconnects
+    retireFrames(m_assembler.takeAll());
+    if (!m_desc.screenshot.empty()) {
+        Image8 out;
+        m_decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
+            out.width = w;
+            out.height = h;
+            out.rgba.assign(rgba, rgba + size_t(w) * h * 4);
+        });
+        if (out.width == 0 || !writePng(m_desc.screenshot, out))
+            std::fprintf(stderr, "lantern join: --screenshot %s: no frame to write\n", m_desc.screenshot.c_str());
+    }
+    const double secs = double(now() - (m_welcome_us ? m_welcome_us : m_start_us)) / 1e6;
+    const Totals& t = m_totals;
+    m_telemetry->record("peer_exit", {{"frames_shown", t.frames_shown},
+                                      {"frames_complete", t.frames_complete},
+                                      {"frames_partial", t.frames_partial},
+                                      {"frames_dropped", t.frames_dropped},
+                                      {"slices", t.slices},
+                                      {"slices_lost", t.slices_lost},
+                                      {"corrupt", t.corrupt},
+                                      {"bytes", t.bytes},
+                                      {"seconds", secs},
+                                      {"input_to_photon_p50_ms", telemetry::percentile(t.input_to_photon_us, 50) / 1000.0},
+                                      {"input_to_photon_p95_ms", telemetry::percentile(t.input_to_photon_us, 95) / 1000.0},
+                                      {"age_p50_ms", telemetry::percentile(t.age_us, 50) / 1000.0},
+                                      {"age_p95_ms", telemetry::percentile(t.age_us, 95) / 1000.0},
+                                      {"reason", m_end_reason.empty() ? "quit" : m_end_reason}});
+    m_telemetry->flush();
+    std::printf("lantern join: %llu frames shown in %.1f s (%.1f fps), %llu partial, %llu skipped, "
+                "input-to-photon p50 %.0f ms; %s; telemetry: %s\n",
+                (unsigned long long)t.frames_shown, secs, secs > 0 ? double(t.frames_shown) / secs : 0.0,
+                (unsigned long long)t.frames_partial, (unsigned long long)t.frames_dropped,
+                telemetry::percentile(t.input_to_photon_us, 50) / 1000.0,
+                m_end_reason.empty() ? "quit" : m_end_reason.c_str(), m_telemetry->path().c_str());
+    std::fflush(stdout);
+}
+
+int PeerSession::run() {
+    std::string error;
+    if (!start(error)) {
+        std::fprintf(stderr, "lantern join: %s\n", error.c_str());
+        return 1;
+    }
+    loop();
+    if (!m_end_reason.empty() && m_exit != 0)
+        std::fprintf(stderr, "lantern join: %s\n", m_end_reason.c_str());
+    finish();
+    return m_exit;
+}
+
+int runThinPeer(const ThinPeerDesc& desc, const std::atomic<bool>& stop) {
+    PeerSession session(desc, stop);
+    return session.run();
+}
+
+}  // namespace lantern::app

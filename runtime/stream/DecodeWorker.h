@@ -1,0 +1,78 @@
+// DecodeWorker: the thin peer's decode thread (DESIGN §4). Slices queue here from the
+// peer's main thread; the worker decodes each into its band of the one frame buffer it
+// owns (a missing or corrupt slice leaves that band's previous pixels) and reports how
+// long each took. The main thread uploads the buffer to the window under the lock.
+// Contract: push(), drainResults(), withFrame() and the counters are for the main
+// thread; the worker thread alone touches the libjpeg decoder. The queue is bounded:
+// when full, the oldest waiting slice is dropped (a newer frame is on its way) and
+// counted. The destructor stops and joins; waiting jobs are discarded.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "stream/JpegSliceDecoder.h"
+
+namespace lantern::stream {
+
+struct DecodeJob {
+    enum class Kind : uint8_t { Tables, Slice };
+    Kind kind = Kind::Slice;
+    int quality = 0;
+    uint32_t frame_id = 0;
+    uint16_t view_width = 0, view_height = 0;  // the frame's size (the buffer follows it)
+    uint16_t x = 0, y = 0;
+    std::vector<uint8_t> bytes;  // tables blob or abbreviated slice
+};
+
+struct DecodeResult {
+    enum class Status : uint8_t { Decoded, Corrupt, NoTables, BadTables };
+    Status status = Status::Decoded;
+    uint32_t frame_id = 0;
+    uint32_t decode_us = 0;
+    std::string error;  // Corrupt / BadTables: the decoder's message
+};
+
+class DecodeWorker {
+public:
+    explicit DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity = 1024);
+    ~DecodeWorker();
+    DecodeWorker(const DecodeWorker&) = delete;
+    DecodeWorker& operator=(const DecodeWorker&) = delete;
+
+    void push(DecodeJob&& job);
+    size_t drainResults(std::vector<DecodeResult>& out);
+    // Bumps after every slice written into the frame: the main thread presents on change.
+    uint64_t version() const { return m_version.load(); }
+    uint64_t queueDrops() const { return m_queue_drops.load(); }
+    // fn(rgba, width, height) with the frame locked; nothing while no frame exists yet.
+    void withFrame(const std::function<void(const uint8_t*, uint32_t, uint32_t)>& fn);
+
+private:
+    void run();
+    void decode(DecodeJob& job);
+
+    std::function<uint64_t()> m_clock;
+    size_t m_capacity;
+    JpegSliceDecoder m_decoder;  // worker thread only
+    std::mutex m_queue_mutex;
+    std::condition_variable m_wake;
+    std::deque<DecodeJob> m_jobs;
+    std::vector<DecodeResult> m_results;
+    bool m_stop = false;
+    std::mutex m_frame_mutex;
+    std::vector<uint8_t> m_frame;
+    uint32_t m_width = 0, m_height = 0;
+    std::atomic<uint64_t> m_version{0};
+    std::atomic<uint64_t> m_queue_drops{0};
+    std::thread m_thread;
+};
+
+}  // namespace lantern::stream
