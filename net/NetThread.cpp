@@ -1,7 +1,9 @@
 // The net thread's loop and its queues. Only run() and what it calls touch the Transport.
 #include "net/NetThread.h"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 
 namespace lantern::net {
 namespace {
@@ -15,6 +17,9 @@ bool isFrame(const NetEvent& e) {
 
 constexpr uint32_t kServiceTimeoutMs = 1;  // >= 1 kHz even when idle
 constexpr int kByeFlushLoops = 100;        // ~100 ms for Byes to be acknowledged
+// A paced slice due sooner than ENet's 1 ms timeout granularity is waited for with a
+// sleep instead; the floor keeps a clock that stands still (tests) from spinning a core.
+constexpr uint64_t kMinPacerSleepUs = 100;
 
 }  // namespace
 
@@ -72,7 +77,8 @@ NetThread::NetThread(TransportConfig config, Clock clock, NetQueueLimits limits)
     : m_config(std::move(config)),
       m_clock(std::move(clock)),
       m_outgoing(limits.outgoing, limits.control_reserve),
-      m_incoming(limits.incoming, limits.control_reserve) {}
+      m_incoming(limits.incoming, limits.control_reserve),
+      m_pacing_queue_bytes(limits.pacing_queue_bytes) {}
 
 NetThread::~NetThread() {
     stop();
@@ -105,10 +111,11 @@ void NetThread::run(std::shared_ptr<std::promise<std::string>> started) {
     }
     m_port.store(transport->boundPort());
     started->set_value("");
-    auto sink = [this](TransportEvent&& e) { deliver(std::move(e)); };
+    Transport::EventSink sink = [this](TransportEvent&& e) { deliver(std::move(e)); };
     while (m_running.load()) {
-        if (!m_send_paused.load()) sendQueued(*transport);
-        transport->service(kServiceTimeoutMs, sink);
+        uint64_t due_us = std::numeric_limits<uint64_t>::max();
+        if (!m_send_paused.load()) due_us = sendQueued(*transport);
+        serviceUntilDue(*transport, sink, due_us);
         std::lock_guard lock(m_stats_mutex);
         ++m_stats.service_loops;
         m_stats.oversize_received = transport->counters().oversize_received;
@@ -117,17 +124,63 @@ void NetThread::run(std::shared_ptr<std::promise<std::string>> started) {
     finish(*transport);
 }
 
-void NetThread::sendQueued(Transport& transport) {
+uint64_t NetThread::sendQueued(Transport& transport) {
     std::deque<OutgoingPacket> batch = m_outgoing.drainAll();
-    if (batch.empty()) return;
+    uint64_t now = m_clock();
+    bool sent = !batch.empty();
+    std::lock_guard lock(m_peers_mutex);
     for (OutgoingPacket& p : batch) {
+        auto it = m_peers.find(p.peer);
+        PeerState* state = it == m_peers.end() ? nullptr : &it->second;
         if (p.disconnect) {
+            if (state != nullptr) state->pacer.clear();  // ENet would refuse them anyway
             transport.disconnect(p.peer);
-        } else {
-            transport.send(p.peer, p.channel, p.bytes);
+            continue;
         }
+        if (p.channel == Channel::Frames && state != nullptr) {
+            PacedPacket paced{std::move(p.bytes), p.frame_key, now};
+            // push() takes the packet only when it keeps (or drops) it; unpaced, it is ours.
+            if (!state->pacer.push(std::move(paced), now)) continue;
+            sendNow(transport, p.peer, p.channel, paced.bytes, state);
+            continue;
+        }
+        sendNow(transport, p.peer, p.channel, p.bytes, state);
     }
-    transport.flush();
+    uint64_t due_us = std::numeric_limits<uint64_t>::max();
+    std::vector<PacedPacket> ready;
+    for (auto& [peer, state] : m_peers) {
+        ready.clear();
+        state.pacer.release(now, ready);
+        for (PacedPacket& r : ready) sendNow(transport, peer, Channel::Frames, r.bytes, &state);
+        sent = sent || !ready.empty();
+        due_us = std::min(due_us, state.pacer.nextDueUs(now));
+    }
+    if (sent) transport.flush();
+    return due_us;
+}
+
+void NetThread::sendNow(Transport& transport, PeerId peer, Channel channel,
+                        std::span<const uint8_t> bytes, PeerState* state) {
+    if (!transport.send(peer, channel, bytes) || channel != Channel::Frames) return;
+    if (state != nullptr) {
+        state->frame_bytes_sent += bytes.size();
+        ++state->frame_packets_sent;
+    } else {
+        m_retired.frame_bytes_sent += bytes.size();  // a peer without an entry still counts
+        ++m_retired.frame_packets_sent;
+    }
+}
+
+void NetThread::serviceUntilDue(Transport& transport, const Transport::EventSink& sink,
+                                uint64_t due_us) {
+    if (due_us >= uint64_t(kServiceTimeoutMs) * 1000) {
+        transport.service(kServiceTimeoutMs, sink);
+        return;
+    }
+    // A paced slice is due before ENet's 1 ms wait would end: poll, then sleep just that
+    // long rather than holding the slice for the rest of the millisecond.
+    transport.service(0, sink);
+    std::this_thread::sleep_for(std::chrono::microseconds(std::max(due_us, kMinPacerSleepUs)));
 }
 
 void NetThread::deliver(TransportEvent&& e) {
@@ -139,6 +192,18 @@ void NetThread::deliver(TransportEvent&& e) {
     out.bytes = std::move(e.bytes);
     out.reason = e.reason;
     if (out.kind == NetEvent::Kind::Receive) out.receive_us = m_clock();
+    if (out.kind == NetEvent::Kind::Connect) {
+        std::lock_guard lock(m_peers_mutex);
+        m_peers.try_emplace(out.peer, PeerState{Pacer(m_pacing_queue_bytes)});
+    } else if (out.kind == NetEvent::Kind::Disconnect) {
+        std::lock_guard lock(m_peers_mutex);
+        if (auto it = m_peers.find(out.peer); it != m_peers.end()) {
+            m_retired.frame_bytes_sent += it->second.frame_bytes_sent;
+            m_retired.frame_packets_sent += it->second.frame_packets_sent;
+            m_retired.pacer.addCounters(it->second.pacer.counters());
+            m_peers.erase(it);
+        }
+    }
     bool essential = out.kind != NetEvent::Kind::Receive || out.channel == Channel::Control;
     count(m_incoming.push(std::move(out), essential), false);
 }
@@ -170,9 +235,11 @@ void NetThread::count(PushResult r, bool outgoing) {
     }
 }
 
-PushResult NetThread::send(PeerId peer, Channel channel, std::vector<uint8_t> bytes) {
+PushResult NetThread::send(PeerId peer, Channel channel, std::vector<uint8_t> bytes,
+                           uint64_t frame_key) {
     bool essential = channel == Channel::Control;
-    PushResult r = m_outgoing.push({peer, channel, std::move(bytes), false}, essential);
+    if (channel != Channel::Frames) frame_key = 0;
+    PushResult r = m_outgoing.push({peer, channel, std::move(bytes), false, frame_key}, essential);
     count(r, true);
     return r;
 }
@@ -186,8 +253,46 @@ bool NetThread::poll(NetEvent& out) {
 }
 
 NetStats NetThread::stats() const {
+    std::lock_guard peers_lock(m_peers_mutex);
     std::lock_guard lock(m_stats_mutex);
-    return m_stats;
+    NetStats s = m_stats;
+    s.frame_bytes_sent = m_retired.frame_bytes_sent;
+    s.frame_packets_sent = m_retired.frame_packets_sent;
+    s.pacer_superseded = m_retired.pacer.counters().superseded;
+    s.pacer_overflow = m_retired.pacer.counters().overflow;
+    for (const auto& [peer, state] : m_peers) {
+        s.frame_bytes_sent += state.frame_bytes_sent;
+        s.frame_packets_sent += state.frame_packets_sent;
+        s.pacer_superseded += state.pacer.counters().superseded;
+        s.pacer_overflow += state.pacer.counters().overflow;
+    }
+    return s;
+}
+
+void NetThread::setPacing(PeerId peer, uint64_t bytes_per_second) {
+    uint64_t now = m_clock();
+    std::lock_guard lock(m_peers_mutex);
+    if (auto it = m_peers.find(peer); it != m_peers.end())
+        it->second.pacer.setRate(bytes_per_second, now);
+}
+
+PeerSendStats NetThread::peerStats(PeerId peer) const {
+    uint64_t now = m_clock();
+    std::lock_guard lock(m_peers_mutex);
+    auto it = m_peers.find(peer);
+    if (it == m_peers.end()) return {};
+    const PeerState& st = it->second;
+    PeerSendStats out;
+    out.known = true;
+    out.pacing_bytes_per_second = st.pacer.rate();
+    out.frame_bytes_sent = st.frame_bytes_sent;
+    out.frame_packets_sent = st.frame_packets_sent;
+    out.pacer_superseded = st.pacer.counters().superseded;
+    out.pacer_overflow = st.pacer.counters().overflow;
+    out.pacing_queue_bytes = st.pacer.queuedBytes();
+    out.pacing_queue_packets = st.pacer.queuedPackets();
+    out.oldest_wait_us = st.pacer.oldestWaitUs(now);
+    return out;
 }
 
 void NetThread::stop() {

@@ -1,13 +1,18 @@
 // NetThread: the one thread that owns a Transport (and so the only caller of ENet), and
 // the two bounded queues through which every other thread talks to it (DESIGN §3).
 //
-// Threads: construct, send(), poll(), disconnect(), stats() and the destructor may be
-// called from any thread (the queues lock); the Transport lives and dies on the net thread.
+// Threads: construct, send(), poll(), disconnect(), stats(), setPacing(), peerStats() and
+// the destructor may be called from any thread (the queues and the peer table lock); the
+// Transport lives and dies on the net thread.
 // Lifetime: start() creates the Transport on the new thread and waits for it; stop() or the
 // destructor says Bye to every peer (flushing briefly) and joins; abandon() instead
 // destroys the ENet host without a word, as a crash would (the remote sees a timeout).
 // Time: the net code never reads the wall clock; receive times come from the clock passed
-// in (µs, monotonic), so tests inject a fake one. ENet keeps its own time internally.
+// in (µs, monotonic), so tests inject a fake one; it must be callable from any thread
+// (peerStats() reads it to age the pacing queue). ENet keeps its own time internally.
+// Pacing: frame-channel packets of a peer with a pacing rate wait in that peer's Pacer
+// (net/Pacer.h: token bucket on the injected clock, latest frame wins, bounded bytes) on
+// the net thread; other channels and unpaced peers are sent as soon as they are drained.
 // Queues: bounded. When full, a frame-channel packet replaces the oldest queued frame
 // packet of the same peer (latest frame wins) and counts a drop; other unreliable packets
 // are dropped new-first and counted; control packets and connection events may use a
@@ -22,8 +27,10 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
+#include "net/Pacer.h"
 #include "net/Transport.h"
 
 namespace lantern::net {
@@ -46,6 +53,9 @@ struct OutgoingPacket {
     Channel channel = Channel::Control;
     std::vector<uint8_t> bytes;
     bool disconnect = false;  // a request to say Bye to `peer`, no bytes
+    // Frames channel: the caller's (view, frame id) key, growing per frame; 0 = not keyed.
+    // The pacer drops waiting slices of an older key when a newer one arrives.
+    uint64_t frame_key = 0;
 };
 
 enum class PushResult : uint8_t {
@@ -86,12 +96,31 @@ struct NetStats {
     uint64_t oversize_received = 0;  // from the Transport
     uint64_t send_refused = 0;       // from the Transport
     uint64_t service_loops = 0;      // to check the >= 1 kHz service rate
+    uint64_t frame_bytes_sent = 0;   // frame-channel bytes handed to ENet, all peers
+    uint64_t frame_packets_sent = 0;
+    uint64_t pacer_superseded = 0;  // all peers, see PeerSendStats
+    uint64_t pacer_overflow = 0;
+};
+
+// One peer's frame sending, for the adaptive controller (net/AdaptiveQuality.h). Counters
+// are cumulative since the peer connected; queue fields are "now".
+struct PeerSendStats {
+    bool known = false;                    // false: no such connected peer (all else 0)
+    uint64_t pacing_bytes_per_second = 0;  // 0 = unpaced
+    uint64_t frame_bytes_sent = 0;         // frame-channel payload bytes handed to ENet
+    uint64_t frame_packets_sent = 0;
+    uint64_t pacer_superseded = 0;  // waiting slices dropped for a newer frame
+    uint64_t pacer_overflow = 0;    // slices dropped: pacing queue full (bytes)
+    uint64_t pacing_queue_bytes = 0;
+    uint64_t pacing_queue_packets = 0;
+    uint64_t oldest_wait_us = 0;  // age of the oldest waiting slice, 0 when none
 };
 
 struct NetQueueLimits {
     size_t outgoing = 256;
     size_t incoming = 256;
     size_t control_reserve = 256;
+    size_t pacing_queue_bytes = kDefaultPacingQueueBytes;  // per peer
 };
 
 class NetThread {
@@ -106,7 +135,9 @@ public:
     // The bound port (after start), for servers started on port 0.
     uint16_t port() const { return m_port.load(); }
 
-    PushResult send(PeerId peer, Channel channel, std::vector<uint8_t> bytes);
+    // `frame_key`: see OutgoingPacket (frames channel only; ignored elsewhere).
+    PushResult send(PeerId peer, Channel channel, std::vector<uint8_t> bytes,
+                    uint64_t frame_key = 0);
     void disconnect(PeerId peer);  // Bye; the Disconnect event follows
     bool poll(NetEvent& out);
     std::deque<NetEvent> drainEvents() { return m_incoming.drainAll(); }
@@ -114,13 +145,28 @@ public:
     // packets: lets tests fill the outgoing queue deterministically.
     void pauseSending(bool paused) { m_send_paused.store(paused); }
     NetStats stats() const;
+    // Paces `peer`'s frame channel at `bytes_per_second` (payload + kPacketOverheadBytes
+    // per packet); 0 = unpaced, the default. Ignored for a peer not (or no longer)
+    // connected: the table entry is made on Connect and removed on Disconnect.
+    void setPacing(PeerId peer, uint64_t bytes_per_second);
+    PeerSendStats peerStats(PeerId peer) const;
 
     void stop();     // Bye to all, flush up to ~100 ms, join
     void abandon();  // destroy the host without Bye (crash), join
 
 private:
     void run(std::shared_ptr<std::promise<std::string>> started);
-    void sendQueued(Transport& transport);
+    struct PeerState {
+        Pacer pacer;
+        uint64_t frame_bytes_sent = 0;
+        uint64_t frame_packets_sent = 0;
+    };
+    // Sends or paces what other threads queued, then what the pacers release; returns µs
+    // until the next paced packet is due (UINT64_MAX: none waiting).
+    uint64_t sendQueued(Transport& transport);
+    void sendNow(Transport& transport, PeerId peer, Channel channel, std::span<const uint8_t> bytes,
+                 PeerState* state);
+    void serviceUntilDue(Transport& transport, const Transport::EventSink& sink, uint64_t due_us);
     void deliver(TransportEvent&& e);
     void finish(Transport& transport);
     void count(PushResult r, bool outgoing);
@@ -136,6 +182,12 @@ private:
     std::atomic<uint16_t> m_port{0};
     mutable std::mutex m_stats_mutex;
     NetStats m_stats;
+    // Lock order: m_peers_mutex before m_stats_mutex. Entries live from Connect to
+    // Disconnect; only the net thread adds or removes them.
+    mutable std::mutex m_peers_mutex;
+    std::unordered_map<PeerId, PeerState> m_peers;
+    PeerState m_retired;  // counters of disconnected peers, so NetStats totals keep them
+    size_t m_pacing_queue_bytes;
 };
 
 }  // namespace lantern::net

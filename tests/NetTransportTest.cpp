@@ -194,3 +194,110 @@ TEST_CASE("net transport: a client that dies without a word times out") {
         CHECK(took < 3000ms);
     }
 }
+
+namespace {
+
+size_t frameBytes(const std::vector<NetEvent>& s) {
+    size_t n = 0;
+    for (const NetEvent& e : s)
+        if (e.kind == NetEvent::Kind::Receive && e.channel == Channel::Frames) n += e.bytes.size();
+    return n;
+}
+
+// Everything received so far, without waiting for anything in particular.
+void drain(NetThread& net, std::vector<NetEvent>& seen) {
+    NetEvent e;
+    while (net.poll(e)) seen.push_back(std::move(e));
+}
+
+}  // namespace
+
+TEST_CASE("net transport: a paced peer gets at most rate x time + burst on the fake clock") {
+    Pair p;
+    g_fake_us.store(10'000'000);
+    const uint64_t rate = 100'000;  // B/s; the burst is the 2-datagram floor, 2400 B
+    p.server.setPacing(p.client_at_server, rate);
+    CHECK(p.server.peerStats(p.client_at_server).pacing_bytes_per_second == rate);
+    constexpr uint32_t kSlices = 40;
+    for (uint32_t i = 1; i <= kSlices; ++i)
+        p.server.send(p.client_at_server, Channel::Frames, counted(i, 1100), 7);
+    const size_t cost = 1100 + kPacketOverheadBytes;
+    uint64_t elapsed = 0;
+    uint32_t expected = 0;
+    while (expected < kSlices) {
+        // Tokens earned so far (5 ms steps never fill the bucket past its burst).
+        expected =
+            std::min<uint32_t>(kSlices, uint32_t((2400 + rate * elapsed / 1'000'000) / cost));
+        REQUIRE(waitFor(*p.client, p.client_seen, [&](const std::vector<NetEvent>& s) {
+            return countReceives(s, Channel::Frames) >= expected;
+        }));
+        CHECK(countReceives(p.client_seen, Channel::Frames) == expected);
+        CHECK(frameBytes(p.client_seen) <= rate * elapsed / 1'000'000 + 2400);
+        elapsed += 5000;
+        g_fake_us.store(10'000'000 + elapsed);
+    }
+    std::this_thread::sleep_for(20ms);  // the clock stands still: nothing more may come
+    drain(*p.client, p.client_seen);
+    CHECK(countReceives(p.client_seen, Channel::Frames) == kSlices);
+    for (uint32_t i = 0; i < kSlices; ++i) CHECK(countOf(p.client_seen[i].bytes) == i + 1);
+    PeerSendStats st = p.server.peerStats(p.client_at_server);
+    CHECK(st.frame_packets_sent == kSlices);
+    CHECK(st.frame_bytes_sent == kSlices * 1100);
+    CHECK(st.pacing_queue_bytes == 0);
+    CHECK(p.server.stats().frame_packets_sent == kSlices);
+}
+
+TEST_CASE("net transport: a newer frame supersedes waiting slices; unpaced peers unaffected") {
+    Pair p;
+    // A second, unpaced client of the same server.
+    NetThread other({TransportRole::Client, "127.0.0.1", p.server.port()}, fakeClock());
+    std::string error;
+    REQUIRE_MESSAGE(other.start(error), error);
+    std::vector<NetEvent> other_seen;
+    REQUIRE(waitFor(other, other_seen, hasKind(NetEvent::Kind::Connect)));
+    REQUIRE(waitFor(p.server, p.server_seen, hasKind(NetEvent::Kind::Connect)));
+    PeerId other_at_server = findKind(p.server_seen, NetEvent::Kind::Connect)->peer;
+    REQUIRE(other_at_server != p.client_at_server);
+    other_seen.clear();
+
+    g_fake_us.store(20'000'000);
+    p.server.setPacing(p.client_at_server, 50'000);
+    for (uint32_t i = 1; i <= 10; ++i) {  // frame 1: 10 slices, the burst lets 2 out
+        p.server.send(p.client_at_server, Channel::Frames, counted(100 + i, 1100), 1);
+        p.server.send(other_at_server, Channel::Frames, counted(100 + i, 1100), 1);
+    }
+    REQUIRE(waitFor(*p.client, p.client_seen, [](const std::vector<NetEvent>& s) {
+        return countReceives(s, Channel::Frames) == 2;
+    }));
+    // The unpaced peer got all ten while the fake clock stood still.
+    REQUIRE(waitFor(other, other_seen, [](const std::vector<NetEvent>& s) {
+        return countReceives(s, Channel::Frames) == 10;
+    }));
+    PeerSendStats st = p.server.peerStats(p.client_at_server);
+    CHECK(st.pacing_queue_packets == 8);
+    CHECK(st.pacing_queue_bytes == 8 * 1100);
+    g_fake_us.store(20'003'000);
+    CHECK(p.server.peerStats(p.client_at_server).oldest_wait_us == 3000);
+    CHECK(p.server.peerStats(other_at_server).pacing_queue_packets == 0);
+
+    for (uint32_t i = 1; i <= 4; ++i)  // frame 2 makes frame 1's 8 waiting slices stale
+        p.server.send(p.client_at_server, Channel::Frames, counted(200 + i, 1100), 2);
+    for (int step = 0; step < 4; ++step) {  // 4 x 50 ms at 50 kB/s: room for all four
+        g_fake_us.store(20'003'000 + 50'000 * uint64_t(step + 1));
+        std::this_thread::sleep_for(5ms);
+    }
+    REQUIRE(waitFor(*p.client, p.client_seen, [](const std::vector<NetEvent>& s) {
+        return countReceives(s, Channel::Frames) == 6;
+    }));
+    std::vector<uint32_t> got;
+    for (const NetEvent& e : p.client_seen) got.push_back(countOf(e.bytes));
+    CHECK(got == std::vector<uint32_t>{101, 102, 201, 202, 203, 204});
+    st = p.server.peerStats(p.client_at_server);
+    CHECK(st.pacer_superseded == 8);
+    CHECK(st.frame_packets_sent == 6);
+    CHECK(st.pacing_queue_bytes == 0);
+    CHECK(p.server.peerStats(other_at_server).pacer_superseded == 0);
+    CHECK(p.server.peerStats(other_at_server).frame_packets_sent == 10);
+    CHECK(p.server.stats().pacer_superseded == 8);
+    CHECK_FALSE(p.server.peerStats(9999).known);
+}
