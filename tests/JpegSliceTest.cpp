@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "net/Messages.h"
 #include "stream/JpegSliceDecoder.h"
 #include "stream/JpegSlicer.h"
 
@@ -34,7 +35,8 @@ TestFrame blankFrame(uint32_t width, uint32_t height, size_t pad = 0) {
 // Gradients (the bulk of a rendered view) plus detail: rings, a fine checker patch
 // and mild noise, so slices of very different cost appear in one frame. `phase`
 // moves everything, giving a different "next frame".
-TestFrame syntheticFrame(uint32_t width, uint32_t height, uint32_t phase = 0, size_t pad = 0) {
+TestFrame syntheticFrame(uint32_t width, uint32_t height, uint32_t phase = 0, size_t pad = 0,
+                         int grain = 3) {
     TestFrame frame = blankFrame(width, height, pad);
     uint32_t noise = 12345u + phase;
     for (uint32_t y = 0; y < height; ++y) {
@@ -49,7 +51,7 @@ TestFrame syntheticFrame(uint32_t width, uint32_t height, uint32_t phase = 0, si
             if (x > width * 0.6 && x < width * 0.8 && y > height * 0.2 && y < height * 0.4)
                 r = ((x / 8 + y / 8) % 2) ? 200.0 : 60.0;
             noise = noise * 1664525u + 1013904223u;
-            const double n = double((noise >> 24) % 3) - 1.0;  // dither-like grain
+            const double n = double((noise >> 24) % uint32_t(grain)) - double(grain / 2);
             p[0] = uint8_t(std::clamp(r + n, 0.0, 255.0));
             p[1] = uint8_t(std::clamp(g + n, 0.0, 255.0));
             p[2] = uint8_t(std::clamp(b + n, 0.0, 255.0));
@@ -91,9 +93,43 @@ void decodeAll(JpegSliceDecoder& decoder, const SlicedFrame& sliced, int quality
         if (int(i) == skip) continue;
         const JpegSlice& slice = sliced.slices[i];
         const lantern::Result<void> decoded =
-            decoder.decodeSlice(quality, slice.y, slice.bytes, out.buffer());
+            decoder.decodeSlice(quality, slice.x, slice.y, slice.bytes, out.buffer());
         REQUIRE_MESSAGE(decoded.ok(), (decoded.ok() ? "" : decoded.error()));
     }
+}
+
+// The geometry contract: raster order; full-width bands of whole MCU rows, or column
+// tiles of one MCU row on the kTileGrid grid; every pixel covered exactly once.
+void checkGeometry(const SlicedFrame& sliced, uint32_t width, uint32_t height,
+                   const SliceConfig& config) {
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    std::vector<uint8_t> covered(size_t{width} * height, 0);
+    uint32_t next_x = 0;
+    uint32_t next_y = 0;
+    for (const JpegSlice& slice : sliced.slices) {
+        REQUIRE(slice.width > 0);
+        REQUIRE(slice.height > 0);
+        CHECK(slice.over_budget == (slice.bytes.size() > config.byte_budget));
+        if (slice.over_budget) CHECK(slice.width <= kTileGrid);
+        if (slice.over_budget) CHECK(slice.height <= mcu);
+        CHECK(slice.x == next_x);
+        CHECK(slice.y == next_y);
+        CHECK(slice.x % kTileGrid == 0);
+        CHECK(slice.y % mcu == 0);
+        const bool last_in_row = slice.x + slice.width == width;
+        if (!last_in_row) CHECK(slice.width % kTileGrid == 0);
+        if (slice.width < width) CHECK(slice.height <= mcu);  // tiles are one MCU row
+        if (slice.y + slice.height < height) CHECK(slice.height % mcu == 0);
+        REQUIRE(slice.x + slice.width <= width);
+        REQUIRE(slice.y + slice.height <= height);
+        for (uint32_t y = slice.y; y < slice.y + slice.height; ++y)
+            for (uint32_t x = slice.x; x < slice.x + slice.width; ++x)
+                ++covered[size_t{y} * width + x];
+        next_x = last_in_row ? 0 : slice.x + slice.width;
+        if (last_in_row) next_y = slice.y + slice.height;
+    }
+    CHECK(next_y == height);
+    CHECK(std::all_of(covered.begin(), covered.end(), [](uint8_t n) { return n == 1; }));
 }
 
 // Checks the slice geometry contract and returns the total PSNR after decoding.
@@ -102,16 +138,7 @@ double roundTrip(const TestFrame& source, const SliceConfig& config, bool requir
     lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), config);
     REQUIRE(sliced.ok());
     if (require_budget) CHECK(sliced->withinBudget());
-    uint32_t next_y = 0;
-    for (size_t i = 0; i < sliced->slices.size(); ++i) {
-        const JpegSlice& slice = sliced->slices[i];
-        CHECK(slice.over_budget == (slice.bytes.size() > config.byte_budget));
-        if (slice.over_budget) CHECK(slice.height <= mcuHeight(config.subsampling));
-        CHECK(slice.y == next_y);
-        if (i + 1 < sliced->slices.size()) CHECK(slice.height % mcuHeight(config.subsampling) == 0);
-        next_y += slice.height;
-    }
-    CHECK(next_y == source.height);
+    checkGeometry(*sliced, source.width, source.height, config);
     JpegSliceDecoder decoder;
     REQUIRE(decoder.setTables(config.quality, sliced->tables->bytes).ok());
     TestFrame out = blankFrame(source.width, source.height);
@@ -136,7 +163,7 @@ TEST_CASE("JpegSlice: 640x360 q75 slices fit the budget, decode alone and match"
         JpegSliceDecoder decoder;
         REQUIRE(decoder.setTables(75, sliced->tables->bytes).ok());
         TestFrame out = blankFrame(640, 360);
-        REQUIRE(decoder.decodeSlice(75, slice.y, slice.bytes, out.buffer()).ok());
+        REQUIRE(decoder.decodeSlice(75, slice.x, slice.y, slice.bytes, out.buffer()).ok());
         CHECK(psnr(source, out, slice.y, slice.y + slice.height) >= 30.0);
         if (slice.y > 0) CHECK(bandEqual(out, blankFrame(640, 360), 0, slice.y));
     }
@@ -251,39 +278,42 @@ TEST_CASE("JpegSlice: truncated, garbage and mis-sized slices are rejected") {
     const JpegSlice& slice = sliced->slices[1];
 
     const std::span<const uint8_t> truncated = slice.bytes.first(slice.bytes.size() / 2);
-    const lantern::Result<void> cut = decoder.decodeSlice(75, slice.y, truncated, shown.buffer());
+    const lantern::Result<void> cut =
+        decoder.decodeSlice(75, 0, slice.y, truncated, shown.buffer());
     REQUIRE_FALSE(cut.ok());
     MESSAGE("truncated: " << cut.error());
 
     std::vector<uint8_t> garbage(700);
     uint32_t state = 99;
     for (uint8_t& byte : garbage) byte = uint8_t((state = state * 1103515245u + 12345u) >> 16);
-    CHECK_FALSE(decoder.decodeSlice(75, slice.y, garbage, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(75, 0, slice.y, garbage, shown.buffer()).ok());
     garbage[0] = 0xFF;  // a plausible start, then noise
     garbage[1] = 0xD8;
-    CHECK_FALSE(decoder.decodeSlice(75, slice.y, garbage, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(75, 0, slice.y, garbage, shown.buffer()).ok());
 
-    // A band running past the bottom of the frame, and a slice of another width.
-    CHECK_FALSE(decoder.decodeSlice(75, 352, slice.bytes, shown.buffer()).ok());
+    // A band running past the bottom of the frame, a narrower slice running past its
+    // right edge, and one that starts outside it.
+    CHECK_FALSE(decoder.decodeSlice(75, 0, 352, slice.bytes, shown.buffer()).ok());
     JpegSlicer other;
     lantern::Result<SlicedFrame> narrow = other.encode(syntheticFrame(320, 64).view(), {});
     REQUIRE(narrow.ok());
-    CHECK_FALSE(decoder.decodeSlice(75, 0, narrow->slices[0].bytes, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(75, 336, 0, narrow->slices[0].bytes, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(75, 640, 0, narrow->slices[0].bytes, shown.buffer()).ok());
 
     // A whole JPEG of the right width: decodable, but its own tables would replace the
     // shared ones for every later slice.
     const TestFrame strip = syntheticFrame(640, 16);
     lantern::Result<std::span<const uint8_t>> with_tables = other.encodeWhole(strip.view(), {50});
     REQUIRE(with_tables.ok());
-    const lantern::Result<void> own = decoder.decodeSlice(75, 0, *with_tables, shown.buffer());
+    const lantern::Result<void> own = decoder.decodeSlice(75, 0, 0, *with_tables, shown.buffer());
     REQUIRE_FALSE(own.ok());
     CHECK(own.error().find("tables") != std::string::npos);
 
-    CHECK(decoder.stats().rejected == 6);
+    CHECK(decoder.stats().rejected == 7);
     CHECK(decoder.stats().decoded == sliced->slices.size());
     CHECK(shown.pixels == before.pixels);
     // Still usable after rejections.
-    CHECK(decoder.decodeSlice(75, slice.y, slice.bytes, shown.buffer()).ok());
+    CHECK(decoder.decodeSlice(75, 0, slice.y, slice.bytes, shown.buffer()).ok());
     CHECK(shown.pixels == before.pixels);
 }
 
@@ -306,7 +336,7 @@ TEST_CASE("JpegSlice: a quality change uses that quality's tables blob") {
     CHECK(low->tables == q50);
     TestFrame shown = blankFrame(640, 360);
     const JpegSlice& first = low->slices[0];
-    CHECK_FALSE(decoder.decodeSlice(50, first.y, first.bytes, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(50, first.x, first.y, first.bytes, shown.buffer()).ok());
     REQUIRE(decoder.setTables(50, q50->bytes).ok());
     decodeAll(decoder, *low, 50, shown);
     CHECK(psnr(source, shown) >= 28.0);
@@ -319,25 +349,89 @@ TEST_CASE("JpegSlice: a quality change uses that quality's tables blob") {
     CHECK_FALSE(decoder.setTables(60, std::vector<uint8_t>{1, 2, 3}).ok());
 }
 
+TEST_CASE("JpegSlice: every quality's tables blob stands alone, whatever was built first") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    REQUIRE(slicer.tables(75) != nullptr);
+    const JpegTables* later = slicer.tables(60);  // built second: DHT already "sent"
+    REQUIRE(later != nullptr);
+    JpegSlicer fresh;
+    REQUIRE(fresh.tables(60) != nullptr);
+    CHECK(later->bytes == fresh.tables(60)->bytes);
+    // A peer that only ever got quality 60 (it joined after a quality step).
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(60, later->bytes).ok());
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {60});
+    REQUIRE(sliced.ok());
+    TestFrame out = blankFrame(640, 360);
+    decodeAll(decoder, *sliced, 60, out);
+    CHECK(psnr(source, out) >= 29.0);
+}
+
 TEST_CASE("JpegSlice: 1280x720 with padded rows and 4:4:4 also work") {
     const TestFrame source = syntheticFrame(1280, 720, 3, 64);
-    // A 1280-px MCU row of this content needs more than 1100 bytes at q75: those rows
-    // come back flagged, and the caller steps quality down until the frame fits.
-    CHECK(roundTrip(source, {}, false) >= 30.0);
+    // A 1280-px MCU row of this content needs more than one datagram at q75: those rows
+    // are cut into column tiles, and every slice fits.
+    CHECK(roundTrip(source, {}) >= 30.0);
     JpegSlicer slicer;
-    int fitting = 0;
-    for (int quality = kDefaultQuality; quality >= kMinQuality && fitting == 0; quality -= 5) {
-        lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {quality});
-        REQUIRE(sliced.ok());
-        if (sliced->withinBudget()) fitting = quality;
-    }
-    MESSAGE("1280x720 fits 1100-byte slices from quality " << fitting);
-    REQUIRE(fitting >= kMinQuality);
-    CHECK(roundTrip(source, {fitting}) >= 30.0);
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
+    REQUIRE(sliced.ok());
+    CHECK(sliced->tiled_rows > 0);
+    MESSAGE("1280x720 q75: " << sliced->slices.size() << " slices, " << sliced->tiled_rows
+                             << " of 45 rows tiled, " << sliced->total_bytes << " bytes");
     SliceConfig full;
     full.subsampling = Subsampling::k444;
     full.quality = 50;
-    CHECK(roundTrip(source, full, false) >= 30.0);
+    CHECK(roundTrip(source, full) >= 30.0);
+}
+
+TEST_CASE("JpegSlice: 1280x720 q90 detail is cut into column tiles that fit and cover once") {
+    static_assert(kDefaultSliceBudget <= lantern::net::kMaxSliceJpegBytes);
+    const TestFrame source = syntheticFrame(1280, 720, 0, 0, 17);  // strong grain
+    SliceConfig config;
+    config.quality = 90;
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), config);
+    REQUIRE(sliced.ok());
+    CHECK(sliced->withinBudget());
+    CHECK(sliced->tiled_rows == 45);  // every row: grain everywhere
+    checkGeometry(*sliced, 1280, 720, config);
+    size_t tiles = 0;
+    size_t largest = 0;
+    for (const JpegSlice& slice : sliced->slices) {
+        CHECK(slice.bytes.size() <= kDefaultSliceBudget);
+        tiles += slice.width < 1280 ? 1 : 0;
+        largest = std::max(largest, slice.bytes.size());
+    }
+    CHECK(tiles > 45);
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(90, sliced->tables->bytes).ok());
+    TestFrame out = blankFrame(1280, 720);
+    decodeAll(decoder, *sliced, 90, out);
+    const double quality_db = psnr(source, out);
+    CHECK(quality_db >= 33.0);
+    const lantern::Result<std::span<const uint8_t>> whole =
+        slicer.encodeWhole(source.view(), config);
+    REQUIRE(whole.ok());
+    const double ratio = double(sliced->total_bytes) / double(whole->size());
+    MESSAGE("1280x720 q90 grain: " << sliced->slices.size() << " slices (" << tiles
+                                   << " tiles, largest " << largest << " bytes), "
+                                   << sliced->total_bytes << " bytes vs " << whole->size()
+                                   << " whole: ratio " << ratio << ", PSNR " << quality_db
+                                   << " dB, " << sliced->trial_encodes << " encodes");
+    CHECK(ratio <= 1.25);
+
+    // The next frame predicts tile widths from this one: few re-cuts, same store.
+    const uint8_t* store = sliced->slices[0].bytes.data();
+    const TestFrame next = syntheticFrame(1280, 720, 1, 0, 17);
+    lantern::Result<SlicedFrame> again = slicer.encode(next.view(), config);
+    REQUIRE(again.ok());
+    CHECK(again->withinBudget());
+    checkGeometry(*again, 1280, 720, config);
+    CHECK(again->trial_encodes <= again->slices.size() + again->slices.size() / 4);
+    CHECK(again->slices[0].bytes.data() == store);
+    decodeAll(decoder, *again, 90, out);
+    CHECK(psnr(next, out) >= 33.0);
 }
 
 TEST_CASE("JpegSlice: one MCU row over budget is reported, bad input refused") {
@@ -345,15 +439,15 @@ TEST_CASE("JpegSlice: one MCU row over budget is reported, bad input refused") {
     JpegSlicer slicer;
     SliceConfig tight;
     tight.quality = 90;
-    tight.byte_budget = 300;
+    tight.byte_budget = 100;  // less than some single 16x16 tiles of the checker need
     lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), tight);
     REQUIRE(sliced.ok());
     CHECK_FALSE(sliced->withinBudget());
-    for (const JpegSlice& slice : sliced->slices) {
-        // One MCU row, or the shorter last band.
-        if (slice.over_budget) CHECK((slice.height == 16 || slice.y + slice.height == 360));
-        CHECK(slice.over_budget == (slice.bytes.size() > tight.byte_budget));
-    }
+    checkGeometry(*sliced, 640, 360, tight);  // over budget only as one 16x16 tile
+    uint32_t over = 0;
+    for (const JpegSlice& slice : sliced->slices) over += slice.over_budget ? 1 : 0;
+    CHECK(over == sliced->over_budget_slices);
+    CHECK(over < sliced->slices.size() / 2);
     CHECK_FALSE(slicer.encode(source.view(), {30}).ok());
     RgbaFrameView bad = source.view();
     bad.row_pitch = 100;
@@ -380,7 +474,7 @@ TEST_CASE("JpegSlice: flipped bytes never crash the decoder and are always accou
         }
         // Either outcome is fine (a flip in entropy data may decode to other pixels);
         // what matters is no abort and every slice counted once.
-        (void)decoder.decodeSlice(75, slice.y, bytes, shown.buffer());
+        (void)decoder.decodeSlice(75, slice.x, slice.y, bytes, shown.buffer());
     }
     const SliceDecodeStats& stats = decoder.stats();
     CHECK(stats.decoded + stats.rejected == uint64_t(kTries));

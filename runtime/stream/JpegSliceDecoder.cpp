@@ -38,7 +38,7 @@ struct JpegSliceDecoder::Impl {
     // safe about what a failed parse left behind).
     int loaded_quality = 0;
     std::array<std::vector<uint8_t>, kMaxQuality + 1> tables;
-    std::vector<uint8_t> scratch;  // one decoded band, RGBA8, width*4 a row
+    std::vector<uint8_t> scratch;  // one decoded slice, RGBA8, its width*4 a row
     std::vector<JSAMPROW> rows;
     SliceDecodeStats stats;
     // Why the last decode failed when libjpeg itself was happy (geometry checks).
@@ -46,8 +46,8 @@ struct JpegSliceDecoder::Impl {
 
     bool create();
     bool loadTables(std::span<const uint8_t> bytes);
-    bool decodeBand(std::span<const uint8_t> slice, uint32_t y, const RgbaFrameBuffer& frame,
-                    uint32_t& height);
+    bool decodeBand(std::span<const uint8_t> slice, uint32_t x, uint32_t y,
+                    const RgbaFrameBuffer& frame, uint32_t& width, uint32_t& height);
     Result<void> reject(const std::string& why) {
         ++stats.rejected;
         loaded_quality = 0;
@@ -82,8 +82,9 @@ bool JpegSliceDecoder::Impl::loadTables(std::span<const uint8_t> bytes) {
 }
 
 // Decodes into scratch only; the caller copies to the frame when this returns true.
-bool JpegSliceDecoder::Impl::decodeBand(std::span<const uint8_t> slice, uint32_t y,
-                                        const RgbaFrameBuffer& frame, uint32_t& height) {
+bool JpegSliceDecoder::Impl::decodeBand(std::span<const uint8_t> slice, uint32_t x, uint32_t y,
+                                        const RgbaFrameBuffer& frame, uint32_t& width,
+                                        uint32_t& height) {
     reject_reason = nullptr;
     if (setjmp(errors.jump)) {
         jpeg_abort_decompress(&dinfo);
@@ -91,16 +92,17 @@ bool JpegSliceDecoder::Impl::decodeBand(std::span<const uint8_t> slice, uint32_t
     }
     jpeg_mem_src(&dinfo, slice.data(), static_cast<unsigned long>(slice.size()));
     jpeg_read_header(&dinfo, TRUE);
-    if (dinfo.image_width != frame.width || dinfo.image_height == 0 ||
+    if (dinfo.image_width == 0 || dinfo.image_width > frame.width - x || dinfo.image_height == 0 ||
         dinfo.image_height > frame.height - y || dinfo.num_components != 3 ||
         dinfo.progressive_mode) {
-        reject_reason = "slice size does not match its band of the frame";
+        reject_reason = "slice does not fit the frame at its position";
         jpeg_abort_decompress(&dinfo);
         return false;
     }
+    width = dinfo.image_width;
     height = dinfo.image_height;
     dinfo.out_color_space = JCS_EXT_RGBA;  // straight into the frame's layout
-    const size_t pitch = size_t{frame.width} * 4;
+    const size_t pitch = size_t{width} * 4;
     if (scratch.size() < pitch * height) scratch.resize(pitch * height);
     if (rows.size() < height) rows.resize(height);
     for (uint32_t i = 0; i < height; ++i) rows[i] = scratch.data() + pitch * i;
@@ -147,13 +149,16 @@ bool JpegSliceDecoder::hasTables(int quality) const {
            !m_impl->tables[size_t(quality)].empty();
 }
 
-Result<void> JpegSliceDecoder::decodeSlice(int quality, uint32_t y, std::span<const uint8_t> slice,
+Result<void> JpegSliceDecoder::decodeSlice(int quality, uint32_t x, uint32_t y,
+                                           std::span<const uint8_t> slice,
                                            const RgbaFrameBuffer& frame) {
     Impl& impl = *m_impl;
     if (!impl.created) return impl.reject("libjpeg decompressor not created");
     if (!hasTables(quality)) return impl.reject("no tables for quality " + std::to_string(quality));
-    if (frame.pixels == nullptr || y >= frame.height || frame.row_pitch < size_t{frame.width} * 4) {
-        return impl.reject("band at row " + std::to_string(y) + " is outside the frame");
+    if (frame.pixels == nullptr || x >= frame.width || y >= frame.height ||
+        frame.row_pitch < size_t{frame.width} * 4) {
+        return impl.reject("slice at " + std::to_string(x) + "," + std::to_string(y) +
+                           " is outside the frame");
     }
     if (slice.empty() || slice.size() > kMaxSliceBytes) {
         return impl.reject("slice of " + std::to_string(slice.size()) + " bytes");
@@ -165,15 +170,18 @@ Result<void> JpegSliceDecoder::decodeSlice(int quality, uint32_t y, std::span<co
         }
         impl.loaded_quality = quality;
     }
+    uint32_t width = 0;
     uint32_t height = 0;
-    if (!impl.decodeBand(slice, y, frame, height)) {
+    if (!impl.decodeBand(slice, x, y, frame, width, height)) {
         const char* why = impl.reject_reason ? impl.reject_reason : impl.errors.message;
-        return impl.reject(std::string(why) + " (band at row " + std::to_string(y) + ")");
+        return impl.reject(std::string(why) + " (slice at " + std::to_string(x) + "," +
+                           std::to_string(y) + ")");
     }
-    const size_t pitch = size_t{frame.width} * 4;
+    const size_t pitch = size_t{width} * 4;
+    uint8_t* origin = frame.pixels + size_t{x} * 4;
     for (uint32_t i = 0; i < height; ++i) {
-        std::memcpy(frame.pixels + (size_t{y} + i) * frame.row_pitch,
-                    impl.scratch.data() + pitch * i, pitch);
+        std::memcpy(origin + (size_t{y} + i) * frame.row_pitch, impl.scratch.data() + pitch * i,
+                    pitch);
     }
     ++impl.stats.decoded;
     return {};

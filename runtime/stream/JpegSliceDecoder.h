@@ -1,6 +1,7 @@
 // JpegSliceDecoder: the thin peer's side of JpegSlicer. Holds the tables blob of each
-// quality it was given and decodes one abbreviated slice into its band of an RGBA8
-// frame buffer. A slice that never arrives simply leaves that band's previous pixels
+// quality it was given and decodes one abbreviated slice (a band or a column tile)
+// into its rectangle of an RGBA8 frame buffer. A slice that never arrives simply
+// leaves that rectangle's previous pixels
 // (DESIGN §5: "a lost slice costs that tile until the next frame").
 //
 // Bad input (DESIGN §9): a corrupt, truncated or mis-sized slice is rejected with an
@@ -11,7 +12,7 @@
 // Ownership: owns its libjpeg decompressor, the tables and the scratch band; borrows
 // the frame buffer for the duration of one decodeSlice() call.
 // Threads: one decoder belongs to the peer's decode worker; not thread-safe. After
-// warm-up (widest band seen once) decodeSlice() allocates nothing.
+// warm-up (largest slice seen once) decodeSlice() allocates nothing.
 #pragma once
 
 #include <cstdint>
@@ -40,10 +41,10 @@ public:
     Result<void> setTables(int quality, std::span<const uint8_t> tables);
     bool hasTables(int quality) const;
 
-    // Decodes a slice made at `quality` whose band starts at row y. The slice's own SOF
-    // gives the band height; its width must equal the frame's and the band must lie
-    // inside the frame. On error the frame is unchanged and rejected is counted.
-    Result<void> decodeSlice(int quality, uint32_t y, std::span<const uint8_t> slice,
+    // Decodes a slice made at `quality` whose top-left pixel is (x, y). The slice's own
+    // SOF gives its width and height; the rectangle must lie inside the frame. On error
+    // the frame is unchanged and rejected is counted.
+    Result<void> decodeSlice(int quality, uint32_t x, uint32_t y, std::span<const uint8_t> slice,
                              const RgbaFrameBuffer& frame);
 
     const SliceDecodeStats& stats() const;

@@ -82,7 +82,9 @@ void termDestination(j_compress_ptr info) {
 }
 
 struct SliceRecord {
+    uint32_t x = 0;
     uint32_t y = 0;
+    uint32_t width = 0;
     uint32_t height = 0;
     size_t offset = 0;
     size_t size = 0;
@@ -109,6 +111,30 @@ Result<void> checkInput(const RgbaFrameView& frame, const SliceConfig& config) {
     return {};
 }
 
+// How many of the next units (MCU rows of a band, or kTileGrid columns of a tile) fit
+// `target` bytes by their costs in the last frame; at least one. Where costs run out
+// (unknown, 0), `fallback` units are guessed.
+uint32_t predictCount(std::span<const double> costs, double target, uint32_t fallback) {
+    double sum = 0.0;
+    uint32_t count = 0;
+    while (count < costs.size()) {
+        const double cost = costs[count];
+        if (cost <= 0.0) break;  // unknown from here: fall back
+        if (count > 0 && sum + cost > target) return count;
+        sum += cost;
+        ++count;
+    }
+    const auto left = uint32_t(costs.size());
+    if (count == left) return count;
+    return std::clamp(std::max(count, fallback), 1u, left);
+}
+
+// The retry after a slice of `count` units came out `size` bytes, over `budget`.
+uint32_t shrinkCount(uint32_t count, size_t size, size_t budget) {
+    const auto fit = uint32_t(double(count) * double(budget) * kShrinkFill / double(size));
+    return std::clamp(fit, 1u, count - 1);
+}
+
 }  // namespace
 
 struct JpegSlicer::Impl {
@@ -127,17 +153,24 @@ struct JpegSlicer::Impl {
     // Bytes each MCU row cost in the last frame of the same geometry and settings:
     // consecutive frames look alike, so this predicts band heights that fit first time.
     std::vector<double> row_cost;
+    // Same for each kTileGrid column of every MCU row (rows x columns), learnt only in
+    // rows that had to be cut into tiles; predicts tile widths the same way.
+    std::vector<double> tile_cost;
+    uint32_t columns = 0;  // kTileGrid columns of the current geometry
     uint64_t cost_key = 0;
     uint32_t fallback_rows = 2;  // MCU rows a band when no prediction is known
 
     bool create();
     bool selectQuality(int quality);
     bool buildTables(int quality);
-    bool encodeBand(const RgbaFrameView& frame, uint32_t y, uint32_t height, bool whole);
+    bool encodeBand(const RgbaFrameView& frame, uint32_t x, uint32_t y, uint32_t width,
+                    uint32_t height, bool whole);
     void prepare(const RgbaFrameView& frame, Subsampling subsampling);
-    uint32_t predictRows(uint32_t first_row, uint32_t rows_left, size_t budget) const;
+    void resetCosts(const RgbaFrameView& frame, const SliceConfig& config);
     void learnCost(uint32_t first_row, uint32_t rows, size_t size);
     bool cutBands(const RgbaFrameView& frame, const SliceConfig& config, SlicedFrame& out);
+    bool cutTiles(const RgbaFrameView& frame, uint32_t row, uint32_t y, uint32_t height,
+                  size_t budget, SlicedFrame& out);
     Error libjpegError(const char* what) const {
         return makeError(std::string("jpeg slicer: ") + what + ": " + errors.message);
     }
@@ -184,15 +217,22 @@ bool JpegSlicer::Impl::buildTables(int quality) {
     destination.out = &tables_bytes;
     if (setjmp(errors.jump)) return false;
     jpeg_set_quality(&cinfo, quality, TRUE);
+    // jpeg_write_tables writes only tables not yet marked sent: the Huffman tables are
+    // the same for every quality, so without this only the first quality's blob would
+    // carry DHT and a peer given another quality alone could not decode.
+    jpeg_suppress_tables(&cinfo, FALSE);
     // Writes SOI, DQT, DHT, EOI and marks every table sent, so slices omit them.
     jpeg_write_tables(&cinfo);
     return true;
 }
 
-bool JpegSlicer::Impl::encodeBand(const RgbaFrameView& frame, uint32_t y, uint32_t height,
-                                  bool whole) {
+// Encodes the rectangle (x, y, width, height) of the frame as one JPEG appended to the
+// slice store (or, `whole`, to the baseline store with tables).
+bool JpegSlicer::Impl::encodeBand(const RgbaFrameView& frame, uint32_t x, uint32_t y,
+                                  uint32_t width, uint32_t height, bool whole) {
+    const uint8_t* origin = frame.pixels + size_t{x} * 4;
     for (uint32_t i = 0; i < height; ++i) {
-        row_pointers[i] = const_cast<JSAMPROW>(frame.pixels + (size_t{y} + i) * frame.row_pitch);
+        row_pointers[i] = const_cast<JSAMPROW>(origin + (size_t{y} + i) * frame.row_pitch);
     }
     ByteBuffer& out = whole ? whole_bytes : slice_bytes;
     const size_t start = out.size;
@@ -202,7 +242,7 @@ bool JpegSlicer::Impl::encodeBand(const RgbaFrameView& frame, uint32_t y, uint32
         out.size = start;
         return false;
     }
-    cinfo.image_width = frame.width;
+    cinfo.image_width = width;
     cinfo.image_height = height;
     // write_all_tables only for the whole-frame baseline; it leaves them marked sent.
     jpeg_start_compress(&cinfo, whole ? TRUE : FALSE);
@@ -227,20 +267,18 @@ void JpegSlicer::Impl::prepare(const RgbaFrameView& frame, Subsampling subsampli
     if (row_pointers.size() < frame.height) row_pointers.resize(frame.height);
 }
 
-uint32_t JpegSlicer::Impl::predictRows(uint32_t first_row, uint32_t rows_left,
-                                       size_t budget) const {
-    const double target = double(budget) * kPredictFill;
-    double sum = 0.0;
-    uint32_t count = 0;
-    while (count < rows_left) {
-        const double cost = row_cost[first_row + count];
-        if (cost <= 0.0) break;  // unknown from here: fall back
-        if (count > 0 && sum + cost > target) return count;
-        sum += cost;
-        ++count;
-    }
-    if (count == rows_left) return count;
-    return std::clamp(std::max(count, fallback_rows), 1u, rows_left);
+// Forgets the cost history when the geometry or settings change (a resize, a quality
+// step): costs of another size or quality predict nothing. Allocates only on growth.
+void JpegSlicer::Impl::resetCosts(const RgbaFrameView& frame, const SliceConfig& config) {
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    const uint64_t key = uint64_t(frame.width) << 32 | uint64_t(frame.height) << 8 |
+                         uint64_t(config.quality) << 1 | (mcu == 16 ? 1u : 0u);
+    if (key == cost_key) return;
+    const uint32_t rows = (frame.height + mcu - 1) / mcu;
+    columns = (frame.width + kTileGrid - 1) / kTileGrid;
+    row_cost.assign(rows, 0.0);
+    tile_cost.assign(size_t{rows} * columns, 0.0);
+    cost_key = key;
 }
 
 void JpegSlicer::Impl::learnCost(uint32_t first_row, uint32_t rows, size_t size) {
@@ -256,26 +294,72 @@ bool JpegSlicer::Impl::cutBands(const RgbaFrameView& frame, const SliceConfig& c
     while (y < frame.height) {
         const uint32_t first_row = y / mcu;
         const uint32_t rows_left = (frame.height - y + mcu - 1) / mcu;
-        uint32_t rows = predictRows(first_row, rows_left, budget);
+        const std::span<const double> costs(row_cost.data() + first_row, rows_left);
+        uint32_t rows = predictCount(costs, double(budget) * kPredictFill, fallback_rows);
+        uint32_t height = 0;
         for (;;) {
-            const uint32_t height = std::min(rows * mcu, frame.height - y);
+            height = std::min(rows * mcu, frame.height - y);
+            // A single row known to be over budget (last frame, or the try just made)
+            // goes straight to column tiles.
+            if (rows == 1 && columns > 1 && row_cost[first_row] > double(budget)) {
+                if (!cutTiles(frame, first_row, y, height, budget, out)) return false;
+                fallback_rows = 1;
+                break;
+            }
             const size_t start = slice_bytes.size;
-            if (!encodeBand(frame, y, height, false)) return false;
+            if (!encodeBand(frame, 0, y, frame.width, height, false)) return false;
             ++out.trial_encodes;
             const size_t size = slice_bytes.size - start;
             learnCost(first_row, rows, size);
-            if (size <= budget || rows == 1) {
-                records.push_back({y, height, start, size});
+            if (size <= budget || (rows == 1 && columns == 1)) {  // 1 column: cannot tile
+                records.push_back({0, y, frame.width, height, start, size});
                 const double per_row = double(size) / rows;
                 fallback_rows = std::max(1u, uint32_t(double(budget) * kPredictFill / per_row));
-                y += height;
                 break;
             }
             slice_bytes.size = start;  // too big: drop it and cut a smaller band
-            const auto fit = uint32_t(double(rows) * double(budget) * kShrinkFill / double(size));
-            rows = std::clamp(fit, 1u, rows - 1);
+            if (rows == 1) continue;   // its cost is now known over budget: tiles
+            rows = shrinkCount(rows, size, budget);
+        }
+        y += height;
+    }
+    return true;
+}
+
+// Cuts the MCU row at y into column tiles on the kTileGrid grid, left to right, each
+// as wide as its columns' costs allow; a tile over budget is re-cut narrower, down to
+// one column, which is kept even if still over (flagged by the caller).
+bool JpegSlicer::Impl::cutTiles(const RgbaFrameView& frame, uint32_t row, uint32_t y,
+                                uint32_t height, size_t budget, SlicedFrame& out) {
+    const std::span<double> costs(tile_cost.data() + size_t{row} * columns, columns);
+    // Columns never tiled before get an even share of what the whole row cost.
+    const double seed = row_cost[row] / double(columns);
+    for (double& cost : costs) cost = cost > 0.0 ? cost : seed;
+    double row_bytes = 0.0;
+    uint32_t column = 0;
+    while (column < columns) {
+        const std::span<const double> left = costs.subspan(column);
+        uint32_t count = predictCount(left, double(budget) * kPredictFill, 1);
+        for (;;) {
+            const uint32_t x = column * kTileGrid;
+            const uint32_t width = std::min(count * kTileGrid, frame.width - x);
+            const size_t start = slice_bytes.size;
+            if (!encodeBand(frame, x, y, width, height, false)) return false;
+            ++out.trial_encodes;
+            const size_t size = slice_bytes.size - start;
+            for (uint32_t i = 0; i < count; ++i) costs[column + i] = double(size) / count;
+            if (size <= budget || count == 1) {
+                records.push_back({x, y, width, height, start, size});
+                row_bytes += double(size);
+                column += count;
+                break;
+            }
+            slice_bytes.size = start;
+            count = shrinkCount(count, size, budget);
         }
     }
+    row_cost[row] = row_bytes;  // over budget as a band unless the content got cheaper
+    ++out.tiled_rows;
     return true;
 }
 
@@ -309,13 +393,7 @@ Result<SlicedFrame> JpegSlicer::encode(const RgbaFrameView& frame, const SliceCo
     if (out.tables == nullptr) return impl.libjpegError("building tables");
     if (!impl.selectQuality(config.quality)) return impl.libjpegError("setting quality");
     impl.prepare(frame, config.subsampling);
-    const uint32_t mcu = mcuHeight(config.subsampling);
-    const uint64_t key = uint64_t(frame.width) << 32 | uint64_t(frame.height) << 8 |
-                         uint64_t(config.quality) << 1 | (mcu == 16 ? 1u : 0u);
-    if (key != impl.cost_key) {
-        impl.row_cost.assign((frame.height + mcu - 1) / mcu, 0.0);
-        impl.cost_key = key;
-    }
+    impl.resetCosts(frame, config);
     impl.slice_bytes.size = 0;
     impl.records.clear();
     if (!impl.cutBands(frame, config, out)) return impl.libjpegError("encoding a slice");
@@ -323,8 +401,12 @@ Result<SlicedFrame> JpegSlicer::encode(const RgbaFrameView& frame, const SliceCo
     impl.slices.clear();
     for (const SliceRecord& record : impl.records) {
         const bool over = record.size > config.byte_budget;
-        impl.slices.push_back(
-            {record.y, record.height, {impl.slice_bytes.data + record.offset, record.size}, over});
+        impl.slices.push_back({record.x,
+                               record.y,
+                               record.width,
+                               record.height,
+                               {impl.slice_bytes.data + record.offset, record.size},
+                               over});
         out.total_bytes += record.size;
         out.over_budget_slices += over ? 1 : 0;
     }
@@ -342,7 +424,9 @@ Result<std::span<const uint8_t>> JpegSlicer::encodeWhole(const RgbaFrameView& fr
     if (!impl.selectQuality(config.quality)) return impl.libjpegError("setting quality");
     impl.prepare(frame, config.subsampling);
     impl.whole_bytes.size = 0;
-    if (!impl.encodeBand(frame, 0, frame.height, true)) return impl.libjpegError("encoding");
+    if (!impl.encodeBand(frame, 0, 0, frame.width, frame.height, true)) {
+        return impl.libjpegError("encoding");
+    }
     return std::span<const uint8_t>(impl.whole_bytes.data, impl.whole_bytes.size);
 }
 

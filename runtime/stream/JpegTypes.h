@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "net/Messages.h"
+
 namespace lantern::stream {
 
 // Quality range the adaptive controller may pick from (DESIGN §7, §9): below 40 the
@@ -15,9 +17,14 @@ namespace lantern::stream {
 constexpr int kMinQuality = 40;
 constexpr int kMaxQuality = 90;
 constexpr int kDefaultQuality = 75;
-// Payload bytes per slice so one slice plus its message header fits one ~1200-byte
-// datagram (DESIGN §5: a fragmented unreliable packet is lost whole).
-constexpr size_t kDefaultSliceBudget = 1100;
+// JPEG bytes per slice: exactly what one FrameSlice message may carry, so one slice
+// plus its header, ENet's and the AEAD's fits one datagram (DESIGN §5: a fragmented
+// unreliable packet is lost whole). Taken from the wire limit so the two cannot drift.
+constexpr size_t kDefaultSliceBudget = net::kMaxSliceJpegBytes;
+
+// Column tiles start on this grid and are this many pixels wide (the last one of a
+// row may be narrower): the MCU width at 4:2:0, a whole number of MCUs at 4:4:4.
+constexpr uint32_t kTileGrid = 16;
 
 enum class Subsampling : uint8_t {
     k420,  // 2x2 chroma: 16-px MCU rows, the default for streamed views

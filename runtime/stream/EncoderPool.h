@@ -1,0 +1,154 @@
+// EncoderPool: the host's JPEG encoder threads (DESIGN §3). The render thread hands
+// each read-back remote view over as an EncodeJob and never waits on encoding; the
+// pool cuts it into slices (JpegSlicer) and hands an EncodedFrame back through poll().
+//
+// Latest frame wins: per stream (one peer's view) at most one job is being encoded and
+// one is waiting. A submit while one is waiting replaces it, and the dropped job's meta
+// comes back in SubmitResult so the caller logs a drop ("encoder_busy"). Jobs of
+// different streams encode in parallel on different workers.
+//
+// Ownership: owns its worker threads, one JpegSlicer per worker, every waiting job and
+// every finished frame until polled. A job's pixel buffer travels with it and comes
+// back in EncodedFrame::rgba (or through recycle()) so the caller can reuse it.
+// Threads: every public function may be called from any thread; in practice the render
+// thread submits and polls. Workers hold the lock only to take and hand back jobs,
+// never while encoding. Lifetime: the destructor stops and joins the workers; a worker
+// finishes the one frame it is encoding, waiting and unpolled work is discarded.
+#pragma once
+
+#include <array>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "stream/JpegSlicer.h"
+#include "stream/JpegTypes.h"
+
+namespace lantern::stream {
+
+// Passed through untouched from EncodeJob to EncodedFrame.
+struct StreamFrameMeta {
+    uint32_t stream = 0;  // caller's key (a peer): at most one waiting job per stream
+    uint8_t view = 0;
+    uint32_t frame_id = 0;
+    uint32_t tick = 0;
+    uint32_t last_input_applied = 0;
+    uint64_t render_done_us = 0;
+    uint64_t readback_done_us = 0;
+    float scale = 1.0f;
+};
+
+struct EncodeJob {
+    StreamFrameMeta meta;
+    uint32_t width = 0;
+    uint32_t height = 0;
+    std::vector<uint8_t> rgba;  // tight rows: width * 4 bytes each, height rows
+    SliceConfig config;
+};
+
+struct EncodedTile {
+    uint16_t x = 0;
+    uint16_t y = 0;
+    uint16_t width = 0;
+    uint16_t height = 0;
+    std::vector<uint8_t> jpeg;  // abbreviated JPEG: decode with tables(quality)
+};
+
+struct EncodedFrame {
+    StreamFrameMeta meta;
+    int quality = 0;
+    uint32_t width = 0;
+    uint32_t height = 0;
+    std::vector<EncodedTile> tiles;  // raster order, cover the frame once
+    size_t total_bytes = 0;
+    uint32_t over_budget_tiles = 0;  // > 0: lower quality (those tiles exceed a datagram)
+    // Steady clock, µs (telemetry::steadyMicros).
+    uint64_t submit_us = 0;
+    uint64_t encode_start_us = 0;
+    uint64_t encode_done_us = 0;
+    std::string error;          // non-empty: encoding failed, tiles empty
+    std::vector<uint8_t> rgba;  // the job's buffer, handed back for reuse
+};
+
+enum class SubmitOutcome : uint8_t {
+    Queued,
+    ReplacedWaiting,  // an older waiting job of the same stream was dropped
+};
+
+struct SubmitResult {
+    SubmitOutcome outcome = SubmitOutcome::Queued;
+    StreamFrameMeta dropped;  // valid when outcome == ReplacedWaiting
+};
+
+struct EncoderPoolDesc {
+    size_t workers = 0;  // 0: hardware threads - 1, at least 1
+};
+
+struct EncoderPoolStats {
+    uint64_t submitted = 0;
+    uint64_t encoded = 0;   // finished without error
+    uint64_t replaced = 0;  // dropped waiting jobs (latest frame wins)
+    uint64_t failed = 0;    // finished with error
+};
+
+class EncoderPool {
+public:
+    explicit EncoderPool(const EncoderPoolDesc& desc = {});
+    ~EncoderPool();
+    EncoderPool(const EncoderPool&) = delete;
+    EncoderPool& operator=(const EncoderPool&) = delete;
+
+    // Queues a job; never blocks on encoding (only on the pool's short lock).
+    SubmitResult submit(EncodeJob&& job);
+    // Takes one finished frame, in completion order; false when none is ready.
+    bool poll(EncodedFrame& out);
+    // Appends every finished frame to `out`; returns how many.
+    size_t drain(std::vector<EncodedFrame>& out);
+
+    // A pixel buffer of `bytes` bytes: a recycled one (resized) or a new one.
+    std::vector<uint8_t> takeBuffer(size_t bytes);
+    void recycle(std::vector<uint8_t>&& buffer);
+
+    // The tables-only JPEG of a quality that every slice of that quality needs; the
+    // same bytes every worker's slicer uses (workers check once per quality). Empty for
+    // a quality out of range.
+    std::vector<uint8_t> tables(int quality);
+
+    EncoderPoolStats stats() const;
+    size_t workers() const;
+
+private:
+    struct Stream {
+        bool busy = false;  // a worker is encoding this stream's previous job
+        bool has_waiting = false;
+        EncodeJob waiting;
+        uint64_t waiting_submit_us = 0;
+    };
+
+    void workerLoop(size_t index);
+    EncodedFrame encode(JpegSlicer& slicer, EncodeJob& job, std::vector<bool>& checked);
+
+    mutable std::mutex m_mutex;
+    std::condition_variable m_wake;
+    bool m_stopping = false;
+    std::unordered_map<uint32_t, Stream> m_streams;
+    std::deque<uint32_t> m_runnable;  // streams with a waiting job and no busy worker
+    std::deque<EncodedFrame> m_done;
+    std::vector<std::vector<uint8_t>> m_spare;  // recycled pixel buffers
+    EncoderPoolStats m_stats;
+
+    std::mutex m_tables_mutex;  // guards m_tables_slicer and m_tables
+    JpegSlicer m_tables_slicer;
+    std::array<std::vector<uint8_t>, kMaxQuality + 1> m_tables;
+
+    std::vector<std::thread> m_workers;  // last: started after everything above exists
+};
+
+}  // namespace lantern::stream
