@@ -6,11 +6,16 @@ namespace lantern::net {
 
 const char* sliceVerdictName(SliceVerdict verdict) {
     switch (verdict) {
-        case SliceVerdict::Decode: return "decode";
-        case SliceVerdict::Superseded: return "superseded";
-        case SliceVerdict::Duplicate: return "duplicate";
-        case SliceVerdict::StaleSize: return "stale_size";
-        case SliceVerdict::TooOld: return "too_old";
+        case SliceVerdict::Decode:
+            return "decode";
+        case SliceVerdict::Superseded:
+            return "superseded";
+        case SliceVerdict::Duplicate:
+            return "duplicate";
+        case SliceVerdict::StaleSize:
+            return "stale_size";
+        case SliceVerdict::TooOld:
+            return "too_old";
     }
     return "unknown";
 }
@@ -118,9 +123,8 @@ uint32_t FrameAssembler::presented(uint64_t now_us) {
 }
 
 bool FrameAssembler::wholeFrame(uint32_t frame_id) const {
-    return !m_block_frame.empty() &&
-           std::all_of(m_block_frame.begin(), m_block_frame.end(),
-                       [&](uint32_t f) { return f == frame_id; });
+    return !m_block_frame.empty() && std::all_of(m_block_frame.begin(), m_block_frame.end(),
+                                                 [&](uint32_t f) { return f == frame_id; });
 }
 
 std::vector<FrameRecord> FrameAssembler::takeRetired() {

@@ -22,8 +22,8 @@ Admission SeatTable::admit(PeerId peer, const Hello& hello) {
         return refused(RefuseReason::BadHello, "this connection already has a player");
     if (hello.protocol_version != kProtocolVersion) {
         return refused(RefuseReason::VersionMismatch,
-                       "peer speaks " + std::to_string(hello.protocol_version) +
-                           ", host speaks " + std::to_string(kProtocolVersion));
+                       "peer speaks " + std::to_string(hello.protocol_version) + ", host speaks " +
+                           std::to_string(kProtocolVersion));
     }
     if (hello.has_rejoin_token) {
         for (Seat& s : m_seats) {
@@ -55,8 +55,8 @@ Admission SeatTable::admit(PeerId peer, const Hello& hello) {
 
 uint8_t SeatTable::freeView() const {
     for (uint8_t v = 0; v < kMaxPlayers; ++v) {
-        const bool used = std::any_of(m_seats.begin(), m_seats.end(),
-                                      [&](const Seat& s) { return s.view == v; });
+        const bool used =
+            std::any_of(m_seats.begin(), m_seats.end(), [&](const Seat& s) { return s.view == v; });
         if (!used) return v;
     }
     return 0;  // unreachable: m_max <= kMaxPlayers is asserted by the caller's bounds

@@ -39,7 +39,7 @@ struct Seat {
 struct Admission {
     enum class Kind : uint8_t { NewSeat, Rejoined, Refused };
     Kind kind = Kind::Refused;
-    Refuse refuse;       // Refused
+    Refuse refuse;         // Refused
     Seat* seat = nullptr;  // NewSeat / Rejoined: valid until the table changes
 };
 
@@ -50,8 +50,8 @@ public:
 
     // A Hello from `peer`. A valid token of a parked seat rejoins it (NewSeat otherwise);
     // a peer that already has a seat, a full table or a bad view size is refused with a
-    // reason the peer can print. For NewSeat the caller then calls addSeat() with the game's new player;
-    // for Rejoined it resets the seat's input base to the player's last applied sequence.
+    // reason the peer can print. For NewSeat the caller then calls addSeat() with the game's new
+    // player; for Rejoined it resets the seat's input base to the player's last applied sequence.
     Admission admit(PeerId peer, const Hello& hello);
     // Creates the seat for an admitted NewSeat.
     Seat& addSeat(PeerId peer, const Hello& hello, uint32_t player_id, const RejoinToken& token);

@@ -219,7 +219,7 @@ bool Transport::handle(const void* raw, const EventSink& sink) {
 
 void Transport::disconnect(PeerId id) {
     if (ENetPeer* peer = find(id)) {
-        peer->eventData = kByeData;  // marks it ours, see handle()
+        peer->eventData = kByeData;                  // marks it ours, see handle()
         enet_peer_disconnect_later(peer, kByeData);  // queued Refuse/Bye go out first
     }
 }

@@ -99,7 +99,7 @@ TEST_CASE("net seats: inputs are fresh once, oldest first, and grow across a rej
     REQUIRE(fresh.size() == 3);
     CHECK(fresh[0].game_sequence == 1);
     CHECK(fresh[2].game_sequence == 3);
-    CHECK(fresh[2].sample.look_x == 0.0f);  // samples[0] is the newest
+    CHECK(fresh[2].sample.look_x == 0.0f);            // samples[0] is the newest
     fresh = table.freshInputs(s, input(5, 4, 0.0f));  // 5..2: only 4 and 5 are new
     REQUIRE(fresh.size() == 2);
     CHECK(fresh[0].game_sequence == 4);

@@ -52,13 +52,15 @@ int demoCommand(int argc, char** argv) {
         std::fprintf(stderr, "lantern demo: %s\n", done.error().c_str());
         return 2;
     }
-    const bool display = std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
+    const bool display =
+        std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
     d.headless = want_headless || !display;
-    std::printf("lantern demo: a headless host and %u thin peers (%s) on loopback for %u s, bots playing\n",
-                d.peers,
-                d.headless ? (want_headless ? "headless, as asked" : "headless: no display found")
-                           : "in windows",
-                *seconds);
+    std::printf(
+        "lantern demo: a headless host and %u thin peers (%s) on loopback for %u s, bots playing\n",
+        d.peers,
+        d.headless ? (want_headless ? "headless, as asked" : "headless: no display found")
+                   : "in windows",
+        *seconds);
     std::printf("run folder: %s\n", std::filesystem::absolute(d.out_dir).c_str());
     std::fflush(stdout);
     auto result = runLocalSession(d);
@@ -75,7 +77,9 @@ int demoCommand(int argc, char** argv) {
         if (p.exit_code != 0 || p.frames_shown == 0) rc = 1;
     }
     std::printf("host log: %s\n", result->host_log.c_str());
-    if (rc != 0) std::fprintf(stderr, "lantern demo: a process failed or a peer showed no frames; see the logs\n");
+    if (rc != 0)
+        std::fprintf(stderr,
+                     "lantern demo: a process failed or a peer showed no frames; see the logs\n");
     return rc;
 }
 

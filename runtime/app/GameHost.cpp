@@ -119,8 +119,7 @@ void GameHost::buildContent(std::span<const RemoteView> remote) {
     for (const auto& inst : m_description.instances) {
         uint32_t hidden = 0;
         for (size_t i = 0; i < owners.size(); ++i) {
-            if (((first_person_views >> i) & 1u) != 0 && inst.owner == owners[i])
-                hidden |= 1u << i;
+            if (((first_person_views >> i) & 1u) != 0 && inst.owner == owners[i]) hidden |= 1u << i;
         }
         m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint,
                                inst.mesh != game::MeshKind::Firefly, hidden});
@@ -178,17 +177,15 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
 void GameHost::addRequest(game::PlayerId player, uint32_t width, uint32_t height, bool readback,
                           FrameViews& views) {
     const auto& limits = m_session->renderer().desc();
-    const auto cam =
-        std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
-                     [&](const game::ViewCamera& c) { return c.player == player; });
+    const auto cam = std::find_if(m_description.cameras.begin(), m_description.cameras.end(),
+                                  [&](const game::ViewCamera& c) { return c.player == player; });
     render::ViewRequest r;
     if (cam != m_description.cameras.end()) r.camera = toCamera(*cam);
     r.width = std::clamp(width, 16u, limits.max_width);
     r.height = std::clamp(height, 16u, limits.max_height);
     r.readback = readback;
     m_requests.push_back(r);
-    views.owners.push_back(
-        {player, cam != m_description.cameras.end() ? cam->input_sequence : 0u});
+    views.owners.push_back({player, cam != m_description.cameras.end() ? cam->input_sequence : 0u});
     const auto hud = std::find_if(m_description.hud.begin(), m_description.hud.end(),
                                   [&](const game::HudLine& h) { return h.player == player; });
     m_hud.push_back(hud != m_description.hud.end() ? hud->text : std::string());

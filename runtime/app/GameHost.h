@@ -23,8 +23,8 @@
 namespace lantern::app {
 
 struct GameHostDesc {
-    uint32_t local_players = 1;  // 0: a dedicated host (thin peers only)
-    uint32_t remote_views = 0;   // thin-peer players the renderer must have views for
+    uint32_t local_players = 1;      // 0: a dedicated host (thin peers only)
+    uint32_t remote_views = 0;       // thin-peer players the renderer must have views for
     uint32_t max_view_width = 1280;  // per-view targets are allocated once at this size
     uint32_t max_view_height = 720;
     bool bots = false;

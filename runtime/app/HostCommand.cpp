@@ -19,7 +19,9 @@ namespace lantern::app {
 namespace {
 
 std::atomic<bool> g_stop{false};
-void onSignal(int) { g_stop.store(true); }
+void onSignal(int) {
+    g_stop.store(true);
+}
 
 struct HostOptions {
     PlayOptions play;
@@ -76,8 +78,9 @@ void announce(const HostSession& s, const HostOptions& o, GameHost& game) {
     std::printf("lantern host: listening on %s:%u (%s, up to %u thin peers%s), telemetry: %s\n",
                 o.session.bind.c_str(), s.port(), o.play.headless ? "headless" : "windowed",
                 o.session.max_peers,
-                o.session.max_kbps ? (", " + std::to_string(o.session.max_kbps) + " kbit/s per peer cap").c_str()
-                                   : "",
+                o.session.max_kbps
+                    ? (", " + std::to_string(o.session.max_kbps) + " kbit/s per peer cap").c_str()
+                    : "",
                 game.telemetryPath().c_str());
     std::fflush(stdout);
 }
@@ -135,7 +138,8 @@ int hostHeadless(const HostOptions& o) {
 
 int hostWindowed(const HostOptions& o) {
     if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_GAMECONTROLLER) != 0) {
-        std::fprintf(stderr, "lantern host: SDL cannot start video (%s); use --headless\n", SDL_GetError());
+        std::fprintf(stderr, "lantern host: SDL cannot start video (%s); use --headless\n",
+                     SDL_GetError());
         return 1;
     }
     int rc = 0;

@@ -52,8 +52,8 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     s->m_net = std::make_unique<net::NetThread>(config, &telemetry::steadyMicros);
     std::string error;
     if (!s->m_net->start(error)) {
-        return makeError("cannot listen on " + desc.bind + ":" + std::to_string(desc.port) +
-                         ": " + error);
+        return makeError("cannot listen on " + desc.bind + ":" + std::to_string(desc.port) + ": " +
+                         error);
     }
     stream::EncoderPoolDesc pool;
     pool.workers = desc.encoder_workers;
@@ -74,7 +74,8 @@ HostSession::~HostSession() {
     {
         std::lock_guard lock(m_links_mutex);
         for (auto& l : m_links) {
-            if (l->welcomed) send(l->peer, net::Channel::Control, net::Bye{net::ByeReason::HostShutdown});
+            if (l->welcomed)
+                send(l->peer, net::Channel::Control, net::Bye{net::ByeReason::HostShutdown});
         }
     }
     m_running = false;
@@ -97,10 +98,9 @@ void HostSession::send(net::PeerId peer, net::Channel channel, const net::Messag
 
 void HostSession::drop(const char* stage, const char* reason, net::PeerId peer, uint64_t frame) {
     if (m_telemetry) {
-        m_telemetry->record("drop", {{"stage", stage},
-                                     {"reason", reason},
-                                     {"conn", uint64_t(peer)},
-                                     {"frame", frame}});
+        m_telemetry->record(
+            "drop",
+            {{"stage", stage}, {"reason", reason}, {"conn", uint64_t(peer)}, {"frame", frame}});
     }
 }
 
@@ -124,7 +124,8 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
         std::lock_guard lock(m_links_mutex);
         m_links.push_back(std::move(link));
         if (m_telemetry)
-            m_telemetry->record("peer_connected", {{"conn", uint64_t(e.peer)}, {"address", e.address}});
+            m_telemetry->record("peer_connected",
+                                {{"conn", uint64_t(e.peer)}, {"address", e.address}});
         return;
     }
     if (e.kind == net::NetEvent::Kind::Disconnect) {
@@ -133,8 +134,8 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
     }
     Link* link = linkOf(e.peer);
     if (link == nullptr) return;
-    net::Decoded d = net::decode(e.bytes, net::Direction::PeerToHost, e.channel, link->drops,
-                                 e.receive_us);
+    net::Decoded d =
+        net::decode(e.bytes, net::Direction::PeerToHost, e.channel, link->drops, e.receive_us);
     if (!d.ok) {
         drop("receive", net::dropReasonName(d.reason), e.peer, 0);
         if (link->drops.logged_once && link->drops.last_log_us == e.receive_us) {
@@ -187,7 +188,8 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     }
     net::Admission a = m_seats.admit(link.peer, hello);
     if (a.kind == net::Admission::Kind::NewSeat) {
-        const std::string name = hello.name.empty() ? "peer" + std::to_string(link.peer) : hello.name;
+        const std::string name =
+            hello.name.empty() ? "peer" + std::to_string(link.peer) : hello.name;
         const game::PlayerId player = m_game.addRemotePlayer(name);
         if (player == game::kNoPlayer) {
             a.kind = net::Admission::Kind::Refused;
@@ -264,9 +266,9 @@ void HostSession::dropLink(net::PeerId peer, const char* reason, uint64_t now_us
                 gone->player);
     std::fflush(stdout);
     if (m_telemetry) {
-        m_telemetry->record("player_parked", {{"conn", uint64_t(peer)},
-                                              {"player", uint64_t(gone->player)},
-                                              {"reason", reason}});
+        m_telemetry->record(
+            "player_parked",
+            {{"conn", uint64_t(peer)}, {"player", uint64_t(gone->player)}, {"reason", reason}});
     }
 }
 
@@ -277,7 +279,8 @@ void HostSession::expireSeats(uint64_t now_us) {
                     s.name.c_str());
         std::fflush(stdout);
         if (m_telemetry)
-            m_telemetry->record("player_removed", {{"player", uint64_t(s.player_id)}, {"name", s.name}});
+            m_telemetry->record("player_removed",
+                                {{"player", uint64_t(s.player_id)}, {"name", s.name}});
     }
 }
 
@@ -288,8 +291,7 @@ void HostSession::periodic(uint64_t now_us) {
         m_last_roster_us = now_us;
         for (const net::Seat& s : m_seats.seats()) {
             const game::Player* p = m_game.simulation().findPlayer(s.player_id);
-            roster.players.push_back(
-                {s.player_id, s.name, p ? int32_t(p->score) : 0, s.state});
+            roster.players.push_back({s.player_id, s.name, p ? int32_t(p->score) : 0, s.state});
         }
     }
     for (auto& l : m_links) {
@@ -309,7 +311,8 @@ void HostSession::rebuildViews() {
         const auto scaled = [&](uint16_t side) {
             return std::max(16u, uint32_t(float(side) * l->scale + 0.5f) & ~1u);
         };
-        m_remote_views.push_back({seat->player_id, scaled(seat->view_width), scaled(seat->view_height)});
+        m_remote_views.push_back(
+            {seat->player_id, scaled(seat->view_width), scaled(seat->view_height)});
         m_view_peers.push_back(l->peer);
     }
 }
@@ -319,9 +322,8 @@ std::string HostSession::statusLine() const {
     char line[160];
     for (const auto& l : m_links) {
         if (!l->welcomed) continue;
-        std::snprintf(line, sizeof line, "[peer %u: q%d x%.2f %.0f fps cap, rtt %.1f ms] ",
-                      l->peer, l->quality, double(l->scale), double(l->fps_cap),
-                      double(l->rtt_us) / 1000.0);
+        std::snprintf(line, sizeof line, "[peer %u: q%d x%.2f %.0f fps cap, rtt %.1f ms] ", l->peer,
+                      l->quality, double(l->scale), double(l->fps_cap), double(l->rtt_us) / 1000.0);
         out += line;
     }
     return out;

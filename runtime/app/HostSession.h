@@ -37,7 +37,7 @@ struct HostSessionDesc {
     std::string bind = "0.0.0.0";
     uint16_t port = net::kDefaultPort;  // 0: any free port (tests), read back with port()
     uint32_t max_peers = 8;
-    uint32_t max_kbps = 0;        // per peer; 0: no hard cap, the link decides
+    uint32_t max_kbps = 0;         // per peer; 0: no hard cap, the link decides
     uint32_t encoder_workers = 0;  // 0: cores - 1, at least 1
     std::string dump_dir;          // tests: PNGs of remote views' readbacks
     uint32_t dump_every = 0;       // every n-th frame id (0: off)
@@ -45,8 +45,7 @@ struct HostSessionDesc {
 
 class HostSession {
 public:
-    static Result<std::unique_ptr<HostSession>> create(GameHost& game,
-                                                       const HostSessionDesc& desc);
+    static Result<std::unique_ptr<HostSession>> create(GameHost& game, const HostSessionDesc& desc);
     ~HostSession();
     HostSession(const HostSession&) = delete;
     HostSession& operator=(const HostSession&) = delete;

@@ -66,8 +66,8 @@ void HostSession::dumpView(const render::ViewImage& image, uint8_t view, uint64_
     out.width = image.width;
     out.height = image.height;
     out.rgba.assign(image.rgba, image.rgba + size_t(image.width) * image.height * 4);
-    const std::string name = "host-view" + std::to_string(view) + "-frame" +
-                             std::to_string(frame) + ".png";
+    const std::string name =
+        "host-view" + std::to_string(view) + "-frame" + std::to_string(frame) + ".png";
     if (auto w = writePng(std::filesystem::path(m_desc.dump_dir) / name, out); !w)
         std::fprintf(stderr, "lantern host: --dump-frames: %s\n", w.error().c_str());
 }
@@ -105,7 +105,9 @@ void HostSession::sendEncoded(stream::EncodedFrame& f) {
         need_tables = !link->tables_sent[size_t(f.quality)];
         link->tables_sent[size_t(f.quality)] = true;
     }
-    if (need_tables) send(peer, net::Channel::Control, net::JpegTables{uint8_t(f.quality), m_pool->tables(f.quality)});
+    if (need_tables)
+        send(peer, net::Channel::Control,
+             net::JpegTables{uint8_t(f.quality), m_pool->tables(f.quality)});
     net::FrameSlice s;
     s.view = f.meta.view;
     s.frame_id = f.meta.frame_id;
@@ -181,19 +183,20 @@ net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps) {
 void recordSummary(telemetry::TelemetrySink* sink, const HostSession::Link& l) {
     if (sink == nullptr) return;
     const net::TelemetrySummary& s = l.summary;
-    sink->record("peer_summary", {{"conn", uint64_t(l.peer)},
-                                  {"window_ms", double(s.window_us) / 1000.0},
-                                  {"frames_complete", uint64_t(s.frames_complete)},
-                                  {"frames_partial", uint64_t(s.frames_partial)},
-                                  {"frames_dropped", uint64_t(s.frames_dropped)},
-                                  {"slices_received", uint64_t(s.slices_received)},
-                                  {"slices_lost", uint64_t(s.slices_lost)},
-                                  {"decode_p50_ms", double(s.decode_p50_us) / 1000.0},
-                                  {"input_to_photon_p50_ms", double(s.input_to_photon_p50_us) / 1000.0},
-                                  {"input_to_photon_p95_ms", double(s.input_to_photon_p95_us) / 1000.0},
-                                  {"age_p50_ms", double(s.frame_age_p50_us) / 1000.0},
-                                  {"age_p95_ms", double(s.frame_age_p95_us) / 1000.0},
-                                  {"rtt_ms", double(s.rtt_p50_us) / 1000.0}});
+    sink->record("peer_summary",
+                 {{"conn", uint64_t(l.peer)},
+                  {"window_ms", double(s.window_us) / 1000.0},
+                  {"frames_complete", uint64_t(s.frames_complete)},
+                  {"frames_partial", uint64_t(s.frames_partial)},
+                  {"frames_dropped", uint64_t(s.frames_dropped)},
+                  {"slices_received", uint64_t(s.slices_received)},
+                  {"slices_lost", uint64_t(s.slices_lost)},
+                  {"decode_p50_ms", double(s.decode_p50_us) / 1000.0},
+                  {"input_to_photon_p50_ms", double(s.input_to_photon_p50_us) / 1000.0},
+                  {"input_to_photon_p95_ms", double(s.input_to_photon_p95_us) / 1000.0},
+                  {"age_p50_ms", double(s.frame_age_p50_us) / 1000.0},
+                  {"age_p95_ms", double(s.frame_age_p95_us) / 1000.0},
+                  {"rtt_ms", double(s.rtt_p50_us) / 1000.0}});
 }
 
 // One controller window per peer (DESIGN §9): the net thread's send counters, the sender's
@@ -234,27 +237,29 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     if (m_telemetry) {
         const double secs = double(r.window_us) / 1e6;
         if (d.changed) {
-            m_telemetry->record("quality", {{"conn", uint64_t(link.peer)},
-                                            {"quality", uint64_t(d.settings.quality)},
-                                            {"scale", d.settings.scale},
-                                            {"fps_cap", uint64_t(d.settings.fps_cap)},
-                                            {"deliverable_kbps", double(d.deliverable_bps) / 1000.0},
-                                            {"predicted_kbps", d.predicted_bps / 1000.0},
-                                            {"reason", d.reason}});
+            m_telemetry->record("quality",
+                                {{"conn", uint64_t(link.peer)},
+                                 {"quality", uint64_t(d.settings.quality)},
+                                 {"scale", d.settings.scale},
+                                 {"fps_cap", uint64_t(d.settings.fps_cap)},
+                                 {"deliverable_kbps", double(d.deliverable_bps) / 1000.0},
+                                 {"predicted_kbps", d.predicted_bps / 1000.0},
+                                 {"reason", d.reason}});
         }
-        m_telemetry->record("net", {{"conn", uint64_t(link.peer)},
-                                    {"rtt_ms", double(link.rtt_us) / 1000.0},
-                                    {"offset_us", link.clock.best() ? double(link.clock.best()->offset_us) : 0.0},
-                                    {"kbps_sent", double(r.bytes_sent) * 8.0 / secs / 1000.0},
-                                    {"fps_sent", double(r.frames_sent) / secs},
-                                    {"fps_offered", double(r.frames_offered) / secs},
-                                    {"slices_sent", uint64_t(r.slices_sent)},
-                                    {"slices_lost", uint64_t(r.slices_lost)},
-                                    {"pacer_wait_ms", double(r.pacer_oldest_wait_us) / 1000.0},
-                                    {"pacer_superseded", r.pacer_superseded},
-                                    {"pacing_kbps", double(d.pacing_bytes_per_second) * 8.0 / 1000.0},
-                                    {"quality", uint64_t(d.settings.quality)},
-                                    {"scale", d.settings.scale}});
+        m_telemetry->record(
+            "net", {{"conn", uint64_t(link.peer)},
+                    {"rtt_ms", double(link.rtt_us) / 1000.0},
+                    {"offset_us", link.clock.best() ? double(link.clock.best()->offset_us) : 0.0},
+                    {"kbps_sent", double(r.bytes_sent) * 8.0 / secs / 1000.0},
+                    {"fps_sent", double(r.frames_sent) / secs},
+                    {"fps_offered", double(r.frames_offered) / secs},
+                    {"slices_sent", uint64_t(r.slices_sent)},
+                    {"slices_lost", uint64_t(r.slices_lost)},
+                    {"pacer_wait_ms", double(r.pacer_oldest_wait_us) / 1000.0},
+                    {"pacer_superseded", r.pacer_superseded},
+                    {"pacing_kbps", double(d.pacing_bytes_per_second) * 8.0 / 1000.0},
+                    {"quality", uint64_t(d.settings.quality)},
+                    {"scale", d.settings.scale}});
     }
     link.window_start_us = now_us;
     link.prev_bytes_sent = ps.frame_bytes_sent;

@@ -11,7 +11,9 @@ namespace lantern::app {
 namespace {
 
 std::atomic<bool> g_stop{false};
-void onSignal(int) { g_stop.store(true); }
+void onSignal(int) {
+    g_stop.store(true);
+}
 
 Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
     const size_t colon = text.rfind(':');
@@ -29,7 +31,8 @@ Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
 Result<ThinPeerDesc> parseJoin(int argc, char** argv) {
     ThinPeerDesc d;
     d.port = net::kDefaultPort;
-    if (argc < 3 || argv[2][0] == '-') return makeError("missing HOST[:PORT] (e.g. lantern join 192.168.1.20)");
+    if (argc < 3 || argv[2][0] == '-')
+        return makeError("missing HOST[:PORT] (e.g. lantern join 192.168.1.20)");
     if (auto r = parseAddress(argv[2], d); !r) return makeError(r.error());
     Args args(argc, argv, 3);
     d.headless = args.flag("--headless");
@@ -53,13 +56,15 @@ Result<ThinPeerDesc> parseJoin(int argc, char** argv) {
     d.screenshot = args.value("--screenshot").value_or("");
     if (auto token = args.value("--rejoin-token")) {
         d.rejoin_token = tokenFromHex(*token);
-        if (!d.rejoin_token) return makeError("--rejoin-token: expected 32 hex digits, got '" + *token + "'");
+        if (!d.rejoin_token)
+            return makeError("--rejoin-token: expected 32 hex digits, got '" + *token + "'");
     }
     // Test hooks: a scripted quarter turn, and a skewed clock for the clock-sync check.
     auto turn = args.number("--test-turn-at-ms", 0, 0, 600000);
     if (!turn) return makeError(turn.error());
     if (*turn > 0) d.turn_at = double(*turn) / 1000.0;
-    if (auto skew = args.value("--test-clock-skew-us")) d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);
+    if (auto skew = args.value("--test-clock-skew-us"))
+        d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);
     if (auto done = args.finish(); !done) return makeError(done.error());
     return d;
 }

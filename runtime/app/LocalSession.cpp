@@ -85,7 +85,8 @@ void readPeer(PeerSummary& p, const std::vector<nlohmann::json>& lines) {
     for (const auto& r : lines) {
         const std::string kind = r.value("kind", "");
         if (kind == "peer_frame" && r.value("shown", 0) == 1) {
-            if (r.value("input_to_photon_ms", -1.0) >= 0) p.input_to_photon_ms.push_back(r["input_to_photon_ms"]);
+            if (r.value("input_to_photon_ms", -1.0) >= 0)
+                p.input_to_photon_ms.push_back(r["input_to_photon_ms"]);
             if (r.contains("age_ms")) p.age_ms.push_back(r["age_ms"]);
             p.bytes.push_back(r.value("bytes", 0.0));
             p.decode_ms.push_back(r.value("decode_ms", 0.0));
@@ -157,8 +158,17 @@ Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     if (result.port == 0) return makeError("no free UDP port on loopback");
     const std::string port = std::to_string(result.port);
     const std::string dir = d.out_dir.string();
-    std::vector<std::string> host = {"lantern", "host", "--headless", "--bind", "127.0.0.1", "--port", port,
-                                     "--max-peers", std::to_string(std::max(d.peers, 1u)), "--telemetry-dir", dir};
+    std::vector<std::string> host = {"lantern",
+                                     "host",
+                                     "--headless",
+                                     "--bind",
+                                     "127.0.0.1",
+                                     "--port",
+                                     port,
+                                     "--max-peers",
+                                     std::to_string(std::max(d.peers, 1u)),
+                                     "--telemetry-dir",
+                                     dir};
     if (d.max_kbps) host.insert(host.end(), {"--max-kbps", std::to_string(d.max_kbps)});
     host.insert(host.end(), d.host_args.begin(), d.host_args.end());
     result.host_log = d.out_dir / "host.log";
@@ -170,10 +180,20 @@ Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
         PeerSummary p;
         p.name = "bot" + std::to_string(i + 1);
         p.log = d.out_dir / (p.name + ".log");
-        std::vector<std::string> join = {"lantern", "join", "127.0.0.1:" + port, "--bot", "--name", p.name,
-                                         "--seed", std::to_string(i + 1), "--seconds",
-                                         std::to_string(int(d.seconds + 0.5)), "--size", size,
-                                         "--telemetry-dir", dir};
+        std::vector<std::string> join = {"lantern",
+                                         "join",
+                                         "127.0.0.1:" + port,
+                                         "--bot",
+                                         "--name",
+                                         p.name,
+                                         "--seed",
+                                         std::to_string(i + 1),
+                                         "--seconds",
+                                         std::to_string(int(d.seconds + 0.5)),
+                                         "--size",
+                                         size,
+                                         "--telemetry-dir",
+                                         dir};
         if (d.headless) join.push_back("--headless");
         auto c = spawn(join, p.log);
         if (!c) {
@@ -211,21 +231,27 @@ std::string formatSessionTable(const LocalSessionResult& r) {
     for (const PeerSummary& p : r.peers) {
         std::string drops;
         for (const auto& [reason, n] : p.drops) drops += reason + " " + std::to_string(n) + ", ";
-        if (drops.empty()) drops = "none";
-        else drops.resize(drops.size() - 2);
-        std::snprintf(line, sizeof line, "%-6s %7llu %6.1f %7.0fms %7.0fms %7.0fms %7.0fms %9.1f %9llu  %s\n",
-                      p.name.c_str(), (unsigned long long)p.frames_shown,
-                      p.seconds > 0 ? double(p.frames_shown) / p.seconds : 0.0,
-                      percentile(p.input_to_photon_ms, 50), percentile(p.input_to_photon_ms, 95),
-                      percentile(p.age_ms, 50), percentile(p.age_ms, 95), percentile(p.bytes, 50) / 1024.0,
-                      (unsigned long long)p.frames_partial, drops.c_str());
+        if (drops.empty())
+            drops = "none";
+        else
+            drops.resize(drops.size() - 2);
+        std::snprintf(
+            line, sizeof line, "%-6s %7llu %6.1f %7.0fms %7.0fms %7.0fms %7.0fms %9.1f %9llu  %s\n",
+            p.name.c_str(), (unsigned long long)p.frames_shown,
+            p.seconds > 0 ? double(p.frames_shown) / p.seconds : 0.0,
+            percentile(p.input_to_photon_ms, 50), percentile(p.input_to_photon_ms, 95),
+            percentile(p.age_ms, 50), percentile(p.age_ms, 95), percentile(p.bytes, 50) / 1024.0,
+            (unsigned long long)p.frames_partial, drops.c_str());
         out += line;
     }
     std::string host_drops;
-    for (const auto& [reason, n] : r.host_drops) host_drops += reason + " " + std::to_string(n) + ", ";
+    for (const auto& [reason, n] : r.host_drops)
+        host_drops += reason + " " + std::to_string(n) + ", ";
     if (!host_drops.empty()) host_drops.resize(host_drops.size() - 2);
     out += "host drops: " + (host_drops.empty() ? std::string("none") : host_drops) + "\n";
-    out += "i2p = input-to-photon on the peer's clock; strm = streaming overhead, host readback → peer present\n";
+    out +=
+        "i2p = input-to-photon on the peer's clock; strm = streaming overhead, host readback → "
+        "peer present\n";
     return out;
 }
 

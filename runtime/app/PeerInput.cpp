@@ -52,7 +52,8 @@ net::InputSample PeerSession::nextSample() {
         if (!m_turned && m_welcomed && since >= m_desc.turn_at) {
             m_turned = true;
             s.look_x = kQuarterTurn;
-            m_telemetry->record("input_turn", {{"seq", uint64_t(m_sequence + 1)}, {"look_x", double(s.look_x)}});
+            m_telemetry->record("input_turn",
+                                {{"seq", uint64_t(m_sequence + 1)}, {"look_x", double(s.look_x)}});
         }
         return s;
     }
@@ -69,8 +70,12 @@ net::InputSample PeerSession::nextSample() {
     const game::PlayerInput in = toPlayerInput(m_input->take(0));
     s.move_x = net::moveToWire(in.move_x);
     s.move_y = net::moveToWire(in.move_y);
-    s.look_x = std::isfinite(in.look_x) ? std::clamp(in.look_x, -net::kMaxLookDelta, net::kMaxLookDelta) : 0.0f;
-    s.look_y = std::isfinite(in.look_y) ? std::clamp(in.look_y, -net::kMaxLookDelta, net::kMaxLookDelta) : 0.0f;
+    s.look_x = std::isfinite(in.look_x)
+                   ? std::clamp(in.look_x, -net::kMaxLookDelta, net::kMaxLookDelta)
+                   : 0.0f;
+    s.look_y = std::isfinite(in.look_y)
+                   ? std::clamp(in.look_y, -net::kMaxLookDelta, net::kMaxLookDelta)
+                   : 0.0f;
     s.buttons = uint8_t((in.jump ? net::kButtonJump : 0) | (in.boost ? net::kButtonBoost : 0) |
                         (in.interact ? net::kButtonInteract : 0));
     return s;
@@ -107,7 +112,8 @@ void PeerSession::sendSummary() {
     const uint64_t t = now();
     PeerWindowStats& w = m_window_stats;
     net::TelemetrySummary s;
-    s.window_us = uint32_t(std::min<uint64_t>(t - (w.start_us ? w.start_us : m_welcome_us), UINT32_MAX));
+    s.window_us =
+        uint32_t(std::min<uint64_t>(t - (w.start_us ? w.start_us : m_welcome_us), UINT32_MAX));
     s.frames_complete = w.frames_complete;
     s.frames_partial = w.frames_partial;
     s.frames_dropped = w.frames_dropped;
@@ -122,15 +128,16 @@ void PeerSession::sendSummary() {
     const auto best = m_clock.best();
     s.rtt_p50_us = s.rtt_p95_us = best ? uint32_t(std::min<int64_t>(best->rtt_us, UINT32_MAX)) : 0;
     send(net::Channel::Telemetry, s);
-    m_telemetry->record("net", {{"rtt_ms", best ? double(best->rtt_us) / 1000.0 : -1.0},
-                                {"offset_us", double(hostOffset())},
-                                {"clock_samples", uint64_t(m_clock.sampleCount())},
-                                {"kbps_in", double(w.bytes) * 8.0 / (double(s.window_us) / 1e6) / 1000.0},
-                                {"frames_complete", uint64_t(w.frames_complete)},
-                                {"frames_partial", uint64_t(w.frames_partial)},
-                                {"frames_dropped", uint64_t(w.frames_dropped)},
-                                {"slices_lost", uint64_t(w.slices_lost)},
-                                {"decode_queue_drops", m_decoder->queueDrops()}});
+    m_telemetry->record("net",
+                        {{"rtt_ms", best ? double(best->rtt_us) / 1000.0 : -1.0},
+                         {"offset_us", double(hostOffset())},
+                         {"clock_samples", uint64_t(m_clock.sampleCount())},
+                         {"kbps_in", double(w.bytes) * 8.0 / (double(s.window_us) / 1e6) / 1000.0},
+                         {"frames_complete", uint64_t(w.frames_complete)},
+                         {"frames_partial", uint64_t(w.frames_partial)},
+                         {"frames_dropped", uint64_t(w.frames_dropped)},
+                         {"slices_lost", uint64_t(w.slices_lost)},
+                         {"decode_queue_drops", m_decoder->queueDrops()}});
     m_last_stats = std::move(m_window_stats);
     m_window_stats = PeerWindowStats{};
     m_window_stats.start_us = t;
@@ -141,17 +148,20 @@ std::vector<std::string> PeerSession::overlayLines() const {
     const PeerWindowStats& w = m_last_stats;
     const double secs = std::max(1e-3, double(m_last_summary_us - w.start_us) / 1e6);
     char buf[4][96];
-    std::snprintf(buf[0], sizeof buf[0], "FPS %.1f  IN->PHOTON %.0f/%.0f MS", double(w.presents) / secs,
+    std::snprintf(buf[0], sizeof buf[0], "FPS %.1f  IN->PHOTON %.0f/%.0f MS",
+                  double(w.presents) / secs,
                   telemetry::percentile(w.input_to_photon_us, 50) / 1000.0,
                   telemetry::percentile(w.input_to_photon_us, 95) / 1000.0);
     std::snprintf(buf[1], sizeof buf[1], "STREAM %.0f/%.0f MS  DECODE %.1f MS  RTT %.1f MS",
-                  telemetry::percentile(w.age_us, 50) / 1000.0, telemetry::percentile(w.age_us, 95) / 1000.0,
+                  telemetry::percentile(w.age_us, 50) / 1000.0,
+                  telemetry::percentile(w.age_us, 95) / 1000.0,
                   telemetry::percentile(w.decode_us, 50) / 1000.0,
                   m_clock.best() ? double(m_clock.best()->rtt_us) / 1000.0 : 0.0);
-    std::snprintf(buf[2], sizeof buf[2], "Q%u %ux%u  %.0f KBIT/S", unsigned(m_quality), m_assembler.width(),
-                  m_assembler.height(), double(w.bytes) * 8.0 / secs / 1000.0);
-    std::snprintf(buf[3], sizeof buf[3], "DROPS: PARTIAL %u LOST %u SKIPPED %u CORRUPT %llu", w.frames_partial,
-                  w.slices_lost, w.frames_dropped, (unsigned long long)m_totals.corrupt);
+    std::snprintf(buf[2], sizeof buf[2], "Q%u %ux%u  %.0f KBIT/S", unsigned(m_quality),
+                  m_assembler.width(), m_assembler.height(), double(w.bytes) * 8.0 / secs / 1000.0);
+    std::snprintf(buf[3], sizeof buf[3], "DROPS: PARTIAL %u LOST %u SKIPPED %u CORRUPT %llu",
+                  w.frames_partial, w.slices_lost, w.frames_dropped,
+                  (unsigned long long)m_totals.corrupt);
     return {buf[0], buf[1], buf[2], buf[3]};
 }
 
@@ -162,9 +172,10 @@ void PeerSession::loop() {
         const platform::PeerWindowEvents ev = m_window->pollEvents(*m_input);
         if (ev.quit) break;
         if (ev.resized && m_welcomed) {
-            send(net::Channel::Control, net::Resize{uint16_t(std::clamp<uint32_t>(ev.width, 16, 4096)),
-                                                    uint16_t(std::clamp<uint32_t>(ev.height, 16, 4096)),
-                                                    std::clamp(float(ev.width) / float(ev.height), 0.2f, 5.0f)});
+            send(net::Channel::Control,
+                 net::Resize{uint16_t(std::clamp<uint32_t>(ev.width, 16, 4096)),
+                             uint16_t(std::clamp<uint32_t>(ev.height, 16, 4096)),
+                             std::clamp(float(ev.width) / float(ev.height), 0.2f, 5.0f)});
         }
         for (net::NetEvent& e : m_net->drainEvents()) handleEvent(e);
         sendInput(ev.resized);
@@ -174,7 +185,8 @@ void PeerSession::loop() {
         const uint64_t t = now();
         if (deadline != 0 && t >= deadline) break;
         if (!m_welcomed && !m_done && t >= welcome_deadline) {
-            m_end_reason = "no answer from " + m_desc.host + ":" + std::to_string(m_desc.port) + " within 5 s";
+            m_end_reason =
+                "no answer from " + m_desc.host + ":" + std::to_string(m_desc.port) + " within 5 s";
             m_exit = 1;
             break;
         }
@@ -194,31 +206,35 @@ void PeerSession::finish() {
             out.rgba.assign(rgba, rgba + size_t(w) * h * 4);
         });
         if (out.width == 0 || !writePng(m_desc.screenshot, out))
-            std::fprintf(stderr, "lantern join: --screenshot %s: no frame to write\n", m_desc.screenshot.c_str());
+            std::fprintf(stderr, "lantern join: --screenshot %s: no frame to write\n",
+                         m_desc.screenshot.c_str());
     }
     const double secs = double(now() - (m_welcome_us ? m_welcome_us : m_start_us)) / 1e6;
     const Totals& t = m_totals;
-    m_telemetry->record("peer_exit", {{"frames_shown", t.frames_shown},
-                                      {"frames_complete", t.frames_complete},
-                                      {"frames_partial", t.frames_partial},
-                                      {"frames_dropped", t.frames_dropped},
-                                      {"slices", t.slices},
-                                      {"slices_lost", t.slices_lost},
-                                      {"corrupt", t.corrupt},
-                                      {"bytes", t.bytes},
-                                      {"seconds", secs},
-                                      {"input_to_photon_p50_ms", telemetry::percentile(t.input_to_photon_us, 50) / 1000.0},
-                                      {"input_to_photon_p95_ms", telemetry::percentile(t.input_to_photon_us, 95) / 1000.0},
-                                      {"age_p50_ms", telemetry::percentile(t.age_us, 50) / 1000.0},
-                                      {"age_p95_ms", telemetry::percentile(t.age_us, 95) / 1000.0},
-                                      {"reason", m_end_reason.empty() ? "quit" : m_end_reason}});
+    m_telemetry->record(
+        "peer_exit",
+        {{"frames_shown", t.frames_shown},
+         {"frames_complete", t.frames_complete},
+         {"frames_partial", t.frames_partial},
+         {"frames_dropped", t.frames_dropped},
+         {"slices", t.slices},
+         {"slices_lost", t.slices_lost},
+         {"corrupt", t.corrupt},
+         {"bytes", t.bytes},
+         {"seconds", secs},
+         {"input_to_photon_p50_ms", telemetry::percentile(t.input_to_photon_us, 50) / 1000.0},
+         {"input_to_photon_p95_ms", telemetry::percentile(t.input_to_photon_us, 95) / 1000.0},
+         {"age_p50_ms", telemetry::percentile(t.age_us, 50) / 1000.0},
+         {"age_p95_ms", telemetry::percentile(t.age_us, 95) / 1000.0},
+         {"reason", m_end_reason.empty() ? "quit" : m_end_reason}});
     m_telemetry->flush();
-    std::printf("lantern join: %llu frames shown in %.1f s (%.1f fps), %llu partial, %llu skipped, "
-                "input-to-photon p50 %.0f ms; %s; telemetry: %s\n",
-                (unsigned long long)t.frames_shown, secs, secs > 0 ? double(t.frames_shown) / secs : 0.0,
-                (unsigned long long)t.frames_partial, (unsigned long long)t.frames_dropped,
-                telemetry::percentile(t.input_to_photon_us, 50) / 1000.0,
-                m_end_reason.empty() ? "quit" : m_end_reason.c_str(), m_telemetry->path().c_str());
+    std::printf(
+        "lantern join: %llu frames shown in %.1f s (%.1f fps), %llu partial, %llu skipped, "
+        "input-to-photon p50 %.0f ms; %s; telemetry: %s\n",
+        (unsigned long long)t.frames_shown, secs, secs > 0 ? double(t.frames_shown) / secs : 0.0,
+        (unsigned long long)t.frames_partial, (unsigned long long)t.frames_dropped,
+        telemetry::percentile(t.input_to_photon_us, 50) / 1000.0,
+        m_end_reason.empty() ? "quit" : m_end_reason.c_str(), m_telemetry->path().c_str());
     std::fflush(stdout);
 }
 

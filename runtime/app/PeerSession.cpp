@@ -4,8 +4,8 @@
 #include <SDL2/SDL.h>
 
 #include <chrono>
-#include <random>
 #include <cstdio>
+#include <random>
 #include <thread>
 
 #include "image/Image.h"
@@ -33,7 +33,8 @@ void PeerSession::send(net::Channel channel, const net::Message& m) {
 
 void PeerSession::drop(const char* stage, const char* reason, uint32_t frame) {
     if (m_telemetry)
-        m_telemetry->record("drop", {{"stage", stage}, {"reason", reason}, {"frame", uint64_t(frame)}});
+        m_telemetry->record("drop",
+                            {{"stage", stage}, {"reason", reason}, {"frame", uint64_t(frame)}});
 }
 
 bool PeerSession::start(std::string& error) {
@@ -80,8 +81,8 @@ bool PeerSession::start(std::string& error) {
                                  {"renderer", m_window->rendererName()},
                                  {"clock_skew_us", double(m_desc.clock_skew_us)}});
     std::printf("lantern join: connecting to %s:%u (%s video, %s renderer, %s)\n",
-                m_desc.host.c_str(), m_desc.port, m_window->videoDriver(),
-                m_window->rendererName(), m_desc.headless ? "headless" : "windowed");
+                m_desc.host.c_str(), m_desc.port, m_window->videoDriver(), m_window->rendererName(),
+                m_desc.headless ? "headless" : "windowed");
     std::fflush(stdout);
     return true;
 }
@@ -113,11 +114,13 @@ void PeerSession::handleEvent(net::NetEvent& e) {
         if (m_welcomed && e.reason == net::DisconnectReason::Timeout) m_exit = 3;
         return;
     }
-    net::Decoded d = net::decode(e.bytes, net::Direction::HostToPeer, e.channel, m_drops, e.receive_us);
+    net::Decoded d =
+        net::decode(e.bytes, net::Direction::HostToPeer, e.channel, m_drops, e.receive_us);
     if (!d.ok) {
         drop("receive", net::dropReasonName(d.reason), 0);
         if (m_drops.last_log_us == e.receive_us)
-            std::fprintf(stderr, "lantern join: dropped a packet from the host: %s\n", d.error.c_str());
+            std::fprintf(stderr, "lantern join: dropped a packet from the host: %s\n",
+                         d.error.c_str());
         return;
     }
     if (!m_welcomed && !net::allowedBeforeWelcome(d.type, net::Direction::HostToPeer)) {
@@ -144,11 +147,13 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
         job.bytes = std::move(t->tables);
         m_decoder->push(std::move(job));
     } else if (auto* ping = std::get_if<net::Ping>(&d.message)) {
-        send(net::Channel::Telemetry, net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now())});
+        send(net::Channel::Telemetry,
+             net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now())});
     } else if (auto* pong = std::get_if<net::Pong>(&d.message)) {
         m_clock.addSample(pong->t0_us, pong->t1_us, pong->t2_us, receive_us);
     } else if (auto* bye = std::get_if<net::Bye>(&d.message)) {
-        m_end_reason = bye->reason == net::ByeReason::HostShutdown ? "the host shut down" : "the host said bye";
+        m_end_reason = bye->reason == net::ByeReason::HostShutdown ? "the host shut down"
+                                                                   : "the host said bye";
     }
 }
 
@@ -207,7 +212,8 @@ void PeerSession::drainDecodes() {
             ++m_totals.no_tables;
             drop("decode", "no_tables", r.frame_id);
         } else {
-            std::fprintf(stderr, "lantern join: bad JPEG tables from the host: %s\n", r.error.c_str());
+            std::fprintf(stderr, "lantern join: bad JPEG tables from the host: %s\n",
+                         r.error.c_str());
             drop("decode", "bad_tables", r.frame_id);
         }
     }
@@ -231,8 +237,8 @@ void PeerSession::presentIfNew() {
     m_last_present_us = shown_us;
     const uint32_t newest = m_assembler.presented(shown_us);
     m_window_stats.presents += 1;
-    if (!m_desc.dump_dir.empty() && newest != m_last_presented_frame && m_slices_done == m_slices_pushed &&
-        m_assembler.wholeFrame(newest))
+    if (!m_desc.dump_dir.empty() && newest != m_last_presented_frame &&
+        m_slices_done == m_slices_pushed && m_assembler.wholeFrame(newest))
         dumpWholeFrame(newest);
     m_last_presented_frame = newest;
     retireFrames(m_assembler.takeRetired());
@@ -245,7 +251,8 @@ void PeerSession::dumpWholeFrame(uint32_t frame_id) {
         out.height = h;
         out.rgba.assign(rgba, rgba + size_t(w) * h * 4);
     });
-    const std::string name = "peer-view" + std::to_string(m_welcome.view) + "-frame" + std::to_string(frame_id) + ".png";
+    const std::string name =
+        "peer-view" + std::to_string(m_welcome.view) + "-frame" + std::to_string(frame_id) + ".png";
     if (auto w = writePng(std::filesystem::path(m_desc.dump_dir) / name, out); !w)
         std::fprintf(stderr, "lantern join: --dump-frames: %s\n", w.error().c_str());
 }
@@ -289,7 +296,9 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
-        const auto host_ms = [](uint64_t a, uint64_t b) { return b >= a ? double(b - a) / 1000.0 : 0.0; };
+        const auto host_ms = [](uint64_t a, uint64_t b) {
+            return b >= a ? double(b - a) / 1000.0 : 0.0;
+        };
         m_telemetry->record(
             "peer_frame",
             {{"frame", uint64_t(f.frame_id)},
@@ -306,7 +315,8 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
              {"host_copy_ms", host_ms(f.render_done_us, f.readback_done_us)},
              {"host_encode_ms", host_ms(f.readback_done_us, f.encode_done_us)},
              {"host_send_ms", host_ms(f.encode_done_us, f.send_us)},
-             {"network_ms", double(int64_t(f.first_receive_us) - (int64_t(f.send_us) - offset)) / 1000.0},
+             {"network_ms",
+              double(int64_t(f.first_receive_us) - (int64_t(f.send_us) - offset)) / 1000.0},
              {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
              {"decode_ms", double(decode_us) / 1000.0},
              {"age_ms", age_ms},

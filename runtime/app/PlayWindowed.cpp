@@ -92,9 +92,8 @@ bool WindowedPlay::step(double dt) {
     for (uint32_t p = 0; p < m_host->localPlayers(); ++p) {
         m_host->submitInput(p, toPlayerInput(m_router.take(p)));
     }
-    m_host->frame(dt, rects,
-                  m_session ? m_session->remoteViews() : std::span<const RemoteView>(), &target,
-                  keep);
+    m_host->frame(dt, rects, m_session ? m_session->remoteViews() : std::span<const RemoteView>(),
+                  &target, keep);
     if (!m_swapchain->present(index, target.done)) m_resized = true;
     return true;
 }

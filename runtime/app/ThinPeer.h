@@ -31,12 +31,12 @@ struct ThinPeerDesc {
     uint64_t bot_seed = 1;
     double seconds = 0.0;  // 0: until the window closes or Ctrl-C
     std::filesystem::path telemetry_dir = ".";
-    std::string dump_dir;        // tests: PNGs of frames shown whole
-    double turn_at = -1.0;       // tests: no input except one 90° turn this long after Welcome
-    int64_t clock_skew_us = 0;   // tests: this process's clock runs this far ahead
+    std::string dump_dir;       // tests: PNGs of frames shown whole
+    double turn_at = -1.0;      // tests: no input except one 90° turn this long after Welcome
+    int64_t clock_skew_us = 0;  // tests: this process's clock runs this far ahead
     std::optional<net::RejoinToken> rejoin_token;
-    std::string screenshot;      // the last presented frame, at exit
-    bool overlay = false;        // F3 overlay shown from the start
+    std::string screenshot;  // the last presented frame, at exit
+    bool overlay = false;    // F3 overlay shown from the start
 };
 
 // Returns the process exit code: 0 after a clean session, 1 if the host refused or could

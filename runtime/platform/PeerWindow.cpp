@@ -12,7 +12,9 @@ namespace {
 constexpr int kOverlayScale = 2;
 constexpr uint32_t kOverlayColour = 0xFF80FFFFu;  // RGBA bytes: light yellow
 
-std::string sdlError(const char* what) { return std::string(what) + ": " + SDL_GetError(); }
+std::string sdlError(const char* what) {
+    return std::string(what) + ": " + SDL_GetError();
+}
 
 }  // namespace
 
@@ -91,8 +93,8 @@ Result<void> PeerWindow::upload(const uint8_t* rgba, uint32_t width, uint32_t he
     if (m_frame == nullptr || width != m_frame_w || height != m_frame_h) {
         if (m_frame) SDL_DestroyTexture(m_frame);
         // RGBA32 names the byte order R, G, B, A on every endianness.
-        m_frame = SDL_CreateTexture(m_renderer, SDL_PIXELFORMAT_RGBA32,
-                                    SDL_TEXTUREACCESS_STREAMING, int(width), int(height));
+        m_frame = SDL_CreateTexture(m_renderer, SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STREAMING,
+                                    int(width), int(height));
         if (m_frame == nullptr) return makeError(sdlError("SDL_CreateTexture"));
         m_frame_w = width;
         m_frame_h = height;

@@ -28,8 +28,8 @@ struct PeerWindowDesc {
 };
 
 struct PeerWindowEvents {
-    bool quit = false;            // window closed, Escape, or SDL_QUIT (Ctrl-C)
-    bool resized = false;         // new output size in width/height
+    bool quit = false;             // window closed, Escape, or SDL_QUIT (Ctrl-C)
+    bool resized = false;          // new output size in width/height
     bool overlay_toggled = false;  // F3
     uint32_t width = 0, height = 0;
 };
