@@ -173,6 +173,7 @@ void AdaptiveQuality::updateEstimate(const LinkReport& r, Signal signal, double 
         m_hold_until_us = r.now_us + 2 * r.window_us;
     } else if (signal == Signal::Clean && r.now_us >= m_hold_until_us) {
         m_last_clean_sent_Bps = sent_Bps;
+        const double before_increase = m_estimate_Bps;
         if (m_capacity_Bps <= 0) {
             m_estimate_Bps *= kFastIncrease;
         } else if (m_estimate_Bps < m_capacity_Bps) {
@@ -186,8 +187,11 @@ void AdaptiveQuality::updateEstimate(const LinkReport& r, Signal signal, double 
         } else if (m_capacity_Bps > 0) {
             m_capacity_Bps = std::max(m_capacity_Bps, sent_Bps);  // shown to get through
         }
-        // App-limited: never claim much more than we have shown the link can carry.
-        m_estimate_Bps = std::min(m_estimate_Bps, std::max(kAppLimitedFactor * sent_Bps, min_Bps));
+        // App-limited: never *grow* far beyond what we have shown the link can carry. A
+        // clean window with little sent (a slow render loop, a stall) is no evidence
+        // against the link, so it caps the increase but never cuts the estimate.
+        m_estimate_Bps = std::min(
+            m_estimate_Bps, std::max({kAppLimitedFactor * sent_Bps, before_increase, min_Bps}));
     }
     m_estimate_Bps = std::clamp(finiteOr(m_estimate_Bps, min_Bps), min_Bps, kMaxRateBps);
 }

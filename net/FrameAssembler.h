@@ -65,6 +65,8 @@ public:
     // The newest frame that has had a slice accepted since the last present.
     bool dirty() const { return m_dirty; }
     uint32_t newestShown() const { return m_newest_shown; }
+    // Whether the newest frame tracked has all its slices.
+    bool newestComplete() const { return !m_frames.empty() && m_frames.back().complete(); }
     // Whether every block of the view was last filled by `frame_id` (a whole frame).
     bool wholeFrame(uint32_t frame_id) const;
 

@@ -42,7 +42,7 @@ struct HostSession::Link {
     uint64_t sent_frames = 0, sent_slices = 0, sent_bytes = 0;
 };
 
-net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps);
+net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t height);
 void recordSummary(telemetry::TelemetrySink* sink, const HostSession::Link& link);
 
 }  // namespace lantern::app

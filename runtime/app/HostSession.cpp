@@ -120,7 +120,6 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
         link->peer = e.peer;
         link->address = e.address;
         link->quality = stream::kDefaultQuality;
-        link->adaptive = net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps));
         std::lock_guard lock(m_links_mutex);
         m_links.push_back(std::move(link));
         if (m_telemetry)
@@ -224,6 +223,8 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
         link.view = w.view;
         link.tables_sent.fill(false);
     }
+    link.adaptive = net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps, w.view_width, w.view_height));
+    link.quality = link.adaptive.current().settings.quality;
     send(link.peer, net::Channel::Control, w);
     const bool rejoined = a.kind == net::Admission::Kind::Rejoined;
     std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u\n",

@@ -172,9 +172,14 @@ void HostSession::sendEncoded(stream::EncodedFrame& f) {
 
 namespace lantern::app {
 
-net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps) {
+net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t height) {
     net::AdaptiveConfig c;
     c.max_kbps = max_kbps;
+    // A LAN: start high and back off on evidence (loss, queueing) rather than crawl up.
+    c.initial_kbps = 20'000;
+    // The controller learns bytes per frame within a window or two; start it near the
+    // truth for this view size (~60 kB at q90 for 640x360 of the arena).
+    c.initial_bytes_per_frame = 60'000.0 * double(width) * double(height) / (640.0 * 360.0);
     c.min_quality = stream::kMinQuality;
     c.max_quality = stream::kMaxQuality;
     return c;

@@ -200,14 +200,14 @@ void PeerSession::finish() {
     retireFrames(m_assembler.takeAll());
     if (!m_desc.screenshot.empty()) {
         Image8 out;
-        m_decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
-            out.width = w;
-            out.height = h;
-            out.rgba.assign(rgba, rgba + size_t(w) * h * 4);
-        });
-        if (out.width == 0 || !writePng(m_desc.screenshot, out))
-            std::fprintf(stderr, "lantern join: --screenshot %s: no frame to write\n",
+        const auto& pixels = m_window->captured(out.width, out.height);
+        out.rgba = pixels;
+        if (out.width == 0) {
+            std::fprintf(stderr, "lantern join: --screenshot %s: nothing was presented\n",
                          m_desc.screenshot.c_str());
+        } else if (auto w = writePng(m_desc.screenshot, out); !w) {
+            std::fprintf(stderr, "lantern join: --screenshot: %s\n", w.error().c_str());
+        }
     }
     const double secs = double(now() - (m_welcome_us ? m_welcome_us : m_start_us)) / 1e6;
     const Totals& t = m_totals;

@@ -61,6 +61,7 @@ bool PeerSession::start(std::string& error) {
     }
     m_window = std::move(window.value());
     m_window->setOverlay(m_desc.overlay);
+    m_window->setCapture(!m_desc.screenshot.empty());
     m_input = std::make_unique<platform::InputRouter>(1);
     if (!m_desc.headless && !m_desc.bot) SDL_SetRelativeMouseMode(SDL_TRUE);
     m_decoder = std::make_unique<stream::DecodeWorker>([this] { return now(); });
@@ -219,11 +220,19 @@ void PeerSession::drainDecodes() {
     }
 }
 
+// Presents once the newest frame is complete and decoded, or when decoded pixels have
+// waited kPresentWaitUs for missing slices (a lost slice must not hold the picture back).
 void PeerSession::presentIfNew() {
+    constexpr uint64_t kPresentWaitUs = 8'000;
     const uint64_t version = m_decoder->version();
     const uint64_t t = now();
+    const bool fresh = version != m_presented_version;
+    if (fresh && m_pending_since_us == 0) m_pending_since_us = t;
+    const bool all_decoded = m_slices_done == m_slices_pushed;
+    const bool ready =
+        fresh && ((all_decoded && m_assembler.newestComplete()) || t - m_pending_since_us >= kPresentWaitUs);
     const bool overlay_due = m_window->overlayShown() && t - m_last_overlay_us > 250'000;
-    if (version == m_presented_version && !overlay_due) return;
+    if (!ready && !overlay_due) return;
     m_decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
         if (auto u = m_window->upload(rgba, w, h, size_t(w) * 4); !u)
             std::fprintf(stderr, "lantern join: %s\n", u.error().c_str());
@@ -231,16 +240,18 @@ void PeerSession::presentIfNew() {
     const auto lines = overlayLines();
     m_window->present(lines);
     m_last_overlay_us = t;
-    if (version == m_presented_version) return;
+    if (!ready) return;
     m_presented_version = version;
+    m_pending_since_us = 0;
     const uint64_t shown_us = now();
     m_last_present_us = shown_us;
     const uint32_t newest = m_assembler.presented(shown_us);
     m_window_stats.presents += 1;
-    if (!m_desc.dump_dir.empty() && newest != m_last_presented_frame &&
-        m_slices_done == m_slices_pushed && m_assembler.wholeFrame(newest))
+    if (!m_desc.dump_dir.empty() && newest != m_last_dumped_frame && all_decoded &&
+        m_assembler.wholeFrame(newest)) {
         dumpWholeFrame(newest);
-    m_last_presented_frame = newest;
+        m_last_dumped_frame = newest;
+    }
     retireFrames(m_assembler.takeRetired());
 }
 

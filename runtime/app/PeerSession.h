@@ -89,7 +89,8 @@ private:
     // Frames.
     uint64_t m_presented_version = 0;
     uint64_t m_slices_pushed = 0, m_slices_done = 0;
-    uint32_t m_last_presented_frame = 0;
+    uint32_t m_last_dumped_frame = 0;
+    uint64_t m_pending_since_us = 0;
     uint64_t m_last_present_us = 0;
     uint8_t m_quality = 0;
     std::vector<stream::DecodeResult> m_results;

@@ -10,7 +10,7 @@ namespace lantern::platform {
 namespace {
 
 constexpr int kOverlayScale = 2;
-constexpr uint32_t kOverlayColour = 0xFF80FFFFu;  // RGBA bytes: light yellow
+constexpr uint32_t kOverlayColour = 0xFFFF80FFu;  // 0xRRGGBBAA: light yellow
 
 std::string sdlError(const char* what) {
     return std::string(what) + ": " + SDL_GetError();
@@ -129,6 +129,15 @@ void PeerWindow::present(std::span<const std::string> overlay) {
     SDL_RenderClear(m_renderer);
     if (m_frame) SDL_RenderCopy(m_renderer, m_frame, nullptr, nullptr);
     if (m_overlay && !overlay.empty()) drawOverlay(overlay);
+    if (m_capture) {
+        // Before SDL_RenderPresent: afterwards the back buffer's content is undefined.
+        m_captured.resize(size_t(m_width) * m_height * 4);
+        if (SDL_RenderReadPixels(m_renderer, nullptr, SDL_PIXELFORMAT_RGBA32, m_captured.data(),
+                                 int(m_width) * 4) == 0) {
+            m_capture_w = m_width;
+            m_capture_h = m_height;
+        }
+    }
     SDL_RenderPresent(m_renderer);
 }
 

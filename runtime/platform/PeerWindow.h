@@ -47,8 +47,16 @@ public:
     // is recreated when the frame's size changes (the host's adaptive scale).
     Result<void> upload(const uint8_t* rgba, uint32_t width, uint32_t height, size_t pitch);
     // Draws the texture over the whole window, the overlay lines on top when shown, and
-    // presents.
+    // presents. With capture on, what was drawn is also read back (what the player saw,
+    // overlay included) for --screenshot.
     void present(std::span<const std::string> overlay);
+    void setCapture(bool on) { m_capture = on; }
+    // The last captured picture (RGBA8, width*4 bytes a row); empty before the first.
+    const std::vector<uint8_t>& captured(uint32_t& width, uint32_t& height) const {
+        width = m_capture_w;
+        height = m_capture_h;
+        return m_captured;
+    }
     bool overlayShown() const { return m_overlay; }
     void setOverlay(bool shown) { m_overlay = shown; }
     uint32_t width() const { return m_width; }
@@ -69,6 +77,9 @@ private:
     bool m_overlay = false;
     std::string m_renderer_name;
     std::vector<uint8_t> m_text_pixels;
+    bool m_capture = false;
+    std::vector<uint8_t> m_captured;
+    uint32_t m_capture_w = 0, m_capture_h = 0;
 };
 
 }  // namespace lantern::platform

@@ -40,7 +40,7 @@ const char* roleName(Role role);
 
 inline constexpr size_t kMaxFields = 20;
 inline constexpr size_t kMaxKeyChars = 23;
-inline constexpr size_t kMaxTextChars = 31;
+inline constexpr size_t kMaxTextChars = 47;
 
 // One key/value of a record as the caller passes it: views only, copied by record().
 struct Field {

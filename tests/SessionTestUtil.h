@@ -1,0 +1,157 @@
+// Real `lantern host` / `lantern join` processes on loopback for the integration tests:
+// spawn with output to a log file, wait with a bound, read telemetry JSONL back.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <doctest/doctest.h>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "GpuTestUtil.h"
+#include "app/LocalSession.h"
+#include "image/Image.h"
+#include "image/ImageCompare.h"
+
+extern char** environ;
+
+namespace lantern::test {
+
+namespace fs = std::filesystem;
+
+inline fs::path sessionDir(const std::string& name) {
+    const fs::path dir = fs::path(LANTERN_BINARY_DIR) / "test-output" / "session" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+class Process {
+public:
+    // `argv` after the program; the program is build/lantern unless `program` is given.
+    Process(std::vector<std::string> args, fs::path log, std::string program = lanternProgram())
+        : m_log(std::move(log)) {
+        args.insert(args.begin(), program);
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        posix_spawn_file_actions_addopen(&actions, 1, m_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_adddup2(&actions, 1, 2);
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        if (posix_spawn(&m_pid, program.c_str(), &actions, nullptr, argv.data(), environ) != 0) m_pid = -1;
+        posix_spawn_file_actions_destroy(&actions);
+    }
+    ~Process() {
+        if (m_pid > 0 && !m_exited) {
+            kill(m_pid, SIGKILL);
+            waitpid(m_pid, nullptr, 0);
+        }
+    }
+    Process(const Process&) = delete;
+    Process& operator=(const Process&) = delete;
+
+    bool started() const { return m_pid > 0; }
+    void signal(int sig) const { kill(m_pid, sig); }
+    // The exit code, or -1 if it did not end within `seconds`; 128+n for signal n.
+    int wait(double seconds) {
+        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+        while (!m_exited && std::chrono::steady_clock::now() < until) {
+            int status = 0;
+            if (waitpid(m_pid, &status, WNOHANG) == m_pid) {
+                m_exited = true;
+                m_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+                break;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        return m_exited ? m_code : -1;
+    }
+    std::string log() const {
+        std::ifstream in(m_log);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    }
+    // Waits until the log contains `text` (true) or `seconds` pass (false).
+    bool waitForLog(const std::string& text, double seconds) const {
+        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+        while (std::chrono::steady_clock::now() < until) {
+            if (log().find(text) != std::string::npos) return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        return false;
+    }
+
+private:
+    pid_t m_pid = -1;
+    fs::path m_log;
+    bool m_exited = false;
+    int m_code = -1;
+};
+
+inline std::vector<nlohmann::json> readJsonl(const fs::path& file) {
+    std::vector<nlohmann::json> out;
+    std::ifstream in(file);
+    std::string line;
+    while (std::getline(in, line)) {
+        auto j = nlohmann::json::parse(line, nullptr, false);
+        if (!j.is_discarded()) out.push_back(std::move(j));
+    }
+    return out;
+}
+
+// Every telemetry file in `dir` whose first record has this role ("host" / "peer").
+inline std::vector<fs::path> telemetryFiles(const fs::path& dir, const std::string& role) {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        if (e.path().extension() != ".jsonl") continue;
+        const auto lines = readJsonl(e.path());
+        if (!lines.empty() && lines.front().value("role", "") == role) out.push_back(e.path());
+    }
+    return out;
+}
+
+inline std::vector<nlohmann::json> records(const std::vector<nlohmann::json>& lines,
+                                           const std::string& kind) {
+    std::vector<nlohmann::json> out;
+    for (const auto& r : lines)
+        if (r.value("kind", "") == kind) out.push_back(r);
+    return out;
+}
+
+// A headless host on a free loopback port, small views, telemetry into `dir`.
+inline std::vector<std::string> hostArgs(uint16_t port, const fs::path& dir,
+                                         std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {"host", "--headless", "--bind", "127.0.0.1", "--port",
+                                  std::to_string(port), "--telemetry-dir", dir.string()};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+}
+
+inline std::vector<std::string> joinArgs(uint16_t port, const fs::path& dir, const std::string& name,
+                                         std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {"join", "127.0.0.1:" + std::to_string(port), "--headless",
+                                  "--name", name, "--telemetry-dir", dir.string()};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+}
+
+inline double rmseOf(const fs::path& a, const fs::path& b) {
+    auto ia = readPng(a), ib = readPng(b);
+    REQUIRE_MESSAGE(ia, a.string());
+    REQUIRE_MESSAGE(ib, b.string());
+    return compareImages(*ia, *ib).rmse;
+}
+
+}  // namespace lantern::test

@@ -1,0 +1,194 @@
+// Integration, headless on loopback (issue: thin peers): a real `lantern host` on lavapipe
+// and real `lantern join` processes. Each peer shows its own view (matching the host's
+// readback within JPEG tolerance, unlike the other peer's), clock offsets find an
+// injected skew, a 90° turn first shows in the frame whose header says it includes it.
+#include <cmath>
+#include <map>
+#include <regex>
+
+#include "SessionTestUtil.h"
+
+using namespace lantern;
+using namespace lantern::test;
+
+namespace {
+
+int viewOf(const fs::path& peer_file) {
+    const auto welcome = records(readJsonl(peer_file), "welcome");
+    REQUIRE(welcome.size() == 1);
+    return welcome[0]["view"].get<int>();
+}
+
+fs::path peerFileNamed(const fs::path& dir, const std::string& name) {
+    for (const auto& f : telemetryFiles(dir, "peer")) {
+        const auto roles = records(readJsonl(f), "role");
+        if (!roles.empty() && roles[0].value("name", "") == name) return f;
+    }
+    FAIL("no peer telemetry file for " << name << " in " << dir);
+    return {};
+}
+
+// Frame ids for which both the host's readback and the peer's whole frame were written.
+std::vector<uint64_t> pairedFrames(const fs::path& dir, int view) {
+    std::vector<uint64_t> ids;
+    const std::regex name("peer-view" + std::to_string(view) + "-frame([0-9]+)\\.png");
+    for (const auto& e : fs::directory_iterator(dir)) {
+        std::smatch m;
+        const std::string file = e.path().filename().string();
+        if (!std::regex_match(file, m, name)) continue;
+        const uint64_t id = std::stoull(m[1]);
+        if (fs::exists(dir / ("host-view" + std::to_string(view) + "-frame" + m[1].str() + ".png")))
+            ids.push_back(id);
+    }
+    std::sort(ids.begin(), ids.end());
+    return ids;
+}
+
+fs::path hostShot(const fs::path& dir, int view, uint64_t id) {
+    return dir / ("host-view" + std::to_string(view) + "-frame" + std::to_string(id) + ".png");
+}
+fs::path peerShot(const fs::path& dir, int view, uint64_t id) {
+    return dir / ("peer-view" + std::to_string(view) + "-frame" + std::to_string(id) + ".png");
+}
+
+// Light-yellow overlay text pixels in the top-left corner of a screenshot.
+size_t overlayPixels(const fs::path& png) {
+    auto img = readPng(png);
+    REQUIRE_MESSAGE(img, png.string());
+    size_t n = 0;
+    for (uint32_t y = 0; y < std::min(img->height, 90u); ++y) {
+        for (uint32_t x = 0; x < std::min(img->width, 400u); ++x) {
+            const uint8_t* p = &img->rgba[(size_t(y) * img->width + x) * 4];
+            if (p[0] > 240 && p[1] > 240 && p[2] > 100 && p[2] < 160) ++n;
+        }
+    }
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("stream session: two thin peers each see their own view, clocks line up") {
+    const fs::path dir = sessionDir("two-peers");
+    const uint16_t port = app::pickFreeUdpPort();
+    REQUIRE(port != 0);
+    Process host(hostArgs(port, dir, {"--dump-frames", dir.string(), "--dump-every", "3"}), dir / "host.log");
+    REQUIRE(host.started());
+    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    const int64_t skew = 250'000'000;  // peer B's clock runs 250 s ahead of the host's
+    Process a(joinArgs(port, dir, "A",
+                       {"--bot", "--seed", "1", "--seconds", "7", "--size", "320x192", "--dump-frames",
+                        dir.string(), "--overlay", "--screenshot", (dir / "A.png").string()}),
+              dir / "A.log");
+    Process b(joinArgs(port, dir, "B",
+                       {"--bot", "--seed", "2", "--seconds", "7", "--size", "320x192", "--dump-frames",
+                        dir.string(), "--test-clock-skew-us", std::to_string(skew), "--screenshot",
+                        (dir / "B.png").string()}),
+              dir / "B.log");
+    CHECK_MESSAGE(a.wait(60) == 0, a.log());
+    CHECK_MESSAGE(b.wait(60) == 0, b.log());
+    host.signal(SIGINT);
+    REQUIRE_MESSAGE(host.wait(30) == 0, host.log());
+
+    const fs::path fa = peerFileNamed(dir, "A"), fb = peerFileNamed(dir, "B");
+    const int va = viewOf(fa), vb = viewOf(fb);
+    CHECK(va != vb);
+    for (const auto& f : {fa, fb}) {
+        const auto exit = records(readJsonl(f), "peer_exit");
+        REQUIRE(exit.size() == 1);
+        CHECK(exit[0]["frames_shown"].get<int>() >= 5);
+        CHECK(exit[0]["corrupt"].get<int>() == 0);
+        CHECK(!records(readJsonl(f), "peer_frame").empty());
+    }
+    // Each peer's picture is the host's readback of *its* view, within JPEG tolerance.
+    for (const auto& [mine, other] : {std::pair{va, vb}, std::pair{vb, va}}) {
+        const auto ids = pairedFrames(dir, mine);
+        REQUIRE_MESSAGE(!ids.empty(), "no frame both dumped by the host and shown whole, view " << mine);
+        for (uint64_t id : ids) {
+            CAPTURE(id);
+            const double match = rmseOf(hostShot(dir, mine, id), peerShot(dir, mine, id));
+            CHECK(match < 6.0);
+            if (fs::exists(hostShot(dir, other, id))) {
+                const double cross = rmseOf(hostShot(dir, other, id), peerShot(dir, mine, id));
+                CHECK(cross > 3.0 * match);
+                CHECK(cross > 12.0);
+            }
+        }
+    }
+    // Clock sync: B's estimate of (host − B) is the injected −skew within RTT/2 (+ 1 ms of
+    // scheduling on this shared machine); A sees no skew.
+    const auto net_b = records(readJsonl(fb), "net");
+    REQUIRE(!net_b.empty());
+    const auto& last_b = net_b.back();
+    CHECK(last_b["clock_samples"].get<int>() > 0);
+    const double rtt_b_us = last_b["rtt_ms"].get<double>() * 1000.0;
+    CHECK(std::abs(last_b["offset_us"].get<double>() + double(skew)) <= rtt_b_us / 2 + 1000.0);
+    const auto net_a = records(readJsonl(fa), "net");
+    REQUIRE(!net_a.empty());
+    CHECK(std::abs(net_a.back()["offset_us"].get<double>()) <= net_a.back()["rtt_ms"].get<double>() * 500.0 + 1000.0);
+    // Input-to-photon is measured on each peer's own clock, so B's skew does not show in it.
+    for (const auto& f : {fa, fb}) {
+        const auto exit = records(readJsonl(f), "peer_exit")[0];
+        CHECK(exit["input_to_photon_p50_ms"].get<double>() > 0.0);
+        CHECK(exit["input_to_photon_p50_ms"].get<double>() < 5000.0);
+        CHECK(exit["age_p50_ms"].get<double>() > 0.0);
+        CHECK(exit["age_p50_ms"].get<double>() < 5000.0);
+    }
+    // The F3 overlay (shown from the start on A) is in A's window, not in B's.
+    CHECK(overlayPixels(dir / "A.png") > 200);
+    CHECK(overlayPixels(dir / "B.png") < 20);
+    // Host side: per-frame stream records joined to the peer's by frame id.
+    const auto hosts = telemetryFiles(dir, "host");
+    REQUIRE(hosts.size() == 1);
+    const auto host_lines = readJsonl(hosts[0]);
+    CHECK(records(host_lines, "host_stream_frame").size() >= 10);
+    CHECK(records(host_lines, "peer_joined").size() == 2);
+    CHECK(!records(host_lines, "peer_summary").empty());
+}
+
+TEST_CASE("stream session: a 90 degree turn first shows in the frame that says it includes it") {
+    const fs::path dir = sessionDir("turn");
+    const uint16_t port = app::pickFreeUdpPort();
+    Process host(hostArgs(port, dir), dir / "host.log");
+    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process peer(joinArgs(port, dir, "T",
+                          {"--seconds", "6", "--size", "320x192", "--dump-frames", dir.string(),
+                           "--test-turn-at-ms", "3000"}),
+                 dir / "T.log");
+    REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
+    host.signal(SIGINT);
+    host.wait(30);
+    const auto lines = readJsonl(peerFileNamed(dir, "T"));
+    const auto turn = records(lines, "input_turn");
+    REQUIRE(turn.size() == 1);
+    const uint64_t s = turn[0]["seq"].get<uint64_t>();
+    const int view = records(lines, "welcome")[0]["view"].get<int>();
+    // The frames the peer wrote whole, with the input sequence their header says they include.
+    std::map<uint64_t, uint64_t> seq_of;  // frame id → last input applied
+    for (const auto& f : records(lines, "peer_frame")) seq_of[f["frame"].get<uint64_t>()] = f["input_seq"].get<uint64_t>();
+    std::vector<uint64_t> before, after;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        std::smatch m;
+        const std::string file = e.path().filename().string();
+        if (!std::regex_match(file, m, std::regex("peer-view[0-9]+-frame([0-9]+)\\.png"))) continue;
+        const uint64_t id = std::stoull(m[1]);
+        if (!seq_of.count(id)) continue;
+        (seq_of[id] < s ? before : after).push_back(id);
+    }
+    std::sort(before.begin(), before.end());
+    std::sort(after.begin(), after.end());
+    REQUIRE_MESSAGE(before.size() >= 3, "whole frames before the turn: " << before.size());
+    REQUIRE_MESSAGE(!after.empty(), "no whole frame after the turn");
+    const fs::path last_before = peerShot(dir, view, before.back());
+    const fs::path first_after = peerShot(dir, view, after.front());
+    // Before s the view holds still (only fireflies move); the first frame that says it
+    // includes s shows the quarter turn, and so does every later one.
+    double still = 0.0;
+    for (size_t i = 0; i + 1 < before.size(); ++i)
+        still = std::max(still, rmseOf(peerShot(dir, view, before[i]), last_before));
+    const double turned = rmseOf(last_before, first_after);
+    CAPTURE(still);
+    CAPTURE(turned);
+    CHECK(turned > 20.0);
+    CHECK(turned > 3.0 * still);
+    for (uint64_t id : after) CHECK(rmseOf(last_before, peerShot(dir, view, id)) > 2.0 * still);
+}
