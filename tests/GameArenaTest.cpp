@@ -64,7 +64,7 @@ TEST_CASE("GameArena: the play arena has what the game needs") {
     CHECK(layout.spawn_points.size() == 8);
 }
 
-TEST_CASE("GameArena: solids stay in the courtyard and off the pool; spawns are free") {
+TEST_CASE("GameArena: solids stay in the courtyard and off the pool, spawns are free") {
     for (uint32_t scale : {1u, 2u, 5u}) {
         for (uint64_t seed : {1ull, 2ull, 99ull}) {
             const ArenaLayout layout = makeArenaLayout(seed, scale);

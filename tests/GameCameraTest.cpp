@@ -69,7 +69,7 @@ TEST_CASE("GameCamera: anywhere in the arena, at any view angle, the eye is clea
     }
 }
 
-TEST_CASE("GameCamera: first person looks from the eyes; interact toggles it") {
+TEST_CASE("GameCamera: first person looks from the eyes, interact toggles it") {
     Simulation sim(testConfig(0), testLayout());
     Driver drive{sim, sim.joinPlayer("a")};
     REQUIRE(sim.placePlayer(drive.id, {1, 0, 1}, 0.0f));

@@ -38,7 +38,7 @@ std::vector<uint64_t> replay(const GameConfig& config, const InputLog& log, uint
 
 }  // namespace
 
-TEST_CASE("GameDeterminism: same seed and inputs give the same hash; any change differs") {
+TEST_CASE("GameDeterminism: same seed and inputs give the same hash, any change differs") {
     GameConfig config;
     config.seed = 99;
     const InputLog log = recordBots(4, 600, 7);

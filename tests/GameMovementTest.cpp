@@ -46,7 +46,7 @@ TEST_CASE("GameMovement: forward, strafe and boost move along the view") {
     CHECK(f.drive.feet().z - 2.0f > 1.3f * walked);
 }
 
-TEST_CASE("GameMovement: turning right from -Z faces +X; pitch is clamped") {
+TEST_CASE("GameMovement: turning right from -Z faces +X, pitch is clamped") {
     Fixture f;
     f.place({0, 0, 0}, 0.0f);
     PlayerInput turn;
@@ -97,7 +97,7 @@ TEST_CASE("GameMovement: pillars and turned crates stop the player") {
     CHECK(glm::length(glm::vec2(p.x - 5.0f, p.z - 5.0f)) > 0.5f + 0.3f);
 }
 
-TEST_CASE("GameMovement: a jump lands on top of a crate; a lintel is walked under") {
+TEST_CASE("GameMovement: a jump lands on top of a crate, a lintel is walked under") {
     Fixture f;
     f.place({-5, 0, -3.85f}, 0.0f);  // a quarter metre in front of the crate at z = -5
     PlayerInput jump = walk(1.0f);

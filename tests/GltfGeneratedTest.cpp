@@ -100,7 +100,7 @@ TEST_CASE("GLB loads the same as .gltf") {
     CHECK(binary.source == (dir.path() / "quad.glb").string());
 }
 
-TEST_CASE("strips and fans become triangle lists; points and lines are skipped") {
+TEST_CASE("strips and fans become triangle lists, points and lines are skipped") {
     TempDir dir;
     AssetBuilder asset;
     const std::vector<float> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
@@ -229,7 +229,7 @@ TEST_CASE("no scenes: every root node is placed") {
     CHECK(scene.bounds_max.y == doctest::Approx(4.0f));
 }
 
-TEST_CASE("materials: an image used as colour and as data is decoded twice; samplers") {
+TEST_CASE("materials: an image used as colour and as data is decoded twice, samplers") {
     TempDir dir;
     AssetBuilder asset = quadAsset(true);
     addTexturedMaterial(asset, dir.path());

@@ -247,7 +247,7 @@ TEST_CASE("net transport: a paced peer gets at most rate x time + burst on the f
     CHECK(p.server.stats().frame_packets_sent == kSlices);
 }
 
-TEST_CASE("net transport: a newer frame supersedes waiting slices; unpaced peers unaffected") {
+TEST_CASE("net transport: a newer frame supersedes waiting slices, unpaced peers unaffected") {
     Pair p;
     // A second, unpaced client of the same server.
     NetThread other({TransportRole::Client, "127.0.0.1", p.server.port()}, fakeClock());
