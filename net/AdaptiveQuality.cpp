@@ -16,10 +16,11 @@ constexpr int kQualityStep = 5;           // each quality needs its JpegTables s
 constexpr std::array<double, 5> kScales = {1.0, 0.875, 0.75, 0.625, 0.5};
 constexpr std::array<uint32_t, 9> kFps = {60, 50, 40, 30, 24, 20, 15, 12, 10};
 
-// Congestion: more than 2 % of slices lost (out of at least 10 reported), or the RTT above
-// the recent minimum by more than 40 ms (a standing queue at the bottleneck).
-constexpr double kLossCongested = 0.02;
-constexpr uint32_t kMinSlicesForLoss = 10;
+// Congestion: more than 5 % of slices lost (out of at least 20 reported), or the RTT above
+// the recent minimum by more than 40 ms (a standing queue at the bottleneck). Wi-Fi loses
+// a percent or two without any congestion; cutting the rate for that only blurs the view.
+constexpr double kLossCongested = 0.05;
+constexpr uint32_t kMinSlicesForLoss = 20;
 constexpr double kQueueDelayCongestedUs = 40'000;
 // Our own pacing queue holding a slice this long means we produce more than we pace.
 constexpr uint32_t kPacerBacklogUs = 100'000;
@@ -143,7 +144,10 @@ AdaptiveQuality::Signal AdaptiveQuality::classify(const LinkReport& r, double& l
         queue_delay_us = double(r.rtt_us - min_rtt);
     }
     if (loss > kLossCongested || queue_delay_us > kQueueDelayCongestedUs) return Signal::Congested;
-    if (r.pacer_oldest_wait_us > kPacerBacklogUs || r.pacer_superseded > 0)
+    // A frame now and then superseded in our pacer is the latest-frame-wins policy at work
+    // on a bursty render loop, not a standing backlog: only a share of slices counts.
+    const uint64_t superseded_floor = std::max<uint64_t>(2, r.slices_sent / 20);
+    if (r.pacer_oldest_wait_us > kPacerBacklogUs || r.pacer_superseded > superseded_floor)
         return Signal::PacerBacklog;
     return fresh ? Signal::Clean : Signal::NoFeedback;
 }
@@ -200,8 +204,11 @@ void AdaptiveQuality::learnBytes(const LinkReport& r) {
     const StreamSettings& s = m_decision.settings;
     if (r.frames_offered > 0 && r.window_us > 0) {
         double offered = double(r.frames_offered) * kMicro / double(r.window_us);
-        // Only a render loop clearly slower than our cap tells us its own rate.
-        m_offered_fps = offered < 0.9 * s.fps_cap ? offered : 0;
+        // Smoothed: a software renderer's frame time swings with what is in view, and a
+        // budget that follows every swing flaps the settings.
+        // frames_offered counts what the render loop made before our fps cap, so it is
+        // the loop's own rate whatever the cap is now.
+        m_offered_fps = m_offered_fps > 0 ? 0.7 * m_offered_fps + 0.3 * offered : offered;
     }
     double m = r.mean_bytes_per_frame;
     if (!(m > 0) || !std::isfinite(m) || r.frames_sent == 0) return;

@@ -198,3 +198,51 @@ TEST_CASE("stream faults: garbage and forged input are dropped and counted, the 
     REQUIRE(honest_file.size() == 1);
     CHECK(records(readJsonl(honest_file[0]), "peer_exit")[0]["frames_shown"].get<int>() > 5);
 }
+
+TEST_CASE("stream faults: under --max-kbps the sent rate settles at 60-95 % of the cap, latency bounded") {
+    const fs::path dir = sessionDir("max-kbps");
+    const uint16_t port = app::pickFreeUdpPort();
+    constexpr double kCap = 1000.0;
+    // The host renders at a steady 6 fps, which lavapipe holds even on a loaded 2-core
+    // machine: the sent rate then follows the controller, not the render loop's stalls.
+    Process host(hostArgs(port, dir, {"--max-kbps", "1000", "--fps", "6"}), dir / "host.log");
+    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process peer(joinArgs(port, dir, "capped", {"--bot", "--seconds", "16", "--size", "640x360"}), dir / "capped.log");
+    REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
+    host.signal(SIGINT);
+    REQUIRE(host.wait(30) == 0);
+    const auto hosts = telemetryFiles(dir, "host");
+    REQUIRE(hosts.size() == 1);
+    const auto lines = readJsonl(hosts[0]);
+    const auto net = records(lines, "net");
+    REQUIRE(net.size() > 10);
+    // Uncapped this view goes out at several Mbit/s (q90): the controller had to act.
+    bool lowered = false;
+    for (const auto& q : records(lines, "quality"))
+        lowered = lowered || q["quality"].get<int>() < 90 || q["scale"].get<double>() < 1.0;
+    CHECK(lowered);
+    // After the first 6 s: the mean sent rate within 60-95 % of the cap, no window above it
+    // by more than a burst.
+    const uint64_t t0 = net.front()["t_us"].get<uint64_t>();
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& r : net) {
+        if (r["t_us"].get<uint64_t>() - t0 < 6'000'000) continue;
+        const double kbps = r["kbps_sent"].get<double>();
+        CHECK(kbps < 1.15 * kCap);
+        sum += kbps;
+        ++n;
+    }
+    REQUIRE(n >= 10);
+    const double mean = sum / n;
+    CAPTURE(mean);
+    CHECK(mean >= 0.60 * kCap);
+    CHECK(mean <= 0.95 * kCap);
+    // Bounded latency: what the cap costs is resolution and JPEG quality, not a queue.
+    const auto peers = telemetryFiles(dir, "peer");
+    REQUIRE(peers.size() == 1);
+    const auto exit = records(readJsonl(peers[0]), "peer_exit");
+    REQUIRE(exit.size() == 1);
+    CHECK(exit[0]["age_p95_ms"].get<double>() < 250.0);
+    CHECK(exit[0]["frames_shown"].get<int>() > 30);
+}

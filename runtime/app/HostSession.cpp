@@ -299,7 +299,9 @@ void HostSession::periodic(uint64_t now_us) {
         if (!l->welcomed) continue;
         send(l->peer, net::Channel::Telemetry, net::Ping{++m_ping_id, now_us});
         if (roster_due) send(l->peer, net::Channel::Control, roster);
-        adapt(*l, now_us);
+        // 500 ms windows: at a software renderer's 5-15 fps a shorter one holds too few
+        // frames to tell the link from the render loop's own swings.
+        if (now_us - l->window_start_us >= 450'000 || l->window_start_us == 0) adapt(*l, now_us);
     }
 }
 

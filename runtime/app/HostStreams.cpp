@@ -35,6 +35,14 @@ void HostSession::submitView(Link& link, const render::ViewImage& image, const F
         drop("encode", "rate_cap", link.peer, views.frame);
         return;
     }
+    // The link is still busy with an earlier frame: sending this one would only supersede
+    // that frame's last slices in the pacer (the peer would see a torn frame and count the
+    // missing slices as loss). Skip it; the next frame after the pacer drains goes whole.
+    const net::PeerSendStats ps = m_net->peerStats(link.peer);
+    if (ps.pacing_bytes_per_second > 0 && ps.pacing_queue_bytes > ps.pacing_bytes_per_second / 100) {
+        drop("encode", "pacer_busy", link.peer, views.frame);
+        return;
+    }
     link.last_submit_us = done_us;
     link.frames_submitted += 1;
     const net::Seat* seat = m_seats.seatOf(link.peer);
@@ -177,6 +185,9 @@ net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t h
     c.max_kbps = max_kbps;
     // A LAN: start high and back off on evidence (loss, queueing) rather than crawl up.
     c.initial_kbps = 20'000;
+    // Quality steps of 5 and a render loop whose rate swings leave the sent rate below the
+    // target on average; aiming a little higher lands it in the middle of 60-95 % of a cap.
+    c.target_utilization = 0.9;
     // The controller learns bytes per frame within a window or two; start it near the
     // truth for this view size (~60 kB at q90 for 640x360 of the arena).
     c.initial_bytes_per_frame = 60'000.0 * double(width) * double(height) / (640.0 * 360.0);
@@ -225,13 +236,22 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     r.frames_sent = uint32_t(sent_frames - link.prev_frames_sent);
     r.frames_offered = link.frames_offered;
     r.slices_sent = uint32_t(ps.frame_packets_sent - link.prev_slices_sent);
+    const uint64_t superseded = ps.pacer_superseded - link.prev_superseded;
     if (link.summaries != link.prev_summaries) {  // fresh feedback from the peer
         r.slices_received = link.summary.slices_received;
-        r.slices_lost = link.summary.slices_lost;
+        // Slices our own pacer dropped for a newer frame never left this machine: the peer
+        // counts them missing, but they are not the network's loss (that would make the
+        // controller cut the rate for its own latest-frame-wins policy).
+        r.slices_lost = uint32_t(link.summary.slices_lost > superseded + link.carried_superseded
+                                     ? link.summary.slices_lost - superseded - link.carried_superseded
+                                     : 0);
+        link.carried_superseded = 0;
+    } else {
+        link.carried_superseded += superseded;  // the peer reports these in a later window
     }
     r.rtt_us = link.rtt_us;
     r.pacer_oldest_wait_us = uint32_t(std::min<uint64_t>(ps.oldest_wait_us, UINT32_MAX));
-    r.pacer_superseded = ps.pacer_superseded - link.prev_superseded;
+    r.pacer_superseded = superseded;
     r.mean_bytes_per_frame =
         r.frames_sent > 0 ? double(sent_bytes - link.prev_sent_bytes) / r.frames_sent : 0.0;
     const net::QualityDecision& d = link.adaptive.update(r);

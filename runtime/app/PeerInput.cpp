@@ -117,8 +117,8 @@ void PeerSession::sendSummary() {
     s.frames_complete = w.frames_complete;
     s.frames_partial = w.frames_partial;
     s.frames_dropped = w.frames_dropped;
-    s.slices_received = w.slices_received;
-    s.slices_lost = w.slices_lost;
+    s.slices_received = w.slices_received + std::min(w.late, w.slices_lost);
+    s.slices_lost = w.slices_lost - std::min(w.late, w.slices_lost);
     s.decode_p50_us = p(w.decode_us, 50);
     s.decode_p95_us = std::max(s.decode_p50_us, p(w.decode_us, 95));
     s.input_to_photon_p50_us = p(w.input_to_photon_us, 50);

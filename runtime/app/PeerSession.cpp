@@ -180,7 +180,10 @@ void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
     if (v != net::SliceVerdict::Decode) {
         drop("reassemble", net::sliceVerdictName(v), s.frame_id);
         if (v == net::SliceVerdict::Superseded) ++m_totals.superseded;
-        if (v == net::SliceVerdict::TooOld) ++m_totals.too_old;
+        if (v == net::SliceVerdict::TooOld) {
+            ++m_totals.too_old;
+            ++m_window_stats.late;  // arrived after its frame was closed: late, not lost
+        }
         if (v == net::SliceVerdict::StaleSize) ++m_totals.stale;
         if (v == net::SliceVerdict::Duplicate) ++m_totals.duplicate;
         return;

@@ -29,6 +29,7 @@ struct PeerWindowStats {
     uint64_t start_us = 0;
     uint32_t frames_complete = 0, frames_partial = 0, frames_dropped = 0;
     uint32_t slices_received = 0, slices_lost = 0;
+    uint32_t late = 0;  // slices of frames already closed (counted lost there)
     std::vector<double> decode_us, input_to_photon_us, age_us;
     uint32_t presents = 0;
     uint64_t bytes = 0;
