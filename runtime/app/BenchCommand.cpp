@@ -1,9 +1,11 @@
 // `lantern bench --render [--json]`: median host frame time for 1, 2 and 4 views at
 // 640x360 and 1280x720 on one scene, GPU time per pass, and each added view's
 // marginal cost as a ratio to the first. Measured side by side in one process.
+// `--game`: the game's own host frame time; `--stream`: StreamBench.cpp.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "app/GameHost.h"
 #include "app/RenderOptions.h"
 #include "app/RenderSession.h"
+#include "app/StreamBench.h"
 #include "game/GameBench.h"
 
 namespace lantern::app {
@@ -125,6 +128,30 @@ json runGameViews(const RenderSessionDesc& session, uint32_t views, uint32_t fra
              {{"shadow", median(shadow_ms)}, {"forward_all_views", median(forward_ms)}}}};
 }
 
+std::string streamRunFolder() {
+    const std::time_t t = std::time(nullptr);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&t));
+    return std::string("lantern-runs/bench-stream-") + stamp;
+}
+
+// `--stream [--seconds S] [--out DIR]`: its own flags, so they are read only here.
+int benchStreamCommand(Args& args, const RenderSessionDesc& session, bool as_json) {
+    StreamBenchOptions o;
+    o.session = session;
+    o.json = as_json;
+    auto seconds = args.number("--seconds", 8, 1, 600);
+    o.out_dir = args.value("--out").value_or(streamRunFolder());
+    auto done = args.finish();
+    if (!seconds || !done) {
+        std::fprintf(stderr, "lantern bench: %s\n",
+                     !seconds ? seconds.error().c_str() : done.error().c_str());
+        return 2;
+    }
+    o.seconds = *seconds;
+    return benchStream(o);
+}
+
 int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
@@ -168,20 +195,21 @@ int benchCommand(int argc, char** argv) {
     const bool as_json = args.flag("--json");
     const bool render_bench = args.flag("--render");
     const bool game_bench = args.flag("--game");
+    const bool stream_bench = args.flag("--stream");
     RenderSessionDesc session;
     if (auto r = parseSessionFlags(args, session); !r) {
         std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
         return 2;
     }
+    if (stream_bench) return benchStreamCommand(args, session, as_json);
     auto frames = args.number("--frames", 30, 3, 10000);
     auto done = args.finish();
     if (frames && done && game_bench) return benchGame(session, *frames, as_json);
     if (!frames || !done || !render_bench) {
-        std::fprintf(
-            stderr, "lantern bench: %s\n",
-            !frames ? frames.error().c_str()
-            : !done ? done.error().c_str()
-                    : "which bench? --render or --game (--stream arrives with the streaming work)");
+        std::fprintf(stderr, "lantern bench: %s\n",
+                     !frames ? frames.error().c_str()
+                     : !done ? done.error().c_str()
+                             : "which bench? --render, --game or --stream");
         return 2;
     }
     const std::vector<Size> sizes = {{640, 360}, {1280, 720}};

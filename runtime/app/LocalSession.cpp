@@ -81,6 +81,11 @@ void countDrop(std::map<std::string, uint64_t>& drops, const nlohmann::json& r) 
     drops[r.value("stage", "?") + "/" + r.value("reason", "?")] += 1;
 }
 
+void addNumbers(std::map<std::string, std::vector<double>>& fields, const nlohmann::json& r) {
+    for (const auto& [key, value] : r.items())
+        if (value.is_number()) fields[key].push_back(value.get<double>());
+}
+
 void readPeer(PeerSummary& p, const std::vector<nlohmann::json>& lines) {
     for (const auto& r : lines) {
         const std::string kind = r.value("kind", "");
@@ -90,6 +95,7 @@ void readPeer(PeerSummary& p, const std::vector<nlohmann::json>& lines) {
             if (r.contains("age_ms")) p.age_ms.push_back(r["age_ms"]);
             p.bytes.push_back(r.value("bytes", 0.0));
             p.decode_ms.push_back(r.value("decode_ms", 0.0));
+            addNumbers(p.shown_fields, r);
         } else if (kind == "drop") {
             countDrop(p.drops, r);
         } else if (kind == "peer_exit") {
@@ -116,6 +122,7 @@ void readTelemetry(LocalSessionResult& result, const std::filesystem::path& dir)
                 if (kind == "host_stream_frame") {
                     result.host_bytes_per_frame.push_back(r.value("bytes", 0.0));
                     result.host_encode_ms.push_back(r.value("encode_ms", 0.0));
+                    addNumbers(result.host_stream_fields, r);
                 }
             }
             continue;

@@ -32,6 +32,9 @@ struct PeerSummary {
     uint64_t frames_shown = 0, frames_complete = 0, frames_partial = 0, frames_dropped = 0;
     double seconds = 0.0;
     std::vector<double> input_to_photon_ms, age_ms, bytes, decode_ms;
+    // Every numeric field of the shown peer_frame records by name (quality, host_encode_ms,
+    // network_ms, ...), for `bench --stream`'s breakdown.
+    std::map<std::string, std::vector<double>> shown_fields;
     std::map<std::string, uint64_t> drops;  // "stage/reason" → count
 };
 
@@ -42,6 +45,8 @@ struct LocalSessionResult {
     std::vector<PeerSummary> peers;
     std::map<std::string, uint64_t> host_drops;
     std::vector<double> host_bytes_per_frame, host_encode_ms;
+    // Every numeric field of the host_stream_frame records by name (slices, quality, ...).
+    std::map<std::string, std::vector<double>> host_stream_fields;
 };
 
 Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& desc);
