@@ -68,6 +68,7 @@ TEST_CASE("lantern bench --stream --json measures floor, pipeline and their rati
     for (const json& p : doc["pipeline"]) {
         INFO(p.dump());
         CHECK(p.value("frames_shown", 0) > 0);
+        CHECK(p.value("frames_shown_at_size", 0) > 0);
         CHECK(p.value("overhead_ms_p50", 0.0) > 0.0);
         CHECK(p.value("overhead_ms_p95", 0.0) >= p.value("overhead_ms_p50", 0.0));
         CHECK(p["parts_ms"].contains("decode_ms"));

@@ -76,8 +76,9 @@ Result<std::vector<Captured>> captureFrames(const RenderSessionDesc& session,
                 // Frames still in flight at the previous size are not this plan's.
                 if (v.width != plan.width || v.height != plan.height || got >= plan.frames)
                     continue;
-                out.push_back({v.width, v.height,
-                               std::vector<uint8_t>(v.rgba, v.rgba + size_t{v.width} * v.height * 4)});
+                out.push_back(
+                    {v.width, v.height,
+                     std::vector<uint8_t>(v.rgba, v.rgba + size_t{v.width} * v.height * 4)});
                 ++got;
             }
         };
@@ -136,37 +137,67 @@ std::vector<double> toLastSlice(const std::map<std::string, std::vector<double>>
 }
 
 // One peer streamed at `width`x`height` for `seconds`: overhead and its parts.
+using Fields = std::map<std::string, std::vector<double>>;
+
+// The records streamed at the size asked for: when the host falls behind, the adaptive
+// controller scales the view down, and a 320x180 frame is no sample of 640x360's cost.
+Fields atSize(const Fields& f, uint32_t width, uint32_t height) {
+    const std::vector<double>& w = field(f, "width");
+    const std::vector<double>& h = field(f, "height");
+    Fields out;
+    for (const auto& [name, values] : f) {
+        if (values.size() != w.size() || h.size() != w.size()) continue;
+        std::vector<double>& kept = out[name];
+        for (size_t i = 0; i < values.size(); ++i)
+            if (w[i] == width && h[i] == height) kept.push_back(values[i]);
+    }
+    return out;
+}
+
+json sizeCounts(const Fields& f) {
+    const std::vector<double>& w = field(f, "width");
+    const std::vector<double>& h = field(f, "height");
+    std::map<std::string, uint64_t> counts;
+    for (size_t i = 0; i < std::min(w.size(), h.size()); ++i)
+        counts[std::to_string(int(w[i])) + "x" + std::to_string(int(h[i]))] += 1;
+    return counts;
+}
+
+// One peer asked for `width`x`height` for `seconds`: overhead and its parts over the
+// frames shown at that size (all sizes counted separately).
 json summarizePipeline(const LocalSessionResult& r, uint32_t width, uint32_t height,
                        uint32_t seconds, const std::filesystem::path& dir) {
-    json out = {{"width", width},           {"height", height},
-                {"seconds", seconds},       {"run_dir", dir.string()},
+    json out = {{"width", width},
+                {"height", height},
+                {"seconds", seconds},
+                {"run_dir", dir.string()},
                 {"host_exit_code", r.host_exit_code}};
     if (r.peers.empty()) return out;
     const PeerSummary& p = r.peers.front();
-    const auto& f = p.shown_fields;
+    const Fields f = atSize(p.shown_fields, width, height);
+    const Fields hs = atSize(r.host_stream_fields, width, height);
     json parts = json::object();
-    for (const char* name :
-         {"host_copy_ms", "host_encode_ms", "host_send_ms", "network_ms", "reassembly_ms",
-          "decode_ms"})
+    for (const char* name : {"host_copy_ms", "host_encode_ms", "host_send_ms", "network_ms",
+                             "reassembly_ms", "decode_ms"})
         parts[name] = percentiles(field(f, name));
     json drops = json::object();
     for (const auto& [reason, n] : p.drops) drops[reason] = n;
-    const auto& hs = r.host_stream_fields;
     out.update({{"peer_exit_code", p.exit_code},
                 {"frames_shown", p.frames_shown},
+                {"frames_shown_at_size", field(f, "age_ms").size()},
+                {"sizes_shown", sizeCounts(p.shown_fields)},
                 {"frames_complete", p.frames_complete},
                 {"frames_partial", p.frames_partial},
                 {"frames_dropped", p.frames_dropped},
                 {"streamed_seconds", p.seconds},  // the peer's, from its welcome
                 {"fps", p.seconds > 0 ? double(p.frames_shown) / p.seconds : 0.0},
-                {"overhead_ms_p50", percentile(p.age_ms, 50)},
-                {"overhead_ms_p95", percentile(p.age_ms, 95)},
+                {"overhead_ms_p50", percentile(field(f, "age_ms"), 50)},
+                {"overhead_ms_p95", percentile(field(f, "age_ms"), 95)},
+                {"overhead_ms_p50_all_sizes", percentile(p.age_ms, 50)},
                 {"parts_ms", parts},
                 {"to_last_slice_ms_p50", percentile(toLastSlice(f), 50)},
                 {"to_last_slice_ms_p95", percentile(toLastSlice(f), 95)},
-                {"stream_width_median", percentile(field(f, "width"), 50)},
-                {"stream_height_median", percentile(field(f, "height"), 50)},
-                {"jpeg_bytes_per_frame_p50", percentile(p.bytes, 50)},
+                {"jpeg_bytes_per_frame_p50", percentile(field(f, "bytes"), 50)},
                 {"wire_bytes_per_frame_p50", percentile(field(hs, "bytes"), 50)},
                 {"slices_per_frame_p50", percentile(field(hs, "slices"), 50)},
                 {"host_encode_ms", percentiles(field(hs, "encode_ms"))},
@@ -197,7 +228,9 @@ const json* floorRow(const json& floor, uint32_t width, uint32_t height, int qua
     return nullptr;
 }
 
-double safeRatio(double a, double b) { return b > 0 ? a / b : 0.0; }
+double safeRatio(double a, double b) {
+    return b > 0 ? a / b : 0.0;
+}
 
 // Overhead against the floor at the same size and the quality the pipeline mostly showed.
 // A quality off the measured grid is measured exactly (and added to `floor`) rather than
@@ -250,7 +283,9 @@ const char* kNotes =
     "--bot --headless` on loopback, separate processes; overhead = the peer's age_ms "
     "(host readback available -> presented on the peer, render excluded, host clock mapped "
     "to the peer's), linear-interpolated percentiles of shown frames; parts are the peer's "
-    "per-frame breakdown. The host renders on the same CPU while it streams (lavapipe), so "
+    "per-frame breakdown; pipeline figures use only the frames shown at the size asked for "
+    "(sizes_shown counts all: the controller scales a view down when the host falls behind). "
+    "The host renders on the same CPU while it streams (lavapipe), so "
     "the pipeline competes for cores the floor had to itself. ratio: overhead / floor at the "
     "same size and the pipeline's median quality; goal_met needs p50 and p95 both <= goal. "
     "age_ms ends at the first present showing any slice of the frame; the host paces a "
@@ -265,14 +300,14 @@ void printRatios(const json& ratios) {
     std::printf("\nratio (overhead / floor, goal <= %.1fx; bytes sliced / whole, goal <= %.1fx):\n",
                 kOverheadGoal, kBytesGoal);
     for (const json& r : ratios) {
-        std::printf("%4ux%-5u q%d: p50 %.2fx p95 %.2fx %s (to last slice: p50 %.2fx p95 %.2fx); "
-                    "bytes %.3fx %s\n",
-                    r["width"].get<uint32_t>(), r["height"].get<uint32_t>(),
-                    r["quality"].get<int>(), r["ratio_p50"].get<double>(),
-                    r["ratio_p95"].get<double>(), r["goal_met"].get<bool>() ? "met" : "NOT met",
-                    r["to_last_slice_ratio_p50"].get<double>(),
-                    r["to_last_slice_ratio_p95"].get<double>(), r["bytes_ratio"].get<double>(),
-                    r["bytes_goal_met"].get<bool>() ? "met" : "NOT met");
+        std::printf(
+            "%4ux%-5u q%d: p50 %.2fx p95 %.2fx %s (to last slice: p50 %.2fx p95 %.2fx); "
+            "bytes %.3fx %s\n",
+            r["width"].get<uint32_t>(), r["height"].get<uint32_t>(), r["quality"].get<int>(),
+            r["ratio_p50"].get<double>(), r["ratio_p95"].get<double>(),
+            r["goal_met"].get<bool>() ? "met" : "NOT met",
+            r["to_last_slice_ratio_p50"].get<double>(), r["to_last_slice_ratio_p95"].get<double>(),
+            r["bytes_ratio"].get<double>(), r["bytes_goal_met"].get<bool>() ? "met" : "NOT met");
     }
 }
 
@@ -291,13 +326,15 @@ void printTable(const json& out) {
     }
     std::printf("\npipeline (host readback -> shown on the peer):\n");
     for (const json& p : out["pipeline"]) {
-        std::printf("%4ux%-5u %llu shown, %.1f fps, overhead p50 %.2f ms p95 %.2f ms, "
-                    "to last slice p50 %.2f ms, %.1f KB/frame, quality median %.0f\n",
-                    p["width"].get<uint32_t>(), p["height"].get<uint32_t>(),
-                    (unsigned long long)p.value("frames_shown", 0ull), p.value("fps", 0.0),
-                    p.value("overhead_ms_p50", 0.0), p.value("overhead_ms_p95", 0.0),
-                    p.value("to_last_slice_ms_p50", 0.0), p.value("jpeg_bytes_per_frame_p50", 0.0) / 1024.0,
-                    p.value("quality_median", 0.0));
+        std::printf(
+            "%4ux%-5u %llu shown (%llu at this size), %.1f fps, overhead p50 %.2f ms p95 %.2f ms, "
+            "to last slice p50 %.2f ms, %.1f KB/frame, quality median %.0f\n",
+            p["width"].get<uint32_t>(), p["height"].get<uint32_t>(),
+            (unsigned long long)p.value("frames_shown", 0ull),
+            (unsigned long long)p.value("frames_shown_at_size", 0ull), p.value("fps", 0.0),
+            p.value("overhead_ms_p50", 0.0), p.value("overhead_ms_p95", 0.0),
+            p.value("to_last_slice_ms_p50", 0.0), p.value("jpeg_bytes_per_frame_p50", 0.0) / 1024.0,
+            p.value("quality_median", 0.0));
         if (!p.contains("parts_ms")) continue;
         std::printf("          parts p50:");
         for (const auto& [name, v] : p["parts_ms"].items())
@@ -324,7 +361,7 @@ bool runPipelines(const StreamBenchOptions& o, const std::vector<Captured>& fram
             continue;
         }
         out["pipeline"].push_back(*pipe);
-        if (pipe->value("frames_shown", 0ull) == 0) {
+        if (pipe->value("frames_shown_at_size", 0ull) == 0) {
             ok = false;
             continue;
         }

@@ -12,8 +12,8 @@
 namespace lantern::app {
 
 struct StreamBenchOptions {
-    RenderSessionDesc session;  // device and scene for the floor's frames
-    uint32_t seconds = 8;       // of streaming per pipeline size
+    RenderSessionDesc session;      // device and scene for the floor's frames
+    uint32_t seconds = 8;           // of streaming per pipeline size
     std::filesystem::path out_dir;  // run folder for the children's telemetry and logs
     bool json = false;              // stdout gets only the JSON document
 };
