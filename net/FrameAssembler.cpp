@@ -112,6 +112,10 @@ uint32_t FrameAssembler::presented(uint64_t now_us) {
     m_dirty = false;
     for (FrameRecord& f : m_frames) {
         if (f.slices_decoded > 0 && f.presented_us == 0) f.presented_us = now_us;
+        if (f.slices_decoded > f.decoded_at_present) {
+            f.last_presented_us = now_us;
+            f.decoded_at_present = f.slices_decoded;
+        }
         if (f.presented_us != 0) m_newest_shown = std::max(m_newest_shown, f.frame_id);
     }
     // Frames older than what is on screen take no more slices: their books are closed.

@@ -40,8 +40,10 @@ struct FrameRecord {
     uint32_t bytes = 0;          // JPEG bytes received
     uint64_t first_receive_us = 0, last_receive_us = 0;
     uint64_t render_done_us = 0, readback_done_us = 0, encode_done_us = 0, send_us = 0;
-    uint64_t presented_us = 0;  // first present that showed any of it; 0 if never shown
-    std::vector<bool> got;      // per slice index
+    uint64_t presented_us = 0;       // first present that showed any of it; 0 if never shown
+    uint64_t last_presented_us = 0;  // the present that showed its last decoded slice
+    uint8_t decoded_at_present = 0;  // slices_decoded as of last_presented_us
+    std::vector<bool> got;           // per slice index
     bool complete() const { return slices_received == slice_count; }
 };
 

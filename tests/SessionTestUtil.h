@@ -8,8 +8,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <doctest/doctest.h>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -44,12 +44,14 @@ public:
         args.insert(args.begin(), program);
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
-        posix_spawn_file_actions_addopen(&actions, 1, m_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_addopen(&actions, 1, m_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                         0644);
         posix_spawn_file_actions_adddup2(&actions, 1, 2);
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);
-        if (posix_spawn(&m_pid, program.c_str(), &actions, nullptr, argv.data(), environ) != 0) m_pid = -1;
+        if (posix_spawn(&m_pid, program.c_str(), &actions, nullptr, argv.data(), environ) != 0)
+            m_pid = -1;
         posix_spawn_file_actions_destroy(&actions);
     }
     ~Process() {
@@ -65,7 +67,8 @@ public:
     void signal(int sig) const { kill(m_pid, sig); }
     // The exit code, or -1 if it did not end within `seconds`; 128+n for signal n.
     int wait(double seconds) {
-        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+        const auto until =
+            std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
         while (!m_exited && std::chrono::steady_clock::now() < until) {
             int status = 0;
             if (waitpid(m_pid, &status, WNOHANG) == m_pid) {
@@ -85,7 +88,8 @@ public:
     }
     // Waits until the log contains `text` (true) or `seconds` pass (false).
     bool waitForLog(const std::string& text, double seconds) const {
-        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+        const auto until =
+            std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
         while (std::chrono::steady_clock::now() < until) {
             if (log().find(text) != std::string::npos) return true;
             std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -133,16 +137,19 @@ inline std::vector<nlohmann::json> records(const std::vector<nlohmann::json>& li
 // A headless host on a free loopback port, small views, telemetry into `dir`.
 inline std::vector<std::string> hostArgs(uint16_t port, const fs::path& dir,
                                          std::vector<std::string> extra = {}) {
-    std::vector<std::string> a = {"host", "--headless", "--bind", "127.0.0.1", "--port",
-                                  std::to_string(port), "--telemetry-dir", dir.string()};
+    std::vector<std::string> a = {"host",   "--headless",         "--bind",          "127.0.0.1",
+                                  "--port", std::to_string(port), "--telemetry-dir", dir.string()};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
 }
 
-inline std::vector<std::string> joinArgs(uint16_t port, const fs::path& dir, const std::string& name,
+inline std::vector<std::string> joinArgs(uint16_t port, const fs::path& dir,
+                                         const std::string& name,
                                          std::vector<std::string> extra = {}) {
-    std::vector<std::string> a = {"join", "127.0.0.1:" + std::to_string(port), "--headless",
-                                  "--name", name, "--telemetry-dir", dir.string()};
+    std::vector<std::string> a = {"join",       "127.0.0.1:" + std::to_string(port),
+                                  "--headless", "--name",
+                                  name,         "--telemetry-dir",
+                                  dir.string()};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
 }

@@ -25,7 +25,8 @@ std::string tokenFrom(const std::string& log) {
 
 uint32_t playerFrom(const std::string& log) {
     std::smatch m;
-    if (std::regex_search(log, m, std::regex("welcome: player ([0-9]+)"))) return uint32_t(std::stoul(m[1]));
+    if (std::regex_search(log, m, std::regex("welcome: player ([0-9]+)")))
+        return uint32_t(std::stoul(m[1]));
     return 0;
 }
 
@@ -36,7 +37,8 @@ double longestGap(const fs::path& peer_file) {
         if (f.value("shown", 0) == 1) shown.push_back(f["presented_us"].get<uint64_t>());
     std::sort(shown.begin(), shown.end());
     double gap = 0.0;
-    for (size_t i = 1; i < shown.size(); ++i) gap = std::max(gap, double(shown[i] - shown[i - 1]) / 1e6);
+    for (size_t i = 1; i < shown.size(); ++i)
+        gap = std::max(gap, double(shown[i] - shown[i - 1]) / 1e6);
     return shown.size() < 2 ? 1e9 : gap;
 }
 
@@ -58,19 +60,25 @@ TEST_CASE("stream faults: a killed peer is parked, rejoins with its token, then 
     std::this_thread::sleep_for(std::chrono::seconds(2));
     victim.signal(SIGKILL);  // no Bye: the host sees a timeout
     CHECK(victim.wait(5) == 128 + SIGKILL);
-    REQUIRE_MESSAGE(host.waitForLog("left (timeout); player " + std::to_string(player) + " parked", 10),
-                    host.log());
+    REQUIRE_MESSAGE(
+        host.waitForLog("left (timeout); player " + std::to_string(player) + " parked", 10),
+        host.log());
     // Back within 10 s with the token: the same player.
-    Process back(joinArgs(port, dir, "back", {"--bot", "--seconds", "3", "--size", "256x144", "--rejoin-token", token}),
-                 dir / "back.log");
+    Process back(
+        joinArgs(port, dir, "back",
+                 {"--bot", "--seconds", "3", "--size", "256x144", "--rejoin-token", token}),
+        dir / "back.log");
     REQUIRE_MESSAGE(back.wait(30) == 0, back.log());
     CHECK(playerFrom(back.log()) == player);
     CHECK(host.log().find("rejoined back") != std::string::npos);
     // It leaves again (a clean Bye this time) and does not come back: removed after 10 s.
-    REQUIRE_MESSAGE(host.waitForLog("left (bye); player " + std::to_string(player) + " parked", 10), host.log());
-    REQUIRE_MESSAGE(host.waitForLog("player " + std::to_string(player) + " (back) removed", 15), host.log());
+    REQUIRE_MESSAGE(host.waitForLog("left (bye); player " + std::to_string(player) + " parked", 10),
+                    host.log());
+    REQUIRE_MESSAGE(host.waitForLog("player " + std::to_string(player) + " (back) removed", 15),
+                    host.log());
     // A token of a removed player is worth nothing: a new player.
-    Process late(joinArgs(port, dir, "late", {"--seconds", "1", "--size", "256x144", "--rejoin-token", token}),
+    Process late(joinArgs(port, dir, "late",
+                          {"--seconds", "1", "--size", "256x144", "--rejoin-token", token}),
                  dir / "late.log");
     CHECK_MESSAGE(late.wait(30) == 0, late.log());
     CHECK(playerFrom(late.log()) != player);
@@ -98,7 +106,8 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     // In a private mount namespace, every Vulkan loader and ICD file is covered up.
     std::string hide;
-    for (const char* d : {"/usr/lib/x86_64-linux-gnu", "/usr/lib", "/lib/x86_64-linux-gnu", "/usr/local/lib"}) {
+    for (const char* d :
+         {"/usr/lib/x86_64-linux-gnu", "/usr/lib", "/lib/x86_64-linux-gnu", "/usr/local/lib"}) {
         for (const char* n : {"libvulkan.so.1", "libvulkan.so"}) {
             const fs::path p = fs::path(d) / n;
             if (fs::exists(p)) hide += "mount --bind /dev/null " + p.string() + " && ";
@@ -106,11 +115,12 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
     }
     for (const char* d : {"/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d"})
         if (fs::exists(d)) hide += std::string("mount -t tmpfs none ") + d + " && ";
-    const std::string script = hide + "( " + lanternProgram() + " caps; echo caps-exit=$? ) && exec " +
-                               lanternProgram() + " join 127.0.0.1:" + std::to_string(port) +
-                               " --headless --bot --seconds 4 --size 256x144 --name novk --telemetry-dir " +
-                               dir.string();
-    Process peer({"--mount", "--propagation", "private", "sh", "-c", script}, dir / "novk.log", "/usr/bin/unshare");
+    const std::string script =
+        hide + "( " + lanternProgram() + " caps; echo caps-exit=$? ) && exec " + lanternProgram() +
+        " join 127.0.0.1:" + std::to_string(port) +
+        " --headless --bot --seconds 4 --size 256x144 --name novk --telemetry-dir " + dir.string();
+    Process peer({"--mount", "--propagation", "private", "sh", "-c", script}, dir / "novk.log",
+                 "/usr/bin/unshare");
     const int code = peer.wait(60);
     const std::string log = peer.log();
     // The covering worked (caps cannot find a loader) and the thin peer still played.
@@ -130,12 +140,14 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
     CHECK(found);
 }
 
-TEST_CASE("stream faults: garbage and forged input are dropped and counted, the host keeps serving") {
+TEST_CASE(
+    "stream faults: garbage and forged input are dropped and counted, the host keeps serving") {
     const fs::path dir = sessionDir("garbage");
     const uint16_t port = app::pickFreeUdpPort();
     Process host(hostArgs(port, dir), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
-    Process honest(joinArgs(port, dir, "honest", {"--seconds", "6", "--size", "256x144"}), dir / "honest.log");
+    Process honest(joinArgs(port, dir, "honest", {"--seconds", "6", "--size", "256x144"}),
+                   dir / "honest.log");
     REQUIRE_MESSAGE(honest.waitForLog("welcome", 30), honest.log());
     // A rogue client: random bytes, a FrameSlice (wrong direction), an Input before any
     // Hello (no authority), a Hello with a bad view size, then a bad-version Hello.
@@ -191,15 +203,17 @@ TEST_CASE("stream faults: garbage and forged input are dropped and counted, the 
     std::map<std::string, int> reasons;
     for (const auto& d : records(lines, "drop"))
         if (d.value("stage", "") == "receive") reasons[d.value("reason", "")] += 1;
-    CHECK(reasons.size() >= 3);  // several kinds of garbage, each named
-    CHECK(reasons["before_welcome"] >= 1);  // the forged Input was not applied
+    CHECK(reasons.size() >= 3);                        // several kinds of garbage, each named
+    CHECK(reasons["before_welcome"] >= 1);             // the forged Input was not applied
     CHECK(records(lines, "peer_joined").size() == 1);  // only the honest peer got a player
     const auto honest_file = telemetryFiles(dir, "peer");
     REQUIRE(honest_file.size() == 1);
     CHECK(records(readJsonl(honest_file[0]), "peer_exit")[0]["frames_shown"].get<int>() > 5);
 }
 
-TEST_CASE("stream faults: under --max-kbps the sent rate settles at 60-95 % of the cap, latency bounded") {
+TEST_CASE(
+    "stream faults: under --max-kbps the sent rate settles at 60-95 % of the cap, latency "
+    "bounded") {
     const fs::path dir = sessionDir("max-kbps");
     const uint16_t port = app::pickFreeUdpPort();
     constexpr double kCap = 1000.0;
@@ -207,7 +221,8 @@ TEST_CASE("stream faults: under --max-kbps the sent rate settles at 60-95 % of t
     // machine: the sent rate then follows the controller, not the render loop's stalls.
     Process host(hostArgs(port, dir, {"--max-kbps", "1000", "--fps", "6"}), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
-    Process peer(joinArgs(port, dir, "capped", {"--bot", "--seconds", "16", "--size", "640x360"}), dir / "capped.log");
+    Process peer(joinArgs(port, dir, "capped", {"--bot", "--seconds", "16", "--size", "640x360"}),
+                 dir / "capped.log");
     REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
     host.signal(SIGINT);
     REQUIRE(host.wait(30) == 0);

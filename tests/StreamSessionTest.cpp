@@ -71,18 +71,20 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
     const fs::path dir = sessionDir("two-peers");
     const uint16_t port = app::pickFreeUdpPort();
     REQUIRE(port != 0);
-    Process host(hostArgs(port, dir, {"--dump-frames", dir.string(), "--dump-every", "3"}), dir / "host.log");
+    Process host(hostArgs(port, dir, {"--dump-frames", dir.string(), "--dump-every", "3"}),
+                 dir / "host.log");
     REQUIRE(host.started());
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     const int64_t skew = 250'000'000;  // peer B's clock runs 250 s ahead of the host's
-    Process a(joinArgs(port, dir, "A",
-                       {"--bot", "--seed", "1", "--seconds", "7", "--size", "320x192", "--dump-frames",
-                        dir.string(), "--overlay", "--screenshot", (dir / "A.png").string()}),
-              dir / "A.log");
+    Process a(
+        joinArgs(port, dir, "A",
+                 {"--bot", "--seed", "1", "--seconds", "7", "--size", "320x192", "--dump-frames",
+                  dir.string(), "--overlay", "--screenshot", (dir / "A.png").string()}),
+        dir / "A.log");
     Process b(joinArgs(port, dir, "B",
-                       {"--bot", "--seed", "2", "--seconds", "7", "--size", "320x192", "--dump-frames",
-                        dir.string(), "--test-clock-skew-us", std::to_string(skew), "--screenshot",
-                        (dir / "B.png").string()}),
+                       {"--bot", "--seed", "2", "--seconds", "7", "--size", "320x192",
+                        "--dump-frames", dir.string(), "--test-clock-skew-us", std::to_string(skew),
+                        "--screenshot", (dir / "B.png").string()}),
               dir / "B.log");
     CHECK_MESSAGE(a.wait(60) == 0, a.log());
     CHECK_MESSAGE(b.wait(60) == 0, b.log());
@@ -102,7 +104,8 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
     // Each peer's picture is the host's readback of *its* view, within JPEG tolerance.
     for (const auto& [mine, other] : {std::pair{va, vb}, std::pair{vb, va}}) {
         const auto ids = pairedFrames(dir, mine);
-        REQUIRE_MESSAGE(!ids.empty(), "no frame both dumped by the host and shown whole, view " << mine);
+        REQUIRE_MESSAGE(!ids.empty(),
+                        "no frame both dumped by the host and shown whole, view " << mine);
         for (uint64_t id : ids) {
             CAPTURE(id);
             const double match = rmseOf(hostShot(dir, mine, id), peerShot(dir, mine, id));
@@ -124,7 +127,8 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
     CHECK(std::abs(last_b["offset_us"].get<double>() + double(skew)) <= rtt_b_us / 2 + 1000.0);
     const auto net_a = records(readJsonl(fa), "net");
     REQUIRE(!net_a.empty());
-    CHECK(std::abs(net_a.back()["offset_us"].get<double>()) <= net_a.back()["rtt_ms"].get<double>() * 500.0 + 1000.0);
+    CHECK(std::abs(net_a.back()["offset_us"].get<double>()) <=
+          net_a.back()["rtt_ms"].get<double>() * 500.0 + 1000.0);
     // Input-to-photon is measured on each peer's own clock, so B's skew does not show in it.
     for (const auto& f : {fa, fb}) {
         const auto exit = records(readJsonl(f), "peer_exit")[0];
@@ -164,7 +168,8 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
     const int view = records(lines, "welcome")[0]["view"].get<int>();
     // The frames the peer wrote whole, with the input sequence their header says they include.
     std::map<uint64_t, uint64_t> seq_of;  // frame id → last input applied
-    for (const auto& f : records(lines, "peer_frame")) seq_of[f["frame"].get<uint64_t>()] = f["input_seq"].get<uint64_t>();
+    for (const auto& f : records(lines, "peer_frame"))
+        seq_of[f["frame"].get<uint64_t>()] = f["input_seq"].get<uint64_t>();
     std::vector<uint64_t> before, after;
     for (const auto& e : fs::directory_iterator(dir)) {
         std::smatch m;

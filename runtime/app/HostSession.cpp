@@ -223,7 +223,8 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
         link.view = w.view;
         link.tables_sent.fill(false);
     }
-    link.adaptive = net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps, w.view_width, w.view_height));
+    link.adaptive =
+        net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps, w.view_width, w.view_height));
     link.quality = link.adaptive.current().settings.quality;
     send(link.peer, net::Channel::Control, w);
     const bool rejoined = a.kind == net::Admission::Kind::Rejoined;

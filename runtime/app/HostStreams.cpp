@@ -39,7 +39,8 @@ void HostSession::submitView(Link& link, const render::ViewImage& image, const F
     // that frame's last slices in the pacer (the peer would see a torn frame and count the
     // missing slices as loss). Skip it; the next frame after the pacer drains goes whole.
     const net::PeerSendStats ps = m_net->peerStats(link.peer);
-    if (ps.pacing_bytes_per_second > 0 && ps.pacing_queue_bytes > ps.pacing_bytes_per_second / 100) {
+    if (ps.pacing_bytes_per_second > 0 &&
+        ps.pacing_queue_bytes > ps.pacing_bytes_per_second / 100) {
         drop("encode", "pacer_busy", link.peer, views.frame);
         return;
     }
@@ -242,9 +243,10 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
         // Slices our own pacer dropped for a newer frame never left this machine: the peer
         // counts them missing, but they are not the network's loss (that would make the
         // controller cut the rate for its own latest-frame-wins policy).
-        r.slices_lost = uint32_t(link.summary.slices_lost > superseded + link.carried_superseded
-                                     ? link.summary.slices_lost - superseded - link.carried_superseded
-                                     : 0);
+        r.slices_lost =
+            uint32_t(link.summary.slices_lost > superseded + link.carried_superseded
+                         ? link.summary.slices_lost - superseded - link.carried_superseded
+                         : 0);
         link.carried_superseded = 0;
     } else {
         link.carried_superseded += superseded;  // the peer reports these in a later window
@@ -258,7 +260,13 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     link.quality = d.settings.quality;
     link.scale = float(d.settings.scale);
     link.fps_cap = float(d.settings.fps_cap);
-    m_net->setPacing(link.peer, d.pacing_bytes_per_second);
+    // Pace a frame out well inside its interval (2.5x the chosen rate, as WebRTC's pacer
+    // does) so slicing adds little latency, but never above a hard cap.
+    uint64_t pacing =
+        std::max<uint64_t>(d.pacing_bytes_per_second, uint64_t(2.5 * d.predicted_bps / 8));
+    if (m_desc.max_kbps != 0)
+        pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
+    m_net->setPacing(link.peer, pacing);
     if (m_telemetry) {
         const double secs = double(r.window_us) / 1e6;
         if (d.changed) {

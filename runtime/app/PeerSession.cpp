@@ -232,8 +232,8 @@ void PeerSession::presentIfNew() {
     const bool fresh = version != m_presented_version;
     if (fresh && m_pending_since_us == 0) m_pending_since_us = t;
     const bool all_decoded = m_slices_done == m_slices_pushed;
-    const bool ready =
-        fresh && ((all_decoded && m_assembler.newestComplete()) || t - m_pending_since_us >= kPresentWaitUs);
+    const bool ready = fresh && ((all_decoded && m_assembler.newestComplete()) ||
+                                 t - m_pending_since_us >= kPresentWaitUs);
     const bool overlay_due = m_window->overlayShown() && t - m_last_overlay_us > 250'000;
     if (!ready && !overlay_due) return;
     m_decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
@@ -295,7 +295,7 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
             ++m_window_stats.frames_partial;
             ++m_totals.frames_partial;
         }
-        double ito_ms = -1.0, age_ms = -1.0;
+        double ito_ms = -1.0, age_ms = -1.0, first_ms = -1.0;
         if (f.presented_us != 0) {
             ++m_totals.frames_shown;
             const uint64_t sent = m_sent_us[f.last_input_applied % m_sent_us.size()];
@@ -304,9 +304,11 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
                 m_window_stats.input_to_photon_us.push_back(ito_ms * 1000.0);
                 m_totals.input_to_photon_us.push_back(ito_ms * 1000.0);
             }
-            // The host's "view read back" on our clock: readback → presented, render excluded.
+            // The host's "view read back" on our clock → the present that showed the last
+            // of the frame's pixels: the streaming overhead, render excluded.
             const int64_t ready = int64_t(f.render_done_us) - offset;
-            age_ms = double(int64_t(f.presented_us) - ready) / 1000.0;
+            age_ms = double(int64_t(f.last_presented_us) - ready) / 1000.0;
+            first_ms = double(int64_t(f.presented_us) - ready) / 1000.0;
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
@@ -334,6 +336,7 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
              {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
              {"decode_ms", double(decode_us) / 1000.0},
              {"age_ms", age_ms},
+             {"first_shown_ms", first_ms},
              {"input_to_photon_ms", ito_ms},
              {"presented_us", f.presented_us}});
     }

@@ -38,7 +38,7 @@ namespace lantern::telemetry {
 enum class Role : uint8_t { Local = 0, Host = 1, Peer = 2 };
 const char* roleName(Role role);
 
-inline constexpr size_t kMaxFields = 20;
+inline constexpr size_t kMaxFields = 24;
 inline constexpr size_t kMaxKeyChars = 23;
 inline constexpr size_t kMaxTextChars = 47;
 
