@@ -216,10 +216,10 @@ TEST_CASE(
     "bounded") {
     const fs::path dir = sessionDir("max-kbps");
     const uint16_t port = app::pickFreeUdpPort();
-    constexpr double kCap = 1000.0;
-    // The host renders at a steady 6 fps, which lavapipe holds even on a loaded 2-core
-    // machine: the sent rate then follows the controller, not the render loop's stalls.
-    Process host(hostArgs(port, dir, {"--max-kbps", "1000", "--fps", "6"}), dir / "host.log");
+    constexpr double kCap = 400.0;
+    // A small view at a steady 6 fps, which lavapipe holds even on a 2-core machine busy
+    // with other tests: the sent rate then follows the controller, not render stalls.
+    Process host(hostArgs(port, dir, {"--max-kbps", "400", "--fps", "6"}), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     Process peer(joinArgs(port, dir, "capped", {"--bot", "--seconds", "16", "--size", "640x360"}),
                  dir / "capped.log");
@@ -231,7 +231,7 @@ TEST_CASE(
     const auto lines = readJsonl(hosts[0]);
     const auto net = records(lines, "net");
     REQUIRE(net.size() > 10);
-    // Uncapped this view goes out at several Mbit/s (q90): the controller had to act.
+    // Uncapped, this view at q90 and 6 fps is about 0.9 Mbit/s: the controller had to act.
     bool lowered = false;
     for (const auto& q : records(lines, "quality"))
         lowered = lowered || q["quality"].get<int>() < 90 || q["scale"].get<double>() < 1.0;

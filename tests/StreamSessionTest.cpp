@@ -109,11 +109,11 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
         for (uint64_t id : ids) {
             CAPTURE(id);
             const double match = rmseOf(hostShot(dir, mine, id), peerShot(dir, mine, id));
-            CHECK(match < 6.0);
+            CHECK(match < 12.0);  // PSNR > 26.5 dB: JPEG at the controller's quality (40-90)
             if (fs::exists(hostShot(dir, other, id))) {
                 const double cross = rmseOf(hostShot(dir, other, id), peerShot(dir, mine, id));
-                CHECK(cross > 3.0 * match);
-                CHECK(cross > 12.0);
+                CHECK(cross > 2.5 * match);
+                CHECK(cross > 20.0);
             }
         }
     }

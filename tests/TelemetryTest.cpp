@@ -172,15 +172,28 @@ TEST_CASE("Telemetry: long keys, values and too many fields are truncated, not o
                      {"j", 10},
                      {"k", 11},
                      {"l", 12},
-                     {"m", 13}});
+                     {"m", 13},
+                     {"n", 14},
+                     {"o", 15},
+                     {"p", 16},
+                     {"q", 17},
+                     {"r", 18},
+                     {"s", 19},
+                     {"t", 20},
+                     {"u", 21},
+                     {"v", 22},
+                     {"w", 23},
+                     {"y", 24},
+                     {"z", 25}});
     (*sink)->flush();
     const auto lines = readLines((*sink)->path());
     REQUIRE(lines.size() == 1);
     CHECK(lines[0]["kind"].get<std::string>().size() == kMaxKeyChars);
     CHECK(lines[0][std::string(kMaxKeyChars, 'x')].get<std::string>().size() == kMaxTextChars);
+    static_assert(kMaxFields == 24, "26 fields passed: the last two must be cut");
     CHECK(lines[0]["fields_truncated"] == 2);
-    CHECK(lines[0]["k"] == 11);
-    CHECK(!lines[0].contains("l"));
+    CHECK(lines[0]["w"] == 23);
+    CHECK(!lines[0].contains("y"));
 }
 
 TEST_CASE("Telemetry: an unwritable directory is an error naming the path") {

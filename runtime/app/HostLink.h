@@ -7,6 +7,8 @@
 
 #include <array>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "app/HostSession.h"
 
@@ -41,6 +43,14 @@ struct HostSession::Link {
     // Sender thread, under m_links_mutex.
     std::array<bool, 101> tables_sent{};
     uint64_t sent_frames = 0, sent_slices = 0, sent_bytes = 0;
+    // Per-frame rate control: the last frame's bytes and the quality it was encoded at,
+    // and every frame's (bytes, quality) since the controller's last window.
+    uint64_t last_frame_bytes = 0;
+    int last_frame_quality = 0;
+    std::vector<std::pair<uint32_t, int>> window_frames;
+    // Main thread: the controller's budget and the per-frame trim on its quality.
+    double budget_Bps = 0.0;  // 0: no budget yet (first window)
+    int trim = 0;
 };
 
 net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t height);

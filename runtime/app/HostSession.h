@@ -71,6 +71,7 @@ private:
     void expireSeats(uint64_t now_us);
     void periodic(uint64_t now_us);
     void adapt(Link& link, uint64_t now_us);
+    void trimQuality(Link& link, uint64_t interval_us);
     void rebuildViews();
     void submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
                     uint64_t done_us);

@@ -26,6 +26,32 @@ void HostSession::onFrameComplete(const render::CompletedFrame& frame) {
     }
 }
 
+// Per-frame rate control on top of the controller's 500 ms windows, as a video encoder
+// does: the frame's byte budget is the controller's rate times the time since the last
+// frame, so a scene that gets busier (a player turns to the courtyard) or a render loop
+// that slows down moves JPEG quality within a frame or two. Bounded to ±15 around the
+// controller's quality, which keeps the choice of scale and frame rate to the controller.
+void HostSession::trimQuality(Link& link, uint64_t interval_us) {
+    uint64_t bytes = 0;
+    int used = 0;
+    {
+        std::lock_guard lock(m_links_mutex);
+        bytes = link.last_frame_bytes;
+        used = link.last_frame_quality;
+    }
+    if (link.budget_Bps <= 0.0 || bytes == 0 || interval_us == 0 || used == 0) return;
+    const double seconds = std::clamp(double(interval_us) / 1e6, 1.0 / 60.0, 0.5);
+    const double target = link.budget_Bps * seconds;
+    const int current =
+        std::clamp(link.quality + link.trim, stream::kMinQuality, stream::kMaxQuality);
+    if (used != current) return;  // the last frame is not the one this trim produced yet
+    if (double(bytes) > 1.15 * target)
+        link.trim -= 5;
+    else if (double(bytes) < 0.7 * target)
+        link.trim += 5;
+    link.trim = std::clamp(link.trim, -15, 15);
+}
+
 void HostSession::submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
                              uint64_t done_us) {
     link.frames_offered += 1;
@@ -44,8 +70,10 @@ void HostSession::submitView(Link& link, const render::ViewImage& image, const F
         drop("encode", "pacer_busy", link.peer, views.frame);
         return;
     }
+    const uint64_t interval_us = link.last_submit_us != 0 ? done_us - link.last_submit_us : 0;
     link.last_submit_us = done_us;
     link.frames_submitted += 1;
+    trimQuality(link, interval_us);
     const net::Seat* seat = m_seats.seatOf(link.peer);
     const uint32_t game_seq = views.owners[image.view].input_sequence;
     stream::EncodeJob job;
@@ -62,7 +90,8 @@ void HostSession::submitView(Link& link, const render::ViewImage& image, const F
     job.rgba = m_pool->takeBuffer(size_t(image.width) * image.height * 4);
     std::memcpy(job.rgba.data(), image.rgba, job.rgba.size());
     job.meta.readback_done_us = telemetry::steadyMicros();
-    job.config.quality = link.quality;
+    job.config.quality =
+        std::clamp(link.quality + link.trim, stream::kMinQuality, stream::kMaxQuality);
     if (m_desc.dump_every != 0 && views.frame % m_desc.dump_every == 0)
         dumpView(image, link.view, views.frame);
     const stream::SubmitResult r = m_pool->submit(std::move(job));
@@ -152,6 +181,10 @@ void HostSession::sendEncoded(stream::EncodedFrame& f) {
         std::lock_guard lock(m_links_mutex);
         if (Link* link = linkOf(peer)) {
             link->sent_frames += 1;
+            link->last_frame_bytes = bytes;
+            link->last_frame_quality = f.quality;
+            if (link->window_frames.size() < 1024)
+                link->window_frames.push_back({uint32_t(bytes), f.quality});
             link->sent_slices += slices;
             link->sent_bytes += bytes;
         }
@@ -254,11 +287,30 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     r.rtt_us = link.rtt_us;
     r.pacer_oldest_wait_us = uint32_t(std::min<uint64_t>(ps.oldest_wait_us, UINT32_MAX));
     r.pacer_superseded = superseded;
-    r.mean_bytes_per_frame =
-        r.frames_sent > 0 ? double(sent_bytes - link.prev_sent_bytes) / r.frames_sent : 0.0;
+    // The controller's byte model is per its own quality: frames the trim encoded at
+    // another quality are scaled back to it before they teach the model.
+    std::vector<std::pair<uint32_t, int>> frames;
+    {
+        std::lock_guard lock(m_links_mutex);
+        frames.swap(link.window_frames);
+    }
+    double normalised = 0.0;
+    for (const auto& [bytes, q] : frames) {
+        normalised += double(bytes) * link.adaptive.predictBytesPerFrame(link.quality, link.scale) /
+                      std::max(1.0, link.adaptive.predictBytesPerFrame(q, link.scale));
+    }
+    r.mean_bytes_per_frame = frames.empty() ? 0.0 : normalised / double(frames.size());
+    const int previous_quality = link.quality;
     const net::QualityDecision& d = link.adaptive.update(r);
     link.quality = d.settings.quality;
+    if (link.quality != previous_quality || float(d.settings.scale) != link.scale) link.trim = 0;
     link.scale = float(d.settings.scale);
+    // What a frame may cost: the controller's chosen rate; under a hard cap, 90 % of the
+    // cap (the controller's coarse steps and the render loop's swings otherwise leave
+    // much of it unused).
+    link.budget_Bps = d.predicted_bps / 8.0;
+    if (m_desc.max_kbps != 0)
+        link.budget_Bps = std::max(link.budget_Bps, 0.9 * double(d.deliverable_bps) / 8.0);
     link.fps_cap = float(d.settings.fps_cap);
     // Pace a frame out well inside its interval (2.5x the chosen rate, as WebRTC's pacer
     // does) so slicing adds little latency, but never above a hard cap.
