@@ -195,6 +195,12 @@ TEST_CASE(
     CHECK(refuse_text == "peer speaks 7, host speaks 1");
     rogue.stop();
     CHECK_MESSAGE(honest.wait(30) == 0, honest.log());
+    // Ctrl-C on a thin peer: a clean exit, and the host hears a Bye (not a timeout).
+    Process interrupted(joinArgs(port, dir, "ctrlc", {"--size", "256x144"}), dir / "ctrlc.log");
+    REQUIRE_MESSAGE(interrupted.waitForLog("welcome", 30), interrupted.log());
+    interrupted.signal(SIGINT);
+    CHECK_MESSAGE(interrupted.wait(20) == 0, interrupted.log());
+    CHECK_MESSAGE(host.waitForLog("left (bye)", 10), host.log());
     host.signal(SIGINT);
     CHECK_MESSAGE(host.wait(30) == 0, host.log());
     const auto hosts = telemetryFiles(dir, "host");
@@ -205,10 +211,15 @@ TEST_CASE(
         if (d.value("stage", "") == "receive") reasons[d.value("reason", "")] += 1;
     CHECK(reasons.size() >= 3);                        // several kinds of garbage, each named
     CHECK(reasons["before_welcome"] >= 1);             // the forged Input was not applied
-    CHECK(records(lines, "peer_joined").size() == 1);  // only the honest peer got a player
-    const auto honest_file = telemetryFiles(dir, "peer");
-    REQUIRE(honest_file.size() == 1);
-    CHECK(records(readJsonl(honest_file[0]), "peer_exit")[0]["frames_shown"].get<int>() > 5);
+    CHECK(records(lines, "peer_joined").size() == 2);  // the honest peer and ctrlc, not the rogue
+    bool honest_seen = false;
+    for (const auto& f : telemetryFiles(dir, "peer")) {
+        const auto role = records(readJsonl(f), "role");
+        if (role.empty() || role[0].value("name", "") != "honest") continue;
+        honest_seen = true;
+        CHECK(records(readJsonl(f), "peer_exit")[0]["frames_shown"].get<int>() > 5);
+    }
+    CHECK(honest_seen);
 }
 
 TEST_CASE(

@@ -7,6 +7,7 @@
 #include <regex>
 
 #include "SessionTestUtil.h"
+#include "XvfbServer.h"
 
 using namespace lantern;
 using namespace lantern::test;
@@ -196,4 +197,44 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
     CHECK(turned > 20.0);
     CHECK(turned > 3.0 * still);
     for (uint64_t id : after) CHECK(rmseOf(last_before, peerShot(dir, view, id)) > 2.0 * still);
+}
+
+TEST_CASE("stream session: a windowed host and a windowed thin peer under Xvfb") {
+    XvfbServer x(200);
+    REQUIRE_MESSAGE(x.ready(),
+                    "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
+    const fs::path dir = sessionDir("windowed");
+    const uint16_t port = app::pickFreeUdpPort();
+    const std::string display = "DISPLAY=" + x.display();
+    // The host plays too (its bot in its own window) and streams the peer's view.
+    Process host(
+        {display, lanternProgram(), "host", "--bind", "127.0.0.1", "--port", std::to_string(port),
+         "--bot", "--size", "320x180", "--telemetry-dir", dir.string()},
+        dir / "host.log", "/usr/bin/env");
+    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    CHECK(host.log().find("windowed") != std::string::npos);
+    Process peer({display, lanternProgram(), "join", "127.0.0.1:" + std::to_string(port), "--bot",
+                  "--name", "win", "--seconds", "5", "--size", "320x192", "--overlay",
+                  "--screenshot", (dir / "win.png").string(), "--telemetry-dir", dir.string()},
+                 dir / "win.log", "/usr/bin/env");
+    REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
+    CHECK_MESSAGE(peer.log().find("(x11 video") != std::string::npos, peer.log());
+    host.signal(SIGINT);
+    CHECK_MESSAGE(host.wait(30) == 0, host.log());
+    const auto exit = records(readJsonl(peerFileNamed(dir, "win")), "peer_exit");
+    REQUIRE(exit.size() == 1);
+    CHECK(exit[0]["frames_shown"].get<int>() > 5);
+    // What the window showed: the streamed picture (not black) with the overlay on it.
+    auto shot = readPng(dir / "win.png");
+    REQUIRE(shot);
+    CHECK(shot->width == 320);
+    double sum = 0.0;
+    for (size_t i = 0; i < shot->rgba.size(); i += 4)
+        sum += shot->rgba[i] + shot->rgba[i + 1] + shot->rgba[i + 2];
+    CHECK(sum / (shot->rgba.size() / 4) > 10.0);
+    CHECK(overlayPixels(dir / "win.png") > 100);
+    // The host's own window played while it streamed: its local view has frames too.
+    const auto hosts = telemetryFiles(dir, "host");
+    REQUIRE(hosts.size() == 1);
+    CHECK(records(readJsonl(hosts[0]), "host_stream_frame").size() > 5);
 }

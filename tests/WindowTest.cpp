@@ -4,6 +4,8 @@
 // these tests fail, they do not skip.
 #include <doctest/doctest.h>
 
+#include "XvfbServer.h"
+
 #include <SDL.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -19,39 +21,6 @@
 using namespace lantern;
 
 namespace {
-
-// Starts a private X server on its own display number and stops it at the end.
-class XvfbServer {
-public:
-    XvfbServer() {
-        m_display = 90 + int(getpid() % 100);
-        const std::string socket = "/tmp/.X11-unix/X" + std::to_string(m_display);
-        m_pid = fork();
-        if (m_pid == 0) {
-            const std::string display = ":" + std::to_string(m_display);
-            execlp("Xvfb", "Xvfb", display.c_str(), "-screen", "0", "1024x768x24", "-nolisten",
-                   "tcp", static_cast<char*>(nullptr));
-            _exit(127);
-        }
-        for (int i = 0; i < 100 && access(socket.c_str(), F_OK) != 0; ++i) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-        m_ready = access(socket.c_str(), F_OK) == 0;
-    }
-    ~XvfbServer() {
-        if (m_pid > 0) {
-            kill(m_pid, SIGTERM);
-            waitpid(m_pid, nullptr, 0);
-        }
-    }
-    bool ready() const { return m_ready; }
-    std::string display() const { return ":" + std::to_string(m_display); }
-
-private:
-    pid_t m_pid = -1;
-    int m_display = 0;
-    bool m_ready = false;
-};
 
 app::PlayOptions windowOptions(uint32_t players) {
     app::PlayOptions o;
@@ -69,7 +38,7 @@ app::PlayOptions windowOptions(uint32_t players) {
 }  // namespace
 
 TEST_CASE("lantern play in a window under Xvfb presents split-screen frames") {
-    XvfbServer x;
+    test::XvfbServer x;
     REQUIRE_MESSAGE(x.ready(),
                     "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
     const auto run =
@@ -81,7 +50,7 @@ TEST_CASE("lantern play in a window under Xvfb presents split-screen frames") {
 }
 
 TEST_CASE("the play window follows a resize and closes cleanly") {
-    XvfbServer x;
+    test::XvfbServer x;
     REQUIRE_MESSAGE(x.ready(),
                     "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
     setenv("DISPLAY", x.display().c_str(), 1);

@@ -71,6 +71,11 @@ private:
     void expireSeats(uint64_t now_us);
     void periodic(uint64_t now_us);
     void adapt(Link& link, uint64_t now_us);
+    net::LinkReport linkReport(Link& link, uint64_t now_us, const net::PeerSendStats& stats,
+                               uint64_t sent_frames);
+    uint64_t applyDecision(Link& link, const net::QualityDecision& decision);
+    void recordWindow(const Link& link, const net::LinkReport& report,
+                      const net::QualityDecision& decision, uint64_t pacing);
     void trimQuality(Link& link, uint64_t interval_us);
     void rebuildViews();
     void submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
@@ -78,6 +83,8 @@ private:
     void send(net::PeerId peer, net::Channel channel, const net::Message& message);
     void senderLoop();
     void sendEncoded(stream::EncodedFrame& frame);
+    void recordStreamFrame(const stream::EncodedFrame& frame, size_t slices, size_t bytes,
+                           uint64_t send_start, uint64_t send_done);
     void dumpView(const render::ViewImage& image, uint8_t view, uint64_t frame);
     void drop(const char* stage, const char* reason, net::PeerId peer, uint64_t frame);
     Link* linkOf(net::PeerId peer);

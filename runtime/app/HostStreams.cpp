@@ -189,6 +189,12 @@ void HostSession::sendEncoded(stream::EncodedFrame& f) {
             link->sent_bytes += bytes;
         }
     }
+    recordStreamFrame(f, slices, bytes, send_start, send_done);
+}
+
+void HostSession::recordStreamFrame(const stream::EncodedFrame& f, size_t slices, size_t bytes,
+                                    uint64_t send_start, uint64_t send_done) {
+    const net::PeerId peer = f.meta.stream;
     if (!m_telemetry) return;
     const auto ms = [](uint64_t a, uint64_t b) { return b > a ? double(b - a) / 1000.0 : 0.0; };
     m_telemetry->record("host_stream_frame",
@@ -251,18 +257,10 @@ void recordSummary(telemetry::TelemetrySink* sink, const HostSession::Link& l) {
 
 // One controller window per peer (DESIGN §9): the net thread's send counters, the sender's
 // frame counts and the peer's latest summary in; quality, scale, fps cap and pacing out.
-void HostSession::adapt(Link& link, uint64_t now_us) {
-    const net::PeerSendStats ps = m_net->peerStats(link.peer);
-    uint64_t sent_frames = 0, sent_bytes = 0;
-    {
-        std::lock_guard lock(m_links_mutex);
-        sent_frames = link.sent_frames;
-        sent_bytes = link.sent_bytes;
-    }
-    if (link.window_start_us == 0) {
-        link.window_start_us = now_us;
-        return;
-    }
+// The controller's evidence for one window: the net thread's send counters, the
+// sender's frame counts and sizes, and the peer's latest summary.
+net::LinkReport HostSession::linkReport(Link& link, uint64_t now_us, const net::PeerSendStats& ps,
+                                        uint64_t sent_frames) {
     net::LinkReport r;
     r.now_us = now_us;
     r.window_us = now_us - link.window_start_us;
@@ -276,10 +274,9 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
         // Slices our own pacer dropped for a newer frame never left this machine: the peer
         // counts them missing, but they are not the network's loss (that would make the
         // controller cut the rate for its own latest-frame-wins policy).
+        const uint64_t ours = superseded + link.carried_superseded;
         r.slices_lost =
-            uint32_t(link.summary.slices_lost > superseded + link.carried_superseded
-                         ? link.summary.slices_lost - superseded - link.carried_superseded
-                         : 0);
+            uint32_t(link.summary.slices_lost > ours ? link.summary.slices_lost - ours : 0);
         link.carried_superseded = 0;
     } else {
         link.carried_superseded += superseded;  // the peer reports these in a later window
@@ -300,18 +297,21 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
                       std::max(1.0, link.adaptive.predictBytesPerFrame(q, link.scale));
     }
     r.mean_bytes_per_frame = frames.empty() ? 0.0 : normalised / double(frames.size());
-    const int previous_quality = link.quality;
-    const net::QualityDecision& d = link.adaptive.update(r);
+    return r;
+}
+
+// Settings for the next window; returns the pacing rate handed to the net thread.
+uint64_t HostSession::applyDecision(Link& link, const net::QualityDecision& d) {
+    if (d.settings.quality != link.quality || float(d.settings.scale) != link.scale) link.trim = 0;
     link.quality = d.settings.quality;
-    if (link.quality != previous_quality || float(d.settings.scale) != link.scale) link.trim = 0;
     link.scale = float(d.settings.scale);
+    link.fps_cap = float(d.settings.fps_cap);
     // What a frame may cost: the controller's chosen rate; under a hard cap, 90 % of the
     // cap (the controller's coarse steps and the render loop's swings otherwise leave
     // much of it unused).
     link.budget_Bps = d.predicted_bps / 8.0;
     if (m_desc.max_kbps != 0)
         link.budget_Bps = std::max(link.budget_Bps, 0.9 * double(d.deliverable_bps) / 8.0);
-    link.fps_cap = float(d.settings.fps_cap);
     // Pace a frame out well inside its interval (2.5x the chosen rate, as WebRTC's pacer
     // does) so slicing adds little latency, but never above a hard cap.
     uint64_t pacing =
@@ -319,33 +319,56 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     if (m_desc.max_kbps != 0)
         pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
     m_net->setPacing(link.peer, pacing);
-    if (m_telemetry) {
-        const double secs = double(r.window_us) / 1e6;
-        if (d.changed) {
-            m_telemetry->record("quality",
-                                {{"conn", uint64_t(link.peer)},
-                                 {"quality", uint64_t(d.settings.quality)},
-                                 {"scale", d.settings.scale},
-                                 {"fps_cap", uint64_t(d.settings.fps_cap)},
-                                 {"deliverable_kbps", double(d.deliverable_bps) / 1000.0},
-                                 {"predicted_kbps", d.predicted_bps / 1000.0},
-                                 {"reason", d.reason}});
-        }
-        m_telemetry->record(
-            "net", {{"conn", uint64_t(link.peer)},
-                    {"rtt_ms", double(link.rtt_us) / 1000.0},
-                    {"offset_us", link.clock.best() ? double(link.clock.best()->offset_us) : 0.0},
-                    {"kbps_sent", double(r.bytes_sent) * 8.0 / secs / 1000.0},
-                    {"fps_sent", double(r.frames_sent) / secs},
-                    {"fps_offered", double(r.frames_offered) / secs},
-                    {"slices_sent", uint64_t(r.slices_sent)},
-                    {"slices_lost", uint64_t(r.slices_lost)},
-                    {"pacer_wait_ms", double(r.pacer_oldest_wait_us) / 1000.0},
-                    {"pacer_superseded", r.pacer_superseded},
-                    {"pacing_kbps", double(d.pacing_bytes_per_second) * 8.0 / 1000.0},
-                    {"quality", uint64_t(d.settings.quality)},
-                    {"scale", d.settings.scale}});
+    return pacing;
+}
+
+void HostSession::recordWindow(const Link& link, const net::LinkReport& r,
+                               const net::QualityDecision& d, uint64_t pacing) {
+    if (!m_telemetry) return;
+    const double secs = double(r.window_us) / 1e6;
+    if (d.changed) {
+        m_telemetry->record("quality", {{"conn", uint64_t(link.peer)},
+                                        {"quality", uint64_t(d.settings.quality)},
+                                        {"scale", d.settings.scale},
+                                        {"fps_cap", uint64_t(d.settings.fps_cap)},
+                                        {"deliverable_kbps", double(d.deliverable_bps) / 1000.0},
+                                        {"predicted_kbps", d.predicted_bps / 1000.0},
+                                        {"reason", d.reason}});
     }
+    m_telemetry->record(
+        "net", {{"conn", uint64_t(link.peer)},
+                {"rtt_ms", double(link.rtt_us) / 1000.0},
+                {"offset_us", link.clock.best() ? double(link.clock.best()->offset_us) : 0.0},
+                {"kbps_sent", double(r.bytes_sent) * 8.0 / secs / 1000.0},
+                {"fps_sent", double(r.frames_sent) / secs},
+                {"fps_offered", double(r.frames_offered) / secs},
+                {"slices_sent", uint64_t(r.slices_sent)},
+                {"slices_lost", uint64_t(r.slices_lost)},
+                {"pacer_wait_ms", double(r.pacer_oldest_wait_us) / 1000.0},
+                {"pacer_superseded", r.pacer_superseded},
+                {"pacing_kbps", double(pacing) * 8.0 / 1000.0},
+                {"quality", uint64_t(d.settings.quality)},
+                {"trim", double(link.trim)},
+                {"scale", d.settings.scale}});
+}
+
+// One controller window per peer (DESIGN §9): evidence in; quality, scale, fps cap and
+// pacing out.
+void HostSession::adapt(Link& link, uint64_t now_us) {
+    const net::PeerSendStats ps = m_net->peerStats(link.peer);
+    uint64_t sent_frames = 0, sent_bytes = 0;
+    {
+        std::lock_guard lock(m_links_mutex);
+        sent_frames = link.sent_frames;
+        sent_bytes = link.sent_bytes;
+    }
+    if (link.window_start_us == 0) {
+        link.window_start_us = now_us;
+        return;
+    }
+    const net::LinkReport r = linkReport(link, now_us, ps, sent_frames);
+    const net::QualityDecision& d = link.adaptive.update(r);
+    recordWindow(link, r, d, applyDecision(link, d));
     link.window_start_us = now_us;
     link.prev_bytes_sent = ps.frame_bytes_sent;
     link.prev_frames_sent = sent_frames;

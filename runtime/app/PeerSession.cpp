@@ -312,34 +312,39 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
-        const auto host_ms = [](uint64_t a, uint64_t b) {
-            return b >= a ? double(b - a) / 1000.0 : 0.0;
-        };
-        m_telemetry->record(
-            "peer_frame",
-            {{"frame", uint64_t(f.frame_id)},
-             {"tick", uint64_t(f.tick)},
-             {"input_seq", uint64_t(f.last_input_applied)},
-             {"slices", uint64_t(f.slices_received)},
-             {"slice_count", uint64_t(f.slice_count)},
-             {"complete", f.complete() ? 1 : 0},
-             {"shown", f.presented_us != 0 ? 1 : 0},
-             {"bytes", uint64_t(f.bytes)},
-             {"quality", uint64_t(f.quality)},
-             {"width", uint64_t(f.width)},
-             {"height", uint64_t(f.height)},
-             {"host_copy_ms", host_ms(f.render_done_us, f.readback_done_us)},
-             {"host_encode_ms", host_ms(f.readback_done_us, f.encode_done_us)},
-             {"host_send_ms", host_ms(f.encode_done_us, f.send_us)},
-             {"network_ms",
-              double(int64_t(f.first_receive_us) - (int64_t(f.send_us) - offset)) / 1000.0},
-             {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
-             {"decode_ms", double(decode_us) / 1000.0},
-             {"age_ms", age_ms},
-             {"first_shown_ms", first_ms},
-             {"input_to_photon_ms", ito_ms},
-             {"presented_us", f.presented_us}});
+        recordFrame(f, decode_us, ito_ms, age_ms, first_ms, offset);
     }
+}
+
+void PeerSession::recordFrame(const net::FrameRecord& f, uint32_t decode_us, double ito_ms,
+                              double age_ms, double first_ms, int64_t offset) {
+    const auto host_ms = [](uint64_t a, uint64_t b) {
+        return b >= a ? double(b - a) / 1000.0 : 0.0;
+    };
+    m_telemetry->record(
+        "peer_frame",
+        {{"frame", uint64_t(f.frame_id)},
+         {"tick", uint64_t(f.tick)},
+         {"input_seq", uint64_t(f.last_input_applied)},
+         {"slices", uint64_t(f.slices_received)},
+         {"slice_count", uint64_t(f.slice_count)},
+         {"complete", f.complete() ? 1 : 0},
+         {"shown", f.presented_us != 0 ? 1 : 0},
+         {"bytes", uint64_t(f.bytes)},
+         {"quality", uint64_t(f.quality)},
+         {"width", uint64_t(f.width)},
+         {"height", uint64_t(f.height)},
+         {"host_copy_ms", host_ms(f.render_done_us, f.readback_done_us)},
+         {"host_encode_ms", host_ms(f.readback_done_us, f.encode_done_us)},
+         {"host_send_ms", host_ms(f.encode_done_us, f.send_us)},
+         {"network_ms",
+          double(int64_t(f.first_receive_us) - (int64_t(f.send_us) - offset)) / 1000.0},
+         {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
+         {"decode_ms", double(decode_us) / 1000.0},
+         {"age_ms", age_ms},
+         {"first_shown_ms", first_ms},
+         {"input_to_photon_ms", ito_ms},
+         {"presented_us", f.presented_us}});
 }
 
 }  // namespace lantern::app

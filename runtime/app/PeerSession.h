@@ -53,6 +53,8 @@ private:
     void drainDecodes();
     void presentIfNew();
     void retireFrames(std::vector<net::FrameRecord> frames);
+    void recordFrame(const net::FrameRecord& f, uint32_t decode_us, double ito_ms, double age_ms,
+                     double first_ms, int64_t offset);
     void dumpWholeFrame(uint32_t frame_id);
     void sendInput(bool changed);
     net::InputSample nextSample();

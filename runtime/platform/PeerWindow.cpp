@@ -105,15 +105,17 @@ Result<void> PeerWindow::upload(const uint8_t* rgba, uint32_t width, uint32_t he
 }
 
 void PeerWindow::drawOverlay(std::span<const std::string> lines) {
+    // Twice the font's size where it fits; a small window gets the 1:1 font.
+    const int scale = m_width >= 640 ? kOverlayScale : 1;
     int w = 0;
-    for (const auto& l : lines) w = std::max(w, textWidth(l, kOverlayScale));
-    const int line_h = kGlyphHeight * kOverlayScale;
+    for (const auto& l : lines) w = std::max(w, textWidth(l, scale));
+    const int line_h = kGlyphHeight * scale;
     const uint32_t tw = uint32_t(w + 8), th = uint32_t(int(lines.size()) * line_h + 8);
     m_text_pixels.assign(size_t(tw) * th * 4, 0);
     for (size_t p = 3; p < m_text_pixels.size(); p += 4) m_text_pixels[p] = 160;  // backdrop
     for (size_t i = 0; i < lines.size(); ++i)
         drawText(m_text_pixels.data(), tw, th, 4, 4 + int(i) * line_h, lines[i], kOverlayColour,
-                 kOverlayScale);
+                 scale);
     if (m_text) SDL_DestroyTexture(m_text);
     m_text = SDL_CreateTexture(m_renderer, SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STATIC,
                                int(tw), int(th));
