@@ -295,6 +295,7 @@ void AdaptiveQuality::decide(const LinkReport& r, Signal signal, const std::stri
     m_decision.settings = next;
     m_decision.pacing_bytes_per_second = uint64_t(deliverable);
     m_decision.deliverable_bps = uint64_t(deliverable * 8);
+    m_decision.limit_known = m_capacity_Bps > 0 || m_config.max_kbps != 0;
     m_decision.predicted_bps = predictBps(next) * 8;
     char text[160];
     std::snprintf(text, sizeof text, "%s: %s to q%d s%.3f %ufps at %.2f Mbit/s", why.c_str(),

@@ -60,7 +60,11 @@ struct QualityDecision {
     uint64_t deliverable_bps = 0;          // the controller's rate estimate, bits/s
     double predicted_bps = 0;              // the chosen settings' predicted rate, bits/s
     bool changed = false;                  // settings differ from the previous decision
-    std::string reason;                    // short, for telemetry ("loss 4.1%: down", ...)
+    // The link has shown a limit (a congestion measured, or the config's hard cap): only
+    // then is pacing at deliverable_bps worth its latency; an unlimited LAN link may take
+    // a frame as one burst.
+    bool limit_known = false;
+    std::string reason;  // short, for telemetry ("loss 4.1%: down", ...)
 };
 
 class AdaptiveQuality {

@@ -46,5 +46,4 @@ private:
     bool m_ready = false;
 };
 
-
 }  // namespace lantern::test

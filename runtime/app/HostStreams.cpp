@@ -312,12 +312,17 @@ uint64_t HostSession::applyDecision(Link& link, const net::QualityDecision& d) {
     link.budget_Bps = d.predicted_bps / 8.0;
     if (m_desc.max_kbps != 0)
         link.budget_Bps = std::max(link.budget_Bps, 0.9 * double(d.deliverable_bps) / 8.0);
-    // Pace a frame out well inside its interval (2.5x the chosen rate, as WebRTC's pacer
-    // does) so slicing adds little latency, but never above a hard cap.
-    uint64_t pacing =
-        std::max<uint64_t>(d.pacing_bytes_per_second, uint64_t(2.5 * d.predicted_bps / 8));
-    if (m_desc.max_kbps != 0)
-        pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
+    // Until the link has shown a limit, a frame goes out as one burst: pacing it at an
+    // estimate that only grows with what we send would add tens of milliseconds a frame on
+    // a LAN that could take it at once. Once a limit is known, pace a frame out well
+    // inside its interval (2.5x the chosen rate, as WebRTC's pacer does), never above a
+    // hard cap.
+    uint64_t pacing = 0;
+    if (d.limit_known) {
+        pacing = std::max<uint64_t>(d.pacing_bytes_per_second, uint64_t(2.5 * d.predicted_bps / 8));
+        if (m_desc.max_kbps != 0)
+            pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
+    }
     m_net->setPacing(link.peer, pacing);
     return pacing;
 }
