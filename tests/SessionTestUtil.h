@@ -39,11 +39,21 @@ inline fs::path sessionDir(const std::string& name) {
 class Process {
 public:
     // `argv` after the program; the program is build/lantern unless `program` is given.
-    Process(std::vector<std::string> args, fs::path log, std::string program = lanternProgram())
+    // With `console`, the child's stdin is a pipe that write() feeds; else /dev/null.
+    Process(std::vector<std::string> args, fs::path log, std::string program = lanternProgram(),
+            bool console = false)
         : m_log(std::move(log)) {
         args.insert(args.begin(), program);
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
+        int pipe_fds[2] = {-1, -1};
+        if (console && pipe(pipe_fds) == 0) {
+            posix_spawn_file_actions_adddup2(&actions, pipe_fds[0], 0);
+            posix_spawn_file_actions_addclose(&actions, pipe_fds[1]);
+            m_stdin = pipe_fds[1];
+        } else {
+            posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+        }
         posix_spawn_file_actions_addopen(&actions, 1, m_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                          0644);
         posix_spawn_file_actions_adddup2(&actions, 1, 2);
@@ -53,8 +63,15 @@ public:
         if (posix_spawn(&m_pid, program.c_str(), &actions, nullptr, argv.data(), environ) != 0)
             m_pid = -1;
         posix_spawn_file_actions_destroy(&actions);
+        if (pipe_fds[0] >= 0) close(pipe_fds[0]);
+    }
+    // A line to the child's console (its stdin).
+    bool write(const std::string& line) const {
+        const std::string text = line + "\n";
+        return m_stdin >= 0 && ::write(m_stdin, text.data(), text.size()) == ssize_t(text.size());
     }
     ~Process() {
+        if (m_stdin >= 0) close(m_stdin);
         if (m_pid > 0 && !m_exited) {
             kill(m_pid, SIGKILL);
             waitpid(m_pid, nullptr, 0);
@@ -99,6 +116,7 @@ public:
 
 private:
     pid_t m_pid = -1;
+    int m_stdin = -1;
     fs::path m_log;
     bool m_exited = false;
     int m_code = -1;

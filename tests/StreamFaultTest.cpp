@@ -272,3 +272,47 @@ TEST_CASE(
     CHECK(exit[0]["age_p95_ms"].get<double>() < 250.0);
     CHECK(exit[0]["frames_shown"].get<int>() > 30);
 }
+
+TEST_CASE("stream faults: when the cap is lifted, quality recovers within 5 s") {
+    const fs::path dir = sessionDir("cap-lifted");
+    const uint16_t port = app::pickFreeUdpPort();
+    Process host(hostArgs(port, dir, {"--max-kbps", "250", "--fps", "6"}), dir / "host.log",
+                 lanternProgram(), true);
+    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process peer(joinArgs(port, dir, "lifted", {"--bot", "--seconds", "20", "--size", "320x192"}),
+                 dir / "lifted.log");
+    REQUIRE_MESSAGE(peer.waitForLog("welcome", 30), peer.log());
+    std::this_thread::sleep_for(std::chrono::seconds(9));
+    REQUIRE(host.write("max-kbps 0"));  // the host's console: lift the cap
+    REQUIRE_MESSAGE(host.waitForLog("max-kbps now 0", 5), host.log());
+    REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
+    host.signal(SIGINT);
+    REQUIRE(host.wait(30) == 0);
+    const auto hosts = telemetryFiles(dir, "host");
+    REQUIRE(hosts.size() == 1);
+    const auto lines = readJsonl(hosts[0]);
+    const auto config = records(lines, "config");
+    REQUIRE(config.size() == 1);
+    const uint64_t lifted = config[0]["t_us"].get<uint64_t>();
+    // What a streamed frame looked like: its JPEG quality times its pixel share.
+    const auto level = [](const nlohmann::json& r) {
+        return r["quality"].get<double>() * r["scale"].get<double>() * r["scale"].get<double>();
+    };
+    double capped = 0.0, recovered = 0.0;
+    int n_capped = 0, n_recovered = 0;
+    for (const auto& f : records(lines, "host_stream_frame")) {
+        const uint64_t t = f["t_us"].get<uint64_t>();
+        if (t + 3'000'000 >= lifted && t < lifted) capped += level(f), ++n_capped;
+        if (t >= lifted + 5'000'000) recovered += level(f), ++n_recovered;
+    }
+    REQUIRE(n_capped > 3);
+    REQUIRE(n_recovered > 3);
+    capped /= n_capped;
+    recovered /= n_recovered;
+    CAPTURE(capped);
+    CAPTURE(recovered);
+    // Under 250 kbit/s this view cannot go at q90, full size (about 0.9 Mbit/s): 5 s after
+    // the cap is gone, every frame is back at (nearly) the top of the ladder.
+    CHECK(capped < 70.0);
+    CHECK(recovered >= 80.0);
+}

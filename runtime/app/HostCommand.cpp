@@ -2,10 +2,17 @@
 // every thin peer's view streamed from the same multi-view frame.
 #include <SDL.h>
 
+#include <poll.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <mutex>
+#include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "app/Args.h"
 #include "app/Commands.h"
@@ -21,6 +28,67 @@ namespace {
 std::atomic<bool> g_stop{false};
 void onSignal(int) {
     g_stop.store(true);
+}
+
+// The host's console: lines on stdin, read on their own thread (a blocking read must not
+// stall the frame loop) and applied by the main thread. `max-kbps N` changes every
+// peer's cap (0 lifts it), `status` prints one line per peer, `quit` stops.
+class Console {
+public:
+    Console() {
+        m_thread = std::thread([this] { run(); });
+    }
+    ~Console() {
+        m_stop = true;
+        m_thread.join();
+    }
+    std::vector<std::string> take() {
+        std::lock_guard lock(m_mutex);
+        return std::exchange(m_lines, {});
+    }
+
+private:
+    void run() {
+        std::string pending;
+        char buf[256];
+        while (!m_stop.load()) {
+            pollfd p{STDIN_FILENO, POLLIN, 0};
+            if (poll(&p, 1, 100) <= 0) continue;
+            const ssize_t n = read(STDIN_FILENO, buf, sizeof buf);
+            if (n <= 0) return;  // closed or /dev/null: no console
+            pending.append(buf, size_t(n));
+            for (size_t nl; (nl = pending.find('\n')) != std::string::npos;
+                 pending.erase(0, nl + 1)) {
+                std::lock_guard lock(m_mutex);
+                if (m_lines.size() < 64) m_lines.push_back(pending.substr(0, nl));
+            }
+        }
+    }
+    std::thread m_thread;
+    std::atomic<bool> m_stop{false};
+    std::mutex m_mutex;
+    std::vector<std::string> m_lines;
+};
+
+void applyConsole(Console& console, HostSession& s) {
+    for (const std::string& line : console.take()) {
+        std::istringstream in(line);
+        std::string word;
+        in >> word;
+        long kbps = -1;
+        if (word == "max-kbps" && (in >> kbps) && kbps >= 0 && kbps <= 10'000'000) {
+            s.setMaxKbps(uint32_t(kbps));
+            std::printf("lantern host: max-kbps now %ld%s\n", kbps, kbps == 0 ? " (no cap)" : "");
+        } else if (word == "status") {
+            std::printf("lantern host: %s\n", s.statusLine().c_str());
+        } else if (word == "quit") {
+            g_stop.store(true);
+        } else if (!word.empty()) {
+            std::printf("lantern host: console: '%s' not understood (max-kbps N, status, quit)\n",
+                        line.c_str());
+        }
+        std::fflush(stdout);
+    }
 }
 
 struct HostOptions {
@@ -113,7 +181,9 @@ int hostHeadless(const HostOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     auto previous = start;
     uint64_t frames = 0;
+    Console console;
     while (!g_stop.load()) {
+        applyConsole(console, s);
         const auto now = std::chrono::steady_clock::now();
         if (o.seconds > 0 && now - start >= std::chrono::duration<double>(o.seconds)) break;
         s.pump(telemetry::steadyMicros());
@@ -162,7 +232,9 @@ int hostWindowed(const HostOptions& o) {
         if (o.play.host.local_players == 1) SDL_SetRelativeMouseMode(SDL_TRUE);
         const auto start = std::chrono::steady_clock::now();
         auto previous = start;
+        Console console;
         while ((*play)->running() && !g_stop.load()) {
+            applyConsole(console, **session);
             const auto now = std::chrono::steady_clock::now();
             if (o.seconds > 0 && now - start >= std::chrono::duration<double>(o.seconds)) break;
             (*play)->pollEvents();

@@ -321,6 +321,12 @@ void HostSession::rebuildViews() {
     }
 }
 
+void HostSession::setMaxKbps(uint32_t max_kbps) {
+    m_desc.max_kbps = max_kbps;
+    for (auto& l : m_links) l->adaptive.setMaxKbps(max_kbps);
+    if (m_telemetry) m_telemetry->record("config", {{"max_kbps", uint64_t(max_kbps)}});
+}
+
 std::string HostSession::statusLine() const {
     std::string out;
     char line[160];

@@ -56,6 +56,9 @@ public:
     std::span<const RemoteView> remoteViews() const { return m_remote_views; }
     void onFrameComplete(const render::CompletedFrame& frame);
     size_t playingPeers() const { return m_seats.playing(); }
+    // A new per-peer hard cap (0: none) from the host's console; every controller follows
+    // it from its next window.
+    void setMaxKbps(uint32_t max_kbps);
     // One line per peer for the console (fps sent, kbps, quality, scale, RTT).
     std::string statusLine() const;
 

@@ -224,7 +224,7 @@ net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t h
     net::AdaptiveConfig c;
     c.max_kbps = max_kbps;
     // A LAN: start high and back off on evidence (loss, queueing) rather than crawl up.
-    c.initial_kbps = 20'000;
+    c.initial_kbps = 100'000;
     // Quality steps of 5 and a render loop whose rate swings leave the sent rate below the
     // target on average; aiming a little higher lands it in the middle of 60-95 % of a cap.
     c.target_utilization = 0.9;
@@ -312,17 +312,14 @@ uint64_t HostSession::applyDecision(Link& link, const net::QualityDecision& d) {
     link.budget_Bps = d.predicted_bps / 8.0;
     if (m_desc.max_kbps != 0)
         link.budget_Bps = std::max(link.budget_Bps, 0.9 * double(d.deliverable_bps) / 8.0);
-    // Until the link has shown a limit, a frame goes out as one burst: pacing it at an
-    // estimate that only grows with what we send would add tens of milliseconds a frame on
-    // a LAN that could take it at once. Once a limit is known, pace a frame out well
-    // inside its interval (2.5x the chosen rate, as WebRTC's pacer does), never above a
-    // hard cap.
-    uint64_t pacing = 0;
-    if (d.limit_known) {
-        pacing = std::max<uint64_t>(d.pacing_bytes_per_second, uint64_t(2.5 * d.predicted_bps / 8));
-        if (m_desc.max_kbps != 0)
-            pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
-    }
+    // Pace a frame out well inside its interval (2.5x the chosen rate, as WebRTC's pacer
+    // does) and never slower than the link estimate, which starts LAN-class (100 Mbit/s)
+    // and only falls on evidence; never above a hard cap. Pacing at an estimate that only
+    // grew with what we sent cost ~20 ms a frame at 640x360 (docs/bench/README.md).
+    uint64_t pacing =
+        std::max<uint64_t>(d.pacing_bytes_per_second, uint64_t(2.5 * d.predicted_bps / 8));
+    if (m_desc.max_kbps != 0)
+        pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
     m_net->setPacing(link.peer, pacing);
     return pacing;
 }
