@@ -195,6 +195,11 @@ TEST_CASE(
     CHECK(refuse_text == "peer speaks 7, host speaks 1");
     rogue.stop();
     CHECK_MESSAGE(honest.wait(30) == 0, honest.log());
+    // A window larger than the host's largest view gets the largest view of its aspect.
+    Process wide(joinArgs(port, dir, "wide", {"--seconds", "1", "--size", "1920x800"}),
+                 dir / "wide.log");
+    CHECK_MESSAGE(wide.wait(30) == 0, wide.log());
+    CHECK_MESSAGE(wide.log().find("at 1280x533") != std::string::npos, wide.log());
     // Ctrl-C on a thin peer: a clean exit, and the host hears a Bye (not a timeout).
     Process interrupted(joinArgs(port, dir, "ctrlc", {"--size", "256x144"}), dir / "ctrlc.log");
     REQUIRE_MESSAGE(interrupted.waitForLog("welcome", 30), interrupted.log());
@@ -211,7 +216,7 @@ TEST_CASE(
         if (d.value("stage", "") == "receive") reasons[d.value("reason", "")] += 1;
     CHECK(reasons.size() >= 3);                        // several kinds of garbage, each named
     CHECK(reasons["before_welcome"] >= 1);             // the forged Input was not applied
-    CHECK(records(lines, "peer_joined").size() == 2);  // the honest peer and ctrlc, not the rogue
+    CHECK(records(lines, "peer_joined").size() == 3);  // honest, wide and ctrlc, not the rogue
     bool honest_seen = false;
     for (const auto& f : telemetryFiles(dir, "peer")) {
         const auto role = records(readJsonl(f), "role");

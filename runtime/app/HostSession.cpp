@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <random>
+#include <tuple>
+#include <utility>
 
 #include "app/HostLink.h"
 
@@ -20,6 +22,15 @@ net::RejoinToken randomToken() {
         for (size_t b = 0; b < 4; ++b) t[i + b] = uint8_t(r >> (8 * b));
     }
     return t;
+}
+
+// The largest size within the host's view limit with the asked aspect: clamping each side
+// on its own would stretch a wide window's picture.
+std::pair<uint16_t, uint16_t> fitView(uint32_t w, uint32_t h, uint32_t max_w, uint32_t max_h) {
+    const double f = std::min({1.0, double(max_w) / double(w), double(max_h) / double(h)});
+    return {
+        uint16_t(std::clamp<uint32_t>(uint32_t(double(w) * f + 0.5), net::kMinViewSide, max_w)),
+        uint16_t(std::clamp<uint32_t>(uint32_t(double(h) * f + 0.5), net::kMinViewSide, max_h))};
 }
 
 game::PlayerInput toGameInput(uint32_t sequence, const net::InputSample& s) {
@@ -164,7 +175,11 @@ void HostSession::handleMessage(Link& link, net::Decoded& d, uint64_t receive_us
     } else if (auto* input = std::get_if<net::Input>(&d.message)) {
         applyInput(link, *input);
     } else if (auto* resize = std::get_if<net::Resize>(&d.message)) {
-        m_seats.resize(link.peer, *resize);
+        const auto& limits = m_game.session().renderer().desc();
+        net::Resize fitted = *resize;
+        std::tie(fitted.view_width, fitted.view_height) =
+            fitView(resize->view_width, resize->view_height, limits.max_width, limits.max_height);
+        m_seats.resize(link.peer, fitted);
     } else if (auto* ping = std::get_if<net::Ping>(&d.message)) {
         send(link.peer, net::Channel::Telemetry,
              net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now)});
@@ -212,8 +227,8 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     w.rejoin_token = a.seat->token;
     w.tick_rate_hz = 60;
     w.view = a.seat->view;
-    w.view_width = uint16_t(std::min<uint32_t>(a.seat->view_width, limits.max_width));
-    w.view_height = uint16_t(std::min<uint32_t>(a.seat->view_height, limits.max_height));
+    std::tie(w.view_width, w.view_height) =
+        fitView(a.seat->view_width, a.seat->view_height, limits.max_width, limits.max_height);
     a.seat->view_width = w.view_width;
     a.seat->view_height = w.view_height;
     {
