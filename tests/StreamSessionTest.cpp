@@ -159,12 +159,20 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
                           {"--seconds", "6", "--size", "320x192", "--dump-frames", dir.string(),
                            "--test-turn-at-ms", "3000"}),
                  dir / "T.log");
+    // A second peer that sends only neutral input: T's turn must not move *its* view.
+    const fs::path idle_dir = dir / "idle";
+    fs::create_directories(idle_dir);
+    Process idle(
+        joinArgs(port, dir, "idle",
+                 {"--seconds", "6", "--size", "320x192", "--dump-frames", idle_dir.string()}),
+        dir / "idle.log");
     REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
+    REQUIRE_MESSAGE(idle.wait(60) == 0, idle.log());
     host.signal(SIGINT);
     host.wait(30);
     const auto lines = readJsonl(peerFileNamed(dir, "T"));
     const auto turn = records(lines, "input_turn");
-    REQUIRE(turn.size() == 1);
+    REQUIRE(turn.size() == 1);  // only T turned
     const uint64_t s = turn[0]["seq"].get<uint64_t>();
     const int view = records(lines, "welcome")[0]["view"].get<int>();
     // The frames the peer wrote whole, with the input sequence their header says they include.
@@ -197,6 +205,18 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
     CHECK(turned > 20.0);
     CHECK(turned > 3.0 * still);
     for (uint64_t id : after) CHECK(rmseOf(last_before, peerShot(dir, view, id)) > 2.0 * still);
+    // Authority: the idle peer's view held still through T's turn (fireflies and T's
+    // avatar may move in it, its camera may not).
+    std::vector<fs::path> idle_frames;
+    for (const auto& e : fs::directory_iterator(idle_dir))
+        if (e.path().extension() == ".png") idle_frames.push_back(e.path());
+    std::sort(idle_frames.begin(), idle_frames.end());
+    REQUIRE(idle_frames.size() >= 3);
+    double idle_change = 0.0;
+    for (const auto& f : idle_frames)
+        idle_change = std::max(idle_change, rmseOf(idle_frames.front(), f));
+    CAPTURE(idle_change);
+    CHECK(idle_change < 0.5 * turned);
 }
 
 TEST_CASE("stream session: a windowed host and a windowed thin peer under Xvfb") {
@@ -237,4 +257,26 @@ TEST_CASE("stream session: a windowed host and a windowed thin peer under Xvfb")
     const auto hosts = telemetryFiles(dir, "host");
     REQUIRE(hosts.size() == 1);
     CHECK(records(readJsonl(hosts[0]), "host_stream_frame").size() > 5);
+}
+
+TEST_CASE("stream session: lantern demo runs a host and thin peers and prints a table per peer") {
+    const fs::path dir = sessionDir("demo");
+    const auto r = runProgram(lanternProgram() + " demo --peers 2 --seconds 4 --headless --out " +
+                              dir.string());
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    CHECK(r.output.find("headless, as asked") != std::string::npos);
+    for (const char* column :
+         {"frames", "fps", "i2p p50", "i2p p95", "strm p50", "strm p95", "KB/frame", "drops"})
+        CHECK_MESSAGE(r.output.find(column) != std::string::npos, column);
+    const std::regex row("\\n(bot[12]) +([0-9]+) +[0-9.]+ ");
+    int rows = 0;
+    for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), row);
+         it != std::sregex_iterator(); ++it) {
+        ++rows;
+        CHECK(std::stoi((*it)[2]) > 0);  // frames shown
+    }
+    CHECK(rows == 2);
+    CHECK(telemetryFiles(dir, "host").size() == 1);
+    CHECK(telemetryFiles(dir, "peer").size() == 2);
+    CHECK(r.output.find((dir / "host.log").string()) != std::string::npos);
 }

@@ -67,6 +67,26 @@ bool waitFor(pid_t pid, double seconds, int& code) {
     return false;
 }
 
+bool waitForListening(pid_t host, const std::filesystem::path& log, double seconds,
+                      int& exit_code) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < until) {
+        std::ifstream in(log);
+        std::string line;
+        while (std::getline(in, line))
+            if (line.find("listening on") != std::string::npos) return true;
+        int status = 0;
+        if (waitpid(host, &status, WNOHANG) == host) {
+            exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            return false;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    kill(host, SIGKILL);
+    exit_code = waitChild(host);
+    return false;
+}
+
 std::vector<nlohmann::json> readLines(const std::filesystem::path& file) {
     std::vector<nlohmann::json> out;
     std::ifstream in(file);
@@ -182,6 +202,10 @@ Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     result.host_log = d.out_dir / "host.log";
     auto host_child = spawn(host, result.host_log);
     if (!host_child) return makeError(host_child.error());
+    // Peers join once the host listens (loading the scene and building pipelines takes
+    // seconds on a CPU device); a host that dies or never listens ends the session.
+    if (!waitForListening(host_child->pid, result.host_log, 120.0, result.host_exit_code))
+        return makeError("the host did not start listening; see " + result.host_log.string());
     std::vector<Child> peers;
     const std::string size = std::to_string(d.width) + "x" + std::to_string(d.height);
     for (uint32_t i = 0; i < d.peers; ++i) {

@@ -166,7 +166,9 @@ std::vector<std::string> PeerSession::overlayLines() const {
 }
 
 void PeerSession::loop() {
-    const uint64_t deadline = m_desc.seconds > 0 ? m_start_us + uint64_t(m_desc.seconds * 1e6) : 0;
+    // --seconds counts from the Welcome: time spent waiting for a host that is still
+    // starting is not playing time.
+    const uint64_t run_us = m_desc.seconds > 0 ? uint64_t(m_desc.seconds * 1e6) : 0;
     const uint64_t welcome_deadline = m_start_us + 5'000'000;
     while (!m_done && !m_stop.load()) {
         const platform::PeerWindowEvents ev = m_window->pollEvents(*m_input);
@@ -183,7 +185,7 @@ void PeerSession::loop() {
         presentIfNew();
         periodic();
         const uint64_t t = now();
-        if (deadline != 0 && t >= deadline) break;
+        if (run_us != 0 && m_welcomed && t >= m_welcome_us + run_us) break;
         if (!m_welcomed && !m_done && t >= welcome_deadline) {
             m_end_reason =
                 "no answer from " + m_desc.host + ":" + std::to_string(m_desc.port) + " within 5 s";

@@ -32,9 +32,6 @@ constexpr double kBytesGoal = 1.1;     // sliced bytes / one whole JPEG
 // Game ticks between captured frames: far enough apart that the bot's view has moved,
 // within FixedClock's catch-up bound (8) so one frame() call runs them all.
 constexpr uint32_t kTicksApart = 6;
-// A thin peer's --seconds runs from its own start, and the host needs about a second and
-// a half on lavapipe to load the arena and listen: added so S is roughly streaming time.
-constexpr uint32_t kStartupSeconds = 2;
 
 struct Captured {
     uint32_t width = 0, height = 0;
@@ -211,7 +208,7 @@ json summarizePipeline(const LocalSessionResult& r, uint32_t width, uint32_t hei
 Result<json> runPipeline(const StreamBenchOptions& o, uint32_t width, uint32_t height) {
     LocalSessionDesc d;
     d.peers = 1;
-    d.seconds = o.seconds + kStartupSeconds;
+    d.seconds = o.seconds;  // a thin peer's --seconds runs from its Welcome
     d.headless = true;
     d.width = width;
     d.height = height;
