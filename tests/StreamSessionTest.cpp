@@ -176,9 +176,14 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
     const uint64_t s = turn[0]["seq"].get<uint64_t>();
     const int view = records(lines, "welcome")[0]["view"].get<int>();
     // The frames the peer wrote whole, with the input sequence their header says they include.
+    // Only frames shown from 1.5 s before the turn on: earlier ones may predate the idle
+    // peer's avatar and lantern walking in, which changes the picture too.
+    const uint64_t turn_us = turn[0]["t_us"].get<uint64_t>();
     std::map<uint64_t, uint64_t> seq_of;  // frame id → last input applied
-    for (const auto& f : records(lines, "peer_frame"))
+    for (const auto& f : records(lines, "peer_frame")) {
+        if (f["presented_us"].get<uint64_t>() + 1'500'000 < turn_us) continue;
         seq_of[f["frame"].get<uint64_t>()] = f["input_seq"].get<uint64_t>();
+    }
     std::vector<uint64_t> before, after;
     for (const auto& e : fs::directory_iterator(dir)) {
         std::smatch m;
@@ -190,7 +195,7 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
     }
     std::sort(before.begin(), before.end());
     std::sort(after.begin(), after.end());
-    REQUIRE_MESSAGE(before.size() >= 3, "whole frames before the turn: " << before.size());
+    REQUIRE_MESSAGE(before.size() >= 2, "whole frames before the turn: " << before.size());
     REQUIRE_MESSAGE(!after.empty(), "no whole frame after the turn");
     const fs::path last_before = peerShot(dir, view, before.back());
     const fs::path first_after = peerShot(dir, view, after.front());
@@ -206,12 +211,22 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
     CHECK(turned > 3.0 * still);
     for (uint64_t id : after) CHECK(rmseOf(last_before, peerShot(dir, view, id)) > 2.0 * still);
     // Authority: the idle peer's view held still through T's turn (fireflies and T's
-    // avatar may move in it, its camera may not).
+    // avatar may move in it, its camera may not). Its whole frames shown within 1.5 s of
+    // the turn (one monotonic clock for all processes on this machine) are compared.
+    std::map<uint64_t, uint64_t> shown_at;
+    for (const auto& f : records(readJsonl(peerFileNamed(dir, "idle")), "peer_frame"))
+        shown_at[f["frame"].get<uint64_t>()] = f["presented_us"].get<uint64_t>();
     std::vector<fs::path> idle_frames;
-    for (const auto& e : fs::directory_iterator(idle_dir))
-        if (e.path().extension() == ".png") idle_frames.push_back(e.path());
-    std::sort(idle_frames.begin(), idle_frames.end());
-    REQUIRE(idle_frames.size() >= 3);
+    for (const auto& e : fs::directory_iterator(idle_dir)) {
+        std::smatch m;
+        const std::string file = e.path().filename().string();
+        if (!std::regex_match(file, m, std::regex("peer-view[0-9]+-frame([0-9]+)\\.png"))) continue;
+        const auto at = shown_at.find(std::stoull(m[1]));
+        if (at == shown_at.end()) continue;
+        const int64_t dt = int64_t(at->second) - int64_t(turn_us);
+        if (dt > -1'500'000 && dt < 1'500'000) idle_frames.push_back(e.path());
+    }
+    REQUIRE(idle_frames.size() >= 2);
     double idle_change = 0.0;
     for (const auto& f : idle_frames)
         idle_change = std::max(idle_change, rmseOf(idle_frames.front(), f));
