@@ -223,3 +223,15 @@ TEST_CASE("EncoderPool: buffers are recycled, workers default to cores - 1") {
     }
     CHECK(Clock::now() - start < std::chrono::seconds(10));
 }
+
+TEST_CASE("EncoderPool: waitPoll times out when idle and wakes for a finished frame") {
+    EncoderPool pool;
+    EncodedFrame frame;
+    CHECK_FALSE(pool.waitPoll(frame, 20'000));  // nothing submitted: a timeout, no frame
+    REQUIRE(pool.submit(makeJob(pool, 7, 42, 320, 192, 75)).outcome == SubmitOutcome::Queued);
+    REQUIRE(pool.waitPoll(frame, 10'000'000));
+    CHECK(frame.meta.stream == 7);
+    CHECK(frame.meta.frame_id == 42);
+    CHECK(frame.error.empty());
+    CHECK_FALSE(frame.tiles.empty());
+}

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "app/HostLink.h"
+#include "app/InputWire.h"
 
 namespace lantern::app {
 
@@ -31,19 +32,6 @@ std::pair<uint16_t, uint16_t> fitView(uint32_t w, uint32_t h, uint32_t max_w, ui
     return {
         uint16_t(std::clamp<uint32_t>(uint32_t(double(w) * f + 0.5), net::kMinViewSide, max_w)),
         uint16_t(std::clamp<uint32_t>(uint32_t(double(h) * f + 0.5), net::kMinViewSide, max_h))};
-}
-
-game::PlayerInput toGameInput(uint32_t sequence, const net::InputSample& s) {
-    game::PlayerInput in;
-    in.sequence = sequence;
-    in.move_x = net::moveFromWire(s.move_x);
-    in.move_y = net::moveFromWire(s.move_y);
-    in.look_x = s.look_x;
-    in.look_y = s.look_y;
-    in.jump = (s.buttons & net::kButtonJump) != 0;
-    in.boost = (s.buttons & net::kButtonBoost) != 0;
-    in.interact = (s.buttons & net::kButtonInteract) != 0;
-    return in;
 }
 
 }  // namespace
@@ -264,7 +252,8 @@ void HostSession::applyInput(Link& link, const net::Input& input) {
     net::Seat* seat = m_seats.seatOf(link.peer);
     if (seat == nullptr) return;
     for (const auto& fresh : m_seats.freshInputs(*seat, input))
-        m_game.submitRemoteInput(seat->player_id, toGameInput(fresh.game_sequence, fresh.sample));
+        m_game.submitRemoteInput(seat->player_id,
+                                 fromWireSample(fresh.game_sequence, fresh.sample));
     link.inputs += 1;
 }
 

@@ -113,11 +113,10 @@ void HostSession::dumpView(const render::ViewImage& image, uint8_t view, uint64_
 void HostSession::senderLoop() {
     stream::EncodedFrame frame;
     while (m_running.load()) {
-        if (m_pool->poll(frame)) {
+        // Wakes as soon as a frame is encoded; the timeout only bounds how long a stop waits.
+        if (m_pool->waitPoll(frame, 20'000)) {
             sendEncoded(frame);
             m_pool->recycle(std::move(frame.rgba));
-        } else {
-            std::this_thread::sleep_for(std::chrono::microseconds(250));
         }
     }
 }

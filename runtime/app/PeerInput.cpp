@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "app/InputWire.h"
 #include "app/PeerSession.h"
 #include "app/Play.h"
 #include "game/BotInput.h"
@@ -59,26 +60,9 @@ net::InputSample PeerSession::nextSample() {
     }
     if (m_desc.bot) {
         if (!m_bot) m_bot = std::make_unique<game::BotInput>(m_desc.bot_seed);
-        const game::PlayerInput in = m_bot->next();
-        s.move_x = net::moveToWire(in.move_x);
-        s.move_y = net::moveToWire(in.move_y);
-        s.look_x = std::clamp(in.look_x, -net::kMaxLookDelta, net::kMaxLookDelta);
-        s.look_y = std::clamp(in.look_y, -net::kMaxLookDelta, net::kMaxLookDelta);
-        s.buttons = uint8_t((in.jump ? net::kButtonJump : 0) | (in.boost ? net::kButtonBoost : 0));
-        return s;
+        return toWireSample(m_bot->next());
     }
-    const game::PlayerInput in = toPlayerInput(m_input->take(0));
-    s.move_x = net::moveToWire(in.move_x);
-    s.move_y = net::moveToWire(in.move_y);
-    s.look_x = std::isfinite(in.look_x)
-                   ? std::clamp(in.look_x, -net::kMaxLookDelta, net::kMaxLookDelta)
-                   : 0.0f;
-    s.look_y = std::isfinite(in.look_y)
-                   ? std::clamp(in.look_y, -net::kMaxLookDelta, net::kMaxLookDelta)
-                   : 0.0f;
-    s.buttons = uint8_t((in.jump ? net::kButtonJump : 0) | (in.boost ? net::kButtonBoost : 0) |
-                        (in.interact ? net::kButtonInteract : 0));
-    return s;
+    return toWireSample(toPlayerInput(m_input->take(0)));
 }
 
 void PeerSession::sendInput(bool changed) {

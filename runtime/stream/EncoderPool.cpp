@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <limits>
 #include <utility>
 
@@ -99,6 +100,16 @@ bool EncoderPool::poll(EncodedFrame& out) {
     return true;
 }
 
+bool EncoderPool::waitPoll(EncodedFrame& out, uint64_t timeout_us) {
+    std::unique_lock lock(m_mutex);
+    if (!m_finished.wait_for(lock, std::chrono::microseconds(timeout_us),
+                             [this] { return !m_done.empty(); }))
+        return false;
+    out = std::move(m_done.front());
+    m_done.pop_front();
+    return true;
+}
+
 size_t EncoderPool::drain(std::vector<EncodedFrame>& out) {
     std::lock_guard lock(m_mutex);
     const size_t count = m_done.size();
@@ -170,6 +181,7 @@ void EncoderPool::workerLoop(size_t) {
         lock.lock();
         ++(frame.error.empty() ? m_stats.encoded : m_stats.failed);
         m_done.push_back(std::move(frame));
+        m_finished.notify_one();
         stream.busy = false;
         if (stream.has_waiting) {
             m_runnable.push_back(key);  // a newer frame arrived meanwhile

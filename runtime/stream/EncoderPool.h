@@ -109,6 +109,9 @@ public:
     SubmitResult submit(EncodeJob&& job);
     // Takes one finished frame, in completion order; false when none is ready.
     bool poll(EncodedFrame& out);
+    // Same, but waits up to `timeout_us` for one: a sender thread sleeps here instead of
+    // spinning (false on timeout).
+    bool waitPoll(EncodedFrame& out, uint64_t timeout_us);
     // Appends every finished frame to `out`; returns how many.
     size_t drain(std::vector<EncodedFrame>& out);
 
@@ -137,6 +140,7 @@ private:
 
     mutable std::mutex m_mutex;
     std::condition_variable m_wake;
+    std::condition_variable m_finished;  // a frame was added to m_done
     bool m_stopping = false;
     std::unordered_map<uint32_t, Stream> m_streams;
     std::deque<uint32_t> m_runnable;  // streams with a waiting job and no busy worker
