@@ -110,7 +110,8 @@ void HostSession::pump(uint64_t now_us) {
         m_last_periodic_us = now_us;
         periodic(now_us);
     }
-    rebuildViews();
+    // Pumped at ~2 kHz while the host waits for its frame slot: rebuild only on change.
+    if (m_views_dirty) rebuildViews();
 }
 
 void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
@@ -168,6 +169,7 @@ void HostSession::handleMessage(Link& link, net::Decoded& d, uint64_t receive_us
         std::tie(fitted.view_width, fitted.view_height) =
             fitView(resize->view_width, resize->view_height, limits.max_width, limits.max_height);
         m_seats.resize(link.peer, fitted);
+        m_views_dirty = true;
     } else if (auto* ping = std::get_if<net::Ping>(&d.message)) {
         send(link.peer, net::Channel::Telemetry,
              net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now)});
@@ -230,6 +232,7 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
         net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps, w.view_width, w.view_height));
     link.quality = link.adaptive.current().settings.quality;
     send(link.peer, net::Channel::Control, w);
+    m_views_dirty = true;
     const bool rejoined = a.kind == net::Admission::Kind::Rejoined;
     std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u\n",
                 rejoined ? "rejoined" : "joined", a.seat->name.c_str(), link.peer,
@@ -267,6 +270,7 @@ void HostSession::dropLink(net::PeerId peer, const char* reason, uint64_t now_us
         gone = std::move(*it);
         m_links.erase(it);
     }
+    m_views_dirty = true;
     if (!m_seats.park(peer, now_us)) return;
     std::printf("lantern host: peer %u left (%s); player %u parked for 10 s\n", peer, reason,
                 gone->player);
@@ -311,6 +315,7 @@ void HostSession::periodic(uint64_t now_us) {
 }
 
 void HostSession::rebuildViews() {
+    m_views_dirty = false;
     m_remote_views.clear();
     m_view_peers.clear();
     for (auto& l : m_links) {

@@ -102,6 +102,7 @@ private:
     std::vector<std::unique_ptr<Link>> m_links;
     std::vector<RemoteView> m_remote_views;
     std::vector<net::PeerId> m_view_peers;  // per remote view: its link's peer
+    bool m_views_dirty = false;             // a seat, size or scale changed since the last build
     std::thread m_sender;
     std::atomic<bool> m_running{true};
     uint64_t m_last_periodic_us = 0;

@@ -303,6 +303,7 @@ net::LinkReport HostSession::linkReport(Link& link, uint64_t now_us, const net::
 uint64_t HostSession::applyDecision(Link& link, const net::QualityDecision& d) {
     if (d.settings.quality != link.quality || float(d.settings.scale) != link.scale) link.trim = 0;
     link.quality = d.settings.quality;
+    if (float(d.settings.scale) != link.scale) m_views_dirty = true;
     link.scale = float(d.settings.scale);
     link.fps_cap = float(d.settings.fps_cap);
     // What a frame may cost: the controller's chosen rate; under a hard cap, 90 % of the

@@ -240,7 +240,8 @@ void PeerSession::presentIfNew() {
         if (auto u = m_window->upload(rgba, w, h, size_t(w) * 4); !u)
             std::fprintf(stderr, "lantern join: %s\n", u.error().c_str());
     });
-    const auto lines = overlayLines();
+    // The overlay's percentiles sort their windows: only when it is shown.
+    const auto lines = m_window->overlayShown() ? overlayLines() : std::vector<std::string>{};
     m_window->present(lines);
     m_last_overlay_us = t;
     if (!ready) return;
