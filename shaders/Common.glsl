@@ -7,8 +7,9 @@ layout(set = 0, binding = 1, std430) readonly buffer ViewBlock { ViewGpu views[]
 layout(set = 0, binding = 2, std430) readonly buffer InstanceBlock { InstanceGpu instances[]; };
 layout(set = 0, binding = 3, std430) readonly buffer MaterialBlock { MaterialGpu materials[]; };
 layout(set = 0, binding = 4, std430) readonly buffer LightBlock { LightGpu lights[]; };
-// Per tile: [count, index 0 .. LANTERN_MAX_LIGHTS_PER_TILE-1].
-layout(set = 0, binding = 5, std430) readonly buffer TileBlock { uint tiles[]; };
+// Light clusters: (offset, count) per cluster, the offsets index this same buffer's
+// light index lists (runtime/render/LightClusters.h).
+layout(set = 0, binding = 5, std430) readonly buffer ClusterBlock { uint clusters[]; };
 layout(set = 0, binding = 6) uniform sampler2DShadow shadow_map;
 layout(set = 0, binding = 7) uniform sampler2D env_radiance;
 layout(set = 0, binding = 8) uniform sampler2D brdf_lut;

@@ -29,21 +29,33 @@ float sunShadow(vec3 world, vec3 n) {
     return lit / 9.0;
 }
 
+// The cluster of this pixel: its screen tile and the depth slice of its view distance
+// (same formula as LightClusters.cpp's clusterSlice).
+uint clusterOf(ViewGpu v, vec3 world) {
+    uvec2 tile = min(uvec2(gl_FragCoord.xy - v.viewport.xy) / uint(LANTERN_TILE_SIZE), v.tiles.xy - 1u);
+    float depth = -(v.view[0][2] * world.x + v.view[1][2] * world.y + v.view[2][2] * world.z + v.view[3][2]);
+    uint slice = 0u;
+    if (depth >= LANTERN_CLUSTER_NEAR) {
+        const float scale = float(LANTERN_CLUSTER_SLICES - 2) / log2(LANTERN_CLUSTER_FAR / LANTERN_CLUSTER_NEAR);
+        slice = min(1u + uint(log2(depth / LANTERN_CLUSTER_NEAR) * scale), uint(LANTERN_CLUSTER_SLICES - 1));
+    }
+    return v.tiles.w + (slice * v.tiles.y + tile.y) * v.tiles.x + tile.x;
+}
+
 vec3 pointLights(Surface s, vec3 world) {
     ViewGpu v = views[draw.view];
-    uvec2 tile = uvec2(gl_FragCoord.xy - v.viewport.xy) / uint(LANTERN_TILE_SIZE);
-    tile = min(tile, v.tiles.xy - 1u);
-    uint base = (v.tiles.w + tile.y * v.tiles.x + tile.x) * (LANTERN_MAX_LIGHTS_PER_TILE + 1);
-    uint count = tiles[base];
+    uint cluster = clusterOf(v, world);
+    uint first = clusters[cluster * 2u];
+    uint count = clusters[cluster * 2u + 1u];
     vec3 sum = vec3(0.0);
     for (uint i = 0; i < count; ++i) {
-        LightGpu light = lights[tiles[base + 1 + i]];
+        LightGpu light = lights[clusters[first + i]];
         vec3 to_light = light.position_range.xyz - world;
         float d2 = max(dot(to_light, to_light), 1e-4);
         vec3 l = to_light * inversesqrt(d2);
         // Inverse square with a smooth window to zero at the range (UE4 style).
         float ratio = d2 / (light.position_range.w * light.position_range.w);
-        if (ratio >= 1.0) continue;  // tiles are conservative: most lights miss the pixel
+        if (ratio >= 1.0) continue;  // clusters are conservative: some lights miss the pixel
         float window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
         float atten = window * window / d2;
         if (int(light.direction_type.w) == LANTERN_LIGHT_SPOT) {
@@ -67,7 +79,8 @@ void main() {
     int uv_bits = m.texture_b.w;
     vec4 base = m.base_color * in_color * in_tint;
     if (m.texture_a.x >= 0) base *= sampleMaterialTexture(0, m.texture_a.x, in_uv0, in_uv1, uv_bits);
-    if (m.texture_b.y == LANTERN_ALPHA_MASK && base.a < m.emissive.a) discard;
+    // No discard for alpha-masked texels: the depth pre-pass cut them and the EQUAL depth
+    // test rejects them here, so this shader keeps the rasterizer's early depth tests.
     if (m.texture_b.y == LANTERN_ALPHA_OPAQUE) base.a = 1.0;
 
     float metallic = m.params.x;

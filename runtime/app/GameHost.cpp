@@ -33,6 +33,7 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
     session.scene = desc.content_dir / "scene.gltf";
     session.props = desc.content_dir / "props.gltf";
     session.device = desc.device;
+    session.renderer = desc.renderer;
     session.renderer.max_views =
         std::clamp(desc.local_players + desc.remote_views, 1u, uint32_t(LANTERN_MAX_VIEWS));
     session.renderer.max_width = desc.max_view_width;

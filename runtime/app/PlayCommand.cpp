@@ -23,6 +23,7 @@ Result<PlayOptions> parsePlay(Args& args) {
     RenderSessionDesc session;
     if (auto r = parseSessionFlags(args, session); !r) return makeError(r.error());
     o.host.device = session.device;
+    o.host.renderer = session.renderer;
     o.host.content_dir = std::filesystem::path(session.scene).parent_path();
     auto players = args.number("--local-players", 1, 1, 4);
     if (!players) return makeError(players.error());

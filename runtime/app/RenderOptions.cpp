@@ -17,6 +17,7 @@ std::vector<render::ViewRequest> RenderOptions::requests(const SceneData& scene)
 Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
     session.scene = args.value("--scene").value_or(defaultScenePath().string());
     session.device.validation = args.flag("--validation");
+    session.renderer.reference_lights = args.flag("--reference-lights");
     if (auto device = args.value("--device")) {
         uint32_t index = 0;
         auto [end, ec] = std::from_chars(device->data(), device->data() + device->size(), index);

@@ -65,7 +65,7 @@ void fillFixedState(const GraphicsPipelineDesc& desc, FixedState& f) {
     f.multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     f.depth.depthTestEnable = desc.depth_test ? VK_TRUE : VK_FALSE;
     f.depth.depthWriteEnable = desc.depth_write ? VK_TRUE : VK_FALSE;
-    f.depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+    f.depth.depthCompareOp = desc.depth_compare;
     f.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
                              VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
     if (desc.alpha_blend) {
@@ -90,8 +90,12 @@ void fillFixedState(const GraphicsPipelineDesc& desc, FixedState& f) {
 vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc) {
     vk::Owned<VkShaderModule> vs(
         device, vk::createShaderModule(device, desc.vertex.code, desc.vertex.size_bytes));
-    vk::Owned<VkShaderModule> fs(
-        device, vk::createShaderModule(device, desc.fragment.code, desc.fragment.size_bytes));
+    const bool has_fragment = desc.fragment.code != nullptr;
+    vk::Owned<VkShaderModule> fs;
+    if (has_fragment) {
+        fs = vk::Owned<VkShaderModule>(
+            device, vk::createShaderModule(device, desc.fragment.code, desc.fragment.size_bytes));
+    }
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0,
          VK_SHADER_STAGE_VERTEX_BIT, vs.get(), "main", nullptr},
@@ -112,7 +116,7 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     rendering.depthAttachmentFormat = desc.depth_format;
 
     VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-    info.stageCount = 2;
+    info.stageCount = has_fragment ? 2 : 1;
     info.pStages = stages;
     info.pVertexInputState = &vertex_input;
     info.pInputAssemblyState = &f.assembly;

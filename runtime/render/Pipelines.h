@@ -18,13 +18,14 @@ struct ShaderCode {
 struct GraphicsPipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     ShaderCode vertex;
-    ShaderCode fragment;
+    ShaderCode fragment;  // empty: no fragment stage (depth-only passes keep early depth tests)
     bool scene_vertices = true;     // the Vertex layout of SceneData; false: no vertex input
     bool position_uv_only = false;  // only position and UVs (depth passes read no more)
     VkFormat color_format = VK_FORMAT_UNDEFINED;  // UNDEFINED: depth-only
     VkFormat depth_format = VK_FORMAT_UNDEFINED;
     bool depth_test = true;
     bool depth_write = true;
+    VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
     bool alpha_blend = false;
     bool depth_bias = false;  // dynamic depth bias (shadow maps)
 };

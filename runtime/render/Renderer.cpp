@@ -6,14 +6,15 @@
 
 #include "platform/BitmapFont.h"
 #include "render/EnvironmentGpu.h"
-#include "render/LightCuller.h"
+#include "render/FrameQueries.h"
 #include "render/Pipelines.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
 #include "spv/Forward.frag.h"
 #include "spv/Forward.vert.h"
 #include "spv/Fullscreen.vert.h"
-#include "spv/Shadow.frag.h"
+#include "spv/AlphaCutout.frag.h"
+#include "spv/Depth.vert.h"
 #include "spv/Shadow.vert.h"
 #include "spv/Sky.frag.h"
 #include "spv/Tonemap.frag.h"
@@ -44,7 +45,7 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
       m_lighting(lighting),
       m_desc(desc) {
     assert(m_desc.max_views >= 1 && m_desc.max_views <= LANTERN_MAX_VIEWS);
-    m_queries_per_frame = 2 + 6 * m_desc.max_views;
+    m_queries_per_frame = 2 + kQueriesPerView * m_desc.max_views;
     fitShadow();
     createLayouts();
     createPipelines();
@@ -122,11 +123,24 @@ void Renderer::createPipelines() {
     GraphicsPipelineDesc shadow;
     shadow.layout = m_scene_pipeline_layout.get();
     shadow.vertex = LANTERN_SHADER(kSpv_Shadow_vert);
-    shadow.fragment = LANTERN_SHADER(kSpv_Shadow_frag);
     shadow.depth_format = kDepthFormat;
     shadow.depth_bias = true;
     shadow.position_uv_only = true;
     m_shadow_pipeline = createGraphicsPipeline(dev, shadow);
+    shadow.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
+    m_shadow_alpha_pipeline = createGraphicsPipeline(dev, shadow);
+
+    // The view's depth pre-pass: every pixel is then shaded once, by the draw that
+    // shows there, and the shading pass never needs to discard.
+    GraphicsPipelineDesc depth;
+    depth.layout = m_scene_pipeline_layout.get();
+    depth.vertex = LANTERN_SHADER(kSpv_Depth_vert);
+    depth.depth_format = kDepthFormat;
+    depth.position_uv_only = true;
+    depth.depth_compare = VK_COMPARE_OP_LESS;
+    m_depth_pipeline = createGraphicsPipeline(dev, depth);
+    depth.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
+    m_depth_alpha_pipeline = createGraphicsPipeline(dev, depth);
 
     GraphicsPipelineDesc opaque;
     opaque.layout = m_scene_pipeline_layout.get();
@@ -134,19 +148,21 @@ void Renderer::createPipelines() {
     opaque.fragment = LANTERN_SHADER(kSpv_Forward_frag);
     opaque.color_format = kHdrFormat;
     opaque.depth_format = kDepthFormat;
+    opaque.depth_write = false;
+    opaque.depth_compare = VK_COMPARE_OP_EQUAL;
     m_opaque_pipeline = createGraphicsPipeline(dev, opaque);
 
     GraphicsPipelineDesc blend = opaque;
-    blend.depth_write = false;
+    blend.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
     blend.alpha_blend = true;
     m_blend_pipeline = createGraphicsPipeline(dev, blend);
 
+    // After the scene, at the far plane: only pixels nothing covered pay for the sky.
     GraphicsPipelineDesc sky = opaque;
     sky.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
     sky.fragment = LANTERN_SHADER(kSpv_Sky_frag);
     sky.scene_vertices = false;
-    sky.depth_test = false;
-    sky.depth_write = false;
+    sky.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
     m_sky_pipeline = createGraphicsPipeline(dev, sky);
 
     GraphicsPipelineDesc tonemap;
@@ -175,9 +191,15 @@ void Renderer::createTargets() {
                          m_desc.shadow_size,
                          1,
                          kDepthFormat,
-                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+                             VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                          VK_IMAGE_ASPECT_DEPTH_BIT};
     m_shadow_map = vk::Image(m_device, shadow);
+    if (m_desc.cache_static_shadows) {
+        shadow.usage =
+            VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        m_shadow_static = vk::Image(m_device, shadow);
+    }
     const uint32_t w = m_desc.max_width, h = m_desc.max_height;
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
         ViewTargets t;
@@ -206,8 +228,11 @@ void Renderer::createFrameSlots() {
     const size_t light_count = m_lighting.lights.size() + m_desc.max_dynamic_lights + 1;
     const auto& statics = m_scene.staticInstances();
     const size_t instance_count = statics.size() + m_desc.max_dynamic_instances + 1;
-    const size_t tile_words =
-        size_t(tileWords(m_desc.max_width, m_desc.max_height)) * m_desc.max_views;
+    const uint32_t clusters = clusterGrid(m_desc.max_width, m_desc.max_height).clusters();
+    m_cluster_headers = 2 * clusters * m_desc.max_views;
+    m_cluster_words = m_cluster_headers +
+                      std::max<uint32_t>(clusters * m_desc.max_views * m_desc.light_list_words_per_cluster,
+                                         uint32_t(light_count));
     for (FrameSlot& slot : m_slots) {
         VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         pool.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
@@ -250,9 +275,9 @@ void Renderer::createFrameSlots() {
             vk::Buffer(m_device, {sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
         std::memset(slot.hud.mapped(), 0, sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views);
-        slot.tiles =
-            vk::Buffer(m_device, {sizeof(uint32_t) * tile_words, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                  vk::MemoryUse::Upload});
+        slot.clusters = vk::Buffer(m_device, {sizeof(uint32_t) * m_cluster_words,
+                                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                              vk::MemoryUse::Upload});
     }
 }
 
@@ -304,7 +329,7 @@ void Renderer::writeSceneSet(FrameSlot& slot) {
         {slot.instances.handle(), 0, VK_WHOLE_SIZE},
         {m_scene.materialBuffer().handle(), 0, VK_WHOLE_SIZE},
         {slot.lights.handle(), 0, VK_WHOLE_SIZE},
-        {slot.tiles.handle(), 0, VK_WHOLE_SIZE},
+        {slot.clusters.handle(), 0, VK_WHOLE_SIZE},
     };
     const VkDescriptorImageInfo* images[] = {&shadow, &env, &lut, textures.data()};
     std::vector<VkWriteDescriptorSet> writes;

@@ -16,9 +16,13 @@
 #include <vector>
 
 #include "render/Camera.h"
+#include "render/DrawLists.h"
 #include "render/FrameTimings.h"
+#include "render/LightClusters.h"
+#include "render/ShadowRegions.h"
 #include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
+#include "vk/Barriers.h"
 #include "vk/Owned.h"
 #include "vk/Resources.h"
 #include "vk/RetireList.h"
@@ -43,6 +47,12 @@ struct RendererDesc {
     float exposure = 1.0f;
     uint32_t max_dynamic_instances = 1024;  // the game's avatars, fireflies, lanterns
     uint32_t max_dynamic_lights = 512;
+    // Every point light evaluated at every pixel, no culling (the reference image the
+    // clustered one is tested against).
+    bool reference_lights = false;
+    uint32_t light_list_words_per_cluster = 16;  // average room for light indices
+    // Static casters drawn once into a cached shadow map; off: every caster every frame.
+    bool cache_static_shadows = true;
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -143,7 +153,7 @@ private:
         vk::Buffer views;
         vk::Buffer instances;  // static instances, then this frame's dynamic ones
         vk::Buffer lights;
-        vk::Buffer tiles;
+        vk::Buffer clusters;  // (offset, count) per cluster of every view, then light lists
         vk::Buffer hud;  // LANTERN_HUD_CHARS uints per view
         VkDescriptorSet set = VK_NULL_HANDLE;
         VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
@@ -178,7 +188,14 @@ private:
                        const PresentTarget& target);
     void recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                         const ViewRequest& request);
-    void drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow);
+    enum class ShadowCasters { Static, Dynamic, All };
+    void drawShadowCasters(VkCommandBuffer cmd, ShadowCasters which);
+    void shadowPass(VkCommandBuffer cmd, const vk::Image& image, ShadowCasters which, bool load,
+                    VkRect2D area);
+    bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
+    void drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void drawShaded(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces);
 
     const vk::Device& m_device;
     const SceneGpu& m_scene;
@@ -194,20 +211,33 @@ private:
     vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
     vk::Buffer m_font;  // runtime/platform/BitmapFont.h's GPU glyph rows
-    vk::Owned<VkPipeline> m_shadow_pipeline;
+    vk::Owned<VkPipeline> m_shadow_pipeline;        // opaque casters: no fragment stage
+    vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
+    vk::Owned<VkPipeline> m_depth_pipeline;         // view depth pre-pass, opaque
+    vk::Owned<VkPipeline> m_depth_alpha_pipeline;   // view depth pre-pass, masked
     vk::Owned<VkPipeline> m_sky_pipeline;
     vk::Owned<VkPipeline> m_opaque_pipeline;
     vk::Owned<VkPipeline> m_blend_pipeline;
     vk::Owned<VkPipeline> m_tonemap_pipeline;
     vk::Sampler m_shadow_sampler;
     vk::Sampler m_linear_clamp;
-    vk::Image m_shadow_map;
+    vk::Image m_shadow_map;     // what views sample: static + this frame's moving casters
+    vk::Image m_shadow_static;  // the static casters alone, drawn once
+    bool m_shadow_map_ready = false;
+    bool m_shadow_static_ready = false;
+    std::vector<TexelRect> m_shadow_last, m_shadow_now, m_shadow_restore;
+    std::vector<VkImageCopy> m_shadow_copies;
     std::vector<ViewTargets> m_targets;
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
     uint32_t m_queries_per_frame = 0;
     // Reused every frame, so recording allocates nothing once they have grown.
-    std::vector<const DrawItem*> m_blended_scratch;
+    ViewDrawLists m_view_draws;
+    ClusterOutput m_cluster_out;
+    uint32_t m_cluster_headers = 0;  // header words of the largest views
+    uint32_t m_cluster_words = 0;    // the whole cluster buffer
+    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};  // this frame's, by view
+    VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;  // the cull mode last set
     std::vector<DrawItem> m_frame_draws;
     std::vector<gpu::LightGpu> m_frame_lights;
 };

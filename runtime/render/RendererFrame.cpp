@@ -7,7 +7,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "render/EnvironmentGpu.h"
-#include "render/LightCuller.h"
+#include "render/FrameQueries.h"
+#include "render/LightClusters.h"
 #include "render/Renderer.h"
 #include "render/SceneGpu.h"
 #include "vk/Barriers.h"
@@ -17,13 +18,6 @@
 namespace lantern::render {
 
 namespace {
-
-// Timestamp slots within a frame's query pool.
-constexpr uint32_t kShadowBegin = 0;
-constexpr uint32_t kShadowEnd = 1;
-uint32_t viewQuery(uint32_t view, uint32_t k) {
-    return 2 + view * 6 + k;
-}
 
 // An orthographic sun camera around the scene's bounding sphere: the same for every
 // view, so one shadow map serves them all and a view's image does not depend on
@@ -145,7 +139,7 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     std::vector<uint64_t> stamps(m_queries_per_frame, 0);
     const bool timestamps = m_device.info().timestamp_valid_bits > 0;
     if (timestamps) {
-        const uint32_t used = 2 + 6 * view_count;
+        const uint32_t used = 2 + kQueriesPerView * view_count;
         VK_CHECK(vkGetQueryPoolResults(dev, slot.queries.get(), 0, used, used * sizeof(uint64_t),
                                        stamps.data(), sizeof(uint64_t),
                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
@@ -155,11 +149,11 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
         t.valid = true;
         t.shadow_ms = ms(kShadowBegin, kShadowEnd);
         for (uint32_t v = 0; v < view_count; ++v) {
-            t.forward_ms.push_back(ms(viewQuery(v, 0), viewQuery(v, 1)));
-            t.tonemap_ms.push_back(ms(viewQuery(v, 2), viewQuery(v, 3)));
-            t.readback_ms.push_back(ms(viewQuery(v, 4), viewQuery(v, 5)));
+            t.forward_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewEnd)));
+            t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
+            t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }
-        t.gpu_total_ms = ms(kShadowBegin, viewQuery(view_count - 1, 5));
+        t.gpu_total_ms = ms(kShadowBegin, viewQuery(view_count - 1, kReadbackEnd));
     }
     done.timings.cpu_record_ms = slot.record_ms;
     const uint32_t ring = static_cast<uint32_t>(slot.frame % m_desc.readback_ring);
@@ -237,8 +231,13 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
                     m_frame_lights.size() * sizeof(gpu::LightGpu));
     }
     auto* view_data = static_cast<gpu::ViewGpu*>(slot.views.mapped());
-    auto* tile_data = static_cast<uint32_t*>(slot.tiles.mapped());
-    uint32_t first_tile = 0;
+    auto* cluster_data = static_cast<uint32_t*>(slot.clusters.mapped());
+    m_cluster_out.headers = cluster_data;
+    m_cluster_out.indices = cluster_data;
+    m_cluster_out.capacity = m_cluster_words;
+    m_cluster_out.used = m_cluster_headers;
+    m_cluster_out.dropped = 0;
+    uint32_t first_cluster = 0;
     for (uint32_t v = 0; v < views.size(); ++v) {
         const ViewRequest& r = views[v];
         assert(r.width <= m_desc.max_width && r.height <= m_desc.max_height);
@@ -246,14 +245,16 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.view = viewMatrix(r.camera);
         g.proj = projectionMatrix(r.camera, float(r.width) / float(r.height));
         g.view_proj = g.proj * g.view;
+        m_view_proj[v] = g.view_proj;
         g.inv_view_proj = glm::inverse(g.view_proj);
         g.camera_position = glm::vec4(r.camera.eye, 0.0f);
         g.viewport = glm::vec4(0.0f, 0.0f, float(r.width), float(r.height));
-        g.tiles = glm::uvec4(tilesAcross(r.width), tilesDown(r.height), 0u, first_tile);
+        const ClusterGrid grid = clusterGrid(r.width, r.height);
+        g.tiles = glm::uvec4(grid.tiles_x, grid.tiles_y, 0u, first_cluster);
         view_data[v] = g;
-        cullLights(m_frame_lights, g.view, g.proj, r.width, r.height,
-                   tile_data + size_t(first_tile) * (LANTERN_MAX_LIGHTS_PER_TILE + 1));
-        first_tile += g.tiles.x * g.tiles.y;
+        cullLightsClustered(m_frame_lights, g.view, g.proj, grid, first_cluster,
+                            m_desc.reference_lights, m_cluster_out);
+        first_cluster += grid.clusters();
     }
 }
 

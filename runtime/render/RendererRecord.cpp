@@ -2,6 +2,8 @@
 // blended → tonemap → copy into the view's readback ring slot.
 #include <algorithm>
 
+#include "render/FrameQueries.h"
+#include "render/PassHelpers.h"
 #include "render/Renderer.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
@@ -11,46 +13,6 @@
 
 namespace lantern::render {
 
-namespace {
-
-uint32_t viewQuery(uint32_t view, uint32_t k) {
-    return 2 + view * 6 + k;
-}
-
-void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
-    const VkViewport viewport{0.0f, 0.0f, float(width), float(height), 0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, {width, height}};
-    vkCmdSetViewport(cmd, 0, 1, &viewport);
-    vkCmdSetScissor(cmd, 0, 1, &scissor);
-}
-
-VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkClearValue clear,
-                                     bool store = true) {
-    VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-    a.imageView = view;
-    a.imageLayout = layout;
-    a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    a.storeOp = store ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    a.clearValue = clear;
-    return a;
-}
-
-// Begins dynamic rendering over the top-left `width` x `height` of the targets, with
-// the viewport and scissor to match and no culling until a draw asks for it.
-void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
-               const VkRenderingAttachmentInfo* color, const VkRenderingAttachmentInfo* depth) {
-    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    info.renderArea = {{0, 0}, {width, height}};
-    info.layerCount = 1;
-    info.colorAttachmentCount = color != nullptr ? 1 : 0;
-    info.pColorAttachments = color;
-    info.pDepthAttachment = depth;
-    vkCmdBeginRendering(cmd, &info);
-    setViewport(cmd, width, height);
-    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
-}
-
-}  // namespace
 
 void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
                       const FrameContent& content) {
@@ -66,6 +28,7 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     const VkBuffer vertices = m_scene.vertexBuffer();
     vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &offset);
     vkCmdBindIndexBuffer(cmd, m_scene.indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
+    m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
     recordShadow(cmd, slot);
     for (uint32_t v = 0; v < views.size(); ++v) {
         recordView(cmd, slot, v, views[v]);
@@ -76,45 +39,10 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     VK_CHECK(vkEndCommandBuffer(cmd));
 }
 
-void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), 0);
-    vk::ImageTransition t;
-    t.image = m_shadow_map.handle();
-    t.range = m_shadow_map.range();
-    // The previous frame's views sampled it; wait for them before overwriting.
-    t.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    t.src_access = VK_ACCESS_2_NONE;
-    t.dst_stage =
-        VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    t.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
-                   VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    t.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    vk::transition(cmd, t);
-
-    VkClearValue clear{};
-    clear.depthStencil = {1.0f, 0};
-    const VkRenderingAttachmentInfo depth =
-        attachment(m_shadow_map.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, clear);
-    beginPass(cmd, m_desc.shadow_size, m_desc.shadow_size, nullptr, &depth);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_shadow_pipeline.get());
-    vkCmdSetDepthBias(cmd, 1.25f, 0.0f, 1.75f);
-    drawScene(cmd, 0, glm::vec3(0.0f), true);
-    vkCmdEndRendering(cmd);
-
-    t.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    t.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    t.old_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    t.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
-    t.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    vk::transition(cmd, t);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), 1);
-}
-
 void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, 0));
+                         viewQuery(v, kViewBegin));
     vk::ImageTransition hdr;
     hdr.image = target.hdr.handle();
     hdr.range = target.hdr.range();
@@ -142,14 +70,12 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
         attachment(target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, color_clear);
     const VkRenderingAttachmentInfo depth_att = attachment(
         target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_clear, false);
+    const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
+    buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);
     beginPass(cmd, r.width, r.height, &color, &depth_att);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_sky_pipeline.get());
-    const gpu::DrawPush push{0, 0, v, 0};
-    vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
-                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
-                       &push);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    drawScene(cmd, v, r.camera.eye, false);
+    m_cull = VK_CULL_MODE_NONE;
+    drawDepth(cmd, v, m_view_draws);
+    drawShaded(cmd, v, m_view_draws);
     vkCmdEndRendering(cmd);
 
     hdr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
@@ -160,54 +86,50 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     hdr.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     vk::transition(cmd, hdr);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
-                         viewQuery(v, 1));
+                         viewQuery(v, kViewEnd));
 }
 
-void Renderer::drawScene(VkCommandBuffer cmd, uint32_t view, const glm::vec3& eye, bool shadow) {
-    const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    auto issue = [&](const DrawItem& d) {
-        const gpu::DrawPush push{d.instance, d.material, view, 0};
-        vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(), stages, 0, sizeof(push), &push);
-        vkCmdDrawIndexed(cmd, d.index_count, 1, d.first_index, d.vertex_offset, 0);
-    };
-    if (!shadow) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_opaque_pipeline.get());
-    VkCullModeFlags cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
-    std::vector<const DrawItem*>& blended = m_blended_scratch;
-    blended.clear();
-    // The scene's static draws, then this frame's dynamic ones; blended ones are kept
-    // back to be sorted together.
-    const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
-    for (const std::vector<DrawItem>* list : lists) {
-        for (const DrawItem& d : *list) {
-            if (shadow ? !d.cast_shadow : ((d.hidden_in_views >> view) & 1u) != 0) continue;
-            if (d.alpha_mode == AlphaMode::Blend && !shadow) {
-                blended.push_back(&d);
-                continue;
-            }
-            const VkCullModeFlags want =
-                shadow || d.double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
-            if (want != cull) vkCmdSetCullMode(cmd, cull = want);
-            issue(d);
-        }
-    }
-    if (blended.empty()) return;
-    // Back to front from this view's eye; ties keep scene order, so it is stable.
-    std::stable_sort(blended.begin(), blended.end(), [&](const DrawItem* a, const DrawItem* b) {
-        return glm::distance(a->world_center, eye) > glm::distance(b->world_center, eye);
-    });
+void Renderer::issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces) {
+    const VkCullModeFlags want =
+        cull_back_faces && !d.double_sided ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    if (want != m_cull) vkCmdSetCullMode(cmd, m_cull = want);
+    const gpu::DrawPush push{d.instance, d.material, view, 0};
+    vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
+                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+                       &push);
+    vkCmdDrawIndexed(cmd, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+}
+
+void Renderer::drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_depth_pipeline.get());
+    for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
+    if (lists.masked.empty()) return;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_depth_alpha_pipeline.get());
+    for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
+}
+
+// Opaque and masked draws shade only the pixels the pre-pass kept (EQUAL depth), then
+// the sky fills what nothing covered, then blended surfaces go on top, back to front.
+void Renderer::drawShaded(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_opaque_pipeline.get());
+    for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
+    for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_sky_pipeline.get());
+    const gpu::DrawPush push{0, 0, view, 0};
+    vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
+                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+                       &push);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    if (lists.blended.empty()) return;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
-    for (const DrawItem* d : blended) {
-        const VkCullModeFlags want = d->double_sided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
-        if (want != cull) vkCmdSetCullMode(cmd, cull = want);
-        issue(*d);
-    }
+    for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
 }
 
 void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                              const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, 2));
+                         viewQuery(v, kTonemapBegin));
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
@@ -236,14 +158,14 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
                             1, &slot.set, 0, nullptr);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
-                         viewQuery(v, 3));
+                         viewQuery(v, kTonemapEnd));
 }
 
 void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                               const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, 4));
+                         viewQuery(v, kReadbackBegin));
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
@@ -266,7 +188,7 @@ void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, slot.queries.get(),
-                         viewQuery(v, 5));
+                         viewQuery(v, kReadbackEnd));
 }
 
 void Renderer::recordPresent(VkCommandBuffer cmd, std::span<const ViewRequest> views,

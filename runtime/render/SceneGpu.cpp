@@ -143,6 +143,8 @@ void SceneGpu::buildDraws(const SceneData& scene) {
                 d.double_sided = m.double_sided;
             }
             d.world_center = (prim.bounds_min + prim.bounds_max) * 0.5f;  // object space here
+            d.bounds_min = prim.bounds_min;
+            d.bounds_max = prim.bounds_max;
             m_mesh_draws[mesh].push_back(d);
         }
     }
@@ -162,6 +164,14 @@ void SceneGpu::appendDraws(uint32_t mesh, uint32_t instance, const glm::mat4& wo
     for (DrawItem d : m_mesh_draws[mesh]) {
         d.instance = instance;
         d.world_center = glm::vec3(world * glm::vec4(d.world_center, 1.0f));
+        // The world box of the transformed object box: its centre moved, its half size
+        // through |M| (Arvo 1990).
+        const glm::vec3 half = (d.bounds_max - d.bounds_min) * 0.5f;
+        const glm::mat3 m(world);
+        const glm::vec3 extent = glm::abs(m[0]) * half.x + glm::abs(m[1]) * half.y +
+                                 glm::abs(m[2]) * half.z;
+        d.bounds_min = d.world_center - extent;
+        d.bounds_max = d.world_center + extent;
         out.push_back(d);
     }
 }

@@ -30,6 +30,8 @@ struct DrawItem {
     bool cast_shadow = true;
     uint32_t hidden_in_views = 0;  // bit v: skipped in view v
     glm::vec3 world_center{0.0f};  // for back-to-front sorting of blended draws
+    glm::vec3 bounds_min{0.0f};    // world-space box (object space in the mesh templates)
+    glm::vec3 bounds_max{0.0f};
 };
 
 // A bindless slot: one image sampled through one sampler.

@@ -110,6 +110,7 @@
     X(vkCmdCopyBufferToImage)          \
     X(vkCmdCopyImageToBuffer)          \
     X(vkCmdBlitImage)                  \
+    X(vkCmdCopyImage)                  \
     X(vkCmdDispatch)                   \
     X(vkCmdClearColorImage)            \
     X(vkCreateSemaphore)               \

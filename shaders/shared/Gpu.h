@@ -23,7 +23,12 @@ using uint = uint32_t;
 // Limits shared by both sides.
 #define LANTERN_MAX_VIEWS 8
 #define LANTERN_TILE_SIZE 32
-#define LANTERN_MAX_LIGHTS_PER_TILE 32
+// Clustered lights (runtime/render/LightClusters.h): depth slices per screen tile; slice
+// 0 is [0, NEAR) metres, slices 1 .. SLICES-2 are log-spaced in [NEAR, FAR), the last
+// one is everything beyond.
+#define LANTERN_CLUSTER_SLICES 24
+#define LANTERN_CLUSTER_NEAR 1.0
+#define LANTERN_CLUSTER_FAR 160.0
 #define LANTERN_MAX_TEXTURES 1024
 #define LANTERN_HUD_CHARS 64  // per view, one character per uint in the HUD buffer
 
@@ -56,7 +61,7 @@ struct FrameGpu {
 };
 LANTERN_GPU_SIZE(FrameGpu, 64 + 16 * 4 + 16 * 9);
 
-// One camera. The tile grid of its light lists starts at tiles.w in the tile buffer.
+// One camera. Its light clusters start at cluster tiles.w of the cluster buffer.
 struct ViewGpu {
     mat4 view;
     mat4 proj;
@@ -64,7 +69,7 @@ struct ViewGpu {
     mat4 inv_view_proj;
     vec4 camera_position;  // xyz world, w: 0
     vec4 viewport;         // x, y, width, height in pixels of the view's sub-rectangle
-    uvec4 tiles;           // x: tiles across, y: tiles down, z: 0, w: first tile index
+    uvec4 tiles;           // x: tiles across, y: tiles down, z: 0, w: first cluster index
 };
 LANTERN_GPU_SIZE(ViewGpu, 64 * 4 + 16 * 3);
 

@@ -5,10 +5,11 @@
 layout(location = 0) in vec2 in_uv0;
 layout(location = 1) in vec2 in_uv1;
 
-// Alpha-masked and blended surfaces cast shadows where they are solid enough.
+// Depth-only passes (sun shadow map, view depth pre-pass) of alpha-masked and blended
+// surfaces: they write depth where they are solid enough. Opaque draws use pipelines
+// without a fragment shader, so the rasterizer keeps its early depth tests.
 void main() {
     MaterialGpu m = materials[draw.material];
-    if (m.texture_b.y == LANTERN_ALPHA_OPAQUE) return;
     float alpha = m.base_color.a;
     if (m.texture_a.x >= 0) alpha *= sampleMaterialTexture(0, m.texture_a.x, in_uv0, in_uv1, m.texture_b.w).a;
     float cutoff = m.texture_b.y == LANTERN_ALPHA_MASK ? m.emissive.a : 0.5;

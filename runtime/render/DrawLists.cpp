@@ -1,0 +1,69 @@
+#include "render/DrawLists.h"
+
+#include <algorithm>
+
+namespace lantern::render {
+
+Frustum Frustum::fromViewProj(const glm::mat4& m) {
+    // Rows of the matrix (glm is column-major: m[column][row]).
+    auto row = [&](int r) { return glm::vec4(m[0][r], m[1][r], m[2][r], m[3][r]); };
+    const glm::vec4 r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
+    Frustum f;
+    f.planes[0] = r3 + r0;  // left:   -w <= x
+    f.planes[1] = r3 - r0;  // right:   x <= w
+    f.planes[2] = r3 + r1;  // top/bottom (Vulkan y points down; both sides are kept)
+    f.planes[3] = r3 - r1;
+    f.planes[4] = r2;       // near: 0 <= z
+    f.planes[5] = r3 - r2;  // far:  z <= w
+    return f;
+}
+
+bool Frustum::intersects(const glm::vec3& lo, const glm::vec3& hi) const {
+    for (const glm::vec4& p : planes) {
+        // The box corner furthest along the plane's normal.
+        const glm::vec3 c(p.x >= 0 ? hi.x : lo.x, p.y >= 0 ? hi.y : lo.y, p.z >= 0 ? hi.z : lo.z);
+        if (glm::dot(glm::vec3(p), c) + p.w < 0.0f) return false;
+    }
+    return true;
+}
+
+void ViewDrawLists::clear() {
+    opaque.clear();
+    masked.clear();
+    blended.clear();
+}
+
+void buildViewDraws(std::span<const std::vector<DrawItem>* const> lists, uint32_t view,
+                    const glm::mat4& view_proj, const glm::vec3& eye, ViewDrawLists& out) {
+    out.clear();
+    const Frustum frustum = Frustum::fromViewProj(view_proj);
+    for (const std::vector<DrawItem>* list : lists) {
+        for (const DrawItem& d : *list) {
+            if (((d.hidden_in_views >> view) & 1u) != 0) continue;
+            if (!frustum.intersects(d.bounds_min, d.bounds_max)) continue;
+            switch (d.alpha_mode) {
+                case AlphaMode::Opaque: out.opaque.push_back(&d); break;
+                case AlphaMode::Mask: out.masked.push_back(&d); break;
+                case AlphaMode::Blend: out.blended.push_back(&d); break;
+            }
+        }
+    }
+    // Distance to the box, not its centre: the ground a view stands on is nearest.
+    auto distance2 = [&](const DrawItem* d) {
+        const glm::vec3 nearest = glm::clamp(eye, d->bounds_min, d->bounds_max);
+        return glm::dot(nearest - eye, nearest - eye);
+    };
+    auto front_to_back = [&](const DrawItem* a, const DrawItem* b) {
+        return distance2(a) < distance2(b);
+    };
+    std::stable_sort(out.opaque.begin(), out.opaque.end(), front_to_back);
+    std::stable_sort(out.masked.begin(), out.masked.end(), front_to_back);
+    // Back to front by centre, as before: ties keep scene order, so it is stable.
+    std::stable_sort(out.blended.begin(), out.blended.end(),
+                     [&](const DrawItem* a, const DrawItem* b) {
+                         return glm::distance(a->world_center, eye) >
+                                glm::distance(b->world_center, eye);
+                     });
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,63 @@
+// LightClusters: clustered light culling on the CPU (forward+ with depth). A view is cut
+// into LANTERN_TILE_SIZE-pixel screen tiles times LANTERN_CLUSTER_SLICES depth slices
+// (slice 0 is [0, near), then log-spaced to far, the last one beyond); every point/spot
+// light is listed in each cluster its sphere of influence touches, so a pixel loops only
+// over the lights that can reach its depth — a firefly behind a wall is not paid for by
+// the pixels in front of it. Lists have no per-cluster cap: an index buffer shared by all
+// views holds them, and only when that runs out are the faintest lights of a cluster
+// dropped (counted, never silently).
+// Contract: pure functions, render thread; they write into mapped per-frame buffers the
+// caller owns. `reference` lists every light in every cluster (the brute-force image the
+// culled one is tested against).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shared/Gpu.h"
+
+namespace lantern::render {
+
+struct ClusterGrid {
+    uint32_t width = 0, height = 0;  // pixels
+    uint32_t tiles_x = 0, tiles_y = 0;
+    uint32_t clusters() const { return tiles_x * tiles_y * LANTERN_CLUSTER_SLICES; }
+};
+ClusterGrid clusterGrid(uint32_t width, uint32_t height);
+// The depth slice of a view-space distance (metres along -z), as the shader computes it.
+uint32_t clusterSlice(float depth);
+
+// Where a frame's cluster data goes: `headers` holds (offset, count) pairs per cluster;
+// offsets index `indices`, of `capacity` uints, where lists go from `used` on. Headers and
+// lists may share one buffer (the renderer's: headers first, `used` starting past them).
+// The clusters one light touches: tiles [x0, x1] x [y0, y1], slices [k0, k1].
+struct ClusterFootprint {
+    uint32_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // default: empty
+    uint32_t k0 = 1, k1 = 0;
+};
+
+struct ClusterOutput {
+    uint32_t* headers = nullptr;
+    uint32_t* indices = nullptr;
+    uint32_t capacity = 0;
+    uint32_t used = 0;     // indices written so far this frame (views append)
+    uint64_t dropped = 0;  // light-cluster entries that did not fit
+    // Scratch reused from frame to frame, so culling allocates nothing once grown.
+    std::vector<ClusterFootprint> footprints;
+    std::vector<uint32_t> counts;
+};
+
+struct ClusterStats {
+    uint32_t lights_listed = 0;  // lights in at least one cluster of the view
+    uint32_t entries = 0;        // light-cluster pairs
+    uint32_t max_per_cluster = 0;
+};
+
+// `lights` sorted by importance (brightest first), so a full buffer drops the faintest.
+ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
+                                 const glm::mat4& proj, const ClusterGrid& grid,
+                                 uint32_t first_cluster, bool reference, ClusterOutput& out);
+
+}  // namespace lantern::render

@@ -1,0 +1,51 @@
+// Small recording helpers shared by the renderer's .cpp files: attachments and the
+// begin of a dynamic-rendering pass over the top-left of its targets. Renderer-internal.
+#pragma once
+
+#include "vk/VkApi.h"
+
+namespace lantern::render {
+
+inline void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
+    const VkViewport viewport{0.0f, 0.0f, float(width), float(height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, {width, height}};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+}
+
+inline VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout,
+                                            VkClearValue clear, bool store = true,
+                                            bool load = false) {
+    VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    a.imageView = view;
+    a.imageLayout = layout;
+    a.loadOp = load ? VK_ATTACHMENT_LOAD_OP_LOAD : VK_ATTACHMENT_LOAD_OP_CLEAR;
+    a.storeOp = store ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    a.clearValue = clear;
+    return a;
+}
+
+// Begins dynamic rendering over `area` of the targets (the viewport covers the whole
+// `width` x `height`), with no culling until a draw asks for it.
+inline void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
+                      const VkRenderingAttachmentInfo* color,
+                      const VkRenderingAttachmentInfo* depth, VkRect2D area) {
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = area;
+    info.layerCount = 1;
+    info.colorAttachmentCount = color != nullptr ? 1 : 0;
+    info.pColorAttachments = color;
+    info.pDepthAttachment = depth;
+    vkCmdBeginRendering(cmd, &info);
+    setViewport(cmd, width, height);
+    vkCmdSetScissor(cmd, 0, 1, &area);
+    vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
+}
+
+inline void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
+                      const VkRenderingAttachmentInfo* color,
+                      const VkRenderingAttachmentInfo* depth) {
+    beginPass(cmd, width, height, color, depth, VkRect2D{{0, 0}, {width, height}});
+}
+
+}  // namespace lantern::render
