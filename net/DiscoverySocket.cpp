@@ -46,7 +46,10 @@ void addTarget(std::vector<BroadcastTarget>& out, const char* name, uint32_t bro
 bool broadcastOf(const ifaddrs& ifa, uint32_t& broadcast) {
     if (!ifa.ifa_addr || ifa.ifa_addr->sa_family != AF_INET || !(ifa.ifa_flags & IFF_UP))
         return false;
-    if (ifa.ifa_flags & IFF_LOOPBACK) return broadcast = kLoopbackBroadcast, true;
+    if (ifa.ifa_flags & IFF_LOOPBACK) {
+        broadcast = kLoopbackBroadcast;
+        return true;
+    }
     if (!(ifa.ifa_flags & IFF_BROADCAST) || !ifa.ifa_broadaddr) return false;
     broadcast = ntohl(reinterpret_cast<const sockaddr_in*>(ifa.ifa_broadaddr)->sin_addr.s_addr);
     return true;
@@ -77,7 +80,10 @@ std::string whyNoTarget(const ifaddrs* list, const std::string& name) {
 std::vector<std::string> parseInterfaceList(std::string_view list, std::string& error) {
     std::vector<std::string> names;
     if (list == "all") return names;
-    if (list.empty()) return error = "discovery: empty interface list (use 'all' or names)", names;
+    if (list.empty()) {
+        error = "discovery: empty interface list (use 'all' or names)";
+        return names;
+    }
     size_t start = 0;
     while (start <= list.size()) {
         const size_t comma = std::min(list.find(',', start), list.size());
@@ -123,8 +129,12 @@ std::unique_ptr<DiscoverySocket> DiscoverySocket::open(const DiscoveryConfig& co
                                                        std::string& error) {
     std::unique_ptr<DiscoverySocket> s(new DiscoverySocket());
     s->m_interfaces = config.interfaces;
-    s->m_targets = resolveBroadcastTargets(config.interfaces, error);
-    if (s->m_targets.empty() && !error.empty()) return nullptr;
+    std::string why;
+    s->m_targets = resolveBroadcastTargets(config.interfaces, why);
+    if (!why.empty()) {
+        error = why;
+        return nullptr;
+    }
     const std::string where = "UDP 0.0.0.0:" + std::to_string(config.port);
     auto fail = [&](const char* what) {
         error = std::string("discovery: ") + what + " " + where + ": " + errnoText(errno);
@@ -156,14 +166,19 @@ DiscoverySocket::~DiscoverySocket() {
 }
 
 bool DiscoverySocket::refreshTargets(std::string& error) {
-    std::vector<BroadcastTarget> targets = resolveBroadcastTargets(m_interfaces, error);
-    if (targets.empty() && !error.empty()) return false;
+    std::string why;
+    std::vector<BroadcastTarget> targets = resolveBroadcastTargets(m_interfaces, why);
+    if (!why.empty()) {
+        error = why;
+        return false;
+    }
     for (BroadcastTarget& t : targets) t.to.port = m_port;
     m_targets = std::move(targets);
     return true;
 }
 
 size_t DiscoverySocket::send(std::span<const uint8_t> bytes, std::string& error) {
+    error.clear();
     size_t reached = 0;
     for (const BroadcastTarget& t : m_targets) {
         const sockaddr_in to = sockaddrOf(t.to);

@@ -78,8 +78,9 @@ public:
     // Re-reads the interfaces' broadcast addresses (they change when a network comes and
     // goes); on failure the old targets stay and `error` says why.
     bool refreshTargets(std::string& error);
-    // One datagram to every target; returns how many took it. `error` names the first
-    // target that failed ("discovery: cannot send to 127.255.255.255:47301 (lo): ...").
+    // One datagram to every target; returns how many took it. `error` is cleared, then names
+    // the first target that failed ("discovery: cannot send to 127.255.255.255:47301 (lo):
+    // ..."); the others are still tried.
     size_t send(std::span<const uint8_t> bytes, std::string& error);
     // Appends at most `max_datagrams` waiting datagrams to `out`; returns how many.
     size_t receive(std::vector<Datagram>& out, size_t max_datagrams = kMaxDatagramsPerReceive);

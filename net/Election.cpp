@@ -22,6 +22,11 @@ bool candidateAbove(uint32_t score_a, uint64_t id_a, uint32_t score_b, uint64_t 
     return std::tie(score_a, id_a) > std::tie(score_b, id_b);
 }
 
+// Built only for a refusal: accepted beacons, the common case, cost no string.
+std::string about(const Ipv4Endpoint& from, const std::string& what) {
+    return "discovery: beacon from " + from.text() + " " + what;
+}
+
 uint32_t nextTerm(uint32_t term) {
     return term < kMaxTerm ? term + 1 : kMaxTerm;
 }
@@ -113,7 +118,7 @@ BeaconResult Election::onBeacon(std::span<const uint8_t> bytes, const Ipv4Endpoi
     DecodedBeacon d = decodeBeacon(bytes);
     if (d.ok) return onBeacon(d.beacon, from, now_us);
     m_counters.drops.record(d.reason, now_us);
-    const std::string what = "discovery: beacon from " + from.text() + " dropped: " + d.error;
+    const std::string what = about(from, "dropped: " + d.error);
     if (d.reason != DropReason::BadVersion) return refuse(BeaconVerdict::Malformed, what, now_us);
     ++m_counters.other_version;
     m_counters.last_other_version = d.peer_version;
@@ -121,14 +126,13 @@ BeaconResult Election::onBeacon(std::span<const uint8_t> bytes, const Ipv4Endpoi
 }
 
 BeaconResult Election::onBeacon(const Beacon& beacon, const Ipv4Endpoint& from, uint64_t now_us) {
-    const std::string sender = "discovery: beacon from " + from.text();
     {
         // Decoded beacons passed in directly get the same bounds as those from the wire.
         Writer w;
         serialize(w, const_cast<Beacon&>(beacon));
         if (!w.ok()) {
             m_counters.drops.record(DropReason::BadField, now_us);
-            return refuse(BeaconVerdict::Malformed, sender + " dropped: " + w.error(), now_us);
+            return refuse(BeaconVerdict::Malformed, about(from, "dropped: " + w.error()), now_us);
         }
     }
     if (beacon.machine_id == m_config.machine_id) {
@@ -140,13 +144,14 @@ BeaconResult Election::onBeacon(const Beacon& beacon, const Ipv4Endpoint& from, 
     if (beacon.session != m_config.session) {
         ++m_counters.foreign_session;
         return refuse(BeaconVerdict::ForeignSession,
-                      sender + " ignored: session '" + beacon.session + "', ours is '" +
-                          m_config.session + "'",
+                      about(from, "ignored: session '" + beacon.session + "', ours is '" +
+                                      m_config.session + "'"),
                       now_us);
     }
     if (!addressRateOk(from, now_us)) {
         ++m_counters.flood;
-        return refuse(BeaconVerdict::Flood, sender + " ignored: over 64 beacons/s from it", now_us);
+        return refuse(BeaconVerdict::Flood, about(from, "ignored: over 64 beacons/s from it"),
+                      now_us);
     }
     expire(now_us);  // frees the roster of the silent before a new id is refused as full
     BeaconResult r = admit(beacon, from, now_us);
@@ -174,7 +179,6 @@ bool Election::addressRateOk(const Ipv4Endpoint& from, uint64_t now_us) {
 }
 
 BeaconResult Election::admit(const Beacon& b, const Ipv4Endpoint& from, uint64_t now_us) {
-    const std::string sender = "discovery: beacon from " + from.text();
     RosterPeer* peer = find(b.machine_id);
     if (!peer) {
         const auto same_address =
@@ -182,12 +186,13 @@ BeaconResult Election::admit(const Beacon& b, const Ipv4Endpoint& from, uint64_t
                           [&](const RosterPeer& p) { return p.address == from; });
         if (size_t(same_address) >= kMaxIdsPerAddress) {
             ++m_counters.flood;
-            return refuse(BeaconVerdict::Flood, sender + " ignored: 16 ids from it already",
+            return refuse(BeaconVerdict::Flood, about(from, "ignored: 16 ids from it already"),
                           now_us);
         }
         if (m_roster.size() >= kMaxRosterPeers) {
             ++m_counters.roster_full;
-            return refuse(BeaconVerdict::RosterFull, sender + " ignored: roster full (64)", now_us);
+            return refuse(BeaconVerdict::RosterFull, about(from, "ignored: roster full (64)"),
+                          now_us);
         }
         peer = &m_roster.emplace_back();
         peer->first_heard_us = now_us;
@@ -197,13 +202,14 @@ BeaconResult Election::admit(const Beacon& b, const Ipv4Endpoint& from, uint64_t
             peer->rate_window_us = now_us, peer->rate_count = 0;
         if (peer->rate_count + 1 > kMaxBeaconsPerIdPerS) {
             ++m_counters.flood;
-            return refuse(BeaconVerdict::Flood, sender + " ignored: over 16 beacons/s for its id",
-                          now_us);
+            return refuse(BeaconVerdict::Flood,
+                          about(from, "ignored: over 16 beacons/s for its id"), now_us);
         }
         // A peer's term never goes down (Election::beacon), so a lower one is an old datagram.
         if (b.term < peer->beacon.term) {
             ++m_counters.stale;
-            return refuse(BeaconVerdict::Stale, sender + " ignored: term below its last", now_us);
+            return refuse(BeaconVerdict::Stale, about(from, "ignored: term below its last"),
+                          now_us);
         }
     }
     ++peer->rate_count;
@@ -219,10 +225,11 @@ BeaconResult Election::admit(const Beacon& b, const Ipv4Endpoint& from, uint64_t
     });
     if (b.role == BeaconRole::Host && b.term < m_accepted_term) {
         ++m_counters.stale_claims;
-        return refuse(BeaconVerdict::StaleClaim,
-                      sender + ": host claim of term " + std::to_string(b.term) +
-                          " is below the accepted term " + std::to_string(m_accepted_term),
-                      now_us);
+        return refuse(
+            BeaconVerdict::StaleClaim,
+            about(from, "kept, not followed: host claim of term " + std::to_string(b.term) +
+                            " is below the accepted term " + std::to_string(m_accepted_term)),
+            now_us);
     }
     return {};
 }
