@@ -50,9 +50,10 @@ inline constexpr uint64_t kPeerExpiryUs = 2'250'000;
 // One beacon: a follower whose live host is outbid waits this long, because the host that
 // wins a split heal raises its term within a beacon and the follower need not hop twice.
 inline constexpr uint64_t kSwitchHoldUs = 500'000;
-// A host we could not reach or lost is not a candidate for this long: retried in a tight
-// loop it would cost a connect timeout each time; after it, a host that was only stalled
-// wins its players back by the split-heal rule.
+// A host we could not reach is not followed for this long: retried in a tight loop it would
+// cost a connect timeout each time. A lost host is excluded until its beacons come back (or
+// this long), a winner that never claimed loses its candidacy for this long; either may
+// then win the session back by the split-heal rule.
 inline constexpr uint64_t kExcludeUs = 10'000'000;
 // Urgent beacons (a claim, a step-down) go out at once, but never more than 10 a second.
 inline constexpr uint64_t kMinBeaconGapUs = 100'000;
