@@ -78,7 +78,8 @@ NetThread::NetThread(TransportConfig config, Clock clock, NetQueueLimits limits)
       m_clock(std::move(clock)),
       m_outgoing(limits.outgoing, limits.control_reserve),
       m_incoming(limits.incoming, limits.control_reserve),
-      m_pacing_queue_bytes(limits.pacing_queue_bytes) {}
+      m_pacing_queue_bytes(limits.pacing_queue_bytes),
+      m_max_receive_per_second(limits.max_receive_per_second) {}
 
 NetThread::~NetThread() {
     stop();
@@ -120,6 +121,7 @@ void NetThread::run(std::shared_ptr<std::promise<std::string>> started) {
         ++m_stats.service_loops;
         m_stats.oversize_received = transport->counters().oversize_received;
         m_stats.send_refused = transport->counters().send_refused;
+        m_stats.half_open_reset = transport->counters().half_open_reset;
     }
     finish(*transport);
 }
@@ -191,7 +193,10 @@ void NetThread::deliver(TransportEvent&& e) {
     out.channel = e.channel;
     out.bytes = std::move(e.bytes);
     out.reason = e.reason;
-    if (out.kind == NetEvent::Kind::Receive) out.receive_us = m_clock();
+    if (out.kind == NetEvent::Kind::Receive) {
+        out.receive_us = m_clock();
+        if (!admitReceive(out.peer, out.receive_us)) return;
+    }
     if (out.kind == NetEvent::Kind::Connect) {
         std::lock_guard lock(m_peers_mutex);
         m_peers.try_emplace(out.peer, PeerState{Pacer(m_pacing_queue_bytes)});
@@ -206,6 +211,42 @@ void NetThread::deliver(TransportEvent&& e) {
     }
     bool essential = out.kind != NetEvent::Kind::Receive || out.channel == Channel::Control;
     count(m_incoming.push(std::move(out), essential), false);
+}
+
+bool NetThread::admitReceive(PeerId peer, uint64_t now_us) {
+    if (m_max_receive_per_second == 0) return true;
+    std::string why;
+    {
+        std::lock_guard lock(m_peers_mutex);
+        auto it = m_peers.find(peer);
+        if (it == m_peers.end()) return true;
+        PeerState& st = it->second;
+        if (st.flooded) {
+            std::lock_guard stats_lock(m_stats_mutex);
+            ++m_stats.flood_discarded;
+            return false;
+        }
+        if (st.window_packets == 0 || now_us - st.window_start_us >= 1'000'000) {
+            st.window_start_us = now_us;
+            st.window_packets = 0;
+        }
+        if (++st.window_packets <= m_max_receive_per_second) return true;
+        st.flooded = true;
+        why = std::to_string(st.window_packets) + " packets within 1 s (limit " +
+              std::to_string(m_max_receive_per_second) + "/s)";
+    }
+    {
+        std::lock_guard stats_lock(m_stats_mutex);
+        ++m_stats.flood_cut;
+    }
+    // Cut on the next loop (sendQueued), like any disconnect; tell the owner first.
+    m_outgoing.push({peer, Channel::Control, {}, true}, true);
+    NetEvent flood;
+    flood.kind = NetEvent::Kind::Flood;
+    flood.peer = peer;
+    flood.detail = std::move(why);
+    count(m_incoming.push(std::move(flood), true), false);
+    return false;
 }
 
 void NetThread::finish(Transport& transport) {

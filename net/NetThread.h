@@ -17,6 +17,11 @@
 // packet of the same peer (latest frame wins) and counts a drop; other unreliable packets
 // are dropped new-first and counted; control packets and connection events may use a
 // reserve above the bound, and past it are refused and counted as control overflows.
+// Flood limit (NetQueueLimits::max_receive_per_second, off by default; a host sets it): a
+// peer that delivers more packets than that within one second of the injected clock is
+// disconnected by the net thread itself, before its flood can crowd honest peers out of
+// the incoming queue; its later packets are discarded (counted) and one Flood event says
+// why, ahead of the Disconnect that follows.
 #pragma once
 
 #include <atomic>
@@ -37,8 +42,13 @@ namespace lantern::net {
 
 using Clock = std::function<uint64_t()>;  // µs, monotonic
 
+// A host's per-peer receive limit: an honest thin peer sends ~300 packets a second
+// (input at <= 250 Hz, pings, pongs, summaries), so this is ~7x headroom.
+inline constexpr uint32_t kHostMaxReceivePerSecond = 2000;
+
 struct NetEvent {
-    enum class Kind : uint8_t { Connect, Receive, Disconnect };
+    // The first three mirror TransportEvent::Kind; Flood is the net thread's own.
+    enum class Kind : uint8_t { Connect, Receive, Disconnect, Flood };
     Kind kind = Kind::Receive;
     PeerId peer = 0;
     std::string address;  // Connect
@@ -46,6 +56,7 @@ struct NetEvent {
     std::vector<uint8_t> bytes;  // Receive, undecoded: Wire.h decides what it is
     uint64_t receive_us = 0;     // Receive: the injected clock when ENet handed it over
     DisconnectReason reason = DisconnectReason::Timeout;
+    std::string detail;  // Flood: why ("2001 packets within 1 s (limit 2000/s)")
 };
 
 struct OutgoingPacket {
@@ -100,6 +111,9 @@ struct NetStats {
     uint64_t frame_packets_sent = 0;
     uint64_t pacer_superseded = 0;  // all peers, see PeerSendStats
     uint64_t pacer_overflow = 0;
+    uint64_t flood_cut = 0;        // peers disconnected for exceeding max_receive_per_second
+    uint64_t flood_discarded = 0;  // their packets received after the cut, discarded
+    uint64_t half_open_reset = 0;  // from the Transport
 };
 
 // One peer's frame sending, for the adaptive controller (net/AdaptiveQuality.h). Counters
@@ -121,6 +135,7 @@ struct NetQueueLimits {
     size_t incoming = 256;
     size_t control_reserve = 256;
     size_t pacing_queue_bytes = kDefaultPacingQueueBytes;  // per peer
+    uint32_t max_receive_per_second = 0;                   // per peer; 0 = no limit
 };
 
 class NetThread {
@@ -160,7 +175,13 @@ private:
         Pacer pacer;
         uint64_t frame_bytes_sent = 0;
         uint64_t frame_packets_sent = 0;
+        // Flood limit: packets delivered in the window that began at window_start_us.
+        uint64_t window_start_us = 0;
+        uint32_t window_packets = 0;
+        bool flooded = false;
     };
+    // False when the packet must be discarded: its peer is over (or was cut for) the limit.
+    bool admitReceive(PeerId peer, uint64_t now_us);
     // Sends or paces what other threads queued, then what the pacers release; returns µs
     // until the next paced packet is due (UINT64_MAX: none waiting).
     uint64_t sendQueued(Transport& transport);
@@ -188,6 +209,7 @@ private:
     std::unordered_map<PeerId, PeerState> m_peers;
     PeerState m_retired;  // counters of disconnected peers, so NetStats totals keep them
     size_t m_pacing_queue_bytes;
+    uint32_t m_max_receive_per_second;
 };
 
 }  // namespace lantern::net

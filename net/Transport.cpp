@@ -1,9 +1,15 @@
 // ENet glue. Everything here runs on the one thread that owns the Transport.
 #include "net/Transport.h"
 
+#include <arpa/inet.h>
 #include <enet/enet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 
 namespace lantern::net {
@@ -57,6 +63,24 @@ std::string formatAddress(const ENetAddress& address) {
     return std::string(ip) + ":" + std::to_string(address.port);
 }
 
+// ENet's enet_host_create says only "NULL". Why it failed is almost always the bind (the
+// port is taken, or the address is not this machine's): try the same bind with a plain
+// socket and report its errno; else the errno ENet left behind.
+std::string bindFailureReason(const ENetAddress* address, int enet_errno) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    if (fd < 0) return std::string("cannot create a UDP socket: ") + std::strerror(errno);
+    sockaddr_in sin{};
+    sin.sin_family = AF_INET;
+    sin.sin_port = htons(address ? address->port : 0);
+    sin.sin_addr.s_addr = address ? address->host : INADDR_ANY;  // ENet keeps network order
+    const int rc = ::bind(fd, reinterpret_cast<const sockaddr*>(&sin), sizeof sin);
+    const int bind_errno = errno;
+    ::close(fd);
+    if (rc != 0) return std::strerror(bind_errno);
+    if (enet_errno != 0) return std::strerror(enet_errno);
+    return "reason unknown (a plain UDP bind of that address works)";
+}
+
 }  // namespace
 
 std::unique_ptr<Transport> Transport::create(const TransportConfig& config, std::string& error) {
@@ -69,16 +93,20 @@ std::unique_ptr<Transport> Transport::create(const TransportConfig& config, std:
     address.port = config.port;
     bool any = config.host.empty() || config.host == "0.0.0.0";
     if (!any && enet_address_set_host(&address, config.host.c_str()) != 0) {
-        error = "cannot resolve '" + config.host + "'";
+        error = "cannot resolve '" + config.host + "' (not an IPv4 address or a known name)";
         return nullptr;
     }
     std::unique_ptr<Transport> t(new Transport());
     t->m_config = config;
     bool server = config.role == TransportRole::Server;
+    errno = 0;
     t->m_host = enet_host_create(server ? &address : nullptr, server ? config.max_peers : 1,
                                  kChannelCount, 0, 0);
     if (t->m_host == nullptr) {
-        error = "cannot create ENet host on " + config.host + ":" + std::to_string(config.port);
+        const int enet_errno = errno;
+        error = "cannot create ENet host on " + (server ? config.host : std::string("0.0.0.0")) +
+                ":" + std::to_string(server ? config.port : 0) + ": " +
+                bindFailureReason(server ? &address : nullptr, enet_errno);
         return nullptr;
     }
     // Our datagram budget, not ENet's 1400 default: a slice must fit one datagram on any
@@ -168,6 +196,35 @@ void Transport::service(uint32_t timeout_ms, const EventSink& sink, int max_even
         r = enet_host_service(m_host, &event, 0);
     }
     if (r > 0) handle(&event, sink);  // already dequeued from ENet: deliver, don't lose it
+    if (m_config.role == TransportRole::Server) limitHalfOpen();
+}
+
+// A CONNECT makes ENet take a slot at once (state ACKNOWLEDGING_CONNECT) and keep it until
+// our VERIFY_CONNECT is acknowledged or times out with ENet's defaults (5-30 s). A
+// spoofed source never acknowledges, so: give such a slot half_open_timeout_ms (ENet's
+// own timeout fields, read when it checks the unacknowledged VERIFY_CONNECT, so setting
+// them after the service that made the peer is in time) and forget half-open connections
+// past the per-address cap (enet_peer_reset: nothing is sent, a real client's CONNECT is
+// retransmitted and then finds a slot). Runs after every service: a few dozen slots.
+void Transport::limitHalfOpen() {
+    const enet_uint32 limit = m_config.half_open_timeout_ms;
+    for (size_t i = 0; i < m_host->peerCount; ++i) {
+        ENetPeer* p = &m_host->peers[i];
+        if (p->state != ENET_PEER_STATE_ACKNOWLEDGING_CONNECT) continue;
+        if (p->timeoutMaximum != limit) enet_peer_timeout(p, ENET_PEER_TIMEOUT_LIMIT, limit, limit);
+        if (m_config.max_half_open_per_address == 0) continue;
+        size_t same = 0;  // earlier half-open slots of this address
+        for (size_t k = 0; k < i; ++k) {
+            const ENetPeer* q = &m_host->peers[k];
+            if (q->state == ENET_PEER_STATE_ACKNOWLEDGING_CONNECT &&
+                q->address.host == p->address.host)
+                ++same;
+        }
+        if (same >= m_config.max_half_open_per_address) {
+            enet_peer_reset(p);
+            ++m_counters.half_open_reset;
+        }
+    }
 }
 
 bool Transport::handle(const void* raw, const EventSink& sink) {

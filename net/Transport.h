@@ -2,7 +2,10 @@
 //
 // Bytes in, bytes out: decoding and validation belong to Wire.h. The transport only
 // enforces the channel modes, a hard size bound on every packet in either direction, the
-// ~1.5 s peer timeout and "no throttle drops" (see Transport.cpp, configurePeer).
+// ~1.5 s peer timeout and "no throttle drops" (see Transport.cpp, configurePeer), and, on
+// a server, the limits on half-open connections (a CONNECT whose handshake never
+// completes, e.g. from a spoofed address): each is forgotten after half_open_timeout_ms
+// instead of ENet's ~30 s, and one address holds at most max_half_open_per_address.
 //
 // Threads: NOT thread-safe, like ENet itself. Exactly one thread may create, use and
 // destroy a Transport; in Lantern that is the NetThread (NetThread.h), which owns it.
@@ -34,6 +37,11 @@ using PeerId = uint32_t;
 // anything larger is refused on send and dropped on receive.
 inline constexpr size_t kDefaultMaxPacketBytes = 4096;
 inline constexpr uint32_t kPeerTimeoutMs = 1500;
+// A half-open connection (our VERIFY_CONNECT never acknowledged) holds an ENet slot for
+// at most this long; ENet's default is 5-30 s (~31 s measured), long enough for eight
+// spoofed datagrams to keep a host's every slot busy.
+inline constexpr uint32_t kHalfOpenTimeoutMs = 1500;
+inline constexpr size_t kMaxHalfOpenPerAddress = 2;
 
 enum class TransportRole : uint8_t { Server, Client };
 enum class DisconnectReason : uint8_t { Timeout, Bye };
@@ -44,9 +52,13 @@ struct TransportConfig {
     // free port (read it back with boundPort()). Client: the server to connect to.
     std::string host = "127.0.0.1";
     uint16_t port = 0;
-    size_t max_peers = 8;  // server slots; a client uses 1
+    // Server: ENet peer slots, half-open and unadmitted connections included (a host
+    // gives more slots than seats and decides "full" itself); a client uses 1.
+    size_t max_peers = 8;
     size_t max_packet_bytes = kDefaultMaxPacketBytes;
     uint32_t timeout_ms = kPeerTimeoutMs;
+    uint32_t half_open_timeout_ms = kHalfOpenTimeoutMs;         // server
+    size_t max_half_open_per_address = kMaxHalfOpenPerAddress;  // server; 0 = no cap
 };
 
 struct TransportEvent {
@@ -62,7 +74,8 @@ struct TransportEvent {
 struct TransportCounters {
     uint64_t oversize_received = 0;  // packets above max_packet_bytes, dropped unread
     uint64_t bad_channel_received = 0;
-    uint64_t send_refused = 0;  // unknown peer, oversize, or ENet refused the packet
+    uint64_t send_refused = 0;     // unknown peer, oversize, or ENet refused the packet
+    uint64_t half_open_reset = 0;  // half-open connections forgotten: over the per-address cap
 };
 
 class Transport {
@@ -70,7 +83,8 @@ public:
     using EventSink = std::function<void(TransportEvent&&)>;
 
     // Creates the host (and, for a client, starts connecting). Returns nullptr with a
-    // reason in `error` if the address does not resolve or the socket cannot bind.
+    // reason in `error` if the address does not resolve or the socket cannot bind; a bind
+    // failure names the system's reason ("Address already in use").
     static std::unique_ptr<Transport> create(const TransportConfig& config, std::string& error);
     ~Transport();
     Transport(const Transport&) = delete;
@@ -98,6 +112,7 @@ private:
     Transport() = default;
     bool handle(const void* enet_event, const EventSink& sink);
     void configurePeer(ENetPeer* peer);
+    void limitHalfOpen();
     PeerId idOf(ENetPeer* peer);
     ENetPeer* find(PeerId peer) const;
 

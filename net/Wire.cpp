@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <type_traits>
 
+#include "net/Utf8.h"
+
 namespace lantern::net {
 namespace {
 
@@ -44,10 +46,6 @@ uint64_t readLe(std::span<const uint8_t> b, size_t at, int n) {
     uint64_t v = 0;
     for (int i = 0; i < n; ++i) v |= uint64_t(b[at + i]) << (8 * i);
     return v;
-}
-
-bool isControlByte(uint8_t c) {
-    return c < 0x20 || c == 0x7F;
 }
 
 Decoded failed(Decoded d, DropReason reason, std::string error) {
@@ -172,8 +170,9 @@ uint64_t DropCounters::total() const {
 
 void Writer::text(std::string& s, size_t max, const char* field) {
     check(s.size() <= max, field, "longer than its bound");
-    check(std::none_of(s.begin(), s.end(), [](char c) { return isControlByte(uint8_t(c)); }), field,
-          "contains control bytes");
+    if (m_ok) {
+        if (const auto bad = checkText(s)) fail(field, describe(*bad));
+    }
     if (!m_ok) return;
     m_bytes.push_back(uint8_t(s.size()));
     m_bytes.insert(m_bytes.end(), s.begin(), s.end());
@@ -228,10 +227,11 @@ void Reader::text(std::string& s, size_t max, const char* field) {
         return fail(field, "length " + std::to_string(n) + " above max " + std::to_string(max),
                     DropReason::BadLength);
     if (!need(n, field)) return;
-    auto first = m_bytes.begin() + std::ptrdiff_t(m_pos);
-    if (std::any_of(first, first + std::ptrdiff_t(n), isControlByte))
-        return fail(field, "contains control bytes");
-    s.assign(first, first + std::ptrdiff_t(n));
+    const std::string_view text(reinterpret_cast<const char*>(m_bytes.data() + m_pos), n);
+    // Whole characters only, and no control characters: names end up in logs, telemetry
+    // and on terminals (a split character makes a telemetry line unreadable).
+    if (const auto bad = checkText(text)) return fail(field, describe(*bad));
+    s.assign(text);
     m_pos += n;
 }
 

@@ -12,6 +12,9 @@ add_dependencies(lantern_tests lantern)
 doctest_discover_tests(lantern_tests
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
   PROPERTIES ENVIRONMENT "LANTERN_VALIDATION=1")
+# Multi-process tests with timing assertions: one at a time (tests/ProcessLocks.cmake).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/ProcessLocks.cmake)
 # ScenegenTest runs the generator binary from ${CMAKE_BINARY_DIR}/tools.
 if(TARGET lantern_scenegen)
   add_dependencies(lantern_tests lantern_scenegen)

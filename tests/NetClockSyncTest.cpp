@@ -1,9 +1,12 @@
 // ClockSync: the NTP-style estimate recovers an injected clock skew within RTT/2 with the
-// right sign, prefers the least-delayed sample, and ignores impossible timestamps.
+// right sign, prefers the least-delayed sample, ignores impossible timestamps, and stays
+// exact (or refuses) near 2^63 and 2^64; PingTracker takes only Pongs of Pings sent.
 #include <doctest/doctest.h>
 
 #include <cstdlib>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "net/ClockSync.h"
 
@@ -80,4 +83,74 @@ TEST_CASE("net clock sync: impossible samples are ignored") {
     CHECK(!sync.addSample(100, 200, 900, 150));  // host busy longer than the round trip
     CHECK(sync.sampleCount() == 0);
     CHECK(sync.toRemote(42) == 42);
+}
+
+TEST_CASE("net clock sync: stamps near 2^63 and 2^64 give exact figures or a refusal") {
+    constexpr uint64_t k63 = uint64_t(1) << 63;
+    constexpr uint64_t kMax = ~uint64_t(0);
+    // Both clocks just below 2^63 and the remote's across it: the old int64 casts of these
+    // were undefined (and wrong); the figures are still exact.
+    {
+        const uint64_t t0 = k63 - 5000, t1 = k63 + 2000, t2 = k63 + 2500, t3 = k63 - 3000;
+        const auto s = clockSample(t0, t1, t2, t3);
+        REQUIRE(s);
+        CHECK(s->rtt_us == 1500);           // 2000 locally, 500 of it the responder's
+        CHECK(s->offset_us == 7000 - 750);  // (t1 - t0) - rtt / 2
+    }
+    // Both clocks near 2^64, the remote behind ours by 10 s.
+    {
+        const uint64_t t0 = kMax - 20'000'000, t3 = t0 + 4000;
+        const uint64_t t1 = t0 - 10'000'000 + 1000, t2 = t1 + 1000;
+        const auto s = clockSample(t0, t1, t2, t3);
+        REQUIRE(s);
+        CHECK(s->rtt_us == 3000);
+        CHECK(s->offset_us == -10'000'000 + 1000 - 1500);
+        ClockSync sync;
+        REQUIRE(sync.addSample(t0, t1, t2, t3));
+        CHECK(sync.toRemote(int64_t(1000)) == 1000 + s->offset_us);
+    }
+    // A remote clock 2^64 - 1 ahead: its offset does not fit an int64, refused.
+    CHECK(!clockSample(0, kMax - 10, kMax - 5, 100));
+    CHECK(!clockSample(kMax - 100, 0, 0, kMax));  // offset -(2^64 - 100): refused too
+    // A round trip of more than 2^63 µs: refused, not wrapped.
+    CHECK(!clockSample(0, 10, 10, kMax));
+    // The extremes of exactDiff.
+    CHECK(exactDiff(k63 - 1, 0) == int64_t(k63 - 1));
+    CHECK(!exactDiff(k63, 0));
+    CHECK(exactDiff(0, k63) == std::numeric_limits<int64_t>::min());
+    CHECK(!exactDiff(0, k63 + 1));
+    CHECK(exactDiff(kMax, kMax - 7) == 7);
+    CHECK(wrappingDiff(3, kMax) == 4);
+    // toRemote wraps like the clocks instead of overflowing.
+    ClockSync sync;
+    REQUIRE(sync.addSample(100, 100 + 1000, 100 + 1000, 100));  // offset +1000, RTT 0
+    CHECK(sync.toRemote(std::numeric_limits<int64_t>::max()) ==
+          std::numeric_limits<int64_t>::min() + 999);
+}
+
+TEST_CASE("net ping tracker: a Pong without a Ping is refused and each Ping is answered once") {
+    PingTracker pings;
+    CHECK(!pings.match(Pong{1, 1000, 5, 6}, 2000));  // nothing was sent
+    const Ping a = pings.issue(10'000);
+    const Ping b = pings.issue(20'000);
+    CHECK(a.id != b.id);
+    CHECK(pings.outstanding() == 2);
+    CHECK(!pings.match(Pong{a.id, a.t0_us + 1, 5, 6}, 21'000));  // t0 not echoed
+    CHECK(!pings.match(Pong{b.id + 7, b.t0_us, 5, 6}, 21'000));  // an id never sent
+    CHECK(pings.match(Pong{b.id, b.t0_us, 5, 6}, 21'000));
+    CHECK(!pings.match(Pong{b.id, b.t0_us, 5, 6}, 21'000));  // a replay of that Pong
+    CHECK(pings.match(Pong{a.id, a.t0_us, 5, 6}, 22'000));
+    CHECK(pings.outstanding() == 0);
+    CHECK(pings.refused() == 4);
+    // Expired: answered too late.
+    const Ping late = pings.issue(100'000);
+    CHECK(!pings.match(Pong{late.id, late.t0_us, 5, 6}, 100'000 + PingTracker::kExpiryUs + 1));
+    CHECK(pings.outstanding() == 0);
+    // Bounded: past kMaxOutstanding the oldest is forgotten.
+    std::vector<Ping> sent;
+    for (size_t i = 0; i < PingTracker::kMaxOutstanding + 3; ++i)
+        sent.push_back(pings.issue(200'000 + i));
+    CHECK(pings.outstanding() == PingTracker::kMaxOutstanding);
+    CHECK(!pings.match(Pong{sent[0].id, sent[0].t0_us, 5, 6}, 300'000));
+    CHECK(pings.match(Pong{sent.back().id, sent.back().t0_us, 5, 6}, 300'000));
 }

@@ -7,6 +7,12 @@
 #include <chrono>
 #include <thread>
 
+#include <sys/socket.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "HalfOpenUtil.h"
 #include "NetTestUtil.h"
 #include "net/NetThread.h"
 
@@ -300,4 +306,91 @@ TEST_CASE("net transport: a newer frame supersedes waiting slices, unpaced peers
     CHECK(p.server.peerStats(other_at_server).frame_packets_sent == 10);
     CHECK(p.server.stats().pacer_superseded == 8);
     CHECK_FALSE(p.server.peerStats(9999).known);
+}
+
+TEST_CASE("net transport: a port in use is refused with the system's reason") {
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    REQUIRE(fd >= 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    REQUIRE(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+    REQUIRE(getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0);
+    const uint16_t port = ntohs(a.sin_port);
+    std::string error;
+    auto t = Transport::create({TransportRole::Server, "127.0.0.1", port}, error);
+    close(fd);
+    CHECK(t == nullptr);
+    CAPTURE(error);
+    CHECK(error.find("127.0.0.1:" + std::to_string(port)) != std::string::npos);
+    CHECK(error.find(std::strerror(EADDRINUSE)) != std::string::npos);
+    // The same through the net thread, as `lantern host` reports it.
+    TransportConfig busy{TransportRole::Server, "127.0.0.1", 0};
+    NetThread first(busy, fakeClock());
+    REQUIRE_MESSAGE(first.start(error), error);
+    busy.port = first.port();
+    NetThread second(busy, fakeClock());
+    CHECK(!second.start(error));
+    CHECK(error.find(std::strerror(EADDRINUSE)) != std::string::npos);
+}
+
+TEST_CASE("net transport: spoofed half-open CONNECTs are capped per address and forgotten fast") {
+    // Four slots. Eight CONNECTs from one address that never complete the handshake hold
+    // at most two of them (the per-address cap), so a client gets in at once.
+    TransportConfig config{TransportRole::Server, "127.0.0.1", 0};
+    config.max_peers = 4;
+    NetThread server(config, fakeClock());
+    std::string error;
+    REQUIRE_MESSAGE(server.start(error), error);
+    lantern::test::HalfOpenConnects spoof;
+    REQUIRE(spoof.send("127.0.0.2", server.port(), 8));
+    std::this_thread::sleep_for(100ms);
+    CHECK(server.stats().half_open_reset >= 2);
+    auto start = std::chrono::steady_clock::now();
+    NetThread first({TransportRole::Client, "127.0.0.1", server.port()}, fakeClock());
+    REQUIRE_MESSAGE(first.start(error), error);
+    std::vector<NetEvent> server_seen, first_seen, second_seen;
+    REQUIRE(waitFor(first, first_seen, hasKind(NetEvent::Kind::Connect), 5000ms));
+    // Before ENet's first CONNECT retransmit could have found a slot freed by a timeout.
+    CHECK(std::chrono::steady_clock::now() - start < 1200ms);
+    // Now every slot is taken: the client, two half-open from .2, one more from .3.
+    // ENet's default would hold the half-open ones ~31 s; ours go after 1.5 s, and the
+    // next client's retransmitted CONNECT gets in.
+    REQUIRE(spoof.send("127.0.0.3", server.port(), 1));
+    std::this_thread::sleep_for(50ms);
+    start = std::chrono::steady_clock::now();
+    NetThread second({TransportRole::Client, "127.0.0.1", server.port()}, fakeClock());
+    REQUIRE_MESSAGE(second.start(error), error);
+    REQUIRE(waitFor(second, second_seen, hasKind(NetEvent::Kind::Connect), 5000ms));
+    CHECK(std::chrono::steady_clock::now() - start < 4500ms);
+    // Only the two real clients ever showed up as connections.
+    waitFor(server, server_seen, [](const std::vector<NetEvent>& s) {
+        size_t n = 0;
+        for (const NetEvent& e : s) n += e.kind == NetEvent::Kind::Connect;
+        return n == 2;
+    });
+    size_t connects = 0;
+    for (const NetEvent& e : server_seen) connects += e.kind == NetEvent::Kind::Connect;
+    CHECK(connects == 2);
+}
+
+TEST_CASE("net transport: a peer over the receive limit is cut and its owner is told why") {
+    NetQueueLimits server_limits;
+    server_limits.incoming = 1024;
+    server_limits.max_receive_per_second = 100;
+    Pair p({}, server_limits);
+    // The fake clock stands still: all of these fall in one second.
+    for (uint32_t i = 1; i <= 300; ++i) {
+        p.client->send(p.server_at_client, Channel::Telemetry, counted(i));
+        if (i % 50 == 0) std::this_thread::sleep_for(2ms);
+    }
+    REQUIRE(waitFor(p.server, p.server_seen, hasKind(NetEvent::Kind::Flood)));
+    const NetEvent& flood = *findKind(p.server_seen, NetEvent::Kind::Flood);
+    CHECK(flood.peer == p.client_at_server);
+    CHECK(flood.detail.find("limit 100/s") != std::string::npos);
+    REQUIRE(waitFor(*p.client, p.client_seen, hasKind(NetEvent::Kind::Disconnect)));
+    REQUIRE(waitFor(p.server, p.server_seen, hasKind(NetEvent::Kind::Disconnect)));
+    CHECK(countReceives(p.server_seen, Channel::Telemetry) == 100);
+    CHECK(p.server.stats().flood_cut == 1);
 }

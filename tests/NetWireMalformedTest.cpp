@@ -198,7 +198,7 @@ TEST_CASE("net protocol reject: out-of-range values") {
     CHECK(hello.empty());  // the writer refuses control bytes too
     hello = encode(Hello{kProtocolVersion, "a_b", 640, 360, 1.5f, false, {}});
     hello[kP + 4] = '\n';
-    rejectAs(hello, Direction::PeerToHost, DropReason::BadField, "control bytes");
+    rejectAs(hello, Direction::PeerToHost, DropReason::BadField, "control character");
 
     auto bye = encode(Bye{ByeReason::Quit});
     bye[kP] = 99;

@@ -94,6 +94,16 @@ TEST_CASE("stream faults: a killed peer is parked, rejoins with its token, then 
         CHECK(exit[0]["frames_shown"].get<int>() > 40);
         CHECK(longestGap(f) < 2.0);
     }
+    // The rejoin token is a bearer secret: on the user's terminal once, in no telemetry.
+    size_t files = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        if (e.path().extension() != ".jsonl") continue;
+        ++files;
+        std::ifstream in(e.path(), std::ios::binary);
+        const std::string text((std::istreambuf_iterator<char>(in)), {});
+        CHECK_MESSAGE(text.find(token) == std::string::npos, e.path().string());
+    }
+    CHECK(files >= 5);  // host, steady, victim, back, late
 }
 
 TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loader") {

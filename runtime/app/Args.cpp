@@ -2,6 +2,8 @@
 
 #include <charconv>
 
+#include "net/Utf8.h"
+
 namespace lantern::app {
 
 Args::Args(int argc, char** argv, int first) {
@@ -57,6 +59,14 @@ Result<uint32_t> Args::number(const std::string& name, uint32_t fallback, uint32
                          std::to_string(hi));
     }
     return v;
+}
+
+Result<std::string> Args::text(const std::string& name, std::string fallback) {
+    auto text = value(name);
+    if (!text) return fallback;
+    if (const auto bad = net::checkText(*text))
+        return makeError(name + ": " + net::describe(*bad) + "; it must be printable UTF-8 text");
+    return *text;
 }
 
 Result<void> Args::finish() const {

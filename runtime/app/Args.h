@@ -17,6 +17,10 @@ public:
     std::optional<std::string> value(const std::string& name);  // --name VALUE
     std::vector<std::string> values(const std::string& name);   // repeated --name VALUE
     Result<uint32_t> number(const std::string& name, uint32_t fallback, uint32_t lo, uint32_t hi);
+    // --name TEXT that will be shown to other people (a player name): strict UTF-8 and no
+    // control characters (tab, newline, escape ...), else an error naming the flag. The
+    // wire would refuse it later, silently for the user (PROTOCOL.md, "Framing": text).
+    Result<std::string> text(const std::string& name, std::string fallback);
     // Anything not consumed: an error naming the first unknown argument.
     Result<void> finish() const;
     const std::string& error() const { return m_error; }

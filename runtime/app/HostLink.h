@@ -23,6 +23,7 @@ struct HostSession::Link {
     uint8_t view = 0;
     net::DropCounters drops;
     net::ClockSync clock;
+    net::PingTracker pings;  // only a Pong for one of these becomes a clock sample
     uint32_t rtt_us = 0;
     net::TelemetrySummary summary;
     uint64_t summaries = 0;

@@ -10,6 +10,7 @@
 
 #include "app/HostLink.h"
 #include "app/InputWire.h"
+#include "net/Utf8.h"
 
 namespace lantern::app {
 
@@ -43,12 +44,16 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
                                                          const HostSessionDesc& desc) {
     std::unique_ptr<HostSession> s(new HostSession(game, desc));
     s->m_telemetry = game.telemetry();
+    s->m_drop_log = std::make_unique<telemetry::DropLog>(s->m_telemetry);
     net::TransportConfig config;
     config.role = net::TransportRole::Server;
     config.host = desc.bind;
     config.port = desc.port;
-    config.max_peers = desc.max_peers;
-    s->m_net = std::make_unique<net::NetThread>(config, &telemetry::steadyMicros);
+    // Spare slots: "full" is the host's answer (Refuse Full), never ENet's silence.
+    config.max_peers = desc.max_peers + net::kSpareSlots;
+    net::NetQueueLimits limits;
+    limits.max_receive_per_second = net::kHostMaxReceivePerSecond;
+    s->m_net = std::make_unique<net::NetThread>(config, &telemetry::steadyMicros, limits);
     std::string error;
     if (!s->m_net->start(error)) {
         return makeError("cannot listen on " + desc.bind + ":" + std::to_string(desc.port) + ": " +
@@ -81,6 +86,7 @@ HostSession::~HostSession() {
     if (m_sender.joinable()) m_sender.join();
     m_pool.reset();
     m_net->stop();
+    m_drop_log->flush();
     if (m_telemetry) m_game.flushTelemetry();
 }
 
@@ -96,15 +102,40 @@ void HostSession::send(net::PeerId peer, net::Channel channel, const net::Messag
 }
 
 void HostSession::drop(const char* stage, const char* reason, net::PeerId peer, uint64_t frame) {
+    m_drop_log->add(stage, reason, peer, frame, telemetry::steadyMicros());
+}
+
+void HostSession::kick(net::PeerId peer, const std::string& reason, bool already_cut) {
+    m_guard.closing(peer);
+    const Link* link = linkOf(peer);
+    const std::string address = link ? link->address : "?";
+    if (!already_cut) {
+        // Tell an honest but broken peer why; a stranger just loses the connection.
+        if (link && link->welcomed) {
+            send(peer, net::Channel::Control, net::Bye{net::ByeReason::Kicked});
+        } else {
+            send(peer, net::Channel::Control,
+                 net::Refuse{
+                     net::RefuseReason::BadHello, net::kProtocolVersion,
+                     net::truncateUtf8("disconnected: " + reason, net::kMaxRefuseTextBytes)});
+        }
+        m_net->disconnect(peer);
+    }
+    std::fprintf(stderr, "lantern host: disconnected peer %u (%s): %s\n", peer, address.c_str(),
+                 reason.c_str());
     if (m_telemetry) {
-        m_telemetry->record(
-            "drop",
-            {{"stage", stage}, {"reason", reason}, {"conn", uint64_t(peer)}, {"frame", frame}});
+        m_telemetry->record("peer_kicked", {{"conn", uint64_t(peer)},
+                                            {"address", address},
+                                            {"welcomed", link && link->welcomed ? 1 : 0},
+                                            {"reason", reason}});
     }
 }
 
 void HostSession::pump(uint64_t now_us) {
     for (net::NetEvent& e : m_net->drainEvents()) handle(e, now_us);
+    // After the whole batch: a Hello queued behind its Connect counts.
+    for (const net::Kick& k : m_guard.sweep(now_us)) kick(k.peer, k.reason, false);
+    m_drop_log->tick(now_us);
     expireSeats(now_us);
     if (now_us - m_last_periodic_us >= 250'000) {
         m_last_periodic_us = now_us;
@@ -120,6 +151,7 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
         link->peer = e.peer;
         link->address = e.address;
         link->quality = stream::kDefaultQuality;
+        m_guard.connected(e.peer, e.address, now_us);
         std::lock_guard lock(m_links_mutex);
         m_links.push_back(std::move(link));
         if (m_telemetry)
@@ -128,15 +160,28 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
         return;
     }
     if (e.kind == net::NetEvent::Kind::Disconnect) {
+        m_guard.closed(e.peer);
         dropLink(e.peer, e.reason == net::DisconnectReason::Bye ? "bye" : "timeout", now_us);
+        return;
+    }
+    if (e.kind == net::NetEvent::Kind::Flood) {
+        kick(e.peer, "flood: " + e.detail, true);  // the net thread already cut it
         return;
     }
     Link* link = linkOf(e.peer);
     if (link == nullptr) return;
+    if (m_guard.isClosing(e.peer)) {  // refused or kicked: nothing it says counts now
+        drop("receive", "closing", e.peer, 0);
+        return;
+    }
     net::Decoded d =
         net::decode(e.bytes, net::Direction::PeerToHost, e.channel, link->drops, e.receive_us);
     if (!d.ok) {
         drop("receive", net::dropReasonName(d.reason), e.peer, 0);
+        if (auto k = m_guard.malformed(e.peer, e.receive_us)) {
+            kick(k->peer, k->reason, false);
+            return;
+        }
         if (link->drops.logged_once && link->drops.last_log_us == e.receive_us) {
             std::fprintf(stderr, "lantern host: peer %u (%s): dropped a packet: %s\n", e.peer,
                          link->address.c_str(), d.error.c_str());
@@ -147,6 +192,7 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
                               std::to_string(net::kProtocolVersion)};
             send(e.peer, net::Channel::Control, r);
             m_net->disconnect(e.peer);
+            m_guard.closing(e.peer);
         }
         return;
     }
@@ -174,8 +220,11 @@ void HostSession::handleMessage(Link& link, net::Decoded& d, uint64_t receive_us
         send(link.peer, net::Channel::Telemetry,
              net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now)});
     } else if (auto* pong = std::get_if<net::Pong>(&d.message)) {
-        if (link.clock.addSample(pong->t0_us, pong->t1_us, pong->t2_us, receive_us))
+        if (!link.pings.match(*pong, receive_us)) {
+            drop("receive", "unmatched_pong", link.peer, 0);  // not an answer to our Ping
+        } else if (link.clock.addSample(pong->t0_us, pong->t1_us, pong->t2_us, receive_us)) {
             link.rtt_us = uint32_t(std::min<int64_t>(link.clock.best()->rtt_us, UINT32_MAX));
+        }
     } else if (auto* summary = std::get_if<net::TelemetrySummary>(&d.message)) {
         link.summary = *summary;
         link.summaries += 1;
@@ -209,6 +258,7 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
                      link.address.c_str(), a.refuse.text.c_str());
         send(link.peer, net::Channel::Control, a.refuse);
         m_net->disconnect(link.peer);
+        m_guard.closing(link.peer);
         return;
     }
     const auto& limits = m_game.session().renderer().desc();
@@ -232,6 +282,7 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
         net::AdaptiveQuality(adaptiveConfig(m_desc.max_kbps, w.view_width, w.view_height));
     link.quality = link.adaptive.current().settings.quality;
     send(link.peer, net::Channel::Control, w);
+    m_guard.admitted(link.peer);
     m_views_dirty = true;
     const bool rejoined = a.kind == net::Admission::Kind::Rejoined;
     std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u\n",
@@ -306,7 +357,7 @@ void HostSession::periodic(uint64_t now_us) {
     }
     for (auto& l : m_links) {
         if (!l->welcomed) continue;
-        send(l->peer, net::Channel::Telemetry, net::Ping{++m_ping_id, now_us});
+        send(l->peer, net::Channel::Telemetry, l->pings.issue(now_us));
         if (roster_due) send(l->peer, net::Channel::Control, roster);
         // 500 ms windows: at a software renderer's 5-15 fps a shorter one holds too few
         // frames to tell the link from the render loop's own swings.

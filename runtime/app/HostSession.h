@@ -3,7 +3,10 @@
 // GameHost: pump() handles what the peers said, remoteViews() tells the game which
 // thin-peer views to draw this frame, and onFrameComplete() hands each finished remote
 // view to the encoder pool. It never waits on encode or network: the newest frame
-// replaces a waiting one, and every skip is a telemetry `drop` with its stage and reason.
+// replaces a waiting one, and every skip is a telemetry `drop` with its stage and reason
+// (aggregated per second: telemetry/DropLog.h). Strangers (net/ConnectionGuard.h): more
+// ENet slots than seats, a Hello deadline, a per-address cap on silent connections, and
+// peers that flood or send junk past a limit are disconnected, each logged with its reason.
 //
 // Threads: pump(), remoteViews(), onFrameComplete() and the destructor run on the main
 // thread (the one that drives the GameHost). The net thread owns ENet; the encoder pool
@@ -26,10 +29,12 @@
 #include "app/GameHost.h"
 #include "net/AdaptiveQuality.h"
 #include "net/ClockSync.h"
+#include "net/ConnectionGuard.h"
 #include "net/NetThread.h"
 #include "net/SeatTable.h"
 #include "net/Wire.h"
 #include "stream/EncoderPool.h"
+#include "telemetry/DropLog.h"
 
 namespace lantern::app {
 
@@ -71,6 +76,8 @@ private:
     void admit(Link& link, const net::Hello& hello, uint64_t now_us);
     void applyInput(Link& link, const net::Input& input);
     void dropLink(net::PeerId peer, const char* reason, uint64_t now_us);
+    // Disconnects `peer` (unless the net thread already cut it) and logs why.
+    void kick(net::PeerId peer, const std::string& reason, bool already_cut);
     void expireSeats(uint64_t now_us);
     void periodic(uint64_t now_us);
     void adapt(Link& link, uint64_t now_us);
@@ -95,6 +102,8 @@ private:
     GameHost& m_game;
     HostSessionDesc m_desc;
     telemetry::TelemetrySink* m_telemetry = nullptr;
+    std::unique_ptr<telemetry::DropLog> m_drop_log;  // main and sender threads
+    net::ConnectionGuard m_guard;                    // main thread
     std::unique_ptr<net::NetThread> m_net;
     std::unique_ptr<stream::EncoderPool> m_pool;
     net::SeatTable m_seats;
@@ -107,7 +116,6 @@ private:
     std::atomic<bool> m_running{true};
     uint64_t m_last_periodic_us = 0;
     uint64_t m_last_roster_us = 0;
-    uint32_t m_ping_id = 0;
 };
 
 }  // namespace lantern::app

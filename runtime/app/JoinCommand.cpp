@@ -38,7 +38,9 @@ Result<ThinPeerDesc> parseJoin(int argc, char** argv) {
     d.headless = args.flag("--headless");
     d.bot = args.flag("--bot");
     d.overlay = args.flag("--overlay");
-    if (auto name = args.value("--name")) d.name = *name;
+    auto name = args.text("--name", d.name);
+    if (!name) return makeError(name.error());
+    d.name = *name;
     auto seconds = args.number("--seconds", 0, 0, 86400);
     if (!seconds) return makeError(seconds.error());
     d.seconds = *seconds;

@@ -99,7 +99,7 @@ std::vector<nlohmann::json> readLines(const std::filesystem::path& file) {
 }
 
 void countDrop(std::map<std::string, uint64_t>& drops, const nlohmann::json& r) {
-    drops[r.value("stage", "?") + "/" + r.value("reason", "?")] += 1;
+    drops[r.value("stage", "?") + "/" + r.value("reason", "?")] += r.value("count", 1ull);
 }
 
 void addNumbers(std::map<std::string, std::vector<double>>& fields, const nlohmann::json& r) {

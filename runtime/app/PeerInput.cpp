@@ -87,8 +87,9 @@ void PeerSession::periodic() {
     const uint64_t t = now();
     if (m_connected && t - m_last_ping_us >= 250'000) {
         m_last_ping_us = t;
-        send(net::Channel::Telemetry, net::Ping{++m_ping_id, t});
+        send(net::Channel::Telemetry, m_pings.issue(t));
     }
+    m_drop_log->tick(t);
     if (m_welcomed && t - m_last_summary_us >= 500'000) sendSummary();
 }
 
@@ -213,6 +214,7 @@ void PeerSession::finish() {
          {"age_p50_ms", telemetry::percentile(t.age_us, 50) / 1000.0},
          {"age_p95_ms", telemetry::percentile(t.age_us, 95) / 1000.0},
          {"reason", m_end_reason.empty() ? "quit" : m_end_reason}});
+    m_drop_log->flush();
     m_telemetry->flush();
     std::printf(
         "lantern join: %llu frames shown in %.1f s (%.1f fps), %llu partial, %llu skipped, "

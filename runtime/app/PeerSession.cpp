@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "image/Image.h"
+#include "net/Utf8.h"
 
 namespace lantern::app {
 
@@ -32,9 +33,7 @@ void PeerSession::send(net::Channel channel, const net::Message& m) {
 }
 
 void PeerSession::drop(const char* stage, const char* reason, uint32_t frame) {
-    if (m_telemetry)
-        m_telemetry->record("drop",
-                            {{"stage", stage}, {"reason", reason}, {"frame", uint64_t(frame)}});
+    if (m_drop_log) m_drop_log->add(stage, reason, 0, frame, now());
 }
 
 bool PeerSession::start(std::string& error) {
@@ -49,6 +48,7 @@ bool PeerSession::start(std::string& error) {
         return false;
     }
     m_telemetry = std::move(created.value());
+    m_drop_log = std::make_unique<telemetry::DropLog>(m_telemetry.get());
     platform::PeerWindowDesc wd;
     wd.title = "Lantern — " + m_desc.name + " @ " + m_desc.host;
     wd.width = m_desc.width;
@@ -93,7 +93,7 @@ void PeerSession::handleEvent(net::NetEvent& e) {
         m_connected = true;
         m_host_peer = e.peer;
         net::Hello h;
-        h.name = m_desc.name.substr(0, net::kMaxNameBytes);
+        h.name = net::truncateUtf8(m_desc.name, net::kMaxNameBytes);  // whole characters
         h.view_width = uint16_t(std::clamp<uint32_t>(m_window->width(), 16, 4096));
         h.view_height = uint16_t(std::clamp<uint32_t>(m_window->height(), 16, 4096));
         h.aspect = std::clamp(float(h.view_width) / float(h.view_height), 0.2f, 5.0f);
@@ -151,7 +151,10 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
         send(net::Channel::Telemetry,
              net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now())});
     } else if (auto* pong = std::get_if<net::Pong>(&d.message)) {
-        m_clock.addSample(pong->t0_us, pong->t1_us, pong->t2_us, receive_us);
+        if (m_pings.match(*pong, receive_us))
+            m_clock.addSample(pong->t0_us, pong->t1_us, pong->t2_us, receive_us);
+        else
+            drop("receive", "unmatched_pong", 0);
     } else if (auto* bye = std::get_if<net::Bye>(&d.message)) {
         m_end_reason = bye->reason == net::ByeReason::HostShutdown ? "the host shut down"
                                                                    : "the host said bye";
@@ -166,11 +169,11 @@ void PeerSession::onWelcome(const net::Welcome& w) {
     std::printf("lantern join: welcome: player %u, view %u at %ux%u, rejoin token %s\n",
                 w.player_id, w.view, w.view_width, w.view_height, token.c_str());
     std::fflush(stdout);
+    // The token is a bearer secret: the user's terminal gets it (to rejoin), telemetry never.
     m_telemetry->record("welcome", {{"player", uint64_t(w.player_id)},
                                     {"view", uint64_t(w.view)},
                                     {"width", uint64_t(w.view_width)},
-                                    {"height", uint64_t(w.view_height)},
-                                    {"token", token}});
+                                    {"height", uint64_t(w.view_height)}});
 }
 
 void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
@@ -307,9 +310,10 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
             }
             // The host's "view read back" on our clock → the present that showed the last
             // of the frame's pixels: the streaming overhead, render excluded.
-            const int64_t ready = int64_t(f.render_done_us) - offset;
-            age_ms = double(int64_t(f.last_presented_us) - ready) / 1000.0;
-            first_ms = double(int64_t(f.presented_us) - ready) / 1000.0;
+            // Host stamps are the host's to choose: wrapping arithmetic, never overflow.
+            const uint64_t ready = f.render_done_us - uint64_t(offset);
+            age_ms = double(net::wrappingDiff(f.last_presented_us, ready)) / 1000.0;
+            first_ms = double(net::wrappingDiff(f.presented_us, ready)) / 1000.0;
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
@@ -339,7 +343,7 @@ void PeerSession::recordFrame(const net::FrameRecord& f, uint32_t decode_us, dou
          {"host_encode_ms", host_ms(f.readback_done_us, f.encode_done_us)},
          {"host_send_ms", host_ms(f.encode_done_us, f.send_us)},
          {"network_ms",
-          double(int64_t(f.first_receive_us) - (int64_t(f.send_us) - offset)) / 1000.0},
+          double(net::wrappingDiff(f.first_receive_us, f.send_us - uint64_t(offset))) / 1000.0},
          {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
          {"decode_ms", double(decode_us) / 1000.0},
          {"age_ms", age_ms},

@@ -19,6 +19,7 @@
 #include "platform/InputRouter.h"
 #include "platform/PeerWindow.h"
 #include "stream/DecodeWorker.h"
+#include "telemetry/DropLog.h"
 #include "telemetry/TelemetrySink.h"
 
 namespace lantern::app {
@@ -69,12 +70,14 @@ private:
     const ThinPeerDesc& m_desc;
     const std::atomic<bool>& m_stop;
     std::unique_ptr<telemetry::TelemetrySink> m_telemetry;
+    std::unique_ptr<telemetry::DropLog> m_drop_log;  // `drop` records, one per reason per second
     std::unique_ptr<net::NetThread> m_net;
     std::unique_ptr<platform::PeerWindow> m_window;
     std::unique_ptr<platform::InputRouter> m_input;
     std::unique_ptr<stream::DecodeWorker> m_decoder;
     net::FrameAssembler m_assembler;
     net::ClockSync m_clock;
+    net::PingTracker m_pings;  // only a Pong for one of these becomes a clock sample
     net::DropCounters m_drops;
     net::PeerId m_host_peer = 0;
     bool m_connected = false, m_welcomed = false, m_done = false;
@@ -100,7 +103,6 @@ private:
     std::vector<std::pair<uint32_t, uint32_t>> m_decode_by_frame;  // (frame, µs) not yet retired
     // Periodic.
     uint64_t m_last_ping_us = 0, m_last_summary_us = 0, m_last_overlay_us = 0;
-    uint32_t m_ping_id = 0;
     PeerWindowStats m_window_stats;
     PeerWindowStats m_last_stats;  // the previous window, for the overlay
     struct Totals {

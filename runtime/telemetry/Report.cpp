@@ -94,7 +94,13 @@ struct Loader {
                 const auto it = j.find(key);
                 return it != j.end() && it->is_string() ? it->get<std::string>() : otherwise;
             };
-            ++drops[{text("frame_kind", fallback), text("stage", "?"), text("reason", "?")}];
+            // One record counts `count` drops (DropLog aggregates per second); older files
+            // have one record per drop.
+            const auto count_it = j.find("count");
+            const uint64_t count = count_it != j.end() && count_it->is_number_unsigned()
+                                       ? count_it->get<uint64_t>()
+                                       : 1;
+            drops[{text("frame_kind", fallback), text("stage", "?"), text("reason", "?")}] += count;
         }
         return {};
     }

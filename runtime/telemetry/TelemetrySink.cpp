@@ -36,8 +36,12 @@ namespace {
 // notify is a syscall on the hot path.
 constexpr auto kWriterPeriod = std::chrono::milliseconds(5);
 
+// Cut at a UTF-8 character boundary: a split character would make the line invalid
+// UTF-8, and readers (`lantern report`) then skip it.
 void copyTruncated(char* out, size_t capacity, std::string_view in) {
-    const size_t n = std::min(in.size(), capacity - 1);
+    size_t n = std::min(in.size(), capacity - 1);
+    if (n < in.size())
+        while (n > 0 && (static_cast<unsigned char>(in[n]) & 0xC0u) == 0x80u) --n;
     std::memcpy(out, in.data(), n);
     out[n] = '\0';
 }
