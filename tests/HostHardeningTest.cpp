@@ -98,13 +98,26 @@ TEST_CASE("host hardening: half-open and silent connections do not keep an hones
     CHECK_MESSAGE(countOf(log, "no Hello within 3000 ms of connecting") == 2, log);
     CHECK(countOf(log, "disconnected peer ") == 4);
     CHECK(log.find("(127.0.0.1:") != std::string::npos);
+    // "Full" is the host's own answer, with its reason: the honest peer's seat is parked
+    // (10 s), a second peer takes the other seat, and a third is refused in words (with
+    // ENet slots equal to the seats it used to hear nothing at all).
+    Process second(joinArgs(port, dir, "second", {"--seconds", "4", "--size", "256x144"}),
+                   dir / "second.log");
+    REQUIRE_MESSAGE(second.waitForLog("welcome: player", 30), second.log());
+    Process third(joinArgs(port, dir, "third", {"--seconds", "1", "--size", "256x144"}),
+                  dir / "third.log");
+    CHECK_MESSAGE(third.wait(30) == 1, third.log());
+    CHECK_MESSAGE(third.log().find("refused: host is full (2 thin peers, parked included)") !=
+                      std::string::npos,
+                  third.log());
+    CHECK_MESSAGE(second.wait(30) == 0, second.log());
     host.signal(SIGINT);
     CHECK_MESSAGE(host.wait(30) == 0, host.log());
     const auto hosts = telemetryFiles(dir, "host");
     REQUIRE(hosts.size() == 1);
     const auto lines = readJsonl(hosts[0]);
     CHECK(records(lines, "peer_kicked").size() == 4);
-    CHECK(records(lines, "peer_joined").size() == 1);
+    CHECK(records(lines, "peer_joined").size() == 2);
 }
 
 TEST_CASE(
