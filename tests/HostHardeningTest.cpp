@@ -1,8 +1,11 @@
 // Integration, headless on loopback (issue 12, "a host that strangers cannot stall"): a
 // real `lantern host` against half-open CONNECTs, connections that never say Hello, a
-// junk sender and a flooder; and `lantern join` refusing a name the wire would refuse.
+// junk sender and a flooder; a host whose port is taken saying why; and `lantern join`
+// refusing a name the wire would refuse.
 // Traffic goes only to 127.0.0.1 (the half-open datagrams come from 127.0.0.2-3, which
 // are loopback too), in bounded loops.
+#include <cerrno>
+#include <cstring>
 #include <map>
 
 #include "HalfOpenUtil.h"
@@ -208,4 +211,24 @@ TEST_CASE("host hardening: join refuses a --name with a tab or invalid UTF-8 nam
     Process tab({"join", "127.0.0.1:9", "--name", "a\tb"}, dir / "tab.log");
     CHECK(tab.wait(20) == 2);
     CHECK(tab.log().find("control character U+0009") != std::string::npos);
+}
+
+TEST_CASE("host hardening: a host whose port is taken says why") {
+    const fs::path dir = sessionDir("harden-port-in-use");
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    REQUIRE(fd >= 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    REQUIRE(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+    REQUIRE(getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0);
+    const uint16_t port = ntohs(a.sin_port);
+    Process host(hostArgs(port, dir), dir / "host.log");
+    const int code = host.wait(90);
+    close(fd);
+    CHECK_MESSAGE(code == 1, host.log());
+    CHECK_MESSAGE(host.log().find("127.0.0.1:" + std::to_string(port) + ": " +
+                                  std::strerror(EADDRINUSE)) != std::string::npos,
+                  host.log());
 }
