@@ -28,12 +28,12 @@ inline VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layo
 // Begins dynamic rendering over `area` of the targets (the viewport covers the whole
 // `width` x `height`), with no culling until a draw asks for it.
 inline void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
-                      const VkRenderingAttachmentInfo* color,
+                      const VkRenderingAttachmentInfo* color, uint32_t color_count,
                       const VkRenderingAttachmentInfo* depth, VkRect2D area) {
     VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
     info.renderArea = area;
     info.layerCount = 1;
-    info.colorAttachmentCount = color != nullptr ? 1 : 0;
+    info.colorAttachmentCount = color != nullptr ? color_count : 0;
     info.pColorAttachments = color;
     info.pDepthAttachment = depth;
     vkCmdBeginRendering(cmd, &info);
@@ -43,9 +43,9 @@ inline void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
 }
 
 inline void beginPass(VkCommandBuffer cmd, uint32_t width, uint32_t height,
-                      const VkRenderingAttachmentInfo* color,
+                      const VkRenderingAttachmentInfo* color, uint32_t color_count,
                       const VkRenderingAttachmentInfo* depth) {
-    beginPass(cmd, width, height, color, depth, VkRect2D{{0, 0}, {width, height}});
+    beginPass(cmd, width, height, color, color_count, depth, VkRect2D{{0, 0}, {width, height}});
 }
 
 }  // namespace lantern::render

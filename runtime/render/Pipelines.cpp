@@ -32,6 +32,12 @@ VkPipelineVertexInputStateCreateInfo sceneVertexInput(
     return info;
 }
 
+uint32_t colorCount(const GraphicsPipelineDesc& desc) {
+    uint32_t n = 0;
+    while (n < kMaxColorTargets && desc.color_formats[n] != VK_FORMAT_UNDEFINED) ++n;
+    return n;
+}
+
 struct FixedState {
     VkPipelineInputAssemblyStateCreateInfo assembly{
         VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
@@ -43,7 +49,7 @@ struct FixedState {
         VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     VkPipelineDepthStencilStateCreateInfo depth{
         VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    VkPipelineColorBlendAttachmentState blend{};
+    std::array<VkPipelineColorBlendAttachmentState, kMaxColorTargets> blend{};
     VkPipelineColorBlendStateCreateInfo blend_state{
         VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     std::vector<VkDynamicState> dynamic;
@@ -66,19 +72,29 @@ void fillFixedState(const GraphicsPipelineDesc& desc, FixedState& f) {
     f.depth.depthTestEnable = desc.depth_test ? VK_TRUE : VK_FALSE;
     f.depth.depthWriteEnable = desc.depth_write ? VK_TRUE : VK_FALSE;
     f.depth.depthCompareOp = desc.depth_compare;
-    f.blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
-                             VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    if (desc.alpha_blend) {
-        f.blend.blendEnable = VK_TRUE;
-        f.blend.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-        f.blend.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        f.blend.colorBlendOp = VK_BLEND_OP_ADD;
-        f.blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        f.blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        f.blend.alphaBlendOp = VK_BLEND_OP_ADD;
+    for (auto& b : f.blend) {
+        b.colorWriteMask = desc.color_writes
+                               ? VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                                     VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT
+                               : 0;
     }
-    f.blend_state.attachmentCount = desc.color_format != VK_FORMAT_UNDEFINED ? 1 : 0;
-    f.blend_state.pAttachments = &f.blend;
+    VkPipelineColorBlendAttachmentState& b = f.blend[0];
+    if (desc.blend == BlendMode::Alpha) {
+        b.blendEnable = VK_TRUE;
+        b.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+        b.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        b.colorBlendOp = VK_BLEND_OP_ADD;
+        b.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        b.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        b.alphaBlendOp = VK_BLEND_OP_ADD;
+    } else if (desc.blend == BlendMode::Additive) {
+        b.blendEnable = VK_TRUE;
+        b.srcColorBlendFactor = b.dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
+        b.srcAlphaBlendFactor = b.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        b.colorBlendOp = b.alphaBlendOp = VK_BLEND_OP_ADD;
+    }
+    f.blend_state.attachmentCount = colorCount(desc);
+    f.blend_state.pAttachments = f.blend.data();
     f.dynamic = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_CULL_MODE};
     if (desc.depth_bias) f.dynamic.push_back(VK_DYNAMIC_STATE_DEPTH_BIAS);
     f.dynamic_state.dynamicStateCount = static_cast<uint32_t>(f.dynamic.size());
@@ -109,10 +125,9 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     if (desc.scene_vertices) vertex_input = sceneVertexInput(binding, attrs, desc.position_uv_only);
     FixedState f;
     fillFixedState(desc, f);
-    const bool has_color = desc.color_format != VK_FORMAT_UNDEFINED;
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    rendering.colorAttachmentCount = has_color ? 1 : 0;
-    rendering.pColorAttachmentFormats = &desc.color_format;
+    rendering.colorAttachmentCount = colorCount(desc);
+    rendering.pColorAttachmentFormats = desc.color_formats.data();
     rendering.depthAttachmentFormat = desc.depth_format;
 
     VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};

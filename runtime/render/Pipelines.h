@@ -3,6 +3,7 @@
 // shader modules live only as long as the call.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -15,18 +16,24 @@ struct ShaderCode {
     size_t size_bytes = 0;
 };
 
+inline constexpr uint32_t kMaxColorTargets = 4;
+
+enum class BlendMode { None, Alpha, Additive };
+
 struct GraphicsPipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     ShaderCode vertex;
     ShaderCode fragment;  // empty: no fragment stage (depth-only passes keep early depth tests)
     bool scene_vertices = true;     // the Vertex layout of SceneData; false: no vertex input
     bool position_uv_only = false;  // only position and UVs (depth passes read no more)
-    VkFormat color_format = VK_FORMAT_UNDEFINED;  // UNDEFINED: depth-only
+    // Colour targets in order, the first UNDEFINED ends the list; none: depth-only.
+    std::array<VkFormat, kMaxColorTargets> color_formats{};
     VkFormat depth_format = VK_FORMAT_UNDEFINED;
     bool depth_test = true;
     bool depth_write = true;
     VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    bool alpha_blend = false;
+    BlendMode blend = BlendMode::None;  // of target 0; the others are written as they are
+    bool color_writes = true;           // false: the targets are declared (to match the pass) only
     bool depth_bias = false;  // dynamic depth bias (shadow maps)
 };
 

@@ -16,7 +16,8 @@
 #include "spv/AlphaCutout.frag.h"
 #include "spv/Depth.vert.h"
 #include "spv/Shadow.vert.h"
-#include "spv/Sky.frag.h"
+#include "spv/DeferredLighting.frag.h"
+#include "spv/Gbuffer.frag.h"
 #include "spv/Tonemap.frag.h"
 #include "vk/Device.h"
 #include "vk/VkCheck.h"
@@ -28,6 +29,10 @@ namespace {
 constexpr VkFormat kHdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
+// The G-buffer (shaders/Gbuffer.glsl says what each holds).
+constexpr VkFormat kAlbedoFormat = VK_FORMAT_R8G8B8A8_SRGB;
+constexpr VkFormat kNormalsFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+constexpr VkFormat kMaterialFormat = VK_FORMAT_R8G8B8A8_UNORM;
 
 VkDescriptorSetLayoutBinding binding(uint32_t index, VkDescriptorType type, uint32_t count,
                                      VkShaderStageFlags stages) {
@@ -48,6 +53,7 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
     m_queries_per_frame = 2 + kQueriesPerView * m_desc.max_views;
     fitShadow();
     createLayouts();
+    createGbufferLayout();
     createPipelines();
     createTargets();
     createFrameSlots();
@@ -138,39 +144,54 @@ void Renderer::createPipelines() {
     depth.depth_format = kDepthFormat;
     depth.position_uv_only = true;
     depth.depth_compare = VK_COMPARE_OP_LESS;
+    depth.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat};
+    depth.color_writes = false;  // it shares the G-buffer pass
     m_depth_pipeline = createGraphicsPipeline(dev, depth);
     depth.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
     m_depth_alpha_pipeline = createGraphicsPipeline(dev, depth);
 
-    GraphicsPipelineDesc opaque;
-    opaque.layout = m_scene_pipeline_layout.get();
-    opaque.vertex = LANTERN_SHADER(kSpv_Forward_vert);
-    opaque.fragment = LANTERN_SHADER(kSpv_Forward_frag);
-    opaque.color_format = kHdrFormat;
-    opaque.depth_format = kDepthFormat;
-    opaque.depth_write = false;
-    opaque.depth_compare = VK_COMPARE_OP_EQUAL;
-    m_opaque_pipeline = createGraphicsPipeline(dev, opaque);
+    // Opaque and masked surfaces into the G-buffer, only where the pre-pass kept them.
+    GraphicsPipelineDesc gbuffer;
+    gbuffer.layout = m_scene_pipeline_layout.get();
+    gbuffer.vertex = LANTERN_SHADER(kSpv_Forward_vert);
+    gbuffer.fragment = LANTERN_SHADER(kSpv_Gbuffer_frag);
+    gbuffer.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat};
+    gbuffer.depth_format = kDepthFormat;
+    gbuffer.depth_write = false;
+    gbuffer.depth_compare = VK_COMPARE_OP_EQUAL;
+    m_gbuffer_pipeline = createGraphicsPipeline(dev, gbuffer);
 
-    GraphicsPipelineDesc blend = opaque;
-    blend.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    blend.alpha_blend = true;
+    // Light added onto the emissive the G-buffer pass left in the HDR target; the sky
+    // where nothing was drawn. Reads depth as a texture, so no depth test.
+    GraphicsPipelineDesc lighting;
+    lighting.layout = m_lighting_pipeline_layout.get();
+    lighting.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+    lighting.fragment = LANTERN_SHADER(kSpv_DeferredLighting_frag);
+    lighting.scene_vertices = false;
+    lighting.color_formats = {kHdrFormat};
+    lighting.depth_format = kDepthFormat;
+    lighting.depth_test = false;
+    lighting.depth_write = false;
+    lighting.blend = BlendMode::Additive;
+    m_lighting_pipeline = createGraphicsPipeline(dev, lighting);
+
+    // Water and glass, forward shaded over the lit image, back to front.
+    GraphicsPipelineDesc blend;
+    blend.layout = m_scene_pipeline_layout.get();
+    blend.vertex = LANTERN_SHADER(kSpv_Forward_vert);
+    blend.fragment = LANTERN_SHADER(kSpv_Forward_frag);
+    blend.color_formats = {kHdrFormat};
+    blend.depth_format = kDepthFormat;
+    blend.depth_write = false;
+    blend.blend = BlendMode::Alpha;
     m_blend_pipeline = createGraphicsPipeline(dev, blend);
-
-    // After the scene, at the far plane: only pixels nothing covered pay for the sky.
-    GraphicsPipelineDesc sky = opaque;
-    sky.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
-    sky.fragment = LANTERN_SHADER(kSpv_Sky_frag);
-    sky.scene_vertices = false;
-    sky.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    m_sky_pipeline = createGraphicsPipeline(dev, sky);
 
     GraphicsPipelineDesc tonemap;
     tonemap.layout = m_tonemap_pipeline_layout.get();
     tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
     tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
     tonemap.scene_vertices = false;
-    tonemap.color_format = kLdrFormat;
+    tonemap.color_formats = {kLdrFormat};
     tonemap.depth_test = false;
     tonemap.depth_write = false;
     m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
@@ -186,6 +207,11 @@ void Renderer::createTargets() {
     clamp.address_u = VK_SAMPLER_ADDRESS_MODE_REPEAT;  // equirect u wraps around
     clamp.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     m_linear_clamp = vk::Sampler(m_device, clamp);
+    vk::SamplerDesc nearest;  // G-buffer reads are texelFetch; the sampler only has to exist
+    nearest.mag_filter = nearest.min_filter = VK_FILTER_NEAREST;
+    nearest.mip_mode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    nearest.address_u = nearest.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    m_nearest_clamp = vk::Sampler(m_device, nearest);
 
     vk::ImageDesc shadow{m_desc.shadow_size,
                          m_desc.shadow_size,
@@ -207,9 +233,17 @@ void Renderer::createTargets() {
             vk::Image(m_device, {w, h, 1, kHdrFormat,
                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                                  VK_IMAGE_ASPECT_COLOR_BIT});
-        t.depth =
-            vk::Image(m_device, {w, h, 1, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                                 VK_IMAGE_ASPECT_DEPTH_BIT});
+        t.depth = vk::Image(m_device, {w, h, 1, kDepthFormat,
+                                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
+                                           VK_IMAGE_USAGE_SAMPLED_BIT,
+                                       VK_IMAGE_ASPECT_DEPTH_BIT});
+        const VkImageUsageFlags gbuffer =
+            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        t.albedo = vk::Image(m_device, {w, h, 1, kAlbedoFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
+        t.normals =
+            vk::Image(m_device, {w, h, 1, kNormalsFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
+        t.material =
+            vk::Image(m_device, {w, h, 1, kMaterialFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
         t.ldr = vk::Image(m_device,
                           {w, h, 1, kLdrFormat,
                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
@@ -287,10 +321,11 @@ void Renderer::writeDescriptors() {
         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-         (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight},
+         (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight +
+             4 * LANTERN_MAX_VIEWS},
     };
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = 2 * kFramesInFlight;
+    pool.maxSets = 2 * kFramesInFlight + 1;
     pool.poolSizeCount = static_cast<uint32_t>(std::size(sizes));
     pool.pPoolSizes = sizes;
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
@@ -304,6 +339,7 @@ void Renderer::writeDescriptors() {
         writeSceneSet(slot);
         writeTonemapSet(slot);
     }
+    writeGbufferSet();
 }
 
 void Renderer::writeSceneSet(FrameSlot& slot) {

@@ -141,6 +141,9 @@ private:
     struct ViewTargets {
         vk::Image hdr;
         vk::Image depth;
+        vk::Image albedo;  // G-buffer, shaders/Gbuffer.glsl
+        vk::Image normals;
+        vk::Image material;
         vk::Image ldr;
         std::vector<vk::Buffer> readback;  // ring
     };
@@ -172,6 +175,8 @@ private:
     void writeDescriptors();
     void writeSceneSet(FrameSlot& slot);
     void writeTonemapSet(FrameSlot& slot);
+    void writeGbufferSet();
+    void recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& target);
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
     FrameSlot& lastSubmitted();
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
@@ -194,7 +199,9 @@ private:
                     VkRect2D area);
     bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
     void drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
-    void drawShaded(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void createGbufferLayout();
     void issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces);
 
     const vk::Device& m_device;
@@ -207,6 +214,9 @@ private:
 
     vk::Owned<VkDescriptorSetLayout> m_scene_layout;
     vk::Owned<VkDescriptorSetLayout> m_tonemap_layout;
+    vk::Owned<VkDescriptorSetLayout> m_gbuffer_layout;  // set 1 of the lighting pass
+    vk::Owned<VkPipelineLayout> m_lighting_pipeline_layout;
+    VkDescriptorSet m_gbuffer_set = VK_NULL_HANDLE;  // every view's G-buffer, all frames
     vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
     vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
@@ -215,12 +225,13 @@ private:
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
     vk::Owned<VkPipeline> m_depth_pipeline;         // view depth pre-pass, opaque
     vk::Owned<VkPipeline> m_depth_alpha_pipeline;   // view depth pre-pass, masked
-    vk::Owned<VkPipeline> m_sky_pipeline;
-    vk::Owned<VkPipeline> m_opaque_pipeline;
+    vk::Owned<VkPipeline> m_gbuffer_pipeline;
+    vk::Owned<VkPipeline> m_lighting_pipeline;
     vk::Owned<VkPipeline> m_blend_pipeline;
     vk::Owned<VkPipeline> m_tonemap_pipeline;
     vk::Sampler m_shadow_sampler;
     vk::Sampler m_linear_clamp;
+    vk::Sampler m_nearest_clamp;
     vk::Image m_shadow_map;     // what views sample: static + this frame's moving casters
     vk::Image m_shadow_static;  // the static casters alone, drawn once
     bool m_shadow_map_ready = false;

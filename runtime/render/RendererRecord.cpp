@@ -39,56 +39,6 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     VK_CHECK(vkEndCommandBuffer(cmd));
 }
 
-void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
-    const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, kViewBegin));
-    vk::ImageTransition hdr;
-    hdr.image = target.hdr.handle();
-    hdr.range = target.hdr.range();
-    hdr.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;  // last frame's tonemap read
-    hdr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    hdr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
-    hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    vk::ImageTransition depth;
-    depth.image = target.depth.handle();
-    depth.range = target.depth.range();
-    depth.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    depth.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    depth.dst_stage =
-        VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-    depth.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
-                       VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-    depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    const VkImageMemoryBarrier2 barriers[2] = {vk::toBarrier(hdr), vk::toBarrier(depth)};
-    vk::imageBarriers(cmd, barriers, 2);
-
-    VkClearValue color_clear{};
-    VkClearValue depth_clear{};
-    depth_clear.depthStencil = {1.0f, 0};
-    const VkRenderingAttachmentInfo color =
-        attachment(target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, color_clear);
-    const VkRenderingAttachmentInfo depth_att = attachment(
-        target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, depth_clear, false);
-    const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
-    buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);
-    beginPass(cmd, r.width, r.height, &color, &depth_att);
-    m_cull = VK_CULL_MODE_NONE;
-    drawDepth(cmd, v, m_view_draws);
-    drawShaded(cmd, v, m_view_draws);
-    vkCmdEndRendering(cmd);
-
-    hdr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    hdr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    hdr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    hdr.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    hdr.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
-    hdr.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    vk::transition(cmd, hdr);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
-                         viewQuery(v, kViewEnd));
-}
-
 void Renderer::issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces) {
     const VkCullModeFlags want =
         cull_back_faces && !d.double_sided ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
@@ -108,23 +58,6 @@ void Renderer::drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists
     for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
 }
 
-// Opaque and masked draws shade only the pixels the pre-pass kept (EQUAL depth), then
-// the sky fills what nothing covered, then blended surfaces go on top, back to front.
-void Renderer::drawShaded(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_opaque_pipeline.get());
-    for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
-    for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_sky_pipeline.get());
-    const gpu::DrawPush push{0, 0, view, 0};
-    vkCmdPushConstants(cmd, m_scene_pipeline_layout.get(),
-                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
-                       &push);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    if (lists.blended.empty()) return;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
-    for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
-}
-
 void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                              const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
@@ -141,7 +74,7 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     VkClearValue clear{};
     const VkRenderingAttachmentInfo color =
         attachment(target.ldr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, clear);
-    beginPass(cmd, r.width, r.height, &color, nullptr);
+    beginPass(cmd, r.width, r.height, &color, 1, nullptr);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline.get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(),
                             0, 1, &slot.tonemap_set, 0, nullptr);

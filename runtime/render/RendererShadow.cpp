@@ -49,7 +49,7 @@ void Renderer::shadowPass(VkCommandBuffer cmd, const vk::Image& image, ShadowCas
     clear.depthStencil = {1.0f, 0};
     const VkRenderingAttachmentInfo depth =
         attachment(image.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, clear, true, load);
-    beginPass(cmd, m_desc.shadow_size, m_desc.shadow_size, nullptr, &depth, area);
+    beginPass(cmd, m_desc.shadow_size, m_desc.shadow_size, nullptr, 0, &depth, area);
     m_cull = VK_CULL_MODE_NONE;
     vkCmdSetDepthBias(cmd, 1.25f, 0.0f, 1.75f);
     drawShadowCasters(cmd, which);

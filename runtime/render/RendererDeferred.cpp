@@ -1,0 +1,211 @@
+// Renderer, one view: depth pre-pass + G-buffer in one pass, then the deferred lighting
+// pass (sky where nothing was drawn) and the blended surfaces in a second one.
+//   pass 1: depth (pre-pass, LESS) → G-buffer draws (EQUAL): emissive into hdr, albedo,
+//           normals, material
+//   pass 2: full-screen lighting added onto hdr, reading depth and the G-buffer as
+//           textures; blended draws tested against the same depth, read-only
+#include "render/FrameQueries.h"
+#include "render/PassHelpers.h"
+#include "render/Renderer.h"
+#include "vk/Barriers.h"
+#include "vk/Device.h"
+#include "vk/VkCheck.h"
+
+namespace lantern::render {
+
+namespace {
+
+constexpr VkPipelineStageFlags2 kDepthStages =
+    VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+
+vk::ImageTransition toAttachment(const vk::Image& image, VkPipelineStageFlags2 last_reader) {
+    vk::ImageTransition t;
+    t.image = image.handle();
+    t.range = image.range();
+    t.src_stage = last_reader;  // the previous frame's readers of this target
+    t.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    t.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    return t;
+}
+
+vk::ImageTransition toSampled(const vk::Image& image) {
+    vk::ImageTransition t;
+    t.image = image.handle();
+    t.range = image.range();
+    t.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    t.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    t.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    t.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    return t;
+}
+
+}  // namespace
+
+void Renderer::createGbufferLayout() {
+    const VkDevice dev = m_device.handle();
+    VkDescriptorSetLayoutBinding bindings[4];
+    VkDescriptorBindingFlags flags[4];
+    for (uint32_t b = 0; b < 4; ++b) {
+        bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
+                       VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+        flags[b] = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;  // only the views we have
+    }
+    VkDescriptorSetLayoutBindingFlagsCreateInfo flag_info{
+        VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
+    flag_info.bindingCount = 4;
+    flag_info.pBindingFlags = flags;
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                         &flag_info};
+    info.bindingCount = 4;
+    info.pBindings = bindings;
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
+    m_gbuffer_layout = {dev, layout};
+
+    const VkDescriptorSetLayout sets[2] = {m_scene_layout.get(), m_gbuffer_layout.get()};
+    const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                   sizeof(gpu::DrawPush)};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 2;
+    pl.pSetLayouts = sets;
+    pl.pushConstantRangeCount = 1;
+    pl.pPushConstantRanges = &push;
+    VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    m_lighting_pipeline_layout = {dev, pipeline_layout};
+}
+
+// One set for every frame: the G-buffer images are per view, not per frame slot (a frame
+// waits for the previous one's reads before it writes them again).
+void Renderer::writeGbufferSet() {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = m_pool.get();
+    alloc.descriptorSetCount = 1;
+    const VkDescriptorSetLayout layout = m_gbuffer_layout.get();
+    alloc.pSetLayouts = &layout;
+    VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &m_gbuffer_set));
+    std::vector<VkDescriptorImageInfo> images[4];
+    for (const ViewTargets& t : m_targets) {
+        const VkSampler s = m_nearest_clamp.handle();
+        images[0].push_back({s, t.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL});
+        images[1].push_back({s, t.albedo.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+        images[2].push_back({s, t.normals.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+        images[3].push_back({s, t.material.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+    }
+    VkWriteDescriptorSet w[4] = {};
+    for (uint32_t b = 0; b < 4; ++b) {
+        w[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+        w[b].dstSet = m_gbuffer_set;
+        w[b].dstBinding = b;
+        w[b].descriptorCount = static_cast<uint32_t>(images[b].size());
+        w[b].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        w[b].pImageInfo = images[b].data();
+    }
+    vkUpdateDescriptorSets(m_device.handle(), 4, w, 0, nullptr);
+}
+
+void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
+    const ViewTargets& target = m_targets[v];
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
+                         viewQuery(v, kViewBegin));
+    // Last frame: tonemap read hdr, the lighting pass read the G-buffer and depth.
+    vk::ImageTransition depth;
+    depth.image = target.depth.handle();
+    depth.range = target.depth.range();
+    depth.src_stage = kDepthStages | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    depth.dst_stage = kDepthStages;
+    depth.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                       VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    const VkPipelineStageFlags2 fs = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    const VkImageMemoryBarrier2 before[5] = {
+        vk::toBarrier(toAttachment(target.hdr, fs)), vk::toBarrier(toAttachment(target.albedo, fs)),
+        vk::toBarrier(toAttachment(target.normals, fs)),
+        vk::toBarrier(toAttachment(target.material, fs)), vk::toBarrier(depth)};
+    vk::imageBarriers(cmd, before, 5);
+
+    const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
+    buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);
+    VkClearValue zero{};
+    VkClearValue far_depth{};
+    far_depth.depthStencil = {1.0f, 0};
+    const VkImageLayout color = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    const VkRenderingAttachmentInfo gbuffer[4] = {
+        attachment(target.hdr.view(), color, zero), attachment(target.albedo.view(), color, zero),
+        attachment(target.normals.view(), color, zero),
+        attachment(target.material.view(), color, zero)};
+    const VkRenderingAttachmentInfo depth_write =
+        attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, far_depth);
+    beginPass(cmd, r.width, r.height, gbuffer, 4, &depth_write);
+    m_cull = VK_CULL_MODE_NONE;
+    drawDepth(cmd, v, m_view_draws);
+    drawGbuffer(cmd, v, m_view_draws);
+    vkCmdEndRendering(cmd);
+
+    recordGbufferBarriers(cmd, target);
+    const VkRenderingAttachmentInfo hdr = attachment(target.hdr.view(), color, zero, true, true);
+    const VkRenderingAttachmentInfo depth_read = attachment(
+        target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, far_depth, false, true);
+    beginPass(cmd, r.width, r.height, &hdr, 1, &depth_read);
+    m_cull = VK_CULL_MODE_NONE;
+    drawLit(cmd, v, m_view_draws);
+    vkCmdEndRendering(cmd);
+
+    vk::ImageTransition hdr_done = toSampled(target.hdr);
+    vk::transition(cmd, hdr_done);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
+                         viewQuery(v, kViewEnd));
+}
+
+// Between the passes: the G-buffer becomes textures, depth becomes read-only (sampled by
+// the lighting pass, tested by blended draws), hdr stays an attachment that blends.
+void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& target) {
+    vk::ImageTransition hdr;
+    hdr.image = target.hdr.handle();
+    hdr.range = target.hdr.range();
+    hdr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    hdr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    hdr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    hdr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+    hdr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
+    hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    vk::ImageTransition depth;
+    depth.image = target.depth.handle();
+    depth.range = target.depth.range();
+    depth.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+    depth.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+    depth.old_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depth.dst_stage = kDepthStages | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    depth.dst_access =
+        VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL;
+    const VkImageMemoryBarrier2 barriers[5] = {
+        vk::toBarrier(hdr), vk::toBarrier(depth), vk::toBarrier(toSampled(target.albedo)),
+        vk::toBarrier(toSampled(target.normals)), vk::toBarrier(toSampled(target.material))};
+    vk::imageBarriers(cmd, barriers, 5);
+}
+
+void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_gbuffer_pipeline.get());
+    for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
+    for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
+}
+
+void Renderer::drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_lighting_pipeline.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_lighting_pipeline_layout.get(),
+                            1, 1, &m_gbuffer_set, 0, nullptr);
+    const gpu::DrawPush push{0, 0, view, 0};
+    vkCmdPushConstants(cmd, m_lighting_pipeline_layout.get(),
+                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+                       &push);
+    vkCmdDraw(cmd, 3, 1, 0, 0);
+    if (lists.blended.empty()) return;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
+    for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,46 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+#include "Common.glsl"
+#include "Pbr.glsl"
+#include "Lighting.glsl"
+#include "Gbuffer.glsl"
+
+// One full-screen pass per view: every pixel the G-buffer holds gets the sky's ambient,
+// the sun and its clustered point lights, added onto its emissive; pixels nothing
+// covered get the sky. A rasterizer that shades whole blocks of pixels (llvmpipe: 4x4)
+// wastes none of them here, unlike shading each small triangle's blocks.
+layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    ViewGpu v = views[draw.view];
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    float depth = texelFetch(gbuffer_depth[draw.view], p, 0).r;
+    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
+    if (depth >= 1.0) {
+        vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
+        vec3 dir = normalize(far_point.xyz / far_point.w - v.camera_position.xyz);
+        out_color = vec4(textureLod(env_radiance, equirectUv(dir), 0.0).rgb, 0.0);
+        return;
+    }
+    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
+    vec3 world = h.xyz / h.w;
+    vec4 normals = texelFetch(gbuffer_normals[draw.view], p, 0);
+    vec4 material = texelFetch(gbuffer_material[draw.view], p, 0);
+    Surface s;
+    s.albedo = texelFetch(gbuffer_albedo[draw.view], p, 0).rgb;
+    s.metallic = material.x;
+    s.roughness = material.y;
+    s.f0 = mix(vec3(0.04), s.albedo, s.metallic);
+    s.n = octDecode(normals.xy);
+    s.v = normalize(v.camera_position.xyz - world);
+    vec3 color = shadeAmbient(s, material.z);
+    color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) *
+             sunShadow(world, octDecode(normals.zw));
+    color += pointLights(s, world);
+    out_color = vec4(color, 0.0);
+}
