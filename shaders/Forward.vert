@@ -17,9 +17,6 @@ layout(location = 4) out vec2 out_uv1;
 layout(location = 5) out vec4 out_color;
 layout(location = 6) flat out vec4 out_tint;
 
-// Same expression as Depth.vert (see there): the shading pass tests depth for EQUAL.
-invariant gl_Position;
-
 void main() {
     InstanceGpu inst = instances[draw.instance];
     vec4 world = inst.world * vec4(in_position, 1.0);

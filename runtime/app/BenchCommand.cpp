@@ -12,7 +12,7 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
-#include "app/GameHost.h"
+#include "app/GameFrameBench.h"
 #include "app/RenderOptions.h"
 #include "app/RenderSession.h"
 #include "app/StreamBench.h"
@@ -86,48 +86,6 @@ json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t wa
               {"readback_all_views", median(readback_ms)}}}};
 }
 
-// Host frame time of the game itself: bots play, 1/2/4 local views of the arena.
-json runGameViews(const RenderSessionDesc& session, uint32_t views, uint32_t frames) {
-    GameHostDesc desc;
-    desc.local_players = views;
-    desc.max_view_width = 640;
-    desc.max_view_height = 360;
-    desc.bots = true;
-    desc.content_dir = std::filesystem::path(session.scene).parent_path();
-    desc.device = session.device;
-    desc.device.quiet = true;
-    auto host = GameHost::create(desc);
-    if (!host) return {{"views", views}, {"error", host.error()}};
-    const auto rects = splitLayout(views, views == 1 ? 640 : 1280, views <= 2 ? 360 : 720);
-    std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms;
-    const uint32_t warmup = 5;
-    auto collect = [&](const render::CompletedFrame& f) {
-        if (f.frame < warmup || !f.timings.valid) return;
-        gpu_ms.push_back(f.timings.gpu_total_ms);
-        shadow_ms.push_back(f.timings.shadow_ms);
-        double fw = 0;
-        for (double v : f.timings.forward_ms) fw += v;
-        forward_ms.push_back(fw);
-    };
-    auto last = std::chrono::steady_clock::now();
-    for (uint32_t i = 0; i < warmup + frames; ++i) {
-        (*host)->frame(1.0 / 60.0, rects, nullptr, collect);
-        const auto now = std::chrono::steady_clock::now();
-        if (i >= warmup)
-            host_ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
-        last = now;
-    }
-    (*host)->session().renderer().flush(collect);
-    return {{"views", views},
-            {"view_width", rects[0].width},
-            {"view_height", rects[0].height},
-            {"frames", frames},
-            {"host_frame_ms_median", median(host_ms)},
-            {"gpu_frame_ms_median", median(gpu_ms)},
-            {"gpu_pass_ms_median",
-             {{"shadow", median(shadow_ms)}, {"forward_all_views", median(forward_ms)}}}};
-}
-
 std::string streamRunFolder() {
     const std::time_t t = std::time(nullptr);
     char stamp[32];
@@ -152,27 +110,54 @@ int benchStreamCommand(Args& args, const RenderSessionDesc& session, bool as_jso
     return benchStream(o);
 }
 
+// The CPU-host goals of the arena's host frame (lavapipe, 640x360 per view): host frame
+// per view count, point lights at most 1.5x the frame without them, the cached shadow
+// pass at most 3 ms.
+constexpr double kGoalHostMs[] = {25.0, 40.0, 0.0, 80.0};  // by views - 1
+constexpr double kGoalLightsRatio = 1.5;
+constexpr double kGoalShadowMs = 3.0;
+
+json gameGoals(const json& r) {
+    const uint32_t views = r["views"].get<uint32_t>();
+    const double host = r["all_lights"]["host_frame_ms_median"].get<double>();
+    return {{"host_frame_ms_goal", kGoalHostMs[views - 1]},
+            {"host_frame_goal_met", host <= kGoalHostMs[views - 1]},
+            {"lights_ratio_goal", kGoalLightsRatio},
+            {"lights_ratio_goal_met", r["lights_ratio"].get<double>() <= kGoalLightsRatio},
+            {"shadow_ms_goal", kGoalShadowMs},
+            {"shadow_goal_met", r["shadow_ms_cached"].get<double>() <= kGoalShadowMs}};
+}
+
 int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
+    std::string device;
     for (uint32_t n : {1u, 2u, 4u}) {
-        json r = runGameViews(session, n, frames);
+        GameFrameBenchOptions o;
+        o.session = session;
+        o.frames = frames;
+        json r = benchGameFrames(o, n);
         if (r.contains("error")) {
             std::fprintf(stderr, "lantern bench: %s\n", r["error"].get<std::string>().c_str());
             return 1;
         }
+        r["goals"] = gameGoals(r);
         if (!as_json) {
+            const json& all = r["all_lights"];
             std::printf(
-                "game, %u local view(s) of %ux%u: host %.2f ms, GPU %.2f ms (shadow %.2f, forward "
-                "%.2f)\n",
+                "game, %u view(s) of %ux%u: host %.2f ms (goal %.0f), GPU %.2f ms; without point "
+                "lights GPU %.2f ms (lights x%.2f, goal %.1f); shadow %.2f ms cached, %.2f ms "
+                "redrawn\n",
                 n, r["view_width"].get<uint32_t>(), r["view_height"].get<uint32_t>(),
-                r["host_frame_ms_median"].get<double>(), r["gpu_frame_ms_median"].get<double>(),
-                r["gpu_pass_ms_median"]["shadow"].get<double>(),
-                r["gpu_pass_ms_median"]["forward_all_views"].get<double>());
+                all["host_frame_ms_median"].get<double>(), kGoalHostMs[n - 1],
+                all["gpu_frame_ms_median"].get<double>(),
+                r["no_point_lights"]["gpu_frame_ms_median"].get<double>(),
+                r["lights_ratio"].get<double>(), kGoalLightsRatio,
+                r["shadow_ms_cached"].get<double>(), r["shadow_ms_redrawn"].get<double>());
         }
         views.push_back(r);
     }
-    json out = {{"schema", "lantern.bench.game/1"},
+    json out = {{"schema", "lantern.bench.game/2"},
                 {"simulation",
                  {{"players", sim.players},
                   {"fireflies", sim.fireflies},

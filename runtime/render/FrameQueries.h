@@ -12,6 +12,7 @@ inline constexpr uint32_t kShadowEnd = 1;
 // Per view, after the two shadow slots.
 enum ViewQuery : uint32_t {
     kViewBegin = 0,
+    kViewGbufferDone,  // between the G-buffer pass and the lighting pass
     kViewEnd,
     kTonemapBegin,
     kTonemapEnd,

@@ -9,7 +9,8 @@ namespace lantern::render {
 struct FrameTimings {
     bool valid = false;  // false when the device has no timestamps
     double shadow_ms = 0.0;
-    std::vector<double> forward_ms;   // per view: depth pre-pass + opaque + sky + blended
+    std::vector<double> forward_ms;   // per view: G-buffer + lighting (with sky) + blended
+    std::vector<double> gbuffer_ms;   // per view: the G-buffer pass of forward_ms
     std::vector<double> tonemap_ms;   // per view
     std::vector<double> readback_ms;  // per view: image → host buffer copy
     double gpu_total_ms = 0.0;        // first to last timestamp of the frame

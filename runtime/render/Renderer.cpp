@@ -14,10 +14,10 @@
 #include "spv/Forward.vert.h"
 #include "spv/Fullscreen.vert.h"
 #include "spv/AlphaCutout.frag.h"
-#include "spv/Depth.vert.h"
 #include "spv/Shadow.vert.h"
 #include "spv/DeferredLighting.frag.h"
 #include "spv/Gbuffer.frag.h"
+#include "spv/GbufferMasked.frag.h"
 #include "spv/Tonemap.frag.h"
 #include "vk/Device.h"
 #include "vk/VkCheck.h"
@@ -136,30 +136,18 @@ void Renderer::createPipelines() {
     shadow.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
     m_shadow_alpha_pipeline = createGraphicsPipeline(dev, shadow);
 
-    // The view's depth pre-pass: every pixel is then shaded once, by the draw that
-    // shows there, and the shading pass never needs to discard.
-    GraphicsPipelineDesc depth;
-    depth.layout = m_scene_pipeline_layout.get();
-    depth.vertex = LANTERN_SHADER(kSpv_Depth_vert);
-    depth.depth_format = kDepthFormat;
-    depth.position_uv_only = true;
-    depth.depth_compare = VK_COMPARE_OP_LESS;
-    depth.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat};
-    depth.color_writes = false;  // it shares the G-buffer pass
-    m_depth_pipeline = createGraphicsPipeline(dev, depth);
-    depth.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
-    m_depth_alpha_pipeline = createGraphicsPipeline(dev, depth);
-
-    // Opaque and masked surfaces into the G-buffer, only where the pre-pass kept them.
+    // Opaque surfaces into the G-buffer, front to back; masked ones after them, in a
+    // variant that may discard (and so loses the early depth test).
     GraphicsPipelineDesc gbuffer;
     gbuffer.layout = m_scene_pipeline_layout.get();
     gbuffer.vertex = LANTERN_SHADER(kSpv_Forward_vert);
     gbuffer.fragment = LANTERN_SHADER(kSpv_Gbuffer_frag);
     gbuffer.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat};
     gbuffer.depth_format = kDepthFormat;
-    gbuffer.depth_write = false;
-    gbuffer.depth_compare = VK_COMPARE_OP_EQUAL;
+    gbuffer.depth_compare = VK_COMPARE_OP_LESS;
     m_gbuffer_pipeline = createGraphicsPipeline(dev, gbuffer);
+    gbuffer.fragment = LANTERN_SHADER(kSpv_GbufferMasked_frag);
+    m_gbuffer_masked_pipeline = createGraphicsPipeline(dev, gbuffer);
 
     // Light added onto the emissive the G-buffer pass left in the HDR target; the sky
     // where nothing was drawn. Reads depth as a texture, so no depth test.
@@ -221,11 +209,8 @@ void Renderer::createTargets() {
                              VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                          VK_IMAGE_ASPECT_DEPTH_BIT};
     m_shadow_map = vk::Image(m_device, shadow);
-    if (m_desc.cache_static_shadows) {
-        shadow.usage =
-            VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-        m_shadow_static = vk::Image(m_device, shadow);
-    }
+    shadow.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    m_shadow_static = vk::Image(m_device, shadow);
     const uint32_t w = m_desc.max_width, h = m_desc.max_height;
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
         ViewTargets t;

@@ -51,8 +51,13 @@ struct RendererDesc {
     // clustered one is tested against).
     bool reference_lights = false;
     uint32_t light_list_words_per_cluster = 16;  // average room for light indices
-    // Static casters drawn once into a cached shadow map; off: every caster every frame.
-    bool cache_static_shadows = true;
+};
+
+// Switches that may change between frames: the bench compares a frame with and without
+// each, side by side in one run.
+struct RenderToggles {
+    bool point_lights = true;          // off: sun and sky only (the lights' floor)
+    bool static_shadow_cache = true;   // off: every shadow caster drawn every frame
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -135,6 +140,8 @@ public:
     size_t retiredPending() const;
 
     const RendererDesc& desc() const { return m_desc; }
+    void setToggles(const RenderToggles& toggles) { m_toggles = toggles; }
+    const RenderToggles& toggles() const { return m_toggles; }
     uint64_t nextFrame() const { return m_next_frame; }
 
 private:
@@ -198,7 +205,6 @@ private:
     void shadowPass(VkCommandBuffer cmd, const vk::Image& image, ShadowCasters which, bool load,
                     VkRect2D area);
     bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
-    void drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
     void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
     void drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
     void createGbufferLayout();
@@ -209,6 +215,7 @@ private:
     const EnvironmentGpu& m_environment;
     SceneLighting m_lighting;
     RendererDesc m_desc;
+    RenderToggles m_toggles;
     glm::mat4 m_shadow_view_proj{1.0f};
     float m_shadow_texel_world = 0.0f;
 
@@ -223,9 +230,8 @@ private:
     vk::Buffer m_font;  // runtime/platform/BitmapFont.h's GPU glyph rows
     vk::Owned<VkPipeline> m_shadow_pipeline;        // opaque casters: no fragment stage
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
-    vk::Owned<VkPipeline> m_depth_pipeline;         // view depth pre-pass, opaque
-    vk::Owned<VkPipeline> m_depth_alpha_pipeline;   // view depth pre-pass, masked
     vk::Owned<VkPipeline> m_gbuffer_pipeline;
+    vk::Owned<VkPipeline> m_gbuffer_masked_pipeline;
     vk::Owned<VkPipeline> m_lighting_pipeline;
     vk::Owned<VkPipeline> m_blend_pipeline;
     vk::Owned<VkPipeline> m_tonemap_pipeline;
@@ -234,7 +240,8 @@ private:
     vk::Sampler m_nearest_clamp;
     vk::Image m_shadow_map;     // what views sample: static + this frame's moving casters
     vk::Image m_shadow_static;  // the static casters alone, drawn once
-    bool m_shadow_map_ready = false;
+    bool m_shadow_map_ready = false;   // in SHADER_READ_ONLY layout, holding a whole map
+    bool m_shadow_map_cached = false;  // = the static map + m_shadow_last's casters
     bool m_shadow_static_ready = false;
     std::vector<TexelRect> m_shadow_last, m_shadow_now, m_shadow_restore;
     std::vector<VkImageCopy> m_shadow_copies;

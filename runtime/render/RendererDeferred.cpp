@@ -1,7 +1,8 @@
-// Renderer, one view: depth pre-pass + G-buffer in one pass, then the deferred lighting
-// pass (sky where nothing was drawn) and the blended surfaces in a second one.
-//   pass 1: depth (pre-pass, LESS) → G-buffer draws (EQUAL): emissive into hdr, albedo,
-//           normals, material
+// Renderer, one view: the G-buffer in one pass, then the deferred lighting pass (sky
+// where nothing was drawn) and the blended surfaces in a second one.
+//   pass 1: opaque draws front to back, then masked ones: emissive into hdr, albedo,
+//           normals, material, depth. (A depth pre-pass was measured slower on lavapipe:
+//           its second geometry pass costs more than the overdraw it saves.)
 //   pass 2: full-screen lighting added onto hdr, reading depth and the G-buffer as
 //           textures; blended draws tested against the same depth, read-only
 #include "render/FrameQueries.h"
@@ -141,10 +142,11 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
         attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, far_depth);
     beginPass(cmd, r.width, r.height, gbuffer, 4, &depth_write);
     m_cull = VK_CULL_MODE_NONE;
-    drawDepth(cmd, v, m_view_draws);
     drawGbuffer(cmd, v, m_view_draws);
     vkCmdEndRendering(cmd);
 
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
+                         viewQuery(v, kViewGbufferDone));
     recordGbufferBarriers(cmd, target);
     const VkRenderingAttachmentInfo hdr = attachment(target.hdr.view(), color, zero, true, true);
     const VkRenderingAttachmentInfo depth_read = attachment(
@@ -191,6 +193,8 @@ void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& tar
 void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_gbuffer_pipeline.get());
     for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
+    if (lists.masked.empty()) return;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_gbuffer_masked_pipeline.get());
     for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
 }
 

@@ -150,6 +150,7 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
         t.shadow_ms = ms(kShadowBegin, kShadowEnd);
         for (uint32_t v = 0; v < view_count; ++v) {
             t.forward_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewEnd)));
+            t.gbuffer_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewGbufferDone)));
             t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }
@@ -203,10 +204,14 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
         }
         slot.hud_scale[v] = n > 0 ? 1u : 0u;  // the view's height refines it at record time
     }
-    m_frame_lights.assign(m_lighting.lights.begin(), m_lighting.lights.end());
-    const size_t light_count = std::min<size_t>(content.lights.size(), m_desc.max_dynamic_lights);
-    m_frame_lights.insert(m_frame_lights.end(), content.lights.begin(),
-                          content.lights.begin() + static_cast<std::ptrdiff_t>(light_count));
+    m_frame_lights.clear();
+    if (m_toggles.point_lights) {
+        m_frame_lights.assign(m_lighting.lights.begin(), m_lighting.lights.end());
+        const size_t light_count =
+            std::min<size_t>(content.lights.size(), m_desc.max_dynamic_lights);
+        m_frame_lights.insert(m_frame_lights.end(), content.lights.begin(),
+                              content.lights.begin() + static_cast<std::ptrdiff_t>(light_count));
+    }
     // Brightest first: a crowded tile keeps the lights that matter most.
     std::stable_sort(m_frame_lights.begin(), m_frame_lights.end(),
                      [](const gpu::LightGpu& a, const gpu::LightGpu& b) {

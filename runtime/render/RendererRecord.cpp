@@ -50,14 +50,6 @@ void Renderer::issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool
     vkCmdDrawIndexed(cmd, d.index_count, 1, d.first_index, d.vertex_offset, 0);
 }
 
-void Renderer::drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_depth_pipeline.get());
-    for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
-    if (lists.masked.empty()) return;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_depth_alpha_pipeline.get());
-    for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
-}
-
 void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                              const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];

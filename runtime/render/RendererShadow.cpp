@@ -1,7 +1,7 @@
 // Renderer, the sun's shadow map. The static casters are drawn once into a cached map;
 // every frame the texel rectangles the moving casters touched last frame or touch now
 // are restored from it and the moving casters drawn over them (render/ShadowRegions.h),
-// so the sampled map equals one drawn from scratch. RendererDesc::cache_static_shadows
+// so the sampled map equals one drawn from scratch. RenderToggles::static_shadow_cache
 // off redraws every caster every frame (the bench's comparison).
 #include "render/FrameQueries.h"
 #include "render/PassHelpers.h"
@@ -66,8 +66,9 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
     map.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;  // the previous frame's views
     map.old_layout = m_shadow_map_ready ? VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
                                         : VK_IMAGE_LAYOUT_UNDEFINED;
-    if (!m_desc.cache_static_shadows) {
+    if (!m_toggles.static_shadow_cache) {
         map.old_layout = VK_IMAGE_LAYOUT_UNDEFINED;  // cleared anyway
+        m_shadow_map_cached = false;                 // the cache restores it all when back on
         map.dst_stage = kDepthStages;
         map.dst_access = kDepthAccess;
         map.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
@@ -123,7 +124,7 @@ bool Renderer::updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& m
     }
     std::vector<TexelRect>& restore = m_shadow_restore;
     restore = now;
-    if (m_shadow_map_ready) {
+    if (m_shadow_map_cached) {
         restore.insert(restore.end(), m_shadow_last.begin(), m_shadow_last.end());
     } else {
         restore.assign(1, TexelRect{0, 0, int32_t(size), int32_t(size)});
@@ -158,6 +159,7 @@ bool Renderer::updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& m
         shadowPass(cmd, m_shadow_map, ShadowCasters::Dynamic, true, toRect(boundingRect(now)));
     }
     m_shadow_last = now;
+    m_shadow_map_cached = true;
     return true;
 }
 

@@ -1,0 +1,129 @@
+#include "app/GameFrameBench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "app/GameHost.h"
+#include "app/SplitLayout.h"
+
+namespace lantern::app {
+
+namespace {
+
+using nlohmann::json;
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Variant {
+    const char* name;
+    render::RenderToggles toggles;
+};
+
+const Variant kVariants[] = {
+    {"all_lights", {true, true}},
+    {"no_point_lights", {false, true}},
+    {"shadow_redrawn", {true, false}},
+};
+constexpr size_t kVariantCount = std::size(kVariants);
+
+struct Samples {
+    std::vector<double> host, gpu, shadow, views_pass, gbuffer, tonemap, readback;
+};
+
+json summary(const Samples& s) {
+    return {{"host_frame_ms_median", median(s.host)},
+            {"gpu_frame_ms_median", median(s.gpu)},
+            {"gpu_pass_ms_median",
+             {{"shadow", median(s.shadow)},
+              {"views_all", median(s.views_pass)},
+              {"gbuffer_all", median(s.gbuffer)},
+              {"tonemap_all", median(s.tonemap)},
+              {"readback_all", median(s.readback)}}},
+            {"frames", s.host.size()}};
+}
+
+}  // namespace
+
+json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
+    GameHostDesc desc;
+    desc.local_players = views;
+    desc.max_view_width = o.width;
+    desc.max_view_height = o.height;
+    desc.bots = true;
+    desc.content_dir = std::filesystem::path(o.session.scene).parent_path();
+    desc.device = o.session.device;
+    desc.device.quiet = true;
+    desc.renderer = o.session.renderer;
+    auto host = GameHost::create(desc);
+    if (!host) return {{"views", views}, {"error", host.error()}};
+    const uint32_t cols = views == 1 ? 1 : 2, rows = views <= 2 ? 1 : 2;
+    const auto rects = splitLayout(views, o.width * cols, o.height * rows);
+    render::Renderer& renderer = (*host)->session().renderer();
+
+    // Frame number → variant, so GPU timings land where they belong.
+    std::map<uint64_t, size_t> variant_of;
+    Samples samples[kVariantCount];
+    auto collect = [&](const render::CompletedFrame& f) {
+        const auto it = variant_of.find(f.frame);
+        if (it == variant_of.end() || !f.timings.valid) return;
+        Samples& s = samples[it->second];
+        const auto& t = f.timings;
+        s.gpu.push_back(t.gpu_total_ms);
+        s.shadow.push_back(t.shadow_ms);
+        double pass = 0, gb = 0, tm = 0, rb = 0;
+        for (size_t v = 0; v < t.forward_ms.size(); ++v) {
+            pass += t.forward_ms[v];
+            gb += t.gbuffer_ms[v];
+            tm += t.tonemap_ms[v];
+            rb += t.readback_ms[v];
+        }
+        s.views_pass.push_back(pass);
+        s.gbuffer.push_back(gb);
+        s.tonemap.push_back(tm);
+        s.readback.push_back(rb);
+        variant_of.erase(it);
+    };
+    // Warm-up: every pipeline compiled, the shadow cache filled.
+    for (uint32_t i = 0; i < 8; ++i) (*host)->frame(1.0 / 60.0, rects, nullptr, collect);
+    // Turns of kBlock frames per variant; the first kSettle of a turn are not measured
+    // (frames of the previous variant are still in flight when the switch is made).
+    constexpr uint32_t kBlock = 6, kSettle = 2;
+    const uint32_t turns = (o.frames + (kBlock - kSettle) - 1) / (kBlock - kSettle);
+    auto last = std::chrono::steady_clock::now();
+    for (uint32_t turn = 0; turn < turns; ++turn) {
+        for (size_t v = 0; v < kVariantCount; ++v) {
+            renderer.setToggles(kVariants[v].toggles);
+            for (uint32_t i = 0; i < kBlock; ++i) {
+                const bool measured = i >= kSettle;
+                if (measured) variant_of[renderer.nextFrame()] = v;
+                (*host)->frame(1.0 / 60.0, rects, nullptr, collect);
+                const auto now = std::chrono::steady_clock::now();
+                if (measured) {
+                    samples[v].host.push_back(
+                        std::chrono::duration<double, std::milli>(now - last).count());
+                }
+                last = now;
+            }
+        }
+    }
+    renderer.flush(collect);
+    renderer.setToggles({});
+    json out = {{"views", views}, {"view_width", rects[0].width}, {"view_height", rects[0].height}};
+    for (size_t v = 0; v < kVariantCount; ++v) out[kVariants[v].name] = summary(samples[v]);
+    const double all = out["all_lights"]["gpu_frame_ms_median"].get<double>();
+    const double none = out["no_point_lights"]["gpu_frame_ms_median"].get<double>();
+    out["lights_ratio"] = none > 0 ? all / none : 0.0;
+    out["shadow_ms_cached"] = out["all_lights"]["gpu_pass_ms_median"]["shadow"];
+    out["shadow_ms_redrawn"] = out["shadow_redrawn"]["gpu_pass_ms_median"]["shadow"];
+    return out;
+}
+
+}  // namespace lantern::app
