@@ -1,8 +1,14 @@
 // telemetry/TelemetrySink: every record arrives once, in order per producer; a full
-// queue drops and says so in the file; names and lines follow DESIGN §8.
+// queue drops and says so in the file; names and lines follow DESIGN §8; strings are cut
+// on UTF-8 boundaries and invalid bytes replaced; a killed writer leaves whole lines.
 #include <doctest/doctest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -202,4 +208,115 @@ TEST_CASE("Telemetry: an unwritable directory is an error naming the path") {
     auto sink = TelemetrySink::create(desc);
     REQUIRE(!sink.ok());
     CHECK(sink.error().find("/proc/lantern-no-such-dir") != std::string::npos);
+}
+
+namespace {
+
+// The value a sink wrote for `text` in a string field.
+std::string roundTrip(const std::string& name, const std::string& text) {
+    const fs::path dir = freshDir(name);
+    SinkDesc desc;
+    desc.directory = dir;
+    desc.start_time = "t";
+    auto sink = TelemetrySink::create(desc);
+    REQUIRE(sink.ok());
+    (*sink)->record(1, "k", {{"name", text}});
+    (*sink)->flush();
+    const auto lines = readLines((*sink)->path());  // json::parse refuses invalid UTF-8
+    REQUIRE(lines.size() == 1);
+    return lines[0]["name"].get<std::string>();
+}
+
+}  // namespace
+
+TEST_CASE("Telemetry: a string cut at its limit never splits a UTF-8 character") {
+    const std::string grin = "\xF0\x9F\x98\x80";  // U+1F600, 4 bytes
+    static_assert(kMaxTextChars == 47);
+    // The 4-byte character starts at every byte from 40 to 47: it fits whole up to 43,
+    // and from 44 on it straddles the limit and must go entirely.
+    for (size_t before = 40; before <= 47; ++before) {
+        CAPTURE(before);
+        const std::string text = std::string(before, 'a') + grin + "tail";
+        const std::string kept = roundTrip("utf8-cut", text);
+        if (before + grin.size() <= kMaxTextChars) {
+            CHECK(kept == std::string(before, 'a') + grin +
+                              std::string("tail").substr(0, kMaxTextChars - before - 4));
+        } else {
+            CHECK(kept == std::string(before, 'a'));
+        }
+    }
+    // Two-byte characters all the way: the cut lands mid-character and backs up one byte.
+    const std::string umlauts = [] {
+        std::string s;
+        for (int i = 0; i < 30; ++i) s += "\xC3\xBC";  // ü
+        return s;
+    }();
+    CHECK(roundTrip("utf8-cut", umlauts) == umlauts.substr(0, 46));
+}
+
+TEST_CASE("Telemetry: bytes that are not UTF-8 are written as U+FFFD, the line stays valid") {
+    const std::string replacement = "\xEF\xBF\xBD";
+    const std::pair<std::string, std::string> cases[] = {
+        {"a\xFF"
+         "b",
+         "a" + replacement + "b"},
+        {"\xC0\xAF", replacement + replacement},                    // overlong '/'
+        {"\xED\xA0\x80", replacement + replacement + replacement},  // a UTF-16 surrogate
+        {"\xF4\x90\x80\x80",
+         std::string() + replacement + replacement + replacement + replacement},  // above U+10FFFF
+        {"x\x80", "x" + replacement},             // a lone continuation byte
+        {"\xE2\x82", replacement + replacement},  // a cut-off sequence
+        {"ok \xE2\x82\xAC", "ok \xE2\x82\xAC"},   // € is fine
+    };
+    for (const auto& c : cases) {
+        CAPTURE(c.first);
+        CHECK(roundTrip("utf8-invalid", c.first) == c.second);
+    }
+}
+
+TEST_CASE("Telemetry: a process killed with SIGKILL leaves only whole lines") {
+    const fs::path dir = freshDir("sigkill");
+    const pid_t child = fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+        // Records of varied length (escapes, multi-byte text) as fast as the ring takes
+        // them, until killed; 20 s at most, should the parent be gone.
+        SinkDesc desc;
+        desc.directory = dir;
+        desc.start_time = "killed";
+        auto sink = TelemetrySink::create(desc);
+        if (!sink) _exit(2);
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        for (uint64_t i = 0; std::chrono::steady_clock::now() < until; ++i) {
+            const std::string text = std::string(i % 40, 'x') + "\"\\\n\xC3\xBC";
+            (*sink)->record("load", {{"i", i}, {"text", text}, {"ms", double(i) / 7.0}});
+            if (i % 200 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        _exit(0);
+    }
+    const fs::path file = dir / "telemetry-0000000000000000-killed.jsonl";
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    std::error_code ec;
+    while (std::chrono::steady_clock::now() < until &&
+           (!fs::exists(file, ec) || fs::file_size(file, ec) < 512 * 1024))
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    kill(child, SIGKILL);
+    int status = 0;
+    REQUIRE(waitpid(child, &status, 0) == child);
+    CHECK((WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL));
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    REQUIRE(bytes.size() >= 512 * 1024);
+    CHECK(bytes.back() == '\n');
+    size_t lines = 0;
+    for (size_t start = 0; start < bytes.size();) {
+        const size_t end = bytes.find('\n', start);
+        REQUIRE(end != std::string::npos);
+        const std::string line = bytes.substr(start, end - start);
+        const json j = json::parse(line, nullptr, false);  // also refuses invalid UTF-8
+        REQUIRE_MESSAGE(!j.is_discarded(), "line " << lines + 1 << ": " << line);
+        ++lines;
+        start = end + 1;
+    }
+    CHECK(lines > 1000);
 }

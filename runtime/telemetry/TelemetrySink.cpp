@@ -1,12 +1,15 @@
 #include "telemetry/TelemetrySink.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <bit>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 
@@ -36,28 +39,89 @@ namespace {
 // notify is a syscall on the hot path.
 constexpr auto kWriterPeriod = std::chrono::milliseconds(5);
 
+bool isContinuation(unsigned char c) {
+    return (c & 0xC0) == 0x80;
+}
+
+// Copies at most capacity - 1 bytes and never cuts a UTF-8 character in two: a cut
+// that would land inside one ends before it (at most 3 bytes back; what is invalid
+// anyway is left to appendEscaped to replace).
 void copyTruncated(char* out, size_t capacity, std::string_view in) {
-    const size_t n = std::min(in.size(), capacity - 1);
+    size_t n = std::min(in.size(), capacity - 1);
+    if (n < in.size()) {
+        for (int back = 0; back < 3 && n > 0 && isContinuation(uint8_t(in[n])); ++back) --n;
+    }
     std::memcpy(out, in.data(), n);
     out[n] = '\0';
 }
 
+// Bytes in the well-formed UTF-8 character at p (RFC 3629: shortest form, no
+// surrogates, at most U+10FFFF), or 0 when p does not start one. p is NUL-terminated,
+// and NUL is never a continuation byte, so no check reads past the end.
+size_t utf8Length(const unsigned char* p) {
+    const unsigned char c = p[0];
+    if (c < 0x80) return 1;
+    size_t length = 0;
+    unsigned char low = 0x80, high = 0xBF;  // the allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+        length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+        length = 3;
+        if (c == 0xE0) low = 0xA0;   // no overlong forms
+        if (c == 0xED) high = 0x9F;  // no UTF-16 surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+        length = 4;
+        if (c == 0xF0) low = 0x90;   // no overlong forms
+        if (c == 0xF4) high = 0x8F;  // nothing above U+10FFFF
+    } else {
+        return 0;
+    }
+    if (p[1] < low || p[1] > high) return 0;
+    for (size_t i = 2; i < length; ++i)
+        if (!isContinuation(p[i])) return 0;
+    return length;
+}
+
+// A JSON string of `text`. Bytes that are not well-formed UTF-8 become U+FFFD, so the
+// file is valid UTF-8 whatever a caller passed (a peer's name, a cut message).
 void appendEscaped(std::string& out, const char* text) {
     out += '"';
-    for (const char* p = text; *p != '\0'; ++p) {
-        const auto c = static_cast<unsigned char>(*p);
+    const auto* p = reinterpret_cast<const unsigned char*>(text);
+    while (*p != '\0') {
+        const unsigned char c = *p;
         if (c == '"' || c == '\\') {
             out += '\\';
             out += static_cast<char>(c);
+            ++p;
         } else if (c < 0x20) {
             char buffer[8];
             std::snprintf(buffer, sizeof(buffer), "\\u%04x", c);
             out += buffer;
+            ++p;
+        } else if (const size_t n = utf8Length(p); n != 0) {
+            out.append(reinterpret_cast<const char*>(p), n);
+            p += n;
         } else {
-            out += static_cast<char>(c);
+            out += "\\ufffd";
+            ++p;
         }
     }
     out += '"';
+}
+
+// Writes all of `data` (whole lines) with as few write(2) calls as the kernel allows:
+// one, unless it is interrupted or the disk fills. Returns errno, or 0.
+int writeAll(int fd, const char* data, size_t size) {
+    while (size > 0) {
+        const ssize_t n = ::write(fd, data, size);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return errno;
+        }
+        data += n;
+        size -= size_t(n);
+    }
+    return 0;
 }
 
 void appendNumber(std::string& out, double value) {
@@ -122,8 +186,8 @@ Result<std::unique_ptr<TelemetrySink>> TelemetrySink::create(const SinkDesc& des
     sink->m_path = desc.directory / ("telemetry-" + sink->m_peer_hex + "-" + start + ".jsonl");
     std::error_code ec;
     std::filesystem::create_directories(desc.directory, ec);
-    sink->m_file = std::fopen(sink->m_path.c_str(), "wb");
-    if (sink->m_file == nullptr) {
+    sink->m_fd = ::open(sink->m_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (sink->m_fd < 0) {
         return makeError(sink->m_path.string() + ": cannot create: " + std::strerror(errno));
     }
     sink->m_clock = desc.clock ? desc.clock : MonotonicClock(&steadyMicros);
@@ -145,7 +209,7 @@ TelemetrySink::~TelemetrySink() {
     }
     m_wake.notify_one();
     if (m_writer.joinable()) m_writer.join();
-    if (m_file != nullptr) std::fclose(m_file);
+    if (m_fd >= 0) ::close(m_fd);
 }
 
 void TelemetrySink::record(std::string_view kind, std::initializer_list<Field> fields) {
@@ -229,13 +293,20 @@ void TelemetrySink::writeDropped(std::string& buffer) {
     formatRecord(r, m_peer_hex, buffer);
 }
 
+// `buffer` holds only whole lines, and goes to the file in one write(2): no user-space
+// buffer sits between a record and the kernel, so a process killed at any moment leaves
+// whole lines only (stdio used to write 4 KB blocks, cutting records in half).
 void TelemetrySink::writeOut(std::string& buffer, bool sync) {
-    if (!buffer.empty()) std::fwrite(buffer.data(), 1, buffer.size(), m_file);
-    buffer.clear();
-    if (sync) {
-        std::fflush(m_file);
-        ::fsync(fileno(m_file));
+    if (!buffer.empty() && !m_write_failed) {
+        if (const int error = writeAll(m_fd, buffer.data(), buffer.size()); error != 0) {
+            // Once: a full disk must not fill stderr too. The records are lost.
+            std::fprintf(stderr, "telemetry: %s: write failed: %s; no more records written\n",
+                         m_path.c_str(), std::strerror(error));
+            m_write_failed = true;
+        }
     }
+    buffer.clear();
+    if (sync && !m_write_failed) ::fsync(m_fd);
 }
 
 void TelemetrySink::writerLoop() {

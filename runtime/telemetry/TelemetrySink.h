@@ -4,6 +4,10 @@
 //  - Ownership: the sink owns its file and its writer thread; create() opens
 //    `<dir>/telemetry-<peer id hex>-<start time>.jsonl` and starts the thread; the
 //    destructor drains the queue, fsyncs, closes and joins.
+//  - Whole records: the writer formats complete lines and hands them to the kernel in
+//    one write(2) (no stdio buffer), so a process killed at any moment leaves only whole
+//    lines on disk; a record is split across two writes only if the kernel returns a
+//    short write (a full disk).
 //  - Threads: record(), setRole() and droppedTotal() may be called from any number of
 //    threads at once and never block or allocate: a record is a fixed-size struct copied
 //    into a bounded lock-free MPSC ring; when the ring is full the record is dropped and
@@ -11,9 +15,11 @@
 //    flush() blocks the caller until everything recorded before it is on disk; call it
 //    from one thread at a time, never from a hot path.
 //  - Lifetime: producers must stop calling record() before the sink is destroyed.
-//  - Limits: kind and keys are truncated to kMaxKeyChars, string values to
-//    kMaxTextChars, and fields past kMaxFields are dropped (counted in the record as
-//    `fields_truncated`) so that a record stays fixed-size.
+//  - Limits: kind and keys are truncated to kMaxKeyChars bytes, string values to
+//    kMaxTextChars bytes, each cut on a UTF-8 character boundary; fields past
+//    kMaxFields are dropped (counted in the record as `fields_truncated`) so that a
+//    record stays fixed-size. Bytes that are not well-formed UTF-8 are written as
+//    U+FFFD: the file is always valid UTF-8 and valid JSON.
 #pragma once
 
 #include <atomic>
@@ -124,7 +130,8 @@ private:
 
     std::filesystem::path m_path;
     std::string m_peer_hex;
-    std::FILE* m_file = nullptr;
+    int m_fd = -1;                // written by the writer thread only, with write(2)
+    bool m_write_failed = false;  // writer thread only
     MonotonicClock m_clock;
     std::atomic<uint8_t> m_role{0};
 
