@@ -59,8 +59,8 @@ std::vector<uint8_t> decodeFrame(JpegSliceDecoder& decoder, const EncodedFrame& 
     std::vector<uint8_t> out(size_t{frame.width} * frame.height * 4, 0);
     const RgbaFrameBuffer target{out.data(), frame.width, frame.height, size_t{frame.width} * 4};
     for (const EncodedTile& tile : frame.tiles) {
-        const lantern::Result<void> done =
-            decoder.decodeSlice(frame.quality, tile.x, tile.y, tile.jpeg, target);
+        const lantern::Result<void> done = decoder.decodeSlice(
+            frame.quality, {tile.x, tile.y, tile.width, tile.height}, tile.jpeg, target);
         REQUIRE_MESSAGE(done.ok(), (done.ok() ? "" : done.error()));
     }
     return out;

@@ -16,6 +16,11 @@ using namespace lantern::stream;
 
 namespace {
 
+// The rectangle a slice's FrameSlice header would name.
+SliceRect rectOf(const JpegSlice& slice) {
+    return {slice.x, slice.y, slice.width, slice.height};
+}
+
 struct TestFrame {
     uint32_t width = 0;
     uint32_t height = 0;
@@ -93,7 +98,7 @@ void decodeAll(JpegSliceDecoder& decoder, const SlicedFrame& sliced, int quality
         if (int(i) == skip) continue;
         const JpegSlice& slice = sliced.slices[i];
         const lantern::Result<void> decoded =
-            decoder.decodeSlice(quality, slice.x, slice.y, slice.bytes, out.buffer());
+            decoder.decodeSlice(quality, rectOf(slice), slice.bytes, out.buffer());
         REQUIRE_MESSAGE(decoded.ok(), (decoded.ok() ? "" : decoded.error()));
     }
 }
@@ -163,7 +168,7 @@ TEST_CASE("JpegSlice: 640x360 q75 slices fit the budget, decode alone and match"
         JpegSliceDecoder decoder;
         REQUIRE(decoder.setTables(75, sliced->tables->bytes).ok());
         TestFrame out = blankFrame(640, 360);
-        REQUIRE(decoder.decodeSlice(75, slice.x, slice.y, slice.bytes, out.buffer()).ok());
+        REQUIRE(decoder.decodeSlice(75, rectOf(slice), slice.bytes, out.buffer()).ok());
         CHECK(psnr(source, out, slice.y, slice.y + slice.height) >= 30.0);
         if (slice.y > 0) CHECK(bandEqual(out, blankFrame(640, 360), 0, slice.y));
     }
@@ -279,33 +284,42 @@ TEST_CASE("JpegSlice: truncated, garbage and mis-sized slices are rejected") {
 
     const std::span<const uint8_t> truncated = slice.bytes.first(slice.bytes.size() / 2);
     const lantern::Result<void> cut =
-        decoder.decodeSlice(75, 0, slice.y, truncated, shown.buffer());
+        decoder.decodeSlice(75, rectOf(slice), truncated, shown.buffer());
     REQUIRE_FALSE(cut.ok());
     MESSAGE("truncated: " << cut.error());
 
     std::vector<uint8_t> garbage(700);
     uint32_t state = 99;
     for (uint8_t& byte : garbage) byte = uint8_t((state = state * 1103515245u + 12345u) >> 16);
-    CHECK_FALSE(decoder.decodeSlice(75, 0, slice.y, garbage, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(75, rectOf(slice), garbage, shown.buffer()).ok());
     garbage[0] = 0xFF;  // a plausible start, then noise
     garbage[1] = 0xD8;
-    CHECK_FALSE(decoder.decodeSlice(75, 0, slice.y, garbage, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(75, rectOf(slice), garbage, shown.buffer()).ok());
 
     // A band running past the bottom of the frame, a narrower slice running past its
     // right edge, and one that starts outside it.
-    CHECK_FALSE(decoder.decodeSlice(75, 0, 352, slice.bytes, shown.buffer()).ok());
+    CHECK_FALSE(
+        decoder.decodeSlice(75, {0, 352, slice.width, slice.height}, slice.bytes, shown.buffer())
+            .ok());
     JpegSlicer other;
     lantern::Result<SlicedFrame> narrow = other.encode(syntheticFrame(320, 64).view(), {});
     REQUIRE(narrow.ok());
-    CHECK_FALSE(decoder.decodeSlice(75, 336, 0, narrow->slices[0].bytes, shown.buffer()).ok());
-    CHECK_FALSE(decoder.decodeSlice(75, 640, 0, narrow->slices[0].bytes, shown.buffer()).ok());
+    CHECK_FALSE(decoder
+                    .decodeSlice(75, {336, 0, 320, narrow->slices[0].height},
+                                 narrow->slices[0].bytes, shown.buffer())
+                    .ok());
+    CHECK_FALSE(decoder
+                    .decodeSlice(75, {640, 0, 320, narrow->slices[0].height},
+                                 narrow->slices[0].bytes, shown.buffer())
+                    .ok());
 
     // A whole JPEG of the right width: decodable, but its own tables would replace the
     // shared ones for every later slice.
     const TestFrame strip = syntheticFrame(640, 16);
     lantern::Result<std::span<const uint8_t>> with_tables = other.encodeWhole(strip.view(), {50});
     REQUIRE(with_tables.ok());
-    const lantern::Result<void> own = decoder.decodeSlice(75, 0, 0, *with_tables, shown.buffer());
+    const lantern::Result<void> own =
+        decoder.decodeSlice(75, {0, 0, 640, 16}, *with_tables, shown.buffer());
     REQUIRE_FALSE(own.ok());
     CHECK(own.error().find("tables") != std::string::npos);
 
@@ -313,7 +327,7 @@ TEST_CASE("JpegSlice: truncated, garbage and mis-sized slices are rejected") {
     CHECK(decoder.stats().decoded == sliced->slices.size());
     CHECK(shown.pixels == before.pixels);
     // Still usable after rejections.
-    CHECK(decoder.decodeSlice(75, 0, slice.y, slice.bytes, shown.buffer()).ok());
+    CHECK(decoder.decodeSlice(75, rectOf(slice), slice.bytes, shown.buffer()).ok());
     CHECK(shown.pixels == before.pixels);
 }
 
@@ -336,7 +350,7 @@ TEST_CASE("JpegSlice: a quality change uses that quality's tables blob") {
     CHECK(low->tables == q50);
     TestFrame shown = blankFrame(640, 360);
     const JpegSlice& first = low->slices[0];
-    CHECK_FALSE(decoder.decodeSlice(50, first.x, first.y, first.bytes, shown.buffer()).ok());
+    CHECK_FALSE(decoder.decodeSlice(50, rectOf(first), first.bytes, shown.buffer()).ok());
     REQUIRE(decoder.setTables(50, q50->bytes).ok());
     decodeAll(decoder, *low, 50, shown);
     CHECK(psnr(source, shown) >= 28.0);
@@ -474,7 +488,7 @@ TEST_CASE("JpegSlice: flipped bytes never crash the decoder and are always accou
         }
         // Either outcome is fine (a flip in entropy data may decode to other pixels);
         // what matters is no abort and every slice counted once.
-        (void)decoder.decodeSlice(75, slice.x, slice.y, bytes, shown.buffer());
+        (void)decoder.decodeSlice(75, rectOf(slice), bytes, shown.buffer());
     }
     const SliceDecodeStats& stats = decoder.stats();
     CHECK(stats.decoded + stats.rejected == uint64_t(kTries));
@@ -482,4 +496,41 @@ TEST_CASE("JpegSlice: flipped bytes never crash the decoder and are always accou
     // And it still decodes clean slices afterwards.
     decodeAll(decoder, *sliced, 75, shown);
     CHECK(psnr(source, shown) >= 30.0);
+}
+
+TEST_CASE("JpegSlice: a JPEG whose size differs from its slice header's rectangle is skipped") {
+    const TestFrame source = syntheticFrame(640, 360);
+    JpegSlicer slicer;
+    lantern::Result<SlicedFrame> sliced = slicer.encode(source.view(), {});
+    REQUIRE(sliced.ok());
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(75, sliced->tables->bytes).ok());
+    TestFrame shown = blankFrame(640, 360);
+    const TestFrame before = shown;
+    const JpegSlice& slice = sliced->slices[1];
+    REQUIRE(slice.height >= 16);
+    // The JPEG fits the frame at its position, but the header claims another tile: a
+    // taller one, a shorter one, a narrower one.
+    const SliceRect lies[] = {{slice.x, slice.y, slice.width, slice.height + 16},
+                              {slice.x, slice.y, slice.width, slice.height - 8},
+                              {slice.x, slice.y, slice.width / 2, slice.height}};
+    for (const SliceRect& rect : lies) {
+        CAPTURE(rect.width);
+        CAPTURE(rect.height);
+        const lantern::Result<void> r = decoder.decodeSlice(75, rect, slice.bytes, shown.buffer());
+        REQUIRE_FALSE(r.ok());
+        CHECK(r.error().find("its slice header says " + std::to_string(rect.width) + "x" +
+                             std::to_string(rect.height)) != std::string::npos);
+    }
+    // Rectangles that overflow or leave the frame are refused before libjpeg runs.
+    CHECK_FALSE(
+        decoder
+            .decodeSlice(75, {0xFFFFFFF0u, slice.y, 32, slice.height}, slice.bytes, shown.buffer())
+            .ok());
+    CHECK_FALSE(
+        decoder.decodeSlice(75, {0, slice.y, 0, slice.height}, slice.bytes, shown.buffer()).ok());
+    CHECK(decoder.stats().rejected == 5);
+    CHECK(decoder.stats().decoded == 0);
+    CHECK(shown.pixels == before.pixels);
+    CHECK(decoder.decodeSlice(75, rectOf(slice), slice.bytes, shown.buffer()).ok());
 }

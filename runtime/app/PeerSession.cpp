@@ -196,6 +196,8 @@ void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
     job.view_height = s.view_height;
     job.x = s.x;
     job.y = s.y;
+    job.width = s.width;  // the decoder checks the JPEG against the header's tile
+    job.height = s.height;
     job.bytes = std::move(s.jpeg);
     ++m_slices_pushed;
     m_decoder->push(std::move(job));

@@ -1,9 +1,18 @@
 #include "stream/DecodeWorker.h"
 
+#include <algorithm>
+#include <cstring>
+
 namespace lantern::stream {
 
-DecodeWorker::DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity)
-    : m_clock(std::move(clock_us)), m_capacity(capacity) {
+DecodeWorker::DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity,
+                           uint32_t max_view_side)
+    : m_clock(std::move(clock_us)),
+      m_capacity(std::max<size_t>(capacity, 1)),
+      m_max_side(max_view_side),
+      // Default-initialised, not zeroed: the pages stay untouched (and unbacked) until
+      // a view of that size writes them.
+      m_frame(new uint8_t[size_t(max_view_side) * max_view_side * 4]) {
     m_thread = std::thread([this] { run(); });
 }
 
@@ -16,22 +25,48 @@ DecodeWorker::~DecodeWorker() {
     m_thread.join();
 }
 
+// With the queue lock held and the queue full: frees one place, or says it cannot.
+bool DecodeWorker::makeRoom(DecodeJob::Kind incoming) {
+    const auto oldest_slice = std::find_if(m_jobs.begin(), m_jobs.end(), [](const DecodeJob& j) {
+        return j.kind == DecodeJob::Kind::Slice;
+    });
+    if (oldest_slice != m_jobs.end()) {
+        m_jobs.erase(oldest_slice);
+    } else if (incoming == DecodeJob::Kind::Tables) {
+        // Only tables of other qualities wait (more qualities than places): the oldest
+        // goes; it matters least, as the controller has moved on from it.
+        m_jobs.pop_front();
+    } else {
+        return false;  // the new slice is the one dropped
+    }
+    m_queue_drops.fetch_add(1);
+    return true;
+}
+
 void DecodeWorker::push(DecodeJob&& job) {
     {
         std::lock_guard lock(m_queue_mutex);
-        if (m_jobs.size() >= m_capacity) {
-            // Tables are never the ones dropped: without them no slice of that quality decodes.
-            for (auto it = m_jobs.begin(); it != m_jobs.end(); ++it) {
-                if (it->kind == DecodeJob::Kind::Slice) {
-                    m_jobs.erase(it);
-                    m_queue_drops.fetch_add(1);
-                    break;
-                }
+        if (job.kind == DecodeJob::Kind::Tables) {
+            const auto same = std::find_if(m_jobs.begin(), m_jobs.end(), [&](const DecodeJob& j) {
+                return j.kind == DecodeJob::Kind::Tables && j.quality == job.quality;
+            });
+            if (same != m_jobs.end()) {
+                *same = std::move(job);
+                return;  // already queued: the worker is awake or about to be
             }
+        }
+        if (m_jobs.size() >= m_capacity && !makeRoom(job.kind)) {
+            m_queue_drops.fetch_add(1);
+            return;
         }
         m_jobs.push_back(std::move(job));
     }
     m_wake.notify_one();
+}
+
+size_t DecodeWorker::queued() {
+    std::lock_guard lock(m_queue_mutex);
+    return m_jobs.size();
 }
 
 size_t DecodeWorker::drainResults(std::vector<DecodeResult>& out) {
@@ -44,7 +79,7 @@ size_t DecodeWorker::drainResults(std::vector<DecodeResult>& out) {
 
 void DecodeWorker::withFrame(const std::function<void(const uint8_t*, uint32_t, uint32_t)>& fn) {
     std::lock_guard lock(m_frame_mutex);
-    if (m_width != 0) fn(m_frame.data(), m_width, m_height);
+    if (m_width != 0) fn(m_frame.get(), m_width, m_height);
 }
 
 void DecodeWorker::run() {
@@ -58,6 +93,35 @@ void DecodeWorker::run() {
             m_jobs.pop_front();
         }
         decode(job);
+    }
+}
+
+// With the frame lock held. A new view size reuses the one buffer: rows are tight at
+// the new width, the area it covers starts opaque black.
+void DecodeWorker::decodeSlice(const DecodeJob& job, DecodeResult& r) {
+    if (job.view_width == 0 || job.view_height == 0 || job.view_width > m_max_side ||
+        job.view_height > m_max_side) {
+        r.status = DecodeResult::Status::Corrupt;
+        r.error = "view " + std::to_string(job.view_width) + "x" + std::to_string(job.view_height) +
+                  " is empty or larger than " + std::to_string(m_max_side) + "x" +
+                  std::to_string(m_max_side);
+        return;
+    }
+    if (job.view_width != m_width || job.view_height != m_height) {
+        m_width = job.view_width;
+        m_height = job.view_height;
+        uint8_t* p = m_frame.get();
+        const size_t bytes = size_t(m_width) * m_height * 4;
+        std::memset(p, 0, bytes);
+        for (size_t i = 3; i < bytes; i += 4) p[i] = 255;
+    }
+    const RgbaFrameBuffer frame{m_frame.get(), m_width, m_height, size_t(m_width) * 4};
+    const SliceRect rect{job.x, job.y, job.width, job.height};
+    if (auto d = m_decoder.decodeSlice(job.quality, rect, job.bytes, frame); !d) {
+        r.status = DecodeResult::Status::Corrupt;
+        r.error = d.error();
+    } else {
+        m_version.fetch_add(1);
     }
 }
 
@@ -75,19 +139,9 @@ void DecodeWorker::decode(DecodeJob& job) {
         r.status = DecodeResult::Status::NoTables;
     } else {
         const uint64_t start = m_clock();
-        std::lock_guard lock(m_frame_mutex);
-        if (job.view_width != m_width || job.view_height != m_height) {
-            m_width = job.view_width;
-            m_height = job.view_height;
-            m_frame.assign(size_t(m_width) * m_height * 4, 0);
-            for (size_t p = 3; p < m_frame.size(); p += 4) m_frame[p] = 255;
-        }
-        const RgbaFrameBuffer frame{m_frame.data(), m_width, m_height, size_t(m_width) * 4};
-        if (auto d = m_decoder.decodeSlice(job.quality, job.x, job.y, job.bytes, frame); !d) {
-            r.status = DecodeResult::Status::Corrupt;
-            r.error = d.error();
-        } else {
-            m_version.fetch_add(1);
+        {
+            std::lock_guard lock(m_frame_mutex);
+            decodeSlice(job, r);
         }
         r.decode_us = uint32_t(std::min<uint64_t>(m_clock() - start, UINT32_MAX));
     }

@@ -1,11 +1,20 @@
 // DecodeWorker: the thin peer's decode thread (DESIGN §4). Slices queue here from the
-// peer's main thread; the worker decodes each into its band of the one frame buffer it
-// owns (a missing or corrupt slice leaves that band's previous pixels) and reports how
-// long each took. The main thread uploads the buffer to the window under the lock.
+// peer's main thread; the worker decodes each into its rectangle of the one frame buffer
+// it owns (a missing or corrupt slice leaves that rectangle's previous pixels) and
+// reports how long each took. The main thread uploads the buffer to the window under
+// the lock.
 // Contract: push(), drainResults(), withFrame() and the counters are for the main
-// thread; the worker thread alone touches the libjpeg decoder. The queue is bounded:
-// when full, the oldest waiting slice is dropped (a newer frame is on its way) and
-// counted. The destructor stops and joins; waiting jobs are discarded.
+// thread; the worker thread alone touches the libjpeg decoder.
+// Memory: the frame buffer is allocated once, in the constructor, for the largest view
+// (max_view_side² RGBA8; kMaxViewSide = 4096 → 64 MiB of address space, of which only
+// the pages a view of the current size uses are ever touched). A view size change
+// reuses it: nothing is allocated per slice or per size change. A slice whose view is
+// larger is skipped as corrupt.
+// Queue: bounded at `capacity` jobs, tables included. A tables blob replaces a queued
+// blob of the same quality (the decoder keeps only the newest anyway); when full, the
+// oldest waiting slice is dropped (a newer frame is on its way) and counted; with no
+// slice to drop, a new slice is dropped, or else the oldest tables blob. The
+// destructor stops and joins; waiting jobs are discarded.
 #pragma once
 
 #include <atomic>
@@ -13,11 +22,13 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "net/Messages.h"
 #include "stream/JpegSliceDecoder.h"
 
 namespace lantern::stream {
@@ -28,8 +39,9 @@ struct DecodeJob {
     int quality = 0;
     uint32_t frame_id = 0;
     uint16_t view_width = 0, view_height = 0;  // the frame's size (the buffer follows it)
-    uint16_t x = 0, y = 0;
-    std::vector<uint8_t> bytes;  // tables blob or abbreviated slice
+    uint16_t x = 0, y = 0;                     // the tile its FrameSlice header names:
+    uint16_t width = 0, height = 0;            // the JPEG must be exactly this size
+    std::vector<uint8_t> bytes;                // tables blob or abbreviated slice
 };
 
 struct DecodeResult {
@@ -42,12 +54,14 @@ struct DecodeResult {
 
 class DecodeWorker {
 public:
-    explicit DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity = 1024);
+    explicit DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity = 1024,
+                          uint32_t max_view_side = net::kMaxViewSide);
     ~DecodeWorker();
     DecodeWorker(const DecodeWorker&) = delete;
     DecodeWorker& operator=(const DecodeWorker&) = delete;
 
     void push(DecodeJob&& job);
+    size_t queued();  // jobs waiting now (never more than the capacity)
     size_t drainResults(std::vector<DecodeResult>& out);
     // Bumps after every slice written into the frame: the main thread presents on change.
     uint64_t version() const { return m_version.load(); }
@@ -58,6 +72,8 @@ public:
 private:
     void run();
     void decode(DecodeJob& job);
+    void decodeSlice(const DecodeJob& job, DecodeResult& result);
+    bool makeRoom(DecodeJob::Kind incoming);
 
     std::function<uint64_t()> m_clock;
     size_t m_capacity;
@@ -68,7 +84,8 @@ private:
     std::vector<DecodeResult> m_results;
     bool m_stop = false;
     std::mutex m_frame_mutex;
-    std::vector<uint8_t> m_frame;
+    uint32_t m_max_side;
+    std::unique_ptr<uint8_t[]> m_frame;  // max_side² * 4 bytes, tight rows of m_width
     uint32_t m_width = 0, m_height = 0;
     std::atomic<uint64_t> m_version{0};
     std::atomic<uint64_t> m_queue_drops{0};

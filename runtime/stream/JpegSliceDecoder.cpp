@@ -42,12 +42,11 @@ struct JpegSliceDecoder::Impl {
     std::vector<JSAMPROW> rows;
     SliceDecodeStats stats;
     // Why the last decode failed when libjpeg itself was happy (geometry checks).
-    const char* reject_reason = nullptr;
+    std::string reject_reason;
 
     bool create();
     bool loadTables(std::span<const uint8_t> bytes);
-    bool decodeBand(std::span<const uint8_t> slice, uint32_t x, uint32_t y,
-                    const RgbaFrameBuffer& frame, uint32_t& width, uint32_t& height);
+    bool decodeBand(std::span<const uint8_t> slice, const SliceRect& rect);
     Result<void> reject(const std::string& why) {
         ++stats.rejected;
         loaded_quality = 0;
@@ -82,30 +81,34 @@ bool JpegSliceDecoder::Impl::loadTables(std::span<const uint8_t> bytes) {
 }
 
 // Decodes into scratch only; the caller copies to the frame when this returns true.
-bool JpegSliceDecoder::Impl::decodeBand(std::span<const uint8_t> slice, uint32_t x, uint32_t y,
-                                        const RgbaFrameBuffer& frame, uint32_t& width,
-                                        uint32_t& height) {
-    reject_reason = nullptr;
+// The caller has checked that `rect` lies inside the frame.
+bool JpegSliceDecoder::Impl::decodeBand(std::span<const uint8_t> slice, const SliceRect& rect) {
+    reject_reason.clear();
     if (setjmp(errors.jump)) {
         jpeg_abort_decompress(&dinfo);
         return false;
     }
     jpeg_mem_src(&dinfo, slice.data(), static_cast<unsigned long>(slice.size()));
     jpeg_read_header(&dinfo, TRUE);
-    if (dinfo.image_width == 0 || dinfo.image_width > frame.width - x || dinfo.image_height == 0 ||
-        dinfo.image_height > frame.height - y || dinfo.num_components != 3 ||
-        dinfo.progressive_mode) {
-        reject_reason = "slice does not fit the frame at its position";
+    // The header's rectangle is what the frame assembler and the present logic believe
+    // this slice covers; a JPEG of another size would draw over (or leave) other tiles.
+    if (dinfo.image_width != rect.width || dinfo.image_height != rect.height) {
+        reject_reason = "the JPEG is " + std::to_string(dinfo.image_width) + "x" +
+                        std::to_string(dinfo.image_height) + ", its slice header says " +
+                        std::to_string(rect.width) + "x" + std::to_string(rect.height);
         jpeg_abort_decompress(&dinfo);
         return false;
     }
-    width = dinfo.image_width;
-    height = dinfo.image_height;
+    if (dinfo.num_components != 3 || dinfo.progressive_mode) {
+        reject_reason = "not a 3-component baseline JPEG";
+        jpeg_abort_decompress(&dinfo);
+        return false;
+    }
     dinfo.out_color_space = JCS_EXT_RGBA;  // straight into the frame's layout
-    const size_t pitch = size_t{width} * 4;
-    if (scratch.size() < pitch * height) scratch.resize(pitch * height);
-    if (rows.size() < height) rows.resize(height);
-    for (uint32_t i = 0; i < height; ++i) rows[i] = scratch.data() + pitch * i;
+    const size_t pitch = size_t{rect.width} * 4;
+    if (scratch.size() < pitch * rect.height) scratch.resize(pitch * rect.height);
+    if (rows.size() < rect.height) rows.resize(rect.height);
+    for (uint32_t i = 0; i < rect.height; ++i) rows[i] = scratch.data() + pitch * i;
     jpeg_start_decompress(&dinfo);
     while (dinfo.output_scanline < dinfo.output_height) {
         jpeg_read_scanlines(&dinfo, rows.data() + dinfo.output_scanline,
@@ -149,39 +152,44 @@ bool JpegSliceDecoder::hasTables(int quality) const {
            !m_impl->tables[size_t(quality)].empty();
 }
 
-Result<void> JpegSliceDecoder::decodeSlice(int quality, uint32_t x, uint32_t y,
+Result<void> JpegSliceDecoder::decodeSlice(int quality, const SliceRect& rect,
                                            std::span<const uint8_t> slice,
                                            const RgbaFrameBuffer& frame) {
     Impl& impl = *m_impl;
+    // Built only on the way out with an error: a good slice allocates nothing.
+    const auto at = [&rect] {
+        return " (slice " + std::to_string(rect.width) + "x" + std::to_string(rect.height) +
+               " at " + std::to_string(rect.x) + "," + std::to_string(rect.y) + ")";
+    };
     if (!impl.created) return impl.reject("libjpeg decompressor not created");
     if (!hasTables(quality)) return impl.reject("no tables for quality " + std::to_string(quality));
-    if (frame.pixels == nullptr || x >= frame.width || y >= frame.height ||
-        frame.row_pitch < size_t{frame.width} * 4) {
-        return impl.reject("slice at " + std::to_string(x) + "," + std::to_string(y) +
-                           " is outside the frame");
+    // Subtractions, so that no header value can overflow the check.
+    if (frame.pixels == nullptr || frame.row_pitch < size_t{frame.width} * 4 || rect.width == 0 ||
+        rect.height == 0 || rect.x >= frame.width || rect.width > frame.width - rect.x ||
+        rect.y >= frame.height || rect.height > frame.height - rect.y) {
+        return impl.reject("the rectangle is not inside the " + std::to_string(frame.width) + "x" +
+                           std::to_string(frame.height) + " frame" + at());
     }
     if (slice.empty() || slice.size() > kMaxSliceBytes) {
-        return impl.reject("slice of " + std::to_string(slice.size()) + " bytes");
+        return impl.reject("slice of " + std::to_string(slice.size()) + " bytes" + at());
     }
-    if (carriesTables(slice)) return impl.reject("slice carries its own tables");
+    if (carriesTables(slice)) return impl.reject("slice carries its own tables" + at());
     if (impl.loaded_quality != quality) {
         if (!impl.loadTables(impl.tables[size_t(quality)])) {
             return impl.reject(std::string("stored tables: ") + impl.errors.message);
         }
         impl.loaded_quality = quality;
     }
-    uint32_t width = 0;
-    uint32_t height = 0;
-    if (!impl.decodeBand(slice, x, y, frame, width, height)) {
-        const char* why = impl.reject_reason ? impl.reject_reason : impl.errors.message;
-        return impl.reject(std::string(why) + " (slice at " + std::to_string(x) + "," +
-                           std::to_string(y) + ")");
+    if (!impl.decodeBand(slice, rect)) {
+        const std::string why =
+            impl.reject_reason.empty() ? std::string(impl.errors.message) : impl.reject_reason;
+        return impl.reject(why + at());
     }
-    const size_t pitch = size_t{width} * 4;
-    uint8_t* origin = frame.pixels + size_t{x} * 4;
-    for (uint32_t i = 0; i < height; ++i) {
-        std::memcpy(origin + (size_t{y} + i) * frame.row_pitch, impl.scratch.data() + pitch * i,
-                    pitch);
+    const size_t pitch = size_t{rect.width} * 4;
+    uint8_t* origin = frame.pixels + size_t{rect.x} * 4;
+    for (uint32_t i = 0; i < rect.height; ++i) {
+        std::memcpy(origin + (size_t{rect.y} + i) * frame.row_pitch,
+                    impl.scratch.data() + pitch * i, pitch);
     }
     ++impl.stats.decoded;
     return {};

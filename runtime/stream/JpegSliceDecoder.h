@@ -4,10 +4,11 @@
 // leaves that rectangle's previous pixels
 // (DESIGN §5: "a lost slice costs that tile until the next frame").
 //
-// Bad input (DESIGN §9): a corrupt, truncated or mis-sized slice is rejected with an
-// error and counted; the frame buffer is not touched, because the slice is decoded
-// into a private scratch band and copied only once libjpeg reports no error and no
-// warning. libjpeg never aborts the process: errors longjmp back here.
+// Bad input (DESIGN §9): a corrupt or truncated slice, or one whose JPEG size differs
+// from the rectangle its header names, is rejected with an error and counted; the frame buffer is
+// not touched, because the slice is decoded into a private scratch band and copied only once
+// libjpeg reports no error and no warning. libjpeg never aborts the process: errors longjmp back
+// here.
 //
 // Ownership: owns its libjpeg decompressor, the tables and the scratch band; borrows
 // the frame buffer for the duration of one decodeSlice() call.
@@ -41,10 +42,10 @@ public:
     Result<void> setTables(int quality, std::span<const uint8_t> tables);
     bool hasTables(int quality) const;
 
-    // Decodes a slice made at `quality` whose top-left pixel is (x, y). The slice's own
-    // SOF gives its width and height; the rectangle must lie inside the frame. On error
-    // the frame is unchanged and rejected is counted.
-    Result<void> decodeSlice(int quality, uint32_t x, uint32_t y, std::span<const uint8_t> slice,
+    // Decodes a slice made at `quality` into `rect`, the rectangle its header names. The
+    // rectangle must lie inside the frame and the slice's own SOF must give exactly its
+    // width and height. On error the frame is unchanged and rejected is counted.
+    Result<void> decodeSlice(int quality, const SliceRect& rect, std::span<const uint8_t> slice,
                              const RgbaFrameBuffer& frame);
 
     const SliceDecodeStats& stats() const;

@@ -53,6 +53,16 @@ struct RgbaFrameBuffer {
     size_t row_pitch = 0;
 };
 
+// Where one slice goes in its frame, as its FrameSlice header says. The decoder checks
+// the JPEG's own size (its SOF) against width x height and the rectangle against the
+// frame: a slice whose JPEG disagrees with its header is corrupt, never drawn.
+struct SliceRect {
+    uint32_t x = 0;
+    uint32_t y = 0;
+    uint32_t width = 0;
+    uint32_t height = 0;
+};
+
 // The DQT + DHT segments (as a tables-only JPEG: SOI, tables, EOI) that every slice of
 // one quality level shares. Sent once per quality on the reliable control channel so
 // slices need not repeat ~550 bytes each.

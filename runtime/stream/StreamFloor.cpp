@@ -72,8 +72,8 @@ Result<Sample> measureOne(JpegSlicer& slicer, JpegSliceDecoder& decoder, const R
                                  size_t{frame.width} * 4};
     start = Clock::now();
     for (const JpegSlice& slice : sliced->slices) {
-        Result<void> done =
-            decoder.decodeSlice(config.quality, slice.x, slice.y, slice.bytes, target);
+        Result<void> done = decoder.decodeSlice(
+            config.quality, {slice.x, slice.y, slice.width, slice.height}, slice.bytes, target);
         if (!done)
             return makeError("stream floor " + where(frame, config.quality) + ": " + done.error());
     }
