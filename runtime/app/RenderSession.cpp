@@ -45,7 +45,10 @@ Result<std::unique_ptr<RenderSession>> RenderSession::create(const RenderSession
                          std::to_string(limits.max_image_dimension_2d) + ")");
     }
     s->m_commands = std::make_unique<vk::ImmediateCommands>(*s->m_device);
-    s->m_scene = std::make_unique<render::SceneGpu>(*s->m_device, *s->m_commands, s->m_scene_data);
+    // A scene the device cannot hold ends here with the asset named, not in VK_CHECK.
+    auto scene_gpu = render::SceneGpu::create(*s->m_device, *s->m_commands, s->m_scene_data);
+    if (!scene_gpu) return makeError(scene_gpu.error());
+    s->m_scene = std::move(scene_gpu.value());
     const render::SceneLighting lighting = render::lightingFor(s->m_scene_data);
     SkyParams sky;
     sky.sun_direction = lighting.sun_direction;

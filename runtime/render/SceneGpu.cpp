@@ -1,6 +1,7 @@
 #include "render/SceneGpu.h"
 
 #include <algorithm>
+#include <string>
 
 #include "render/Upload.h"
 #include "shared/Gpu.h"
@@ -40,23 +41,38 @@ vk::SamplerDesc toVk(const SamplerData& s, float anisotropy) {
 
 }  // namespace
 
-SceneGpu::SceneGpu(const vk::Device& device, vk::ImmediateCommands& commands,
-                   const SceneData& scene)
-    : m_bounds_min(scene.bounds_min), m_bounds_max(scene.bounds_max) {
-    uploadGeometry(device, commands, scene);
-    uploadTextures(device, commands, scene);
-    buildMaterials(device, commands, scene);
-    buildDraws(scene);
+SceneGpu::SceneGpu(const SceneData& scene)
+    : m_bounds_min(scene.bounds_min), m_bounds_max(scene.bounds_max) {}
+
+Result<std::unique_ptr<SceneGpu>> SceneGpu::create(const vk::Device& device,
+                                                   vk::ImmediateCommands& commands,
+                                                   const SceneData& scene) {
+    std::unique_ptr<SceneGpu> gpu(new SceneGpu(scene));
+    if (auto r = gpu->uploadGeometry(device, commands, scene); !r) return makeError(r.error());
+    if (auto r = gpu->uploadTextures(device, commands, scene); !r) return makeError(r.error());
+    if (auto r = gpu->buildMaterials(device, commands, scene); !r) return makeError(r.error());
+    gpu->buildDraws(scene);
+    return gpu;
 }
 
-void SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
-                              const SceneData& scene) {
-    m_vertices =
+Result<void> SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
+                                      const SceneData& scene) {
+    auto vertices =
         uploadBuffer(device, commands, scene.vertices.data(),
                      scene.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    m_indices =
+    if (!vertices) {
+        return makeError(scene.source + ": meshes: vertex buffer of " +
+                         std::to_string(scene.vertices.size()) + " vertices: " + vertices.error());
+    }
+    m_vertices = std::move(*vertices);
+    auto indices =
         uploadBuffer(device, commands, scene.indices.data(),
                      scene.indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    if (!indices) {
+        return makeError(scene.source + ": meshes: index buffer of " +
+                         std::to_string(scene.indices.size()) + " indices: " + indices.error());
+    }
+    m_indices = std::move(*indices);
     // Instances go into every frame slot's buffer (see Renderer), next to the game's
     // dynamic ones, so only the CPU copy is kept here.
     m_static_instances.reserve(scene.instances.size());
@@ -64,21 +80,39 @@ void SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& c
         m_static_instances.push_back(
             {inst.world, glm::transpose(glm::inverse(inst.world)), glm::vec4(1.0f)});
     }
+    return {};
 }
 
-void SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
-                              const SceneData& scene) {
+Result<void> SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
+                                      const SceneData& scene) {
     const uint8_t white[4] = {255, 255, 255, 255};
-    m_images.push_back(uploadTexture(device, commands, white, 1, 1, false));
+    auto fallback = uploadTexture(device, commands, white, 1, 1, false);
+    if (!fallback)
+        return makeError(scene.source + ": the default white texture: " + fallback.error());
+    m_images.push_back(std::move(*fallback));
+    const uint32_t max_side = device.info().max_image_dimension_2d;
     for (const auto& image : scene.images) {
-        m_images.push_back(uploadTexture(device, commands, image.rgba.data(), image.width,
-                                         image.height, image.srgb));
+        const std::string where = (image.source.empty() ? scene.source : image.source) + ": " +
+                                  (image.field.empty() ? image.name : image.field) + ": ";
+        // The loader checked its own limit; the device's may be smaller, and creating
+        // an image past it is invalid, not an error Vulkan would report.
+        if (image.width > max_side || image.height > max_side) {
+            return makeError(where + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) +
+                             " exceeds the device's largest image side (maxImageDimension2D " +
+                             std::to_string(max_side) + ")");
+        }
+        auto uploaded = uploadTexture(device, commands, image.rgba.data(), image.width,
+                                      image.height, image.srgb);
+        if (!uploaded) return makeError(where + uploaded.error());
+        m_images.push_back(std::move(*uploaded));
     }
     const float anisotropy = device.info().sampler_anisotropy ? 8.0f : 0.0f;
     m_samplers.emplace_back(device, toVk(SamplerData{}, anisotropy));
     for (const auto& sampler : scene.samplers)
         m_samplers.emplace_back(device, toVk(sampler, anisotropy));
     m_slots.push_back({0, 0});
+    return {};
 }
 
 int32_t SceneGpu::slotFor(const TextureRef& ref) {
@@ -94,8 +128,8 @@ int32_t SceneGpu::slotFor(const TextureRef& ref) {
     return static_cast<int32_t>(m_slots.size() - 1);
 }
 
-void SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
-                              const SceneData& scene) {
+Result<void> SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
+                                      const SceneData& scene) {
     std::vector<MaterialData> materials = scene.materials;
     materials.push_back(MaterialData{});  // glTF's default material, used by index -1
     std::vector<gpu::MaterialGpu> gpu_materials;
@@ -117,9 +151,12 @@ void SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& c
                               m.transmission, 0.0f, 0.0f);
         gpu_materials.push_back(g);
     }
-    m_materials = uploadBuffer(device, commands, gpu_materials.data(),
+    auto buffer = uploadBuffer(device, commands, gpu_materials.data(),
                                gpu_materials.size() * sizeof(gpu::MaterialGpu),
                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    if (!buffer) return makeError(scene.source + ": materials: " + buffer.error());
+    m_materials = std::move(*buffer);
+    return {};
 }
 
 void SceneGpu::buildDraws(const SceneData& scene) {

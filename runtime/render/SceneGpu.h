@@ -2,12 +2,18 @@
 // Contract: built once from SceneData on the render thread (uploads wait for the GPU
 // then, never per frame); owns its buffers, images and samplers; read-only after.
 // Draw items refer to instances and materials by index into its GPU buffers.
+// Failure: create() returns an error naming the asset when the device cannot hold the
+// scene ("scene.gltf: images[3] ('a.png'): cannot allocate 256 MiB of device memory:
+// VK_ERROR_OUT_OF_DEVICE_MEMORY", or an image over maxImageDimension2D); whatever it
+// had uploaded by then is freed: nothing is left half-built.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "core/Result.h"
 #include "scene/SceneData.h"
 #include "shared/Gpu.h"
 #include "vk/Resources.h"
@@ -40,7 +46,9 @@ struct TextureSlot {
 
 class SceneGpu {
 public:
-    SceneGpu(const vk::Device& device, vk::ImmediateCommands& commands, const SceneData& scene);
+    static Result<std::unique_ptr<SceneGpu>> create(const vk::Device& device,
+                                                    vk::ImmediateCommands& commands,
+                                                    const SceneData& scene);
 
     VkBuffer vertexBuffer() const { return m_vertices.handle(); }
     VkBuffer indexBuffer() const { return m_indices.handle(); }
@@ -63,12 +71,13 @@ public:
     uint64_t triangleCount() const { return m_triangles; }
 
 private:
-    void uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
-                        const SceneData& scene);
-    void uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
-                        const SceneData& scene);
-    void buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
-                        const SceneData& scene);
+    explicit SceneGpu(const SceneData& scene);
+    Result<void> uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
+                                const SceneData& scene);
+    Result<void> uploadTextures(const vk::Device& device, vk::ImmediateCommands& commands,
+                                const SceneData& scene);
+    Result<void> buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
+                                const SceneData& scene);
     void buildDraws(const SceneData& scene);
     int32_t slotFor(const TextureRef& ref);
 

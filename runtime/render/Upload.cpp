@@ -16,22 +16,25 @@ uint32_t mipCount(uint32_t width, uint32_t height) {
     return levels;
 }
 
-vk::Buffer uploadBuffer(const vk::Device& device, vk::ImmediateCommands& commands, const void* data,
-                        size_t size, VkBufferUsageFlags usage) {
+Result<vk::Buffer> uploadBuffer(const vk::Device& device, vk::ImmediateCommands& commands,
+                                const void* data, size_t size, VkBufferUsageFlags usage) {
     const size_t padded = std::max<size_t>(size, 16);
-    vk::Buffer staging(device, {padded, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::Upload});
-    if (size > 0) std::memcpy(staging.mapped(), data, size);
-    vk::Buffer buffer(device, {padded, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT});
+    auto buffer = vk::Buffer::create(device, {padded, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT});
+    if (!buffer) return makeError(buffer.error());
+    auto staging = vk::Buffer::create(
+        device, {padded, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::Upload});
+    if (!staging) return makeError("staging: " + staging.error());
+    if (size > 0) std::memcpy(staging->mapped(), data, size);
     commands.run([&](VkCommandBuffer cmd) {
         VkBufferCopy copy{0, 0, padded};
-        vkCmdCopyBuffer(cmd, staging.handle(), buffer.handle(), 1, &copy);
+        vkCmdCopyBuffer(cmd, staging->handle(), buffer->handle(), 1, &copy);
         vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_VERTEX_INPUT_BIT |
                               VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT |
                               VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                           VK_ACCESS_2_MEMORY_READ_BIT);
     });
-    return buffer;
+    return std::move(buffer.value());
 }
 
 namespace {
@@ -93,8 +96,8 @@ vk::ImageTransition toTransferDst(const vk::Image& image) {
 
 }  // namespace
 
-vk::Image uploadTexture(const vk::Device& device, vk::ImmediateCommands& commands,
-                        const uint8_t* rgba, uint32_t width, uint32_t height, bool srgb) {
+Result<vk::Image> uploadTexture(const vk::Device& device, vk::ImmediateCommands& commands,
+                                const uint8_t* rgba, uint32_t width, uint32_t height, bool srgb) {
     const uint32_t levels = mipCount(width, height);
     vk::ImageDesc desc;
     desc.width = width;
@@ -103,21 +106,24 @@ vk::Image uploadTexture(const vk::Device& device, vk::ImmediateCommands& command
     desc.format = srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
     desc.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                  VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    vk::Image image(device, desc);
+    auto image = vk::Image::create(device, desc);
+    if (!image) return makeError(image.error());
     const size_t bytes = size_t(width) * height * 4;
-    vk::Buffer staging(device, {bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::Upload});
-    std::memcpy(staging.mapped(), rgba, bytes);
+    auto staging = vk::Buffer::create(
+        device, {bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::Upload});
+    if (!staging) return makeError("staging: " + staging.error());
+    std::memcpy(staging->mapped(), rgba, bytes);
     commands.run([&](VkCommandBuffer cmd) {
-        vk::ImageTransition t = toTransferDst(image);
+        vk::ImageTransition t = toTransferDst(*image);
         vk::transition(cmd, t);
         VkBufferImageCopy copy{};
         copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         copy.imageExtent = {width, height, 1};
-        vkCmdCopyBufferToImage(cmd, staging.handle(), image.handle(),
+        vkCmdCopyBufferToImage(cmd, staging->handle(), image->handle(),
                                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
-        generateMips(cmd, image.handle(), width, height, levels);
+        generateMips(cmd, image->handle(), width, height, levels);
     });
-    return image;
+    return std::move(image.value());
 }
 
 vk::Image uploadMips(const vk::Device& device, vk::ImmediateCommands& commands, VkFormat format,

@@ -188,6 +188,31 @@ void readRun(const ElementRun& run, const Layout& layout, size_t count, T* out) 
     }
 }
 
+// "accessors[3].count (POSITION of ...)" from "accessors[3] (POSITION of ...)".
+std::string memberField(int index, std::string_view member, const std::string& label) {
+    const std::string name = indexed("accessors", size_t(index));
+    return name + "." + std::string(member) + label.substr(std::min(name.size(), label.size()));
+}
+
+// Every count a file gives is bounded before anything is sized by it.
+Result<void> checkCounts(const LoadContext& ctx, int index, const std::string& label) {
+    const auto& accessor = ctx.model.accessors[size_t(index)];
+    const uint64_t limit = ctx.limits.max_accessor_elements;
+    if (accessor.count > limit) {
+        return ctx.fail(memberField(index, "count", label),
+                        std::to_string(accessor.count) + " elements exceed the limit of " +
+                            std::to_string(limit) + " per accessor");
+    }
+    if (!accessor.sparse.isSparse) return {};
+    const int sparse_count = accessor.sparse.count;
+    if (sparse_count < 1 || uint64_t(sparse_count) > accessor.count) {
+        return ctx.fail(memberField(index, "sparse.count", label),
+                        std::to_string(sparse_count) + " is not in [1, count " +
+                            std::to_string(accessor.count) + "]");
+    }
+    return {};  // <= count, so <= the limit too
+}
+
 // Sparse accessors replace some elements of the dense (or all-zero) base.
 template <typename T>
 Result<void> applySparse(const LoadContext& ctx, const tinygltf::Accessor& accessor,
@@ -225,14 +250,13 @@ Result<void> applySparse(const LoadContext& ctx, const tinygltf::Accessor& acces
     return {};
 }
 
-// Without a bufferView an accessor is all zeros; bound its size so a bogus
-// count cannot make us allocate the machine away.
-constexpr size_t kMaxZeroAccessorCount = size_t(1) << 26;
-
+// Without a bufferView an accessor is all zeros, so only the element cap
+// (checkCounts) keeps a bogus count from allocating the machine away.
 template <typename T>
 Result<std::vector<T>> readAccessor(const LoadContext& ctx, int index, const std::string& label,
                                     const Layout& layout) {
     const auto& accessor = ctx.model.accessors[size_t(index)];
+    if (auto r = checkCounts(ctx, index, label); !r) return makeError(r.error());
     std::vector<T> values;
     if (accessor.bufferView >= 0) {
         auto run = checkedRun(ctx, label, accessor.bufferView, accessor.byteOffset, accessor.count,
@@ -240,9 +264,6 @@ Result<std::vector<T>> readAccessor(const LoadContext& ctx, int index, const std
         if (!run) return makeError(run.error());
         values.resize(accessor.count * layout.components);
         readRun(*run, layout, accessor.count, values.data());
-    } else if (accessor.count > kMaxZeroAccessorCount) {
-        return ctx.fail(label, "has no bufferView and count " + std::to_string(accessor.count) +
-                                   " exceeds the limit " + std::to_string(kMaxZeroAccessorCount));
     } else {
         values.assign(accessor.count * layout.components, T{});
     }

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <string_view>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "core/Result.h"
+#include "scene/GltfLoader.h"
 #include "scene/SceneData.h"
 #include "scene/TinyGltf.h"
 
@@ -22,6 +24,7 @@ namespace lantern::gltf {
 struct LoadContext {
     std::string file;  // as the caller named it, the prefix of every message
     const tinygltf::Model& model;
+    const GltfLimits& limits;
 
     Error fail(std::string_view field, std::string_view reason) const;
     void warn(std::string_view message) const;
@@ -32,6 +35,49 @@ std::string indexed(std::string_view name, size_t index);
 
 // "index N out of range (M name)" when index is not in [0, size); empty if fine.
 std::string rangeProblem(int index, size_t size, std::string_view name);
+
+// --- Limits.cpp -----------------------------------------------------------
+
+// Byte offset where the nesting of JSON arrays and objects first exceeds `limit`
+// (brackets inside strings do not count), or npos. Not a validator: tinygltf
+// parses afterwards; this only keeps it from recursing without bound.
+size_t jsonTooDeepAt(std::string_view json, uint32_t limit);
+
+// The JSON text of a file: all of it, or a .glb's JSON chunk (as much of it as the
+// file holds; tinygltf refuses a chunk that does not fit).
+std::string_view jsonText(const std::vector<unsigned char>& bytes, bool binary);
+
+// tinygltf's own reading of a uri ('%XX' escapes, '+' as a space), so that a refused
+// file can be found again by the uri the glTF writes.
+std::string decodeUri(std::string_view uri);
+
+// The filesystem tinygltf sees while parsing: every external uri (percent-decoded)
+// is resolved inside the scene's folder, symlinks followed (weakly_canonical); an
+// absolute path, a `..` escape or a link out of the folder is refused and remembered,
+// and the current directory is never searched. Lives for one parse.
+class UriGuard {
+public:
+    explicit UriGuard(const std::filesystem::path& scene_dir);
+    UriGuard(const UriGuard&) = delete;
+    UriGuard& operator=(const UriGuard&) = delete;
+
+    // Hand both to tinygltf: the callbacks, and a base_dir marker that lets them see
+    // each uri exactly as tinygltf decoded it.
+    tinygltf::FsCallbacks callbacks();
+    static const std::string& baseDir();
+    // Why `decoded_uri` was refused ("absolute path", ...), or empty if it was not.
+    std::string refusal(const std::string& decoded_uri) const;
+
+private:
+    static bool fileExists(const std::string& path, void* self);
+    static std::string expand(const std::string& path, void* self);
+    static bool readWholeFile(std::vector<unsigned char>* out, std::string* err,
+                              const std::string& path, void* self);
+    std::string confine(const std::string& uri);
+
+    std::filesystem::path m_root;  // canonical
+    std::map<std::string, std::string> m_refused;
+};
 
 // --- Accessors.cpp --------------------------------------------------------
 
@@ -67,7 +113,9 @@ bool keepEncodedImage(tinygltf::Image* image, int image_index, std::string* err,
                       int req_width, int req_height, const unsigned char* bytes, int size,
                       void* user_data);
 
-// Decodes glTF images on first use; one ImageData per (image, srgb) pair.
+// Decodes glTF images on first use; one ImageData per (image, srgb) pair. Before
+// each decode the header's size is checked against limits.max_image_side and the
+// scene's pixel budget (limits.max_scene_pixels).
 class ImageTable {
 public:
     explicit ImageTable(const LoadContext& ctx) : m_ctx(ctx) {}
@@ -76,13 +124,18 @@ public:
     Result<int32_t> imageFor(int gltf_image, bool srgb, SceneData& scene);
 
 private:
+    Result<void> checkSize(size_t index, const ByteSpan& bytes);
+
     const LoadContext& m_ctx;
     std::map<std::pair<int, bool>, int32_t> m_emitted;
+    uint64_t m_pixels = 0;  // decoded so far
 };
 
 // Every image must have its bytes: a missing file is an error even if unused,
-// because the asset is broken and would render wrong elsewhere.
-Result<void> checkImagesPresent(const LoadContext& ctx, const std::string& base_dir);
+// because the asset is broken and would render wrong elsewhere. A uri the guard
+// refused is named as such.
+Result<void> checkImagesPresent(const LoadContext& ctx, const std::string& base_dir,
+                                const UriGuard& guard);
 
 // --- Materials.cpp --------------------------------------------------------
 

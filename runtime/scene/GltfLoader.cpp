@@ -71,7 +71,7 @@ std::string oneLine(std::string text) {
 }
 
 std::string describeParseError(const std::string& err, const tinygltf::Model& partial,
-                               const std::string& base_dir) {
+                               const std::string& base_dir, const gltf::UriGuard& guard) {
     if (err.rfind("[json.exception", 0) == 0) return "invalid JSON: " + oneLine(err);
     // A required file that is missing can only be a buffer (images are
     // optional to tinygltf); buffers load in order, so the ones before it
@@ -80,6 +80,8 @@ std::string describeParseError(const std::string& err, const tinygltf::Model& pa
     const std::string_view not_found = "File not found : ";
     if (err.rfind(not_found, 0) == 0) {
         const std::string name = oneLine(err.substr(not_found.size()));
+        if (const std::string why = guard.refusal(name); !why.empty())
+            return buffer + ".uri: '" + name + "' refused: " + why;
         return buffer + ": file not found: " + (std::filesystem::path(base_dir) / name).string();
     }
     if (err.rfind("File read error", 0) == 0) return buffer + ": " + oneLine(err);
@@ -101,23 +103,42 @@ Result<std::vector<unsigned char>> readWholeFile(const std::filesystem::path& pa
     return bytes;
 }
 
-Result<Parsed> parseModel(const std::filesystem::path& path, const std::string& file) {
+// tinygltf's JSON parser recurses per nesting level: bound the depth before it runs.
+Result<void> checkJsonDepth(const std::vector<unsigned char>& bytes, bool binary,
+                            const std::string& file, uint32_t limit) {
+    const std::string_view json = gltf::jsonText(bytes, binary);
+    const size_t at = gltf::jsonTooDeepAt(json, limit);
+    if (at == std::string_view::npos) return {};
+    const size_t line = size_t(std::count(json.begin(), json.begin() + long(at), '\n')) + 1;
+    return makeError(file + ": JSON nested deeper than " + std::to_string(limit) +
+                     " levels (line " + std::to_string(line) + ", byte " + std::to_string(at) +
+                     "); refused before parsing");
+}
+
+Result<Parsed> parseModel(const std::filesystem::path& path, const std::string& file,
+                          const GltfLimits& limits, gltf::UriGuard& guard) {
     auto bytes = readWholeFile(path, file);
     if (!bytes) return makeError(bytes.error());
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(&gltf::keepEncodedImage, nullptr);
-    Parsed parsed;
-    std::string err;
-    const std::string base_dir = path.parent_path().string();
-    const auto size = unsigned(bytes->size());
     // The content decides, not the extension: a .gltf may well be binary.
     const bool binary = bytes->size() >= 4 && std::memcmp(bytes->data(), "glTF", 4) == 0;
+    if (auto r = checkJsonDepth(*bytes, binary, file, limits.max_json_depth); !r)
+        return makeError(r.error());
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(&gltf::keepEncodedImage, nullptr);
+    loader.SetFsCallbacks(guard.callbacks());
+    Parsed parsed;
+    std::string err;
+    const std::string& base_dir = gltf::UriGuard::baseDir();
+    const auto size = unsigned(bytes->size());
     const bool ok = binary ? loader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings,
                                                          bytes->data(), size, base_dir)
                            : loader.LoadASCIIFromString(
                                  &parsed.model, &err, &parsed.warnings,
                                  reinterpret_cast<const char*>(bytes->data()), size, base_dir);
-    if (!ok) return makeError(file + ": " + describeParseError(err, parsed.model, base_dir));
+    if (!ok) {
+        return makeError(file + ": " +
+                         describeParseError(err, parsed.model, path.parent_path().string(), guard));
+    }
     return parsed;
 }
 
@@ -360,9 +381,10 @@ void computeBounds(SceneData& scene) {
     scene.bounds_max = any ? hi : glm::vec3(0.0f);
 }
 
-Result<SceneData> buildScene(const LoadContext& ctx, const std::string& base_dir) {
+Result<SceneData> buildScene(const LoadContext& ctx, const std::string& base_dir,
+                             const gltf::UriGuard& guard) {
     if (auto r = checkExtensions(ctx); !r) return makeError(r.error());
-    if (auto r = gltf::checkImagesPresent(ctx, base_dir); !r) return makeError(r.error());
+    if (auto r = gltf::checkImagesPresent(ctx, base_dir, guard); !r) return makeError(r.error());
     SceneData scene;
     scene.source = ctx.file;
     gltf::convertSamplers(ctx, scene);
@@ -376,12 +398,13 @@ Result<SceneData> buildScene(const LoadContext& ctx, const std::string& base_dir
 
 }  // namespace
 
-Result<SceneData> loadGltf(const std::filesystem::path& path) {
+Result<SceneData> loadGltf(const std::filesystem::path& path, const GltfLimits& limits) {
     const std::string file = path.string();
-    auto parsed = parseModel(path, file);
+    gltf::UriGuard guard(path.parent_path());
+    auto parsed = parseModel(path, file, limits, guard);
     if (!parsed) return makeError(parsed.error());
-    const LoadContext ctx{file, parsed->model};
-    auto scene = buildScene(ctx, path.parent_path().string());
+    const LoadContext ctx{file, parsed->model, limits};
+    auto scene = buildScene(ctx, path.parent_path().string(), guard);
     // tinygltf's warnings are mostly about what buildScene then reports as an
     // error (a missing image); only worth showing for a scene that loaded.
     if (scene && !parsed->warnings.empty()) ctx.warn(oneLine(parsed->warnings));

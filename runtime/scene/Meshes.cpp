@@ -1,4 +1,5 @@
 // Meshes: glTF primitives to triangle lists of Vertex in the shared arrays.
+#include <algorithm>
 #include <cmath>
 #include <compare>
 #include <limits>
@@ -242,10 +243,21 @@ Result<void> convertPrimitive(const LoadContext& ctx, const tinygltf::Primitive&
     }
     if (!built.has_normal) unweldWithFlatNormals(built.vertices, built.indices);
     if (!built.has_tangent) generateTangents(built.vertices, built.indices, uv_set);
-    constexpr size_t kMaxElements = std::numeric_limits<uint32_t>::max();
-    if (scene.vertices.size() + built.vertices.size() > kMaxElements ||
-        scene.indices.size() + built.indices.size() > kMaxElements) {
-        return ctx.fail(label, "the scene has more than 2^32 vertices or indices");
+    // Scene-wide: each accessor is capped, but many primitives can each add their
+    // own copy of one (their geometry differs in mode or indices).
+    // PrimitiveData holds 32-bit offsets, whatever a caller's limits say.
+    constexpr uint64_t kOffsets = std::numeric_limits<uint32_t>::max();
+    const uint64_t max_vertices = std::min(ctx.limits.max_scene_vertices, kOffsets);
+    const uint64_t max_indices = std::min(ctx.limits.max_scene_indices, kOffsets);
+    const uint64_t vertices = scene.vertices.size() + built.vertices.size();
+    const uint64_t indices = scene.indices.size() + built.indices.size();
+    if (vertices > max_vertices) {
+        return ctx.fail(label, "would bring the scene to " + std::to_string(vertices) +
+                                   " vertices, over the limit of " + std::to_string(max_vertices));
+    }
+    if (indices > max_indices) {
+        return ctx.fail(label, "would bring the scene to " + std::to_string(indices) +
+                                   " indices, over the limit of " + std::to_string(max_indices));
     }
     mesh.primitives.push_back(uint32_t(scene.primitives.size()));
     scene.primitives.push_back(appendPrimitive(built, primitive.material, scene));

@@ -44,7 +44,9 @@ struct SamplerData {
 // colour and emissive textures are sRGB, every other map is linear data. An image
 // that glTF uses both ways appears twice, once per colour space.
 struct ImageData {
-    std::string name;  // file name or "images[i]" for embedded ones
+    std::string name;    // file name or "images[i]" for embedded ones
+    std::string source;  // the glTF file it came from, and where in it ("images[3]
+    std::string field;   // ('a.png')"): messages about this image name both
     uint32_t width = 0;
     uint32_t height = 0;
     bool srgb = false;

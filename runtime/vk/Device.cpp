@@ -53,6 +53,7 @@ Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
     if (auto loaded = loadVulkanLoader(); !loaded) return makeError(loaded.error());
     std::unique_ptr<Device> device(new Device());
     device->m_quiet = desc.quiet;
+    device->m_simulated_allocation_limit = desc.simulated_allocation_limit;
     const bool validation = desc.validation || validationRequestedByEnvironment();
     if (auto r = device->createInstance(validation, desc.instance_extensions); !r) {
         return makeError(r.error());

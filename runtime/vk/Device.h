@@ -7,6 +7,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -27,6 +28,9 @@ struct DeviceDesc {
     // a callback that makes the surface once the instance exists, and swapchains.
     std::vector<std::string> instance_extensions;
     std::function<VkSurfaceKHR(VkInstance)> create_surface;
+    // Tests of the out-of-memory paths: a memory allocation larger than this many bytes
+    // fails with VK_ERROR_OUT_OF_DEVICE_MEMORY, as a full heap would. 0 = off.
+    uint64_t simulated_allocation_limit = 0;
 };
 
 // Instance-level view used before a device is chosen (`lantern caps` lists all).
@@ -53,6 +57,9 @@ public:
     bool validationEnabled() const { return m_messenger != VK_NULL_HANDLE; }
     // VK_NULL_HANDLE when headless.
     VkSurfaceKHR surface() const { return m_surface; }
+
+    // DeviceDesc::simulated_allocation_limit (0 = off), for vk/Resources.
+    uint64_t simulatedAllocationLimit() const { return m_simulated_allocation_limit; }
 
     // UINT32_MAX when no memory type matches.
     uint32_t findMemoryType(uint32_t type_bits, VkMemoryPropertyFlags required,
@@ -87,6 +94,7 @@ private:
     mutable std::mutex m_messages_mutex;
     std::vector<std::string> m_messages;
     bool m_quiet = false;
+    uint64_t m_simulated_allocation_limit = 0;
 };
 
 // True when validation should be on: debug build, or LANTERN_VALIDATION=1.

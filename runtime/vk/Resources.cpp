@@ -1,6 +1,9 @@
 #include "vk/Resources.h"
 
 #include <cassert>
+#include <cstdio>
+#include <string>
+#include <string_view>
 
 #include "vk/Device.h"
 #include "vk/VkCheck.h"
@@ -9,32 +12,63 @@ namespace lantern::vk {
 
 namespace {
 
-VkDeviceMemory allocate(const Device& device, const VkMemoryRequirements& req,
-                        VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
-                        VkMemoryPropertyFlags* flags_out) {
+// The memory for `req`, of a type with `required` (and `preferred` if there is one).
+// VK_ERROR_OUT_OF_DEVICE_MEMORY also when the device's simulated limit says so.
+VkResult allocate(const Device& device, const VkMemoryRequirements& req,
+                  VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
+                  VkMemoryPropertyFlags* flags_out, VkDeviceMemory* memory) {
     uint32_t type = device.findMemoryType(req.memoryTypeBits, required | preferred);
     if (type == UINT32_MAX) type = device.findMemoryType(req.memoryTypeBits, required);
     assert(type != UINT32_MAX && "no memory type for a resource");
+    if (type == UINT32_MAX) return VK_ERROR_FEATURE_NOT_PRESENT;
     VkPhysicalDeviceMemoryProperties props{};
     vkGetPhysicalDeviceMemoryProperties(device.physical(), &props);
     *flags_out = props.memoryTypes[type].propertyFlags;
+    const uint64_t limit = device.simulatedAllocationLimit();
+    if (limit != 0 && req.size > limit) return VK_ERROR_OUT_OF_DEVICE_MEMORY;
     VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     info.allocationSize = req.size;
     info.memoryTypeIndex = type;
-    VkDeviceMemory memory = VK_NULL_HANDLE;
-    VK_CHECK(vkAllocateMemory(device.handle(), &info, nullptr, &memory));
-    return memory;
+    return vkAllocateMemory(device.handle(), &info, nullptr, memory);
+}
+
+std::string sizeText(VkDeviceSize bytes) {
+    constexpr double kMiB = 1024.0 * 1024.0;
+    char text[48];
+    if (bytes >= (VkDeviceSize(1) << 20) && bytes % (VkDeviceSize(1) << 20) == 0) {
+        std::snprintf(text, sizeof text, "%llu MiB", static_cast<unsigned long long>(bytes >> 20));
+    } else if (bytes >= (VkDeviceSize(1) << 20)) {
+        std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / kMiB);
+    } else if (bytes >= 1024) {
+        std::snprintf(text, sizeof text, "%.1f KiB", double(bytes) / 1024.0);
+    } else {
+        std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
+    }
+    return text;
+}
+
+// "cannot allocate 256 MiB of device memory: VK_ERROR_OUT_OF_DEVICE_MEMORY".
+Error describe(const CreateFailure& f) {
+    const std::string result = resultName(f.result);
+    if (std::string_view(f.step) == "vkAllocateMemory") {
+        return makeError("cannot allocate " + sizeText(f.bytes) + " of " +
+                         (f.host_visible ? "host-visible" : "device") + " memory: " + result);
+    }
+    return makeError(std::string(f.step) + " failed for " + sizeText(f.bytes) + ": " + result);
 }
 
 }  // namespace
 
-Buffer::Buffer(const Device& device, const BufferDesc& desc) : m_device(device.handle()) {
+CreateFailure Buffer::init(const Device& device, const BufferDesc& desc) {
     assert(desc.size > 0);
+    m_device = device.handle();
+    const bool host_visible = desc.memory != MemoryUse::DeviceLocal;
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = desc.size;
     info.usage = desc.usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_CHECK(vkCreateBuffer(m_device, &info, nullptr, &m_buffer));
+    if (VkResult r = vkCreateBuffer(m_device, &info, nullptr, &m_buffer); r < 0)
+        return {r, "vkCreateBuffer", desc.size, host_visible};
     VkMemoryRequirements req{};
     vkGetBufferMemoryRequirements(m_device, m_buffer, &req);
     VkMemoryPropertyFlags required = 0, preferred = 0;
@@ -51,13 +85,28 @@ Buffer::Buffer(const Device& device, const BufferDesc& desc) : m_device(device.h
             break;
     }
     VkMemoryPropertyFlags flags = 0;
-    m_memory = allocate(device, req, required, preferred, &flags);
-    VK_CHECK(vkBindBufferMemory(m_device, m_buffer, m_memory, 0));
+    if (VkResult r = allocate(device, req, required, preferred, &flags, &m_memory); r < 0)
+        return {r, "vkAllocateMemory", req.size, host_visible};
+    if (VkResult r = vkBindBufferMemory(m_device, m_buffer, m_memory, 0); r < 0)
+        return {r, "vkBindBufferMemory", req.size, host_visible};
     m_size = desc.size;
     m_coherent = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
-    if (desc.memory != MemoryUse::DeviceLocal) {
-        VK_CHECK(vkMapMemory(m_device, m_memory, 0, VK_WHOLE_SIZE, 0, &m_mapped));
+    if (host_visible) {
+        if (VkResult r = vkMapMemory(m_device, m_memory, 0, VK_WHOLE_SIZE, 0, &m_mapped); r < 0)
+            return {r, "vkMapMemory", req.size, host_visible};
     }
+    return {};
+}
+
+Buffer::Buffer(const Device& device, const BufferDesc& desc) {
+    if (const CreateFailure f = init(device, desc); f.result < 0)
+        failCheck(f.step, f.result, __FILE__, __LINE__);
+}
+
+Result<Buffer> Buffer::create(const Device& device, const BufferDesc& desc) {
+    Buffer buffer;
+    if (const CreateFailure f = buffer.init(device, desc); f.result < 0) return describe(f);
+    return buffer;
 }
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
@@ -89,8 +138,10 @@ void Buffer::reset() {
     m_mapped = nullptr;
 }
 
-Image::Image(const Device& device, const ImageDesc& desc)
-    : m_device(device.handle()), m_desc(desc) {
+CreateFailure Image::init(const Device& device, const ImageDesc& desc) {
+    m_device = device.handle();
+    m_desc = desc;
+    const VkDeviceSize texels = VkDeviceSize(desc.width) * desc.height;
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = desc.format;
@@ -101,18 +152,36 @@ Image::Image(const Device& device, const ImageDesc& desc)
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
     info.usage = desc.usage;
     info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_CHECK(vkCreateImage(m_device, &info, nullptr, &m_image));
+    if (VkResult r = vkCreateImage(m_device, &info, nullptr, &m_image); r < 0)
+        return {r, "vkCreateImage", texels * 4, false};
     VkMemoryRequirements req{};
     vkGetImageMemoryRequirements(m_device, m_image, &req);
     VkMemoryPropertyFlags flags = 0;
-    m_memory = allocate(device, req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &flags);
-    VK_CHECK(vkBindImageMemory(m_device, m_image, m_memory, 0));
+    if (VkResult r =
+            allocate(device, req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &flags, &m_memory);
+        r < 0)
+        return {r, "vkAllocateMemory", req.size, false};
+    if (VkResult r = vkBindImageMemory(m_device, m_image, m_memory, 0); r < 0)
+        return {r, "vkBindImageMemory", req.size, false};
     VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view.image = m_image;
     view.viewType = VK_IMAGE_VIEW_TYPE_2D;
     view.format = desc.format;
     view.subresourceRange = range();
-    VK_CHECK(vkCreateImageView(m_device, &view, nullptr, &m_view));
+    if (VkResult r = vkCreateImageView(m_device, &view, nullptr, &m_view); r < 0)
+        return {r, "vkCreateImageView", req.size, false};
+    return {};
+}
+
+Image::Image(const Device& device, const ImageDesc& desc) {
+    if (const CreateFailure f = init(device, desc); f.result < 0)
+        failCheck(f.step, f.result, __FILE__, __LINE__);
+}
+
+Result<Image> Image::create(const Device& device, const ImageDesc& desc) {
+    Image image;
+    if (const CreateFailure f = image.init(device, desc); f.result < 0) return describe(f);
+    return image;
 }
 
 Image& Image::operator=(Image&& other) noexcept {

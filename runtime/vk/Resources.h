@@ -3,11 +3,16 @@
 // (render) thread; destroyed there too, but only once the GPU is done with them:
 // a resource a frame in flight may still read is handed to that frame's RetireList
 // (vk/RetireList.h) instead of being destroyed in place.
+// Failure: the constructors treat a failed create/allocate as a bug (VK_CHECK aborts);
+// Buffer::create() and Image::create() return it as an error instead, for load-time
+// resources whose size an asset decides ("cannot allocate 256 MiB of device memory:
+// VK_ERROR_OUT_OF_DEVICE_MEMORY"); a failed create leaves nothing behind.
 #pragma once
 
 #include <cstdint>
 #include <utility>
 
+#include "core/Result.h"
 #include "vk/VkApi.h"
 
 namespace lantern::vk {
@@ -26,10 +31,19 @@ struct BufferDesc {
     MemoryUse memory = MemoryUse::DeviceLocal;
 };
 
+// What a fallible creation step ran into; result < 0 means it failed.
+struct CreateFailure {
+    VkResult result = VK_SUCCESS;
+    const char* step = "";   // the Vulkan call
+    VkDeviceSize bytes = 0;  // what was asked for, for the message
+    bool host_visible = false;
+};
+
 class Buffer {
 public:
     Buffer() = default;
     Buffer(const Device& device, const BufferDesc& desc);
+    static Result<Buffer> create(const Device& device, const BufferDesc& desc);
     ~Buffer() { reset(); }
     Buffer(Buffer&& other) noexcept { *this = std::move(other); }
     Buffer& operator=(Buffer&& other) noexcept;
@@ -45,6 +59,7 @@ public:
     explicit operator bool() const { return m_buffer != VK_NULL_HANDLE; }
 
 private:
+    CreateFailure init(const Device& device, const BufferDesc& desc);
     void reset();
     VkDevice m_device = VK_NULL_HANDLE;
     VkBuffer m_buffer = VK_NULL_HANDLE;
@@ -67,6 +82,7 @@ class Image {
 public:
     Image() = default;
     Image(const Device& device, const ImageDesc& desc);
+    static Result<Image> create(const Device& device, const ImageDesc& desc);
     ~Image() { reset(); }
     Image(Image&& other) noexcept { *this = std::move(other); }
     Image& operator=(Image&& other) noexcept;
@@ -80,6 +96,7 @@ public:
     explicit operator bool() const { return m_image != VK_NULL_HANDLE; }
 
 private:
+    CreateFailure init(const Device& device, const ImageDesc& desc);
     void reset();
     VkDevice m_device = VK_NULL_HANDLE;
     VkImage m_image = VK_NULL_HANDLE;
