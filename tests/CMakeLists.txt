@@ -12,6 +12,22 @@ add_dependencies(lantern_tests lantern)
 doctest_discover_tests(lantern_tests
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
   PROPERTIES ENVIRONMENT "LANTERN_VALIDATION=1")
+# Cases in the doctest suite `multiprocess` (real host/peer processes, timing
+# assertions) run alone: RUN_SERIAL, set per case after discovery (tests/README.md).
+set(LANTERN_SERIAL_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/lantern_tests_serial.cmake)
+add_custom_command(TARGET lantern_tests POST_BUILD
+  BYPRODUCTS ${LANTERN_SERIAL_TESTS_FILE}
+  COMMAND ${CMAKE_COMMAND}
+    -D "TEST_EXECUTABLE=$<TARGET_FILE:lantern_tests>"
+    -D "SUITE=multiprocess"
+    -D "OUTPUT=${LANTERN_SERIAL_TESTS_FILE}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/SerialTests.cmake
+  VERBATIM)
+# After doctest's include file, so the entries it names already exist.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/lantern_tests_serial_include.cmake
+  "if(EXISTS \"${LANTERN_SERIAL_TESTS_FILE}\")\n  include(\"${LANTERN_SERIAL_TESTS_FILE}\")\nendif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/lantern_tests_serial_include.cmake)
 # ScenegenTest runs the generator binary from ${CMAKE_BINARY_DIR}/tools.
 if(TARGET lantern_scenegen)
   add_dependencies(lantern_tests lantern_scenegen)

@@ -1,5 +1,6 @@
 // Real `lantern host` / `lantern join` processes on loopback for the integration tests:
-// spawn with output to a log file, wait with a bound, read telemetry JSONL back.
+// spawn with output to a log file, wait with a bound, read telemetry JSONL back. Hosts
+// bind port 0 and the tests read the port the kernel gave from the host's log.
 #pragma once
 
 #include <fcntl.h>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -152,13 +154,30 @@ inline std::vector<nlohmann::json> records(const std::vector<nlohmann::json>& li
     return out;
 }
 
-// A headless host on a free loopback port, small views, telemetry into `dir`.
-inline std::vector<std::string> hostArgs(uint16_t port, const fs::path& dir,
-                                         std::vector<std::string> extra = {}) {
-    std::vector<std::string> a = {"host",   "--headless",         "--bind",          "127.0.0.1",
-                                  "--port", std::to_string(port), "--telemetry-dir", dir.string()};
+// A headless host on loopback, telemetry into `dir`. It binds port 0: the kernel picks a
+// free port as the socket is bound, so nothing can take it between a pick and the bind
+// (the old pick-then-close could); read it back with listeningPort().
+inline std::vector<std::string> hostArgs(const fs::path& dir, std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {"host",   "--headless", "--bind",          "127.0.0.1",
+                                  "--port", "0",          "--telemetry-dir", dir.string()};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
+}
+
+// The port from the host's "listening on ADDR:PORT" line; 0 if none within `seconds`.
+inline uint16_t listeningPort(const Process& host, double seconds) {
+    const std::regex line("listening on [^ ]*:([0-9]+)");
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < until) {
+        const std::string log = host.log();
+        std::smatch m;
+        if (std::regex_search(log, m, line)) {
+            const unsigned long port = std::stoul(m[1]);
+            return port > 0 && port <= 65535 ? uint16_t(port) : 0;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return 0;
 }
 
 inline std::vector<std::string> joinArgs(uint16_t port, const fs::path& dir,

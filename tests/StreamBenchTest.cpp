@@ -34,6 +34,9 @@ json runStreamBench(const std::filesystem::path& dir) {
 
 }  // namespace
 
+// Real processes with timing assertions: ctest runs these alone (tests/README.md).
+TEST_SUITE_BEGIN("multiprocess");
+
 TEST_CASE("lantern bench --stream --json measures floor, pipeline and their ratio") {
     const json doc =
         runStreamBench(std::filesystem::path(LANTERN_BINARY_DIR) / "test-output" / "bench-stream");
@@ -91,3 +94,5 @@ TEST_CASE("lantern bench --stream --json measures floor, pipeline and their rati
         CHECK(r["bytes_goal_met"].is_boolean());
     }
 }
+
+TEST_SUITE_END();

@@ -44,11 +44,14 @@ double longestGap(const fs::path& peer_file) {
 
 }  // namespace
 
+// Real processes with timing assertions: ctest runs these alone (tests/README.md).
+TEST_SUITE_BEGIN("multiprocess");
+
 TEST_CASE("stream faults: a killed peer is parked, rejoins with its token, then is removed") {
     const fs::path dir = sessionDir("park-rejoin");
-    const uint16_t port = app::pickFreeUdpPort();
-    Process host(hostArgs(port, dir), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     Process steady(joinArgs(port, dir, "steady", {"--bot", "--seconds", "26", "--size", "256x144"}),
                    dir / "steady.log");
     Process victim(joinArgs(port, dir, "victim", {"--bot", "--seed", "3", "--size", "256x144"}),
@@ -101,9 +104,9 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
         FAIL("this test hides libvulkan in a private mount namespace: it needs root and unshare");
     }
     const fs::path dir = sessionDir("no-vulkan");
-    const uint16_t port = app::pickFreeUdpPort();
-    Process host(hostArgs(port, dir), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     // In a private mount namespace, every Vulkan loader and ICD file is covered up.
     std::string hide;
     for (const char* d :
@@ -143,9 +146,9 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
 TEST_CASE(
     "stream faults: garbage and forged input are dropped and counted, the host keeps serving") {
     const fs::path dir = sessionDir("garbage");
-    const uint16_t port = app::pickFreeUdpPort();
-    Process host(hostArgs(port, dir), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     Process honest(joinArgs(port, dir, "honest", {"--seconds", "6", "--size", "256x144"}),
                    dir / "honest.log");
     REQUIRE_MESSAGE(honest.waitForLog("welcome", 30), honest.log());
@@ -231,12 +234,12 @@ TEST_CASE(
     "stream faults: under --max-kbps the sent rate settles at 60-95 % of the cap, latency "
     "bounded") {
     const fs::path dir = sessionDir("max-kbps");
-    const uint16_t port = app::pickFreeUdpPort();
     constexpr double kCap = 400.0;
     // A small view at a steady 6 fps, which lavapipe holds even on a 2-core machine busy
     // with other tests: the sent rate then follows the controller, not render stalls.
-    Process host(hostArgs(port, dir, {"--max-kbps", "400", "--fps", "6"}), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir, {"--max-kbps", "400", "--fps", "6"}), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     Process peer(joinArgs(port, dir, "capped", {"--bot", "--seconds", "16", "--size", "640x360"}),
                  dir / "capped.log");
     REQUIRE_MESSAGE(peer.wait(60) == 0, peer.log());
@@ -280,10 +283,10 @@ TEST_CASE(
 
 TEST_CASE("stream faults: when the cap is lifted, quality recovers within 5 s") {
     const fs::path dir = sessionDir("cap-lifted");
-    const uint16_t port = app::pickFreeUdpPort();
-    Process host(hostArgs(port, dir, {"--max-kbps", "250", "--fps", "6"}), dir / "host.log",
+    Process host(hostArgs(dir, {"--max-kbps", "250", "--fps", "6"}), dir / "host.log",
                  lanternProgram(), true);
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     Process peer(joinArgs(port, dir, "lifted", {"--bot", "--seconds", "20", "--size", "320x192"}),
                  dir / "lifted.log");
     REQUIRE_MESSAGE(peer.waitForLog("welcome", 30), peer.log());
@@ -321,3 +324,5 @@ TEST_CASE("stream faults: when the cap is lifted, quality recovers within 5 s") 
     CHECK(capped < 70.0);
     CHECK(recovered >= 80.0);
 }
+
+TEST_SUITE_END();

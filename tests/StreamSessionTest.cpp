@@ -68,14 +68,16 @@ size_t overlayPixels(const fs::path& png) {
 
 }  // namespace
 
+// Real processes with timing assertions: ctest runs these alone (tests/README.md).
+TEST_SUITE_BEGIN("multiprocess");
+
 TEST_CASE("stream session: two thin peers each see their own view, clocks line up") {
     const fs::path dir = sessionDir("two-peers");
-    const uint16_t port = app::pickFreeUdpPort();
-    REQUIRE(port != 0);
-    Process host(hostArgs(port, dir, {"--dump-frames", dir.string(), "--dump-every", "3"}),
+    Process host(hostArgs(dir, {"--dump-frames", dir.string(), "--dump-every", "3"}),
                  dir / "host.log");
     REQUIRE(host.started());
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     const int64_t skew = 250'000'000;  // peer B's clock runs 250 s ahead of the host's
     Process a(
         joinArgs(port, dir, "A",
@@ -152,9 +154,9 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
 
 TEST_CASE("stream session: a 90 degree turn first shows in the frame that says it includes it") {
     const fs::path dir = sessionDir("turn");
-    const uint16_t port = app::pickFreeUdpPort();
-    Process host(hostArgs(port, dir), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     Process peer(joinArgs(port, dir, "T",
                           {"--seconds", "6", "--size", "320x192", "--dump-frames", dir.string(),
                            "--test-turn-at-ms", "3000"}),
@@ -235,18 +237,17 @@ TEST_CASE("stream session: a 90 degree turn first shows in the frame that says i
 }
 
 TEST_CASE("stream session: a windowed host and a windowed thin peer under Xvfb") {
-    XvfbServer x(200);
+    XvfbServer x;
     REQUIRE_MESSAGE(x.ready(),
                     "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
     const fs::path dir = sessionDir("windowed");
-    const uint16_t port = app::pickFreeUdpPort();
     const std::string display = "DISPLAY=" + x.display();
     // The host plays too (its bot in its own window) and streams the peer's view.
-    Process host(
-        {display, lanternProgram(), "host", "--bind", "127.0.0.1", "--port", std::to_string(port),
-         "--bot", "--size", "320x180", "--telemetry-dir", dir.string()},
-        dir / "host.log", "/usr/bin/env");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host({display, lanternProgram(), "host", "--bind", "127.0.0.1", "--port", "0", "--bot",
+                  "--size", "320x180", "--telemetry-dir", dir.string()},
+                 dir / "host.log", "/usr/bin/env");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     CHECK(host.log().find("windowed") != std::string::npos);
     Process peer({display, lanternProgram(), "join", "127.0.0.1:" + std::to_string(port), "--bot",
                   "--name", "win", "--seconds", "5", "--size", "320x192", "--overlay",
@@ -295,3 +296,5 @@ TEST_CASE("stream session: lantern demo runs a host and thin peers and prints a 
     CHECK(telemetryFiles(dir, "peer").size() == 2);
     CHECK(r.output.find((dir / "host.log").string()) != std::string::npos);
 }
+
+TEST_SUITE_END();

@@ -37,6 +37,9 @@ app::PlayOptions windowOptions(uint32_t players) {
 
 }  // namespace
 
+// Real processes with timing assertions: ctest runs these alone (tests/README.md).
+TEST_SUITE_BEGIN("multiprocess");
+
 TEST_CASE("lantern play in a window under Xvfb presents split-screen frames") {
     test::XvfbServer x;
     REQUIRE_MESSAGE(x.ready(),
@@ -89,3 +92,5 @@ TEST_CASE("the play window follows a resize and closes cleanly") {
     SDL_Quit();
     unsetenv("DISPLAY");
 }
+
+TEST_SUITE_END();

@@ -1,16 +1,14 @@
 #include "app/LocalSession.h"
 
-#include <arpa/inet.h>
 #include <fcntl.h>
-#include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -67,24 +65,38 @@ bool waitFor(pid_t pid, double seconds, int& code) {
     return false;
 }
 
-bool waitForListening(pid_t host, const std::filesystem::path& log, double seconds,
-                      int& exit_code) {
+// The port from the host's "listening on ADDR:PORT" line; 0 if the line has none.
+uint16_t portOf(const std::string& line) {
+    const size_t at = line.find("listening on ");
+    if (at == std::string::npos) return 0;
+    const size_t space = line.find(' ', at + 13);
+    const std::string address = line.substr(at + 13, space - at - 13);
+    const size_t colon = address.rfind(':');
+    if (colon == std::string::npos) return 0;
+    const unsigned long port = std::strtoul(address.c_str() + colon + 1, nullptr, 10);
+    return port <= 65535 ? uint16_t(port) : 0;
+}
+
+// Waits for the host to say where it listens; the port it bound, or 0 when it died or
+// did not listen within `seconds` (then it is killed and exit_code says how it ended).
+uint16_t waitForListening(pid_t host, const std::filesystem::path& log, double seconds,
+                          int& exit_code) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < until) {
         std::ifstream in(log);
         std::string line;
         while (std::getline(in, line))
-            if (line.find("listening on") != std::string::npos) return true;
+            if (const uint16_t port = portOf(line); port != 0) return port;
         int status = 0;
         if (waitpid(host, &status, WNOHANG) == host) {
             exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            return false;
+            return 0;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     kill(host, SIGKILL);
     exit_code = waitChild(host);
-    return false;
+    return 0;
 }
 
 std::vector<nlohmann::json> readLines(const std::filesystem::path& file) {
@@ -162,41 +174,17 @@ void readTelemetry(LocalSessionResult& result, const std::filesystem::path& dir)
 
 }  // namespace
 
-uint16_t pickFreeUdpPort() {
-    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-    if (fd < 0) return 0;
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    uint16_t port = 0;
-    if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-        getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-        port = ntohs(a.sin_port);
-    close(fd);
-    return port;
-}
-
 Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     std::error_code ec;
     std::filesystem::create_directories(d.out_dir, ec);
     if (ec) return makeError(d.out_dir.string() + ": " + ec.message());
     LocalSessionResult result;
-    result.port = pickFreeUdpPort();
-    if (result.port == 0) return makeError("no free UDP port on loopback");
-    const std::string port = std::to_string(result.port);
     const std::string dir = d.out_dir.string();
-    std::vector<std::string> host = {"lantern",
-                                     "host",
-                                     "--headless",
-                                     "--bind",
-                                     "127.0.0.1",
-                                     "--port",
-                                     port,
-                                     "--max-peers",
-                                     std::to_string(std::max(d.peers, 1u)),
-                                     "--telemetry-dir",
-                                     dir};
+    std::vector<std::string> host = {"lantern", "host", "--headless", "--bind", "127.0.0.1",
+                                     // The kernel picks a free port as the host binds
+                                     // it; the host's log says which.
+                                     "--port", "0", "--max-peers",
+                                     std::to_string(std::max(d.peers, 1u)), "--telemetry-dir", dir};
     if (d.max_kbps) host.insert(host.end(), {"--max-kbps", std::to_string(d.max_kbps)});
     host.insert(host.end(), d.host_args.begin(), d.host_args.end());
     result.host_log = d.out_dir / "host.log";
@@ -204,8 +192,10 @@ Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     if (!host_child) return makeError(host_child.error());
     // Peers join once the host listens (loading the scene and building pipelines takes
     // seconds on a CPU device); a host that dies or never listens ends the session.
-    if (!waitForListening(host_child->pid, result.host_log, 120.0, result.host_exit_code))
+    result.port = waitForListening(host_child->pid, result.host_log, 120.0, result.host_exit_code);
+    if (result.port == 0)
         return makeError("the host did not start listening; see " + result.host_log.string());
+    const std::string port = std::to_string(result.port);
     std::vector<Child> peers;
     const std::string size = std::to_string(d.width) + "x" + std::to_string(d.height);
     for (uint32_t i = 0; i < d.peers; ++i) {

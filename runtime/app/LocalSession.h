@@ -39,7 +39,7 @@ struct PeerSummary {
 };
 
 struct LocalSessionResult {
-    uint16_t port = 0;
+    uint16_t port = 0;  // the host binds port 0; this is the one its log reported
     std::filesystem::path host_telemetry, host_log;
     int host_exit_code = -1;
     std::vector<PeerSummary> peers;
@@ -52,7 +52,5 @@ struct LocalSessionResult {
 Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& desc);
 // The table `lantern demo` prints: one row per peer.
 std::string formatSessionTable(const LocalSessionResult& result);
-// A UDP port free on loopback right now (the host binds it a moment later).
-uint16_t pickFreeUdpPort();
 
 }  // namespace lantern::app
