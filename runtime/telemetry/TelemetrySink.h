@@ -6,8 +6,8 @@
 //    destructor drains the queue, fsyncs, closes and joins.
 //  - Whole records: the writer formats complete lines and hands them to the kernel in
 //    one write(2) (no stdio buffer), so a process killed at any moment leaves only whole
-//    lines on disk; a record is split across two writes only if the kernel returns a
-//    short write (a full disk).
+//    lines on disk; a record is cut only if the kernel ends a write short (a full
+//    disk, or a SIGKILL during the kernel's copy, which Linux ends at a page boundary).
 //  - Threads: record(), setRole() and droppedTotal() may be called from any number of
 //    threads at once and never block or allocate: a record is a fixed-size struct copied
 //    into a bounded lock-free MPSC ring; when the ring is full the record is dropped and
