@@ -19,4 +19,8 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
 if(TARGET lantern_scenegen)
   add_dependencies(lantern_tests lantern_scenegen)
 endif()
+# The network fault tests run ${CMAKE_BINARY_DIR}/udp-relay (tools/udp-relay).
+if(TARGET lantern_udp_relay)
+  add_dependencies(lantern_tests lantern_udp_relay)
+endif()
 target_link_libraries(lantern_tests PRIVATE nlohmann_json::nlohmann_json glm::glm)

@@ -9,13 +9,15 @@ build_dir=${LANTERN_BUILD_DIR:-$root/build}
 build_type=${LANTERN_BUILD_TYPE:-RelWithDebInfo}
 
 # Debian packages the project needs (build, run and test). Mesa's Vulkan drivers
-# come from the release's backports suite (lavapipe 25 with ray tracing).
+# come from the release's backports suite (lavapipe 25 with ray tracing). iproute2,
+# nftables and jq: the network namespace tests and tools/faults.sh, tools/soak.sh.
 packages=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools
   libtinygltf-dev nlohmann-json3-dev libstb-dev libglm-dev
   libenet-dev libsdl2-dev libturbojpeg0-dev libjpeg62-turbo-dev libpng-dev libsodium-dev
   doctest-dev clang-format xvfb xauth binutils patchelf
+  iproute2 nftables jq
 )
 backports_packages=(mesa-vulkan-drivers)
 # npm fetches the glTF validator (a test tool only); a machine whose Node.js already
@@ -133,6 +135,9 @@ cmd_test() {
   cmd_setup
   cmd_build
   "$root/tools/check-format.sh"
+  # As root the network namespace tests must run, not skip (tests/NetNamespaces.h): a
+  # machine that cannot make namespaces then fails them, saying why.
+  if [ "$(id -u)" = 0 ]; then export LANTERN_REQUIRE_NETNS=${LANTERN_REQUIRE_NETNS:-1}; fi
   (cd "$build_dir" && ctest --output-on-failure -j "$(nproc)" "$@")
 }
 
