@@ -172,4 +172,15 @@ inline double meanLevel(const HostRun& h, uint64_t conn, uint64_t from, uint64_t
     return n ? sum / n : 0.0;
 }
 
+// Seconds from `from_us` to the first controller decision (`quality` record) for `conn`
+// whose quality × scale² reaches `level`; a negative value if none did.
+inline double secondsToLevel(const HostRun& h, uint64_t conn, uint64_t from_us, double level) {
+    for (const auto& r : records(h.lines, "quality")) {
+        const uint64_t t = r["t_us"].get<uint64_t>();
+        if (r.value("conn", 0ull) == conn && t >= from_us && frameLevel(r) >= level)
+            return double(t - from_us) / 1e6;
+    }
+    return -1.0;
+}
+
 }  // namespace lantern::test

@@ -218,7 +218,8 @@ TEST_CASE("udp relay: order kept with --keep-order and the queue and run time bo
     REQUIRE(order.size() == 40);
     for (size_t i = 1; i < order.size(); ++i) CHECK(order[i] == order[i - 1] + 1);
     // A burst of 200 faster than 30 ms: the relay holds at most 50 of them.
-    for (uint32_t i = 0; i < 200; ++i) client.sendTo("127.0.0.1", port, datagram(i, 0));
+    const std::vector<uint8_t> small(20, 7);
+    for (uint32_t i = 0; i < 200; ++i) client.sendTo("127.0.0.1", port, small);
     size_t burst = 0;
     while (target.receive(d, 300)) ++burst;
     CAPTURE(burst);
@@ -229,7 +230,11 @@ TEST_CASE("udp relay: order kept with --keep-order and the queue and run time bo
     CHECK(double(nowMicros() - started) / 1e6 < 7.0);
     const auto counts = relayCounts(*relay);
     REQUIRE_MESSAGE(counts.is_object(), relay->log());
-    CHECK(counts["up"]["dropped_full"].get<int>() >= 140);
+    // What the kernel let through to the relay beyond the 50 it holds was dropped, counted.
+    const auto& up = counts["up"];
+    CHECK(up["forwarded"].get<int>() == 40 + int(burst));
+    CHECK(up["dropped_full"].get<int>() == up["received"].get<int>() - up["forwarded"].get<int>());
+    CHECK(up["dropped_full"].get<int>() >= 50);
     CHECK(counts["up"]["reordered"] == 0);
 }
 

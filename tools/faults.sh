@@ -9,9 +9,11 @@
 #
 # Cases: clean (no fault, the baseline), lossN (N % loss on each peer's link, both ways,
 # nftables), delay (50 ± 20 ms each way through build/udp-relay in each peer's namespace),
-# cap (tc tbf 10 Mbit/s on the host's link, both peers behind it). Needs root, iproute2,
-# nftables, jq (tools/lantern.sh setup) and a build (tools/lantern.sh build). Traffic stays
-# inside the namespaces this script makes; they are removed at exit, even on Ctrl-C.
+# cap (tc tbf 10 Mbit/s on the host's link, both peers behind it; capK: K kbit/s). The
+# table's kbit/s is what the host sent to that peer: a cap above it does not bind. Needs
+# root, iproute2, nftables, jq (tools/lantern.sh setup) and a build (tools/lantern.sh
+# build). Traffic stays inside the namespaces this script makes; they are removed at exit,
+# even on Ctrl-C.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -30,7 +32,7 @@ while [ $# -gt 0 ]; do
     --size) size=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
-    -h | --help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "faults.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -73,7 +75,14 @@ run_case() {
   case "$name" in
     clean) ;;
     loss[0-9]*) for i in 1 2; do netlab_loss "$lab" "$i" "${name#loss}" both; done ;;
-    cap) netlab_rate "$lab" 0 10000 25000 50 ;;
+    cap | cap[0-9]*)
+      local kbit=${name#cap}
+      kbit=${kbit:-10000}
+      # A bucket of ~20 ms at the rate (at least 4 KiB), at most 50 ms of queue.
+      local burst=$((kbit * 1000 / 8 / 50))
+      [ "$burst" -ge 4096 ] || burst=4096
+      netlab_rate "$lab" 0 "$kbit" "$burst" 50
+      ;;
     delay)
       for i in 1 2; do
         ip netns exec "$lab-n$i" "$build/udp-relay" --listen 127.0.0.1:47400 --to "$endpoint" \
@@ -107,7 +116,7 @@ run_case() {
   case "$name" in
     loss*) evidence=$(jq -n --arg a "$(netlab_loss_dropped "$lab" 1)" --arg b "$(netlab_loss_dropped "$lab" 2)" \
       '{nft_dropped_packets: [($a|tonumber), ($b|tonumber)]}') ;;
-    cap) evidence=$(jq -n --arg t "$(ip netns exec "$lab-n0" tc -s qdisc show dev lab0 | tr -s ' \n' ' ')" '{tbf: $t}') ;;
+    cap*) evidence=$(jq -n --arg t "$(ip netns exec "$lab-n0" tc -s qdisc show dev lab0 | tr -s ' \n' ' ')" '{tbf: $t}') ;;
   esac
   kill -INT "$host_pid" 2>/dev/null || true
   wait "$host_pid" || echo "faults.sh: $name: host exited $? (see $dir/host.log)" >&2
