@@ -58,7 +58,9 @@ using Launcher = std::vector<std::string> (*)(const LaunchSpec&, const fs::path&
 inline std::vector<std::string> hostJoinLauncher(const LaunchSpec& s, const fs::path& dir) {
     std::vector<std::string> a;
     if (s.role == Role::Host) {
-        a = {"host", "--headless", "--bind", s.host_address, "--port", std::to_string(s.port)};
+        // --seconds: a host outlives no test, even one killed before it could stop it.
+        a = {"host",   "--headless",           "--bind",    s.host_address,
+             "--port", std::to_string(s.port), "--seconds", "300"};
     } else {
         a = {"join", s.host_address, "--headless", "--bot", "--name", s.name};
     }

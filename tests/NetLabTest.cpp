@@ -2,6 +2,9 @@
 // by unicast and broadcast and nothing else; loss and rate faults do what they say and go
 // away when removed; nothing is left behind, and a crashed run's namespaces are cleaned up.
 // Traffic: only between namespaces these tests made, bounded counts.
+#include <signal.h>
+#include <unistd.h>
+
 #include <doctest/doctest.h>
 
 #include <fstream>
@@ -125,8 +128,20 @@ TEST_CASE("netns lab: namespaces of a run that died are removed by prefix and a 
     const std::string live = std::string(kNetLabPrefix) + std::to_string(getpid()) + "x999-n0";
     for (const std::string& n : {dead, live})
         REQUIRE_MESSAGE(runCommand({"ip", "netns", "add", n}).code == 0, n);
+    // Something the dead run left running inside: it goes with the namespace.
+    const std::string started =
+        runCommand({"sh", "-c", "ip netns exec " + dead + " sleep 60 >/dev/null 2>&1 & echo $!"})
+            .output;
+    const pid_t orphan = pid_t(std::strtol(started.c_str(), nullptr, 10));
+    REQUIRE(orphan > 1);
     CHECK(NetLab::removeStale() >= 1);
     CHECK(NetLab::listNamespaces(dead).empty());
+    bool gone = false;
+    for (int i = 0; i < 100 && !gone; ++i) {
+        gone = kill(orphan, 0) != 0;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    CHECK(gone);
     CHECK(NetLab::listNamespaces(live).size() == 1);
     runCommand({"ip", "netns", "delete", live});
     CHECK(NetLab::listNamespaces(live).empty());

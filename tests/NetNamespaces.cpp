@@ -391,6 +391,10 @@ size_t NetLab::removeStale() {
         if (!std::regex_match(name, m, ours)) continue;
         const long pid = std::strtol(m[1].str().c_str(), nullptr, 10);
         if (pid <= 0 || pid > 0x7fffffff || processAlive(pid)) continue;
+        // What that run left running inside (its hosts, peers, relays) goes first.
+        std::istringstream pids(runCommand({"ip", "netns", "pids", name}, 10.0).output);
+        for (long p = 0; pids >> p;)
+            if (p > 1) kill(pid_t(p), SIGKILL);
         if (runCommand({"ip", "netns", "delete", name}, 10.0).code == 0) ++removed;
     }
     return removed;

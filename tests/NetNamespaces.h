@@ -91,8 +91,9 @@ public:
     // Bytes the node has sent on lab0 (its counter; -1 if unreadable).
     int64_t txBytes(uint32_t node) const;
 
-    // Deletes namespaces named lnt<pid>x... whose pid is not a running process; returns
-    // how many. Each test calls it (through create()) so a crash leaves nothing for long.
+    // Deletes namespaces named lnt<pid>x... whose pid is not a running process, killing
+    // what still runs inside them first; returns how many. Each test calls it (through
+    // create()) so a crash leaves nothing for long.
     static size_t removeStale();
     // Every namespace name now present with this prefix.
     static std::vector<std::string> listNamespaces(const std::string& prefix = kNetLabPrefix);

@@ -94,8 +94,9 @@ run_case() {
       ;;
     *) echo "faults.sh: unknown case '$name'" >&2; return 1 ;;
   esac
+  # --seconds: bounded even if this script is killed before it can stop the host.
   ip netns exec "$lab-n0" "$build/lantern" host --headless --bind "$host_addr" --fps 30 \
-    --telemetry-dir "$dir" >"$dir/host.log" 2>&1 &
+    --seconds $((seconds + 180)) --telemetry-dir "$dir" >"$dir/host.log" 2>&1 &
   host_pid=$!
   pids+=("$host_pid")
   wait_for "$dir/host.log" 90 "listening on" || { echo "faults.sh: $name: host did not start" >&2; cat "$dir/host.log" >&2; return 1; }

@@ -13,7 +13,8 @@
 #   tools/netns-lab.sh loss LAB I PERCENT [in|out|both]   0 removes the rule
 #   tools/netns-lab.sh rate LAB I KBIT [BURST_BYTES [LATENCY_MS]]   0 removes the cap
 #   tools/netns-lab.sh list                 labs present
-#   tools/netns-lab.sh clean                delete labs whose owner process is gone
+#   tools/netns-lab.sh clean                delete labs whose owner process is gone (and
+#                                           kill what still runs in them)
 #
 # Lab names are lnl<owner pid>-<tag>: `clean` (and every script that sources this file)
 # deletes labs whose owner no longer runs, so a crashed run leaves nothing for long.
@@ -160,7 +161,11 @@ netlab_clean_stale() {
   local ns pid
   for ns in $(ip netns list 2>/dev/null | awk '{print $1}' | grep -E "^(${netlab_prefix}|lnt)[0-9]+"); do
     pid=$(echo "$ns" | grep -oE '^[a-z]+[0-9]+' | grep -oE '[0-9]+$')
-    if ! kill -0 "$pid" 2>/dev/null; then ip netns delete "$ns" && echo "netns-lab: removed stale $ns" >&2; fi
+    kill -0 "$pid" 2>/dev/null && continue
+    # What the dead run left running inside (hosts, peers, relays) goes first.
+    local p
+    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
+    ip netns delete "$ns" && echo "netns-lab: removed stale $ns" >&2
   done
   return 0
 }
@@ -188,7 +193,7 @@ netlab_main() {
     list) netlab_list ;;
     clean) netlab_clean_stale ;;
     *)
-      sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,23p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       [ "$cmd" = help ] || [ "$cmd" = --help ] || exit 2
       ;;
   esac

@@ -59,8 +59,9 @@ host_addr=$(netlab_addr "$lab" 0)
 if [ "$loss" != 0 ]; then
   for ((i = 1; i <= peers; i++)); do netlab_loss "$lab" "$i" "$loss" both; done
 fi
+# --seconds: bounded even if this script is killed before it can stop the host.
 ip netns exec "$lab-n0" "$build/lantern" host --headless --bind "$host_addr" --fps 30 \
-  --telemetry-dir "$out" >"$out/host.log" 2>&1 &
+  --seconds $((minutes * 60 + 300)) --telemetry-dir "$out" >"$out/host.log" 2>&1 &
 host_pid=$!
 pids+=("$host_pid")
 for ((i = 0; i < 900; i++)); do grep -q "listening on" "$out/host.log" && break; sleep 0.1; done
