@@ -76,11 +76,11 @@ size_t countOf(const std::string& text, const std::string& needle) {
 
 TEST_CASE("host hardening: half-open and silent connections do not keep an honest peer out") {
     const fs::path dir = sessionDir("harden-strangers");
-    const uint16_t port = app::pickFreeUdpPort();
     // Two seats: before this work, two silent connections (or two spoofed CONNECTs) held
     // both of ENet's slots and the honest peer heard nothing for ~31 s.
-    Process host(hostArgs(port, dir, {"--max-peers", "2"}), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir, {"--max-peers", "2"}), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     HalfOpenConnects spoof;
     REQUIRE(spoof.send("127.0.0.2", port, 4));  // 2 held (per-address cap), for 1.5 s
     REQUIRE(spoof.send("127.0.0.3", port, 4));
@@ -126,9 +126,9 @@ TEST_CASE("host hardening: half-open and silent connections do not keep an hones
 TEST_CASE(
     "host hardening: junk and floods are cut with a logged reason and telemetry stays small") {
     const fs::path dir = sessionDir("harden-flood");
-    const uint16_t port = app::pickFreeUdpPort();
-    Process host(hostArgs(port, dir), dir / "host.log");
-    REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
+    Process host(hostArgs(dir), dir / "host.log");
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
     // junk: ~1000 undecodable packets a second (under the 2000/s packet limit, over the
     // 250/s malformed one); flood: valid Pings as fast as the queue takes them.
     Stranger junk(port), flood(port);
@@ -224,7 +224,9 @@ TEST_CASE("host hardening: a host whose port is taken says why") {
     REQUIRE(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
     REQUIRE(getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0);
     const uint16_t port = ntohs(a.sin_port);
-    Process host(hostArgs(port, dir), dir / "host.log");
+    Process host({"host", "--headless", "--bind", "127.0.0.1", "--port", std::to_string(port),
+                  "--telemetry-dir", dir.string()},
+                 dir / "host.log");
     const int code = host.wait(90);
     close(fd);
     CHECK_MESSAGE(code == 1, host.log());

@@ -15,6 +15,11 @@ struct FrameTimings {
     std::vector<double> readback_ms;  // per view: image → host buffer copy
     double gpu_total_ms = 0.0;        // first to last timestamp of the frame
     double cpu_record_ms = 0.0;       // render(): CPU time to fill buffers and record
+    // Clustered lights of the frame (all views): light-cluster pairs listed, the longest
+    // list of one cluster, entries dropped because the list buffer was full.
+    uint64_t light_entries = 0;
+    uint32_t max_lights_per_cluster = 0;
+    uint64_t light_entries_dropped = 0;
 };
 
 }  // namespace lantern::render

@@ -61,7 +61,8 @@ uint32_t clusterSlice(float depth) {
 
 ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
                                  const glm::mat4& proj, const ClusterGrid& grid,
-                                 uint32_t first_cluster, bool reference, ClusterOutput& out) {
+                                 uint32_t first_cluster, bool reference, uint32_t cap_per_cluster,
+                                 ClusterOutput& out) {
     ClusterStats stats;
     const uint32_t clusters = grid.clusters();
     uint32_t* headers = out.headers + size_t(first_cluster) * 2;
@@ -100,7 +101,8 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     uint64_t total = 0;
     for (uint32_t n : counts) total += n;
     // Past the room left, every cluster keeps an equal share of its brightest lights.
-    const uint32_t cap = total <= room ? UINT32_MAX : room / std::max(clusters, 1u);
+    uint32_t cap = total <= room ? UINT32_MAX : room / std::max(clusters, 1u);
+    if (cap_per_cluster > 0) cap = std::min(cap, cap_per_cluster);
     uint32_t offset = out.used;
     for (uint32_t c = 0; c < clusters; ++c) {
         const uint32_t n = std::min(counts[c], cap);

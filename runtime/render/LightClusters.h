@@ -56,8 +56,11 @@ struct ClusterStats {
 };
 
 // `lights` sorted by importance (brightest first), so a full buffer drops the faintest.
+// `cap` > 0 keeps at most that many lights a cluster (tests: proof that dropped light is
+// noticed); 0 is no cap.
 ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
                                  const glm::mat4& proj, const ClusterGrid& grid,
-                                 uint32_t first_cluster, bool reference, ClusterOutput& out);
+                                 uint32_t first_cluster, bool reference, uint32_t cap,
+                                 ClusterOutput& out);
 
 }  // namespace lantern::render

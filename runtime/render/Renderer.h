@@ -51,6 +51,9 @@ struct RendererDesc {
     // clustered one is tested against).
     bool reference_lights = false;
     uint32_t light_list_words_per_cluster = 16;  // average room for light indices
+    // Tests only: at most this many lights per cluster (0: no cap), the faintest dropped,
+    // to prove that the reference comparison notices missing light.
+    uint32_t cluster_light_cap = 0;
 };
 
 // Switches that may change between frames: the bench compares a frame with and without
@@ -173,6 +176,9 @@ private:
         uint64_t frame = 0;
         std::vector<ViewRequest> requests;
         double record_ms = 0.0;
+        uint64_t light_entries = 0;
+        uint32_t max_lights_per_cluster = 0;
+        uint64_t light_entries_dropped = 0;
     };
 
     void createLayouts();

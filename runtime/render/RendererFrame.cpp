@@ -157,6 +157,9 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
         t.gpu_total_ms = ms(kShadowBegin, viewQuery(view_count - 1, kReadbackEnd));
     }
     done.timings.cpu_record_ms = slot.record_ms;
+    done.timings.light_entries = slot.light_entries;
+    done.timings.max_lights_per_cluster = slot.max_lights_per_cluster;
+    done.timings.light_entries_dropped = slot.light_entries_dropped;
     const uint32_t ring = static_cast<uint32_t>(slot.frame % m_desc.readback_ring);
     for (uint32_t v = 0; v < view_count; ++v) {
         const ViewRequest& r = slot.requests[v];
@@ -243,6 +246,8 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     m_cluster_out.used = m_cluster_headers;
     m_cluster_out.dropped = 0;
     uint32_t first_cluster = 0;
+    slot.light_entries = 0;
+    slot.max_lights_per_cluster = 0;
     for (uint32_t v = 0; v < views.size(); ++v) {
         const ViewRequest& r = views[v];
         assert(r.width <= m_desc.max_width && r.height <= m_desc.max_height);
@@ -257,10 +262,14 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         const ClusterGrid grid = clusterGrid(r.width, r.height);
         g.tiles = glm::uvec4(grid.tiles_x, grid.tiles_y, 0u, first_cluster);
         view_data[v] = g;
-        cullLightsClustered(m_frame_lights, g.view, g.proj, grid, first_cluster,
-                            m_desc.reference_lights, m_cluster_out);
+        const ClusterStats stats =
+            cullLightsClustered(m_frame_lights, g.view, g.proj, grid, first_cluster,
+                                m_desc.reference_lights, m_desc.cluster_light_cap, m_cluster_out);
+        slot.light_entries += stats.entries;
+        slot.max_lights_per_cluster = std::max(slot.max_lights_per_cluster, stats.max_per_cluster);
         first_cluster += grid.clusters();
     }
+    slot.light_entries_dropped = m_cluster_out.dropped;
 }
 
 }  // namespace lantern::render
