@@ -11,6 +11,11 @@
 // destroyed, before the NetLab that holds their namespaces; declare the NetLab first.
 #pragma once
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,7 +79,8 @@ public:
     // `lab` null: every process on loopback. `name` names the output folder.
     FaultSession(const std::string& name, NetLab* lab, Launcher launcher = hostJoinLauncher)
         : m_dir(sessionDir("netfault-" + name)), m_lab(lab), m_launcher(launcher) {
-        m_port = lab ? net::kDefaultPort : app::pickFreeUdpPort();
+        // On loopback the host binds port 0 and startHost() reads back the port it got.
+        m_port = lab ? net::kDefaultPort : 0;
     }
 
     const fs::path& dir() const { return m_dir; }
@@ -87,6 +93,10 @@ public:
     Process& startHost(std::vector<std::string> extra, bool console = false) {
         LaunchSpec s{Role::Host, 0, "host", hostAddress(), m_port, std::move(extra)};
         m_host = spawn(0, m_launcher(s, m_dir), m_dir / "host.log", console);
+        if (m_port == 0) {
+            m_port = listeningPort(*m_host, 60);
+            REQUIRE_MESSAGE(m_port != 0, m_host->log());
+        }
         return *m_host;
     }
     Process& host() { return *m_host; }
@@ -94,7 +104,7 @@ public:
     // A relay on `node` (loopback: in this namespace) from 127.0.0.1:<port> to the host;
     // returns the endpoint a peer on that node dials. Waits until it listens.
     std::string startRelay(uint32_t node, std::vector<std::string> relay_args) {
-        const uint16_t port = uint16_t(m_lab ? 47400 + node : app::pickFreeUdpPort());
+        const uint16_t port = uint16_t(m_lab ? 47400 + node : freeLoopbackUdpPort());
         const std::string listen = "127.0.0.1:" + std::to_string(port);
         std::vector<std::string> args = {"--listen", listen, "--to", hostEndpoint()};
         args.insert(args.end(), relay_args.begin(), relay_args.end());

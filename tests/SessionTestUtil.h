@@ -3,6 +3,11 @@
 // bind port 0 and the tests read the port the kernel gave from the host's log.
 #pragma once
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -152,6 +157,23 @@ inline std::vector<nlohmann::json> records(const std::vector<nlohmann::json>& li
     for (const auto& r : lines)
         if (r.value("kind", "") == kind) out.push_back(r);
     return out;
+}
+
+// A UDP port free on loopback now, for programs that take a fixed port (the UDP relay's
+// --listen); one taken between this and their bind makes them fail loudly. Hosts bind
+// port 0 instead (hostArgs, listeningPort).
+inline uint16_t freeLoopbackUdpPort() {
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    REQUIRE(fd >= 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    const bool ok = bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+    close(fd);
+    REQUIRE(ok);
+    return ntohs(a.sin_port);
 }
 
 // A headless host on loopback, telemetry into `dir`. It binds port 0: the kernel picks a

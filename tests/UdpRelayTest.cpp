@@ -107,7 +107,7 @@ TEST_CASE("udp relay: per-direction delay and jitter on loopback with every data
     UdpSocket target("127.0.0.1", 0), client("127.0.0.1", 0);
     REQUIRE(target.ok());
     REQUIRE(client.ok());
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = test::freeLoopbackUdpPort();
     auto relay =
         startRelay("jitter", {"--listen", "127.0.0.1:" + std::to_string(port), "--to",
                               "127.0.0.1:" + std::to_string(target.port()), "--up-delay-ms", "50",
@@ -198,7 +198,7 @@ TEST_CASE("udp relay: per-direction delay and jitter on loopback with every data
 TEST_CASE("udp relay: order kept with --keep-order and the queue and run time bounded") {
     UdpSocket target("127.0.0.1", 0), client("127.0.0.1", 0);
     REQUIRE(target.ok());
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = test::freeLoopbackUdpPort();
     const uint64_t started = nowMicros();
     auto relay = startRelay(
         "bounded", {"--listen", "127.0.0.1:" + std::to_string(port), "--to",

@@ -15,8 +15,8 @@
 namespace lantern::app {
 
 struct GameFrameBenchOptions {
-    RenderSessionDesc session;  // device, scene (its folder holds the arena and props)
-    uint32_t frames = 30;       // measured frames per variant and case
+    RenderSessionDesc session;           // device, scene (its folder holds the arena and props)
+    uint32_t frames = 30;                // measured frames per variant and case
     uint32_t width = 640, height = 360;  // per view
 };
 

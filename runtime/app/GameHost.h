@@ -31,7 +31,7 @@ struct GameHostDesc {
     uint64_t bot_seed = 1;
     std::filesystem::path content_dir;  // holds scene.gltf and props.gltf
     vk::DeviceDesc device;
-    render::RendererDesc renderer;  // shading options (views and sizes are set from above)
+    render::RendererDesc renderer;        // shading options (views and sizes are set from above)
     std::filesystem::path telemetry_dir;  // empty: no telemetry file
     telemetry::Role role = telemetry::Role::Local;
 };

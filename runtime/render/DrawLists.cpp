@@ -42,9 +42,15 @@ void buildViewDraws(std::span<const std::vector<DrawItem>* const> lists, uint32_
             if (((d.hidden_in_views >> view) & 1u) != 0) continue;
             if (!frustum.intersects(d.bounds_min, d.bounds_max)) continue;
             switch (d.alpha_mode) {
-                case AlphaMode::Opaque: out.opaque.push_back(&d); break;
-                case AlphaMode::Mask: out.masked.push_back(&d); break;
-                case AlphaMode::Blend: out.blended.push_back(&d); break;
+                case AlphaMode::Opaque:
+                    out.opaque.push_back(&d);
+                    break;
+                case AlphaMode::Mask:
+                    out.masked.push_back(&d);
+                    break;
+                case AlphaMode::Blend:
+                    out.blended.push_back(&d);
+                    break;
             }
         }
     }
@@ -59,11 +65,10 @@ void buildViewDraws(std::span<const std::vector<DrawItem>* const> lists, uint32_
     std::stable_sort(out.opaque.begin(), out.opaque.end(), front_to_back);
     std::stable_sort(out.masked.begin(), out.masked.end(), front_to_back);
     // Back to front by centre, as before: ties keep scene order, so it is stable.
-    std::stable_sort(out.blended.begin(), out.blended.end(),
-                     [&](const DrawItem* a, const DrawItem* b) {
-                         return glm::distance(a->world_center, eye) >
-                                glm::distance(b->world_center, eye);
-                     });
+    std::stable_sort(
+        out.blended.begin(), out.blended.end(), [&](const DrawItem* a, const DrawItem* b) {
+            return glm::distance(a->world_center, eye) > glm::distance(b->world_center, eye);
+        });
 }
 
 }  // namespace lantern::render

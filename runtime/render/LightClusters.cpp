@@ -53,8 +53,8 @@ ClusterGrid clusterGrid(uint32_t width, uint32_t height) {
 
 uint32_t clusterSlice(float depth) {
     if (!(depth >= float(LANTERN_CLUSTER_NEAR))) return 0;
-    const float scale = float(kSlices - 2) /
-                        std::log2(float(LANTERN_CLUSTER_FAR) / float(LANTERN_CLUSTER_NEAR));
+    const float scale =
+        float(kSlices - 2) / std::log2(float(LANTERN_CLUSTER_FAR) / float(LANTERN_CLUSTER_NEAR));
     const float s = std::log2(depth / float(LANTERN_CLUSTER_NEAR)) * scale;
     return std::min(1u + uint32_t(s), kSlices - 1);
 }

@@ -34,7 +34,7 @@ struct GraphicsPipelineDesc {
     VkCompareOp depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
     BlendMode blend = BlendMode::None;  // of target 0; the others are written as they are
     bool color_writes = true;           // false: the targets are declared (to match the pass) only
-    bool depth_bias = false;  // dynamic depth bias (shadow maps)
+    bool depth_bias = false;            // dynamic depth bias (shadow maps)
 };
 
 vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc);

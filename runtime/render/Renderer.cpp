@@ -10,14 +10,14 @@
 #include "render/Pipelines.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
+#include "spv/AlphaCutout.frag.h"
+#include "spv/DeferredLighting.frag.h"
 #include "spv/Forward.frag.h"
 #include "spv/Forward.vert.h"
 #include "spv/Fullscreen.vert.h"
-#include "spv/AlphaCutout.frag.h"
-#include "spv/Shadow.vert.h"
-#include "spv/DeferredLighting.frag.h"
 #include "spv/Gbuffer.frag.h"
 #include "spv/GbufferMasked.frag.h"
+#include "spv/Shadow.vert.h"
 #include "spv/Tonemap.frag.h"
 #include "vk/Device.h"
 #include "vk/VkCheck.h"
@@ -218,13 +218,14 @@ void Renderer::createTargets() {
             vk::Image(m_device, {w, h, 1, kHdrFormat,
                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                                  VK_IMAGE_ASPECT_COLOR_BIT});
-        t.depth = vk::Image(m_device, {w, h, 1, kDepthFormat,
-                                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
-                                           VK_IMAGE_USAGE_SAMPLED_BIT,
-                                       VK_IMAGE_ASPECT_DEPTH_BIT});
+        t.depth = vk::Image(
+            m_device, {w, h, 1, kDepthFormat,
+                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                       VK_IMAGE_ASPECT_DEPTH_BIT});
         const VkImageUsageFlags gbuffer =
             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
-        t.albedo = vk::Image(m_device, {w, h, 1, kAlbedoFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
+        t.albedo =
+            vk::Image(m_device, {w, h, 1, kAlbedoFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
         t.normals =
             vk::Image(m_device, {w, h, 1, kNormalsFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
         t.material =
@@ -249,9 +250,10 @@ void Renderer::createFrameSlots() {
     const size_t instance_count = statics.size() + m_desc.max_dynamic_instances + 1;
     const uint32_t clusters = clusterGrid(m_desc.max_width, m_desc.max_height).clusters();
     m_cluster_headers = 2 * clusters * m_desc.max_views;
-    m_cluster_words = m_cluster_headers +
-                      std::max<uint32_t>(clusters * m_desc.max_views * m_desc.light_list_words_per_cluster,
-                                         uint32_t(light_count));
+    m_cluster_words =
+        m_cluster_headers +
+        std::max<uint32_t>(clusters * m_desc.max_views * m_desc.light_list_words_per_cluster,
+                           uint32_t(light_count));
     for (FrameSlot& slot : m_slots) {
         VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         pool.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
@@ -294,9 +296,9 @@ void Renderer::createFrameSlots() {
             vk::Buffer(m_device, {sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
         std::memset(slot.hud.mapped(), 0, sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views);
-        slot.clusters = vk::Buffer(m_device, {sizeof(uint32_t) * m_cluster_words,
-                                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                              vk::MemoryUse::Upload});
+        slot.clusters =
+            vk::Buffer(m_device, {sizeof(uint32_t) * m_cluster_words,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
     }
 }
 

@@ -19,9 +19,9 @@
 #include "render/DrawLists.h"
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
-#include "render/ShadowRegions.h"
 #include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
+#include "render/ShadowRegions.h"
 #include "vk/Barriers.h"
 #include "vk/Owned.h"
 #include "vk/Resources.h"
@@ -59,8 +59,8 @@ struct RendererDesc {
 // Switches that may change between frames: the bench compares a frame with and without
 // each, side by side in one run.
 struct RenderToggles {
-    bool point_lights = true;          // off: sun and sky only (the lights' floor)
-    bool static_shadow_cache = true;   // off: every shadow caster drawn every frame
+    bool point_lights = true;         // off: sun and sky only (the lights' floor)
+    bool static_shadow_cache = true;  // off: every shadow caster drawn every frame
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -167,7 +167,7 @@ private:
         vk::Buffer instances;  // static instances, then this frame's dynamic ones
         vk::Buffer lights;
         vk::Buffer clusters;  // (offset, count) per cluster of every view, then light lists
-        vk::Buffer hud;  // LANTERN_HUD_CHARS uints per view
+        vk::Buffer hud;       // LANTERN_HUD_CHARS uints per view
         VkDescriptorSet set = VK_NULL_HANDLE;
         VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
         std::array<uint32_t, LANTERN_MAX_VIEWS> hud_scale{};
@@ -233,8 +233,8 @@ private:
     vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
     vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    vk::Buffer m_font;  // runtime/platform/BitmapFont.h's GPU glyph rows
-    vk::Owned<VkPipeline> m_shadow_pipeline;        // opaque casters: no fragment stage
+    vk::Buffer m_font;                        // runtime/platform/BitmapFont.h's GPU glyph rows
+    vk::Owned<VkPipeline> m_shadow_pipeline;  // opaque casters: no fragment stage
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
     vk::Owned<VkPipeline> m_gbuffer_pipeline;
     vk::Owned<VkPipeline> m_gbuffer_masked_pipeline;
@@ -244,8 +244,8 @@ private:
     vk::Sampler m_shadow_sampler;
     vk::Sampler m_linear_clamp;
     vk::Sampler m_nearest_clamp;
-    vk::Image m_shadow_map;     // what views sample: static + this frame's moving casters
-    vk::Image m_shadow_static;  // the static casters alone, drawn once
+    vk::Image m_shadow_map;            // what views sample: static + this frame's moving casters
+    vk::Image m_shadow_static;         // the static casters alone, drawn once
     bool m_shadow_map_ready = false;   // in SHADER_READ_ONLY layout, holding a whole map
     bool m_shadow_map_cached = false;  // = the static map + m_shadow_last's casters
     bool m_shadow_static_ready = false;
@@ -258,9 +258,9 @@ private:
     // Reused every frame, so recording allocates nothing once they have grown.
     ViewDrawLists m_view_draws;
     ClusterOutput m_cluster_out;
-    uint32_t m_cluster_headers = 0;  // header words of the largest views
-    uint32_t m_cluster_words = 0;    // the whole cluster buffer
-    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};  // this frame's, by view
+    uint32_t m_cluster_headers = 0;                            // header words of the largest views
+    uint32_t m_cluster_words = 0;                              // the whole cluster buffer
+    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};    // this frame's, by view
     VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;  // the cull mode last set
     std::vector<DrawItem> m_frame_draws;
     std::vector<gpu::LightGpu> m_frame_lights;

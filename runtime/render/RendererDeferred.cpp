@@ -134,10 +134,10 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     VkClearValue far_depth{};
     far_depth.depthStencil = {1.0f, 0};
     const VkImageLayout color = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    const VkRenderingAttachmentInfo gbuffer[4] = {
-        attachment(target.hdr.view(), color, zero), attachment(target.albedo.view(), color, zero),
-        attachment(target.normals.view(), color, zero),
-        attachment(target.material.view(), color, zero)};
+    const VkRenderingAttachmentInfo gbuffer[4] = {attachment(target.hdr.view(), color, zero),
+                                                  attachment(target.albedo.view(), color, zero),
+                                                  attachment(target.normals.view(), color, zero),
+                                                  attachment(target.material.view(), color, zero)};
     const VkRenderingAttachmentInfo depth_write =
         attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, far_depth);
     beginPass(cmd, r.width, r.height, gbuffer, 4, &depth_write);

@@ -13,7 +13,6 @@
 
 namespace lantern::render {
 
-
 void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
                       const FrameContent& content) {
     VK_CHECK(vkResetCommandPool(m_device.handle(), slot.pool.get(), 0));

@@ -64,8 +64,8 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
     map.image = m_shadow_map.handle();
     map.range = m_shadow_map.range();
     map.src_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;  // the previous frame's views
-    map.old_layout = m_shadow_map_ready ? VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
-                                        : VK_IMAGE_LAYOUT_UNDEFINED;
+    map.old_layout =
+        m_shadow_map_ready ? VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL : VK_IMAGE_LAYOUT_UNDEFINED;
     if (!m_toggles.static_shadow_cache) {
         map.old_layout = VK_IMAGE_LAYOUT_UNDEFINED;  // cleared anyway
         m_shadow_map_cached = false;                 // the cache restores it all when back on
@@ -87,8 +87,7 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
     map.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     vk::transition(cmd, map);
     m_shadow_map_ready = true;
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
-                         kShadowEnd);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), kShadowEnd);
 }
 
 // Leaves the map in DEPTH_ATTACHMENT_OPTIMAL with this frame's casters drawn, or

@@ -205,8 +205,8 @@ void SceneGpu::appendDraws(uint32_t mesh, uint32_t instance, const glm::mat4& wo
         // through |M| (Arvo 1990).
         const glm::vec3 half = (d.bounds_max - d.bounds_min) * 0.5f;
         const glm::mat3 m(world);
-        const glm::vec3 extent = glm::abs(m[0]) * half.x + glm::abs(m[1]) * half.y +
-                                 glm::abs(m[2]) * half.z;
+        const glm::vec3 extent =
+            glm::abs(m[0]) * half.x + glm::abs(m[1]) * half.y + glm::abs(m[2]) * half.z;
         d.bounds_min = d.world_center - extent;
         d.bounds_max = d.world_center + extent;
         out.push_back(d);

@@ -9,8 +9,7 @@ TexelRect projectBox(const glm::mat4& view_proj, const glm::vec3& lo, const glm:
                      uint32_t size, int32_t margin) {
     glm::vec2 a(1e30f), b(-1e30f);
     for (int i = 0; i < 8; ++i) {
-        const glm::vec3 corner((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y,
-                               (i & 4) ? hi.z : lo.z);
+        const glm::vec3 corner((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
         const glm::vec4 clip = view_proj * glm::vec4(corner, 1.0f);
         const glm::vec2 ndc = glm::vec2(clip) / clip.w;  // orthographic: w = 1
         a = glm::min(a, ndc);
@@ -28,9 +27,9 @@ TexelRect projectBox(const glm::mat4& view_proj, const glm::vec3& lo, const glm:
 }
 
 void mergeOverlapping(std::vector<TexelRect>& rects) {
-    rects.erase(std::remove_if(rects.begin(), rects.end(),
-                               [](const TexelRect& r) { return r.empty(); }),
-                rects.end());
+    rects.erase(
+        std::remove_if(rects.begin(), rects.end(), [](const TexelRect& r) { return r.empty(); }),
+        rects.end());
     for (bool merged = true; merged;) {
         merged = false;
         for (size_t i = 0; i < rects.size() && !merged; ++i) {

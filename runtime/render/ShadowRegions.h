@@ -25,8 +25,8 @@ struct TexelRect {
 // The texels of a `size`-square map that a world box may cover under `view_proj`
 // (the map's viewport maps NDC -1..1 onto 0..size in x and y), grown by `margin`
 // texels and clamped to the map. Empty when the box is outside.
-TexelRect projectBox(const glm::mat4& view_proj, const glm::vec3& box_min,
-                     const glm::vec3& box_max, uint32_t size, int32_t margin);
+TexelRect projectBox(const glm::mat4& view_proj, const glm::vec3& box_min, const glm::vec3& box_max,
+                     uint32_t size, int32_t margin);
 
 // Merges `rects` in place until no two overlap (overlapping ones become their bounding
 // box), so they can be one copy's regions. Empty rects are removed.
