@@ -10,26 +10,36 @@ namespace {
 constexpr uint32_t kTile = LANTERN_TILE_SIZE;
 constexpr uint32_t kSlices = LANTERN_CLUSTER_SLICES;
 
-// Screen tiles a sphere may touch: conservative, from its view-space box corners.
-bool sphereTiles(const glm::vec3& center_view, float radius, const glm::mat4& proj,
-                 const ClusterGrid& grid, ClusterFootprint* rect) {
-    const uint32_t tx = grid.tiles_x - 1, ty = grid.tiles_y - 1;
-    if (center_view.z - radius > 0.0f) return false;  // entirely behind the camera
-    if (center_view.z + radius > -1e-3f) {            // straddles the eye plane
-        rect->x0 = 0, rect->y0 = 0, rect->x1 = tx, rect->y1 = ty;
-        return true;
-    }
+float sliceScale() {
+    return float(kSlices - 2) / std::log2(float(LANTERN_CLUSTER_FAR) / float(LANTERN_CLUSTER_NEAR));
+}
+
+// Depth range of slice k in metres, as clusterSlice() cuts them (the last one is open).
+void sliceBounds(uint32_t k, float* near_depth, float* far_depth) {
+    const float n = float(LANTERN_CLUSTER_NEAR);
+    *near_depth = k == 0 ? 0.0f : n * std::exp2(float(k - 1) / sliceScale());
+    *far_depth = k == 0 ? n : k + 1 >= kSlices ? 1e30f : n * std::exp2(float(k) / sliceScale());
+}
+
+// Screen tiles that the part of a sphere between view depths z0 < z1 may touch:
+// conservative, from the corners of the box around that slab of the sphere (its widest
+// cross-section inside the slab). False when that part is off screen.
+bool slabTiles(const glm::vec3& c, float r, float z0, float z1, const glm::mat4& proj,
+               const ClusterGrid& grid, ClusterFootprint* rect) {
+    const float d = -c.z;
+    const float edge = d < z0 ? z0 : d > z1 ? z1 : d;
+    const float rr = std::sqrt(std::max(r * r - (d - edge) * (d - edge), 0.0f));
     glm::vec2 lo(1e9f), hi(-1e9f);
     for (int i = 0; i < 8; ++i) {
-        glm::vec3 corner =
-            center_view + radius * glm::vec3((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
-        corner.z = std::min(corner.z, -1e-3f);
+        const glm::vec3 corner(c.x + ((i & 1) ? rr : -rr), c.y + ((i & 2) ? rr : -rr),
+                               -std::max((i & 4) ? z1 : z0, 1e-3f));
         const glm::vec4 clip = proj * glm::vec4(corner, 1.0f);
         const glm::vec2 ndc = glm::vec2(clip) / clip.w;
         lo = glm::min(lo, ndc);
         hi = glm::max(hi, ndc);
     }
     if (hi.x < -1.0f || hi.y < -1.0f || lo.x > 1.0f || lo.y > 1.0f) return false;
+    const uint32_t tx = grid.tiles_x - 1, ty = grid.tiles_y - 1;
     auto toTile = [](float ndc, uint32_t pixels, uint32_t max_tile) {
         const float p = (std::clamp(ndc, -1.0f, 1.0f) * 0.5f + 0.5f) * float(pixels);
         return std::min(uint32_t(p) / kTile, max_tile);
@@ -39,6 +49,29 @@ bool sphereTiles(const glm::vec3& center_view, float radius, const glm::mat4& pr
     rect->x1 = toTile(hi.x, grid.width, tx);
     rect->y1 = toTile(hi.y, grid.height, ty);
     return true;
+}
+
+// Calls fn(x0, y0, x1, y1, k) once per depth slice the light's sphere reaches, with that
+// slice's tiles. The slabs are widened a little: the shader's log2 may put a pixel at a
+// slice edge into the neighbouring slice.
+template <class Fn>
+void forEachSlab(const gpu::LightGpu& light, const glm::mat4& view, const glm::mat4& proj,
+                 const ClusterGrid& grid, Fn&& fn) {
+    const glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(light.position_range), 1.0f));
+    const float r = light.position_range.w;
+    const float d = -c.z;
+    if (d + r <= 0.0f) return;  // entirely behind the camera
+    const uint32_t k0 = clusterSlice(std::max(d - r, 0.0f) * 0.999f);
+    const uint32_t k1 = clusterSlice((d + r) * 1.001f);
+    for (uint32_t k = k0; k <= k1; ++k) {
+        float z0 = 0.0f, z1 = 0.0f;
+        sliceBounds(k, &z0, &z1);
+        z0 = std::max(z0 * 0.999f, d - r);
+        z1 = std::min(z1 * 1.001f, d + r);
+        if (z1 < z0) continue;
+        ClusterFootprint f;
+        if (slabTiles(c, r, z0, z1, proj, grid, &f)) fn(f.x0, f.y0, f.x1, f.y1, k);
+    }
 }
 
 uint32_t clusterOf(const ClusterGrid& grid, uint32_t x, uint32_t y, uint32_t k) {
@@ -80,23 +113,17 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
         stats = {n, n * clusters, n};
         return stats;
     }
-    std::vector<ClusterFootprint>& prints = out.footprints;
     std::vector<uint32_t>& counts = out.counts;
-    prints.assign(lights.size(), ClusterFootprint{});  // empty unless set below
     counts.assign(clusters, 0);
     for (size_t i = 0; i < lights.size(); ++i) {
-        const glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(lights[i].position_range), 1.0f));
-        const float r = lights[i].position_range.w;
-        ClusterFootprint f;
-        if (!sphereTiles(c, r, proj, grid, &f)) continue;
-        // A little slack around the slice edges: the shader's log2 may round otherwise.
-        f.k0 = clusterSlice(std::max(-c.z - r, 0.0f) * 0.999f);
-        f.k1 = clusterSlice((-c.z + r) * 1.001f);
-        prints[i] = f;
-        ++stats.lights_listed;
-        for (uint32_t k = f.k0; k <= f.k1; ++k)
-            for (uint32_t y = f.y0; y <= f.y1; ++y)
-                for (uint32_t x = f.x0; x <= f.x1; ++x) ++counts[clusterOf(grid, x, y, k)];
+        bool listed = false;
+        forEachSlab(lights[i], view, proj, grid,
+                    [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint32_t k) {
+                        listed = true;
+                        for (uint32_t y = y0; y <= y1; ++y)
+                            for (uint32_t x = x0; x <= x1; ++x) ++counts[clusterOf(grid, x, y, k)];
+                    });
+        stats.lights_listed += listed ? 1 : 0;
     }
     uint64_t total = 0;
     for (uint32_t n : counts) total += n;
@@ -115,14 +142,16 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
         offset += n;
     }
     for (size_t i = 0; i < lights.size(); ++i) {
-        const ClusterFootprint& f = prints[i];
-        for (uint32_t k = f.k0; k <= f.k1; ++k)
-            for (uint32_t y = f.y0; y <= f.y1; ++y)
-                for (uint32_t x = f.x0; x <= f.x1; ++x) {
-                    const uint32_t cl = clusterOf(grid, x, y, k);
-                    uint32_t& filled = headers[cl * 2 + 1];
-                    if (filled < counts[cl]) out.indices[headers[cl * 2] + filled++] = uint32_t(i);
-                }
+        forEachSlab(lights[i], view, proj, grid,
+                    [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint32_t k) {
+                        for (uint32_t y = y0; y <= y1; ++y)
+                            for (uint32_t x = x0; x <= x1; ++x) {
+                                const uint32_t cl = clusterOf(grid, x, y, k);
+                                uint32_t& filled = headers[cl * 2 + 1];
+                                if (filled < counts[cl])
+                                    out.indices[headers[cl * 2] + filled++] = uint32_t(i);
+                            }
+                    });
     }
     out.used = offset;
     return stats;

@@ -1,7 +1,8 @@
 // LightClusters: clustered light culling on the CPU (forward+ with depth). A view is cut
 // into LANTERN_TILE_SIZE-pixel screen tiles times LANTERN_CLUSTER_SLICES depth slices
 // (slice 0 is [0, near), then log-spaced to far, the last one beyond); every point/spot
-// light is listed in each cluster its sphere of influence touches, so a pixel loops only
+// light is listed in each cluster its sphere of influence touches (per slice, the tiles of
+// the sphere's widest cross-section within that slice), so a pixel loops only
 // over the lights that can reach its depth — a firefly behind a wall is not paid for by
 // the pixels in front of it. Lists have no per-cluster cap: an index buffer shared by all
 // views holds them, and only when that runs out are the faintest lights of a cluster
@@ -32,21 +33,18 @@ uint32_t clusterSlice(float depth);
 // Where a frame's cluster data goes: `headers` holds (offset, count) pairs per cluster;
 // offsets index `indices`, of `capacity` uints, where lists go from `used` on. Headers and
 // lists may share one buffer (the renderer's: headers first, `used` starting past them).
-// The clusters one light touches: tiles [x0, x1] x [y0, y1], slices [k0, k1].
-struct ClusterFootprint {
-    uint32_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // default: empty
-    uint32_t k0 = 1, k1 = 0;
-};
-
 struct ClusterOutput {
     uint32_t* headers = nullptr;
     uint32_t* indices = nullptr;
     uint32_t capacity = 0;
     uint32_t used = 0;     // indices written so far this frame (views append)
     uint64_t dropped = 0;  // light-cluster entries that did not fit
-    // Scratch reused from frame to frame, so culling allocates nothing once grown.
-    std::vector<ClusterFootprint> footprints;
-    std::vector<uint32_t> counts;
+    std::vector<uint32_t> counts;  // scratch reused from frame to frame: nothing allocated
+};
+
+// The clusters of one light in one slice: tiles [x0, x1] x [y0, y1], slice k.
+struct ClusterFootprint {
+    uint32_t x0 = 1, y0 = 1, x1 = 0, y1 = 0;  // default: empty
 };
 
 struct ClusterStats {

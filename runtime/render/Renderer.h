@@ -50,7 +50,7 @@ struct RendererDesc {
     // Every point light evaluated at every pixel, no culling (the reference image the
     // clustered one is tested against).
     bool reference_lights = false;
-    uint32_t light_list_words_per_cluster = 16;  // average room for light indices
+    uint32_t light_list_words_per_cluster = 32;  // average room for light indices
     // Tests only: at most this many lights per cluster (0: no cap), the faintest dropped,
     // to prove that the reference comparison notices missing light.
     uint32_t cluster_light_cap = 0;
