@@ -1,5 +1,5 @@
 // Direct light at a surface point, shared by the deferred lighting pass and the forward
-// pass of blended surfaces: the sun through its 3x3 PCF shadow map and the clustered
+// pass of blended surfaces: the sun through its 4-tap bilinear PCF shadow map and the clustered
 // point/spot lights of the pixel's cluster. Needs Common.glsl and Pbr.glsl first; uses
 // gl_FragCoord (the cluster's tile) and draw.view.
 
@@ -12,11 +12,13 @@ float sunShadow(vec3 world, vec3 n) {
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z > 1.0) return 1.0;
     float ref = ndc.z - frame.env_params.z;
     vec2 texel = 1.0 / vec2(textureSize(shadow_map, 0));
-    float lit = 0.0;
-    for (int y = -1; y <= 1; ++y) {
-        for (int x = -1; x <= 1; ++x) lit += texture(shadow_map, vec3(uv + vec2(x, y) * texel, ref));
-    }
-    return lit / 9.0;
+    // Four bilinear compares one texel off centre cover the 4x4 texels that nine taps
+    // on the texel grid did, at under half the samples (a CPU device pays per sample).
+    float lit = texture(shadow_map, vec3(uv + vec2(-1.0, -1.0) * texel, ref));
+    lit += texture(shadow_map, vec3(uv + vec2(1.0, -1.0) * texel, ref));
+    lit += texture(shadow_map, vec3(uv + vec2(-1.0, 1.0) * texel, ref));
+    lit += texture(shadow_map, vec3(uv + vec2(1.0, 1.0) * texel, ref));
+    return lit * 0.25;
 }
 
 // The cluster of this pixel: its screen tile and the depth slice of its view distance

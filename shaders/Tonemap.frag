@@ -20,10 +20,6 @@ vec3 acesFilm(vec3 x) {
     return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
-vec3 linearToSrgb(vec3 c) {
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
-
 bool glyphPixel(uint view, ivec2 cell_pixel) {
     // cell_pixel: pixel in font units relative to the HUD's top-left corner.
     if (cell_pixel.x < 0 || cell_pixel.y < 0) return false;
@@ -43,12 +39,12 @@ bool glyphPixel(uint view, ivec2 cell_pixel) {
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
     vec3 hdr = texelFetch(hdr_views[pc.view_rect.x], p, 0).rgb;
-    vec3 color = linearToSrgb(acesFilm(hdr * pc.params.x));
+    vec3 color = acesFilm(hdr * pc.params.x);  // linear: the sRGB target view encodes it
     int scale = int(pc.view_rect.y);
     if (scale > 0) {
         ivec2 q = (p - ivec2(4 * scale)) / scale;  // 4 px margin
         if (glyphPixel(pc.view_rect.x, q)) color = vec3(1.0);
-        else if (glyphPixel(pc.view_rect.x, q - ivec2(1))) color = vec3(0.06);  // drop shadow
+        else if (glyphPixel(pc.view_rect.x, q - ivec2(1))) color = vec3(0.005);  // shadow, 0.06 encoded
     }
     out_color = vec4(color, 1.0);
 }

@@ -28,7 +28,11 @@ namespace {
 
 constexpr VkFormat kHdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+// The tonemapped view: its bytes are sRGB-encoded and copied as they are (readback,
+// swapchain blit); the tonemap pass writes through an sRGB view, so the encode is the
+// rasterizer's blend-unit conversion, not a pow() per channel in the shader.
 constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
+constexpr VkFormat kLdrViewFormat = VK_FORMAT_R8G8B8A8_SRGB;
 // The G-buffer (shaders/Gbuffer.glsl says what each holds).
 constexpr VkFormat kAlbedoFormat = VK_FORMAT_R8G8B8A8_SRGB;
 constexpr VkFormat kNormalsFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
@@ -179,7 +183,7 @@ void Renderer::createPipelines() {
     tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
     tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
     tonemap.scene_vertices = false;
-    tonemap.color_formats = {kLdrFormat};
+    tonemap.color_formats = {kLdrViewFormat};
     tonemap.depth_test = false;
     tonemap.depth_write = false;
     m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
@@ -233,7 +237,7 @@ void Renderer::createTargets() {
         t.ldr = vk::Image(m_device,
                           {w, h, 1, kLdrFormat,
                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                           VK_IMAGE_ASPECT_COLOR_BIT});
+                           VK_IMAGE_ASPECT_COLOR_BIT, kLdrViewFormat});
         for (uint32_t r = 0; r < m_desc.readback_ring; ++r) {
             t.readback.emplace_back(
                 m_device, vk::BufferDesc{VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,

@@ -41,6 +41,14 @@ vk::SamplerDesc toVk(const SamplerData& s, float anisotropy) {
 
 }  // namespace
 
+// 8x where the hardware filters; none on a CPU device, where every extra anisotropic
+// probe is shader work: lavapipe's arena G-buffer pass measured 15.2 ms with 8x and
+// 9.2 ms without (640x360, one view), for a slight blur of grazing floors.
+float textureAnisotropy(const vk::PhysicalDeviceInfo& info) {
+    if (!info.sampler_anisotropy || info.type == VK_PHYSICAL_DEVICE_TYPE_CPU) return 0.0f;
+    return 8.0f;
+}
+
 SceneGpu::SceneGpu(const SceneData& scene)
     : m_bounds_min(scene.bounds_min), m_bounds_max(scene.bounds_max) {}
 
@@ -107,7 +115,7 @@ Result<void> SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCom
         if (!uploaded) return makeError(where + uploaded.error());
         m_images.push_back(std::move(*uploaded));
     }
-    const float anisotropy = device.info().sampler_anisotropy ? 8.0f : 0.0f;
+    const float anisotropy = textureAnisotropy(device.info());
     m_samplers.emplace_back(device, toVk(SamplerData{}, anisotropy));
     for (const auto& sampler : scene.samplers)
         m_samplers.emplace_back(device, toVk(sampler, anisotropy));

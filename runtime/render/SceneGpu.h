@@ -20,6 +20,7 @@
 
 namespace lantern::vk {
 class Device;
+struct PhysicalDeviceInfo;
 class ImmediateCommands;
 }  // namespace lantern::vk
 
@@ -45,6 +46,9 @@ struct TextureSlot {
     uint32_t image = 0;
     uint32_t sampler = 0;
 };
+
+// The anisotropy the scene's textures are sampled with on this device (0: off).
+float textureAnisotropy(const vk::PhysicalDeviceInfo& info);
 
 class SceneGpu {
 public:

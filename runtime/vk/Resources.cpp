@@ -145,6 +145,8 @@ CreateFailure Image::init(const Device& device, const ImageDesc& desc) {
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = desc.format;
+    if (desc.view_format != VK_FORMAT_UNDEFINED && desc.view_format != desc.format)
+        info.flags |= VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT;
     info.extent = {desc.width, desc.height, 1};
     info.mipLevels = desc.mip_levels;
     info.arrayLayers = 1;
@@ -166,7 +168,7 @@ CreateFailure Image::init(const Device& device, const ImageDesc& desc) {
     VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view.image = m_image;
     view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    view.format = desc.format;
+    view.format = desc.view_format != VK_FORMAT_UNDEFINED ? desc.view_format : desc.format;
     view.subresourceRange = range();
     if (VkResult r = vkCreateImageView(m_device, &view, nullptr, &m_view); r < 0)
         return {r, "vkCreateImageView", req.size, false};

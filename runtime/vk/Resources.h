@@ -76,6 +76,9 @@ struct ImageDesc {
     VkFormat format = VK_FORMAT_R8G8B8A8_UNORM;
     VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
     VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+    // The view's format when it differs (e.g. an sRGB view of a UNORM image, so shaders
+    // write encoded colour while copies move the bytes as they are); UNDEFINED: `format`.
+    VkFormat view_format = VK_FORMAT_UNDEFINED;
 };
 
 class Image {
