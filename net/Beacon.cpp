@@ -19,32 +19,6 @@ uint32_t readLe(std::span<const uint8_t> b, size_t at, int n) {
     return v;
 }
 
-// Length of the UTF-8 sequence that starts with `lead`, 0 if `lead` cannot start one.
-size_t sequenceLength(uint8_t lead) {
-    if (lead < 0x80) return 1;
-    if (lead >= 0xC2 && lead <= 0xDF) return 2;  // 0xC0, 0xC1 would only be overlong
-    if (lead >= 0xE0 && lead <= 0xEF) return 3;
-    if (lead >= 0xF0 && lead <= 0xF4) return 4;  // above 0xF4 is past U+10FFFF
-    return 0;
-}
-
-// The range the second byte must fall in; it is narrower than 80..BF right after the leads
-// whose short forms are overlong (E0, F0), surrogates (ED) or beyond U+10FFFF (F4).
-std::array<uint8_t, 2> secondByteRange(uint8_t lead) {
-    switch (lead) {
-        case 0xE0:
-            return {0xA0, 0xBF};
-        case 0xED:
-            return {0x80, 0x9F};
-        case 0xF0:
-            return {0x90, 0xBF};
-        case 0xF4:
-            return {0x80, 0x8F};
-        default:
-            return {0x80, 0xBF};
-    }
-}
-
 }  // namespace
 
 const char* beaconRoleName(BeaconRole role) {
@@ -68,21 +42,6 @@ std::string Ipv4Endpoint::ipText() const {
 
 std::string Ipv4Endpoint::text() const {
     return ipText() + ":" + std::to_string(port);
-}
-
-bool isValidUtf8(std::string_view text) {
-    for (size_t i = 0; i < text.size();) {
-        const uint8_t lead = uint8_t(text[i]);
-        const size_t n = sequenceLength(lead);
-        if (n == 0 || i + n > text.size()) return false;
-        for (size_t k = 1; k < n; ++k) {
-            const uint8_t c = uint8_t(text[i + k]);
-            const auto range = k == 1 ? secondByteRange(lead) : std::array<uint8_t, 2>{0x80, 0xBF};
-            if (c < range[0] || c > range[1]) return false;
-        }
-        i += n;
-    }
-    return true;
 }
 
 std::vector<uint8_t> encodeBeacon(const Beacon& beacon) {

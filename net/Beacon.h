@@ -66,17 +66,14 @@ struct Ipv4Endpoint {
     bool operator==(const Ipv4Endpoint&) const = default;
 };
 
-// Strict UTF-8: no overlong forms, no surrogates, nothing above U+10FFFF. Names travel into
-// logs, window titles and other peers' screens, so a broken sequence is refused, not shown.
-bool isValidUtf8(std::string_view text);
-
 // The beacon body after magic and version; the field order below IS the wire layout. One
 // function for both directions, so writer and reader cannot disagree on a field or a bound.
 template <class Io>
 void beaconText(Io& io, std::string& s, size_t min_bytes, const char* field) {
+    // io.text refuses broken UTF-8 and control bytes (net/Utf8.h) with the byte offset and
+    // the reason: names travel into logs, window titles and other peers' screens.
     io.text(s, kMaxNameBytes, field);
     io.check(s.size() >= min_bytes, field, "empty");
-    io.check(isValidUtf8(s), field, "not valid UTF-8");
 }
 
 template <class Io>
@@ -109,7 +106,7 @@ struct DecodedBeacon {
     bool ok = false;
     Beacon beacon;
     DropReason reason = DropReason::None;
-    std::string error;          // "beacon.session: not valid UTF-8"
+    std::string error;          // "beacon.session: invalid UTF-8 at byte 3 (overlong encoding)"
     uint16_t peer_version = 0;  // from the header when magic matched: names the other version
 };
 

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "net/Beacon.h"
+#include "net/Utf8.h"
 
 using namespace lantern::net;
 
@@ -184,23 +185,23 @@ TEST_CASE("net Beacon reject: invalid UTF-8 and control bytes in names") {
     };
     for (const char* text : bad_utf8) {
         CAPTURE(std::string(text));
-        CHECK(!isValidUtf8(text));
+        CHECK(checkUtf8(text).has_value());
         Beacon b = sampleBeacon();
         b.session = text;
-        fieldRejected(b, "session: not valid UTF-8");
+        fieldRejected(b, "session: invalid UTF-8 at byte");
         b = sampleBeacon();
         b.display_name = text;
-        fieldRejected(b, "display_name: not valid UTF-8");
+        fieldRejected(b, "display_name: invalid UTF-8 at byte");
     }
     for (const char* text : {"\x1b[31mred", "line\nbreak", "del\x7f", "nul"}) {
         Beacon b = sampleBeacon();
         b.display_name = text;
         if (b.display_name == "nul") b.display_name.push_back('\0');
-        fieldRejected(b, "display_name: contains control bytes");
+        fieldRejected(b, "display_name: control character U+");
     }
     for (const char* text :
          {"plain", "Zoë", "日本語", "🎮 game", "\xEF\xBF\xBD", "\xF4\x8F\xBF\xBF"})
-        CHECK_MESSAGE(isValidUtf8(text), text);
+        CHECK_MESSAGE(!checkText(text).has_value(), text);
 }
 
 TEST_CASE("net Beacon reject: each field out of its range names it") {

@@ -484,7 +484,7 @@ TEST_CASE("net Election: config check names the field") {
     CHECK(checkElectionConfig(c).find("machine_id") == 0);
     c = config();
     c.session = "bad\xC3";
-    CHECK(checkElectionConfig(c) == "session: not valid UTF-8");
+    CHECK(checkElectionConfig(c) == "session: invalid UTF-8 at byte 3 (truncated sequence)");
     c = config();
     c.session = std::string(33, 'x');
     CHECK(checkElectionConfig(c).find("session") == 0);
