@@ -1,6 +1,6 @@
-// `lantern bench --render [--json]`: median host frame time for 1, 2 and 4 views at
-// 640x360 and 1280x720 on one scene, GPU time per pass, and each added view's
-// marginal cost as a ratio to the first. Measured side by side in one process.
+// `lantern bench --render [--json] [--sizes WxH,...]`: median host frame time for 1, 2 and 4
+// views at each size (640x360 and 1280x720 unless told) on one scene, GPU time per pass, and each
+// added view's marginal cost as a ratio to the first. Measured side by side in one process.
 // `--game`: the game's own host frame time; `--stream`: StreamBench.cpp.
 #include <algorithm>
 #include <chrono>
@@ -128,7 +128,21 @@ json gameGoals(const json& r) {
             {"shadow_goal_met", r["shadow_ms_cached"].get<double>() <= kGoalShadowMs}};
 }
 
-int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
+// "640x360,1280x720": every size as --size takes it.
+Result<std::vector<Size>> parseSizeList(const std::string& text) {
+    std::vector<Size> sizes;
+    size_t at = 0;
+    while (at <= text.size()) {
+        const size_t comma = std::min(text.find(',', at), text.size());
+        auto size = parseSize(text.substr(at, comma - at), "--sizes");
+        if (!size) return makeError(size.error());
+        sizes.push_back(*size);
+        at = comma + 1;
+    }
+    return sizes;
+}
+
+int benchGame(const RenderSessionDesc& session, uint32_t frames, Size size, bool as_json) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
     std::string device;
@@ -136,12 +150,15 @@ int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
         GameFrameBenchOptions o;
         o.session = session;
         o.frames = frames;
+        o.width = size.width;
+        o.height = size.height;
         json r = benchGameFrames(o, n);
         if (r.contains("error")) {
             std::fprintf(stderr, "lantern bench: %s\n", r["error"].get<std::string>().c_str());
             return 1;
         }
-        r["goals"] = gameGoals(r);
+        // The goals are the CPU host's at 640x360 (issue 8); other sizes are figures only.
+        if (size.width == 640 && size.height == 360) r["goals"] = gameGoals(r);
         if (!as_json) {
             const json& all = r["all_lights"];
             std::printf(
@@ -188,19 +205,27 @@ int benchCommand(int argc, char** argv) {
     }
     if (stream_bench) return benchStreamCommand(args, session, as_json);
     auto frames = args.number("--frames", 30, 3, 10000);
+    auto sizes =
+        parseSizeList(args.value("--sizes").value_or(game_bench ? "640x360" : "640x360,1280x720"));
     auto done = args.finish();
-    if (frames && done && game_bench) return benchGame(session, *frames, as_json);
-    if (!frames || !done || !render_bench) {
+    if (frames && sizes && done && game_bench) {
+        if (sizes->size() != 1) {
+            std::fprintf(stderr, "lantern bench: --sizes: --game takes one size\n");
+            return 2;
+        }
+        return benchGame(session, *frames, sizes->front(), as_json);
+    }
+    if (!frames || !sizes || !done || !render_bench) {
         std::fprintf(stderr, "lantern bench: %s\n",
-                     !frames ? frames.error().c_str()
-                     : !done ? done.error().c_str()
-                             : "which bench? --render, --game or --stream");
+                     !frames  ? frames.error().c_str()
+                     : !sizes ? sizes.error().c_str()
+                     : !done  ? done.error().c_str()
+                              : "which bench? --render, --game or --stream");
         return 2;
     }
-    const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
     json results = json::array();
     std::string device_name;
-    for (const Size& size : sizes) {
+    for (const Size& size : *sizes) {
         // One session per size: targets are allocated once at the largest size.
         session.renderer.max_views = 4;
         session.renderer.max_width = size.width;
