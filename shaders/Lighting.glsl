@@ -40,6 +40,7 @@ vec3 pointLights(Surface s, vec3 world) {
     uint first = clusters[cluster * 2u];
     uint count = clusters[cluster * 2u + 1u];
     vec3 sum = vec3(0.0);
+    bool full_brdf = (frame.counts.z & LANTERN_FLAG_FULL_BRDF_LIGHTS) != 0u;
     for (uint i = 0; i < count; ++i) {
         LightGpu light = lights[clusters[first + i]];
         vec3 to_light = light.position_range.xyz - world;
@@ -55,7 +56,11 @@ vec3 pointLights(Surface s, vec3 world) {
             float t = clamp((cd - light.cone.x) * light.cone.y, 0.0, 1.0);
             atten *= t * t;
         }
-        sum += shadeLight(s, l, light.color_intensity.rgb * light.color_intensity.w * atten);
+        vec3 e = light.color_intensity.rgb * light.color_intensity.w * atten;
+        if (light.color_intensity.w <= LANTERN_FAINT_LIGHT_CD && !full_brdf)
+            sum += shadeDiffuse(s, l, e);
+        else
+            sum += shadeLight(s, l, e);
     }
     return sum;
 }

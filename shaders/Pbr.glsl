@@ -49,6 +49,13 @@ vec3 shadeLight(Surface s, vec3 l, vec3 e) {
     return (diffuse + specular) * e * n_dot_l;
 }
 
+// shadeLight without its specular lobe (and so without the Fresnel that takes light from
+// the diffuse one): for faint lights, see LANTERN_FAINT_LIGHT_CD.
+vec3 shadeDiffuse(Surface s, vec3 l, vec3 e) {
+    float n_dot_l = max(dot(s.n, l), 0.0);
+    return (1.0 - s.metallic) * s.albedo * (e * (n_dot_l / kPi));
+}
+
 vec3 evalShIrradiance(vec3 n) {
     // Real SH basis order: 00, 1-1, 10, 11, 2-2, 2-1, 20, 21, 22 (coefficients carry
     // the band constants and the cosine convolution: see runtime/render/Ibl.h).

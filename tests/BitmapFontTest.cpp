@@ -6,7 +6,7 @@
 
 #include <doctest/doctest.h>
 
-#include "platform/BitmapFont.h"
+#include "image/BitmapFont.h"
 
 using namespace lantern::platform;
 

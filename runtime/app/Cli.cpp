@@ -28,7 +28,7 @@ void usage(FILE* out) {
         "                                            game host frame cost, 1/2/4 local views\n"
         "  lantern bench --stream [--json] [--seconds S] [--out DIR]\n"
         "                                            streaming floor vs pipeline overhead\n"
-        "  lantern demo [--peers N] [--seconds S] [--headless] [--out DIR]\n"
+        "  lantern demo [--peers N] [--seconds S] [--headless] [--out DIR] [--frames-in-flight N]\n"
         "                                            a host and N thin peers on loopback, bots "
         "play\n"
         "  lantern play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"

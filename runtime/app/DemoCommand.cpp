@@ -8,6 +8,7 @@
 #include "app/Args.h"
 #include "app/Commands.h"
 #include "app/LocalSession.h"
+#include "render/Renderer.h"
 
 namespace lantern::app {
 
@@ -28,7 +29,8 @@ int demoCommand(int argc, char** argv) {
     auto peers = args.number("--peers", 2, 1, 7);
     auto seconds = args.number("--seconds", 10, 1, 3600);
     auto kbps = args.number("--max-kbps", 0, 0, 10'000'000);
-    for (auto* r : {&peers, &seconds, &kbps}) {
+    auto in_flight = args.number("--frames-in-flight", 0, 0, render::kFramesInFlight);
+    for (auto* r : {&peers, &seconds, &kbps, &in_flight}) {
         if (!*r) {
             std::fprintf(stderr, "lantern demo: %s\n", r->error().c_str());
             return 2;
@@ -37,6 +39,7 @@ int demoCommand(int argc, char** argv) {
     d.peers = *peers;
     d.seconds = *seconds;
     d.max_kbps = *kbps;
+    if (*in_flight != 0) d.host_args = {"--frames-in-flight", std::to_string(*in_flight)};
     d.out_dir = args.value("--out").value_or(runFolder());
     if (auto size = args.value("--size")) {
         auto parsed = parseSize(*size, "--size");

@@ -36,6 +36,7 @@ constexpr size_t kVariantCount = std::size(kVariants);
 
 struct Samples {
     std::vector<double> host, gpu, shadow, views_pass, gbuffer, tonemap, readback;
+    std::vector<double> light_entries, max_lights_per_cluster;
 };
 
 json summary(const Samples& s) {
@@ -47,6 +48,9 @@ json summary(const Samples& s) {
               {"gbuffer_all", median(s.gbuffer)},
               {"tonemap_all", median(s.tonemap)},
               {"readback_all", median(s.readback)}}},
+            // Light indices in every view's clusters, and the most in one cluster.
+            {"light_entries_median", median(s.light_entries)},
+            {"max_lights_per_cluster_median", median(s.max_lights_per_cluster)},
             {"frames", s.host.size()}};
 }
 
@@ -78,6 +82,8 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
         const auto& t = f.timings;
         s.gpu.push_back(t.gpu_total_ms);
         s.shadow.push_back(t.shadow_ms);
+        s.light_entries.push_back(double(t.light_entries));
+        s.max_lights_per_cluster.push_back(double(t.max_lights_per_cluster));
         double pass = 0, gb = 0, tm = 0, rb = 0;
         for (size_t v = 0; v < t.forward_ms.size(); ++v) {
             pass += t.forward_ms[v];

@@ -65,7 +65,23 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
         host->m_players.push_back(host->m_sim.joinPlayer("P" + std::to_string(i + 1)));
         if (desc.bots) host->m_bots.emplace_back(desc.bot_seed * 7919 + i);
     }
+    if (desc.warm_up) host->warmUp();
     return host;
+}
+
+void GameHost::warmUp() {
+    m_sim.describe(1.0f, m_description);
+    buildContent({});
+    render::FrameContent content;
+    content.instances = m_instances;
+    content.lights = m_lights;
+    auto& renderer = m_session->renderer();
+    m_warm_up_ms = renderer.warmUp(content);
+    m_session->savePipelineCache();
+    if (m_telemetry) {
+        m_telemetry->record("warm_up", {{"ms", m_warm_up_ms},
+                                        {"frames_in_flight", uint64_t(renderer.framesInFlight())}});
+    }
 }
 
 void GameHost::submitInput(uint32_t local_player, const game::PlayerInput& input) {
@@ -139,6 +155,13 @@ void GameHost::buildContent(std::span<const RemoteView> remote) {
 
 std::filesystem::path GameHost::telemetryPath() const {
     return m_telemetry ? m_telemetry->path() : std::filesystem::path();
+}
+
+void GameHost::prepareFrame(const render::FrameCallback& on_complete) {
+    m_session->renderer().prepareNextFrame([&](const render::CompletedFrame& f) {
+        recordCompleted(f);
+        if (on_complete) on_complete(f);
+    });
 }
 
 void GameHost::finish(const render::FrameCallback& on_complete) {

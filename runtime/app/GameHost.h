@@ -34,6 +34,9 @@ struct GameHostDesc {
     render::RendererDesc renderer;        // shading options (views and sizes are set from above)
     std::filesystem::path telemetry_dir;  // empty: no telemetry file
     telemetry::Role role = telemetry::Role::Local;
+    // One throw-away frame at create, so no shown frame waits for shader compiles
+    // (Renderer::warmUp). Off only where a test counts frames from the first one drawn.
+    bool warm_up = true;
 };
 
 // A thin peer's player drawn this frame at the size the host streams it.
@@ -82,14 +85,21 @@ public:
     game::Simulation& simulation() { return m_sim; }
     uint32_t localPlayers() const { return static_cast<uint32_t>(m_players.size()); }
     const game::FrameDescription& lastDescription() const { return m_description; }
+    // Completes the frame whose slot the next frame() reuses (with one frame in flight:
+    // the previous one). A loop calls it before it takes in input, so the input that
+    // arrived while the device was busy makes the next frame, not the one after.
+    void prepareFrame(const render::FrameCallback& on_complete);
     // Completes every frame in flight (recording their telemetry) and flushes the file.
     void finish(const render::FrameCallback& on_complete);
     // The telemetry file, empty when none is written.
     std::filesystem::path telemetryPath() const;
     void flushTelemetry();
 
+    double warmUpMs() const { return m_warm_up_ms; }  // 0: no warm-up frame was drawn
+
 private:
     GameHost() = default;
+    void warmUp();
     void runTicks(uint32_t ticks);
     void buildContent(std::span<const RemoteView> remote);
     void addRequest(game::PlayerId player, uint32_t width, uint32_t height, bool readback,
@@ -106,6 +116,7 @@ private:
     std::vector<game::BotInput> m_bots;
     std::array<uint32_t, 3> m_meshes{};  // game::MeshKind → scene mesh
     double m_time = 0.0;
+    double m_warm_up_ms = 0.0;
     // Reused every frame.
     game::FrameDescription m_description;
     std::vector<render::ViewRequest> m_requests;

@@ -104,6 +104,7 @@ Result<HostOptions> parseHost(Args& args) {
     if (auto r = parseSessionFlags(args, render); !r) return makeError(r.error());
     GameHostDesc& g = o.play.host;
     g.device = render.device;
+    g.renderer = render.renderer;
     g.content_dir = std::filesystem::path(render.scene).parent_path();
     g.role = telemetry::Role::Host;
     o.play.headless = args.flag("--headless");
@@ -186,6 +187,8 @@ int hostHeadless(const HostOptions& o) {
         applyConsole(console, s);
         const auto now = std::chrono::steady_clock::now();
         if (o.seconds > 0 && now - start >= std::chrono::duration<double>(o.seconds)) break;
+        // The device's previous frame first, then the input that came in meanwhile.
+        (*game)->prepareFrame(done);
         s.pump(telemetry::steadyMicros());
         const double dt = std::min(0.25, std::chrono::duration<double>(now - previous).count());
         if (s.remoteViews().empty()) {  // nobody to draw for: keep the net alive, no frames

@@ -57,7 +57,6 @@ void WindowedPlay::pollEvents() {
 }
 
 bool WindowedPlay::step(double dt) {
-    if (m_session) m_session->pump(telemetry::steadyMicros());
     auto keep = [this](const render::CompletedFrame& f) {
         keepFrame(m_last, f, m_storage);
         if (m_session) m_session->onFrameComplete(f);
@@ -71,7 +70,10 @@ bool WindowedPlay::step(double dt) {
     }
     if (!m_swapchain->usable()) return false;
     auto& renderer = m_host->session().renderer();
-    renderer.prepareNextFrame(keep);  // frees this slot's acquire semaphore
+    // Frees this slot's acquire semaphore; the peers' input that came in while the device
+    // was busy is taken in after it, so it makes this frame.
+    m_host->prepareFrame(keep);
+    if (m_session) m_session->pump(telemetry::steadyMicros());
     const VkSemaphore semaphore = m_acquired[renderer.nextSlot()];
     uint32_t index = 0;
     if (m_swapchain->acquire(semaphore, &index) != vk::AcquireResult::Ready) {

@@ -18,6 +18,9 @@ Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
     session.scene = args.value("--scene").value_or(defaultScenePath().string());
     session.device.validation = args.flag("--validation");
     session.renderer.reference_lights = args.flag("--reference-lights");
+    auto in_flight = args.number("--frames-in-flight", 0, 0, render::kFramesInFlight);
+    if (!in_flight) return makeError(in_flight.error());
+    session.renderer.frames_in_flight = *in_flight;
     if (auto device = args.value("--device")) {
         uint32_t index = 0;
         auto [end, ec] = std::from_chars(device->data(), device->data() + device->size(), index);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "render/EnvironmentGpu.h"
 #include "render/SceneGpu.h"
@@ -67,13 +68,30 @@ Result<std::unique_ptr<RenderSession>> RenderSession::create(const RenderSession
         sky.sun_intensity = 0.05f;
     }
     s->m_environment = std::make_unique<render::EnvironmentGpu>(*s->m_device, *s->m_commands, sky);
+    s->m_pipeline_cache = vk::PipelineCache(*s->m_device, desc.pipeline_cache_dir);
+    if (!s->m_pipeline_cache.ignoredReason().empty()) {
+        std::fprintf(stderr, "lantern: pipeline cache %s not used (%s); it will be rewritten\n",
+                     s->m_pipeline_cache.path().c_str(),
+                     s->m_pipeline_cache.ignoredReason().c_str());
+    }
+    render::RendererDesc renderer = desc.renderer;
+    renderer.pipeline_cache = s->m_pipeline_cache.handle();
     s->m_renderer = std::make_unique<render::Renderer>(*s->m_device, *s->m_scene, *s->m_environment,
-                                                       lighting, desc.renderer);
+                                                       lighting, renderer);
     return s;
+}
+
+void RenderSession::savePipelineCache() {
+    if (auto saved = m_pipeline_cache.save(); !saved && !m_cache_warned) {
+        m_cache_warned = true;
+        std::fprintf(stderr, "lantern: %s (the next start compiles again)\n",
+                     saved.error().c_str());
+    }
 }
 
 RenderSession::~RenderSession() {
     if (m_device) vkDeviceWaitIdle(m_device->handle());
+    if (m_renderer) savePipelineCache();
 }
 
 }  // namespace lantern::app

@@ -11,6 +11,7 @@
 #include "render/Renderer.h"
 #include "scene/SceneData.h"
 #include "vk/Device.h"
+#include "vk/PipelineCache.h"
 
 namespace lantern::vk {
 class ImmediateCommands;
@@ -29,6 +30,9 @@ struct RenderSessionDesc {
     std::filesystem::path props;
     vk::DeviceDesc device;
     render::RendererDesc renderer;
+    // Where the pipeline cache file lives; empty: in memory only (vk::userCacheDir() unless
+    // a caller says otherwise).
+    std::filesystem::path pipeline_cache_dir = vk::userCacheDir();
 };
 
 class RenderSession {
@@ -40,11 +44,17 @@ public:
     render::Renderer& renderer() { return *m_renderer; }
     const SceneData& scene() const { return m_scene_data; }
     const render::SceneGpu& sceneGpu() const { return *m_scene; }
+    const vk::PipelineCache& pipelineCache() const { return m_pipeline_cache; }
+    // Writes the pipeline cache to disk (after a warm-up has filled it, and at the end);
+    // a failure is reported on stderr once and changes nothing else.
+    void savePipelineCache();
 
 private:
     RenderSession() = default;
     SceneData m_scene_data;
     std::unique_ptr<vk::Device> m_device;
+    vk::PipelineCache m_pipeline_cache;  // before the device goes
+    bool m_cache_warned = false;
     std::unique_ptr<vk::ImmediateCommands> m_commands;
     std::unique_ptr<render::SceneGpu> m_scene;
     std::unique_ptr<render::EnvironmentGpu> m_environment;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "platform/BitmapFont.h"
+#include "image/BitmapFont.h"
 
 namespace lantern::platform {
 

@@ -22,6 +22,7 @@ enum class BlendMode { None, Alpha, Additive };
 
 struct GraphicsPipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkPipelineCache cache = VK_NULL_HANDLE;  // vk::PipelineCache: kept on disk between runs
     ShaderCode vertex;
     ShaderCode fragment;  // empty: no fragment stage (depth-only passes keep early depth tests)
     bool scene_vertices = true;     // the Vertex layout of SceneData; false: no vertex input

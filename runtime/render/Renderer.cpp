@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "platform/BitmapFont.h"
+#include "image/BitmapFont.h"
 #include "render/EnvironmentGpu.h"
 #include "render/FrameQueries.h"
 #include "render/Pipelines.h"
@@ -54,6 +54,10 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
       m_lighting(lighting),
       m_desc(desc) {
     assert(m_desc.max_views >= 1 && m_desc.max_views <= LANTERN_MAX_VIEWS);
+    assert(m_desc.frames_in_flight <= kFramesInFlight);
+    m_frames_in_flight = m_desc.frames_in_flight != 0 ? m_desc.frames_in_flight
+                         : m_device.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1u
+                                                                               : kFramesInFlight;
     m_queries_per_frame = 2 + kQueriesPerView * m_desc.max_views;
     fitShadow();
     createLayouts();
@@ -131,6 +135,7 @@ void Renderer::createLayouts() {
 void Renderer::createPipelines() {
     const VkDevice dev = m_device.handle();
     GraphicsPipelineDesc shadow;
+    shadow.cache = m_desc.pipeline_cache;
     shadow.layout = m_scene_pipeline_layout.get();
     shadow.vertex = LANTERN_SHADER(kSpv_Shadow_vert);
     shadow.depth_format = kDepthFormat;
@@ -143,6 +148,7 @@ void Renderer::createPipelines() {
     // Opaque surfaces into the G-buffer, front to back; masked ones after them, in a
     // variant that may discard (and so loses the early depth test).
     GraphicsPipelineDesc gbuffer;
+    gbuffer.cache = m_desc.pipeline_cache;
     gbuffer.layout = m_scene_pipeline_layout.get();
     gbuffer.vertex = LANTERN_SHADER(kSpv_Forward_vert);
     gbuffer.fragment = LANTERN_SHADER(kSpv_Gbuffer_frag);
@@ -156,6 +162,7 @@ void Renderer::createPipelines() {
     // Light added onto the emissive the G-buffer pass left in the HDR target; the sky
     // where nothing was drawn. Reads depth as a texture, so no depth test.
     GraphicsPipelineDesc lighting;
+    lighting.cache = m_desc.pipeline_cache;
     lighting.layout = m_lighting_pipeline_layout.get();
     lighting.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
     lighting.fragment = LANTERN_SHADER(kSpv_DeferredLighting_frag);
@@ -169,6 +176,7 @@ void Renderer::createPipelines() {
 
     // Water and glass, forward shaded over the lit image, back to front.
     GraphicsPipelineDesc blend;
+    blend.cache = m_desc.pipeline_cache;
     blend.layout = m_scene_pipeline_layout.get();
     blend.vertex = LANTERN_SHADER(kSpv_Forward_vert);
     blend.fragment = LANTERN_SHADER(kSpv_Forward_frag);
@@ -179,6 +187,7 @@ void Renderer::createPipelines() {
     m_blend_pipeline = createGraphicsPipeline(dev, blend);
 
     GraphicsPipelineDesc tonemap;
+    tonemap.cache = m_desc.pipeline_cache;
     tonemap.layout = m_tonemap_pipeline_layout.get();
     tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
     tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);

@@ -35,6 +35,7 @@ namespace lantern::render {
 
 class EnvironmentGpu;
 
+// The most frames the renderer keeps in flight; RendererDesc::frames_in_flight picks 1 or 2.
 constexpr uint32_t kFramesInFlight = 2;
 
 struct RendererDesc {
@@ -43,6 +44,11 @@ struct RendererDesc {
     uint32_t max_height = 720;
     uint32_t shadow_size = 2048;
     uint32_t readback_ring = kFramesInFlight + 1;  // a consumer has one frame to copy out
+    // 1..kFramesInFlight; 0: one on a CPU device (its "GPU" is the cores the host's own
+    // work needs, so a second frame buys little throughput and a frame of input latency),
+    // two elsewhere.
+    uint32_t frames_in_flight = 0;
+    VkPipelineCache pipeline_cache = VK_NULL_HANDLE;  // owned by the caller, outlives the renderer
     uint32_t mutation_flags = 0;  // LANTERN_MUTATE_*: deliberately wrong shading for tests
     float exposure = 1.0f;
     uint32_t max_dynamic_instances = 1024;  // the game's avatars, fireflies, lanterns
@@ -129,13 +135,20 @@ public:
     // Completes the frame whose slot the next render() reuses (if still pending), so
     // the caller may reuse that slot's per-frame objects (e.g. an acquire semaphore).
     void prepareNextFrame(const FrameCallback& on_complete);
-    uint32_t nextSlot() const { return static_cast<uint32_t>(m_next_frame % kFramesInFlight); }
+    uint32_t nextSlot() const { return static_cast<uint32_t>(m_next_frame % m_frames_in_flight); }
+    uint32_t framesInFlight() const { return m_frames_in_flight; }
     // Completes, oldest first, the frames in flight whose fence has signalled; never
     // waits. Lets a host that sleeps for its frame-rate cap stream a view as soon as it
     // is read back instead of when its slot is reused. Returns how many completed.
     size_t pollCompleted(const FrameCallback& on_complete);
     // Waits for every frame in flight and completes them in order.
     void flush(const FrameCallback& on_complete);
+    // Draws one throw-away frame — one small view that sees the whole scene, with
+    // `content` — and waits for it, so that every pipeline and state a
+    // frame uses is compiled before a frame anyone sees (llvmpipe builds its shader
+    // variants at their first draw: 0.5-0.9 s). Nothing is passed on; frame numbers start
+    // again at 0. Returns the wall time it took, ms.
+    double warmUp(const FrameContent& content);
     // A resource the last submitted frame may still read: destroyed once that frame
     // has completed, never earlier (per-frame retire list, no captured lambdas).
     void retire(vk::Buffer&& buffer);
@@ -233,8 +246,8 @@ private:
     vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
     vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    vk::Buffer m_font;                        // runtime/platform/BitmapFont.h's GPU glyph rows
-    vk::Owned<VkPipeline> m_shadow_pipeline;  // opaque casters: no fragment stage
+    vk::Buffer m_font;                              // runtime/image/BitmapFont.h's GPU glyph rows
+    vk::Owned<VkPipeline> m_shadow_pipeline;        // opaque casters: no fragment stage
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
     vk::Owned<VkPipeline> m_gbuffer_pipeline;
     vk::Owned<VkPipeline> m_gbuffer_masked_pipeline;
@@ -254,6 +267,7 @@ private:
     std::vector<ViewTargets> m_targets;
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
+    uint32_t m_frames_in_flight = kFramesInFlight;
     uint32_t m_queries_per_frame = 0;
     // Reused every frame, so recording allocates nothing once they have grown.
     ViewDrawLists m_view_draws;

@@ -6,6 +6,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "render/Camera.h"
 #include "render/EnvironmentGpu.h"
 #include "render/FrameQueries.h"
 #include "render/LightClusters.h"
@@ -38,7 +39,7 @@ glm::mat4 sunViewProj(glm::vec3 bmin, glm::vec3 bmax, glm::vec3 to_sun, float* r
 uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallback& on_complete,
                           const FrameContent& content) {
     assert(!views.empty() && views.size() <= m_desc.max_views);
-    FrameSlot& slot = m_slots[m_next_frame % kFramesInFlight];
+    FrameSlot& slot = m_slots[m_next_frame % m_frames_in_flight];
     if (slot.pending) complete(slot, on_complete);
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
@@ -73,24 +74,40 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
 }
 
 void Renderer::prepareNextFrame(const FrameCallback& on_complete) {
-    FrameSlot& slot = m_slots[m_next_frame % kFramesInFlight];
+    FrameSlot& slot = m_slots[m_next_frame % m_frames_in_flight];
     if (slot.pending) complete(slot, on_complete);
 }
 
 void Renderer::flush(const FrameCallback& on_complete) {
     // Oldest first, so callers see frames in order.
-    for (uint64_t f = m_next_frame >= kFramesInFlight ? m_next_frame - kFramesInFlight : 0;
+    for (uint64_t f = m_next_frame >= m_frames_in_flight ? m_next_frame - m_frames_in_flight : 0;
          f < m_next_frame; ++f) {
-        FrameSlot& slot = m_slots[f % kFramesInFlight];
+        FrameSlot& slot = m_slots[f % m_frames_in_flight];
         if (slot.pending && slot.frame == f) complete(slot, on_complete);
     }
 }
 
+double Renderer::warmUp(const FrameContent& content) {
+    const auto start = std::chrono::steady_clock::now();
+    flush({});
+    // One small view is enough: shader variants depend on state, not on sizes or counts.
+    const Camera camera = orbitCameras(m_scene.boundsMin(), m_scene.boundsMax(), 1).front();
+    const ViewRequest views[] = {
+        {camera, std::min(m_desc.max_width, 320u), std::min(m_desc.max_height, 180u), true}};
+    FrameContent warm = content;
+    warm.present = nullptr;  // nothing is shown
+    render(views, {}, warm);
+    flush({});
+    m_next_frame = 0;
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
+}
+
 size_t Renderer::pollCompleted(const FrameCallback& on_complete) {
     size_t done = 0;
-    for (uint64_t f = m_next_frame >= kFramesInFlight ? m_next_frame - kFramesInFlight : 0;
+    for (uint64_t f = m_next_frame >= m_frames_in_flight ? m_next_frame - m_frames_in_flight : 0;
          f < m_next_frame; ++f) {
-        FrameSlot& slot = m_slots[f % kFramesInFlight];
+        FrameSlot& slot = m_slots[f % m_frames_in_flight];
         if (!slot.pending || slot.frame != f) continue;
         const VkResult status = vkGetFenceStatus(m_device.handle(), slot.fence.get());
         if (status == VK_NOT_READY) break;  // expected: the GPU is still on it; keep order
@@ -122,7 +139,7 @@ size_t Renderer::retiredPending() const {
 }
 
 Renderer::FrameSlot& Renderer::lastSubmitted() {
-    return m_slots[(m_next_frame + kFramesInFlight - 1) % kFramesInFlight];
+    return m_slots[(m_next_frame + m_frames_in_flight - 1) % m_frames_in_flight];
 }
 
 void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
@@ -231,8 +248,9 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     for (int i = 0; i < 9; ++i) frame.irradiance_sh[i] = m_environment.irradianceSh()[size_t(i)];
     frame.env_params = glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale,
                                  0.0005f, content.time_seconds);
-    frame.counts = glm::uvec4(uint32_t(m_frame_lights.size()), uint32_t(views.size()),
-                              m_desc.mutation_flags, 0u);
+    frame.counts = glm::uvec4(
+        uint32_t(m_frame_lights.size()), uint32_t(views.size()),
+        m_desc.mutation_flags | (m_desc.reference_lights ? LANTERN_FLAG_FULL_BRDF_LIGHTS : 0u), 0u);
     std::memcpy(slot.frame_ubo.mapped(), &frame, sizeof(frame));
     if (!m_frame_lights.empty()) {
         std::memcpy(slot.lights.mapped(), m_frame_lights.data(),

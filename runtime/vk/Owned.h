@@ -26,6 +26,7 @@ LANTERN_VK_DESTROYER(VkCommandPool, vkDestroyCommandPool)
 LANTERN_VK_DESTROYER(VkFence, vkDestroyFence)
 LANTERN_VK_DESTROYER(VkQueryPool, vkDestroyQueryPool)
 LANTERN_VK_DESTROYER(VkShaderModule, vkDestroyShaderModule)
+LANTERN_VK_DESTROYER(VkPipelineCache, vkDestroyPipelineCache)
 #undef LANTERN_VK_DESTROYER
 
 template <typename Handle>

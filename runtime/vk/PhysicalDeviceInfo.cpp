@@ -44,6 +44,8 @@ void readProperties(PhysicalDeviceInfo& info) {
     info.driver_version = p.driverVersion;
     info.driver_name = driver.driverName;
     info.driver_info = driver.driverInfo;
+    std::copy(std::begin(p.pipelineCacheUUID), std::end(p.pipelineCacheUUID),
+              info.pipeline_cache_uuid.begin());
     info.max_image_dimension_2d = p.limits.maxImageDimension2D;
     info.timestamp_period_ns = p.limits.timestampPeriod;
     info.timestamp_compute_and_graphics = p.limits.timestampComputeAndGraphics == VK_TRUE;

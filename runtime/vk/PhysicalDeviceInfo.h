@@ -6,6 +6,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ struct PhysicalDeviceInfo {
     uint32_t driver_version = 0;
     std::string driver_name;
     std::string driver_info;
+    std::array<uint8_t, VK_UUID_SIZE> pipeline_cache_uuid{};  // a pipeline cache's identity
     std::vector<MemoryHeapInfo> heaps;
     uint32_t max_image_dimension_2d = 0;
     float timestamp_period_ns = 0.0f;

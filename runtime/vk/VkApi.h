@@ -68,6 +68,9 @@
     X(vkCreatePipelineLayout)          \
     X(vkDestroyPipelineLayout)         \
     X(vkCreateGraphicsPipelines)       \
+    X(vkCreatePipelineCache)           \
+    X(vkDestroyPipelineCache)          \
+    X(vkGetPipelineCacheData)          \
     X(vkCreateComputePipelines)        \
     X(vkDestroyPipeline)               \
     X(vkCreateDescriptorSetLayout)     \

@@ -36,6 +36,13 @@ using uint = uint32_t;
 // the golden-image metric notices a broken term.
 #define LANTERN_MUTATE_NO_FRESNEL 1u
 #define LANTERN_MUTATE_NO_NORMAL_MAP 2u
+// Not a mutation: every point light with the full BRDF (the brute-force reference).
+#define LANTERN_FLAG_FULL_BRDF_LIGHTS 4u
+
+// Point lights at most this bright (candela: the fireflies) are shaded diffuse only: their
+// specular peak on the arena's rough stone is below a grey level of the 8-bit image, and
+// the BRDF's specular half is most of a light's cost on a CPU device.
+#define LANTERN_FAINT_LIGHT_CD 2.0
 
 // Alpha modes as in glTF (MaterialGpu.texture_b.y).
 #define LANTERN_ALPHA_OPAQUE 0

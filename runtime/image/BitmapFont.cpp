@@ -1,4 +1,4 @@
-#include "platform/BitmapFont.h"
+#include "image/BitmapFont.h"
 
 #include <algorithm>
 
