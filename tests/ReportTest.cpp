@@ -143,14 +143,15 @@ TEST_CASE("Report: lantern report writes a self-contained HTML page") {
     CHECK(r.exit_code == 0);
     CHECK(r.output.find("bad.jsonl:51: skipped") != std::string::npos);
     CHECK(r.output.find("p99") != std::string::npos);
+    CHECK(r.output.find("1%low") != std::string::npos);
     std::ifstream in(html);
     REQUIRE(in);
     std::stringstream page;
     page << in.rdbuf();
     const std::string text = page.str();
     CHECK(text.find("<svg") != std::string::npos);
-    CHECK(text.find("peer_frame.frame_ms") != std::string::npos);
-    CHECK(text.find("peer_frame.input_to_photon_ms") != std::string::npos);
+    CHECK(text.find("Frame time per peer") != std::string::npos);
+    CHECK(text.find("input_to_photon_ms") != std::string::npos);  // the every-field table
     CHECK(text.find("<script") == std::string::npos);
     CHECK(text.find("http://www.w3.org/2000/svg") != std::string::npos);  // the only URL
     CHECK(text.find("https://") == std::string::npos);
@@ -160,4 +161,34 @@ TEST_CASE("Report: a missing file exits 1 naming it") {
     const auto r = run("/nonexistent/telemetry-x.jsonl");
     CHECK(r.exit_code == 1);
     CHECK(r.output.find("/nonexistent/telemetry-x.jsonl") != std::string::npos);
+}
+
+TEST_CASE("Report: lantern report --help prints its own usage and exits 0") {
+    const auto r = run("--help");
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("usage: lantern report FILE.jsonl...") != std::string::npos);
+    CHECK(r.output.find("--csv OUT") != std::string::npos);
+    const auto bad = run("--bogus x.jsonl");
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("unknown argument '--bogus'") != std::string::npos);
+    const auto none = run("");
+    CHECK(none.exit_code == 2);
+    CHECK(none.output.find("no telemetry file given") != std::string::npos);
+}
+
+TEST_CASE("Report: lantern report writes the CSV and --fields adds every field") {
+    const fs::path csv = reportDir() / "report.csv";
+    fs::remove(csv);
+    const auto r = run(writeSynthetic(false).string() + " --csv " + csv.string() + " --fields");
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("queue_full") != std::string::npos);  // formatTable's drop rates
+    std::ifstream in(csv);
+    REQUIRE(in);
+    std::string header;
+    std::getline(in, header);
+    CHECK(header.rfind("Application,TimeInSeconds,", 0) == 0);
+    const auto unwritable = run(writeSynthetic(false).string() + " --csv /nonexistent/x.csv");
+    CHECK(unwritable.exit_code == 1);
+    CHECK(unwritable.output.find("/nonexistent/x.csv: cannot write") != std::string::npos);
 }

@@ -9,13 +9,15 @@ build_dir=${LANTERN_BUILD_DIR:-$root/build}
 build_type=${LANTERN_BUILD_TYPE:-RelWithDebInfo}
 
 # Debian packages the project needs (build, run and test). Mesa's Vulkan drivers
-# come from the release's backports suite (lavapipe 25 with ray tracing).
+# come from the release's backports suite (lavapipe 25 with ray tracing). chromium
+# (headless) renders the report page in ReportPageTest; DejaVu is the font it measures.
 packages=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools
   libtinygltf-dev nlohmann-json3-dev libstb-dev libglm-dev
   libenet-dev libsdl2-dev libturbojpeg0-dev libjpeg62-turbo-dev libpng-dev libsodium-dev
   doctest-dev clang-format xvfb xauth binutils patchelf
+  chromium fonts-dejavu-core
 )
 backports_packages=(mesa-vulkan-drivers)
 # npm fetches the glTF validator (a test tool only); a machine whose Node.js already

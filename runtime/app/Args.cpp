@@ -69,6 +69,16 @@ Result<std::string> Args::text(const std::string& name, std::string fallback) {
     return *text;
 }
 
+std::vector<std::string> Args::operands() {
+    std::vector<std::string> out;
+    for (size_t i = 0; i < m_args.size(); ++i) {
+        if (m_used[i] || m_args[i].rfind("--", 0) == 0) continue;
+        m_used[i] = true;
+        out.push_back(m_args[i]);
+    }
+    return out;
+}
+
 Result<void> Args::finish() const {
     if (!m_error.empty()) return makeError(m_error);
     for (size_t i = 0; i < m_args.size(); ++i) {

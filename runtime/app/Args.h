@@ -21,6 +21,9 @@ public:
     // control characters (tab, newline, escape ...), else an error naming the flag. The
     // wire would refuse it later, silently for the user (PROTOCOL.md, "Framing": text).
     Result<std::string> text(const std::string& name, std::string fallback);
+    // Every argument not consumed yet that is not a flag (no leading "--"), consumed now,
+    // in order: a command's operands (`lantern report FILE...`). Call after the flags.
+    std::vector<std::string> operands();
     // Anything not consumed: an error naming the first unknown argument.
     Result<void> finish() const;
     const std::string& error() const { return m_error; }

@@ -39,8 +39,10 @@ void usage(FILE* out) {
         "               [--rejoin-token HEX] [--telemetry-dir DIR]\n"
         "                                            play on a host as a thin peer (no Vulkan "
         "needed)\n"
-        "  lantern report FILE.jsonl... [--html OUT.html]\n"
-        "                                            telemetry percentiles, drop rates, plots\n"
+        "  lantern report FILE.jsonl... [--html OUT.html] [--csv OUT.csv] [--fields]\n"
+        "                                            host + peer telemetry joined: per-peer "
+        "summary,\n"
+        "                                            plots, CSV (lantern report --help)\n"
         "common: --validation (Vulkan validation layers), --device N\n",
         out);
 }

@@ -1,5 +1,6 @@
 // `lantern demo`: one machine, one host and N thin peers as separate processes on
-// loopback, bots playing; a table per peer at the end (DESIGN §1).
+// loopback, bots playing; a table per peer at the end, then the telemetry report of the
+// run (`lantern report`'s summary) with its HTML page and CSV in the run folder (DESIGN §1).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include "app/Args.h"
 #include "app/Commands.h"
 #include "app/LocalSession.h"
+#include "telemetry/ReportSession.h"
 
 namespace lantern::app {
 
@@ -18,6 +20,36 @@ std::string runFolder() {
     char stamp[32];
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&t));
     return std::string("lantern-runs/") + stamp;
+}
+
+// The report of the run's telemetry (what `lantern report` prints) and its page and CSV
+// beside the telemetry files; false when a file could not be read or written.
+bool printReport(const LocalSessionResult& result, const std::filesystem::path& dir) {
+    std::vector<std::filesystem::path> files;
+    if (!result.host_telemetry.empty()) files.push_back(result.host_telemetry);
+    for (const auto& p : result.peers)
+        if (!p.telemetry.empty()) files.push_back(p.telemetry);
+    auto report = telemetry::loadReport(files);
+    if (!report) {
+        std::fprintf(stderr, "lantern demo: %s\n", report.error().c_str());
+        return false;
+    }
+    const telemetry::Session session = telemetry::joinSession(*report);
+    std::printf("report (as `lantern report` prints it):\n%s\n",
+                telemetry::formatSummary(session).c_str());
+    bool ok = true;
+    for (const auto& [name, text] :
+         {std::pair{"report.html", telemetry::renderSessionHtml(*report, session)},
+          std::pair{"report.csv", telemetry::renderCsv(session)}}) {
+        const std::filesystem::path path = dir / name;
+        if (auto written = telemetry::writeTextFile(path, text); !written) {
+            std::fprintf(stderr, "lantern demo: %s\n", written.error().c_str());
+            ok = false;
+        } else {
+            std::printf("%-12s %s\n", name, std::filesystem::absolute(path).c_str());
+        }
+    }
+    return ok;
 }
 
 }  // namespace
@@ -69,6 +101,7 @@ int demoCommand(int argc, char** argv) {
         return 1;
     }
     std::printf("\n%s\n", formatSessionTable(*result).c_str());
+    const bool reported = printReport(*result, d.out_dir);
     std::printf("telemetry (read with `lantern report FILE...`):\n  host   %s\n",
                 result->host_telemetry.c_str());
     int rc = result->host_exit_code == 0 ? 0 : 1;
@@ -77,6 +110,7 @@ int demoCommand(int argc, char** argv) {
         if (p.exit_code != 0 || p.frames_shown == 0) rc = 1;
     }
     std::printf("host log: %s\n", result->host_log.c_str());
+    if (!reported) rc = 1;
     if (rc != 0)
         std::fprintf(stderr,
                      "lantern demo: a process failed or a peer showed no frames; see the logs\n");

@@ -1,37 +1,61 @@
-// `lantern report FILE.jsonl... [--html OUT.html]`: telemetry files -> table (+ page).
+// `lantern report FILE.jsonl... [--html OUT.html] [--csv OUT.csv] [--fields]`: host and
+// peer telemetry files joined by frame id → a summary per peer (+ page, + CSV).
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "app/Args.h"
 #include "app/Commands.h"
-#include "telemetry/Report.h"
+#include "telemetry/ReportSession.h"
 
 namespace lantern::app {
 
+namespace {
+
+constexpr const char* kUsage =
+    "usage: lantern report FILE.jsonl... [--html OUT.html] [--csv OUT.csv] [--fields]\n"
+    "  Joins host and peer telemetry files (telemetry-*.jsonl, any order) by frame id and\n"
+    "  prints a summary per peer: fps and 1 % low, input-to-photon and streaming latency\n"
+    "  p50/p95/p99, the latency of each stage (host sim/record, GPU render, readback, queue\n"
+    "  wait, encode, send, network, reassembly, decode, present), bytes per frame, complete\n"
+    "  and partial frames, drops by side, stage and reason, quality/scale/tier/role changes.\n"
+    "  --html OUT   also write a self-contained page with plots (no scripts, no network)\n"
+    "  --csv OUT    also write one row per frame per peer (PresentMon's column names where\n"
+    "               a field means the same; runtime/telemetry/README.md lists them)\n"
+    "  --fields     also print p50/p95/p99 of every numeric field of every record kind\n"
+    "  --help       this text\n"
+    "exit status: 0 done, 1 a file could not be read or written, 2 bad arguments\n";
+
+int usageError(const std::string& why) {
+    std::fprintf(stderr, "lantern report: %s\n%s", why.c_str(), kUsage);
+    return 2;
+}
+
+bool write(const std::string& path, const std::string& text) {
+    if (auto ok = telemetry::writeTextFile(path, text); !ok) {
+        std::fprintf(stderr, "lantern report: %s\n", ok.error().c_str());
+        return false;
+    }
+    std::printf("wrote %s\n", path.c_str());
+    return true;
+}
+
+}  // namespace
+
 int reportCommand(int argc, char** argv) {
+    Args args(argc, argv, 2);
+    if (args.flag("--help") || args.flag("-h")) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    const auto html_path = args.value("--html");
+    const auto csv_path = args.value("--csv");
+    const bool fields = args.flag("--fields");
     std::vector<std::filesystem::path> files;
-    std::string html_path;
-    for (int i = 2; i < argc; ++i) {
-        if (std::strcmp(argv[i], "--html") == 0) {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "lantern report: --html needs a file name\n");
-                return 2;
-            }
-            html_path = argv[++i];
-        } else if (argv[i][0] == '-' && argv[i][1] == '-') {
-            std::fprintf(stderr, "lantern report: unknown flag '%s'\n", argv[i]);
-            return 2;
-        } else {
-            files.emplace_back(argv[i]);
-        }
-    }
-    if (files.empty()) {
-        std::fprintf(stderr, "usage: lantern report FILE.jsonl... [--html OUT.html]\n");
-        return 2;
-    }
+    for (const std::string& f : args.operands()) files.emplace_back(f);
+    if (auto done = args.finish(); !done) return usageError(done.error());
+    if (files.empty()) return usageError("no telemetry file given");
     auto report = telemetry::loadReport(files);
     if (!report.ok()) {
         std::fprintf(stderr, "lantern report: %s\n", report.error().c_str());
@@ -43,17 +67,13 @@ int reportCommand(int argc, char** argv) {
         std::fprintf(stderr, "lantern report: skipped %zu of %llu lines\n", report->skipped.size(),
                      static_cast<unsigned long long>(report->lines));
     }
-    std::fputs(telemetry::formatTable(*report).c_str(), stdout);
-    if (!html_path.empty()) {
-        std::ofstream out(html_path, std::ios::binary);
-        out << telemetry::renderHtml(*report);
-        if (!out.flush()) {
-            std::fprintf(stderr, "lantern report: %s: cannot write\n", html_path.c_str());
-            return 1;
-        }
-        std::printf("wrote %s\n", html_path.c_str());
-    }
-    return 0;
+    const telemetry::Session session = telemetry::joinSession(*report);
+    std::fputs(telemetry::formatSummary(session).c_str(), stdout);
+    if (fields) std::printf("\n%s", telemetry::formatTable(*report).c_str());
+    bool ok = true;
+    if (html_path) ok = write(*html_path, telemetry::renderSessionHtml(*report, session)) && ok;
+    if (csv_path) ok = write(*csv_path, telemetry::renderCsv(session)) && ok;
+    return ok ? 0 : 1;
 }
 
 }  // namespace lantern::app

@@ -1,8 +1,12 @@
 #include "telemetry/Report.h"
 
+#include "telemetry/ReportCollect.h"
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -69,7 +73,8 @@ struct Loader {
 
     // Returns an empty string when the line was used, else why it was skipped.
     std::string addLine(const std::string& line, uint64_t& first_t_us,
-                        std::vector<std::pair<std::vector<Sample>*, size_t>>& added) {
+                        std::vector<std::pair<std::vector<Sample>*, size_t>>& added,
+                        FileRecords& records) {
         json j = json::parse(line, nullptr, false);
         if (j.is_discarded()) return "not JSON (garbage or a truncated line)";
         if (!j.is_object()) return "not a JSON object";
@@ -81,6 +86,7 @@ struct Loader {
         const uint64_t t_us = t_it->get<uint64_t>();
         first_t_us = std::min(first_t_us, t_us);
         ++report.records_per_kind[kind];
+        collectRecord(records, j);
         for (const auto& [key, value] : j.items()) {
             if (key == "t_us" || !value.is_number()) continue;
             auto& samples = report.series[kind][key];
@@ -114,17 +120,20 @@ struct Loader {
         // Samples this file added, rebased afterwards: each process's monotonic clock
         // has its own epoch, so times are only comparable within one file.
         std::vector<std::pair<std::vector<Sample>*, size_t>> added;
+        FileRecords records;
+        records.path = path;
         while (std::getline(in, line)) {
             ++line_number;
             if (line.empty()) continue;
             ++report.lines;
-            const std::string why = addLine(line, first_t_us, added);
+            const std::string why = addLine(line, first_t_us, added, records);
             if (!why.empty()) {
                 report.skipped.push_back(path.string() + ":" + std::to_string(line_number) +
                                          ": skipped: " + why);
             }
         }
         for (const auto& [samples, index] : added) (*samples)[index].t_us -= first_t_us;
+        report.files.push_back(std::move(records));
         return {};
     }
 
@@ -152,6 +161,17 @@ Result<Report> loadReport(const std::vector<std::filesystem::path>& files) {
     }
     loader.finishDrops();
     return report;
+}
+
+Result<void> writeTextFile(const std::filesystem::path& path, const std::string& text) {
+    FILE* out = std::fopen(path.c_str(), "wb");
+    if (out == nullptr) return makeError(path.string() + ": cannot write: " + std::strerror(errno));
+    const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+    const int saved = errno;
+    if (std::fclose(out) != 0 || !written)
+        return makeError(path.string() +
+                         ": cannot write: " + std::strerror(written ? errno : saved));
+    return {};
 }
 
 std::string formatTable(const Report& report) {

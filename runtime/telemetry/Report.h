@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/Result.h"
+#include "telemetry/ReportRecords.h"
 
 namespace lantern::telemetry {
 
@@ -52,6 +53,8 @@ struct Report {
     std::vector<DropRate> drops;
     std::vector<std::string> skipped;  // "file:line: reason"
     uint64_t lines = 0;
+    // Per file, the records the per-peer report joins (ReportRecords.h, ReportSession.h).
+    std::vector<FileRecords> files;
 };
 
 double percentile(std::vector<double> values, double p);
@@ -61,9 +64,13 @@ FieldStats fieldStats(const std::vector<Sample>& samples, bool frame_time_like);
 
 Result<Report> loadReport(const std::vector<std::filesystem::path>& files);
 
-// The table `lantern report` prints.
+// Writes `text` to `path`, replacing it; an error names the file and errno's reason.
+Result<void> writeTextFile(const std::filesystem::path& path, const std::string& text);
+
+// Every numeric field of every kind: n, p50/p95/p99, 1 % low, max (`report --fields`).
 std::string formatTable(const Report& report);
-// One self-contained page: table plus inline SVG plots; no scripts, fonts or links.
+// One self-contained page: the per-peer report (ReportSession.h) with inline SVG plots
+// and tables; no scripts, fonts or links.
 std::string renderHtml(const Report& report);
 
 }  // namespace lantern::telemetry

@@ -1,127 +1,198 @@
-// renderHtml(): one page with no external anything (scripts, fonts, styles), so it
-// opens from a bug report attachment on a machine with no network.
-#include <algorithm>
+// renderSessionHtml(): one page with no external anything (scripts, fonts, styles,
+// images), so it opens from a bug report attachment on a machine with no network. The
+// plots come first (ReportCharts), then the tables they summarise.
 #include <cstdio>
 
-#include "telemetry/Report.h"
+#include "telemetry/ReportCharts.h"
 
 namespace lantern::telemetry {
 
 namespace {
 
-constexpr int kWidth = 800;
-constexpr int kHeight = 220;
-constexpr int kMargin = 40;
-constexpr size_t kMaxPoints = 800;  // more than the plot has pixels
+constexpr size_t kMaxEventRows = 1000;
 
-std::string escape(const std::string& text) {
-    std::string out;
-    for (char c : text) {
-        switch (c) {
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '&':
-                out += "&amp;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            default:
-                out += c;
+constexpr const char* kStyle =
+    "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:24px;color:#222;max-width:1240px}"
+    "h1{font-size:22px}h2{font-size:17px;margin:28px 0 6px}p.why{margin:2px 0 8px;color:#555;"
+    "font-size:13px}table{border-collapse:collapse;font-size:13px;margin:6px 0}"
+    "td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}th{background:#f3f3f3}"
+    "td.l,th.l{text-align:left}svg{display:block}"
+    "span.sw{display:inline-block;width:12px;height:12px;margin-right:6px;vertical-align:-1px}"
+    "pre{font-size:12px;background:#fafafa;border:1px solid #ddd;padding:8px;overflow:auto}";
+
+std::string fixed(double v, const char* format = "%.1f") {
+    if (!measured(v)) return "-";
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, format, v);
+    return buffer;
+}
+
+std::string cell(const std::string& text, bool left = false) {
+    return std::string(left ? "<td class=\"l\">" : "<td>") + escapeXml(text) + "</td>";
+}
+
+std::string swatch(const std::string& colour) {
+    return "<span class=\"sw\" style=\"background:" + colour + "\"></span>";
+}
+
+std::string overview(const Session& session) {
+    std::string out =
+        "<table><tr><th class=\"l\">peer</th><th>frames</th><th>shown</th><th>complete</th>"
+        "<th>partial</th><th>never shown</th><th>fps</th><th>1 % low fps</th>"
+        "<th>input-to-photon p50 / p95 / p99 (ms)</th><th>streaming age p50 / p95 / p99 (ms)"
+        "</th><th>KB/frame</th><th>drops</th></tr>\n";
+    for (size_t i = 0; i < session.peers.size(); ++i) {
+        const PeerReport r = summarize(session.peers[i]);
+        const auto triple = [](const Stats& s) {
+            return fixed(s.p50) + " / " + fixed(s.p95) + " / " + fixed(s.p99);
+        };
+        out += "<tr><td class=\"l\">" + swatch(peerColour(i)) + escapeXml(r.name) + "</td>" +
+               cell(std::to_string(r.frames)) + cell(std::to_string(r.shown)) +
+               cell(std::to_string(r.complete)) + cell(std::to_string(r.partial)) +
+               cell(std::to_string(r.never_shown)) + cell(fixed(r.fps)) +
+               cell(fixed(r.low_1pct_fps)) + cell(triple(r.input_to_photon_ms)) +
+               cell(triple(r.age_ms)) + cell(fixed(r.bytes.mean / 1024.0)) +
+               cell(std::to_string(r.drops)) + "</tr>\n";
+    }
+    return out + "</table>\n";
+}
+
+std::string stageTable(const Session& session) {
+    std::string out = "<table><tr><th class=\"l\">ms</th>";
+    for (const PeerStream& p : session.peers)
+        out += "<th>" + escapeXml(p.name) + "<br>p50 / p95 / p99 / mean</th>";
+    out += "</tr>\n";
+    std::vector<PeerReport> reports;
+    for (const PeerStream& p : session.peers) reports.push_back(summarize(p));
+    const auto row = [&](const std::string& label, auto pick) {
+        std::string r = "<tr>" + cell(label, true);
+        for (const PeerReport& rep : reports) {
+            const Stats& s = pick(rep);
+            r += cell(fixed(s.p50, "%.2f") + " / " + fixed(s.p95, "%.2f") + " / " +
+                      fixed(s.p99, "%.2f") + " / " + fixed(s.mean, "%.2f"));
         }
-    }
-    return out;
-}
-
-// Keeps the worst (largest) value of each bucket so that downsampling hides no spike.
-std::vector<Sample> downsample(const std::vector<Sample>& samples) {
-    if (samples.size() <= kMaxPoints) return samples;
-    std::vector<Sample> out;
-    const size_t per_bucket = (samples.size() + kMaxPoints - 1) / kMaxPoints;
-    for (size_t i = 0; i < samples.size(); i += per_bucket) {
-        const auto end =
-            samples.begin() + static_cast<ptrdiff_t>(std::min(i + per_bucket, samples.size()));
-        out.push_back(
-            *std::max_element(samples.begin() + static_cast<ptrdiff_t>(i), end,
-                              [](const Sample& a, const Sample& b) { return a.value < b.value; }));
-    }
-    return out;
-}
-
-std::string plot(const std::string& name, const std::vector<Sample>& samples, const FieldStats& s) {
-    std::vector<Sample> points = downsample(samples);
-    std::sort(points.begin(), points.end(),
-              [](const Sample& a, const Sample& b) { return a.t_us < b.t_us; });
-    const double t_max = std::max(1.0, static_cast<double>(points.back().t_us));
-    const double y_max = std::max(1e-9, s.max * 1.05);
-    auto x = [&](uint64_t t) {
-        return kMargin + (kWidth - 2 * kMargin) * (static_cast<double>(t) / t_max);
+        return r + "</tr>\n";
     };
-    auto y = [&](double v) { return kHeight - kMargin - (kHeight - 2 * kMargin) * (v / y_max); };
-    std::string svg;
-    char buffer[512];
-    std::snprintf(
-        buffer, sizeof(buffer),
-        "<h3>%s</h3>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
-        "viewBox=\"0 0 %d %d\"><title>%s</title>\n"
-        "<rect x=\"0\" y=\"0\" width=\"%d\" height=\"%d\" fill=\"#fff\" stroke=\"#ccc\"/>\n",
-        escape(name).c_str(), kWidth, kHeight, kWidth, kHeight, escape(name).c_str(), kWidth,
-        kHeight);
-    svg += buffer;
-    svg += "<polyline fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"1\" points=\"";
-    for (const Sample& p : points) {
-        std::snprintf(buffer, sizeof(buffer), "%.1f,%.1f ", x(p.t_us), y(p.value));
-        svg += buffer;
+    out += row("frame time", [](const PeerReport& r) -> const Stats& { return r.frame_time_ms; });
+    out += row("input-to-photon",
+               [](const PeerReport& r) -> const Stats& { return r.input_to_photon_ms; });
+    out += row("streaming (age)", [](const PeerReport& r) -> const Stats& { return r.age_ms; });
+    for (size_t s = 0; s < kStageCount; ++s)
+        out +=
+            row(kStageNames[s], [s](const PeerReport& r) -> const Stats& { return r.stages[s]; });
+    return out + "</table>\n";
+}
+
+std::string dropTable(const Session& session) {
+    std::string rows;
+    const auto add = [&](const std::string& who, const char* side,
+                         const std::map<DropKey, uint64_t>& drops) {
+        for (const auto& [key, n] : drops)
+            rows += "<tr>" + cell(who, true) + cell(side, true) + cell(key.first, true) +
+                    cell(key.second, true) + cell(std::to_string(n)) + "</tr>\n";
+    };
+    for (const PeerStream& p : session.peers) {
+        add(p.name, "peer", p.peer_drops);
+        add(p.name, "host", p.host_drops);
     }
-    svg += "\"/>\n";
-    const std::pair<const char*, double> lines[] = {{"p50", s.p50}, {"p99", s.p99}};
-    for (const auto& [label, value] : lines) {
-        std::snprintf(buffer, sizeof(buffer),
-                      "<line x1=\"%d\" x2=\"%d\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#d62728\" "
-                      "stroke-dasharray=\"4 3\"/><text x=\"%d\" y=\"%.1f\" font-size=\"10\" "
-                      "font-family=\"sans-serif\" fill=\"#d62728\">%s %.3f</text>\n",
-                      kMargin, kWidth - kMargin, y(value), y(value), kWidth - kMargin + 2,
-                      y(value) + 3, label, value);
-        svg += buffer;
+    add("(no peer shown)", "host", session.other_drops);
+    if (rows.empty()) return "<p>No drops recorded.</p>\n";
+    return "<table><tr><th class=\"l\">peer</th><th class=\"l\">side</th><th class=\"l\">stage"
+           "</th><th class=\"l\">reason</th><th>drops (Σ count)</th></tr>\n" +
+           rows + "</table>\n";
+}
+
+std::string eventTable(const Session& session) {
+    if (session.events.empty()) return "<p>No quality, scale, tier or role changes recorded.</p>\n";
+    std::string out =
+        "<table><tr><th>#</th><th>time (s)</th><th class=\"l\">who</th><th class=\"l\">kind"
+        "</th><th class=\"l\">change</th></tr>\n";
+    for (size_t i = 0; i < session.events.size() && i < kMaxEventRows; ++i) {
+        const SessionEvent& e = session.events[i];
+        out += "<tr>" + cell(std::to_string(i + 1)) + cell(fixed(e.t_s, "%.2f")) +
+               "<td class=\"l\">" + swatch(whoColour(session, e.who)) + escapeXml(e.who) + "</td>" +
+               cell(e.kind, true) + cell(e.text, true) + "</tr>\n";
     }
-    std::snprintf(buffer, sizeof(buffer),
-                  "<text x=\"%d\" y=\"%d\" font-size=\"10\" font-family=\"sans-serif\">%.3f</text>"
-                  "<text x=\"%d\" y=\"%d\" font-size=\"10\" font-family=\"sans-serif\">0</text>"
-                  "<text x=\"%d\" y=\"%d\" font-size=\"10\" font-family=\"sans-serif\" "
-                  "text-anchor=\"end\">%.2f s</text>\n</svg>\n",
-                  2, kMargin - 4, y_max, 2, kHeight - kMargin, kWidth - kMargin,
-                  kHeight - kMargin + 14, t_max / 1e6);
-    svg += buffer;
-    return svg;
+    out += "</table>\n";
+    if (session.events.size() > kMaxEventRows)
+        out += "<p>... and " + std::to_string(session.events.size() - kMaxEventRows) +
+               " more (the CSV has every frame's quality and scale).</p>\n";
+    return out;
+}
+
+std::string files(const Report& report, const Session& session) {
+    std::string out = "<p class=\"why\">";
+    for (const FileRecords& f : report.files)
+        out += escapeXml(f.path.filename().string()) + " (" +
+               escapeXml(f.isHost()   ? "host"
+                         : f.isPeer() ? "peer " + f.name
+                                      : f.first_role) +
+               ")<br>";
+    return out + fixed(session.duration_s) + " s of frames; " + std::to_string(report.lines) +
+           " lines read, " + std::to_string(report.skipped.size()) + " skipped.</p>\n";
+}
+
+std::string section(const char* title, const char* why, const std::string& body) {
+    return std::string("<h2>") + title + "</h2>\n<p class=\"why\">" + why + "</p>\n" + body;
+}
+
+std::string plots(const Session& session) {
+    return section("Frame time per peer",
+                   "Time between consecutive frames shown on each peer; numbered dashes are "
+                   "the changes listed below.",
+                   frameTimeChart(session)) +
+           section("Latency over time",
+                   "Input-to-photon (solid): input sent on the peer → the present that showed "
+                   "a frame applying it. Streaming age (dashed): host readback done → present.",
+                   latencyChart(session)) +
+           section("Latency breakdown by stage",
+                   "Mean of each stage over shown frames, stacked in the order pixels travel. "
+                   "\"present\" is what is left of the streaming age after decode.",
+                   breakdownChart(session)) +
+           section("Latency percentiles",
+                   "Share of frames at or below a latency (a CDF): read p50/p95/p99 where a "
+                   "curve crosses the dotted lines.",
+                   percentileChart(session)) +
+           section("Quality and scale",
+                   "JPEG quality of each frame (left axis) and the host's resolution scale "
+                   "(right axis, dashed); numbered dashes are controller, tier and role "
+                   "changes.",
+                   qualityChart(session)) +
+           section("Frame size", "Bytes of each frame's slices.", bytesChart(session));
 }
 
 }  // namespace
 
-std::string renderHtml(const Report& report) {
+std::string renderSessionHtml(const Report& report, const Session& session) {
     std::string html =
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Lantern telemetry "
-        "report</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:"
-        "collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}</style>"
-        "</head><body>\n<h1>Lantern telemetry report</h1>\n";
-    html += "<h2>Frame time and latency</h2>\n";
-    for (const auto& [kind, fields] : report.series) {
-        for (const auto& [field, samples] : fields) {
-            if (!isFrameTimeLike(field) || samples.empty()) continue;
-            html += plot(kind + "." + field, samples, fieldStats(samples, true));
-        }
-    }
-    html += "<h2>Percentiles</h2>\n<pre>" + escape(formatTable(report)) + "</pre>\n";
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Lantern "
+        "telemetry report</title>\n<style>";
+    html += kStyle;
+    html += "</style></head><body>\n<h1>Lantern telemetry report</h1>\n";
+    html += files(report, session);
+    html += "<h2>Summary per peer</h2>\n" + overview(session);
+    html += plots(session);
+    html += section("Changes",
+                    "Quality, scale and frame-rate decisions of the host's controller, "
+                    "tier decisions and role changes, numbered as on the time axes.",
+                    eventTable(session));
+    html += section("Stages per peer", "Milliseconds; \"-\" where no record measured it.",
+                    stageTable(session));
+    html += section("Drops", "By side, stage and reason; a drop record counts `count` drops.",
+                    dropTable(session));
+    html += "<h2>Summary as text</h2>\n<pre>" + escapeXml(formatSummary(session)) + "</pre>\n";
+    html += "<details><summary>Every numeric field of every record kind</summary>\n<pre>" +
+            escapeXml(formatTable(report)) + "</pre></details>\n";
     if (!report.skipped.empty()) {
         html += "<h2>Skipped lines</h2>\n<pre>";
-        for (const std::string& s : report.skipped) html += escape(s) + "\n";
+        for (const std::string& s : report.skipped) html += escapeXml(s) + "\n";
         html += "</pre>\n";
     }
-    html += "</body></html>\n";
-    return html;
+    return html + "</body></html>\n";
+}
+
+std::string renderHtml(const Report& report) {
+    return renderSessionHtml(report, joinSession(report));
 }
 
 }  // namespace lantern::telemetry
