@@ -61,39 +61,43 @@ std::string whoColour(const Session& session, const std::string& who) {
     return kHostColour;
 }
 
-std::string frameTimeChart(const Session& session) {
+namespace {
+
+// One line per peer of `field` over session time, changes marked.
+template <class Field>
+std::string overTimeChart(const Session& session, const PlotId& id, const char* y_label,
+                          Field field, bool robust) {
     LinePlot plot;
-    plot.id = kFrameTimePlot;
+    plot.id = id;
     plot.x = timeAxis(session);
-    plot.y = {"frame time: present to present (ms)", 0.0, kNotMeasured};
+    plot.y = {y_label, 0.0, kNotMeasured};
     for (size_t i = 0; i < session.peers.size(); ++i) {
         const PeerStream& p = session.peers[i];
-        plot.series.push_back(
-            {p.name, peerColour(i), false, false, false, overTime(p, [](const JoinedFrame& f) {
-                 return f.shown ? f.ms_between_presents : kNotMeasured;
-             })});
+        plot.series.push_back({p.name, peerColour(i), false, false, false, overTime(p, field)});
     }
-    plot.y.max = robustMax(plot.series);
+    if (robust) plot.y.max = robustMax(plot.series);
     plot.markers = markers(session);
     return renderLinePlot(plot);
 }
 
-std::string latencyChart(const Session& session) {
-    LinePlot plot;
-    plot.id = kLatencyPlot;
-    plot.x = timeAxis(session);
-    plot.y = {"latency (ms)", 0.0, kNotMeasured};
-    for (size_t i = 0; i < session.peers.size(); ++i) {
-        const PeerStream& p = session.peers[i];
-        plot.series.push_back(
-            {p.name + " input-to-photon", peerColour(i), false, false, false,
-             overTime(p, [](const JoinedFrame& f) { return f.input_to_photon_ms; })});
-        plot.series.push_back({p.name + " streaming (age)", peerColour(i), true, false, false,
-                               overTime(p, [](const JoinedFrame& f) { return f.age_ms; })});
-    }
-    plot.y.max = robustMax(plot.series);
-    plot.markers = markers(session);
-    return renderLinePlot(plot);
+}  // namespace
+
+std::string frameTimeChart(const Session& session) {
+    return overTimeChart(
+        session, kFrameTimePlot, "frame time: present to present (ms)",
+        [](const JoinedFrame& f) { return f.shown ? f.ms_between_presents : kNotMeasured; }, true);
+}
+
+std::string inputToPhotonChart(const Session& session) {
+    return overTimeChart(
+        session, kInputToPhotonPlot, "input-to-photon (ms)",
+        [](const JoinedFrame& f) { return f.input_to_photon_ms; }, true);
+}
+
+std::string ageChart(const Session& session) {
+    return overTimeChart(
+        session, kAgePlot, "streaming latency, age (ms)",
+        [](const JoinedFrame& f) { return f.age_ms; }, true);
 }
 
 std::string breakdownChart(const Session& session) {
@@ -136,11 +140,9 @@ std::string percentileChart(const Session& session) {
     LinePlot plot;
     plot.id = kCdfPlot;
     plot.y = {"frames at or below (%)", 0.0, 100.0};
-    plot.x = {"latency (ms)", 0.0, kNotMeasured};
-    double right = 0;
+    plot.x = {"latency (ms, logarithmic)", 0.0, kNotMeasured, true};
     for (size_t i = 0; i < session.peers.size(); ++i) {
         const PeerStream& p = session.peers[i];
-        const PeerReport r = summarize(p);
         std::vector<double> i2p, age;
         for (const JoinedFrame& f : p.frames) i2p.push_back(f.input_to_photon_ms);
         for (const JoinedFrame& f : p.frames) age.push_back(f.age_ms);
@@ -148,11 +150,7 @@ std::string percentileChart(const Session& session) {
             {p.name + " input-to-photon", peerColour(i), false, false, false, cdf(i2p)});
         plot.series.push_back(
             {p.name + " streaming (age)", peerColour(i), true, false, false, cdf(age)});
-        for (const double v : {r.input_to_photon_ms.p99, r.age_ms.p99})
-            if (measured(v)) right = std::max(right, v);
     }
-    // The x axis ends a little past the largest p99; the slowest 1 % run on to the edge.
-    if (right > 0) plot.x.max = right * 1.25;
     plot.y_guides = {{50, "p50"}, {95, "p95"}, {99, "p99"}};
     return renderLinePlot(plot);
 }
@@ -177,17 +175,9 @@ std::string qualityChart(const Session& session) {
 }
 
 std::string bytesChart(const Session& session) {
-    LinePlot plot;
-    plot.id = kBytesPlot;
-    plot.x = timeAxis(session);
-    plot.y = {"frame size (KB)", 0.0, kNotMeasured};
-    for (size_t i = 0; i < session.peers.size(); ++i) {
-        const PeerStream& p = session.peers[i];
-        plot.series.push_back({p.name, peerColour(i), false, false, false,
-                               overTime(p, [](const JoinedFrame& f) { return f.bytes / 1024.0; })});
-    }
-    plot.markers = markers(session);
-    return renderLinePlot(plot);
+    return overTimeChart(
+        session, kBytesPlot, "frame size (KB)",
+        [](const JoinedFrame& f) { return f.bytes / 1024.0; }, false);
 }
 
 }  // namespace lantern::telemetry

@@ -13,7 +13,8 @@ namespace lantern::telemetry {
 std::string whoColour(const Session& session, const std::string& who);
 
 std::string frameTimeChart(const Session& session);
-std::string latencyChart(const Session& session);
+std::string inputToPhotonChart(const Session& session);
+std::string ageChart(const Session& session);
 std::string breakdownChart(const Session& session);
 std::string percentileChart(const Session& session);
 std::string qualityChart(const Session& session);

@@ -16,7 +16,7 @@ constexpr const char* kStyle =
     "h1{font-size:22px}h2{font-size:17px;margin:28px 0 6px}p.why{margin:2px 0 8px;color:#555;"
     "font-size:13px}table{border-collapse:collapse;font-size:13px;margin:6px 0}"
     "td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}th{background:#f3f3f3}"
-    "td.l,th.l{text-align:left}svg{display:block}"
+    "td.l,th.l{text-align:left;white-space:nowrap}svg{display:block}"
     "span.sw{display:inline-block;width:12px;height:12px;margin-right:6px;vertical-align:-1px}"
     "pre{font-size:12px;background:#fafafa;border:1px solid #ddd;padding:8px;overflow:auto}";
 
@@ -141,17 +141,22 @@ std::string plots(const Session& session) {
                    "Time between consecutive frames shown on each peer; numbered dashes are "
                    "the changes listed below.",
                    frameTimeChart(session)) +
-           section("Latency over time",
-                   "Input-to-photon (solid): input sent on the peer → the present that showed "
-                   "a frame applying it. Streaming age (dashed): host readback done → present.",
-                   latencyChart(session)) +
+           section("Input-to-photon latency over time",
+                   "Input sent on the peer → the present that showed the first frame applying "
+                   "it (the peer's own clock: no clock offset involved).",
+                   inputToPhotonChart(session)) +
+           section("Streaming latency (age) over time",
+                   "Host readback done → the present on the peer that showed the frame's last "
+                   "slice: what streaming adds to a locally rendered frame.",
+                   ageChart(session)) +
            section("Latency breakdown by stage",
                    "Mean of each stage over shown frames, stacked in the order pixels travel. "
                    "\"present\" is what is left of the streaming age after decode.",
                    breakdownChart(session)) +
            section("Latency percentiles",
-                   "Share of frames at or below a latency (a CDF): read p50/p95/p99 where a "
-                   "curve crosses the dotted lines.",
+                   "Share of frames at or below a latency (a CDF; logarithmic latency axis, so "
+                   "milliseconds and seconds both show): read p50/p95/p99 where a curve crosses "
+                   "the dotted lines.",
                    percentileChart(session)) +
            section("Quality and scale",
                    "JPEG quality of each frame (left axis) and the host's resolution scale "

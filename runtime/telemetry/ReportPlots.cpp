@@ -36,11 +36,21 @@ std::string text(double x, double y, const std::string& body, const char* anchor
 
 struct Range {
     double lo = 0, hi = 1, step = 1;
+    bool log = false;  // ticks at 1, 2, 5 × 10^k; lo and hi are powers of ten
 };
 
 // The axis from `spec` and the data's extent; the top is rounded up to a whole tick.
-Range axisRange(const AxisSpec& spec, double data_max) {
+Range axisRange(const AxisSpec& spec, double data_min, double data_max) {
     Range r;
+    if (spec.log) {
+        r.log = true;
+        const double top = measured(spec.max) ? spec.max : data_max;
+        const double bottom = measured(data_min) && data_min > 0 ? data_min : 1.0;
+        r.lo = std::pow(10.0, std::floor(std::log10(std::max(bottom, 1e-3))));
+        r.hi = std::pow(10.0, std::ceil(std::log10(measured(top) && top > r.lo ? top : r.lo)));
+        if (r.hi <= r.lo) r.hi = r.lo * 10;
+        return r;
+    }
     r.lo = spec.min;
     const double top = measured(spec.max) ? spec.max : data_max;
     r.hi = measured(top) && top > r.lo ? top : r.lo + 1.0;
@@ -49,10 +59,30 @@ Range axisRange(const AxisSpec& spec, double data_max) {
     return r;
 }
 
+std::vector<double> ticks(const Range& r) {
+    std::vector<double> out;
+    if (r.log) {
+        for (double decade = r.lo; decade < r.hi * 1.0001; decade *= 10)
+            for (const double m : {1.0, 2.0, 5.0})
+                if (decade * m <= r.hi * 1.0001) out.push_back(decade * m);
+        return out;
+    }
+    for (double v = r.lo; v <= r.hi + r.step * 1e-6; v += r.step) out.push_back(v);
+    return out;
+}
+
+std::string label(const Range& r, double v) {
+    return r.log ? format("%g", v) : tickLabel(v, r.step);
+}
+
 struct Frame {
     double left = kLeft, top = kLane, width = 0, height = kPlotHeight;
     Range x, y, y2;
-    double px(double v) const { return left + width * (v - x.lo) / (x.hi - x.lo); }
+    double px(double v) const {
+        if (!x.log) return left + width * (v - x.lo) / (x.hi - x.lo);
+        const double l = std::log10(std::clamp(v, x.lo, x.hi));
+        return left + width * (l - std::log10(x.lo)) / (std::log10(x.hi) - std::log10(x.lo));
+    }
     double py(double v, const Range& r) const {
         return top + height - height * (v - r.lo) / (r.hi - r.lo);
     }
@@ -60,18 +90,18 @@ struct Frame {
     double right() const { return left + width; }
 };
 
-std::string xAxis(const Frame& f, const std::string& label) {
+std::string xAxis(const Frame& f, const std::string& title) {
     std::string out;
-    for (double v = f.x.lo; v <= f.x.hi + f.x.step * 1e-6; v += f.x.step) {
-        const double x = f.px(v);
+    const std::vector<double> at = ticks(f.x);
+    for (size_t i = 0; i < at.size(); ++i) {
+        const double x = f.px(at[i]);
         out +=
             format("<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#e2e2e2\"/>\n",
                    x, x, f.top, f.bottom());
         // The last label ends at the plot's right edge instead of running past the SVG.
-        const bool last = v + f.x.step > f.x.hi + f.x.step * 1e-6;
-        out += text(x, f.bottom() + 16, tickLabel(v, f.x.step), last ? "end" : "middle");
+        out += text(x, f.bottom() + 16, label(f.x, at[i]), i + 1 == at.size() ? "end" : "middle");
     }
-    return out + text(f.left + f.width / 2, f.bottom() + 36, label, "middle", 13);
+    return out + text(f.left + f.width / 2, f.bottom() + 36, title, "middle", 13);
 }
 
 std::string yAxis(const Frame& f, const Range& r, const std::string& label, bool right) {
@@ -203,13 +233,16 @@ std::string svgOpen(const PlotId& id, double height) {
         id.id, kWidth, height, kWidth, height, kWidth, height);
 }
 
-double dataMax(const LinePlot& plot, bool right, bool x) {
+// The data's extent on one axis (x, or y of the left or right axis); NaN when empty.
+// `positive_min` is for a log axis: the smallest value above 0.
+double extent(const LinePlot& plot, bool right, bool x, bool positive_min) {
     double m = kNotMeasured;
     for (const PlotSeries& s : plot.series) {
         if (!x && s.right_axis != right) continue;
         for (const auto& [px, py] : s.points) {
             const double v = x ? px : py;
-            if (measured(v)) m = measured(m) ? std::max(m, v) : v;
+            if (!measured(v) || (positive_min && v <= 0)) continue;
+            m = !measured(m) ? v : positive_min ? std::min(m, v) : std::max(m, v);
         }
     }
     return m;
@@ -252,9 +285,9 @@ std::string renderLinePlot(const LinePlot& plot) {
                                     [](const PlotSeries& s) { return s.right_axis; });
     Frame f;
     f.width = kWidth - kLeft - (has_y2 ? kRightAxis : kRight);
-    f.x = axisRange(plot.x, dataMax(plot, false, true));
-    f.y = axisRange(plot.y, dataMax(plot, false, false));
-    f.y2 = axisRange(plot.y2, dataMax(plot, true, false));
+    f.x = axisRange(plot.x, extent(plot, false, true, true), extent(plot, false, true, false));
+    f.y = axisRange(plot.y, kNotMeasured, extent(plot, false, false, false));
+    f.y2 = axisRange(plot.y2, kNotMeasured, extent(plot, true, false, false));
     std::string body = format(
         "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
         "fill=\"%s\"/>\n",
@@ -286,7 +319,7 @@ std::string renderLinePlot(const LinePlot& plot) {
     double height = f.bottom() + kBelowAxis + legend_height + 6;
     if (clipped > 0) {
         body += text(kLeft, height + 8,
-                     format("%zu points above %s drawn on the top edge", clipped,
+                     format("%zu point%s above %s drawn on the top edge", clipped, clipped == 1 ? "" : "s",
                             tickLabel(f.y.hi, f.y.step).c_str()),
                      "start", 11, "#555");
         height += 18;
@@ -309,7 +342,7 @@ std::string renderStackedBars(const StackedBars& bars) {
         for (const double v : row) sum += measured(v) ? v : 0;
         widest = std::max(widest, sum);
     }
-    f.x = axisRange({bars.value_label, 0, kNotMeasured}, widest);
+    f.x = axisRange({bars.value_label, 0, kNotMeasured}, kNotMeasured, widest);
     std::string body = format(
         "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
         "fill=\"%s\"/>\n",

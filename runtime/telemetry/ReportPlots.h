@@ -26,13 +26,15 @@ struct PlotId {
     const char* background;  // the plot area's fill, "#rrggbb"
 };
 inline constexpr PlotId kFrameTimePlot{"plot-frame-time", "#fcfcf2"};
-inline constexpr PlotId kLatencyPlot{"plot-latency", "#f2fcfc"};
+inline constexpr PlotId kInputToPhotonPlot{"plot-input-to-photon", "#f2fcfc"};
+inline constexpr PlotId kAgePlot{"plot-age", "#f6f2fc"};
 inline constexpr PlotId kBreakdownPlot{"plot-breakdown", "#fcf2fc"};
 inline constexpr PlotId kCdfPlot{"plot-cdf", "#f2f2fc"};
 inline constexpr PlotId kQualityPlot{"plot-quality", "#fcf6f0"};
 inline constexpr PlotId kBytesPlot{"plot-bytes", "#f0fcf2"};
-inline constexpr std::array<PlotId, 6> kPlots = {kFrameTimePlot, kLatencyPlot, kBreakdownPlot,
-                                                 kCdfPlot,       kQualityPlot, kBytesPlot};
+inline constexpr std::array<PlotId, 7> kPlots = {kFrameTimePlot, kInputToPhotonPlot, kAgePlot,
+                                                 kBreakdownPlot, kCdfPlot,           kQualityPlot,
+                                                 kBytesPlot};
 
 // Colours: one per peer (series of a peer share it, told apart by dash), one per stage.
 inline constexpr std::array<const char*, 8> kPeerColours = {
@@ -64,6 +66,9 @@ struct AxisSpec {
     std::string label;  // with its unit: "time (s)", "frame time (ms)"
     double min = 0.0;
     double max = kNotMeasured;  // NaN: the data's maximum (rounded up to a tick)
+    // x only: logarithmic, from the decade below the smallest positive value to the one
+    // above the largest (latencies from 1 ms to 1 s on one axis); `min` is not used.
+    bool log = false;
 };
 
 struct LinePlot {

@@ -277,6 +277,9 @@ Session joinSession(const Report& report) {
             if (!host.claimed.count(conn)) session.peers.push_back(hostOnlyStream(host, conn));
         attachHostRecords(session, host);
     }
+    // By name, so that a peer keeps its colour and row from one report to the next.
+    std::stable_sort(session.peers.begin(), session.peers.end(),
+                     [](const PeerStream& a, const PeerStream& b) { return a.name < b.name; });
     const auto by_time = [](const SessionEvent& a, const SessionEvent& b) { return a.t_s < b.t_s; };
     std::stable_sort(session.events.begin(), session.events.end(), by_time);
     for (PeerStream& p : session.peers) {

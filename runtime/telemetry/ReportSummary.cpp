@@ -71,8 +71,8 @@ PeerReport summarize(const PeerStream& peer) {
     for (size_t s = 0; s < kStageCount; ++s)
         r.stages[s] = stats(column(
             peer, [s](const JoinedFrame& f) { return f.stage_ms[s]; }, shown_only));
-    for (const auto& drops : {peer.peer_drops, peer.host_drops})
-        for (const auto& [key, n] : drops) r.drops += n;
+    for (const auto* drops : {&peer.peer_drops, &peer.host_drops})
+        for (const auto& [key, n] : *drops) r.drops += n;
     return r;
 }
 
