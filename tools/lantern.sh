@@ -9,15 +9,16 @@ build_dir=${LANTERN_BUILD_DIR:-$root/build}
 build_type=${LANTERN_BUILD_TYPE:-RelWithDebInfo}
 
 # Debian packages the project needs (build, run and test). Mesa's Vulkan drivers
-# come from the release's backports suite (lavapipe 25 with ray tracing). chromium
-# (headless) renders the report page in ReportPageTest; DejaVu is the font it measures.
+# come from the release's backports suite (lavapipe 25 with ray tracing). iproute2,
+# nftables and jq: the network namespace tests and tools/faults.sh, tools/soak.sh.
+# chromium (headless) renders the report page in ReportPageTest, in DejaVu fonts.
 packages=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools
   libtinygltf-dev nlohmann-json3-dev libstb-dev libglm-dev
   libenet-dev libsdl2-dev libturbojpeg0-dev libjpeg62-turbo-dev libpng-dev libsodium-dev
   doctest-dev clang-format xvfb xauth binutils patchelf
-  chromium fonts-dejavu-core
+  iproute2 nftables jq chromium fonts-dejavu-core
 )
 backports_packages=(mesa-vulkan-drivers)
 # npm fetches the glTF validator (a test tool only); a machine whose Node.js already
@@ -135,6 +136,9 @@ cmd_test() {
   cmd_setup
   cmd_build
   "$root/tools/check-format.sh"
+  # As root the network namespace tests must run, not skip (tests/NetNamespaces.h): a
+  # machine that cannot make namespaces then fails them, saying why.
+  if [ "$(id -u)" = 0 ]; then export LANTERN_REQUIRE_NETNS=${LANTERN_REQUIRE_NETNS:-1}; fi
   (cd "$build_dir" && ctest --output-on-failure -j "$(nproc)" "$@")
 }
 

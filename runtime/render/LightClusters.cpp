@@ -53,15 +53,16 @@ ClusterGrid clusterGrid(uint32_t width, uint32_t height) {
 
 uint32_t clusterSlice(float depth) {
     if (!(depth >= float(LANTERN_CLUSTER_NEAR))) return 0;
-    const float scale = float(kSlices - 2) /
-                        std::log2(float(LANTERN_CLUSTER_FAR) / float(LANTERN_CLUSTER_NEAR));
+    const float scale =
+        float(kSlices - 2) / std::log2(float(LANTERN_CLUSTER_FAR) / float(LANTERN_CLUSTER_NEAR));
     const float s = std::log2(depth / float(LANTERN_CLUSTER_NEAR)) * scale;
     return std::min(1u + uint32_t(s), kSlices - 1);
 }
 
 ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
                                  const glm::mat4& proj, const ClusterGrid& grid,
-                                 uint32_t first_cluster, bool reference, ClusterOutput& out) {
+                                 uint32_t first_cluster, bool reference, uint32_t cap_per_cluster,
+                                 ClusterOutput& out) {
     ClusterStats stats;
     const uint32_t clusters = grid.clusters();
     uint32_t* headers = out.headers + size_t(first_cluster) * 2;
@@ -100,7 +101,8 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     uint64_t total = 0;
     for (uint32_t n : counts) total += n;
     // Past the room left, every cluster keeps an equal share of its brightest lights.
-    const uint32_t cap = total <= room ? UINT32_MAX : room / std::max(clusters, 1u);
+    uint32_t cap = total <= room ? UINT32_MAX : room / std::max(clusters, 1u);
+    if (cap_per_cluster > 0) cap = std::min(cap, cap_per_cluster);
     uint32_t offset = out.used;
     for (uint32_t c = 0; c < clusters; ++c) {
         const uint32_t n = std::min(counts[c], cap);
