@@ -122,7 +122,7 @@ TEST_CASE("report page: chromium draws every plot with its series colours") {
     std::string command = std::string(LANTERN_BINARY_DIR) + "/lantern report";
     for (const fs::path& f : files.all()) command += " " + f.string();
     REQUIRE(shell(command + " --html " + html.string() + " > /dev/null 2>&1") == 0);
-    const auto image = lantern::readPng(screenshot(html, dir));
+    auto image = lantern::readPng(screenshot(html, dir));
     REQUIRE_MESSAGE(image.ok(), (image.ok() ? "" : image.error()));
     const Rgb peers[] = {parseHex(kPeerColours[0]), parseHex(kPeerColours[1])};
     for (const PlotId& plot : kPlots) {
@@ -150,9 +150,9 @@ TEST_CASE("report page: no label of any plot runs past its SVG's edges") {
     for (const fs::path& f : files.all()) command += " " + f.string();
     REQUIRE(shell(command + " --html " + html.string() + " > /dev/null 2>&1") == 0);
     const std::string page = readText(html);
-    const std::regex svg_re(R"(<svg id="([^"]+)"[^ > ]* width = "(\d+)" height = "(\d+)") ");
-        const std::regex text_re(
-            R"re(<text x="([-\d.]+)" y="([-\d.]+)" font-size="(\d+)"[^>]*text-anchor="(\w+)"([^>]*)>([^<]*)</text>)re");
+    const std::regex svg_re(R"re(<svg id="([^"]+)"[^>]* width="(\d+)" height="(\d+)")re");
+    const std::regex text_re(R"re(<text x="([-\d.]+)" y="([-\d.]+)" font-size="(\d+)"[^>]*)re"
+                             R"re(text-anchor="(\w+)"([^>]*)>([^<]*)</text>)re");
     size_t svgs = 0, labels = 0;
     for (auto s = std::sregex_iterator(page.begin(), page.end(), svg_re);
          s != std::sregex_iterator(); ++s) {
