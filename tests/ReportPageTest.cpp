@@ -126,14 +126,15 @@ TEST_CASE("report page: chromium draws every plot with its series colours") {
     REQUIRE_MESSAGE(image.ok(), (image.ok() ? "" : image.error()));
     const Rgb peers[] = {parseHex(kPeerColours[0]), parseHex(kPeerColours[1])};
     for (const PlotId& plot : kPlots) {
-        INFO("plot " << plot.id << " (background " << plot.background << ")");
+        INFO("plot " << std::string(plot.id) << " (background " << std::string(plot.background)
+                     << ")");
         const Box box = findBox(*image, parseHex(plot.background));
         REQUIRE_MESSAGE(box.background > 20'000, "plot box not on the screenshot");
         const size_t area = size_t(box.x1 - box.x0 + 1) * (box.y1 - box.y0 + 1);
         CHECK(area - box.background > area / 200);  // something is drawn in the box
         if (plot.id == std::string(kBreakdownPlot.id)) {
             for (const char* colour : kStageColours) {
-                INFO("stage colour " << colour);
+                INFO("stage colour " << std::string(colour));
                 CHECK(countNear(*image, box, parseHex(colour), 4) > 100);  // a solid bar
             }
             continue;

@@ -3,8 +3,10 @@
 // readback within JPEG tolerance, unlike the other peer's), clock offsets find an
 // injected skew, a 90° turn first shows in the frame whose header says it includes it.
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <regex>
+#include <sstream>
 
 #include "SessionTestUtil.h"
 #include "XvfbServer.h"
@@ -284,17 +286,33 @@ TEST_CASE("stream session: lantern demo runs a host and thin peers and prints a 
     for (const char* column :
          {"frames", "fps", "i2p p50", "i2p p95", "strm p50", "strm p95", "KB/frame", "drops"})
         CHECK_MESSAGE(r.output.find(column) != std::string::npos, column);
+    // The session's table, then the telemetry report: the summary as `lantern report`
+    // prints it, a row per peer in each (frames > 0).
+    const size_t report_at = r.output.find("report (as `lantern report` prints it):");
+    REQUIRE(report_at != std::string::npos);
     const std::regex row("\\n(bot[12]) +([0-9]+) +[0-9.]+ ");
-    int rows = 0;
-    for (auto it = std::sregex_iterator(r.output.begin(), r.output.end(), row);
-         it != std::sregex_iterator(); ++it) {
-        ++rows;
-        CHECK(std::stoi((*it)[2]) > 0);  // frames shown
+    for (const std::string& part : {r.output.substr(0, report_at), r.output.substr(report_at)}) {
+        int rows = 0;
+        for (auto it = std::sregex_iterator(part.begin(), part.end(), row);
+             it != std::sregex_iterator(); ++it) {
+            ++rows;
+            CHECK(std::stoi((*it)[2]) > 0);  // frames
+        }
+        CHECK(rows == 2);
     }
-    CHECK(rows == 2);
     CHECK(telemetryFiles(dir, "host").size() == 1);
     CHECK(telemetryFiles(dir, "peer").size() == 2);
     CHECK(r.output.find((dir / "host.log").string()) != std::string::npos);
+    // The report's page and CSV beside the telemetry files, naming both peers.
+    CHECK(r.output.find("age p50", report_at) != std::string::npos);
+    CHECK(r.output.find("input-to-photon", report_at) != std::string::npos);
+    std::ifstream page(dir / "report.html");
+    REQUIRE_MESSAGE(page, (dir / "report.html").string() << " not written");
+    std::stringstream html;
+    html << page.rdbuf();
+    CHECK(html.str().find("<svg id=\"plot-frame-time\"") != std::string::npos);
+    for (const char* peer : {"bot1", "bot2"}) CHECK(html.str().find(peer) != std::string::npos);
+    CHECK(fs::exists(dir / "report.csv"));
 }
 
 TEST_SUITE_END();

@@ -68,8 +68,16 @@ int reportCommand(int argc, char** argv) {
                      static_cast<unsigned long long>(report->lines));
     }
     const telemetry::Session session = telemetry::joinSession(*report);
-    std::fputs(telemetry::formatSummary(session).c_str(), stdout);
-    if (fields) std::printf("\n%s", telemetry::formatTable(*report).c_str());
+    if (session.peers.empty()) {
+        // A `lantern play` file (role local) or a host that streamed to no one: no peer
+        // to summarise, so what it does hold.
+        std::printf("no streamed frames to a peer in %s; every numeric field instead:\n%s",
+                    files.size() == 1 ? "this file" : "these files",
+                    telemetry::formatTable(*report).c_str());
+    } else {
+        std::fputs(telemetry::formatSummary(session).c_str(), stdout);
+        if (fields) std::printf("\n%s", telemetry::formatTable(*report).c_str());
+    }
     bool ok = true;
     if (html_path) ok = write(*html_path, telemetry::renderSessionHtml(*report, session)) && ok;
     if (csv_path) ok = write(*csv_path, telemetry::renderCsv(session)) && ok;

@@ -73,7 +73,8 @@ std::string overTimeChart(const Session& session, const PlotId& id, const char* 
     plot.y = {y_label, 0.0, kNotMeasured};
     for (size_t i = 0; i < session.peers.size(); ++i) {
         const PeerStream& p = session.peers[i];
-        plot.series.push_back({p.name, peerColour(i), false, false, false, overTime(p, field)});
+        plot.series.push_back({p.name, peerColour(i), false, false, false, overTime(p, field),
+                               peerLineWidth(i, session.peers.size())});
     }
     if (robust) plot.y.max = robustMax(plot.series);
     plot.markers = markers(session);
@@ -146,10 +147,11 @@ std::string percentileChart(const Session& session) {
         std::vector<double> i2p, age;
         for (const JoinedFrame& f : p.frames) i2p.push_back(f.input_to_photon_ms);
         for (const JoinedFrame& f : p.frames) age.push_back(f.age_ms);
+        const double width = peerLineWidth(i, session.peers.size());
         plot.series.push_back(
-            {p.name + " input-to-photon", peerColour(i), false, false, false, cdf(i2p)});
+            {p.name + " input-to-photon", peerColour(i), false, false, false, cdf(i2p), width});
         plot.series.push_back(
-            {p.name + " streaming (age)", peerColour(i), true, false, false, cdf(age)});
+            {p.name + " streaming (age)", peerColour(i), true, false, false, cdf(age), width});
     }
     plot.y_guides = {{50, "p50"}, {95, "p95"}, {99, "p99"}};
     return renderLinePlot(plot);
@@ -159,16 +161,19 @@ std::string qualityChart(const Session& session) {
     LinePlot plot;
     plot.id = kQualityPlot;
     plot.x = timeAxis(session);
-    plot.y = {"JPEG quality (0-100)", 0.0, 100.0};
-    plot.y2 = {"resolution scale", 0.0, 1.0};
+    // 10 % above 100 and 1.0, so a peer at full quality and scale is not on the border;
+    // the two axes share grid lines (100 ↔ 1.0).
+    plot.y = {"JPEG quality (0-100)", 0.0, 110.0};
+    plot.y2 = {"resolution scale", 0.0, 1.1};
     for (size_t i = 0; i < session.peers.size(); ++i) {
         const PeerStream& p = session.peers[i];
+        const double width = peerLineWidth(i, session.peers.size());
         plot.series.push_back({p.name + " quality", peerColour(i), false, true, false,
-                               overTime(p, [](const JoinedFrame& f) { return f.quality; })});
+                               overTime(p, [](const JoinedFrame& f) { return f.quality; }), width});
         auto scale = overTime(p, [](const JoinedFrame& f) { return f.scale; });
         if (!scale.empty())
             plot.series.push_back({p.name + " scale (right axis)", peerColour(i), true, true, true,
-                                   std::move(scale)});
+                                   std::move(scale), width});
     }
     plot.markers = markers(session);
     return renderLinePlot(plot);

@@ -16,7 +16,8 @@ constexpr double kLane = 26;       // change markers' numbers, above the plot ar
 constexpr double kPlotHeight = 280;
 constexpr double kBelowAxis = 46;  // x tick labels and the x axis title
 constexpr double kLegendRow = 20;
-constexpr double kCharWidth = 7.3;  // 12 px DejaVu Sans, a little wide to be safe
+constexpr double kCharWidth = 7.3;                // 12 px DejaVu Sans, a little wide to be safe
+constexpr const char* kMarkerColour = "#777777";  // change lines; their numbers: who's colour
 constexpr const char* kFont = "font-family=\"DejaVu Sans, Verdana, sans-serif\"";
 
 std::string format(const char* pattern, auto... args) {
@@ -54,6 +55,7 @@ Range axisRange(const AxisSpec& spec, double data_min, double data_max) {
     r.lo = spec.min;
     const double top = measured(spec.max) ? spec.max : data_max;
     r.hi = measured(top) && top > r.lo ? top : r.lo + 1.0;
+    if (!measured(spec.max)) r.hi = r.lo + (r.hi - r.lo) * 1.05;  // headroom above the data
     r.step = niceStep(r.lo, r.hi, 6);
     if (!measured(spec.max)) r.hi = r.lo + std::ceil((r.hi - r.lo) / r.step - 1e-9) * r.step;
     return r;
@@ -98,8 +100,10 @@ std::string xAxis(const Frame& f, const std::string& title) {
         out +=
             format("<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#e2e2e2\"/>\n",
                    x, x, f.top, f.bottom());
-        // The last label ends at the plot's right edge instead of running past the SVG.
-        out += text(x, f.bottom() + 16, label(f.x, at[i]), i + 1 == at.size() ? "end" : "middle");
+        // A label that would run past the SVG's right edge ends at its tick instead.
+        const std::string tick = label(f.x, at[i]);
+        const bool overflows = x + kCharWidth * static_cast<double>(tick.size()) / 2 > kWidth - 2;
+        out += text(x, f.bottom() + 16, tick, overflows ? "end" : "middle");
     }
     return out + text(f.left + f.width / 2, f.bottom() + 36, title, "middle", 13);
 }
@@ -170,9 +174,9 @@ size_t drawSeries(std::string& out, const PlotSeries& s, const Frame& f) {
     }
     if (s.step && !d.empty()) d += format(" H%.1f", held_x);  // held to the last point
     if (d.empty()) return 0;
-    out += "<path fill=\"none\" stroke=\"" + s.colour + "\" stroke-width=\"2\" " +
-           (s.dashed ? "stroke-dasharray=\"7 4\" " : "") + "stroke-linejoin=\"round\" d=\"" + d +
-           "\"/>\n";
+    out += "<path fill=\"none\" stroke=\"" + s.colour + "\" stroke-width=\"" +
+           format("%.1f", s.width) + "\" " + (s.dashed ? "stroke-dasharray=\"7 4\" " : "") +
+           "stroke-linejoin=\"round\" d=\"" + d + "\"/>\n";
     return clipped;
 }
 
@@ -185,7 +189,7 @@ std::string drawMarkers(const std::vector<PlotMarker>& markers, const Frame& f) 
         out += format(
             "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
             "stroke-width=\"1\" stroke-dasharray=\"3 3\"/>\n",
-            x, x, f.top - 6, f.bottom(), m.colour.c_str());
+            x, x, f.top - 6, f.bottom(), kMarkerColour);
         // Numbers closer than they are wide would overlap: the line is drawn, the number
         // is in the page's list.
         const std::string label = std::to_string(m.number);
@@ -200,6 +204,7 @@ std::string drawMarkers(const std::vector<PlotMarker>& markers, const Frame& f) 
 struct LegendItem {
     std::string name, colour;
     bool dashed = false, box = false;
+    double width = 2.0;  // a line's, as the series draws it
 };
 
 // Rows of swatch + name, wrapped to the width; returns the SVG and sets `height`.
@@ -215,8 +220,8 @@ std::string legend(const std::vector<LegendItem>& items, double top, double& hei
         else
             out += format(
                 "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
-                "stroke-width=\"2\"%s/>\n",
-                x, x + 24, y - 4, y - 4, item.colour.c_str(),
+                "stroke-width=\"%.1f\"%s/>\n",
+                x, x + 24, y - 4, y - 4, item.colour.c_str(), std::min(item.width, 8.0),
                 item.dashed ? " stroke-dasharray=\"7 4\"" : "");
         out += text(x + 30, y, item.name);
         x += w;
@@ -300,16 +305,25 @@ std::string renderLinePlot(const LinePlot& plot) {
             "<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#888\" "
             "stroke-dasharray=\"1 3\"/>\n",
             f.left, f.right(), py, py);
-        body += text(f.right() - 4, py - 3, label, "end", 11, "#555");
+        // A guide within a label's height under another one (p95 under p99) puts its
+        // label under its line.
+        const bool crowded = std::any_of(plot.y_guides.begin(), plot.y_guides.end(), [&](auto& g) {
+            const double other = f.py(g.first, f.y);
+            return other < py && py - other < 14;
+        });
+        const double ty = crowded ? py + 12 : py - 3;
+        body += text(f.right() - 4, ty, label, "end", 11, "#555");
     }
     body += drawMarkers(plot.markers, f);
     size_t clipped = 0;
     std::vector<LegendItem> items;
     for (const PlotSeries& s : plot.series) {
         clipped += drawSeries(body, s, f);
-        items.push_back({s.name, s.colour, s.dashed, false});
+        items.push_back({s.name, s.colour, s.dashed, false, s.width});
     }
-    if (!plot.markers.empty()) items.push_back({"change (numbered, listed below)", "#777", true});
+    if (!plot.markers.empty())
+        items.push_back(
+            {"change (numbered in its peer's colour, listed below)", kMarkerColour, true});
     body += format(
         "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" "
         "stroke=\"#999\"/>\n",
@@ -319,8 +333,8 @@ std::string renderLinePlot(const LinePlot& plot) {
     double height = f.bottom() + kBelowAxis + legend_height + 6;
     if (clipped > 0) {
         body += text(kLeft, height + 8,
-                     format("%zu point%s above %s drawn on the top edge", clipped, clipped == 1 ? "" : "s",
-                            tickLabel(f.y.hi, f.y.step).c_str()),
+                     format("%zu point%s above %s drawn on the top edge", clipped,
+                            clipped == 1 ? "" : "s", tickLabel(f.y.hi, f.y.step).c_str()),
                      "start", 11, "#555");
         height += 18;
     }
@@ -355,10 +369,15 @@ std::string renderStackedBars(const StackedBars& bars) {
         for (size_t s = 0; s < bars.segments.size() && s < bars.values[c].size(); ++s) {
             const double v = bars.values[c][s];
             if (!measured(v) || v <= 0) continue;
-            body += format(
-                "<rect x=\"%.2f\" y=\"%.1f\" width=\"%.2f\" height=\"%.1f\" "
-                "fill=\"%s\"/>\n",
-                f.px(at), y, f.px(at + v) - f.px(at), kBar, bars.segments[s].second.c_str());
+            // The segment's name and value as a tooltip.
+            body +=
+                format(
+                    "<rect x=\"%.2f\" y=\"%.1f\" width=\"%.2f\" height=\"%.1f\" "
+                    "fill=\"%s\"><title>",
+                    f.px(at), y, f.px(at + v) - f.px(at), kBar, bars.segments[s].second.c_str()) +
+                escapeXml(bars.categories[c] + ": " + bars.segments[s].first + " " +
+                          format("%.2f ", v) + bars.unit) +
+                "</title></rect>\n";
             at += v;
         }
         if (c < bars.notes.size())

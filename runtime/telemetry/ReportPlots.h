@@ -3,14 +3,16 @@
 // axis — and that a test can find in a screenshot.
 //
 // Contract: pure functions returning SVG text, any thread. Every label stays inside the
-// SVG's box: margins hold the tick labels, the last x tick label is anchored to end at
-// the plot's right edge, legends wrap onto more rows. A point beyond an axis maximum the
+// SVG's box: margins hold the tick labels, an x tick label that would run past the right
+// edge ends at its tick, guide labels closer than a line apart alternate above/below their
+// lines, legends wrap onto more rows. A point beyond an axis maximum the
 // caller set is drawn on the edge and counted in a note under the plot ("N points above
 // ..."), so one 2 s shader-compile frame cannot flatten a plot of 30 ms frames.
 // Each plot area is filled with its own near-white tint (PlotId::background): a test looks
 // for that exact colour in a screenshot to find the box, then for the series colours in it.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -45,6 +47,14 @@ inline constexpr std::array<const char*, 10> kStageColours = {
 inline const char* peerColour(size_t i) {
     return kPeerColours[i % kPeerColours.size()];
 }
+// Line width of peer `i` of `peers`: the first peer's lines widest, so peers with the
+// same values (every peer at quality 90) show as nested lines instead of the last one
+// hiding the others; 3 px wider a peer (a clear 1.5 px edge each side), at most 14 px.
+inline double peerLineWidth(size_t i, size_t peers) {
+    if (peers < 2 || i + 1 >= peers) return 2.0;
+    const double step = std::min(3.0, 12.0 / static_cast<double>(peers - 1));
+    return 2.0 + step * static_cast<double>(peers - 1 - i);
+}
 
 struct PlotSeries {
     std::string name;  // the legend's text
@@ -53,9 +63,12 @@ struct PlotSeries {
     bool step = false;        // the value holds until the next point (quality, scale)
     bool right_axis = false;  // against LinePlot::y2
     std::vector<std::pair<double, double>> points;  // x, y
+    double width = 2.0;                             // stroke width (peerLineWidth)
 };
 
-// A vertical line at `x` with `number` in the lane above the plot (the page lists them).
+// A vertical grey line at `x` with `number`, in `colour`, in the lane above the plot (the
+// page lists them). The line is grey so that inside the plot area only series use the
+// peers' colours.
 struct PlotMarker {
     double x = 0.0;
     int number = 0;
@@ -65,7 +78,9 @@ struct PlotMarker {
 struct AxisSpec {
     std::string label;  // with its unit: "time (s)", "frame time (ms)"
     double min = 0.0;
-    double max = kNotMeasured;  // NaN: the data's maximum (rounded up to a tick)
+    // NaN: the data's maximum plus 5 %, rounded up to a tick (a line at the maximum is
+    // not drawn on the plot's border).
+    double max = kNotMeasured;
     // x only: logarithmic, from the decade below the smallest positive value to the one
     // above the largest (latencies from 1 ms to 1 s on one axis); `min` is not used.
     bool log = false;
@@ -84,6 +99,7 @@ std::string renderLinePlot(const LinePlot& plot);
 struct StackedBars {
     PlotId id = kBreakdownPlot;
     std::string value_label;                                    // "mean per frame (ms)"
+    std::string unit = "ms";                                    // in segment tooltips
     std::vector<std::string> categories;                        // bar labels
     std::vector<std::pair<std::string, std::string>> segments;  // name, colour
     std::vector<std::vector<double>> values;  // [category][segment]; NaN drawn as nothing
