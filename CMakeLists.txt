@@ -26,6 +26,9 @@ find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(TinyGLTF REQUIRED)
+# Debian's libcli11-dev (header-only, with a CMake config): subcommands' command lines
+# (runtime/app/Args).
+find_package(CLI11 CONFIG REQUIRED)
 # Debian's libsdl2-dev ships the CMake config that defines the imported target SDL2::SDL2.
 find_package(SDL2 REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -15,4 +15,4 @@ target_compile_definitions(lantern_runtime PUBLIC VK_NO_PROTOTYPES GLM_FORCE_DEP
 # SDL2 is public: platform/InputRouter.h takes SDL_Event.
 target_link_libraries(lantern_runtime PUBLIC lantern_game lantern_net glm::glm nlohmann_json::nlohmann_json
   SDL2::SDL2
-  PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::LIBJPEG lantern_shaders ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE CLI11::CLI11 TinyGLTF::TinyGLTF PkgConfig::STB PkgConfig::LIBJPEG lantern_shaders ${CMAKE_DL_LIBS} Threads::Threads)

@@ -12,13 +12,14 @@ build_type=${LANTERN_BUILD_TYPE:-RelWithDebInfo}
 # come from the release's backports suite (lavapipe 25 with ray tracing). iproute2,
 # nftables and jq: the network namespace tests and tools/faults.sh, tools/soak.sh.
 # chromium (headless) renders the report page in ReportPageTest, in DejaVu fonts.
+# libcli11-dev: the subcommands' command lines (runtime/app/Args).
 packages=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools
   libtinygltf-dev nlohmann-json3-dev libstb-dev libglm-dev
   libenet-dev libsdl2-dev libturbojpeg0-dev libjpeg62-turbo-dev libpng-dev libsodium-dev
   doctest-dev clang-format xvfb xauth binutils patchelf
-  iproute2 nftables jq chromium fonts-dejavu-core
+  iproute2 nftables jq chromium fonts-dejavu-core libcli11-dev
 )
 backports_packages=(mesa-vulkan-drivers)
 # npm fetches the glTF validator (a test tool only); a machine whose Node.js already

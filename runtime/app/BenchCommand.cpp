@@ -93,20 +93,14 @@ std::string streamRunFolder() {
     return std::string("lantern-runs/bench-stream-") + stamp;
 }
 
-// `--stream [--seconds S] [--out DIR]`: its own flags, so they are read only here.
-int benchStreamCommand(Args& args, const RenderSessionDesc& session, bool as_json) {
+// `--stream [--seconds S] [--out DIR]`.
+int benchStreamCommand(const RenderSessionDesc& session, bool as_json, uint32_t seconds,
+                       const std::string& out_dir) {
     StreamBenchOptions o;
     o.session = session;
     o.json = as_json;
-    auto seconds = args.number("--seconds", 8, 1, 600);
-    o.out_dir = args.value("--out").value_or(streamRunFolder());
-    auto done = args.finish();
-    if (!seconds || !done) {
-        std::fprintf(stderr, "lantern bench: %s\n",
-                     !seconds ? seconds.error().c_str() : done.error().c_str());
-        return 2;
-    }
-    o.seconds = *seconds;
+    o.out_dir = out_dir.empty() ? streamRunFolder() : out_dir;
+    o.seconds = seconds;
     return benchStream(o);
 }
 
@@ -176,27 +170,38 @@ int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
 }  // namespace
 
 int benchCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    const bool as_json = args.flag("--json");
-    const bool render_bench = args.flag("--render");
-    const bool game_bench = args.flag("--game");
-    const bool stream_bench = args.flag("--stream");
+    Args args("bench",
+              "bench --render|--game|--stream [--json] [--frames K] [--seconds S] [--out DIR]",
+              "--render: host frame cost for 1/2/4 views at 640x360 and 1280x720.\n"
+              "--game: the game host's frame cost, 1/2/4 local views.\n"
+              "--stream: the streaming floor (encode, decode) against the pipeline's overhead.");
+    bool as_json = false, render_bench = false, game_bench = false, stream_bench = false;
+    uint32_t frames = 30, seconds = 8;
+    std::string out_dir;
+    args.flag("--render", render_bench, "the render bench");
+    args.flag("--game", game_bench, "the game frame bench");
+    args.flag("--stream", stream_bench, "the streaming bench");
+    args.flag("--json", as_json, "results as JSON on stdout");
+    SessionFlags flags;
+    declareSessionFlags(args, flags);
+    args.number("--frames", frames, 3, 10000, "--render/--game: frames per case");
+    args.number("--seconds", seconds, 1, 600, "--stream: seconds per case");
+    args.value("--out", out_dir, "DIR",
+               "--stream: where its files go (default lantern-runs/bench-stream-TIME)");
+    auto parsed = args.parse(argc, argv, 2);
+    if (parsed && *parsed) return 0;
     RenderSessionDesc session;
-    if (auto r = parseSessionFlags(args, session); !r) {
-        std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
+    if (parsed) {
+        if (auto r = applySessionFlags(flags, session); !r) parsed = makeError(r.error());
+    }
+    if (parsed && !render_bench && !game_bench && !stream_bench)
+        parsed = makeError("which bench? --render, --game or --stream");
+    if (!parsed) {
+        std::fprintf(stderr, "lantern bench: %s\n", parsed.error().c_str());
         return 2;
     }
-    if (stream_bench) return benchStreamCommand(args, session, as_json);
-    auto frames = args.number("--frames", 30, 3, 10000);
-    auto done = args.finish();
-    if (frames && done && game_bench) return benchGame(session, *frames, as_json);
-    if (!frames || !done || !render_bench) {
-        std::fprintf(stderr, "lantern bench: %s\n",
-                     !frames ? frames.error().c_str()
-                     : !done ? done.error().c_str()
-                             : "which bench? --render, --game or --stream");
-        return 2;
-    }
+    if (stream_bench) return benchStreamCommand(session, as_json, seconds, out_dir);
+    if (game_bench) return benchGame(session, frames, as_json);
     const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
     json results = json::array();
     std::string device_name;
@@ -213,7 +218,7 @@ int benchCommand(int argc, char** argv) {
         device_name = (*s)->device().info().name;
         json first;
         for (uint32_t views : {1u, 2u, 4u}) {
-            json r = runCase(**s, {views, size}, *frames, 5);
+            json r = runCase(**s, {views, size}, frames, 5);
             if (views == 1) first = r;
             const double one = first["host_frame_ms_median"].get<double>();
             const double t = r["host_frame_ms_median"].get<double>();

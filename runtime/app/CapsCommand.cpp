@@ -1,6 +1,8 @@
 // `lantern caps`: the devices, their tier-deciding features, and the possible tiers.
+#include <charconv>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -136,18 +138,29 @@ void printText(const json& caps) {
 }  // namespace
 
 int capsCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    const bool as_json = args.flag("--json");
+    Args args("caps", "caps [--json] [--device N] [--validation]",
+              "What this machine's Vulkan devices can do, and the tier lantern would choose.");
+    bool as_json = false;
     vk::DeviceDesc desc;
-    desc.validation = args.flag("--validation");
     desc.quiet = true;
-    auto index = args.number("--device", UINT32_MAX, 0, UINT32_MAX);
-    if (auto done = args.finish(); !done || !index) {
-        std::fprintf(stderr, "lantern caps: %s\n",
-                     !index ? index.error().c_str() : done.error().c_str());
+    std::optional<std::string> device_arg;
+    args.flag("--json", as_json, "machine-readable (schema lantern.caps/1)");
+    args.flag("--validation", desc.validation, "Vulkan validation layers on");
+    args.value("--device", device_arg, "N", "the device to choose (default: lantern's pick)");
+    auto parsed = args.parse(argc, argv, 2);
+    if (parsed && *parsed) return 0;
+    uint32_t index = 0;
+    if (parsed && device_arg) {
+        const std::string& text = *device_arg;
+        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), index);
+        if (ec != std::errc() || end != text.data() + text.size())
+            parsed = makeError("--device '" + text + "': not a whole number");
+    }
+    if (!parsed) {
+        std::fprintf(stderr, "lantern caps: %s\n", parsed.error().c_str());
         return 2;
     }
-    desc.device_index = *index == UINT32_MAX ? -1 : static_cast<int>(*index);
+    desc.device_index = device_arg ? static_cast<int>(index) : -1;
     auto device = vk::Device::create(desc);
     if (!device) {
         std::fprintf(stderr, "lantern caps: %s\n", device.error().c_str());

@@ -43,7 +43,8 @@ void usage(FILE* out) {
         "                                            host + peer telemetry joined: per-peer "
         "summary,\n"
         "                                            plots, CSV (lantern report --help)\n"
-        "common: --validation (Vulkan validation layers), --device N\n",
+        "common: --validation (Vulkan validation layers), --device N\n"
+        "lantern COMMAND --help: that command's options, their ranges and defaults\n",
         out);
 }
 

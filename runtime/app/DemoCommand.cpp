@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <optional>
 
 #include "app/Args.h"
 #include "app/Commands.h"
@@ -55,35 +56,35 @@ bool printReport(const LocalSessionResult& result, const std::filesystem::path& 
 }  // namespace
 
 int demoCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
     LocalSessionDesc d;
-    auto peers = args.number("--peers", 2, 1, 7);
-    auto seconds = args.number("--seconds", 10, 1, 3600);
-    auto kbps = args.number("--max-kbps", 0, 0, 10'000'000);
-    for (auto* r : {&peers, &seconds, &kbps}) {
-        if (!*r) {
-            std::fprintf(stderr, "lantern demo: %s\n", r->error().c_str());
-            return 2;
-        }
+    std::string out_dir = runFolder();
+    std::optional<std::string> size;
+    bool want_headless = false;
+    Args args("demo", "demo [--peers N] [--seconds S] [--headless] [--size WxH] [--out DIR]",
+              "A headless host and N thin peers as separate processes on loopback, bots\n"
+              "playing; a table per peer at the end, then the telemetry report of the run\n"
+              "(`lantern report`'s summary) with report.html and report.csv in the run folder.");
+    args.number("--peers", d.peers, 1, 7, "thin peers");
+    uint32_t seconds = 10;
+    args.number("--seconds", seconds, 1, 3600, "how long the bots play");
+    args.number("--max-kbps", d.max_kbps, 0, 10'000'000, "the host's stream cap per peer, 0: none");
+    args.value("--out", out_dir, "DIR", "the run folder: logs, telemetry, report");
+    args.value("--size", size, "WxH", "each peer's view size, 16..8192 a side");
+    args.flag("--headless", want_headless, "no windows, even with a display");
+    auto parsed = args.parse(argc, argv, 2);
+    if (parsed && *parsed) return 0;
+    if (parsed && size) {
+        if (auto wh = parseSize(*size, "--size"))
+            d.width = wh->width, d.height = wh->height;
+        else
+            parsed = makeError(wh.error());
     }
-    d.peers = *peers;
-    d.seconds = *seconds;
-    d.max_kbps = *kbps;
-    d.out_dir = args.value("--out").value_or(runFolder());
-    if (auto size = args.value("--size")) {
-        auto parsed = parseSize(*size, "--size");
-        if (!parsed) {
-            std::fprintf(stderr, "lantern demo: %s\n", parsed.error().c_str());
-            return 2;
-        }
-        d.width = parsed->width;
-        d.height = parsed->height;
-    }
-    const bool want_headless = args.flag("--headless");
-    if (auto done = args.finish(); !done) {
-        std::fprintf(stderr, "lantern demo: %s\n", done.error().c_str());
+    if (!parsed) {
+        std::fprintf(stderr, "lantern demo: %s\n", parsed.error().c_str());
         return 2;
     }
+    d.seconds = seconds;
+    d.out_dir = out_dir;
     const bool display =
         std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
     d.headless = want_headless || !display;
@@ -92,7 +93,7 @@ int demoCommand(int argc, char** argv) {
         d.peers,
         d.headless ? (want_headless ? "headless, as asked" : "headless: no display found")
                    : "in windows",
-        *seconds);
+        seconds);
     std::printf("run folder: %s\n", std::filesystem::absolute(d.out_dir).c_str());
     std::fflush(stdout);
     auto result = runLocalSession(d);

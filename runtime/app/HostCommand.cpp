@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <utility>
@@ -96,49 +97,81 @@ struct HostOptions {
     HostSessionDesc session;
     double seconds = 0.0;
     uint32_t fps = 60;
+    bool help = false;  // --help printed the usage: nothing else is set
 };
 
-Result<HostOptions> parseHost(Args& args) {
+// What the command line says before it is checked into HostOptions.
+struct HostFlags {
+    SessionFlags render;
+    bool headless = false, bots = false;
+    uint32_t port = net::kDefaultPort, max_peers = 8, max_kbps = 0, seconds = 0, encoders = 0;
+    uint32_t fps = 60, dump_every = 10, local_players = 1;
+    std::string bind = "0.0.0.0", dump_dir, telemetry_dir = ".";
+    std::optional<std::string> size;
+};
+
+void declareHost(Args& args, HostFlags& f) {
+    declareSessionFlags(args, f.render);
+    args.flag("--headless", f.headless, "no window: a dedicated host for thin peers");
+    args.flag("--bot", f.bots, "bots play the local players");
+    args.number("--port", f.port, 0, 65535, "UDP port to listen on, 0: any free one");
+    args.value("--bind", f.bind, "ADDR", "address to listen on");
+    args.number("--max-peers", f.max_peers, 1, LANTERN_MAX_VIEWS, "thin peers at most");
+    args.number("--max-kbps", f.max_kbps, 0, 10'000'000, "stream cap per peer, 0: none");
+    args.number("--seconds", f.seconds, 0, 86400, "stop after S seconds, 0: never");
+    args.number("--encoders", f.encoders, 0, 64, "JPEG encoder threads, 0: chosen from cores");
+    args.number("--fps", f.fps, 1, 240, "simulation and stream frame rate");
+    args.number("--local-players", f.local_players, 1, 4,
+                "players on the host's own screen (windowed)");
+    args.value("--size", f.size, "WxH", "the host window's size");
+    args.value("--telemetry-dir", f.telemetry_dir, "DIR", "where the telemetry file goes");
+    args.value("--dump-frames", f.dump_dir, "DIR", "");  // tests: PNGs of remote views
+    args.number("--dump-every", f.dump_every, 1, 100000, "");
+}
+
+Result<HostOptions> parseHost(int argc, char** argv) {
     HostOptions o;
+    HostFlags f;
+    Args args("host",
+              "host [--port P] [--max-peers N] [--headless] [--max-kbps K] [--seconds S]\n"
+              "            [--telemetry-dir DIR]",
+              "Runs the game; thin peers join with `lantern join HOST` and get their view.\n"
+              "Console (stdin): max-kbps N, status, quit.");
+    declareHost(args, f);
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) {
+        o.help = true;
+        return o;
+    }
     RenderSessionDesc render;
-    if (auto r = parseSessionFlags(args, render); !r) return makeError(r.error());
+    if (auto r = applySessionFlags(f.render, render); !r) return makeError(r.error());
     GameHostDesc& g = o.play.host;
     g.device = render.device;
     g.content_dir = std::filesystem::path(render.scene).parent_path();
     g.role = telemetry::Role::Host;
-    o.play.headless = args.flag("--headless");
-    g.bots = args.flag("--bot");
-    auto port = args.number("--port", net::kDefaultPort, 0, 65535);
-    auto peers = args.number("--max-peers", 8, 1, LANTERN_MAX_VIEWS);
-    auto kbps = args.number("--max-kbps", 0, 0, 10'000'000);
-    auto seconds = args.number("--seconds", 0, 0, 86400);
-    auto encoders = args.number("--encoders", 0, 0, 64);
-    auto fps = args.number("--fps", 60, 1, 240);
-    auto dump_every = args.number("--dump-every", 10, 1, 100000);
-    auto local = args.number("--local-players", 1, 1, 4);
-    for (auto* r : {&port, &peers, &kbps, &seconds, &encoders, &fps, &dump_every, &local})
-        if (!*r) return makeError(r->error());
-    o.session.port = uint16_t(*port);
-    o.session.bind = args.value("--bind").value_or("0.0.0.0");
-    o.session.max_kbps = *kbps;
-    o.session.encoder_workers = *encoders;
-    o.session.dump_dir = args.value("--dump-frames").value_or("");
-    o.session.dump_every = o.session.dump_dir.empty() ? 0 : *dump_every;
-    o.seconds = *seconds;
-    o.fps = *fps;
-    g.local_players = o.play.headless ? 0 : *local;
+    o.play.headless = f.headless;
+    g.bots = f.bots;
+    o.session.port = uint16_t(f.port);
+    o.session.bind = f.bind;
+    o.session.max_kbps = f.max_kbps;
+    o.session.encoder_workers = f.encoders;
+    o.session.dump_dir = f.dump_dir;
+    o.session.dump_every = o.session.dump_dir.empty() ? 0 : f.dump_every;
+    o.seconds = f.seconds;
+    o.fps = f.fps;
+    g.local_players = o.play.headless ? 0 : f.local_players;
     // The renderer has LANTERN_MAX_VIEWS views for local players and thin peers together.
-    o.session.max_peers = std::min<uint32_t>(*peers, LANTERN_MAX_VIEWS - g.local_players);
+    o.session.max_peers = std::min<uint32_t>(f.max_peers, LANTERN_MAX_VIEWS - g.local_players);
     g.remote_views = o.session.max_peers;
     g.max_view_width = 1280;  // the largest view a thin peer gets
     g.max_view_height = 720;
-    if (auto size = args.value("--size")) {
-        auto parsed = parseSize(*size, "--size");
-        if (!parsed) return makeError(parsed.error());
-        o.play.size = *parsed;
+    if (f.size) {
+        auto size = parseSize(*f.size, "--size");
+        if (!size) return makeError(size.error());
+        o.play.size = *size;
     }
-    g.telemetry_dir = args.value("--telemetry-dir").value_or(".");
-    if (auto done = args.finish(); !done) return makeError(done.error());
+    g.telemetry_dir = f.telemetry_dir;
     return o;
 }
 
@@ -254,12 +287,12 @@ int hostWindowed(const HostOptions& o) {
 }  // namespace
 
 int hostCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    auto options = parseHost(args);
+    auto options = parseHost(argc, argv);
     if (!options) {
         std::fprintf(stderr, "lantern host: %s\n", options.error().c_str());
         return 2;
     }
+    if (options->help) return 0;
     tuneMallocForSoftwareVulkan();
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);

@@ -1,6 +1,8 @@
 // `lantern join HOST[:PORT]`: a thin peer. No Vulkan on this path (DESIGN §2, §9).
 #include <csignal>
 #include <cstdio>
+#include <optional>
+#include <vector>
 
 #include "app/Args.h"
 #include "app/Commands.h"
@@ -28,47 +30,58 @@ Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
     return {};
 }
 
-Result<ThinPeerDesc> parseJoin(int argc, char** argv) {
+// The peer to run, or nullopt when --help printed the usage.
+Result<std::optional<ThinPeerDesc>> parseJoin(int argc, char** argv) {
     ThinPeerDesc d;
     d.port = net::kDefaultPort;
-    if (argc < 3 || argv[2][0] == '-')
-        return makeError("missing HOST[:PORT] (e.g. lantern join 192.168.1.20)");
-    if (auto r = parseAddress(argv[2], d); !r) return makeError(r.error());
-    Args args(argc, argv, 3);
-    d.headless = args.flag("--headless");
-    d.bot = args.flag("--bot");
-    d.overlay = args.flag("--overlay");
-    auto name = args.text("--name", d.name);
-    if (!name) return makeError(name.error());
-    d.name = *name;
-    auto seconds = args.number("--seconds", 0, 0, 86400);
-    if (!seconds) return makeError(seconds.error());
-    d.seconds = *seconds;
-    auto seed = args.number("--seed", 1, 0, UINT32_MAX);
-    if (!seed) return makeError(seed.error());
-    d.bot_seed = *seed;
-    if (auto size = args.value("--size")) {
-        auto parsed = parseSize(*size, "--size");
-        if (!parsed) return makeError(parsed.error());
-        d.width = parsed->width;
-        d.height = parsed->height;
+    Args args("join",
+              "join HOST[:PORT] [--headless] [--bot] [--seconds S] [--size WxH] [--name N]\n"
+              "            [--rejoin-token HEX] [--telemetry-dir DIR]",
+              "Plays on a host as a thin peer: sends input, shows the host's JPEG stream of\n"
+              "its view (no Vulkan needed). F3 toggles the stats overlay.");
+    std::vector<std::string> address;
+    std::optional<std::string> size, token, skew;
+    std::string telemetry_dir = d.telemetry_dir.string();
+    uint32_t seconds = 0, seed = 1, turn = 0;
+    args.operands(address, "HOST[:PORT]",
+                  "the host (port " + std::to_string(net::kDefaultPort) + " if not given)");
+    args.flag("--headless", d.headless, "no window (tests, bots)");
+    args.flag("--bot", d.bot, "a bot plays");
+    args.flag("--overlay", d.overlay, "the F3 stats overlay shown from the start");
+    args.text("--name", d.name, "the name other players see (printable UTF-8, <= 32 bytes)");
+    args.number("--seconds", seconds, 0, 86400, "leave after S seconds, 0: never");
+    args.number("--seed", seed, 0, UINT32_MAX, "the bot's seed");
+    args.value("--size", size, "WxH", "the view to ask the host for (default 640x360)");
+    args.value("--telemetry-dir", telemetry_dir, "DIR", "where the telemetry file goes");
+    args.value("--screenshot", d.screenshot, "FILE", "the last frame shown, as a PNG, at exit");
+    args.value("--rejoin-token", token, "HEX", "rejoin as the player this token was given for");
+    // Test hooks: PNGs of frames shown, a scripted quarter turn, a skewed clock.
+    args.value("--dump-frames", d.dump_dir, "DIR", "");
+    args.number("--test-turn-at-ms", turn, 0, 600000, "");
+    args.value("--test-clock-skew-us", skew, "US", "");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) return std::optional<ThinPeerDesc>();
+    if (address.empty()) return makeError("missing HOST[:PORT] (e.g. lantern join 192.168.1.20)");
+    if (address.size() > 1) return makeError("unknown argument '" + address[1] + "'");
+    if (auto r = parseAddress(address[0], d); !r) return makeError(r.error());
+    d.seconds = seconds;
+    d.bot_seed = seed;
+    if (size) {
+        auto parsed_size = parseSize(*size, "--size");
+        if (!parsed_size) return makeError(parsed_size.error());
+        d.width = parsed_size->width;
+        d.height = parsed_size->height;
     }
-    d.telemetry_dir = args.value("--telemetry-dir").value_or(".");
-    d.dump_dir = args.value("--dump-frames").value_or("");
-    d.screenshot = args.value("--screenshot").value_or("");
-    if (auto token = args.value("--rejoin-token")) {
+    d.telemetry_dir = telemetry_dir;
+    if (token) {
         d.rejoin_token = tokenFromHex(*token);
         if (!d.rejoin_token)
             return makeError("--rejoin-token: expected 32 hex digits, got '" + *token + "'");
     }
-    // Test hooks: a scripted quarter turn, and a skewed clock for the clock-sync check.
-    auto turn = args.number("--test-turn-at-ms", 0, 0, 600000);
-    if (!turn) return makeError(turn.error());
-    if (*turn > 0) d.turn_at = double(*turn) / 1000.0;
-    if (auto skew = args.value("--test-clock-skew-us"))
-        d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);
-    if (auto done = args.finish(); !done) return makeError(done.error());
-    return d;
+    if (turn > 0) d.turn_at = double(turn) / 1000.0;
+    if (skew) d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);
+    return std::optional<ThinPeerDesc>(std::move(d));
 }
 
 }  // namespace
@@ -79,9 +92,10 @@ int joinCommand(int argc, char** argv) {
         std::fprintf(stderr, "lantern join: %s\n", desc.error().c_str());
         return 2;
     }
+    if (!*desc) return 0;  // --help
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
-    return runThinPeer(*desc, g_stop);
+    return runThinPeer(**desc, g_stop);
 }
 
 }  // namespace lantern::app

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "app/Args.h"
 #include "app/Commands.h"
@@ -18,36 +19,48 @@ namespace lantern::app {
 
 namespace {
 
-Result<PlayOptions> parsePlay(Args& args) {
+// The options, or nullopt when --help printed the usage.
+Result<std::optional<PlayOptions>> parsePlay(int argc, char** argv) {
     PlayOptions o;
+    Args args("play",
+              "play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
+              "            [--size WxH] [--seed S] [--telemetry-dir DIR]",
+              "Split-screen on this machine: keyboard + mouse for player 1, game controllers\n"
+              "(hot-plug) for the others; --headless renders offscreen at a fixed 1/60 s step.");
+    SessionFlags flags;
+    declareSessionFlags(args, flags);
+    std::optional<std::string> size;
+    std::string telemetry_dir;
+    uint32_t seed = 1;
+    args.number("--local-players", o.host.local_players = 1, 1, 4, "players on this screen");
+    args.flag("--headless", o.headless, "offscreen, no window (tests, screenshots)");
+    args.flag("--bot", o.host.bots, "bots play every player");
+    args.number("--seed", seed, 0, UINT32_MAX, "the bots' seed");
+    args.number("--frames", o.frames = 0, 0, 1000000,
+                "stop after K frames, 0: never (headless: 60)");
+    args.value("--size", size, "WxH", "window or offscreen size, 16..8192 a side");
+    args.value("--screenshot", o.screenshot, "FILE", "headless: the last frame as a PNG");
+    args.value("--telemetry-dir", telemetry_dir, "DIR",
+               "write a telemetry file there (lantern report reads it)");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) return std::optional<PlayOptions>();
+    o.host.bot_seed = seed;
+    o.host.telemetry_dir = telemetry_dir;
     RenderSessionDesc session;
-    if (auto r = parseSessionFlags(args, session); !r) return makeError(r.error());
+    if (auto r = applySessionFlags(flags, session); !r) return makeError(r.error());
     o.host.device = session.device;
     o.host.renderer = session.renderer;
     o.host.content_dir = std::filesystem::path(session.scene).parent_path();
-    auto players = args.number("--local-players", 1, 1, 4);
-    if (!players) return makeError(players.error());
-    o.host.local_players = *players;
-    o.headless = args.flag("--headless");
-    o.host.bots = args.flag("--bot");
-    auto seed = args.number("--seed", 1, 0, UINT32_MAX);
-    if (!seed) return makeError(seed.error());
-    o.host.bot_seed = *seed;
-    auto frames = args.number("--frames", 0, 0, 1000000);
-    if (!frames) return makeError(frames.error());
-    o.frames = *frames;
-    if (auto size = args.value("--size")) {
-        auto parsed = parseSize(*size, "--size");
-        if (!parsed) return makeError(parsed.error());
-        o.size = *parsed;
+    if (size) {
+        auto parsed_size = parseSize(*size, "--size");
+        if (!parsed_size) return makeError(parsed_size.error());
+        o.size = *parsed_size;
     }
-    o.screenshot = args.value("--screenshot").value_or("");
-    o.host.telemetry_dir = args.value("--telemetry-dir").value_or("");
-    if (auto done = args.finish(); !done) return makeError(done.error());
     if (o.headless && o.frames == 0) o.frames = 60;
     o.host.max_view_width = o.size.width;
     o.host.max_view_height = o.size.height;
-    return o;
+    return std::optional<PlayOptions>(std::move(o));
 }
 
 }  // namespace
@@ -118,13 +131,14 @@ int playHeadless(const PlayOptions& o) {
 }  // namespace
 
 int playCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    auto options = parsePlay(args);
+    auto options = parsePlay(argc, argv);
     if (!options) {
         std::fprintf(stderr, "lantern play: %s\n", options.error().c_str());
         return 2;
     }
-    return options->headless ? playHeadless(*options) : playWindowed(*options);
+    if (!*options) return 0;  // --help
+    const PlayOptions& o = **options;
+    return o.headless ? playHeadless(o) : playWindowed(o);
 }
 
 }  // namespace lantern::app

@@ -74,13 +74,13 @@ int runRender(RenderOptions& options, const char* who) {
 }  // namespace
 
 int renderCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    auto options = parseRenderOptions(args, {});
-    if (!options) {
-        std::fprintf(stderr, "lantern render: %s\n", options.error().c_str());
+    auto line = parseRenderOptions(argc, argv, {});
+    if (!line) {
+        std::fprintf(stderr, "lantern render: %s\n", line.error().c_str());
         return 2;
     }
-    return runRender(*options, "lantern render");
+    if (line->help) return 0;
+    return runRender(line->options, "lantern render");
 }
 
 }  // namespace lantern::app

@@ -14,11 +14,22 @@ std::vector<render::ViewRequest> RenderOptions::requests(const SceneData& scene)
     return out;
 }
 
-Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
-    session.scene = args.value("--scene").value_or(defaultScenePath().string());
-    session.device.validation = args.flag("--validation");
-    session.renderer.reference_lights = args.flag("--reference-lights");
-    if (auto device = args.value("--device")) {
+void declareSessionFlags(Args& args, SessionFlags& f) {
+    args.value("--scene", f.scene, "PATH", "glTF scene to load");
+    args.flag("--validation", f.validation, "Vulkan validation layers on");
+    args.flag("--reference-lights", f.reference_lights,
+              "shade every light at every pixel (the clustered lights' reference)");
+    args.value("--device", f.device, "N", "Vulkan device index (see lantern caps)");
+    args.values("--mutate", f.mutate, "no-fresnel|no-normal-map",
+                "break the shading on purpose (tests prove they notice); repeatable");
+    args.value("--exposure", f.exposure, "X", "exposure multiplier (default 1)");
+}
+
+Result<void> applySessionFlags(const SessionFlags& f, RenderSessionDesc& session) {
+    session.scene = f.scene;
+    session.device.validation = f.validation;
+    session.renderer.reference_lights = f.reference_lights;
+    if (const auto& device = f.device) {
         uint32_t index = 0;
         auto [end, ec] = std::from_chars(device->data(), device->data() + device->size(), index);
         if (ec != std::errc() || end != device->data() + device->size()) {
@@ -26,7 +37,7 @@ Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
         }
         session.device.device_index = static_cast<int>(index);
     }
-    for (const auto& m : args.values("--mutate")) {
+    for (const auto& m : f.mutate) {
         if (m == "no-fresnel")
             session.renderer.mutation_flags |= LANTERN_MUTATE_NO_FRESNEL;
         else if (m == "no-normal-map")
@@ -34,7 +45,7 @@ Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
         else
             return makeError("--mutate '" + m + "': expected no-fresnel or no-normal-map");
     }
-    if (auto exposure = args.value("--exposure")) {
+    if (const auto& exposure = f.exposure) {
         try {
             session.renderer.exposure = std::stof(*exposure);
         } catch (const std::exception&) {
@@ -44,22 +55,41 @@ Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
     return {};
 }
 
-Result<RenderOptions> parseRenderOptions(Args& args, const RenderDefaults& defaults) {
-    RenderOptions o;
-    if (auto r = parseSessionFlags(args, o.session); !r) return makeError(r.error());
-    auto views = args.number("--views", defaults.views, 1, LANTERN_MAX_VIEWS);
-    if (!views) return makeError(views.error());
-    auto frames = args.number("--frames", defaults.frames, 1, 100000);
-    if (!frames) return makeError(frames.error());
-    o.views = *views;
-    o.frames = *frames;
+Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
+                                             const RenderDefaults& defaults) {
+    RenderCommandLine line;
+    RenderOptions& o = line.options;
+    Args args("render",
+              "render [--scene PATH] [--views N] [--size WxH] [--frames K]\n"
+              "               [--camera ex,ey,ez,tx,ty,tz[,fov]]... [--out DIR] [--device N]",
+              "Renders N cameras of a scene in one frame and writes a PNG per view.");
+    SessionFlags session;
+    declareSessionFlags(args, session);
+    o.views = defaults.views;
+    o.frames = defaults.frames;
     o.size = defaults.size;
-    if (auto size = args.value("--size")) {
-        auto parsed = parseSize(*size, "--size");
-        if (!parsed) return makeError(parsed.error());
-        o.size = *parsed;
+    std::optional<std::string> size;
+    std::vector<std::string> cameras;
+    std::string out_dir = defaults.out_dir.string();
+    args.number("--views", o.views, 1, LANTERN_MAX_VIEWS, "views in the frame (orbit cameras)");
+    args.number("--frames", o.frames, 1, 100000, "frames to render (the last one is written)");
+    args.value("--size", size, "WxH", "each view's size, 16..8192 a side (default 640x360)");
+    args.values("--camera", cameras, "ex,ey,ez,tx,ty,tz[,fov]",
+                "a camera (eye, target, vertical fov in degrees); repeatable, one view each");
+    args.value("--out", out_dir, "DIR", "where the PNGs go");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) {
+        line.help = true;
+        return line;
     }
-    for (const auto& text : args.values("--camera")) {
+    if (auto r = applySessionFlags(session, o.session); !r) return makeError(r.error());
+    if (size) {
+        auto wh = parseSize(*size, "--size");
+        if (!wh) return makeError(wh.error());
+        o.size = *wh;
+    }
+    for (const auto& text : cameras) {
         auto camera = render::parseCamera(text);
         if (!camera) return makeError(camera.error());
         o.cameras.push_back(*camera);
@@ -68,12 +98,11 @@ Result<RenderOptions> parseRenderOptions(Args& args, const RenderDefaults& defau
         return makeError("--camera: at most " + std::to_string(LANTERN_MAX_VIEWS) + " cameras");
     }
     if (!o.cameras.empty()) o.views = static_cast<uint32_t>(o.cameras.size());
-    o.out_dir = args.value("--out").value_or(defaults.out_dir.string());
-    if (auto done = args.finish(); !done) return makeError(done.error());
+    o.out_dir = out_dir;
     o.session.renderer.max_views = o.views;
     o.session.renderer.max_width = o.size.width;
     o.session.renderer.max_height = o.size.height;
-    return o;
+    return line;
 }
 
 }  // namespace lantern::app

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "app/Args.h"
@@ -29,10 +31,25 @@ struct RenderOptions {
     std::vector<render::ViewRequest> requests(const SceneData& scene) const;
 };
 
-// Reads --scene --views --size --frames --camera --out --device --validation
-// --mutate --exposure, and fails on anything else.
-Result<RenderOptions> parseRenderOptions(Args& args, const RenderDefaults& defaults);
-// The flags every GPU command takes: --scene --device --validation --mutate --exposure.
-Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session);
+// The flags every GPU command takes (--scene --device --validation --reference-lights
+// --mutate --exposure) as given: declareSessionFlags() adds them to a command's Args,
+// applySessionFlags() checks them into a session after Args::parse().
+struct SessionFlags {
+    std::string scene = defaultScenePath().string();
+    bool validation = false, reference_lights = false;
+    std::optional<std::string> device, exposure;
+    std::vector<std::string> mutate;
+};
+void declareSessionFlags(Args& args, SessionFlags& flags);
+Result<void> applySessionFlags(const SessionFlags& flags, RenderSessionDesc& session);
+
+// `lantern render`'s command line: --scene --views --size --frames --camera --out --device
+// --validation --mutate --exposure; fails on anything else. `help` is set (and nothing
+// else) when --help printed the usage.
+struct RenderCommandLine {
+    RenderOptions options;
+    bool help = false;
+};
+Result<RenderCommandLine> parseRenderOptions(int argc, char** argv, const RenderDefaults& defaults);
 
 }  // namespace lantern::app

@@ -2,6 +2,7 @@
 // peer telemetry files joined by frame id → a summary per peer (+ page, + CSV).
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,22 +14,18 @@ namespace lantern::app {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: lantern report FILE.jsonl... [--html OUT.html] [--csv OUT.csv] [--fields]\n"
-    "  Joins host and peer telemetry files (telemetry-*.jsonl, any order) by frame id and\n"
-    "  prints a summary per peer: fps and 1 % low, input-to-photon and streaming latency\n"
-    "  p50/p95/p99, the latency of each stage (host sim/record, GPU render, readback, queue\n"
-    "  wait, encode, send, network, reassembly, decode, present), bytes per frame, complete\n"
-    "  and partial frames, drops by side, stage and reason, quality/scale/tier/role changes.\n"
-    "  --html OUT   also write a self-contained page with plots (no scripts, no network)\n"
-    "  --csv OUT    also write one row per frame per peer (PresentMon's column names where\n"
-    "               a field means the same; runtime/telemetry/README.md lists them)\n"
-    "  --fields     also print p50/p95/p99 of every numeric field of every record kind\n"
-    "  --help       this text\n"
-    "exit status: 0 done, 1 a file could not be read or written, 2 bad arguments\n";
+constexpr const char* kSynopsis =
+    "report FILE.jsonl... [--html OUT.html] [--csv OUT.csv] [--fields]";
+constexpr const char* kAbout =
+    "Joins host and peer telemetry files (telemetry-*.jsonl, any order) by frame id and\n"
+    "prints a summary per peer: fps and 1 % low, input-to-photon and streaming latency\n"
+    "p50/p95/p99, the latency of each stage (host sim/record, GPU render, readback, queue\n"
+    "wait, encode, send, network, reassembly, decode, present), bytes per frame, complete\n"
+    "and partial frames, drops by side, stage and reason, quality/scale/tier/role changes.";
 
 int usageError(const std::string& why) {
-    std::fprintf(stderr, "lantern report: %s\n%s", why.c_str(), kUsage);
+    std::fprintf(stderr, "lantern report: %s\nusage: lantern %s (lantern report --help)\n",
+                 why.c_str(), kSynopsis);
     return 2;
 }
 
@@ -44,18 +41,23 @@ bool write(const std::string& path, const std::string& text) {
 }  // namespace
 
 int reportCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    if (args.flag("--help") || args.flag("-h")) {
-        std::fputs(kUsage, stdout);
-        return 0;
-    }
-    const auto html_path = args.value("--html");
-    const auto csv_path = args.value("--csv");
-    const bool fields = args.flag("--fields");
-    std::vector<std::filesystem::path> files;
-    for (const std::string& f : args.operands()) files.emplace_back(f);
-    if (auto done = args.finish(); !done) return usageError(done.error());
-    if (files.empty()) return usageError("no telemetry file given");
+    Args args("report", kSynopsis, kAbout);
+    std::optional<std::string> html_path, csv_path;
+    bool fields = false;
+    std::vector<std::string> operands;
+    args.operands(operands, "FILE.jsonl...", "telemetry files of one session, host and peers");
+    args.value("--html", html_path, "OUT",
+               "also write a self-contained page with plots (no scripts, no network)");
+    args.value("--csv", csv_path, "OUT",
+               "also write one row per frame per peer (PresentMon's column names where a "
+               "field means the same; runtime/telemetry/README.md lists them)");
+    args.flag("--fields", fields, "also print p50/p95/p99 of every numeric field of every kind");
+    args.footer("exit status: 0 done, 1 a file could not be read or written, 2 bad arguments");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return usageError(parsed.error());
+    if (*parsed) return 0;
+    if (operands.empty()) return usageError("no telemetry file given");
+    const std::vector<std::filesystem::path> files(operands.begin(), operands.end());
     auto report = telemetry::loadReport(files);
     if (!report.ok()) {
         std::fprintf(stderr, "lantern report: %s\n", report.error().c_str());
