@@ -1,12 +1,13 @@
-// `lantern bench --render [--json]`: median host frame time for 1, 2 and 4 views at
-// 640x360 and 1280x720 on one scene, GPU time per pass, and each added view's
-// marginal cost as a ratio to the first. Measured side by side in one process.
+// `lantern bench --render [--json] [--sizes WxH,...]`: median host frame time for 1, 2 and 4
+// views at each size (640x360 and 1280x720 unless told) on one scene, GPU time per pass, and each
+// added view's marginal cost as a ratio to the first. Measured side by side in one process.
 // `--game`: the game's own host frame time; `--stream`: StreamBench.cpp.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -122,7 +123,21 @@ json gameGoals(const json& r) {
             {"shadow_goal_met", r["shadow_ms_cached"].get<double>() <= kGoalShadowMs}};
 }
 
-int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
+// "640x360,1280x720": every size as --size takes it.
+Result<std::vector<Size>> parseSizeList(const std::string& text) {
+    std::vector<Size> sizes;
+    size_t at = 0;
+    while (at <= text.size()) {
+        const size_t comma = std::min(text.find(',', at), text.size());
+        auto size = parseSize(text.substr(at, comma - at), "--sizes");
+        if (!size) return makeError(size.error());
+        sizes.push_back(*size);
+        at = comma + 1;
+    }
+    return sizes;
+}
+
+int benchGame(const RenderSessionDesc& session, uint32_t frames, Size size, bool as_json) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
     std::string device;
@@ -130,12 +145,15 @@ int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
         GameFrameBenchOptions o;
         o.session = session;
         o.frames = frames;
+        o.width = size.width;
+        o.height = size.height;
         json r = benchGameFrames(o, n);
         if (r.contains("error")) {
             std::fprintf(stderr, "lantern bench: %s\n", r["error"].get<std::string>().c_str());
             return 1;
         }
-        r["goals"] = gameGoals(r);
+        // The goals are the CPU host's at 640x360 (issue 8); other sizes are figures only.
+        if (size.width == 640 && size.height == 360) r["goals"] = gameGoals(r);
         if (!as_json) {
             const json& all = r["all_lights"];
             std::printf(
@@ -169,40 +187,65 @@ int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
 
 }  // namespace
 
-int benchCommand(int argc, char** argv) {
-    Args args("bench",
-              "bench --render|--game|--stream [--json] [--frames K] [--seconds S] [--out DIR]",
-              "--render: host frame cost for 1/2/4 views at 640x360 and 1280x720.\n"
-              "--game: the game host's frame cost, 1/2/4 local views.\n"
-              "--stream: the streaming floor (encode, decode) against the pipeline's overhead.");
-    bool as_json = false, render_bench = false, game_bench = false, stream_bench = false;
+// The command line, checked; `help` alone is set when --help printed the usage.
+struct BenchLine {
+    bool help = false, as_json = false, render = false, game = false, stream = false;
     uint32_t frames = 30, seconds = 8;
     std::string out_dir;
-    args.flag("--render", render_bench, "the render bench");
-    args.flag("--game", game_bench, "the game frame bench");
-    args.flag("--stream", stream_bench, "the streaming bench");
-    args.flag("--json", as_json, "results as JSON on stdout");
+    RenderSessionDesc session;
+    std::vector<Size> sizes;
+};
+
+Result<BenchLine> parseBench(int argc, char** argv) {
+    BenchLine b;
+    Args args("bench",
+              "bench --render|--game|--stream [--json] [--frames K] [--sizes WxH,...]\n"
+              "              [--seconds S] [--out DIR]",
+              "--render: host frame cost for 1/2/4 views at each size.\n"
+              "--game: the game host's frame cost, 1/2/4 local views, at one size.\n"
+              "--stream: the streaming floor (encode, decode) against the pipeline's overhead.");
+    std::optional<std::string> sizes;
+    args.flag("--render", b.render, "the render bench");
+    args.flag("--game", b.game, "the game frame bench");
+    args.flag("--stream", b.stream, "the streaming bench");
+    args.flag("--json", b.as_json, "results as JSON on stdout");
     SessionFlags flags;
     declareSessionFlags(args, flags);
-    args.number("--frames", frames, 3, 10000, "--render/--game: frames per case");
-    args.number("--seconds", seconds, 1, 600, "--stream: seconds per case");
-    args.value("--out", out_dir, "DIR",
+    args.number("--frames", b.frames, 3, 10000, "--render/--game: frames per case");
+    args.value("--sizes", sizes, "WxH,...",
+               "--render: view sizes (default 640x360,1280x720); --game: one (default 640x360)");
+    args.number("--seconds", b.seconds, 1, 600, "--stream: seconds per case");
+    args.value("--out", b.out_dir, "DIR",
                "--stream: where its files go (default lantern-runs/bench-stream-TIME)");
     auto parsed = args.parse(argc, argv, 2);
-    if (parsed && *parsed) return 0;
-    RenderSessionDesc session;
-    if (parsed) {
-        if (auto r = applySessionFlags(flags, session); !r) parsed = makeError(r.error());
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) {
+        b.help = true;
+        return b;
     }
-    if (parsed && !render_bench && !game_bench && !stream_bench)
-        parsed = makeError("which bench? --render, --game or --stream");
-    if (!parsed) {
-        std::fprintf(stderr, "lantern bench: %s\n", parsed.error().c_str());
+    if (auto r = applySessionFlags(flags, b.session); !r) return makeError(r.error());
+    if (!b.render && !b.game && !b.stream)
+        return makeError("which bench? --render, --game or --stream");
+    auto list = parseSizeList(sizes.value_or(b.game ? "640x360" : "640x360,1280x720"));
+    if (!list) return makeError(list.error());
+    if (b.game && list->size() != 1) return makeError("--sizes: --game takes one size");
+    b.sizes = *list;
+    return b;
+}
+
+int benchCommand(int argc, char** argv) {
+    auto line = parseBench(argc, argv);
+    if (!line) {
+        std::fprintf(stderr, "lantern bench: %s\n", line.error().c_str());
         return 2;
     }
-    if (stream_bench) return benchStreamCommand(session, as_json, seconds, out_dir);
-    if (game_bench) return benchGame(session, frames, as_json);
-    const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
+    if (line->help) return 0;
+    RenderSessionDesc& session = line->session;
+    const bool as_json = line->as_json;
+    if (line->stream) return benchStreamCommand(session, as_json, line->seconds, line->out_dir);
+    if (line->game) return benchGame(session, line->frames, line->sizes.front(), as_json);
+    const std::vector<Size>& sizes = line->sizes;
+    const uint32_t frames = line->frames;
     json results = json::array();
     std::string device_name;
     for (const Size& size : sizes) {
