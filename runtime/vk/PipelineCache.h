@@ -28,7 +28,7 @@ public:
 
     VkPipelineCache handle() const { return m_cache.get(); }
     const std::filesystem::path& path() const { return m_path; }
-    size_t loadedBytes() const { return m_loaded_bytes; }  // 0: started empty
+    size_t loadedBytes() const { return m_loaded_bytes; }           // 0: started empty
     const std::string& ignoredReason() const { return m_ignored; }  // why a file was not used
 
     // Writes the cache's data to path() (tmp file + rename). Nothing to do without a path.
