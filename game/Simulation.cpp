@@ -293,4 +293,11 @@ bool Simulation::placePlayer(PlayerId id, glm::vec3 feet, float yaw, float pitch
     return true;
 }
 
+bool Simulation::setScore(PlayerId id, uint32_t score) {
+    Player* p = findMutable(id);
+    if (!p) return false;
+    p->score = score;
+    return true;
+}
+
 }  // namespace lantern::game

@@ -66,6 +66,9 @@ public:
     void setCameraMode(PlayerId id, CameraMode mode);
     // Moves a player (tests, admin tools); the pose is not interpolated from the old one.
     bool placePlayer(PlayerId id, glm::vec3 feet, float yaw, float pitch = 0.0f);
+    // Sets a player's score: players who move over from another game (a host that stepped
+    // down after a network split healed) keep the score they had there. False if unknown.
+    bool setScore(PlayerId id, uint32_t score);
 
 private:
     void init(const GameConfig& config, std::optional<ArenaLayout> layout);

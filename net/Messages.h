@@ -16,7 +16,9 @@ namespace lantern::net {
 
 // 'L','N','T','N' in wire order: read as a little-endian u32 it is 0x4E544E4C.
 inline constexpr uint32_t kMagic = 0x4E544E4Cu;
-inline constexpr uint16_t kProtocolVersion = 1;
+// 2: Hello carries the machine id and host score, Roster the machine and view of every
+// player and its tick; SnapshotChunk, SeatTokens and Handover exist (host migration).
+inline constexpr uint16_t kProtocolVersion = 2;
 inline constexpr uint16_t kDefaultPort = 47300;  // UDP; `lantern host --port` changes it
 inline constexpr size_t kHeaderBytes = 10;  // magic u32, version u16, type u8, flags u8, len u16
 
@@ -46,6 +48,13 @@ inline constexpr int16_t kMoveScale = 32767;  // move_x/move_y fixed point: valu
 inline constexpr uint16_t kMcuRows = 16;      // JPEG 4:2:0 MCU: slices are cut on this grid
 inline constexpr uint16_t kMaxTickRateHz = 1000;
 inline constexpr size_t kMaxSlicesPerFrame = 255;
+// Host migration (PROTOCOL.md, "Migration"): a game snapshot (~8 KB with the default arena)
+// travels as chunks of at most kSnapshotChunkBytes on the reliable control channel, so each
+// message stays far below the transport's 4096-byte packet bound; a whole snapshot is at
+// most kMaxSnapshotBytes (4096 fireflies, 8 players: under 64 KiB).
+inline constexpr size_t kSnapshotChunkBytes = 2048;
+inline constexpr size_t kMaxSnapshotChunks = 32;
+inline constexpr size_t kMaxSnapshotBytes = kSnapshotChunkBytes * kMaxSnapshotChunks;  // 64 KiB
 
 enum class MessageType : uint8_t {
     None = 0,  // never on the wire; "unknown" in a failed Decoded
@@ -61,8 +70,11 @@ enum class MessageType : uint8_t {
     TelemetrySummary = 10,
     Roster = 11,
     Bye = 12,
+    SnapshotChunk = 13,
+    SeatTokens = 14,
+    Handover = 15,
 };
-inline constexpr uint8_t kMessageTypeCount = 13;  // including None
+inline constexpr uint8_t kMessageTypeCount = 16;  // including None
 
 // Who sends it. A bitmask so a rule can allow both (Ping, Pong, Bye).
 enum class Direction : uint8_t { PeerToHost = 1, HostToPeer = 2, Either = 3 };
@@ -108,6 +120,8 @@ struct Hello {                                     // peer -> host, control
     float aspect = 1.0f;                           // f32 [0.2, 5], display aspect (not pixels)
     bool has_rejoin_token = false;                 // u8 0/1
     RejoinToken rejoin_token{};                    // 16 bytes, present only when has_rejoin_token
+    uint64_t machine_id = 1;  // u64 != 0: the sender's discovery id (random per process start)
+    uint32_t host_score = 0;  // u32: the sender's host score (0: cannot host); picks the standby
     bool operator==(const Hello&) const = default;
 };
 
@@ -210,12 +224,60 @@ struct RosterEntry {
     std::string name;                          // u8 length + bytes <= 32
     int32_t score = 0;                         // i32
     PlayerState state = PlayerState::Playing;  // u8 [0, 1]
+    uint64_t machine_id = 1;                   // u64 != 0: the machine the player plays on
+    uint8_t view = 0;  // u8 < 8: a thin peer's FrameSlice view id; a host player's screen slot
     bool operator==(const RosterEntry&) const = default;
 };
 
 struct Roster {                        // host -> peer, control
     std::vector<RosterEntry> players;  // u8 count [0, 8]
+    uint32_t tick = 0;                 // u32: the game tick the scores are from
+    uint64_t host_machine_id = 1;      // u64 != 0: entries with this machine are the host's own
     bool operator==(const Roster&) const = default;
+};
+
+// One piece of a game snapshot (game/Snapshot.h bytes). Chunks of one snapshot go out in
+// order on the reliable control channel; every chunk but the last has exactly
+// kSnapshotChunkBytes; a new snapshot_id abandons an unfinished one (net/SnapshotChunks.h).
+struct SnapshotChunk {          // host -> peer, control
+    uint32_t snapshot_id = 0;   // u32: the tick the snapshot was taken at
+    uint32_t total_bytes = 0;   // u32 [1, 65536]: the whole snapshot
+    uint8_t chunk_index = 0;    // u8 < chunk_count
+    uint8_t chunk_count = 0;    // u8 [1, 32] = ceil(total_bytes / 2048)
+    std::vector<uint8_t> data;  // u16 length + bytes [1, 2048]
+    bool operator==(const SnapshotChunk&) const = default;
+};
+
+struct SeatToken {
+    uint32_t player_id = 0;  // u32 != 0
+    RejoinToken token{};     // 16 bytes
+    bool operator==(const SeatToken&) const = default;
+};
+
+// The seat tokens of every thin peer, sent only to the standby (the peer next in line to
+// host), so that after a migration the new host can give each returning peer its player.
+// standby = 0 (with no seats) tells a former standby that it is no longer one.
+struct SeatTokens {                // host -> peer, control
+    bool standby = false;          // u8 0/1
+    std::vector<SeatToken> seats;  // u8 count [0, 8]; 0 when !standby
+    bool operator==(const SeatTokens&) const = default;
+};
+
+struct HandoverEntry {
+    uint64_t machine_id = 1;  // u64 != 0
+    uint8_t local_index = 0;  // u8 < 8: which of that machine's players
+    std::string name;         // u8 length + bytes <= 32
+    int32_t score = 0;        // i32
+    RejoinToken token{};      // 16 bytes: what that player's machine will rejoin with
+    bool operator==(const HandoverEntry&) const = default;
+};
+
+// A host that stepped down (split heal) tells the winner who played on it and their scores,
+// so its players move over with them (PROTOCOL.md, "Migration"). The host applies it only
+// from a machine that beaconed as a host of the session (it never trusts a peer's word).
+struct Handover {                        // peer -> host, control
+    std::vector<HandoverEntry> players;  // u8 count [1, 8]
+    bool operator==(const Handover&) const = default;
 };
 
 struct Bye {  // either direction, control
@@ -223,7 +285,8 @@ struct Bye {  // either direction, control
     bool operator==(const Bye&) const = default;
 };
 
-using Message = std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping,
-                             Pong, TelemetrySummary, Roster, Bye>;
+using Message =
+    std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping, Pong,
+                 TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens, Handover>;
 
 }  // namespace lantern::net

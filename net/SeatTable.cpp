@@ -27,20 +27,23 @@ Admission SeatTable::admit(PeerId peer, const Hello& hello) {
     }
     if (hello.has_rejoin_token) {
         for (Seat& s : m_seats) {
-            if (s.state == PlayerState::Parked && s.token == hello.rejoin_token) {
-                s.peer = peer;
-                s.state = PlayerState::Playing;
-                s.parked_since_us = 0;
-                s.name = hello.name;
-                s.view_width = hello.view_width;
-                s.view_height = hello.view_height;
-                s.aspect = hello.aspect;
-                s.last_peer_sequence = 0;
-                Admission a;
-                a.kind = Admission::Kind::Rejoined;
-                a.seat = &s;
-                return a;
-            }
+            if (s.token != hello.rejoin_token) continue;
+            const PeerId previous = s.state == PlayerState::Playing ? s.peer : 0;
+            s.peer = peer;
+            s.state = PlayerState::Playing;
+            s.parked_since_us = 0;
+            s.name = hello.name;
+            s.view_width = hello.view_width;
+            s.view_height = hello.view_height;
+            s.aspect = hello.aspect;
+            s.last_peer_sequence = 0;
+            s.machine_id = hello.machine_id;
+            s.host_score = hello.host_score;
+            Admission a;
+            a.kind = previous != 0 ? Admission::Kind::TookOver : Admission::Kind::Rejoined;
+            a.seat = &s;
+            a.previous = previous;
+            return a;
         }
         // An unknown or expired token is not an error: the peer simply gets a new player.
     }
@@ -73,8 +76,39 @@ Seat& SeatTable::addSeat(PeerId peer, const Hello& hello, uint32_t player_id,
     s.view_width = hello.view_width;
     s.view_height = hello.view_height;
     s.aspect = hello.aspect;
+    s.machine_id = hello.machine_id;
+    s.host_score = hello.host_score;
     m_seats.push_back(std::move(s));
     return m_seats.back();
+}
+
+bool SeatTable::addParked(uint32_t player_id, const std::string& name, const RejoinToken& token,
+                          uint64_t machine_id, uint64_t now_us) {
+    if (m_seats.size() >= m_max || player_id == 0 || seatOfPlayer(player_id) != nullptr)
+        return false;
+    Seat s;
+    s.player_id = player_id;
+    s.view = freeView();
+    s.token = token;
+    s.name = name;
+    s.machine_id = machine_id;
+    s.state = PlayerState::Parked;
+    s.parked_since_us = now_us;
+    m_seats.push_back(std::move(s));
+    return true;
+}
+
+Seat* SeatTable::seatOfPlayer(uint32_t player_id) {
+    for (Seat& s : m_seats)
+        if (s.player_id == player_id) return &s;
+    return nullptr;
+}
+
+Seat* SeatTable::seatOfMachine(uint64_t machine_id) {
+    if (machine_id == 0) return nullptr;
+    for (Seat& s : m_seats)
+        if (s.machine_id == machine_id) return &s;
+    return nullptr;
 }
 
 Seat* SeatTable::seatOf(PeerId peer) {

@@ -34,13 +34,19 @@ struct Seat {
     // per-player sequence must keep growing, so the host adds this base.
     uint32_t input_base = 0;
     uint32_t last_peer_sequence = 0;  // newest peer sequence handed to the game
+    uint64_t machine_id = 0;          // from the Hello (0: not yet known: adopted, parked)
+    uint32_t host_score = 0;          // from the Hello: who is next in line to host
 };
 
 struct Admission {
-    enum class Kind : uint8_t { NewSeat, Rejoined, Refused };
+    // TookOver: the token of a seat whose old connection the host still holds (the peer's
+    // link dropped, came back, and the host has not timed the old one out yet): the seat
+    // moves to the new connection and `previous` must be disconnected.
+    enum class Kind : uint8_t { NewSeat, Rejoined, TookOver, Refused };
     Kind kind = Kind::Refused;
     Refuse refuse;         // Refused
-    Seat* seat = nullptr;  // NewSeat / Rejoined: valid until the table changes
+    Seat* seat = nullptr;  // NewSeat / Rejoined / TookOver: valid until the table changes
+    PeerId previous = 0;   // TookOver: the connection that held the seat
 };
 
 class SeatTable {
@@ -48,13 +54,24 @@ public:
     explicit SeatTable(size_t max_seats, uint64_t parked_us = kParkedSeatUs)
         : m_max(max_seats), m_parked_us(parked_us) {}
 
-    // A Hello from `peer`. A valid token of a parked seat rejoins it (NewSeat otherwise);
+    // A Hello from `peer`. A valid token of a parked seat rejoins it, of a playing seat takes
+    // it over from its old connection (NewSeat otherwise);
     // a peer that already has a seat, a full table or a bad view size is refused with a
     // reason the peer can print. For NewSeat the caller then calls addSeat() with the game's new
     // player; for Rejoined it resets the seat's input base to the player's last applied sequence.
     Admission admit(PeerId peer, const Hello& hello);
     // Creates the seat for an admitted NewSeat.
     Seat& addSeat(PeerId peer, const Hello& hello, uint32_t player_id, const RejoinToken& token);
+    // A seat for a player already in the game whose machine is not connected yet: the
+    // players a new host adopts after a migration, or that a host that stepped down handed
+    // over. Parked from `now_us`: the token brings the player back within the parking time.
+    // False if the table is full or the player already has a seat.
+    bool addParked(uint32_t player_id, const std::string& name, const RejoinToken& token,
+                   uint64_t machine_id, uint64_t now_us);
+    // The seat of a player, playing or parked; nullptr if none.
+    Seat* seatOfPlayer(uint32_t player_id);
+    // The first seat (playing or parked) of a machine; nullptr if none.
+    Seat* seatOfMachine(uint64_t machine_id);
     // The sender's seat, or nullptr (not admitted, or parked).
     Seat* seatOf(PeerId peer);
     const Seat* seatOf(PeerId peer) const;

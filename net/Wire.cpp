@@ -13,14 +13,15 @@ namespace {
 constexpr size_t kTextPrefix = 1;
 constexpr size_t kBlobPrefix = 2;
 constexpr size_t kSampleBytes = 13;
-constexpr size_t kRosterEntryMax = 4 + kTextPrefix + kMaxNameBytes + 4 + 1;
+constexpr size_t kRosterEntryMax = 4 + kTextPrefix + kMaxNameBytes + 4 + 1 + 8 + 1;
+constexpr size_t kHandoverEntryMax = 8 + 1 + kTextPrefix + kMaxNameBytes + 4 + 16;
 
 // Hard maximum of every message, header included. A test fills every field to its bound
 // and checks the encoding fits, so these cannot drift from the serialize functions.
 constexpr std::array<ReceiveRule, kMessageTypeCount> kRules = {{
     {MessageType::None, "None", Direction::Either, Channel::Control, 0},
     {MessageType::Hello, "Hello", Direction::PeerToHost, Channel::Control,
-     kHeaderBytes + 2 + kTextPrefix + kMaxNameBytes + 4 + 4 + 1 + 16},
+     kHeaderBytes + 2 + kTextPrefix + kMaxNameBytes + 4 + 4 + 1 + 16 + 8 + 4},
     {MessageType::Welcome, "Welcome", Direction::HostToPeer, Channel::Control,
      kHeaderBytes + 4 + 16 + 2 + 1 + 4},
     {MessageType::Refuse, "Refuse", Direction::HostToPeer, Channel::Control,
@@ -37,8 +38,14 @@ constexpr std::array<ReceiveRule, kMessageTypeCount> kRules = {{
     {MessageType::TelemetrySummary, "TelemetrySummary", Direction::PeerToHost, Channel::Telemetry,
      kHeaderBytes + 14 * 4},
     {MessageType::Roster, "Roster", Direction::HostToPeer, Channel::Control,
-     kHeaderBytes + 1 + kMaxPlayers* kRosterEntryMax},
+     kHeaderBytes + 4 + 8 + 1 + kMaxPlayers* kRosterEntryMax},
     {MessageType::Bye, "Bye", Direction::Either, Channel::Control, kHeaderBytes + 1},
+    {MessageType::SnapshotChunk, "SnapshotChunk", Direction::HostToPeer, Channel::Control,
+     kHeaderBytes + 4 + 4 + 1 + 1 + kBlobPrefix + kSnapshotChunkBytes},
+    {MessageType::SeatTokens, "SeatTokens", Direction::HostToPeer, Channel::Control,
+     kHeaderBytes + 1 + 1 + kMaxPlayers*(4 + 16)},
+    {MessageType::Handover, "Handover", Direction::PeerToHost, Channel::Control,
+     kHeaderBytes + 1 + kMaxPlayers* kHandoverEntryMax},
 }};
 static_assert(kMaxSliceMessageBytes + kEnetOverheadBytes + kAeadOverheadBytes <= kDatagramBytes);
 
@@ -91,6 +98,12 @@ bool readByType(MessageType type, Reader& r, Message& out) {
             return readPayload<Roster>(r, out);
         case MessageType::Bye:
             return readPayload<Bye>(r, out);
+        case MessageType::SnapshotChunk:
+            return readPayload<SnapshotChunk>(r, out);
+        case MessageType::SeatTokens:
+            return readPayload<SeatTokens>(r, out);
+        case MessageType::Handover:
+            return readPayload<Handover>(r, out);
         case MessageType::None:
             break;
     }

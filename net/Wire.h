@@ -6,6 +6,7 @@
 // broken bound and remembers which field and why. Any thread; nothing is shared.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -158,6 +159,9 @@ void serialize(Io& io, Hello& m) {
     io.check(finiteIn(m.aspect, kMinAspect, kMaxAspect), "aspect", "not finite in [0.2, 5]");
     io.boolean(m.has_rejoin_token, "has_rejoin_token");
     if (m.has_rejoin_token) io.raw(m.rejoin_token, "rejoin_token");
+    io.u64(m.machine_id, "machine_id");
+    io.check(m.machine_id != 0, "machine_id", "is 0 (no machine)");
+    io.u32(m.host_score, "host_score");
 }
 
 template <class Io>
@@ -321,17 +325,81 @@ void serialize(Io& io, RosterEntry& e) {
     io.text(e.name, kMaxNameBytes, "name");
     io.i32(e.score, "score");
     enumU8(io, e.state, 0, kPlayerStateMax, "state");
+    io.u64(e.machine_id, "machine_id");
+    io.check(e.machine_id != 0, "machine_id", "is 0 (no machine)");
+    io.u8(e.view, "view");
+    io.check(e.view < kMaxPlayers, "view", "not below 8");
+}
+
+// A u8 count of at most `max` entries, then each entry: the one shape of every list.
+template <class Io, class T>
+void boundedList(Io& io, std::vector<T>& items, size_t min, size_t max, const char* field) {
+    uint8_t count = uint8_t(std::min<size_t>(items.size(), 255));
+    io.check(items.size() <= max, field, "too many entries");
+    io.u8(count, field);
+    io.check(count <= max, field, max == kMaxPlayers ? "more than 8" : "too many entries");
+    io.check(count >= min, field, "empty");
+    if (!io.ok()) return;
+    if constexpr (Io::kReading) items.resize(count);
+    for (size_t i = 0; io.ok() && i < count; ++i) serialize(io, items[i]);
 }
 
 template <class Io>
 void serialize(Io& io, Roster& m) {
-    uint8_t count = uint8_t(m.players.size());
-    io.check(m.players.size() <= kMaxPlayers, "players", "more than 8");
-    io.u8(count, "players");
-    io.check(count <= kMaxPlayers, "players", "more than 8");
-    if (!io.ok()) return;
-    if constexpr (Io::kReading) m.players.resize(count);
-    for (size_t i = 0; io.ok() && i < count; ++i) serialize(io, m.players[i]);
+    io.u32(m.tick, "tick");
+    io.u64(m.host_machine_id, "host_machine_id");
+    io.check(m.host_machine_id != 0, "host_machine_id", "is 0 (no machine)");
+    boundedList(io, m.players, 0, kMaxPlayers, "players");
+}
+
+template <class Io>
+void serialize(Io& io, SnapshotChunk& m) {
+    io.u32(m.snapshot_id, "snapshot_id");
+    io.u32(m.total_bytes, "total_bytes");
+    io.check(m.total_bytes >= 1 && m.total_bytes <= kMaxSnapshotBytes, "total_bytes",
+             "outside [1, 65536]");
+    io.u8(m.chunk_index, "chunk_index");
+    io.u8(m.chunk_count, "chunk_count");
+    const size_t chunks = (size_t(m.total_bytes) + kSnapshotChunkBytes - 1) / kSnapshotChunkBytes;
+    io.check(m.chunk_count == chunks, "chunk_count", "not ceil(total_bytes / 2048)");
+    io.check(m.chunk_index < m.chunk_count, "chunk_index", "not below chunk_count");
+    io.blob(m.data, kSnapshotChunkBytes, "data");
+    // Every chunk but the last is full, the last holds the rest: offsets follow from the
+    // index alone, so a receiver never has to trust a length against another.
+    const size_t last = size_t(m.total_bytes) - (chunks - 1) * kSnapshotChunkBytes;
+    const size_t want = m.chunk_index + 1u == m.chunk_count ? last : kSnapshotChunkBytes;
+    io.check(m.data.size() == want, "data",
+             "not the chunk's size (2048, or the rest for the last)");
+}
+
+template <class Io>
+void serialize(Io& io, SeatToken& e) {
+    io.u32(e.player_id, "player_id");
+    io.check(e.player_id != 0, "player_id", "is 0 (no player)");
+    io.raw(e.token, "token");
+}
+
+template <class Io>
+void serialize(Io& io, SeatTokens& m) {
+    io.boolean(m.standby, "standby");
+    boundedList(io, m.seats, 0, kMaxPlayers, "seats");
+    io.check(m.standby || m.seats.empty(), "seats", "set, not the standby");
+}
+
+template <class Io>
+void serialize(Io& io, HandoverEntry& e) {
+    io.u64(e.machine_id, "machine_id");
+    io.check(e.machine_id != 0, "machine_id", "is 0 (no machine)");
+    io.u8(e.local_index, "local_index");
+    io.check(e.local_index < kMaxPlayers, "local_index", "not below 8");
+    io.text(e.name, kMaxNameBytes, "name");
+    io.i32(e.score, "score");
+    io.raw(e.token, "token");
+}
+
+template <class Io>
+void serialize(Io& io, Handover& m) {
+    boundedList(io, m.players, 1, kMaxPlayers, "players");
 }
 
 template <class Io>

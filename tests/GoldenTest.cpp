@@ -26,7 +26,7 @@ std::filesystem::path outDir() {
 }
 
 Image8 renderSample(const std::string& model, uint32_t mutations, uint32_t* validation_messages) {
-    auto session = app::RenderSession::create(
+    auto session = session::RenderSession::create(
         test::sessionDesc(test::samplePath(model), 1, kWidth, kHeight, mutations));
     REQUIRE_MESSAGE(session.ok(), (session.ok() ? "" : session.error()));
     const auto& scene = (*session)->scene();

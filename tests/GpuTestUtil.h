@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "app/RenderSession.h"
 #include "image/Image.h"
 #include "render/Camera.h"
+#include "session/RenderSession.h"
 
 namespace lantern::test {
 
@@ -27,9 +27,10 @@ struct Rendered {
     uint32_t validation_errors = 0;
 };
 
-inline app::RenderSessionDesc sessionDesc(const std::filesystem::path& scene, uint32_t views,
-                                          uint32_t width, uint32_t height, uint32_t mutations = 0) {
-    app::RenderSessionDesc desc;
+inline session::RenderSessionDesc sessionDesc(const std::filesystem::path& scene, uint32_t views,
+                                              uint32_t width, uint32_t height,
+                                              uint32_t mutations = 0) {
+    session::RenderSessionDesc desc;
     desc.scene = scene;
     desc.device.validation = true;
     desc.device.quiet = true;

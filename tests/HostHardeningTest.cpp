@@ -76,7 +76,7 @@ size_t countOf(const std::string& text, const std::string& needle) {
 
 TEST_CASE("host hardening: half-open and silent connections do not keep an honest peer out") {
     const fs::path dir = sessionDir("harden-strangers");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     // Two seats: before this work, two silent connections (or two spoofed CONNECTs) held
     // both of ENet's slots and the honest peer heard nothing for ~31 s.
     Process host(hostArgs(port, dir, {"--max-peers", "2"}), dir / "host.log");
@@ -126,7 +126,7 @@ TEST_CASE("host hardening: half-open and silent connections do not keep an hones
 TEST_CASE(
     "host hardening: junk and floods are cut with a logged reason and telemetry stays small") {
     const fs::path dir = sessionDir("harden-flood");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     Process host(hostArgs(port, dir), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     // junk: ~1000 undecodable packets a second (under the 2000/s packet limit, over the

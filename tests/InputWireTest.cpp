@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "app/InputWire.h"
+#include "session/InputWire.h"
 
 using namespace lantern;
 
@@ -16,9 +16,9 @@ TEST_CASE("input wire: a sample survives the round trip, bounds hold") {
     in.look_y = -0.125f;
     in.jump = true;
     in.interact = true;
-    const net::InputSample s = app::toWireSample(in);
+    const net::InputSample s = session::toWireSample(in);
     CHECK(s.buttons == (net::kButtonJump | net::kButtonInteract));
-    const game::PlayerInput back = app::fromWireSample(9, s);
+    const game::PlayerInput back = session::fromWireSample(9, s);
     CHECK(back.sequence == 9);
     CHECK(back.move_x == doctest::Approx(-0.5f).epsilon(1e-4));
     CHECK(back.move_y == doctest::Approx(1.0f));
@@ -31,7 +31,7 @@ TEST_CASE("input wire: a sample survives the round trip, bounds hold") {
     in.look_x = std::numeric_limits<float>::quiet_NaN();
     in.look_y = 100.0f;
     in.move_x = 7.0f;
-    const net::InputSample wild = app::toWireSample(in);
+    const net::InputSample wild = session::toWireSample(in);
     CHECK(wild.look_x == 0.0f);
     CHECK(wild.look_y == net::kMaxLookDelta);
     CHECK(wild.move_x == net::kMoveScale);

@@ -134,19 +134,21 @@ TEST_CASE("net Beacon reject: bad magic, other versions named, too large, traili
     std::vector<uint8_t> b = good;
     b[0] = 'X';
     rejected(b, DropReason::BadMagic, "bad magic");
-    for (uint16_t version : {uint16_t(0), uint16_t(2), uint16_t(0xFFFF)}) {
+    for (uint16_t version : {uint16_t(0), uint16_t(kProtocolVersion + 1), uint16_t(0xFFFF)}) {
         b = good;
         put16(b, 4, version);
         const DecodedBeacon d = rejected(b, DropReason::BadVersion,
                                          ("protocol version " + std::to_string(version)).c_str());
-        CHECK(d.error.find("this build speaks 1") != std::string::npos);
+        CHECK(d.error.find("this build speaks " + std::to_string(kProtocolVersion)) !=
+              std::string::npos);
         CHECK(d.peer_version == version);
     }
     // A later version may be longer: the version is refused before the size.
     b = good;
-    put16(b, 4, 2);
+    put16(b, 4, kProtocolVersion + 1);
     b.resize(500, 0);
-    rejected(b, DropReason::BadVersion, "version 2");
+    rejected(b, DropReason::BadVersion,
+             ("version " + std::to_string(kProtocolVersion + 1)).c_str());
     b = good;
     b.push_back(0);
     rejected(b, DropReason::TrailingBytes, "1 bytes left unread");
@@ -187,16 +189,16 @@ TEST_CASE("net Beacon reject: invalid UTF-8 and control bytes in names") {
         CHECK(!isValidUtf8(text));
         Beacon b = sampleBeacon();
         b.session = text;
-        fieldRejected(b, "session: not valid UTF-8");
+        fieldRejected(b, "session: invalid UTF-8");
         b = sampleBeacon();
         b.display_name = text;
-        fieldRejected(b, "display_name: not valid UTF-8");
+        fieldRejected(b, "display_name: invalid UTF-8");
     }
     for (const char* text : {"\x1b[31mred", "line\nbreak", "del\x7f", "nul"}) {
         Beacon b = sampleBeacon();
         b.display_name = text;
         if (b.display_name == "nul") b.display_name.push_back('\0');
-        fieldRejected(b, "display_name: contains control bytes");
+        fieldRejected(b, "display_name: control character");
     }
     for (const char* text :
          {"plain", "Zoë", "日本語", "🎮 game", "\xEF\xBF\xBD", "\xF4\x8F\xBF\xBF"})

@@ -110,14 +110,16 @@ TEST_CASE("net Election: foreign session, other version, malformed and self echo
     CHECK(r.log);
     CHECK(r.error.find("session 'other'") != std::string::npos);
 
+    const uint8_t other = uint8_t(kProtocolVersion + 1);
     std::vector<uint8_t> v2 = encodeBeacon(beaconOf(8, 999, BeaconRole::Host, 3));
-    v2[4] = 2;
+    v2[4] = other;
     r = e.onBeacon(v2, from(8), 20 * kMs);
     CHECK(r.verdict == BeaconVerdict::OtherVersion);
     CHECK(!r.log);  // one log line a second at most
-    CHECK(r.error.find("protocol version 2 received") != std::string::npos);
+    CHECK(r.error.find("protocol version " + std::to_string(other) + " received") !=
+          std::string::npos);
 
-    const std::vector<uint8_t> junk = {'L', 'N', 'B', 'C', 1, 0, 1, 2, 3};
+    const std::vector<uint8_t> junk = {'L', 'N', 'B', 'C', uint8_t(kProtocolVersion), 0, 1, 2, 3};
     CHECK(e.onBeacon(junk, from(9), 30 * kMs).verdict == BeaconVerdict::Malformed);
     Beacon zero_id = beaconOf(1, 1, BeaconRole::Electing);
     zero_id.machine_id = 0;
@@ -131,7 +133,7 @@ TEST_CASE("net Election: foreign session, other version, malformed and self echo
     const ElectionCounters& n = e.counters();
     CHECK(n.foreign_session == 2);
     CHECK(n.other_version == 1);
-    CHECK(n.last_other_version == 2);
+    CHECK(n.last_other_version == other);
     CHECK(n.drops[DropReason::BadVersion] == 1);
     CHECK(n.drops[DropReason::Truncated] == 1);
     CHECK(n.drops[DropReason::BadField] == 1);
@@ -484,7 +486,8 @@ TEST_CASE("net Election: config check names the field") {
     CHECK(checkElectionConfig(c).find("machine_id") == 0);
     c = config();
     c.session = "bad\xC3";
-    CHECK(checkElectionConfig(c) == "session: not valid UTF-8");
+    // The text rules (net/Utf8.h) name the byte and why.
+    CHECK(checkElectionConfig(c).find("session: invalid UTF-8") == 0);
     c = config();
     c.session = std::string(33, 'x');
     CHECK(checkElectionConfig(c).find("session") == 0);

@@ -58,7 +58,7 @@ TEST_CASE("net seats: version mismatch is refused naming both versions") {
     CHECK(a.kind == Admission::Kind::Refused);
     CHECK(a.refuse.reason == RefuseReason::VersionMismatch);
     CHECK(a.refuse.text.find('7') != std::string::npos);
-    CHECK(a.refuse.text.find('1') != std::string::npos);
+    CHECK(a.refuse.text.find(std::to_string(kProtocolVersion)) != std::string::npos);
 }
 
 TEST_CASE("net seats: parked 10 s, rejoin with the token gets the same player and view") {
@@ -111,4 +111,49 @@ TEST_CASE("net seats: inputs are fresh once, oldest first, and grow across a rej
     fresh = table.freshInputs(*back.seat, input(1, 1, 0.0f));
     REQUIRE(fresh.size() == 1);
     CHECK(fresh[0].game_sequence == 6);
+}
+
+TEST_CASE("net seats: a token of a seat still held takes the seat over from the old connection") {
+    SeatTable table(4);
+    REQUIRE(table.admit(7, hello("a")).kind == Admission::Kind::NewSeat);
+    Hello first = hello("a");
+    first.machine_id = 0xA1;
+    table.addSeat(7, first, 101, test::token(1));
+    // The peer's link dropped and it came back before the host timed the old one out.
+    Hello back = hello("a", true, test::token(1));
+    back.machine_id = 0xA1;
+    const Admission a = table.admit(12, back);
+    REQUIRE(a.kind == Admission::Kind::TookOver);
+    CHECK(a.previous == 7);
+    CHECK(a.seat->player_id == 101);
+    CHECK(table.seatOf(12) == a.seat);
+    CHECK(table.seatOf(7) == nullptr);  // the old connection owns nothing now
+    CHECK(!table.park(7, 5));           // so its drop parks nothing
+    CHECK(table.seats().size() == 1);
+    CHECK(table.seatOfMachine(0xA1) == table.seatOf(12));
+}
+
+TEST_CASE("net seats: adopted players wait parked for their machine's token") {
+    SeatTable table(3);
+    CHECK(table.addParked(5, "restored", test::token(9), 0xB2, 1'000'000));
+    CHECK(!table.addParked(5, "twice", test::token(8), 0xB2, 1'000'000));  // one seat a player
+    REQUIRE(table.seatOfPlayer(5) != nullptr);
+    CHECK(table.seatOfPlayer(5)->state == PlayerState::Parked);
+    CHECK(table.seatOfMachine(0xB2) == table.seatOfPlayer(5));
+    // Its machine comes back with the token the old host gave it: the same player.
+    Hello h = hello("restored", true, test::token(9));
+    h.machine_id = 0xB2;
+    const Admission a = table.admit(4, h);
+    REQUIRE(a.kind == Admission::Kind::Rejoined);
+    CHECK(a.seat->player_id == 5);
+    // Nobody comes for another one: removed after the parking time.
+    CHECK(table.addParked(6, "gone", test::token(7), 0xC3, 1'000'000));
+    CHECK(table.expire(1'000'000 + kParkedSeatUs - 1).empty());
+    const auto gone = table.expire(1'000'000 + kParkedSeatUs);
+    REQUIRE(gone.size() == 1);
+    CHECK(gone[0].player_id == 6);
+    // The table's bound holds for adopted seats too.
+    CHECK(table.addParked(7, "a", test::token(1), 1, 0));
+    CHECK(table.addParked(8, "b", test::token(2), 2, 0));
+    CHECK(!table.addParked(9, "c", test::token(3), 3, 0));
 }

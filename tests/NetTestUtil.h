@@ -54,13 +54,19 @@ inline Input sampleInput() {
     return in;
 }
 
+// The middle chunk of a 5000-byte snapshot (chunks of 2048: 2048, 2048, 904).
+inline SnapshotChunk sampleChunk() {
+    return SnapshotChunk{3600, 5000, 1, 3, fakeJpeg(kSnapshotChunkBytes)};
+}
+
 // One valid message of every type, in MessageType order.
 inline std::vector<Message> sampleMessages() {
     TelemetrySummary t{1000000, 58, 2, 1, 700, 3, 900, 2100, 30000, 45000, 9000, 16000, 800, 1500};
     return {
-        Hello{kProtocolVersion, "laptop", 1280, 720, 16.0f / 9.0f, true, token(1)},
+        Hello{kProtocolVersion, "laptop", 1280, 720, 16.0f / 9.0f, true, token(1),
+              0x1234'5678'9abc'def0ull, 46},
         Welcome{7, token(2), 60, 1, 1280, 720},
-        Refuse{RefuseReason::VersionMismatch, kProtocolVersion, "peer speaks 2, host speaks 1"},
+        Refuse{RefuseReason::VersionMismatch, kProtocolVersion, "peer speaks 3, host speaks 2"},
         Resize{800, 600, 4.0f / 3.0f},
         sampleInput(),
         sampleSlice(),
@@ -68,8 +74,14 @@ inline std::vector<Message> sampleMessages() {
         Ping{5, 111},
         Pong{5, 111, 222, 260},
         t,
-        Roster{{{7, "laptop", 3, PlayerState::Playing}, {9, "tablet", -1, PlayerState::Parked}}},
+        Roster{{{7, "laptop", 3, PlayerState::Playing, 0xabcdull, 0},
+                {9, "tablet", -1, PlayerState::Parked, 0x77ull, 3}},
+               4242,
+               0xabcdull},
         Bye{ByeReason::Quit},
+        sampleChunk(),
+        SeatTokens{true, {{7, token(3)}, {9, token(4)}}},
+        Handover{{{0x77ull, 0, "tablet", 12, token(5)}, {0xabcdull, 1, "laptop 2", 0, token(6)}}},
     };
 }
 
@@ -81,10 +93,17 @@ inline std::vector<Message> maximalMessages() {
     Input in = sampleInput();
     in.count = kMaxInputsPerMessage;
     Roster r;
-    for (uint32_t i = 1; i <= kMaxPlayers; ++i)
-        r.players.push_back({i, name, -5, PlayerState::Parked});
+    r.tick = ~0u;
+    r.host_machine_id = ~0ull;
+    SeatTokens tokens{true, {}};
+    Handover handover;
+    for (uint32_t i = 1; i <= kMaxPlayers; ++i) {
+        r.players.push_back({i, name, -5, PlayerState::Parked, ~0ull, 7});
+        tokens.seats.push_back({i, token(uint8_t(i))});
+        handover.players.push_back({~0ull, 7, name, -5, token(uint8_t(i))});
+    }
     return {
-        Hello{kProtocolVersion, name, 4096, 4096, 5.0f, true, token(1)},
+        Hello{kProtocolVersion, name, 4096, 4096, 5.0f, true, token(1), ~0ull, ~0u},
         Welcome{7, token(2), 1000, 7, 4096, 4096},
         Refuse{RefuseReason::Full, kProtocolVersion, std::string(kMaxRefuseTextBytes, 't')},
         Resize{4096, 4096, 0.2f},
@@ -96,6 +115,9 @@ inline std::vector<Message> maximalMessages() {
         TelemetrySummary{},
         r,
         Bye{ByeReason::ProtocolError},
+        SnapshotChunk{~0u, kMaxSnapshotBytes, 0, kMaxSnapshotChunks, fakeJpeg(kSnapshotChunkBytes)},
+        tokens,
+        handover,
     };
 }
 

@@ -148,7 +148,7 @@ TEST_CASE("net protocol reject: bad lengths") {
 
     // Roster with more than 8 players.
     auto roster = encode(Roster{{{1, "a", 0, PlayerState::Playing}}});
-    roster[kP] = 9;
+    roster[kP + 12] = 9;  // after tick u32 and host_machine_id u64
     rejectAs(roster, Direction::HostToPeer, DropReason::BadField, "Roster.players");
 }
 

@@ -7,15 +7,15 @@
 #include <nlohmann/json.hpp>
 
 #include "GpuTestUtil.h"
-#include "app/GameHost.h"
 #include "image/ImageCompare.h"
+#include "session/GameHost.h"
 
 using namespace lantern;
 
 namespace {
 
-app::GameHostDesc hostDesc(uint32_t players, uint32_t width, uint32_t height) {
-    app::GameHostDesc desc;
+session::GameHostDesc hostDesc(uint32_t players, uint32_t width, uint32_t height) {
+    session::GameHostDesc desc;
     desc.local_players = players;
     desc.max_view_width = width;
     desc.max_view_height = height;
@@ -34,12 +34,12 @@ struct PlayResult {
 };
 
 PlayResult playHeadless(uint32_t players, uint32_t width, uint32_t height, uint32_t frames) {
-    auto host = app::GameHost::create(hostDesc(players, width, height));
+    auto host = session::GameHost::create(hostDesc(players, width, height));
     REQUIRE_MESSAGE(host.ok(), (host.ok() ? "" : host.error()));
-    const auto rects = app::splitLayout(players, width, height);
+    const auto rects = session::splitLayout(players, width, height);
     PlayResult result;
     auto keep = [&](const render::CompletedFrame& f) {
-        result.image = app::composeViews(f, rects, width, height);
+        result.image = session::composeViews(f, rects, width, height);
     };
     for (uint32_t i = 0; i < frames; ++i) (*host)->frame(1.0 / 60.0, rects, nullptr, keep);
     (*host)->session().renderer().flush(keep);
@@ -51,17 +51,17 @@ PlayResult playHeadless(uint32_t players, uint32_t width, uint32_t height, uint3
 }  // namespace
 
 TEST_CASE("split layout: 1 full, 2 side by side, 3-4 quadrants") {
-    auto one = app::splitLayout(1, 640, 360);
+    auto one = session::splitLayout(1, 640, 360);
     REQUIRE(one.size() == 1);
     CHECK(one[0].width == 640);
-    auto two = app::splitLayout(2, 640, 360);
+    auto two = session::splitLayout(2, 640, 360);
     REQUIRE(two.size() == 2);
     CHECK(two[1].x == 320);
     CHECK(two[1].height == 360);
-    auto three = app::splitLayout(3, 641, 361);
+    auto three = session::splitLayout(3, 641, 361);
     REQUIRE(three.size() == 3);
     CHECK(three[2].y == 180);
-    auto four = app::splitLayout(4, 641, 361);
+    auto four = session::splitLayout(4, 641, 361);
     CHECK(four[3].x + int32_t(four[3].width) == 641);
     CHECK(four[3].y + int32_t(four[3].height) == 361);
 }

@@ -16,8 +16,8 @@ using namespace lantern;
 
 namespace {
 
-std::unique_ptr<app::RenderSession> makeSession(const app::RenderSessionDesc& desc) {
-    auto session = app::RenderSession::create(desc);
+std::unique_ptr<session::RenderSession> makeSession(const session::RenderSessionDesc& desc) {
+    auto session = session::RenderSession::create(desc);
     REQUIRE_MESSAGE(session.ok(), (session.ok() ? "" : session.error()));
     return std::move(session.value());
 }

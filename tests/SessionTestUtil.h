@@ -2,11 +2,7 @@
 // spawn with output to a log file, wait with a bound, read telemetry JSONL back.
 #pragma once
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <doctest/doctest.h>
 #include <chrono>
@@ -19,11 +15,10 @@
 #include <vector>
 
 #include "GpuTestUtil.h"
-#include "app/LocalSession.h"
 #include "image/Image.h"
 #include "image/ImageCompare.h"
-
-extern char** environ;
+#include "session/ChildProcess.h"
+#include "telemetry/Jsonl.h"
 
 namespace lantern::test {
 
@@ -36,101 +31,42 @@ inline fs::path sessionDir(const std::string& name) {
     return dir;
 }
 
+// A child `lantern` process (session::ChildProcess, the one spawner) with the test's
+// defaults: build/lantern, output to `log`; REQUIRE-free so a failed start shows as
+// started() == false.
 class Process {
 public:
     // `argv` after the program; the program is build/lantern unless `program` is given.
     // With `console`, the child's stdin is a pipe that write() feeds; else /dev/null.
     Process(std::vector<std::string> args, fs::path log, std::string program = lanternProgram(),
-            bool console = false)
-        : m_log(std::move(log)) {
-        args.insert(args.begin(), program);
-        posix_spawn_file_actions_t actions;
-        posix_spawn_file_actions_init(&actions);
-        int pipe_fds[2] = {-1, -1};
-        if (console && pipe(pipe_fds) == 0) {
-            posix_spawn_file_actions_adddup2(&actions, pipe_fds[0], 0);
-            posix_spawn_file_actions_addclose(&actions, pipe_fds[1]);
-            m_stdin = pipe_fds[1];
-        } else {
-            posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-        }
-        posix_spawn_file_actions_addopen(&actions, 1, m_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                         0644);
-        posix_spawn_file_actions_adddup2(&actions, 1, 2);
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        if (posix_spawn(&m_pid, program.c_str(), &actions, nullptr, argv.data(), environ) != 0)
-            m_pid = -1;
-        posix_spawn_file_actions_destroy(&actions);
-        if (pipe_fds[0] >= 0) close(pipe_fds[0]);
+            bool console = false) {
+        session::SpawnDesc d;
+        d.args = std::move(args);
+        d.program = program;
+        d.log = std::move(log);
+        d.console = console;
+        auto c = session::ChildProcess::spawn(d);
+        if (c) m_child = std::move(*c);
     }
-    // A line to the child's console (its stdin).
-    bool write(const std::string& line) const {
-        const std::string text = line + "\n";
-        return m_stdin >= 0 && ::write(m_stdin, text.data(), text.size()) == ssize_t(text.size());
+    bool write(const std::string& line) const { return m_child && m_child->writeLine(line); }
+    bool started() const { return m_child != nullptr; }
+    void signal(int sig) const {
+        if (m_child) m_child->signal(sig);
     }
-    ~Process() {
-        if (m_stdin >= 0) close(m_stdin);
-        if (m_pid > 0 && !m_exited) {
-            kill(m_pid, SIGKILL);
-            waitpid(m_pid, nullptr, 0);
-        }
-    }
-    Process(const Process&) = delete;
-    Process& operator=(const Process&) = delete;
-
-    bool started() const { return m_pid > 0; }
-    void signal(int sig) const { kill(m_pid, sig); }
     // The exit code, or -1 if it did not end within `seconds`; 128+n for signal n.
-    int wait(double seconds) {
-        const auto until =
-            std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-        while (!m_exited && std::chrono::steady_clock::now() < until) {
-            int status = 0;
-            if (waitpid(m_pid, &status, WNOHANG) == m_pid) {
-                m_exited = true;
-                m_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-                break;
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        }
-        return m_exited ? m_code : -1;
-    }
-    std::string log() const {
-        std::ifstream in(m_log);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        return ss.str();
-    }
+    int wait(double seconds) { return m_child ? m_child->wait(seconds) : -1; }
+    std::string log() const { return m_child ? m_child->log() : std::string(); }
     // Waits until the log contains `text` (true) or `seconds` pass (false).
     bool waitForLog(const std::string& text, double seconds) const {
-        const auto until =
-            std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-        while (std::chrono::steady_clock::now() < until) {
-            if (log().find(text) != std::string::npos) return true;
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-        return false;
+        return m_child && m_child->waitForLog(text, seconds);
     }
 
 private:
-    pid_t m_pid = -1;
-    int m_stdin = -1;
-    fs::path m_log;
-    bool m_exited = false;
-    int m_code = -1;
+    std::unique_ptr<session::ChildProcess> m_child;
 };
 
 inline std::vector<nlohmann::json> readJsonl(const fs::path& file) {
-    std::vector<nlohmann::json> out;
-    std::ifstream in(file);
-    std::string line;
-    while (std::getline(in, line)) {
-        auto j = nlohmann::json::parse(line, nullptr, false);
-        if (!j.is_discarded()) out.push_back(std::move(j));
-    }
-    return out;
+    return telemetry::readRecords(file);
 }
 
 // Every telemetry file in `dir` whose first record has this role ("host" / "peer").
@@ -146,10 +82,7 @@ inline std::vector<fs::path> telemetryFiles(const fs::path& dir, const std::stri
 
 inline std::vector<nlohmann::json> records(const std::vector<nlohmann::json>& lines,
                                            const std::string& kind) {
-    std::vector<nlohmann::json> out;
-    for (const auto& r : lines)
-        if (r.value("kind", "") == kind) out.push_back(r);
-    return out;
+    return telemetry::recordsOfKind(lines, kind);
 }
 
 // A headless host on a free loopback port, small views, telemetry into `dir`.

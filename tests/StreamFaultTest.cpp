@@ -46,7 +46,7 @@ double longestGap(const fs::path& peer_file) {
 
 TEST_CASE("stream faults: a killed peer is parked, rejoins with its token, then is removed") {
     const fs::path dir = sessionDir("park-rejoin");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     Process host(hostArgs(port, dir), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     Process steady(joinArgs(port, dir, "steady", {"--bot", "--seconds", "26", "--size", "256x144"}),
@@ -111,7 +111,7 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
         FAIL("this test hides libvulkan in a private mount namespace: it needs root and unshare");
     }
     const fs::path dir = sessionDir("no-vulkan");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     Process host(hostArgs(port, dir), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     // In a private mount namespace, every Vulkan loader and ICD file is covered up.
@@ -153,7 +153,7 @@ TEST_CASE("stream faults: a thin peer needs no Vulkan driver and no Vulkan loade
 TEST_CASE(
     "stream faults: garbage and forged input are dropped and counted, the host keeps serving") {
     const fs::path dir = sessionDir("garbage");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     Process host(hostArgs(port, dir), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     Process honest(joinArgs(port, dir, "honest", {"--seconds", "6", "--size", "256x144"}),
@@ -202,7 +202,7 @@ TEST_CASE(
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    CHECK(refuse_text == "peer speaks 7, host speaks 1");
+    CHECK(refuse_text == "peer speaks 7, host speaks " + std::to_string(net::kProtocolVersion));
     rogue.stop();
     CHECK_MESSAGE(honest.wait(30) == 0, honest.log());
     // A window larger than the host's largest view gets the largest view of its aspect.
@@ -241,7 +241,7 @@ TEST_CASE(
     "stream faults: under --max-kbps the sent rate settles at 60-95 % of the cap, latency "
     "bounded") {
     const fs::path dir = sessionDir("max-kbps");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     constexpr double kCap = 400.0;
     // A small view at a steady 6 fps, which lavapipe holds even on a 2-core machine busy
     // with other tests: the sent rate then follows the controller, not render stalls.
@@ -290,7 +290,7 @@ TEST_CASE(
 
 TEST_CASE("stream faults: when the cap is lifted, quality recovers within 5 s") {
     const fs::path dir = sessionDir("cap-lifted");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     Process host(hostArgs(port, dir, {"--max-kbps", "250", "--fps", "6"}), dir / "host.log",
                  lanternProgram(), true);
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());

@@ -70,7 +70,7 @@ size_t overlayPixels(const fs::path& png) {
 
 TEST_CASE("stream session: two thin peers each see their own view, clocks line up") {
     const fs::path dir = sessionDir("two-peers");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     REQUIRE(port != 0);
     Process host(hostArgs(port, dir, {"--dump-frames", dir.string(), "--dump-every", "3"}),
                  dir / "host.log");
@@ -152,7 +152,7 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
 
 TEST_CASE("stream session: a 90 degree turn first shows in the frame that says it includes it") {
     const fs::path dir = sessionDir("turn");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     Process host(hostArgs(port, dir), dir / "host.log");
     REQUIRE_MESSAGE(host.waitForLog("listening on", 60), host.log());
     Process peer(joinArgs(port, dir, "T",
@@ -239,7 +239,7 @@ TEST_CASE("stream session: a windowed host and a windowed thin peer under Xvfb")
     REQUIRE_MESSAGE(x.ready(),
                     "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
     const fs::path dir = sessionDir("windowed");
-    const uint16_t port = app::pickFreeUdpPort();
+    const uint16_t port = session::pickFreeUdpPort();
     const std::string display = "DISPLAY=" + x.display();
     // The host plays too (its bot in its own window) and streams the peer's view.
     Process host(

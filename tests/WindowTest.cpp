@@ -15,15 +15,15 @@
 #include <thread>
 
 #include "GpuTestUtil.h"
-#include "app/WindowedPlay.h"
+#include "session/WindowedPlay.h"
 #include "vk/Device.h"
 
 using namespace lantern;
 
 namespace {
 
-app::PlayOptions windowOptions(uint32_t players) {
-    app::PlayOptions o;
+session::PlayOptions windowOptions(uint32_t players) {
+    session::PlayOptions o;
     o.host.local_players = players;
     o.host.bots = true;
     o.host.content_dir = test::defaultScene().parent_path();
@@ -56,7 +56,7 @@ TEST_CASE("the play window follows a resize and closes cleanly") {
     setenv("DISPLAY", x.display().c_str(), 1);
     REQUIRE(SDL_Init(SDL_INIT_VIDEO | SDL_INIT_GAMECONTROLLER) == 0);
     {
-        auto play = app::WindowedPlay::create(windowOptions(2));
+        auto play = session::WindowedPlay::create(windowOptions(2));
         REQUIRE_MESSAGE(play.ok(), (play.ok() ? "" : play.error()));
         auto& p = **play;
         for (int i = 0; i < 3; ++i) {

@@ -19,6 +19,12 @@ bool Args::flag(const std::string& name) {
     return found;
 }
 
+bool Args::has(const std::string& name) const {
+    for (size_t i = 0; i < m_args.size(); ++i)
+        if (!m_used[i] && (m_args[i] == name || m_args[i].rfind(name + "=", 0) == 0)) return true;
+    return false;
+}
+
 std::optional<std::string> Args::value(const std::string& name) {
     auto all = values(name);
     if (all.empty()) return std::nullopt;

@@ -7,13 +7,15 @@
 #include <vector>
 
 #include "core/Result.h"
+#include "session/SplitLayout.h"
 
 namespace lantern::app {
 
 class Args {
 public:
     Args(int argc, char** argv, int first);
-    bool flag(const std::string& name);                         // --name present (consumed)
+    bool flag(const std::string& name);       // --name present (consumed)
+    bool has(const std::string& name) const;  // --name or --name=... present (not consumed)
     std::optional<std::string> value(const std::string& name);  // --name VALUE
     std::vector<std::string> values(const std::string& name);   // repeated --name VALUE
     Result<uint32_t> number(const std::string& name, uint32_t fallback, uint32_t lo, uint32_t hi);
@@ -31,10 +33,7 @@ private:
     std::string m_error;
 };
 
-struct Size {
-    uint32_t width = 0;
-    uint32_t height = 0;
-};
+using Size = session::Size;
 Result<Size> parseSize(const std::string& text, const std::string& flag);
 
 }  // namespace lantern::app

@@ -12,11 +12,11 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
-#include "app/GameHost.h"
 #include "app/RenderOptions.h"
-#include "app/RenderSession.h"
 #include "app/StreamBench.h"
 #include "game/GameBench.h"
+#include "session/GameHost.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
@@ -36,7 +36,7 @@ struct Case {
     Size size;
 };
 
-json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
+json runCase(session::RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
     auto cameras =
         render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
     std::vector<render::ViewRequest> requests;
@@ -87,8 +87,8 @@ json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t wa
 }
 
 // Host frame time of the game itself: bots play, 1/2/4 local views of the arena.
-json runGameViews(const RenderSessionDesc& session, uint32_t views, uint32_t frames) {
-    GameHostDesc desc;
+json runGameViews(const session::RenderSessionDesc& session, uint32_t views, uint32_t frames) {
+    session::GameHostDesc desc;
     desc.local_players = views;
     desc.max_view_width = 640;
     desc.max_view_height = 360;
@@ -96,9 +96,9 @@ json runGameViews(const RenderSessionDesc& session, uint32_t views, uint32_t fra
     desc.content_dir = std::filesystem::path(session.scene).parent_path();
     desc.device = session.device;
     desc.device.quiet = true;
-    auto host = GameHost::create(desc);
+    auto host = session::GameHost::create(desc);
     if (!host) return {{"views", views}, {"error", host.error()}};
-    const auto rects = splitLayout(views, views == 1 ? 640 : 1280, views <= 2 ? 360 : 720);
+    const auto rects = session::splitLayout(views, views == 1 ? 640 : 1280, views <= 2 ? 360 : 720);
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms;
     const uint32_t warmup = 5;
     auto collect = [&](const render::CompletedFrame& f) {
@@ -136,7 +136,7 @@ std::string streamRunFolder() {
 }
 
 // `--stream [--seconds S] [--out DIR]`: its own flags, so they are read only here.
-int benchStreamCommand(Args& args, const RenderSessionDesc& session, bool as_json) {
+int benchStreamCommand(Args& args, const session::RenderSessionDesc& session, bool as_json) {
     StreamBenchOptions o;
     o.session = session;
     o.json = as_json;
@@ -152,7 +152,7 @@ int benchStreamCommand(Args& args, const RenderSessionDesc& session, bool as_jso
     return benchStream(o);
 }
 
-int benchGame(const RenderSessionDesc& session, uint32_t frames, bool as_json) {
+int benchGame(const session::RenderSessionDesc& session, uint32_t frames, bool as_json) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
     for (uint32_t n : {1u, 2u, 4u}) {
@@ -196,7 +196,8 @@ int benchCommand(int argc, char** argv) {
     const bool render_bench = args.flag("--render");
     const bool game_bench = args.flag("--game");
     const bool stream_bench = args.flag("--stream");
-    RenderSessionDesc session;
+    if (args.flag("--election")) return benchElectionCommand(args, as_json);
+    session::RenderSessionDesc session;
     if (auto r = parseSessionFlags(args, session); !r) {
         std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
         return 2;
@@ -209,7 +210,7 @@ int benchCommand(int argc, char** argv) {
         std::fprintf(stderr, "lantern bench: %s\n",
                      !frames ? frames.error().c_str()
                      : !done ? done.error().c_str()
-                             : "which bench? --render, --game or --stream");
+                             : "which bench? --render, --game, --stream or --election");
         return 2;
     }
     const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
@@ -220,7 +221,7 @@ int benchCommand(int argc, char** argv) {
         session.renderer.max_views = 4;
         session.renderer.max_width = size.width;
         session.renderer.max_height = size.height;
-        auto s = RenderSession::create(session);
+        auto s = session::RenderSession::create(session);
         if (!s) {
             std::fprintf(stderr, "lantern bench: %s\n", s.error().c_str());
             return 1;

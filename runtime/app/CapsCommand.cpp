@@ -6,6 +6,8 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "session/HostScore.h"
+#include "session/RenderSession.h"
 #include "vk/Device.h"
 
 namespace lantern::app {
@@ -133,11 +135,31 @@ void printText(const json& caps) {
                 caps["tier_reason"].get<std::string>().c_str());
 }
 
+json scoreJson(const session::HostScore& s) {
+    return {{"score", s.score},
+            {"source", s.source},
+            {"reason", s.reason},
+            {"frame_ms", s.frame_ms},
+            {"tier", s.tier},
+            {"key", s.key},
+            {"cache_file", s.cache_file.string()},
+            {"workload", "the arena, 2 views at 640x360, raster, median of 7 frames after 5"}};
+}
+
+void printScore(const session::HostScore& s) {
+    std::printf("host score %u (%s): %s\n", s.score, s.source.c_str(), s.reason.c_str());
+    if (!s.cache_file.empty()) std::printf("    cached in %s\n", s.cache_file.c_str());
+}
+
 }  // namespace
 
 int capsCommand(int argc, char** argv) {
     Args args(argc, argv, 2);
     const bool as_json = args.flag("--json");
+    const bool cached_only = args.flag("--cached");  // show the cached score, never measure
+    session::HostScoreDesc score_desc;
+    score_desc.content_dir = session::defaultScenePath().parent_path();
+    score_desc.measure_if_missing = !cached_only;
     vk::DeviceDesc desc;
     desc.validation = args.flag("--validation");
     desc.quiet = true;
@@ -151,8 +173,22 @@ int capsCommand(int argc, char** argv) {
     auto device = vk::Device::create(desc);
     if (!device) {
         std::fprintf(stderr, "lantern caps: %s\n", device.error().c_str());
+        // DESIGN §9: a machine without Vulkan can still play, as a thin peer.
+        std::fprintf(stderr,
+                     "lantern caps: host score 0: this machine cannot host; `lantern "
+                     "play` joins as a thin peer\n");
         return 1;
     }
+    score_desc.device = desc;
+    device->reset();  // the score's workload makes its own device
+    tuneMallocForSoftwareVulkan();
+    const session::HostScore score = session::hostScore(score_desc);
+    auto again = vk::Device::create(desc);
+    if (!again) {
+        std::fprintf(stderr, "lantern caps: %s\n", again.error().c_str());
+        return 1;
+    }
+    device = std::move(again);
     const auto& info = (*device)->instanceInfo();
     json caps = {{"schema", "lantern.caps/1"},
                  {"loader_version", vk::versionString(info.loader_version)},
@@ -164,10 +200,13 @@ int capsCommand(int argc, char** argv) {
                   "until then every host renders raster"}};
     caps["devices"] = json::array();
     for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
-    if (as_json)
+    caps["host_score"] = scoreJson(score);
+    if (as_json) {
         std::cout << caps.dump(2) << "\n";
-    else
+    } else {
         printText(caps);
+        printScore(score);
+    }
     return 0;
 }
 

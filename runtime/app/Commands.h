@@ -13,6 +13,9 @@ int playCommand(int argc, char** argv);
 int reportCommand(int argc, char** argv);
 int hostCommand(int argc, char** argv);
 int joinCommand(int argc, char** argv);
+class Args;
+// `bench --election`: its own flags (BenchElection.cpp).
+int benchElectionCommand(Args& args, bool as_json);
 
 // Raises glibc's mmap and trim thresholds: lavapipe 22 otherwise page-faults on every
 // frame's large allocations (32 ms -> 11 ms measured for a 51 k-triangle frame).

@@ -16,9 +16,9 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
-#include "app/HostSession.h"
 #include "app/RenderOptions.h"
-#include "app/WindowedPlay.h"
+#include "session/HostSession.h"
+#include "session/WindowedPlay.h"
 #include "vk/Device.h"
 
 namespace lantern::app {
@@ -70,7 +70,7 @@ private:
     std::vector<std::string> m_lines;
 };
 
-void applyConsole(Console& console, HostSession& s) {
+void applyConsole(Console& console, session::HostSession& s) {
     for (const std::string& line : console.take()) {
         std::istringstream in(line);
         std::string word;
@@ -92,17 +92,17 @@ void applyConsole(Console& console, HostSession& s) {
 }
 
 struct HostOptions {
-    PlayOptions play;
-    HostSessionDesc session;
+    session::PlayOptions play;
+    session::HostSessionDesc session;
     double seconds = 0.0;
     uint32_t fps = 60;
 };
 
 Result<HostOptions> parseHost(Args& args) {
     HostOptions o;
-    RenderSessionDesc render;
+    session::RenderSessionDesc render;
     if (auto r = parseSessionFlags(args, render); !r) return makeError(r.error());
-    GameHostDesc& g = o.play.host;
+    session::GameHostDesc& g = o.play.host;
     g.device = render.device;
     g.content_dir = std::filesystem::path(render.scene).parent_path();
     g.role = telemetry::Role::Host;
@@ -142,7 +142,7 @@ Result<HostOptions> parseHost(Args& args) {
     return o;
 }
 
-void announce(const HostSession& s, const HostOptions& o, GameHost& game) {
+void announce(const session::HostSession& s, const HostOptions& o, session::GameHost& game) {
     std::printf("lantern host: listening on %s:%u (%s, up to %u thin peers%s), telemetry: %s\n",
                 o.session.bind.c_str(), s.port(), o.play.headless ? "headless" : "windowed",
                 o.session.max_peers,
@@ -154,8 +154,8 @@ void announce(const HostSession& s, const HostOptions& o, GameHost& game) {
 }
 
 // Sleeps out the rest of the frame period, still finishing frames and pumping the net.
-void waitFrame(GameHost& game, HostSession& s, std::chrono::steady_clock::time_point until,
-               const render::FrameCallback& done) {
+void waitFrame(session::GameHost& game, session::HostSession& s,
+               std::chrono::steady_clock::time_point until, const render::FrameCallback& done) {
     while (std::chrono::steady_clock::now() < until && !g_stop.load()) {
         game.session().renderer().pollCompleted(done);
         s.pump(telemetry::steadyMicros());
@@ -164,17 +164,17 @@ void waitFrame(GameHost& game, HostSession& s, std::chrono::steady_clock::time_p
 }
 
 int hostHeadless(const HostOptions& o) {
-    auto game = GameHost::create(o.play.host);
+    auto game = session::GameHost::create(o.play.host);
     if (!game) {
         std::fprintf(stderr, "lantern host: %s\n", game.error().c_str());
         return 1;
     }
-    auto session = HostSession::create(**game, o.session);
+    auto session = session::HostSession::create(**game, o.session);
     if (!session) {
         std::fprintf(stderr, "lantern host: %s\n", session.error().c_str());
         return 1;
     }
-    HostSession& s = **session;
+    session::HostSession& s = **session;
     announce(s, o, **game);
     const auto done = [&](const render::CompletedFrame& f) { s.onFrameComplete(f); };
     const auto period = std::chrono::microseconds(1'000'000 / o.fps);
@@ -214,13 +214,13 @@ int hostWindowed(const HostOptions& o) {
     }
     int rc = 0;
     {
-        auto play = WindowedPlay::create(o.play);
+        auto play = session::WindowedPlay::create(o.play);
         if (!play) {
             std::fprintf(stderr, "lantern host: %s\n", play.error().c_str());
             SDL_Quit();
             return 1;
         }
-        auto session = HostSession::create((*play)->host(), o.session);
+        auto session = session::HostSession::create((*play)->host(), o.session);
         if (!session) {
             std::fprintf(stderr, "lantern host: %s\n", session.error().c_str());
             play->reset();

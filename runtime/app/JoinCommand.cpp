@@ -4,7 +4,7 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
-#include "app/ThinPeer.h"
+#include "session/ThinPeer.h"
 
 namespace lantern::app {
 
@@ -15,7 +15,7 @@ void onSignal(int) {
     g_stop.store(true);
 }
 
-Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
+Result<void> parseAddress(const std::string& text, session::ThinPeerDesc& d) {
     const size_t colon = text.rfind(':');
     d.host = text.substr(0, colon);
     if (d.host.empty()) return makeError("HOST[:PORT]: no host in '" + text + "'");
@@ -28,8 +28,8 @@ Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
     return {};
 }
 
-Result<ThinPeerDesc> parseJoin(int argc, char** argv) {
-    ThinPeerDesc d;
+Result<session::ThinPeerDesc> parseJoin(int argc, char** argv) {
+    session::ThinPeerDesc d;
     d.port = net::kDefaultPort;
     if (argc < 3 || argv[2][0] == '-')
         return makeError("missing HOST[:PORT] (e.g. lantern join 192.168.1.20)");
@@ -57,7 +57,7 @@ Result<ThinPeerDesc> parseJoin(int argc, char** argv) {
     d.dump_dir = args.value("--dump-frames").value_or("");
     d.screenshot = args.value("--screenshot").value_or("");
     if (auto token = args.value("--rejoin-token")) {
-        d.rejoin_token = tokenFromHex(*token);
+        d.rejoin_token = session::tokenFromHex(*token);
         if (!d.rejoin_token)
             return makeError("--rejoin-token: expected 32 hex digits, got '" + *token + "'");
     }
@@ -81,7 +81,7 @@ int joinCommand(int argc, char** argv) {
     }
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
-    return runThinPeer(*desc, g_stop);
+    return session::runThinPeer(*desc, g_stop);
 }
 
 }  // namespace lantern::app

@@ -1,102 +1,17 @@
 #include "app/LocalSession.h"
 
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
+#include "session/ChildProcess.h"
+#include "telemetry/Jsonl.h"
 #include "telemetry/Report.h"
-
-extern char** environ;
 
 namespace lantern::app {
 
 namespace {
-
-struct Child {
-    pid_t pid = -1;
-    std::filesystem::path log;
-};
-
-Result<Child> spawn(const std::vector<std::string>& args, const std::filesystem::path& log) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);  // no console
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    Child c;
-    c.log = log;
-    const int rc = posix_spawn(&c.pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) return makeError("cannot start " + args[1] + ": " + std::strerror(rc));
-    return c;
-}
-
-int waitChild(pid_t pid) {
-    int status = 0;
-    if (waitpid(pid, &status, 0) != pid) return -1;
-    if (WIFEXITED(status)) return WEXITSTATUS(status);
-    return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
-
-// Waits up to `seconds` for a child; false if it is still running.
-bool waitFor(pid_t pid, double seconds, int& code) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < until) {
-        int status = 0;
-        const pid_t r = waitpid(pid, &status, WNOHANG);
-        if (r == pid) {
-            code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            return true;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
-}
-
-bool waitForListening(pid_t host, const std::filesystem::path& log, double seconds,
-                      int& exit_code) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < until) {
-        std::ifstream in(log);
-        std::string line;
-        while (std::getline(in, line))
-            if (line.find("listening on") != std::string::npos) return true;
-        int status = 0;
-        if (waitpid(host, &status, WNOHANG) == host) {
-            exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            return false;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    kill(host, SIGKILL);
-    exit_code = waitChild(host);
-    return false;
-}
-
-std::vector<nlohmann::json> readLines(const std::filesystem::path& file) {
-    std::vector<nlohmann::json> out;
-    std::ifstream in(file);
-    std::string line;
-    while (std::getline(in, line)) {
-        auto j = nlohmann::json::parse(line, nullptr, false);
-        if (!j.is_discarded()) out.push_back(std::move(j));
-    }
-    return out;
-}
 
 void countDrop(std::map<std::string, uint64_t>& drops, const nlohmann::json& r) {
     drops[r.value("stage", "?") + "/" + r.value("reason", "?")] += r.value("count", 1ull);
@@ -130,13 +45,11 @@ void readPeer(PeerSummary& p, const std::vector<nlohmann::json>& lines) {
 }
 
 void readTelemetry(LocalSessionResult& result, const std::filesystem::path& dir) {
-    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-        const std::string file = entry.path().filename().string();
-        if (file.rfind("telemetry-", 0) != 0 || entry.path().extension() != ".jsonl") continue;
-        const auto lines = readLines(entry.path());
+    for (const auto& path : telemetry::telemetryFilesIn(dir)) {
+        const auto lines = telemetry::readRecords(path);
         if (lines.empty()) continue;
         if (lines.front().value("role", "") == "host") {
-            result.host_telemetry = entry.path();
+            result.host_telemetry = path;
             for (const auto& r : lines) {
                 const std::string kind = r.value("kind", "");
                 if (kind == "drop") countDrop(result.host_drops, r);
@@ -153,7 +66,7 @@ void readTelemetry(LocalSessionResult& result, const std::filesystem::path& dir)
             if (r.value("kind", "") == "role") name = r.value("name", "");
         for (PeerSummary& p : result.peers) {
             if (p.name == name) {
-                p.telemetry = entry.path();
+                p.telemetry = path;
                 readPeer(p, lines);
             }
         }
@@ -162,92 +75,74 @@ void readTelemetry(LocalSessionResult& result, const std::filesystem::path& dir)
 
 }  // namespace
 
-uint16_t pickFreeUdpPort() {
-    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-    if (fd < 0) return 0;
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    uint16_t port = 0;
-    if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-        getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-        port = ntohs(a.sin_port);
-    close(fd);
-    return port;
-}
-
 Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     std::error_code ec;
     std::filesystem::create_directories(d.out_dir, ec);
     if (ec) return makeError(d.out_dir.string() + ": " + ec.message());
     LocalSessionResult result;
-    result.port = pickFreeUdpPort();
+    result.port = session::pickFreeUdpPort();
     if (result.port == 0) return makeError("no free UDP port on loopback");
     const std::string port = std::to_string(result.port);
     const std::string dir = d.out_dir.string();
-    std::vector<std::string> host = {"lantern",
-                                     "host",
-                                     "--headless",
-                                     "--bind",
-                                     "127.0.0.1",
-                                     "--port",
-                                     port,
-                                     "--max-peers",
-                                     std::to_string(std::max(d.peers, 1u)),
-                                     "--telemetry-dir",
-                                     dir};
-    if (d.max_kbps) host.insert(host.end(), {"--max-kbps", std::to_string(d.max_kbps)});
-    host.insert(host.end(), d.host_args.begin(), d.host_args.end());
-    result.host_log = d.out_dir / "host.log";
-    auto host_child = spawn(host, result.host_log);
+    session::SpawnDesc host;
+    host.args = {"host",
+                 "--headless",
+                 "--bind",
+                 "127.0.0.1",
+                 "--port",
+                 port,
+                 "--max-peers",
+                 std::to_string(std::max(d.peers, 1u)),
+                 "--telemetry-dir",
+                 dir};
+    if (d.max_kbps) host.args.insert(host.args.end(), {"--max-kbps", std::to_string(d.max_kbps)});
+    host.args.insert(host.args.end(), d.host_args.begin(), d.host_args.end());
+    result.host_log = host.log = d.out_dir / "host.log";
+    auto host_child = session::ChildProcess::spawn(host);
     if (!host_child) return makeError(host_child.error());
+    session::ChildProcess& h = **host_child;
     // Peers join once the host listens (loading the scene and building pipelines takes
     // seconds on a CPU device); a host that dies or never listens ends the session.
-    if (!waitForListening(host_child->pid, result.host_log, 120.0, result.host_exit_code))
+    if (!h.waitForLog("listening on", 120.0)) {
+        result.host_exit_code = h.waitOrKill(0);
         return makeError("the host did not start listening; see " + result.host_log.string());
-    std::vector<Child> peers;
+    }
+    std::vector<std::unique_ptr<session::ChildProcess>> peers;
     const std::string size = std::to_string(d.width) + "x" + std::to_string(d.height);
     for (uint32_t i = 0; i < d.peers; ++i) {
         PeerSummary p;
         p.name = "bot" + std::to_string(i + 1);
         p.log = d.out_dir / (p.name + ".log");
-        std::vector<std::string> join = {"lantern",
-                                         "join",
-                                         "127.0.0.1:" + port,
-                                         "--bot",
-                                         "--name",
-                                         p.name,
-                                         "--seed",
-                                         std::to_string(i + 1),
-                                         "--seconds",
-                                         std::to_string(int(d.seconds + 0.5)),
-                                         "--size",
-                                         size,
-                                         "--telemetry-dir",
-                                         dir};
-        if (d.headless) join.push_back("--headless");
-        auto c = spawn(join, p.log);
+        session::SpawnDesc join;
+        join.args = {"join",
+                     "127.0.0.1:" + port,
+                     "--bot",
+                     "--name",
+                     p.name,
+                     "--seed",
+                     std::to_string(i + 1),
+                     "--seconds",
+                     std::to_string(int(d.seconds + 0.5)),
+                     "--size",
+                     size,
+                     "--telemetry-dir",
+                     dir};
+        if (d.headless) join.args.push_back("--headless");
+        join.log = p.log;
+        auto c = session::ChildProcess::spawn(join);
         if (!c) {
-            kill(host_child->pid, SIGINT);
-            waitChild(host_child->pid);
+            h.signal(SIGINT);
+            h.waitOrKill(20.0);
             return makeError(c.error());
         }
-        peers.push_back(*c);
+        peers.push_back(std::move(*c));
         result.peers.push_back(std::move(p));
     }
-    for (size_t i = 0; i < peers.size(); ++i) {
-        // A peer stops itself after --seconds; one that hangs is killed, and says so.
-        if (!waitFor(peers[i].pid, d.seconds + 30.0, result.peers[i].exit_code)) {
-            kill(peers[i].pid, SIGKILL);
-            result.peers[i].exit_code = waitChild(peers[i].pid);
-        }
-    }
-    kill(host_child->pid, SIGINT);
-    if (!waitFor(host_child->pid, 20.0, result.host_exit_code)) {
-        kill(host_child->pid, SIGKILL);
-        result.host_exit_code = waitChild(host_child->pid);
-    }
+    // A peer stops itself after --seconds; one that hangs is killed, and says so.
+    for (size_t i = 0; i < peers.size(); ++i)
+        result.peers[i].exit_code = peers[i]->waitOrKill(d.seconds + 30.0);
+    h.signal(SIGINT);
+    result.host_exit_code = h.waitOrKill(20.0);
     readTelemetry(result, d.out_dir);
     return result;
 }

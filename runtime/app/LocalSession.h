@@ -52,7 +52,5 @@ struct LocalSessionResult {
 Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& desc);
 // The table `lantern demo` prints: one row per peer.
 std::string formatSessionTable(const LocalSessionResult& result);
-// A UDP port free on loopback right now (the host binds it a moment later).
-uint16_t pickFreeUdpPort();
 
 }  // namespace lantern::app

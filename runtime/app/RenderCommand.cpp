@@ -5,8 +5,8 @@
 #include "app/Args.h"
 #include "app/Commands.h"
 #include "app/RenderOptions.h"
-#include "app/RenderSession.h"
 #include "image/Image.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
@@ -26,7 +26,7 @@ void printTimings(const render::FrameTimings& t, uint32_t views) {
 }
 
 int runRender(RenderOptions& options, const char* who) {
-    auto session = RenderSession::create(options.session);
+    auto session = session::RenderSession::create(options.session);
     if (!session) {
         std::fprintf(stderr, "%s: %s\n", who, session.error().c_str());
         return 1;

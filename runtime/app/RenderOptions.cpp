@@ -14,8 +14,8 @@ std::vector<render::ViewRequest> RenderOptions::requests(const SceneData& scene)
     return out;
 }
 
-Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session) {
-    session.scene = args.value("--scene").value_or(defaultScenePath().string());
+Result<void> parseSessionFlags(Args& args, session::RenderSessionDesc& session) {
+    session.scene = args.value("--scene").value_or(session::defaultScenePath().string());
     session.device.validation = args.flag("--validation");
     session.renderer.reference_lights = args.flag("--reference-lights");
     if (auto device = args.value("--device")) {

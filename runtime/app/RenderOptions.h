@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "app/Args.h"
-#include "app/RenderSession.h"
 #include "render/Camera.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
@@ -19,7 +19,7 @@ struct RenderDefaults {
 };
 
 struct RenderOptions {
-    RenderSessionDesc session;
+    session::RenderSessionDesc session;
     uint32_t views = 1;
     uint32_t frames = 1;
     Size size;
@@ -33,6 +33,6 @@ struct RenderOptions {
 // --mutate --exposure, and fails on anything else.
 Result<RenderOptions> parseRenderOptions(Args& args, const RenderDefaults& defaults);
 // The flags every GPU command takes: --scene --device --validation --mutate --exposure.
-Result<void> parseSessionFlags(Args& args, RenderSessionDesc& session);
+Result<void> parseSessionFlags(Args& args, session::RenderSessionDesc& session);
 
 }  // namespace lantern::app

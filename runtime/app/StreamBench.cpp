@@ -14,8 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/GameHost.h"
 #include "app/LocalSession.h"
+#include "session/GameHost.h"
 #include "stream/StreamFloor.h"
 #include "telemetry/Report.h"
 
@@ -51,9 +51,9 @@ void progress(const char* text) {
 // Renders the default arena with one bot-driven local player and keeps `frames` views
 // of each size. The GameHost is gone when this returns: the pipeline's host process
 // needs the CPU (lavapipe renders on it) and its own device.
-Result<std::vector<Captured>> captureFrames(const RenderSessionDesc& session,
+Result<std::vector<Captured>> captureFrames(const session::RenderSessionDesc& session,
                                             std::string& device_name) {
-    GameHostDesc desc;
+    session::GameHostDesc desc;
     desc.local_players = 1;
     desc.bots = true;
     desc.content_dir = session.scene.parent_path();
@@ -61,12 +61,12 @@ Result<std::vector<Captured>> captureFrames(const RenderSessionDesc& session,
     desc.max_view_height = 720;
     desc.device = session.device;
     desc.device.quiet = true;
-    auto host = GameHost::create(desc);
+    auto host = session::GameHost::create(desc);
     if (!host) return makeError(host.error());
     device_name = (*host)->session().device().info().name;
     std::vector<Captured> out;
     for (const FloorPlan& plan : {FloorPlan{640, 360, 8}, FloorPlan{1280, 720, 4}}) {
-        const std::vector<ViewRect> rects = {{0, 0, plan.width, plan.height}};
+        const std::vector<session::ViewRect> rects = {{0, 0, plan.width, plan.height}};
         uint32_t got = 0;
         auto keep = [&](const render::CompletedFrame& f) {
             for (const render::ViewImage& v : f.images) {

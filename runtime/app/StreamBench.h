@@ -7,15 +7,15 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "app/RenderSession.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
 struct StreamBenchOptions {
-    RenderSessionDesc session;      // device and scene for the floor's frames
-    uint32_t seconds = 8;           // of streaming per pipeline size
-    std::filesystem::path out_dir;  // run folder for the children's telemetry and logs
-    bool json = false;              // stdout gets only the JSON document
+    session::RenderSessionDesc session;  // device and scene for the floor's frames
+    uint32_t seconds = 8;                // of streaming per pipeline size
+    std::filesystem::path out_dir;       // run folder for the children's telemetry and logs
+    bool json = false;                   // stdout gets only the JSON document
 };
 
 int benchStream(const StreamBenchOptions& options);

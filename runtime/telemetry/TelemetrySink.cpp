@@ -158,6 +158,15 @@ void TelemetrySink::record(std::string_view kind, std::initializer_list<Field> f
 
 void TelemetrySink::record(uint64_t t_us, std::string_view kind,
                            std::initializer_list<Field> fields) {
+    recordFields(t_us, kind, std::span<const Field>(fields.begin(), fields.size()));
+}
+
+void TelemetrySink::recordFields(std::string_view kind, std::span<const Field> fields) {
+    recordFields(m_clock(), kind, fields);
+}
+
+void TelemetrySink::recordFields(uint64_t t_us, std::string_view kind,
+                                 std::span<const Field> fields) {
     Record r;
     r.t_us = t_us;
     r.role = role();

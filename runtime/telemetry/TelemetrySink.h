@@ -25,6 +25,7 @@
 #include <initializer_list>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -97,6 +98,9 @@ public:
     void record(std::string_view kind, std::initializer_list<Field> fields);
     // Stamped by the caller, who already read its own clock for the frame.
     void record(uint64_t t_us, std::string_view kind, std::initializer_list<Field> fields);
+    // A field list built at run time (a roster's players); the same limits.
+    void recordFields(std::string_view kind, std::span<const Field> fields);
+    void recordFields(uint64_t t_us, std::string_view kind, std::span<const Field> fields);
 
     void setRole(Role role) { m_role.store(static_cast<uint8_t>(role), std::memory_order_relaxed); }
     Role role() const { return static_cast<Role>(m_role.load(std::memory_order_relaxed)); }

@@ -9,12 +9,12 @@
 #include <array>
 #include <memory>
 
-#include "app/HostSession.h"
-#include "app/Play.h"
 #include "platform/Window.h"
+#include "session/HostSession.h"
+#include "session/Play.h"
 #include "vk/Swapchain.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 class WindowedPlay {
 public:
@@ -52,4 +52,4 @@ private:
     std::vector<std::vector<uint8_t>> m_storage;
 };
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -5,11 +5,10 @@
 #include <string>
 #include <vector>
 
-#include "app/Args.h"
-#include "app/GameHost.h"
 #include "platform/InputRouter.h"
+#include "session/GameHost.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 struct PlayOptions {
     GameHostDesc host;
@@ -25,6 +24,5 @@ void keepFrame(render::CompletedFrame& last, const render::CompletedFrame& frame
                std::vector<std::vector<uint8_t>>& storage);
 int writeScreenshot(const PlayOptions& options, const render::CompletedFrame& last,
                     std::span<const ViewRect> rects);
-int playWindowed(const PlayOptions& options);
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -5,10 +5,10 @@
 #include <cstring>
 #include <thread>
 
-#include "app/HostLink.h"
 #include "image/Image.h"
+#include "session/HostLink.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 void HostSession::onFrameComplete(const render::CompletedFrame& frame) {
     const FrameViews* views = m_game.viewsOf(frame.frame);
@@ -215,9 +215,9 @@ void HostSession::recordStreamFrame(const stream::EncodedFrame& f, size_t slices
                          {"done_to_sent_ms", ms(f.meta.render_done_us, send_done)}});
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session
 
-namespace lantern::app {
+namespace lantern::session {
 
 net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t height) {
     net::AdaptiveConfig c;
@@ -382,4 +382,4 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     link.frames_submitted = 0;
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -1,6 +1,10 @@
-// PeerSession: the state of one `lantern join` run, split out of ThinPeer.cpp so each
-// part stays readable: net messages and the frame path (PeerSession.cpp), input and
-// the periodic figures (PeerInput.cpp). Main thread only; see ThinPeer.h for threads.
+// PeerSession: one thin-peer connection to a host (DESIGN §4): net messages and the frame
+// path (PeerSession.cpp), input and the periodic figures (PeerInput.cpp). `lantern join`
+// runs one (runThinPeer); `lantern play` runs one per host it follows, in the same window
+// and telemetry file, which it lends through PeerContext (they outlive the connection, so
+// the picture stays while the peer reconnects or its host migrates). What the host says
+// about migration (Roster, snapshot, seat tokens) goes into the lent MigrationMemory.
+// Main thread only; see ThinPeer.h for threads.
 #pragma once
 
 #include <array>
@@ -10,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "app/ThinPeer.h"
 #include "game/BotInput.h"
 #include "net/ClockSync.h"
 #include "net/FrameAssembler.h"
@@ -18,11 +21,13 @@
 #include "net/Wire.h"
 #include "platform/InputRouter.h"
 #include "platform/PeerWindow.h"
+#include "session/Migration.h"
+#include "session/ThinPeer.h"
 #include "stream/DecodeWorker.h"
 #include "telemetry/DropLog.h"
 #include "telemetry/TelemetrySink.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 // Figures of the last summary window, for the overlay, the TelemetrySummary and the exit
 // line. Lists hold µs.
@@ -36,17 +41,49 @@ struct PeerWindowStats {
     uint64_t bytes = 0;
 };
 
+// What a PeerSession borrows; every pointer outlives it.
+struct PeerContext {
+    telemetry::TelemetrySink* telemetry = nullptr;  // required
+    platform::PeerWindow* window = nullptr;         // required
+    platform::InputRouter* input = nullptr;         // required; player 0 is this peer's
+    MigrationMemory* memory = nullptr;              // optional
+};
+
+// How a connection ended.
+enum class PeerEnd : uint8_t {
+    None,          // still running
+    Refused,       // the host said Refuse (text in endReason())
+    NoAnswer,      // no Welcome within the deadline, or the connection failed before one
+    HostTimeout,   // ENet timed out after the Welcome (host gone or link blip)
+    HostShutdown,  // Bye(HostShutdown): the host quit on purpose (a handover)
+    HostClosed,    // any other Bye or close from the host
+};
+const char* peerEndName(PeerEnd end);
+
 class PeerSession {
 public:
-    PeerSession(const ThinPeerDesc& desc, const std::atomic<bool>& stop);
+    PeerSession(const ThinPeerDesc& desc, PeerContext context);
     ~PeerSession();
-    int run();
+    // Starts the net thread and connects; writes the `role` record if desc.record_role.
+    bool start(std::string& error);
+    // One pass: window events, net events, input, decodes, present, periodic figures.
+    void step(const platform::PeerWindowEvents& events);
+    // Bye if still connected, the last frames' records, peer_exit, --screenshot.
+    void finish();
 
+    bool ended() const { return m_done; }
+    PeerEnd end() const { return m_end; }
+    const std::string& endReason() const { return m_end_reason; }
+    int exitCode() const { return m_exit; }
+    bool welcomed() const { return m_welcomed; }
+    const net::Welcome& welcome() const { return m_welcome; }
+    uint64_t welcomeUs() const { return m_welcome_us; }
+    uint64_t framesShown() const { return m_totals.frames_shown; }
+    uint64_t presents() const { return m_presents; }
+    uint64_t firstPresentUs() const { return m_first_present_us; }
     uint64_t now() const;
 
 private:
-    bool start(std::string& error);
-    void loop();
     void handleEvent(net::NetEvent& e);
     void handleMessage(net::Decoded& d, uint64_t receive_us);
     void onWelcome(const net::Welcome& w);
@@ -64,24 +101,27 @@ private:
     std::vector<std::string> overlayLines() const;
     void drop(const char* stage, const char* reason, uint32_t frame);
     void send(net::Channel channel, const net::Message& m);
-    void finish();
+    void onMigrationMessage(net::Decoded& d);
     int64_t hostOffset() const;  // host clock − ours, 0 before the first pong
 
-    const ThinPeerDesc& m_desc;
-    const std::atomic<bool>& m_stop;
-    std::unique_ptr<telemetry::TelemetrySink> m_telemetry;
+    const ThinPeerDesc m_desc;
+    telemetry::TelemetrySink* m_telemetry;
+    platform::PeerWindow* m_window;
+    platform::InputRouter* m_input;
+    MigrationMemory* m_memory;
     std::unique_ptr<telemetry::DropLog> m_drop_log;  // `drop` records, one per reason per second
     std::unique_ptr<net::NetThread> m_net;
-    std::unique_ptr<platform::PeerWindow> m_window;
-    std::unique_ptr<platform::InputRouter> m_input;
     std::unique_ptr<stream::DecodeWorker> m_decoder;
     net::FrameAssembler m_assembler;
     net::ClockSync m_clock;
     net::PingTracker m_pings;  // only a Pong for one of these becomes a clock sample
     net::DropCounters m_drops;
     net::PeerId m_host_peer = 0;
-    bool m_connected = false, m_welcomed = false, m_done = false;
+    bool m_connected = false, m_welcomed = false, m_done = false, m_finished = false;
     int m_exit = 0;
+    PeerEnd m_end = PeerEnd::None;
+    bool m_host_shutdown = false;  // the host's Bye said HostShutdown
+    uint64_t m_presents = 0, m_first_present_us = 0;
     net::Welcome m_welcome;
     std::string m_end_reason;
     uint64_t m_start_us = 0, m_welcome_us = 0;
@@ -113,4 +153,4 @@ private:
     } m_totals;
 };
 
-}  // namespace lantern::app
+}  // namespace lantern::session

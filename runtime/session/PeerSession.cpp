@@ -1,5 +1,5 @@
 // PeerSession: connection, messages and the frame path of a thin peer.
-#include "app/PeerSession.h"
+#include "session/PeerSession.h"
 
 #include <SDL2/SDL.h>
 
@@ -11,12 +11,36 @@
 #include "image/Image.h"
 #include "net/Utf8.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
-PeerSession::PeerSession(const ThinPeerDesc& desc, const std::atomic<bool>& stop)
-    : m_desc(desc), m_stop(stop) {}
+const char* peerEndName(PeerEnd end) {
+    switch (end) {
+        case PeerEnd::None:
+            return "none";
+        case PeerEnd::Refused:
+            return "refused";
+        case PeerEnd::NoAnswer:
+            return "no_answer";
+        case PeerEnd::HostTimeout:
+            return "host_timeout";
+        case PeerEnd::HostShutdown:
+            return "host_shutdown";
+        case PeerEnd::HostClosed:
+            return "host_closed";
+    }
+    return "invalid";
+}
 
-PeerSession::~PeerSession() = default;
+PeerSession::PeerSession(const ThinPeerDesc& desc, PeerContext context)
+    : m_desc(desc),
+      m_telemetry(context.telemetry),
+      m_window(context.window),
+      m_input(context.input),
+      m_memory(context.memory) {}
+
+PeerSession::~PeerSession() {
+    if (m_net) m_net->stop();
+}
 
 uint64_t PeerSession::now() const {
     return uint64_t(int64_t(telemetry::steadyMicros()) + m_desc.clock_skew_us);
@@ -37,33 +61,7 @@ void PeerSession::drop(const char* stage, const char* reason, uint32_t frame) {
 }
 
 bool PeerSession::start(std::string& error) {
-    telemetry::SinkDesc sink;
-    sink.directory = m_desc.telemetry_dir;
-    sink.peer_id = (uint64_t(uint32_t(std::random_device{}())) << 32) ^ telemetry::steadyMicros();
-    sink.role = telemetry::Role::Peer;
-    sink.clock = [this] { return now(); };
-    auto created = telemetry::TelemetrySink::create(sink);
-    if (!created) {
-        error = "--telemetry-dir: " + created.error();
-        return false;
-    }
-    m_telemetry = std::move(created.value());
-    m_drop_log = std::make_unique<telemetry::DropLog>(m_telemetry.get());
-    platform::PeerWindowDesc wd;
-    wd.title = "Lantern — " + m_desc.name + " @ " + m_desc.host;
-    wd.width = m_desc.width;
-    wd.height = m_desc.height;
-    wd.headless = m_desc.headless;
-    auto window = platform::PeerWindow::create(wd);
-    if (!window) {
-        error = window.error();
-        return false;
-    }
-    m_window = std::move(window.value());
-    m_window->setOverlay(m_desc.overlay);
-    m_window->setCapture(!m_desc.screenshot.empty());
-    m_input = std::make_unique<platform::InputRouter>(1);
-    if (!m_desc.headless && !m_desc.bot) SDL_SetRelativeMouseMode(SDL_TRUE);
+    m_drop_log = std::make_unique<telemetry::DropLog>(m_telemetry);
     m_decoder = std::make_unique<stream::DecodeWorker>([this] { return now(); });
     net::TransportConfig config;
     config.role = net::TransportRole::Client;
@@ -75,7 +73,9 @@ bool PeerSession::start(std::string& error) {
         return false;
     }
     m_start_us = now();
-    m_telemetry->record("role", {{"name", m_desc.name},
+    if (!m_desc.record_role) return true;
+    m_telemetry->record("role", {{"to", "peer"},
+                                 {"name", m_desc.name},
                                  {"host", m_desc.host},
                                  {"port", uint64_t(m_desc.port)},
                                  {"video", m_window->videoDriver()},
@@ -101,6 +101,8 @@ void PeerSession::handleEvent(net::NetEvent& e) {
             h.has_rejoin_token = true;
             h.rejoin_token = *m_desc.rejoin_token;
         }
+        h.machine_id = m_desc.machine_id != 0 ? m_desc.machine_id : 1;
+        h.host_score = m_desc.host_score;
         send(net::Channel::Control, h);
         return;
     }
@@ -110,6 +112,15 @@ void PeerSession::handleEvent(net::NetEvent& e) {
         if (m_end_reason.empty()) {
             m_end_reason = e.reason == net::DisconnectReason::Bye ? "the host closed the connection"
                                                                   : "the host stopped answering";
+        }
+        if (m_end == PeerEnd::None) {
+            if (!m_welcomed)
+                m_end = PeerEnd::NoAnswer;
+            else if (m_host_shutdown)
+                m_end = PeerEnd::HostShutdown;
+            else
+                m_end = e.reason == net::DisconnectReason::Timeout ? PeerEnd::HostTimeout
+                                                                   : PeerEnd::HostClosed;
         }
         if (!m_welcomed && m_exit == 0) m_exit = 1;
         if (m_welcomed && e.reason == net::DisconnectReason::Timeout) m_exit = 3;
@@ -132,6 +143,7 @@ void PeerSession::handleEvent(net::NetEvent& e) {
 }
 
 void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
+    if (m_memory) m_memory->last_receive_us = receive_us;
     if (auto* w = std::get_if<net::Welcome>(&d.message)) {
         onWelcome(*w);
     } else if (auto* r = std::get_if<net::Refuse>(&d.message)) {
@@ -139,6 +151,7 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
         m_end_reason = "refused: " + r->text;
         m_exit = 1;
         m_done = true;
+        m_end = PeerEnd::Refused;
     } else if (auto* s = std::get_if<net::FrameSlice>(&d.message)) {
         onSlice(*s, receive_us);
     } else if (auto* t = std::get_if<net::JpegTables>(&d.message)) {
@@ -156,8 +169,36 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
         else
             drop("receive", "unmatched_pong", 0);
     } else if (auto* bye = std::get_if<net::Bye>(&d.message)) {
-        m_end_reason = bye->reason == net::ByeReason::HostShutdown ? "the host shut down"
-                                                                   : "the host said bye";
+        m_host_shutdown = bye->reason == net::ByeReason::HostShutdown;
+        m_end_reason = m_host_shutdown ? "the host shut down" : "the host said bye";
+    } else {
+        onMigrationMessage(d);
+    }
+}
+
+// Roster, snapshot chunks and seat tokens: kept for whoever takes over (Migration.h).
+void PeerSession::onMigrationMessage(net::Decoded& d) {
+    if (auto* roster = std::get_if<net::Roster>(&d.message)) {
+        recordRoster(m_telemetry, "roster", *roster);
+        if (!m_memory) return;
+        // A new host's state replaces the last one's only once it speaks: until then the
+        // old snapshot is what this peer would restore if it had to take over.
+        if (roster->host_machine_id != m_memory->host_machine)
+            m_memory->reset(roster->host_machine_id);
+        m_memory->roster = std::move(*roster);
+        m_memory->has_roster = true;
+    } else if (auto* chunk = std::get_if<net::SnapshotChunk>(&d.message)) {
+        if (!m_memory) return;
+        if (m_memory->snapshots.add(*chunk) == net::SnapshotAssembler::Verdict::Refused) {
+            drop("receive", "bad_snapshot_chunk", 0);
+            std::fprintf(stderr, "lantern join: %s\n", m_memory->snapshots.error().c_str());
+        }
+    } else if (auto* tokens = std::get_if<net::SeatTokens>(&d.message)) {
+        if (!m_memory) return;
+        if (m_memory->standby != tokens->standby)
+            m_telemetry->record("standby", {{"standby", tokens->standby ? 1 : 0}});
+        m_memory->standby = tokens->standby;
+        m_memory->seat_tokens = std::move(tokens->seats);
     }
 }
 
@@ -173,7 +214,11 @@ void PeerSession::onWelcome(const net::Welcome& w) {
     m_telemetry->record("welcome", {{"player", uint64_t(w.player_id)},
                                     {"view", uint64_t(w.view)},
                                     {"width", uint64_t(w.view_width)},
-                                    {"height", uint64_t(w.view_height)}});
+                                    {"height", uint64_t(w.view_height)},
+                                    {"host", m_desc.host},
+                                    {"port", uint64_t(m_desc.port)},
+                                    {"rejoin", m_desc.rejoin_token ? 1 : 0}});
+    if (m_desc.handover) send(net::Channel::Control, *m_desc.handover);
 }
 
 void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
@@ -254,6 +299,11 @@ void PeerSession::presentIfNew() {
     m_last_present_us = shown_us;
     const uint32_t newest = m_assembler.presented(shown_us);
     m_window_stats.presents += 1;
+    if (fresh) {
+        ++m_presents;
+        if (m_first_present_us == 0) m_first_present_us = shown_us;
+        if (m_memory) m_memory->last_frame_us = shown_us;
+    }
     if (!m_desc.dump_dir.empty() && newest != m_last_dumped_frame && all_decoded &&
         m_assembler.wholeFrame(newest)) {
         dumpWholeFrame(newest);
@@ -352,4 +402,4 @@ void PeerSession::recordFrame(const net::FrameRecord& f, uint32_t decode_us, dou
          {"presented_us", f.presented_us}});
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -1,4 +1,4 @@
-#include "app/RenderSession.h"
+#include "session/RenderSession.h"
 
 #include <unistd.h>
 
@@ -11,7 +11,7 @@
 #include "scene/SceneMerge.h"
 #include "vk/Commands.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 std::filesystem::path defaultScenePath() {
     std::error_code ec;
@@ -73,4 +73,4 @@ RenderSession::~RenderSession() {
     if (m_device) vkDeviceWaitIdle(m_device->handle());
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session

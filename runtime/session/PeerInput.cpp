@@ -1,16 +1,19 @@
 // PeerSession: the loop, input, the periodic figures and the end of a thin peer's run.
+#include <SDL2/SDL.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <thread>
 
-#include "app/InputWire.h"
-#include "app/PeerSession.h"
-#include "app/Play.h"
 #include "game/BotInput.h"
+#include "session/InputWire.h"
+#include "session/PeerSession.h"
+#include "session/Play.h"
 #include "telemetry/Report.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 namespace {
 
@@ -150,38 +153,33 @@ std::vector<std::string> PeerSession::overlayLines() const {
     return {buf[0], buf[1], buf[2], buf[3]};
 }
 
-void PeerSession::loop() {
-    // --seconds counts from the Welcome: time spent waiting for a host that is still
-    // starting is not playing time.
-    const uint64_t run_us = m_desc.seconds > 0 ? uint64_t(m_desc.seconds * 1e6) : 0;
-    const uint64_t welcome_deadline = m_start_us + 5'000'000;
-    while (!m_done && !m_stop.load()) {
-        const platform::PeerWindowEvents ev = m_window->pollEvents(*m_input);
-        if (ev.quit) break;
-        if (ev.resized && m_welcomed) {
-            send(net::Channel::Control,
-                 net::Resize{uint16_t(std::clamp<uint32_t>(ev.width, 16, 4096)),
-                             uint16_t(std::clamp<uint32_t>(ev.height, 16, 4096)),
-                             std::clamp(float(ev.width) / float(ev.height), 0.2f, 5.0f)});
-        }
-        for (net::NetEvent& e : m_net->drainEvents()) handleEvent(e);
-        sendInput(ev.resized);
-        drainDecodes();
-        presentIfNew();
-        periodic();
-        const uint64_t t = now();
-        if (run_us != 0 && m_welcomed && t >= m_welcome_us + run_us) break;
-        if (!m_welcomed && !m_done && t >= welcome_deadline) {
-            m_end_reason =
-                "no answer from " + m_desc.host + ":" + std::to_string(m_desc.port) + " within 5 s";
-            m_exit = 1;
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::microseconds(500));
+void PeerSession::step(const platform::PeerWindowEvents& ev) {
+    if (m_done) return;
+    if (ev.resized && m_welcomed) {
+        send(net::Channel::Control,
+             net::Resize{uint16_t(std::clamp<uint32_t>(ev.width, 16, 4096)),
+                         uint16_t(std::clamp<uint32_t>(ev.height, 16, 4096)),
+                         std::clamp(float(ev.width) / float(ev.height), 0.2f, 5.0f)});
+    }
+    for (net::NetEvent& e : m_net->drainEvents()) handleEvent(e);
+    sendInput(ev.resized);
+    drainDecodes();
+    presentIfNew();
+    periodic();
+    const uint64_t welcome_deadline = m_start_us + uint64_t(m_desc.welcome_timeout_s * 1e6);
+    if (!m_welcomed && !m_done && now() >= welcome_deadline) {
+        char text[64];
+        std::snprintf(text, sizeof text, " within %.0f s", m_desc.welcome_timeout_s);
+        m_end_reason = "no answer from " + m_desc.host + ":" + std::to_string(m_desc.port) + text;
+        m_exit = 1;
+        m_done = true;
+        m_end = PeerEnd::NoAnswer;
     }
 }
 
 void PeerSession::finish() {
+    if (m_finished || !m_net) return;
+    m_finished = true;
     if (m_connected) send(net::Channel::Control, net::Bye{net::ByeReason::Quit});
     m_net->stop();  // flushes the Bye, then disconnects
     retireFrames(m_assembler.takeAll());
@@ -213,7 +211,8 @@ void PeerSession::finish() {
          {"input_to_photon_p95_ms", telemetry::percentile(t.input_to_photon_us, 95) / 1000.0},
          {"age_p50_ms", telemetry::percentile(t.age_us, 50) / 1000.0},
          {"age_p95_ms", telemetry::percentile(t.age_us, 95) / 1000.0},
-         {"reason", m_end_reason.empty() ? "quit" : m_end_reason}});
+         {"reason", m_end_reason.empty() ? "quit" : m_end_reason},
+         {"end", peerEndName(m_end)}});
     m_drop_log->flush();
     m_telemetry->flush();
     std::printf(
@@ -226,22 +225,63 @@ void PeerSession::finish() {
     std::fflush(stdout);
 }
 
-int PeerSession::run() {
+uint64_t randomMachineId() {
+    std::random_device device;
+    uint64_t id = 0;
+    while (id == 0) id = (uint64_t(device()) << 32) ^ device() ^ telemetry::steadyMicros();
+    return id;
+}
+
+int runThinPeer(const ThinPeerDesc& desc_in, const std::atomic<bool>& stop) {
+    ThinPeerDesc desc = desc_in;
+    if (desc.machine_id == 0) desc.machine_id = randomMachineId();
+    telemetry::SinkDesc sink;
+    sink.directory = desc.telemetry_dir;
+    sink.peer_id = desc.machine_id;
+    sink.role = telemetry::Role::Peer;
+    const int64_t skew = desc.clock_skew_us;
+    sink.clock = [skew] { return uint64_t(int64_t(telemetry::steadyMicros()) + skew); };
+    auto telemetry = telemetry::TelemetrySink::create(sink);
+    if (!telemetry) {
+        std::fprintf(stderr, "lantern join: --telemetry-dir: %s\n", telemetry.error().c_str());
+        return 1;
+    }
+    platform::PeerWindowDesc wd;
+    wd.title = "Lantern — " + desc.name + " @ " + desc.host;
+    wd.width = desc.width;
+    wd.height = desc.height;
+    wd.headless = desc.headless;
+    auto window = platform::PeerWindow::create(wd);
+    if (!window) {
+        std::fprintf(stderr, "lantern join: %s\n", window.error().c_str());
+        return 1;
+    }
+    (*window)->setOverlay(desc.overlay);
+    (*window)->setCapture(!desc.screenshot.empty());
+    platform::InputRouter input(1);
+    if (!desc.headless && !desc.bot) SDL_SetRelativeMouseMode(SDL_TRUE);
+    MigrationMemory memory;
+    PeerSession session(desc, {telemetry->get(), window->get(), &input, &memory});
     std::string error;
-    if (!start(error)) {
+    if (!session.start(error)) {
         std::fprintf(stderr, "lantern join: %s\n", error.c_str());
         return 1;
     }
-    loop();
-    if (!m_end_reason.empty() && m_exit != 0)
-        std::fprintf(stderr, "lantern join: %s\n", m_end_reason.c_str());
-    finish();
-    return m_exit;
+    // --seconds counts from the Welcome: time spent waiting for a host that is still
+    // starting is not playing time.
+    const uint64_t run_us = desc.seconds > 0 ? uint64_t(desc.seconds * 1e6) : 0;
+    while (!session.ended() && !stop.load()) {
+        const platform::PeerWindowEvents ev = (*window)->pollEvents(input);
+        if (ev.quit) break;
+        session.step(ev);
+        if (run_us != 0 && session.welcomed() && session.now() >= session.welcomeUs() + run_us)
+            break;
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+    if (!session.endReason().empty() && session.exitCode() != 0)
+        std::fprintf(stderr, "lantern join: %s\n", session.endReason().c_str());
+    session.finish();
+    return session.exitCode();
 }
 
-int runThinPeer(const ThinPeerDesc& desc, const std::atomic<bool>& stop) {
-    PeerSession session(desc, stop);
-    return session.run();
-}
-
-}  // namespace lantern::app
+}  // namespace lantern::session

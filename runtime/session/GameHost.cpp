@@ -1,4 +1,4 @@
-#include "app/GameHost.h"
+#include "session/GameHost.h"
 
 #include <unistd.h>
 
@@ -9,7 +9,7 @@
 #include "render/SceneLighting.h"
 #include "scene/SceneMerge.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 namespace {
 
@@ -49,7 +49,8 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
         }
         host->m_meshes[kind] = static_cast<uint32_t>(mesh);
     }
-    if (!desc.telemetry_dir.empty()) {
+    host->m_sink = desc.telemetry;
+    if (!desc.telemetry && !desc.telemetry_dir.empty()) {
         telemetry::SinkDesc sink;
         sink.directory = desc.telemetry_dir;
         sink.peer_id = (uint64_t(getpid()) << 32) ^ uint64_t(telemetry::steadyMicros());
@@ -57,15 +58,66 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
         auto created_sink = telemetry::TelemetrySink::create(sink);
         if (!created_sink) return makeError("--telemetry-dir: " + created_sink.error());
         host->m_telemetry = std::move(created_sink.value());
+        host->m_sink = host->m_telemetry.get();
     }
     game::GameConfig config;
     config.seed = game::kDefaultArenaSeed;  // the arena content/ was generated from
     host->m_sim = game::Simulation(config);
+    host->m_use_bots = desc.bots;
+    host->m_bot_seed = desc.bot_seed;
     for (uint32_t i = 0; i < std::min(desc.local_players, 4u); ++i) {
-        host->m_players.push_back(host->m_sim.joinPlayer("P" + std::to_string(i + 1)));
-        if (desc.bots) host->m_bots.emplace_back(desc.bot_seed * 7919 + i);
+        const bool named = i < desc.local_names.size() && !desc.local_names[i].empty();
+        host->addLocalPlayer(named ? desc.local_names[i] : "P" + std::to_string(i + 1));
+    }
+    // lavapipe compiles a pipeline at its first use (seconds for the arena): a warm host
+    // has drawn a frame of each kind it will draw (local and read back) before it is used.
+    // Every view is drawn the same way and read back, so one small view warms them all.
+    if (desc.warmup_frames > 0) {
+        const RemoteView remote{game::kNoPlayer, 64, 64};
+        for (uint32_t i = 0; i < desc.warmup_frames; ++i)
+            host->frame(0.0, {}, std::span<const RemoteView>(&remote, 1), nullptr, nullptr);
+        host->m_session->renderer().flush(nullptr);
     }
     return host;
+}
+
+game::PlayerId GameHost::addLocalPlayer(const std::string& name) {
+    if (m_players.size() >= 4) return game::kNoPlayer;
+    const game::PlayerId id = m_sim.joinPlayer(name);
+    if (id == game::kNoPlayer) return id;
+    m_players.push_back(id);
+    if (m_use_bots) m_bots.emplace_back(m_bot_seed * 7919 + (m_players.size() - 1));
+    return id;
+}
+
+game::Status GameHost::restoreSnapshot(std::span<const uint8_t> bytes) {
+    game::Status s = m_sim.restoreSnapshot(bytes);
+    if (!s) return s;
+    m_players.clear();
+    m_bots.clear();
+    m_remote.clear();
+    for (const game::Player& p : m_sim.state().players) m_remote.push_back(p.id);
+    // Frames in flight show the old game: their owners no longer exist.
+    for (FrameViews& v : m_frame_views) v.frame = ~uint64_t(0);
+    return s;
+}
+
+void GameHost::setLocalPlayers(const std::vector<game::PlayerId>& players) {
+    m_players.clear();
+    m_bots.clear();
+    for (game::PlayerId id : players) {
+        if (m_players.size() >= 4 || m_sim.findPlayer(id) == nullptr) continue;
+        m_players.push_back(id);
+        if (m_use_bots) m_bots.emplace_back(m_bot_seed * 7919 + (m_players.size() - 1));
+    }
+    std::erase_if(m_remote, [&](game::PlayerId id) {
+        return std::find(m_players.begin(), m_players.end(), id) != m_players.end();
+    });
+    for (const game::Player& p : m_sim.state().players) {
+        const bool local = std::find(m_players.begin(), m_players.end(), p.id) != m_players.end();
+        const bool remote = std::find(m_remote.begin(), m_remote.end(), p.id) != m_remote.end();
+        if (!local && !remote) m_remote.push_back(p.id);
+    }
 }
 
 void GameHost::submitInput(uint32_t local_player, const game::PlayerInput& input) {
@@ -138,7 +190,7 @@ void GameHost::buildContent(std::span<const RemoteView> remote) {
 }
 
 std::filesystem::path GameHost::telemetryPath() const {
-    return m_telemetry ? m_telemetry->path() : std::filesystem::path();
+    return m_sink ? m_sink->path() : std::filesystem::path();
 }
 
 void GameHost::finish(const render::FrameCallback& on_complete) {
@@ -150,22 +202,22 @@ void GameHost::finish(const render::FrameCallback& on_complete) {
 }
 
 void GameHost::flushTelemetry() {
-    if (m_telemetry) m_telemetry->flush();
+    if (m_sink) m_sink->flush();
 }
 
 // Per view and frame, as DESIGN §8 asks of a host: GPU passes from timestamps.
 void GameHost::recordCompleted(const render::CompletedFrame& f) {
-    if (!m_telemetry || !f.timings.valid) return;
+    if (!m_sink || !f.timings.valid) return;
     const auto& t = f.timings;
     for (size_t v = 0; v < t.forward_ms.size(); ++v) {
-        m_telemetry->record("host_view_frame", {{"frame", f.frame},
-                                                {"view", uint64_t(v)},
-                                                {"gpu_shadow_ms", t.shadow_ms},
-                                                {"gpu_forward_ms", t.forward_ms[v]},
-                                                {"gpu_tonemap_ms", t.tonemap_ms[v]},
-                                                {"gpu_readback_ms", t.readback_ms[v]},
-                                                {"gpu_frame_ms", t.gpu_total_ms},
-                                                {"record_ms", t.cpu_record_ms}});
+        m_sink->record("host_view_frame", {{"frame", f.frame},
+                                           {"view", uint64_t(v)},
+                                           {"gpu_shadow_ms", t.shadow_ms},
+                                           {"gpu_forward_ms", t.forward_ms[v]},
+                                           {"gpu_tonemap_ms", t.tonemap_ms[v]},
+                                           {"gpu_readback_ms", t.readback_ms[v]},
+                                           {"gpu_frame_ms", t.gpu_total_ms},
+                                           {"record_ms", t.cpu_record_ms}});
     }
 }
 
@@ -229,13 +281,13 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
             if (on_complete) on_complete(f);
         },
         content);
-    if (m_telemetry) {
-        m_telemetry->record("host_frame", {{"frame", frame_id},
-                                           {"tick", m_description.tick},
-                                           {"ticks_run", uint64_t(ticks)},
-                                           {"sim_and_record_ms", sim_ms},
-                                           {"views", uint64_t(m_requests.size())},
-                                           {"remote_views", uint64_t(remote.size())}});
+    if (m_sink) {
+        m_sink->record("host_frame", {{"frame", frame_id},
+                                      {"tick", m_description.tick},
+                                      {"ticks_run", uint64_t(ticks)},
+                                      {"sim_and_record_ms", sim_ms},
+                                      {"views", uint64_t(m_requests.size())},
+                                      {"remote_views", uint64_t(remote.size())}});
     }
 }
 
@@ -258,4 +310,4 @@ Image8 composeViews(const render::CompletedFrame& frame, std::span<const ViewRec
     return out;
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session

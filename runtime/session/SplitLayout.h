@@ -6,7 +6,13 @@
 #include <cstdint>
 #include <vector>
 
-namespace lantern::app {
+namespace lantern::session {
+
+// A window or view size in pixels.
+struct Size {
+    uint32_t width = 0;
+    uint32_t height = 0;
+};
 
 struct ViewRect {
     int32_t x = 0;
@@ -17,4 +23,4 @@ struct ViewRect {
 
 std::vector<ViewRect> splitLayout(uint32_t players, uint32_t width, uint32_t height);
 
-}  // namespace lantern::app
+}  // namespace lantern::session

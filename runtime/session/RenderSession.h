@@ -21,7 +21,7 @@ class SceneGpu;
 class EnvironmentGpu;
 }  // namespace lantern::render
 
-namespace lantern::app {
+namespace lantern::session {
 
 struct RenderSessionDesc {
     std::filesystem::path scene;
@@ -54,4 +54,4 @@ private:
 // The default scene next to the program: <exe dir>/content/default/scene.gltf.
 std::filesystem::path defaultScenePath();
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -3,10 +3,10 @@
 #include <chrono>
 #include <cstdio>
 
-#include "app/WindowedPlay.h"
+#include "session/WindowedPlay.h"
 #include "vk/Device.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 Result<std::unique_ptr<WindowedPlay>> WindowedPlay::create(const PlayOptions& o) {
     std::unique_ptr<WindowedPlay> play(new WindowedPlay(o));
@@ -108,48 +108,4 @@ void WindowedPlay::finish() {
     }
 }
 
-int playWindowed(const PlayOptions& o) {
-    SDL_SetHint(SDL_HINT_JOYSTICK_ALLOW_BACKGROUND_EVENTS, "1");
-    if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_GAMECONTROLLER) != 0) {
-        std::fprintf(stderr, "lantern play: SDL cannot start video (%s); use --headless\n",
-                     SDL_GetError());
-        return 1;
-    }
-    int rc = 0;
-    {
-        auto play = WindowedPlay::create(o);
-        if (!play) {
-            std::fprintf(stderr, "lantern play: %s\n", play.error().c_str());
-            SDL_Quit();
-            return 1;
-        }
-        if (o.host.local_players == 1) SDL_SetRelativeMouseMode(SDL_TRUE);
-        auto previous = std::chrono::steady_clock::now();
-        uint32_t drawn = 0;
-        while ((*play)->running() && (o.frames == 0 || drawn < o.frames)) {
-            (*play)->pollEvents();
-            const auto now = std::chrono::steady_clock::now();
-            const double dt = std::chrono::duration<double>(now - previous).count();
-            previous = now;
-            if ((*play)->step(dt))
-                ++drawn;
-            else
-                SDL_Delay(16);  // minimised: no busy loop
-        }
-        (*play)->finish();
-        std::printf("lantern play: %u frames in a window, %u local players\n", drawn,
-                    o.host.local_players);
-        const VkExtent2D extent = (*play)->swapchain().extent();
-        const auto rects = splitLayout(o.host.local_players, extent.width, extent.height);
-        if (!o.screenshot.empty()) {
-            PlayOptions shot = o;
-            shot.size = {extent.width, extent.height};
-            rc = writeScreenshot(shot, (*play)->lastFrame(), rects);
-        }
-        if ((*play)->host().session().device().validationErrorCount() > 0) rc = 3;
-    }
-    SDL_Quit();
-    return rc;
-}
-
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -7,6 +7,12 @@
 // (aggregated per second: telemetry/DropLog.h). Strangers (net/ConnectionGuard.h): more
 // ENet slots than seats, a Hello deadline, a per-address cap on silent connections, and
 // peers that flood or send junk past a limit are disconnected, each logged with its reason.
+// Migration (net/PROTOCOL.md "Migration", HostMigration.cpp): every 500 ms the Roster (every
+// player, the host's own too) and a game snapshot go to every peer, the seat tokens to the
+// standby only; a restored game's players get parked seats (adoptSeats) that their
+// machines take back with the old host's tokens; a Handover from a host that stepped down
+// moves its players here with their scores; a Hello with the token of a seat whose old
+// connection is still held takes that seat over.
 //
 // Threads: pump(), remoteViews(), onFrameComplete() and the destructor run on the main
 // thread (the one that drives the GameHost). The net thread owns ENet; the encoder pool
@@ -19,6 +25,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -26,17 +33,17 @@
 #include <thread>
 #include <vector>
 
-#include "app/GameHost.h"
 #include "net/AdaptiveQuality.h"
 #include "net/ClockSync.h"
 #include "net/ConnectionGuard.h"
 #include "net/NetThread.h"
 #include "net/SeatTable.h"
 #include "net/Wire.h"
+#include "session/GameHost.h"
 #include "stream/EncoderPool.h"
 #include "telemetry/DropLog.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 struct HostSessionDesc {
     std::string bind = "0.0.0.0";
@@ -46,6 +53,21 @@ struct HostSessionDesc {
     uint32_t encoder_workers = 0;  // 0: cores - 1, at least 1
     std::string dump_dir;          // tests: PNGs of remote views' readbacks
     uint32_t dump_every = 0;       // every n-th frame id (0: off)
+    uint64_t machine_id = 1;       // this host's discovery id: its own players in the Roster
+    // Split heal: whether a Handover from this machine id may be applied (it beaconed as a
+    // host of the session lately). Empty: never.
+    std::function<bool(uint64_t machine_id)> accept_handover;
+    std::string role_reason;  // for the `role` record: why this process hosts
+    uint32_t term = 0;
+    bool record_role = true;  // false: the owner writes the `role` record (lantern play)
+};
+
+// A restored player whose machine is not connected yet (HostSession::adoptSeats).
+struct AdoptedSeat {
+    game::PlayerId player = game::kNoPlayer;
+    std::string name;
+    net::RejoinToken token{};
+    uint64_t machine_id = 0;
 };
 
 class HostSession {
@@ -66,6 +88,14 @@ public:
     void setMaxKbps(uint32_t max_kbps);
     // One line per peer for the console (fps sent, kbps, quality, scale, RTT).
     std::string statusLine() const;
+    // Migration: parked seats for players of a restored game (10 s to come back).
+    void adoptSeats(std::span<const AdoptedSeat> seats, uint64_t now_us);
+    // Roster, snapshot and the standby's tokens now (the periodic ones, or a handover
+    // before a shutdown on purpose).
+    void sendMigrationState(uint64_t now_us);
+    net::Roster roster() const;
+    const std::vector<net::Seat>& seats() const { return m_seats.seats(); }
+    uint64_t standbyMachine() const { return m_standby_machine; }
 
     struct Link;  // one connected thin peer: seat, clock, controller, counters (HostLink.h)
 
@@ -74,6 +104,9 @@ private:
     void handle(net::NetEvent& event, uint64_t now_us);
     void handleMessage(Link& link, net::Decoded& decoded, uint64_t receive_us);
     void admit(Link& link, const net::Hello& hello, uint64_t now_us);
+    void applyHandover(Link& link, const net::Handover& handover, uint64_t now_us);
+    void chooseStandby();
+    void recordRoster(const net::Roster& roster, const char* kind);
     void applyInput(Link& link, const net::Input& input);
     void dropLink(net::PeerId peer, const char* reason, uint64_t now_us);
     // Disconnects `peer` (unless the net thread already cut it) and logs why.
@@ -116,6 +149,8 @@ private:
     std::atomic<bool> m_running{true};
     uint64_t m_last_periodic_us = 0;
     uint64_t m_last_roster_us = 0;
+    net::PeerId m_standby_peer = 0;  // the link that gets the seat tokens (0: none)
+    uint64_t m_standby_machine = 0;
 };
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -19,7 +19,7 @@
 
 #include "net/Messages.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 struct ThinPeerDesc {
     std::string host = "127.0.0.1";
@@ -37,13 +37,22 @@ struct ThinPeerDesc {
     std::optional<net::RejoinToken> rejoin_token;
     std::string screenshot;  // the last presented frame, at exit
     bool overlay = false;    // F3 overlay shown from the start
+    // `lantern play`: who this peer is to the host (Hello) and to the election.
+    uint64_t machine_id = 0;  // 0: a random one (`lantern join`)
+    uint32_t host_score = 0;
+    double welcome_timeout_s = 5.0;
+    std::optional<net::Handover> handover;  // sent right after the Welcome (split heal)
+    bool record_role = true;                // write the `role` record at start (join)
 };
 
-// Returns the process exit code: 0 after a clean session, 1 if the host refused or could
-// not be reached, 2 for bad arguments (checked by the command), 3 if the host vanished.
+// `lantern join`: one connection, its own window and telemetry file. Returns the process
+// exit code: 0 after a clean session, 1 if the host refused or could not be reached, 2 for
+// bad arguments (checked by the command), 3 if the host vanished.
 int runThinPeer(const ThinPeerDesc& desc, const std::atomic<bool>& stop);
+// A random non-zero 64-bit id (a machine id for discovery and Hello).
+uint64_t randomMachineId();
 
 std::string tokenToHex(const net::RejoinToken& token);
 std::optional<net::RejoinToken> tokenFromHex(const std::string& hex);
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -4,6 +4,11 @@
 // thread). Time is passed in: frame() advances the fixed 60 Hz clock by the real
 // seconds given and renders with the interpolated state. Bots, when asked for, feed
 // every local player from a seed, so a headless run is deterministic.
+// Migration: a GameHost may be built ahead (a warm standby, on a helper thread that hands
+// it over whole before the main thread uses it), then restoreSnapshot() replaces its game
+// with the old host's and setLocalPlayers() says which of the restored players sit here.
+// Telemetry: its own file (telemetry_dir), or a sink the caller owns (`telemetry`: one
+// file per process across role changes).
 #pragma once
 
 #include <filesystem>
@@ -12,15 +17,15 @@
 #include <string>
 #include <vector>
 
-#include "app/RenderSession.h"
-#include "app/SplitLayout.h"
 #include "game/BotInput.h"
 #include "game/FixedClock.h"
 #include "game/Simulation.h"
 #include "image/Image.h"
+#include "session/RenderSession.h"
+#include "session/SplitLayout.h"
 #include "telemetry/TelemetrySink.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 struct GameHostDesc {
     uint32_t local_players = 1;      // 0: a dedicated host (thin peers only)
@@ -31,9 +36,12 @@ struct GameHostDesc {
     uint64_t bot_seed = 1;
     std::filesystem::path content_dir;  // holds scene.gltf and props.gltf
     vk::DeviceDesc device;
-    render::RendererDesc renderer;  // shading options (views and sizes are set from above)
-    std::filesystem::path telemetry_dir;  // empty: no telemetry file
+    render::RendererDesc renderer;        // shading options (views and sizes are set from above)
+    std::filesystem::path telemetry_dir;  // empty: no telemetry file (unless `telemetry`)
     telemetry::Role role = telemetry::Role::Local;
+    telemetry::TelemetrySink* telemetry = nullptr;  // borrowed, outlives the host; wins
+    std::vector<std::string> local_names;           // "P1", "P2"... where empty
+    uint32_t warmup_frames = 0;                     // frames rendered (and thrown away) by create()
 };
 
 // A thin peer's player drawn this frame at the size the host streams it.
@@ -74,9 +82,21 @@ public:
     game::PlayerId addRemotePlayer(const std::string& name);
     bool submitRemoteInput(game::PlayerId player, const game::PlayerInput& input);
     bool removeRemotePlayer(game::PlayerId player);
+    // Migration: the old host's game replaces this one (refused: nothing changes). Every
+    // restored player becomes remote until setLocalPlayers() claims some.
+    game::Status restoreSnapshot(std::span<const uint8_t> bytes);
+    // These players (already in the game) play on this machine, in this order; local
+    // players not listed become remote. Bots follow them when bots play.
+    void setLocalPlayers(const std::vector<game::PlayerId>& players);
+    game::PlayerId addLocalPlayer(const std::string& name);
+    const std::vector<game::PlayerId>& localPlayerIds() const { return m_players; }
+    const std::vector<game::PlayerId>& remotePlayerIds() const { return m_remote; }
     // The owners of a frame's views while it is in flight or just completed.
     const FrameViews* viewsOf(uint64_t frame) const;
-    telemetry::TelemetrySink* telemetry() { return m_telemetry.get(); }
+    telemetry::TelemetrySink* telemetry() { return m_sink; }
+    // Points telemetry at another sink (the process's), e.g. after a warm-up built the host
+    // without one; nullptr: none.
+    void setTelemetry(telemetry::TelemetrySink* sink) { m_sink = sink; }
 
     RenderSession& session() { return *m_session; }
     game::Simulation& simulation() { return m_sim; }
@@ -97,7 +117,10 @@ private:
     void recordCompleted(const render::CompletedFrame& frame);
 
     std::unique_ptr<RenderSession> m_session;
-    std::unique_ptr<telemetry::TelemetrySink> m_telemetry;
+    std::unique_ptr<telemetry::TelemetrySink> m_telemetry;  // owned, if created here
+    telemetry::TelemetrySink* m_sink = nullptr;             // the one written to
+    bool m_use_bots = false;
+    uint64_t m_bot_seed = 1;
     game::Simulation m_sim;
     game::FixedClock m_clock;
     std::vector<game::PlayerId> m_players;  // local
@@ -118,4 +141,4 @@ private:
 Image8 composeViews(const render::CompletedFrame& frame, std::span<const ViewRect> rects,
                     uint32_t width, uint32_t height);
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -1,11 +1,11 @@
-#include "app/InputWire.h"
+#include "session/InputWire.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "net/Wire.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 namespace {
 
@@ -39,4 +39,4 @@ game::PlayerInput fromWireSample(uint32_t sequence, const net::InputSample& s) {
     return in;
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session

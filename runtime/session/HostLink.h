@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
-#include "app/HostSession.h"
+#include "session/HostSession.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 struct HostSession::Link {
     net::PeerId peer = 0;
@@ -21,6 +21,9 @@ struct HostSession::Link {
     bool said_bye = false;
     game::PlayerId player = game::kNoPlayer;
     uint8_t view = 0;
+    uint64_t machine_id = 0;  // from its Hello
+    uint32_t host_score = 0;
+    bool handover_done = false;
     net::DropCounters drops;
     net::ClockSync clock;
     net::PingTracker pings;  // only a Pong for one of these becomes a clock sample
@@ -57,4 +60,4 @@ struct HostSession::Link {
 net::AdaptiveConfig adaptiveConfig(uint32_t max_kbps, uint32_t width, uint32_t height);
 void recordSummary(telemetry::TelemetrySink* sink, const HostSession::Link& link);
 
-}  // namespace lantern::app
+}  // namespace lantern::session

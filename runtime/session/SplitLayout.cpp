@@ -1,8 +1,8 @@
-#include "app/SplitLayout.h"
+#include "session/SplitLayout.h"
 
 #include <algorithm>
 
-namespace lantern::app {
+namespace lantern::session {
 
 std::vector<ViewRect> splitLayout(uint32_t players, uint32_t width, uint32_t height) {
     players = std::clamp(players, 1u, 4u);
@@ -20,4 +20,4 @@ std::vector<ViewRect> splitLayout(uint32_t players, uint32_t width, uint32_t hei
     return rects;
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session

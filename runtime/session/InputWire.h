@@ -6,10 +6,10 @@
 #include "game/Input.h"
 #include "net/Messages.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 // Moves to fixed point, look deltas clamped to the wire's bound (non-finite → 0).
 net::InputSample toWireSample(const game::PlayerInput& input);
 game::PlayerInput fromWireSample(uint32_t sequence, const net::InputSample& sample);
 
-}  // namespace lantern::app
+}  // namespace lantern::session

@@ -1,6 +1,6 @@
 // HostSession: connections, the handshake, input authority, parking and the periodic
 // work. The frame path (encode, slices, send) is in HostStreams.cpp.
-#include "app/HostSession.h"
+#include "session/HostSession.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -8,11 +8,11 @@
 #include <tuple>
 #include <utility>
 
-#include "app/HostLink.h"
-#include "app/InputWire.h"
 #include "net/Utf8.h"
+#include "session/HostLink.h"
+#include "session/InputWire.h"
 
-namespace lantern::app {
+namespace lantern::session {
 
 namespace {
 
@@ -63,14 +63,18 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     pool.workers = desc.encoder_workers;
     s->m_pool = std::make_unique<stream::EncoderPool>(pool);
     s->m_sender = std::thread([raw = s.get()] { raw->senderLoop(); });
-    if (s->m_telemetry) {
-        s->m_telemetry->record("role", {{"port", uint64_t(s->port())},
+    if (s->m_telemetry && desc.record_role) {
+        s->m_telemetry->record("role", {{"to", "host"},
+                                        {"port", uint64_t(s->port())},
                                         {"max_peers", uint64_t(desc.max_peers)},
                                         {"max_kbps", uint64_t(desc.max_kbps)},
-                                        {"encoder_workers", uint64_t(s->m_pool->workers())}});
-        // One tier exists so far; say so, so a reader knows why (DESIGN §7, §8).
-        s->m_telemetry->record("tier", {{"tier", "raster"}, {"reason", "only tier built"}});
+                                        {"encoder_workers", uint64_t(s->m_pool->workers())},
+                                        {"reason", desc.role_reason},
+                                        {"term", uint64_t(desc.term)}});
     }
+    // One tier exists so far; say so, so a reader knows why (DESIGN §7, §8).
+    if (s->m_telemetry)
+        s->m_telemetry->record("tier", {{"tier", "raster"}, {"reason", "only tier built"}});
     return s;
 }
 
@@ -231,6 +235,8 @@ void HostSession::handleMessage(Link& link, net::Decoded& d, uint64_t receive_us
         recordSummary(m_telemetry, link);
     } else if (std::holds_alternative<net::Bye>(d.message)) {
         link.said_bye = true;  // the Disconnect event follows and parks the seat
+    } else if (auto* handover = std::get_if<net::Handover>(&d.message)) {
+        applyHandover(link, *handover, now);
     }
 }
 
@@ -250,8 +256,21 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
         } else {
             a.seat = &m_seats.addSeat(link.peer, hello, player, randomToken());
         }
-    } else if (a.kind == net::Admission::Kind::Rejoined) {
+    } else if (a.kind == net::Admission::Kind::Rejoined ||
+               a.kind == net::Admission::Kind::TookOver) {
         a.seat->input_base = m_game.simulation().lastAppliedSequence(a.seat->player_id);
+    }
+    if (a.kind == net::Admission::Kind::TookOver) {
+        // The peer came back on a new connection before the old one timed out here: the
+        // seat is the new one's; the old connection is closed without parking anything.
+        std::printf("lantern host: peer %u took over player %u from its old connection %u\n",
+                    link.peer, a.seat->player_id, a.previous);
+        if (Link* old = linkOf(a.previous)) {
+            std::lock_guard lock(m_links_mutex);
+            old->welcomed = false;
+        }
+        m_net->disconnect(a.previous);
+        m_guard.closing(a.previous);
     }
     if (a.kind == net::Admission::Kind::Refused) {
         std::fprintf(stderr, "lantern host: refused peer %u (%s): %s\n", link.peer,
@@ -276,6 +295,8 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
         link.welcomed = true;
         link.player = w.player_id;
         link.view = w.view;
+        link.machine_id = hello.machine_id;
+        link.host_score = hello.host_score;
         link.tables_sent.fill(false);
     }
     link.adaptive =
@@ -284,21 +305,26 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     send(link.peer, net::Channel::Control, w);
     m_guard.admitted(link.peer);
     m_views_dirty = true;
-    const bool rejoined = a.kind == net::Admission::Kind::Rejoined;
+    const bool rejoined = a.kind != net::Admission::Kind::NewSeat;
     std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u\n",
                 rejoined ? "rejoined" : "joined", a.seat->name.c_str(), link.peer,
                 link.address.c_str(), w.player_id, w.view, w.view_width, w.view_height);
     std::fflush(stdout);
     if (m_telemetry) {
-        m_telemetry->record("peer_joined", {{"conn", uint64_t(link.peer)},
-                                            {"player", uint64_t(w.player_id)},
-                                            {"view", uint64_t(w.view)},
-                                            {"name", a.seat->name},
-                                            {"width", uint64_t(w.view_width)},
-                                            {"height", uint64_t(w.view_height)},
-                                            {"rejoined", rejoined ? 1 : 0},
-                                            {"at_us", now_us}});
+        m_telemetry->record("peer_joined",
+                            {{"conn", uint64_t(link.peer)},
+                             {"player", uint64_t(w.player_id)},
+                             {"view", uint64_t(w.view)},
+                             {"name", a.seat->name},
+                             {"width", uint64_t(w.view_width)},
+                             {"height", uint64_t(w.view_height)},
+                             {"rejoined", rejoined ? 1 : 0},
+                             {"took_over", a.kind == net::Admission::Kind::TookOver ? 1 : 0},
+                             {"at_us", now_us}});
     }
+    chooseStandby();
+    // A joiner sees who plays, and a standby its tokens, at once rather than within 500 ms.
+    m_last_roster_us = 0;
 }
 
 // Authority: the seat comes from the connection, never from the message.
@@ -322,6 +348,7 @@ void HostSession::dropLink(net::PeerId peer, const char* reason, uint64_t now_us
         m_links.erase(it);
     }
     m_views_dirty = true;
+    if (peer == m_standby_peer) chooseStandby();
     if (!m_seats.park(peer, now_us)) return;
     std::printf("lantern host: peer %u left (%s); player %u parked for 10 s\n", peer, reason,
                 gone->player);
@@ -346,19 +373,10 @@ void HostSession::expireSeats(uint64_t now_us) {
 }
 
 void HostSession::periodic(uint64_t now_us) {
-    const bool roster_due = now_us - m_last_roster_us >= 1'000'000;
-    net::Roster roster;
-    if (roster_due) {
-        m_last_roster_us = now_us;
-        for (const net::Seat& s : m_seats.seats()) {
-            const game::Player* p = m_game.simulation().findPlayer(s.player_id);
-            roster.players.push_back({s.player_id, s.name, p ? int32_t(p->score) : 0, s.state});
-        }
-    }
+    if (now_us - m_last_roster_us >= 500'000) sendMigrationState(now_us);
     for (auto& l : m_links) {
         if (!l->welcomed) continue;
         send(l->peer, net::Channel::Telemetry, l->pings.issue(now_us));
-        if (roster_due) send(l->peer, net::Channel::Control, roster);
         // 500 ms windows: at a software renderer's 5-15 fps a shorter one holds too few
         // frames to tell the link from the render loop's own swings.
         if (now_us - l->window_start_us >= 450'000 || l->window_start_us == 0) adapt(*l, now_us);
@@ -399,4 +417,4 @@ std::string HostSession::statusLine() const {
     return out;
 }
 
-}  // namespace lantern::app
+}  // namespace lantern::session
