@@ -119,6 +119,9 @@ void HostSession::applyHandover(Link& link, const net::Handover& h, uint64_t now
     game::Simulation& sim = m_game.simulation();
     size_t moved = 0;
     for (const net::HandoverEntry& e : h.players) {
+        // This host's own players were in the other game only as parked guests (after a
+        // stall, say): they play here, their score here is theirs.
+        if (e.machine_id == m_desc.machine_id) continue;
         if (e.machine_id == link.machine_id) {
             // The sender's own players: its first one is the player of this connection.
             if (e.local_index == 0 && link.player != game::kNoPlayer)
