@@ -187,7 +187,8 @@ TEST_CASE(
     forged.samples[0].move_y = 32767;
     rogue.send(host_peer, net::Channel::Input, net::encode(forged));
     rogue.send(host_peer, net::Channel::Frames, net::encode(net::Ping{1, 2}));  // wrong channel
-    std::vector<uint8_t> bad_version = net::encode(net::Hello{1, "old", 320, 180, 1.7f, false, {}});
+    std::vector<uint8_t> bad_version =
+        net::encode(net::Hello{net::kProtocolVersion, "old", 320, 180, 1.7f, false, {}});
     REQUIRE(bad_version.size() > 6);
     bad_version[4] = 7;  // header version 7
     rogue.send(host_peer, net::Channel::Control, std::move(bad_version));

@@ -125,7 +125,8 @@ bool PlaySession::start() {
                             {"score", uint64_t(m_score.score)},
                             {"score_source", m_score.source},
                             {"host_port", uint64_t(m_port)},
-                            {"discovery_port", uint64_t(m_discovery->socket().port())}});
+                            {"discovery_port", uint64_t(m_discovery->socket().port())},
+                            {"video", m_window->videoDriver()}});
     return true;
 }
 

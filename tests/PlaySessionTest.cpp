@@ -1,0 +1,76 @@
+// `lantern play` in a window (under a private Xvfb): a windowed thin peer whose host is
+// killed becomes the host in the same process, the same window and with the same player
+// (the host's own views are drawn into the thin peer's SDL window, so nothing is
+// recreated), and what it shows at the end is its own view, not a black window.
+#include <thread>
+
+#include "PlayTestUtil.h"
+#include "XvfbServer.h"
+#include "telemetry/TelemetrySink.h"
+
+using namespace lantern;
+using namespace lantern::test;
+using session::PlayCluster;
+
+TEST_CASE("play session: a windowed thin peer that becomes host keeps its window and player") {
+    XvfbServer x(300);
+    REQUIRE_MESSAGE(x.ready(),
+                    "Xvfb did not start (install Debian's xvfb: tools/lantern.sh setup)");
+    session::PlayClusterDesc d;
+    d.dir = sessionDir("play-windowed");
+    d.program = lanternProgram();
+    d.common = {"--session",
+                "t-windowed-" + std::to_string(getpid()),
+                "--discovery",
+                "lo",
+                "--discovery-port",
+                std::to_string(session::pickFreeUdpPort()),
+                "--bot",
+                "--size",
+                "320x180",
+                "--fps",
+                "30",
+                "--seconds",
+                "90"};
+    PlayCluster c(d);
+    REQUIRE(c.start("A", member(300, {"--headless"})).ok());
+    const auto shot = d.dir / "B.png";
+    REQUIRE(c.start("B", member(200, {"--screenshot", shot.string()}),
+                    {"/usr/bin/env", "DISPLAY=" + x.display()})
+                .ok());
+    const bool playing = PlayCluster::waitUntil(
+        [&] {
+            const auto role = lastRole(c.records("B"));
+            return !role.is_null() && role.value("to", "") == "peer" &&
+                   framesAfter(c.records("B"), 0) >= 5;
+        },
+        60);
+    REQUIRE_MESSAGE(playing, c.logs());
+    const auto first = kindOf(c.records("B"), "role").front();
+    CHECK(first.value("video", "") == "x11");  // a real window, not the dummy driver
+    const uint64_t player = kindOf(c.records("B"), "welcome").front().value("player", 0ull);
+    REQUIRE(PlayCluster::waitUntil(
+        [&] { return !kindOf(c.records("B"), "warm_host_ready").empty(); }, 60));
+    const uint64_t kill_us = telemetry::steadyMicros();
+    c.find("A")->child->signal(SIGKILL);
+    const bool hosting = PlayCluster::waitUntil(
+        [&] { return c.role("B") == "host" && framesAfter(c.records("B"), kill_us) >= 5; }, 40);
+    REQUIRE_MESSAGE(hosting, c.logs());
+    // The same process, the same player: its own entry in its roster as host.
+    const auto rosters = kindOf(c.records("B"), "roster", "host");
+    REQUIRE(!rosters.empty());
+    bool mine = false;
+    for (const auto& [id, machine] : machinesOf(rosters.back()))
+        mine = mine || (id == player && machine == c.machine("B"));
+    CHECK_MESSAGE(mine, "player " << player << " is not B's own in B's roster");
+    const auto codes = c.stopAll(40);
+    CHECK_MESSAGE(codes[1] == 0, c.logs());
+    // The window showed the game to the end (its last picture, as host, is not black).
+    auto image = readPng(shot);
+    REQUIRE_MESSAGE(image, c.logs());
+    CHECK(image->width == 320);
+    double sum = 0.0;
+    for (size_t i = 0; i < image->rgba.size(); i += 4)
+        sum += image->rgba[i] + image->rgba[i + 1] + image->rgba[i + 2];
+    CHECK(sum / double(image->rgba.size() / 4) > 10.0);
+}
