@@ -17,6 +17,10 @@ namespace {
 constexpr uint64_t kPollGapUs = 5'000;        // discovery: 200 Hz is plenty for 2 Hz beacons
 constexpr uint64_t kProgressGapUs = 250'000;  // the discovery progress line
 constexpr uint64_t kWarmAfterUs = 1'000'000;  // two beacons heard before a warm-up starts
+// A standby warms up once its player has seen the game for a moment: building a host (a
+// device, a shader compile) on the same cores as the first frames would delay them, and
+// on one machine (tests, the bench) those are the host's cores too.
+constexpr uint64_t kStandbyWarmAfterFramesUs = 1'500'000;
 
 double msBetween(uint64_t from_us, uint64_t to_us) {
     return to_us > from_us ? double(to_us - from_us) / 1000.0 : 0.0;
@@ -247,7 +251,10 @@ void PlaySession::maybeWarm(uint64_t now_us) {
     // worth of the session: build the host now, on a helper thread.
     const bool likely = m_role == Role::Discovering && now_us >= m_start_us + kWarmAfterUs &&
                         m_discovery->likelyWinner(now_us);
-    if (!(likely || m_memory.standby)) return;
+    if (m_frames_shown > 0 && m_first_frame_us == 0) m_first_frame_us = now_us;
+    const bool standby = m_memory.standby && m_first_frame_us != 0 &&
+                         now_us >= m_first_frame_us + kStandbyWarmAfterFramesUs;
+    if (!(likely || standby)) return;
     m_warm.start(gameDesc());
     m_warm_started_us = now_us;
     m_sink->record(now_us, "warm_host", {{"why", likely ? "likely_winner" : "standby"}});

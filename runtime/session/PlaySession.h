@@ -132,6 +132,7 @@ private:
     bool m_done = false;
     int m_exit = 0;
     uint64_t m_frames_shown = 0;
+    uint64_t m_first_frame_us = 0;  // when the loop first saw a frame shown
     // Host role.
     WarmHost m_warm;
     uint64_t m_warm_started_us = 0;
