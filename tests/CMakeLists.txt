@@ -15,8 +15,28 @@ doctest_discover_tests(lantern_tests
 # Multi-process tests with timing assertions: one at a time (tests/ProcessLocks.cmake).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/ProcessLocks.cmake)
+# Cases in the doctest suite `multiprocess` (real host/peer processes, timing
+# assertions) run alone: RUN_SERIAL, set per case after discovery (tests/README.md).
+set(LANTERN_SERIAL_TESTS_FILE ${CMAKE_CURRENT_BINARY_DIR}/lantern_tests_serial.cmake)
+add_custom_command(TARGET lantern_tests POST_BUILD
+  BYPRODUCTS ${LANTERN_SERIAL_TESTS_FILE}
+  COMMAND ${CMAKE_COMMAND}
+    -D "TEST_EXECUTABLE=$<TARGET_FILE:lantern_tests>"
+    -D "SUITE=multiprocess"
+    -D "OUTPUT=${LANTERN_SERIAL_TESTS_FILE}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/SerialTests.cmake
+  VERBATIM)
+# After doctest's include file, so the entries it names already exist.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/lantern_tests_serial_include.cmake
+  "if(EXISTS \"${LANTERN_SERIAL_TESTS_FILE}\")\n  include(\"${LANTERN_SERIAL_TESTS_FILE}\")\nendif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/lantern_tests_serial_include.cmake)
 # ScenegenTest runs the generator binary from ${CMAKE_BINARY_DIR}/tools.
 if(TARGET lantern_scenegen)
   add_dependencies(lantern_tests lantern_scenegen)
+endif()
+# The network fault tests run ${CMAKE_BINARY_DIR}/udp-relay (tools/udp-relay).
+if(TARGET lantern_udp_relay)
+  add_dependencies(lantern_tests lantern_udp_relay)
 endif()
 target_link_libraries(lantern_tests PRIVATE nlohmann_json::nlohmann_json glm::glm)

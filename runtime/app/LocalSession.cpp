@@ -3,7 +3,9 @@
 #include <signal.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "session/ChildProcess.h"
 #include "telemetry/Jsonl.h"
@@ -12,6 +14,22 @@
 namespace lantern::app {
 
 namespace {
+
+// The port from the host's "listening on ADDR:PORT" line; 0 if the log has none.
+uint16_t portOf(const std::string& log) {
+    std::istringstream in(log);
+    for (std::string line; std::getline(in, line);) {
+        const size_t at = line.find("listening on ");
+        if (at == std::string::npos) continue;
+        const size_t space = line.find(' ', at + 13);
+        const std::string address = line.substr(at + 13, space - at - 13);
+        const size_t colon = address.rfind(':');
+        if (colon == std::string::npos) continue;
+        const unsigned long port = std::strtoul(address.c_str() + colon + 1, nullptr, 10);
+        if (port > 0 && port <= 65535) return uint16_t(port);
+    }
+    return 0;
+}
 
 void countDrop(std::map<std::string, uint64_t>& drops, const nlohmann::json& r) {
     drops[r.value("stage", "?") + "/" + r.value("reason", "?")] += r.value("count", 1ull);
@@ -80,17 +98,15 @@ Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     std::filesystem::create_directories(d.out_dir, ec);
     if (ec) return makeError(d.out_dir.string() + ": " + ec.message());
     LocalSessionResult result;
-    result.port = session::pickFreeUdpPort();
-    if (result.port == 0) return makeError("no free UDP port on loopback");
-    const std::string port = std::to_string(result.port);
     const std::string dir = d.out_dir.string();
     session::SpawnDesc host;
+    // The kernel picks a free port as the host binds it; the host's log says which.
     host.args = {"host",
                  "--headless",
                  "--bind",
                  "127.0.0.1",
                  "--port",
-                 port,
+                 "0",
                  "--max-peers",
                  std::to_string(std::max(d.peers, 1u)),
                  "--telemetry-dir",
@@ -103,10 +119,11 @@ Result<LocalSessionResult> runLocalSession(const LocalSessionDesc& d) {
     session::ChildProcess& h = **host_child;
     // Peers join once the host listens (loading the scene and building pipelines takes
     // seconds on a CPU device); a host that dies or never listens ends the session.
-    if (!h.waitForLog("listening on", 120.0)) {
+    if (!h.waitForLog("listening on", 120.0) || (result.port = portOf(h.log())) == 0) {
         result.host_exit_code = h.waitOrKill(0);
         return makeError("the host did not start listening; see " + result.host_log.string());
     }
+    const std::string port = std::to_string(result.port);
     std::vector<std::unique_ptr<session::ChildProcess>> peers;
     const std::string size = std::to_string(d.width) + "x" + std::to_string(d.height);
     for (uint32_t i = 0; i < d.peers; ++i) {

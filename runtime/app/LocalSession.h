@@ -39,7 +39,7 @@ struct PeerSummary {
 };
 
 struct LocalSessionResult {
-    uint16_t port = 0;
+    uint16_t port = 0;  // the host binds port 0; this is the one its log reported
     std::filesystem::path host_telemetry, host_log;
     int host_exit_code = -1;
     std::vector<PeerSummary> peers;

@@ -10,13 +10,14 @@
 #include "render/Pipelines.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
+#include "spv/AlphaCutout.frag.h"
+#include "spv/DeferredLighting.frag.h"
 #include "spv/Forward.frag.h"
 #include "spv/Forward.vert.h"
 #include "spv/Fullscreen.vert.h"
-#include "spv/AlphaCutout.frag.h"
-#include "spv/Depth.vert.h"
+#include "spv/Gbuffer.frag.h"
+#include "spv/GbufferMasked.frag.h"
 #include "spv/Shadow.vert.h"
-#include "spv/Sky.frag.h"
 #include "spv/Tonemap.frag.h"
 #include "vk/Device.h"
 #include "vk/VkCheck.h"
@@ -28,6 +29,10 @@ namespace {
 constexpr VkFormat kHdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
+// The G-buffer (shaders/Gbuffer.glsl says what each holds).
+constexpr VkFormat kAlbedoFormat = VK_FORMAT_R8G8B8A8_SRGB;
+constexpr VkFormat kNormalsFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+constexpr VkFormat kMaterialFormat = VK_FORMAT_R8G8B8A8_UNORM;
 
 VkDescriptorSetLayoutBinding binding(uint32_t index, VkDescriptorType type, uint32_t count,
                                      VkShaderStageFlags stages) {
@@ -48,6 +53,7 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
     m_queries_per_frame = 2 + kQueriesPerView * m_desc.max_views;
     fitShadow();
     createLayouts();
+    createGbufferLayout();
     createPipelines();
     createTargets();
     createFrameSlots();
@@ -130,47 +136,50 @@ void Renderer::createPipelines() {
     shadow.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
     m_shadow_alpha_pipeline = createGraphicsPipeline(dev, shadow);
 
-    // The view's depth pre-pass: every pixel is then shaded once, by the draw that
-    // shows there, and the shading pass never needs to discard.
-    GraphicsPipelineDesc depth;
-    depth.layout = m_scene_pipeline_layout.get();
-    depth.vertex = LANTERN_SHADER(kSpv_Depth_vert);
-    depth.depth_format = kDepthFormat;
-    depth.position_uv_only = true;
-    depth.depth_compare = VK_COMPARE_OP_LESS;
-    m_depth_pipeline = createGraphicsPipeline(dev, depth);
-    depth.fragment = LANTERN_SHADER(kSpv_AlphaCutout_frag);
-    m_depth_alpha_pipeline = createGraphicsPipeline(dev, depth);
+    // Opaque surfaces into the G-buffer, front to back; masked ones after them, in a
+    // variant that may discard (and so loses the early depth test).
+    GraphicsPipelineDesc gbuffer;
+    gbuffer.layout = m_scene_pipeline_layout.get();
+    gbuffer.vertex = LANTERN_SHADER(kSpv_Forward_vert);
+    gbuffer.fragment = LANTERN_SHADER(kSpv_Gbuffer_frag);
+    gbuffer.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat};
+    gbuffer.depth_format = kDepthFormat;
+    gbuffer.depth_compare = VK_COMPARE_OP_LESS;
+    m_gbuffer_pipeline = createGraphicsPipeline(dev, gbuffer);
+    gbuffer.fragment = LANTERN_SHADER(kSpv_GbufferMasked_frag);
+    m_gbuffer_masked_pipeline = createGraphicsPipeline(dev, gbuffer);
 
-    GraphicsPipelineDesc opaque;
-    opaque.layout = m_scene_pipeline_layout.get();
-    opaque.vertex = LANTERN_SHADER(kSpv_Forward_vert);
-    opaque.fragment = LANTERN_SHADER(kSpv_Forward_frag);
-    opaque.color_format = kHdrFormat;
-    opaque.depth_format = kDepthFormat;
-    opaque.depth_write = false;
-    opaque.depth_compare = VK_COMPARE_OP_EQUAL;
-    m_opaque_pipeline = createGraphicsPipeline(dev, opaque);
+    // Light added onto the emissive the G-buffer pass left in the HDR target; the sky
+    // where nothing was drawn. Reads depth as a texture, so no depth test.
+    GraphicsPipelineDesc lighting;
+    lighting.layout = m_lighting_pipeline_layout.get();
+    lighting.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+    lighting.fragment = LANTERN_SHADER(kSpv_DeferredLighting_frag);
+    lighting.scene_vertices = false;
+    lighting.color_formats = {kHdrFormat};
+    lighting.depth_format = kDepthFormat;
+    lighting.depth_test = false;
+    lighting.depth_write = false;
+    lighting.blend = BlendMode::Additive;
+    m_lighting_pipeline = createGraphicsPipeline(dev, lighting);
 
-    GraphicsPipelineDesc blend = opaque;
-    blend.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    blend.alpha_blend = true;
+    // Water and glass, forward shaded over the lit image, back to front.
+    GraphicsPipelineDesc blend;
+    blend.layout = m_scene_pipeline_layout.get();
+    blend.vertex = LANTERN_SHADER(kSpv_Forward_vert);
+    blend.fragment = LANTERN_SHADER(kSpv_Forward_frag);
+    blend.color_formats = {kHdrFormat};
+    blend.depth_format = kDepthFormat;
+    blend.depth_write = false;
+    blend.blend = BlendMode::Alpha;
     m_blend_pipeline = createGraphicsPipeline(dev, blend);
-
-    // After the scene, at the far plane: only pixels nothing covered pay for the sky.
-    GraphicsPipelineDesc sky = opaque;
-    sky.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
-    sky.fragment = LANTERN_SHADER(kSpv_Sky_frag);
-    sky.scene_vertices = false;
-    sky.depth_compare = VK_COMPARE_OP_LESS_OR_EQUAL;
-    m_sky_pipeline = createGraphicsPipeline(dev, sky);
 
     GraphicsPipelineDesc tonemap;
     tonemap.layout = m_tonemap_pipeline_layout.get();
     tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
     tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
     tonemap.scene_vertices = false;
-    tonemap.color_format = kLdrFormat;
+    tonemap.color_formats = {kLdrFormat};
     tonemap.depth_test = false;
     tonemap.depth_write = false;
     m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
@@ -186,6 +195,11 @@ void Renderer::createTargets() {
     clamp.address_u = VK_SAMPLER_ADDRESS_MODE_REPEAT;  // equirect u wraps around
     clamp.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     m_linear_clamp = vk::Sampler(m_device, clamp);
+    vk::SamplerDesc nearest;  // G-buffer reads are texelFetch; the sampler only has to exist
+    nearest.mag_filter = nearest.min_filter = VK_FILTER_NEAREST;
+    nearest.mip_mode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    nearest.address_u = nearest.address_v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    m_nearest_clamp = vk::Sampler(m_device, nearest);
 
     vk::ImageDesc shadow{m_desc.shadow_size,
                          m_desc.shadow_size,
@@ -195,11 +209,8 @@ void Renderer::createTargets() {
                              VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                          VK_IMAGE_ASPECT_DEPTH_BIT};
     m_shadow_map = vk::Image(m_device, shadow);
-    if (m_desc.cache_static_shadows) {
-        shadow.usage =
-            VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-        m_shadow_static = vk::Image(m_device, shadow);
-    }
+    shadow.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    m_shadow_static = vk::Image(m_device, shadow);
     const uint32_t w = m_desc.max_width, h = m_desc.max_height;
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
         ViewTargets t;
@@ -207,9 +218,18 @@ void Renderer::createTargets() {
             vk::Image(m_device, {w, h, 1, kHdrFormat,
                                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                                  VK_IMAGE_ASPECT_COLOR_BIT});
-        t.depth =
-            vk::Image(m_device, {w, h, 1, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                                 VK_IMAGE_ASPECT_DEPTH_BIT});
+        t.depth = vk::Image(
+            m_device, {w, h, 1, kDepthFormat,
+                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                       VK_IMAGE_ASPECT_DEPTH_BIT});
+        const VkImageUsageFlags gbuffer =
+            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        t.albedo =
+            vk::Image(m_device, {w, h, 1, kAlbedoFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
+        t.normals =
+            vk::Image(m_device, {w, h, 1, kNormalsFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
+        t.material =
+            vk::Image(m_device, {w, h, 1, kMaterialFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
         t.ldr = vk::Image(m_device,
                           {w, h, 1, kLdrFormat,
                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
@@ -230,9 +250,10 @@ void Renderer::createFrameSlots() {
     const size_t instance_count = statics.size() + m_desc.max_dynamic_instances + 1;
     const uint32_t clusters = clusterGrid(m_desc.max_width, m_desc.max_height).clusters();
     m_cluster_headers = 2 * clusters * m_desc.max_views;
-    m_cluster_words = m_cluster_headers +
-                      std::max<uint32_t>(clusters * m_desc.max_views * m_desc.light_list_words_per_cluster,
-                                         uint32_t(light_count));
+    m_cluster_words =
+        m_cluster_headers +
+        std::max<uint32_t>(clusters * m_desc.max_views * m_desc.light_list_words_per_cluster,
+                           uint32_t(light_count));
     for (FrameSlot& slot : m_slots) {
         VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         pool.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
@@ -275,9 +296,9 @@ void Renderer::createFrameSlots() {
             vk::Buffer(m_device, {sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
         std::memset(slot.hud.mapped(), 0, sizeof(uint32_t) * LANTERN_HUD_CHARS * m_desc.max_views);
-        slot.clusters = vk::Buffer(m_device, {sizeof(uint32_t) * m_cluster_words,
-                                              VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                                              vk::MemoryUse::Upload});
+        slot.clusters =
+            vk::Buffer(m_device, {sizeof(uint32_t) * m_cluster_words,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
     }
 }
 
@@ -287,10 +308,11 @@ void Renderer::writeDescriptors() {
         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-         (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight},
+         (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight +
+             4 * LANTERN_MAX_VIEWS},
     };
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = 2 * kFramesInFlight;
+    pool.maxSets = 2 * kFramesInFlight + 1;
     pool.poolSizeCount = static_cast<uint32_t>(std::size(sizes));
     pool.pPoolSizes = sizes;
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
@@ -304,6 +326,7 @@ void Renderer::writeDescriptors() {
         writeSceneSet(slot);
         writeTonemapSet(slot);
     }
+    writeGbufferSet();
 }
 
 void Renderer::writeSceneSet(FrameSlot& slot) {

@@ -19,9 +19,9 @@
 #include "render/DrawLists.h"
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
-#include "render/ShadowRegions.h"
 #include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
+#include "render/ShadowRegions.h"
 #include "vk/Barriers.h"
 #include "vk/Owned.h"
 #include "vk/Resources.h"
@@ -51,8 +51,16 @@ struct RendererDesc {
     // clustered one is tested against).
     bool reference_lights = false;
     uint32_t light_list_words_per_cluster = 16;  // average room for light indices
-    // Static casters drawn once into a cached shadow map; off: every caster every frame.
-    bool cache_static_shadows = true;
+    // Tests only: at most this many lights per cluster (0: no cap), the faintest dropped,
+    // to prove that the reference comparison notices missing light.
+    uint32_t cluster_light_cap = 0;
+};
+
+// Switches that may change between frames: the bench compares a frame with and without
+// each, side by side in one run.
+struct RenderToggles {
+    bool point_lights = true;         // off: sun and sky only (the lights' floor)
+    bool static_shadow_cache = true;  // off: every shadow caster drawn every frame
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -135,12 +143,17 @@ public:
     size_t retiredPending() const;
 
     const RendererDesc& desc() const { return m_desc; }
+    void setToggles(const RenderToggles& toggles) { m_toggles = toggles; }
+    const RenderToggles& toggles() const { return m_toggles; }
     uint64_t nextFrame() const { return m_next_frame; }
 
 private:
     struct ViewTargets {
         vk::Image hdr;
         vk::Image depth;
+        vk::Image albedo;  // G-buffer, shaders/Gbuffer.glsl
+        vk::Image normals;
+        vk::Image material;
         vk::Image ldr;
         std::vector<vk::Buffer> readback;  // ring
     };
@@ -154,7 +167,7 @@ private:
         vk::Buffer instances;  // static instances, then this frame's dynamic ones
         vk::Buffer lights;
         vk::Buffer clusters;  // (offset, count) per cluster of every view, then light lists
-        vk::Buffer hud;  // LANTERN_HUD_CHARS uints per view
+        vk::Buffer hud;       // LANTERN_HUD_CHARS uints per view
         VkDescriptorSet set = VK_NULL_HANDLE;
         VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
         std::array<uint32_t, LANTERN_MAX_VIEWS> hud_scale{};
@@ -163,6 +176,9 @@ private:
         uint64_t frame = 0;
         std::vector<ViewRequest> requests;
         double record_ms = 0.0;
+        uint64_t light_entries = 0;
+        uint32_t max_lights_per_cluster = 0;
+        uint64_t light_entries_dropped = 0;
     };
 
     void createLayouts();
@@ -172,6 +188,8 @@ private:
     void writeDescriptors();
     void writeSceneSet(FrameSlot& slot);
     void writeTonemapSet(FrameSlot& slot);
+    void writeGbufferSet();
+    void recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& target);
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
     FrameSlot& lastSubmitted();
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
@@ -193,8 +211,9 @@ private:
     void shadowPass(VkCommandBuffer cmd, const vk::Image& image, ShadowCasters which, bool load,
                     VkRect2D area);
     bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
-    void drawDepth(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
-    void drawShaded(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void createGbufferLayout();
     void issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces);
 
     const vk::Device& m_device;
@@ -202,28 +221,33 @@ private:
     const EnvironmentGpu& m_environment;
     SceneLighting m_lighting;
     RendererDesc m_desc;
+    RenderToggles m_toggles;
     glm::mat4 m_shadow_view_proj{1.0f};
     float m_shadow_texel_world = 0.0f;
 
     vk::Owned<VkDescriptorSetLayout> m_scene_layout;
     vk::Owned<VkDescriptorSetLayout> m_tonemap_layout;
+    vk::Owned<VkDescriptorSetLayout> m_gbuffer_layout;  // set 1 of the lighting pass
+    vk::Owned<VkPipelineLayout> m_lighting_pipeline_layout;
+    VkDescriptorSet m_gbuffer_set = VK_NULL_HANDLE;  // every view's G-buffer, all frames
     vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
     vk::Owned<VkPipelineLayout> m_tonemap_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    vk::Buffer m_font;  // runtime/platform/BitmapFont.h's GPU glyph rows
-    vk::Owned<VkPipeline> m_shadow_pipeline;        // opaque casters: no fragment stage
+    vk::Buffer m_font;                        // runtime/platform/BitmapFont.h's GPU glyph rows
+    vk::Owned<VkPipeline> m_shadow_pipeline;  // opaque casters: no fragment stage
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
-    vk::Owned<VkPipeline> m_depth_pipeline;         // view depth pre-pass, opaque
-    vk::Owned<VkPipeline> m_depth_alpha_pipeline;   // view depth pre-pass, masked
-    vk::Owned<VkPipeline> m_sky_pipeline;
-    vk::Owned<VkPipeline> m_opaque_pipeline;
+    vk::Owned<VkPipeline> m_gbuffer_pipeline;
+    vk::Owned<VkPipeline> m_gbuffer_masked_pipeline;
+    vk::Owned<VkPipeline> m_lighting_pipeline;
     vk::Owned<VkPipeline> m_blend_pipeline;
     vk::Owned<VkPipeline> m_tonemap_pipeline;
     vk::Sampler m_shadow_sampler;
     vk::Sampler m_linear_clamp;
-    vk::Image m_shadow_map;     // what views sample: static + this frame's moving casters
-    vk::Image m_shadow_static;  // the static casters alone, drawn once
-    bool m_shadow_map_ready = false;
+    vk::Sampler m_nearest_clamp;
+    vk::Image m_shadow_map;            // what views sample: static + this frame's moving casters
+    vk::Image m_shadow_static;         // the static casters alone, drawn once
+    bool m_shadow_map_ready = false;   // in SHADER_READ_ONLY layout, holding a whole map
+    bool m_shadow_map_cached = false;  // = the static map + m_shadow_last's casters
     bool m_shadow_static_ready = false;
     std::vector<TexelRect> m_shadow_last, m_shadow_now, m_shadow_restore;
     std::vector<VkImageCopy> m_shadow_copies;
@@ -234,9 +258,9 @@ private:
     // Reused every frame, so recording allocates nothing once they have grown.
     ViewDrawLists m_view_draws;
     ClusterOutput m_cluster_out;
-    uint32_t m_cluster_headers = 0;  // header words of the largest views
-    uint32_t m_cluster_words = 0;    // the whole cluster buffer
-    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};  // this frame's, by view
+    uint32_t m_cluster_headers = 0;                            // header words of the largest views
+    uint32_t m_cluster_words = 0;                              // the whole cluster buffer
+    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};    // this frame's, by view
     VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;  // the cull mode last set
     std::vector<DrawItem> m_frame_draws;
     std::vector<gpu::LightGpu> m_frame_lights;
