@@ -486,8 +486,7 @@ TEST_CASE("net Election: config check names the field") {
     CHECK(checkElectionConfig(c).find("machine_id") == 0);
     c = config();
     c.session = "bad\xC3";
-    // The text rules (net/Utf8.h) name the byte and why.
-    CHECK(checkElectionConfig(c).find("session: invalid UTF-8") == 0);
+    CHECK(checkElectionConfig(c) == "session: invalid UTF-8 at byte 3 (truncated sequence)");
     c = config();
     c.session = std::string(33, 'x');
     CHECK(checkElectionConfig(c).find("session") == 0);
