@@ -309,16 +309,17 @@ Result<void> NetLab::setLoss(uint32_t node, uint32_t percent, LinkDirection dir)
     if (auto r = clearLoss(node); !r) return r;
     if (percent == 0) return {};
     const std::string t = std::string("inet ") + kLossTable;
-    const std::string n = std::to_string(percent);
+    // 100 % is a plain drop: nft refuses `numgen random mod 100 < 100` (past the range).
+    const std::string match =
+        percent == 100 ? std::string() : "numgen random mod 100 < " + std::to_string(percent) + " ";
     std::string rules = "table " + t + " {\n";
     if (dir != LinkDirection::Out)
         rules += "  chain in { type filter hook input priority 0; policy accept;\n    iifname \"" +
-                 std::string(kNetLabIface) + "\" numgen random mod 100 < " + n +
-                 " counter drop\n  }\n";
+                 std::string(kNetLabIface) + "\" " + match + "counter drop\n  }\n";
     if (dir != LinkDirection::In)
         rules +=
             "  chain out { type filter hook output priority 0; policy accept;\n    oifname \"" +
-            std::string(kNetLabIface) + "\" numgen random mod 100 < " + n + " counter drop\n  }\n";
+            std::string(kNetLabIface) + "\" " + match + "counter drop\n  }\n";
     rules += "}\n";
     if (auto r = step(inside(node, {"nft", "-f", "-"}), rules); !r) return r;
     m_loss_table.at(node) = true;

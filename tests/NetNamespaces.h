@@ -77,7 +77,7 @@ public:
     // there. Returns once `fn` returned; false (with `error`) if setns failed.
     bool runIn(uint32_t node, const std::function<void()>& fn, std::string& error) const;
 
-    // Drops `percent` % of the node's packets on lab0 (each direction asked for).
+    // Drops `percent` % of the node's packets on lab0 (each direction asked for); 100: all.
     Result<void> setLoss(uint32_t node, uint32_t percent, LinkDirection dir = LinkDirection::Both);
     Result<void> clearLoss(uint32_t node);
     // Packets the loss rule dropped so far (both directions); -1 if no rule or unreadable.

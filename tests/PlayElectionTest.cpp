@@ -1,7 +1,8 @@
 // Integration, headless on loopback (issue 9): real `lantern play` processes with
 // overridden scores find each other by broadcast on `lo` (a discovery port of the test's
 // own), elect the highest, a late joiner joins the running host, a killed host is
-// replaced by the next best with every score kept, a host stalled for 3 s does not end
+// replaced by the next best with every score kept, a host that quits hands over at once
+// (with the scores), a host stalled for 3 s does not end
 // its peers, and two hosts of one session after a split heal become one with the losing
 // host's players moved over with their scores. Generous deadlines: lavapipe renders a few
 // frames a second on these machines; speed is `lantern bench --election`'s business.
@@ -13,52 +14,6 @@
 using namespace lantern;
 using namespace lantern::test;
 using session::PlayCluster;
-
-namespace {
-
-bool following(PlayCluster& c, const std::string& peer, const std::string& host) {
-    const auto role = lastRole(c.records(peer));
-    return !role.is_null() && role.value("to", "") == "peer" &&
-           role.value("host", "") == c.machine(host);
-}
-
-bool showing(PlayCluster& c, const std::string& name, uint64_t after_us, size_t frames) {
-    return framesAfter(c.records(name), after_us) >= frames;
-}
-
-// Every member has started, elected and shown frames: `host` hosts, the others follow it.
-void settle(PlayCluster& c, const std::string& host, const std::vector<std::string>& peers) {
-    const bool elected = PlayCluster::waitUntil(
-        [&] {
-            if (c.role(host) != "host") return false;
-            for (const auto& p : peers)
-                if (!following(c, p, host)) return false;
-            return true;
-        },
-        40);
-    REQUIRE_MESSAGE(elected, c.logs());
-    const bool frames = PlayCluster::waitUntil(
-        [&] {
-            if (!showing(c, host, 0, 5)) return false;
-            for (const auto& p : peers)
-                if (!showing(c, p, 0, 5)) return false;
-            return true;
-        },
-        60);
-    REQUIRE_MESSAGE(frames, c.logs());
-}
-
-void allExitCleanly(PlayCluster& c) {
-    const auto codes = c.stopAll(40);
-    for (size_t i = 0; i < codes.size(); ++i) {
-        CAPTURE(c.processes()[i].name);
-        if (c.processes()[i].child->exited() && codes[i] == 128 + SIGKILL)
-            continue;  // killed by the test
-        CHECK_MESSAGE(codes[i] == 0, c.logs());
-    }
-}
-
-}  // namespace
 
 TEST_CASE("play election: three peers elect the highest score and a fourth joins the host") {
     PlayCluster c = playCluster("elect");
@@ -115,7 +70,7 @@ TEST_CASE("play election: a killed host is replaced by the next best and scores 
     REQUIRE_MESSAGE(resumed, c.logs());
     const auto b = c.records("B");
     // Every survivor wrote the migration's parts.
-    for (const char* name : {"B", "C"}) {
+    for (const std::string name : {"B", "C"}) {
         CAPTURE(name);
         std::set<std::string> phases;
         for (const auto& m : kindOf(c.records(name), "migration"))
@@ -130,23 +85,45 @@ TEST_CASE("play election: a killed host is replaced by the next best and scores 
     });
     REQUIRE(restored != restore.end());
     CHECK(restored->value("with_token", 0) >= 1);  // C's seat came with its token
-    // Scores: B's first roster as host equals A's roster of the snapshot it restored.
-    const uint64_t tick = restored->value("tick", uint64_t(0));
-    nlohmann::json before, after;
-    for (const auto& r : kindOf(b, "roster", "peer"))
-        if (r.value("tick", uint64_t(0)) == tick) before = r;
-    for (const auto& r : kindOf(b, "roster", "host"))
-        if (after.is_null() && r.value("t_us", uint64_t(0)) >= kill_us) after = r;
-    REQUIRE_MESSAGE(!before.is_null(), "no roster of tick " << tick << " from the old host");
-    REQUIRE(!after.is_null());
-    CHECK(after.value("tick", uint64_t(0)) == tick);
-    CHECK(scoresOf(after) == scoresOf(before));
-    CHECK(scoresOf(before).size() == 3);
+    checkScoresKept(b, kill_us, 3);
     // C got its own player back from the new host (with the old host's token).
     const auto welcomes = kindOf(c.records("C"), "welcome");
     REQUIRE(welcomes.size() >= 2);
     CHECK(welcomes.back().value("player", 0ull) == c_player);
     CHECK(welcomes.back().value("rejoin", 0) == 1);
+    allExitCleanly(c);
+}
+
+TEST_CASE("play election: a host that quits on purpose hands over at once and scores are kept") {
+    PlayCluster c = playCluster("quit");
+    REQUIRE(c.start("A", member(300)).ok());
+    REQUIRE(c.start("B", member(200)).ok());
+    REQUIRE(c.start("C", member(100)).ok());
+    settle(c, "A", {"B", "C"});
+    REQUIRE_MESSAGE(PlayCluster::waitUntil(
+                        [&] { return !kindOf(c.records("B"), "warm_host_ready").empty(); }, 60),
+                    c.logs());
+    std::this_thread::sleep_for(std::chrono::seconds(2));  // bots collect some fireflies
+    const uint64_t quit_us = telemetry::steadyMicros();
+    c.find("A")->child->signal(SIGINT);  // Ctrl-C: a normal end
+    CHECK_MESSAGE(c.find("A")->child->wait(40) == 0, c.logs());
+    const bool resumed = PlayCluster::waitUntil(
+        [&] {
+            return c.role("B") == "host" && following(c, "C", "B") && showing(c, "C", quit_us, 3);
+        },
+        40);
+    REQUIRE_MESSAGE(resumed, c.logs());
+    // The survivors learnt it from the host (Bye or its leaving beacon), not from a timeout.
+    for (const std::string name : {"B", "C"}) {
+        CAPTURE(name);
+        const auto detects = kindOf(c.records(name), "migration");
+        const auto detect = std::find_if(detects.begin(), detects.end(), [&](const auto& m) {
+            return m.value("phase", "") == "detect" && m.value("t_us", uint64_t(0)) >= quit_us;
+        });
+        REQUIRE(detect != detects.end());
+        CHECK(detect->value("how", "") != "enet_timeout");
+    }
+    checkScoresKept(c.records("B"), quit_us, 3);
     allExitCleanly(c);
 }
 

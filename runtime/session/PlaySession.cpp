@@ -151,8 +151,13 @@ void PlaySession::recordRole(const char* to, const std::string& reason, uint64_t
 void PlaySession::act(const net::Decision& d, uint64_t now_us) {
     // The election saw the host go before this peer's connection did (its beacons stopped,
     // or its last beacon said it left): that is the detection.
+    // Or the new host's claim arrived first (its term outbids the old host's last beacon
+    // before this peer's own timeout): moving to another host is a migration all the same,
+    // and every peer records its parts.
+    const bool moving = m_role == Role::Peer && d.kind == net::DecisionKind::Join &&
+                        m_peer_host != 0 && d.host_id != m_peer_host;
     const bool host_gone = d.reason == net::DecisionReason::HostLost ||
-                           d.reason == net::DecisionReason::HostSteppedDown;
+                           d.reason == net::DecisionReason::HostSteppedDown || moving;
     if (host_gone && m_role == Role::Peer && !m_migration.active)
         beginMigration(net::decisionReasonName(d.reason), now_us);
     if (m_migration.active && !m_migration.elected &&
