@@ -53,8 +53,8 @@ std::map<std::string, int64_t> scoreByMachine(const nlohmann::json& roster) {
 }  // namespace
 
 TEST_CASE(
-    "play netns: shuffled scores, staggered starts and 5 % loss elect the highest; a late "
-    "fourth joins; the host killed, the next best hosts and scores are kept") {
+    "play netns: shuffled scores and staggered starts under 5 % loss elect the highest and a "
+    "late fourth joins it and the next best hosts with every score kept when it is killed") {
     if (!netnsSkipOrFail("play netns: election and migration")) return;
     auto lab = makeLab(4);
     for (uint32_t node = 0; node < 4; ++node) {
@@ -103,8 +103,9 @@ TEST_CASE(
     allExitCleanly(c);
 }
 
-TEST_CASE("play netns: a node cut off hosts alone; when the cut heals one host is left and the "
-          "loser's players keep their scores") {
+TEST_CASE(
+    "play netns: a node cut off hosts alone and when the cut heals one host is left and the "
+    "loser's players keep their scores") {
     if (!netnsSkipOrFail("play netns: split heal")) return;
     auto lab = makeLab(3);
     const auto cut = lab->setLoss(0, 100);  // A hears nobody and nobody hears A

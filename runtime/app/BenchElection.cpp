@@ -1,10 +1,11 @@
-// `lantern bench --election [--json] [--runs N] [--peers N] [--size WxH] [--out DIR]`: on
-// loopback (`--discovery lo`, a discovery port of its own), N `lantern play` processes with
-// overridden scores, per run: start → first frame shown on every peer (discovery window
-// included), then the host is killed (SIGKILL) → the next frame shown on every survivor,
+// `lantern bench --election [--json] [--runs N] [--peers N] [--size WxH] [--out DIR]
+// [--netns LAB]`: on loopback (`--discovery lo`, a discovery port of its own) or, with
+// --netns, process i in namespace LAB-n<i> of a lab made by `tools/netns-lab.sh up N LAB`
+// (`--discovery lab0`, the default ports: beacons stay on the lab's bridge), N `lantern play`
+// processes with overridden scores, per run: start → first frame shown on every peer (discovery
+// window included), then the host is killed (SIGKILL) → the next frame shown on every survivor,
 // with the migration's parts from the survivors' `migration` records (detect, elect,
-// restore, first frame). Medians over the runs. The namespace variant comes with the
-// namespace harness (session::PlayCluster takes a command prefix).
+// restore, first frame). Medians over the runs.
 #include <signal.h>
 
 #include <unistd.h>
@@ -31,8 +32,13 @@ struct ElectionOptions {
     uint32_t peers = 3;
     Size size{320, 180};
     std::filesystem::path out;
+    std::string netns;  // empty: loopback; else the lab whose nodes are LAB-n0, LAB-n1, ...
     bool json = false;
 };
+
+std::string nodeNamespace(const ElectionOptions& o, uint32_t i) {
+    return o.netns + "-n" + std::to_string(i);
+}
 
 double median(std::vector<double> v) {
     if (v.empty()) return -1.0;
@@ -79,23 +85,29 @@ RunResult runOnce(const ElectionOptions& o, uint32_t index) {
     std::filesystem::create_directories(dir, ec);
     session::PlayClusterDesc d;
     d.dir = dir;
-    const uint16_t dport = session::pickFreeUdpPort();
-    d.common = {
-        "--session",        "bench-" + std::to_string(getpid()) + "-" + std::to_string(index),
-        "--discovery",      "lo",
-        "--discovery-port", std::to_string(dport),
-        "--headless",       "--bot",
-        "--size",           std::to_string(o.size.width) + "x" + std::to_string(o.size.height),
-        "--seconds",        "120"};
+    d.common = {"--session", "bench-" + std::to_string(getpid()) + "-" + std::to_string(index)};
+    if (o.netns.empty())
+        d.common.insert(d.common.end(), {"--discovery", "lo", "--discovery-port",
+                                         std::to_string(session::pickFreeUdpPort())});
+    else  // each namespace has its own ports: the defaults
+        d.common.insert(d.common.end(), {"--discovery", "lab0"});
+    d.common.insert(
+        d.common.end(),
+        {"--headless", "--bot", "--size",
+         std::to_string(o.size.width) + "x" + std::to_string(o.size.height), "--seconds", "120"});
     session::PlayCluster c(d);
     std::vector<std::string> names;
     for (uint32_t i = 0; i < o.peers; ++i) {
         const std::string name = "p" + std::to_string(i + 1);
         names.push_back(name);
         const std::string score = std::to_string(100 * (o.peers - i));
-        auto s = c.start(
-            name, {"--score-override", score, "--port", std::to_string(session::pickFreeUdpPort()),
-                   "--seed", std::to_string(i + 1)});
+        std::vector<std::string> a = {"--score-override", score, "--seed", std::to_string(i + 1)};
+        std::vector<std::string> prefix;
+        if (o.netns.empty())
+            a.insert(a.end(), {"--port", std::to_string(session::pickFreeUdpPort())});
+        else
+            prefix = {"ip", "netns", "exec", nodeNamespace(o, i)};
+        auto s = c.start(name, a, prefix);
         if (!s) {
             r.error = s.error();
             return r;
@@ -178,6 +190,18 @@ int benchElectionCommand(Args& args, bool as_json) {
     char stamp[32];
     std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&t));
     o.out = args.value("--out").value_or(std::string("lantern-runs/bench-election-") + stamp);
+    o.netns = args.value("--netns").value_or("");
+    for (uint32_t i = 0; !o.netns.empty() && i < o.peers; ++i) {
+        std::error_code ec;
+        if (!std::filesystem::exists("/run/netns/" + nodeNamespace(o, i), ec)) {
+            std::fprintf(stderr,
+                         "lantern bench: --netns %s: no namespace %s for peer %u (make the lab "
+                         "with `tools/netns-lab.sh up %u %s`)\n",
+                         o.netns.c_str(), nodeNamespace(o, i).c_str(), i + 1, o.peers,
+                         o.netns.c_str());
+            return 2;
+        }
+    }
     if (auto done = args.finish(); !done) {
         std::fprintf(stderr, "lantern bench: %s\n", done.error().c_str());
         return 2;
@@ -212,7 +236,9 @@ int benchElectionCommand(Args& args, bool as_json) {
         restore.push_back(r.restore_ms);
     }
     const json out = {{"schema", "lantern.bench.election/1"},
-                      {"network", "loopback (--discovery lo)"},
+                      {"network", o.netns.empty() ? std::string("loopback (--discovery lo)")
+                                                  : "namespaces " + o.netns +
+                                                        "-n* on a bridge (--discovery lab0)"},
                       {"peers", o.peers},
                       {"view", std::to_string(o.size.width) + "x" + std::to_string(o.size.height)},
                       {"runs", runs_json},
