@@ -123,6 +123,7 @@ TEST_CASE("the program does not link libvulkan and says so clearly without a loa
     CHECK(caps.exit_code == 1);
     CHECK(caps.output.find("no Vulkan loader") != std::string::npos);
     CHECK(caps.output.find("/nonexistent/libvulkan.so.1") != std::string::npos);
+    CHECK(caps.output.find("host score 0") != std::string::npos);  // never elected
 }
 
 TEST_CASE("lantern caps --json has the tier-deciding fields") {
@@ -144,6 +145,13 @@ TEST_CASE("lantern caps --json has the tier-deciding fields") {
         CHECK_MESSAGE(d["features"].contains(key), key);
     }
     CHECK(d["tiers"].size() == 4);
+    // The election's score (issue 9): measured on lavapipe or read from the cache, never 0
+    // on a machine that renders, with the workload it stands for.
+    const auto& score = json["host_score"];
+    CHECK(score["score"].get<uint32_t>() > 0);
+    CHECK((score["source"] == "measured" || score["source"] == "cache"));
+    CHECK(score["workload"].get<std::string>().find("640x360") != std::string::npos);
+    CHECK(!score["key"].get<std::string>().empty());
 }
 
 TEST_CASE("lantern render: bad input ends with a clear message and a non-zero exit") {
