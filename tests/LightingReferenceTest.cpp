@@ -7,8 +7,8 @@
 #include <algorithm>
 
 #include "GpuTestUtil.h"
-#include "app/GameHost.h"
 #include "image/ImageCompare.h"
+#include "session/GameHost.h"
 
 using namespace lantern;
 
@@ -25,7 +25,7 @@ struct Played {
 
 Played play(const render::RendererDesc& renderer, const render::RenderToggles& toggles,
             uint32_t frames) {
-    app::GameHostDesc desc;
+    session::GameHostDesc desc;
     desc.local_players = 2;
     desc.max_view_width = kWidth / 2;
     desc.max_view_height = kHeight;
@@ -35,13 +35,13 @@ Played play(const render::RendererDesc& renderer, const render::RenderToggles& t
     desc.device.validation = true;
     desc.device.quiet = true;
     desc.renderer = renderer;
-    auto host = app::GameHost::create(desc);
+    auto host = session::GameHost::create(desc);
     REQUIRE_MESSAGE(host.ok(), (host.ok() ? "" : host.error()));
     (*host)->session().renderer().setToggles(toggles);
-    const auto rects = app::splitLayout(2, kWidth, kHeight);
+    const auto rects = session::splitLayout(2, kWidth, kHeight);
     Played out;
     auto keep = [&](const render::CompletedFrame& f) {
-        out.image = app::composeViews(f, rects, kWidth, kHeight);
+        out.image = session::composeViews(f, rects, kWidth, kHeight);
         out.max_lights_per_cluster =
             std::max(out.max_lights_per_cluster, f.timings.max_lights_per_cluster);
         out.dropped += f.timings.light_entries_dropped;

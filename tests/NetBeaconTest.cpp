@@ -135,19 +135,21 @@ TEST_CASE("net Beacon reject: bad magic, other versions named, too large, traili
     std::vector<uint8_t> b = good;
     b[0] = 'X';
     rejected(b, DropReason::BadMagic, "bad magic");
-    for (uint16_t version : {uint16_t(0), uint16_t(2), uint16_t(0xFFFF)}) {
+    for (uint16_t version : {uint16_t(0), uint16_t(kProtocolVersion + 1), uint16_t(0xFFFF)}) {
         b = good;
         put16(b, 4, version);
         const DecodedBeacon d = rejected(b, DropReason::BadVersion,
                                          ("protocol version " + std::to_string(version)).c_str());
-        CHECK(d.error.find("this build speaks 1") != std::string::npos);
+        CHECK(d.error.find("this build speaks " + std::to_string(kProtocolVersion)) !=
+              std::string::npos);
         CHECK(d.peer_version == version);
     }
     // A later version may be longer: the version is refused before the size.
     b = good;
-    put16(b, 4, 2);
+    put16(b, 4, kProtocolVersion + 1);
     b.resize(500, 0);
-    rejected(b, DropReason::BadVersion, "version 2");
+    rejected(b, DropReason::BadVersion,
+             ("version " + std::to_string(kProtocolVersion + 1)).c_str());
     b = good;
     b.push_back(0);
     rejected(b, DropReason::TrailingBytes, "1 bytes left unread");

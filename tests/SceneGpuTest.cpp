@@ -15,9 +15,9 @@ using namespace lantern::test;
 namespace {
 
 std::string sessionError(const fs::path& scene, uint64_t allocation_limit) {
-    app::RenderSessionDesc desc = sessionDesc(scene, 1, 64, 64);
+    session::RenderSessionDesc desc = sessionDesc(scene, 1, 64, 64);
     desc.device.simulated_allocation_limit = allocation_limit;
-    auto session = app::RenderSession::create(desc);
+    auto session = session::RenderSession::create(desc);
     REQUIRE_FALSE(session.ok());
     MESSAGE(session.error());
     return session.error();

@@ -190,7 +190,8 @@ TEST_CASE(
     forged.samples[0].move_y = 32767;
     rogue.send(host_peer, net::Channel::Input, net::encode(forged));
     rogue.send(host_peer, net::Channel::Frames, net::encode(net::Ping{1, 2}));  // wrong channel
-    std::vector<uint8_t> bad_version = net::encode(net::Hello{1, "old", 320, 180, 1.7f, false, {}});
+    std::vector<uint8_t> bad_version =
+        net::encode(net::Hello{net::kProtocolVersion, "old", 320, 180, 1.7f, false, {}});
     REQUIRE(bad_version.size() > 6);
     bad_version[4] = 7;  // header version 7
     rogue.send(host_peer, net::Channel::Control, std::move(bad_version));
@@ -205,7 +206,7 @@ TEST_CASE(
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    CHECK(refuse_text == "peer speaks 7, host speaks 1");
+    CHECK(refuse_text == "peer speaks 7, host speaks " + std::to_string(net::kProtocolVersion));
     rogue.stop();
     CHECK_MESSAGE(honest.wait(30) == 0, honest.log());
     // A window larger than the host's largest view gets the largest view of its aspect.

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/Result.h"
+#include "session/SplitLayout.h"
 
 namespace lantern::app {
 
@@ -58,10 +59,7 @@ private:
     std::unique_ptr<Impl> m;
 };
 
-struct Size {
-    uint32_t width = 0;
-    uint32_t height = 0;
-};
+using Size = session::Size;
 Result<Size> parseSize(const std::string& text, const std::string& flag);
 
 }  // namespace lantern::app

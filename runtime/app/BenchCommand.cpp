@@ -15,9 +15,10 @@
 #include "app/Commands.h"
 #include "app/GameFrameBench.h"
 #include "app/RenderOptions.h"
-#include "app/RenderSession.h"
 #include "app/StreamBench.h"
 #include "game/GameBench.h"
+#include "session/GameHost.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
@@ -37,7 +38,7 @@ struct Case {
     Size size;
 };
 
-json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
+json runCase(session::RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
     auto cameras =
         render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
     std::vector<render::ViewRequest> requests;
@@ -95,7 +96,7 @@ std::string streamRunFolder() {
 }
 
 // `--stream [--seconds S] [--out DIR]`.
-int benchStreamCommand(const RenderSessionDesc& session, bool as_json, uint32_t seconds,
+int benchStreamCommand(const session::RenderSessionDesc& session, bool as_json, uint32_t seconds,
                        const std::string& out_dir) {
     StreamBenchOptions o;
     o.session = session;
@@ -137,7 +138,7 @@ Result<std::vector<Size>> parseSizeList(const std::string& text) {
     return sizes;
 }
 
-int benchGame(const RenderSessionDesc& session, uint32_t frames, Size size, bool as_json) {
+int benchGame(const session::RenderSessionDesc& session, uint32_t frames, Size size, bool as_json) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
     std::string device;
@@ -190,24 +191,34 @@ int benchGame(const RenderSessionDesc& session, uint32_t frames, Size size, bool
 // The command line, checked; `help` alone is set when --help printed the usage.
 struct BenchLine {
     bool help = false, as_json = false, render = false, game = false, stream = false;
+    bool election = false;
+    ElectionBenchLine election_line;
     uint32_t frames = 30, seconds = 8;
     std::string out_dir;
-    RenderSessionDesc session;
+    session::RenderSessionDesc session;
     std::vector<Size> sizes;
 };
 
 Result<BenchLine> parseBench(int argc, char** argv) {
     BenchLine b;
     Args args("bench",
-              "bench --render|--game|--stream [--json] [--frames K] [--sizes WxH,...]\n"
-              "              [--seconds S] [--out DIR]",
+              "bench --render|--game|--stream|--election [--json] [--frames K]\n"
+              "              [--sizes WxH,...] [--seconds S] [--out DIR]\n"
+              "              [--runs N] [--peers N] [--size WxH] [--netns LAB]",
               "--render: host frame cost for 1/2/4 views at each size.\n"
               "--game: the game host's frame cost, 1/2/4 local views, at one size.\n"
-              "--stream: the streaming floor (encode, decode) against the pipeline's overhead.");
+              "--stream: the streaming floor (encode, decode) against the pipeline's overhead.\n"
+              "--election: `lantern play` start and host-migration times over N runs.");
     std::optional<std::string> sizes;
     args.flag("--render", b.render, "the render bench");
     args.flag("--game", b.game, "the game frame bench");
     args.flag("--stream", b.stream, "the streaming bench");
+    args.flag("--election", b.election, "the election and migration bench");
+    args.number("--runs", b.election_line.runs, 1, 100, "--election: runs");
+    args.number("--peers", b.election_line.peers, 2, 7, "--election: processes per run");
+    args.value("--size", b.election_line.size, "WxH", "--election: each view's size");
+    args.value("--netns", b.election_line.netns, "LAB",
+               "--election: run each process in the lab's namespaces (tools/netns-lab.sh)");
     args.flag("--json", b.as_json, "results as JSON on stdout");
     SessionFlags flags;
     declareSessionFlags(args, flags);
@@ -223,9 +234,11 @@ Result<BenchLine> parseBench(int argc, char** argv) {
         b.help = true;
         return b;
     }
+    b.election_line.out = b.out_dir;
+    if (b.election) return b;
     if (auto r = applySessionFlags(flags, b.session); !r) return makeError(r.error());
     if (!b.render && !b.game && !b.stream)
-        return makeError("which bench? --render, --game or --stream");
+        return makeError("which bench? --render, --game, --stream or --election");
     auto list = parseSizeList(sizes.value_or(b.game ? "640x360" : "640x360,1280x720"));
     if (!list) return makeError(list.error());
     if (b.game && list->size() != 1) return makeError("--sizes: --game takes one size");
@@ -240,7 +253,8 @@ int benchCommand(int argc, char** argv) {
         return 2;
     }
     if (line->help) return 0;
-    RenderSessionDesc& session = line->session;
+    if (line->election) return benchElectionCommand(line->election_line, line->as_json);
+    session::RenderSessionDesc& session = line->session;
     const bool as_json = line->as_json;
     if (line->stream) return benchStreamCommand(session, as_json, line->seconds, line->out_dir);
     if (line->game) return benchGame(session, line->frames, line->sizes.front(), as_json);
@@ -253,7 +267,7 @@ int benchCommand(int argc, char** argv) {
         session.renderer.max_views = 4;
         session.renderer.max_width = size.width;
         session.renderer.max_height = size.height;
-        auto s = RenderSession::create(session);
+        auto s = session::RenderSession::create(session);
         if (!s) {
             std::fprintf(stderr, "lantern bench: %s\n", s.error().c_str());
             return 1;

@@ -8,6 +8,8 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "session/HostScore.h"
+#include "session/RenderSession.h"
 #include "vk/Device.h"
 
 namespace lantern::app {
@@ -135,18 +137,36 @@ void printText(const json& caps) {
                 caps["tier_reason"].get<std::string>().c_str());
 }
 
+json scoreJson(const session::HostScore& s) {
+    return {{"score", s.score},
+            {"source", s.source},
+            {"reason", s.reason},
+            {"frame_ms", s.frame_ms},
+            {"tier", s.tier},
+            {"key", s.key},
+            {"cache_file", s.cache_file.string()},
+            {"workload", "the arena, 2 views at 640x360, raster, median of 7 frames after 5"}};
+}
+
+void printScore(const session::HostScore& s) {
+    std::printf("host score %u (%s): %s\n", s.score, s.source.c_str(), s.reason.c_str());
+    if (!s.cache_file.empty()) std::printf("    cached in %s\n", s.cache_file.c_str());
+}
+
 }  // namespace
 
 int capsCommand(int argc, char** argv) {
-    Args args("caps", "caps [--json] [--device N] [--validation]",
-              "What this machine's Vulkan devices can do, and the tier lantern would choose.");
-    bool as_json = false;
+    Args args("caps", "caps [--json] [--device N] [--validation] [--cached]",
+              "What this machine's Vulkan devices can do, the tier lantern would choose, and\n"
+              "its host score for the election (measured once, then cached).");
+    bool as_json = false, cached_only = false;
     vk::DeviceDesc desc;
     desc.quiet = true;
     std::optional<std::string> device_arg;
     args.flag("--json", as_json, "machine-readable (schema lantern.caps/1)");
     args.flag("--validation", desc.validation, "Vulkan validation layers on");
     args.value("--device", device_arg, "N", "the device to choose (default: lantern's pick)");
+    args.flag("--cached", cached_only, "show the cached host score, never measure one");
     auto parsed = args.parse(argc, argv, 2);
     if (parsed && *parsed) return 0;
     uint32_t index = 0;
@@ -164,8 +184,25 @@ int capsCommand(int argc, char** argv) {
     auto device = vk::Device::create(desc);
     if (!device) {
         std::fprintf(stderr, "lantern caps: %s\n", device.error().c_str());
+        // DESIGN §9: a machine without Vulkan can still play, as a thin peer.
+        std::fprintf(stderr,
+                     "lantern caps: host score 0: this machine cannot host; `lantern "
+                     "play` joins as a thin peer\n");
         return 1;
     }
+    session::HostScoreDesc score_desc;
+    score_desc.content_dir = session::defaultScenePath().parent_path();
+    score_desc.measure_if_missing = !cached_only;
+    score_desc.device = desc;
+    device->reset();  // the score's workload makes its own device
+    tuneMallocForSoftwareVulkan();
+    const session::HostScore score = session::hostScore(score_desc);
+    auto again = vk::Device::create(desc);
+    if (!again) {
+        std::fprintf(stderr, "lantern caps: %s\n", again.error().c_str());
+        return 1;
+    }
+    device = std::move(again);
     const auto& info = (*device)->instanceInfo();
     json caps = {{"schema", "lantern.caps/1"},
                  {"loader_version", vk::versionString(info.loader_version)},
@@ -177,10 +214,13 @@ int capsCommand(int argc, char** argv) {
                   "until then every host renders raster"}};
     caps["devices"] = json::array();
     for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
-    if (as_json)
+    caps["host_score"] = scoreJson(score);
+    if (as_json) {
         std::cout << caps.dump(2) << "\n";
-    else
+    } else {
         printText(caps);
+        printScore(score);
+    }
     return 0;
 }
 

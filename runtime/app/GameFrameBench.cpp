@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "app/GameHost.h"
-#include "app/SplitLayout.h"
+#include "session/GameHost.h"
+#include "session/SplitLayout.h"
 
 namespace lantern::app {
 
@@ -57,7 +57,7 @@ json summary(const Samples& s) {
 }  // namespace
 
 json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
-    GameHostDesc desc;
+    session::GameHostDesc desc;
     desc.local_players = views;
     desc.max_view_width = o.width;
     desc.max_view_height = o.height;
@@ -66,10 +66,10 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
     desc.device = o.session.device;
     desc.device.quiet = true;
     desc.renderer = o.session.renderer;
-    auto host = GameHost::create(desc);
+    auto host = session::GameHost::create(desc);
     if (!host) return {{"views", views}, {"error", host.error()}};
     const uint32_t cols = views == 1 ? 1 : 2, rows = views <= 2 ? 1 : 2;
-    const auto rects = splitLayout(views, o.width * cols, o.height * rows);
+    const auto rects = session::splitLayout(views, o.width * cols, o.height * rows);
     render::Renderer& renderer = (*host)->session().renderer();
 
     // Frame number → variant, so GPU timings land where they belong.

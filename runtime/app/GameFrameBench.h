@@ -10,12 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/RenderSession.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
 struct GameFrameBenchOptions {
-    RenderSessionDesc session;           // device, scene (its folder holds the arena and props)
+    session::RenderSessionDesc session;  // device, scene (its folder holds the arena and props)
     uint32_t frames = 30;                // measured frames per variant and case
     uint32_t width = 640, height = 360;  // per view
 };

@@ -6,7 +6,7 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
-#include "app/ThinPeer.h"
+#include "session/ThinPeer.h"
 
 namespace lantern::app {
 
@@ -17,7 +17,7 @@ void onSignal(int) {
     g_stop.store(true);
 }
 
-Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
+Result<void> parseAddress(const std::string& text, session::ThinPeerDesc& d) {
     const size_t colon = text.rfind(':');
     d.host = text.substr(0, colon);
     if (d.host.empty()) return makeError("HOST[:PORT]: no host in '" + text + "'");
@@ -31,8 +31,8 @@ Result<void> parseAddress(const std::string& text, ThinPeerDesc& d) {
 }
 
 // The peer to run, or nullopt when --help printed the usage.
-Result<std::optional<ThinPeerDesc>> parseJoin(int argc, char** argv) {
-    ThinPeerDesc d;
+Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
+    session::ThinPeerDesc d;
     d.port = net::kDefaultPort;
     Args args("join",
               "join HOST[:PORT] [--headless] [--bot] [--seconds S] [--size WxH] [--name N]\n"
@@ -61,7 +61,7 @@ Result<std::optional<ThinPeerDesc>> parseJoin(int argc, char** argv) {
     args.value("--test-clock-skew-us", skew, "US", "");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
-    if (*parsed) return std::optional<ThinPeerDesc>();
+    if (*parsed) return std::optional<session::ThinPeerDesc>();
     if (address.empty()) return makeError("missing HOST[:PORT] (e.g. lantern join 192.168.1.20)");
     if (address.size() > 1) return makeError("unknown argument '" + address[1] + "'");
     if (auto r = parseAddress(address[0], d); !r) return makeError(r.error());
@@ -75,13 +75,13 @@ Result<std::optional<ThinPeerDesc>> parseJoin(int argc, char** argv) {
     }
     d.telemetry_dir = telemetry_dir;
     if (token) {
-        d.rejoin_token = tokenFromHex(*token);
+        d.rejoin_token = session::tokenFromHex(*token);
         if (!d.rejoin_token)
             return makeError("--rejoin-token: expected 32 hex digits, got '" + *token + "'");
     }
     if (turn > 0) d.turn_at = double(turn) / 1000.0;
     if (skew) d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);
-    return std::optional<ThinPeerDesc>(std::move(d));
+    return std::optional<session::ThinPeerDesc>(std::move(d));
 }
 
 }  // namespace
@@ -95,7 +95,7 @@ int joinCommand(int argc, char** argv) {
     if (!*desc) return 0;  // --help
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
-    return runThinPeer(**desc, g_stop);
+    return session::runThinPeer(**desc, g_stop);
 }
 
 }  // namespace lantern::app

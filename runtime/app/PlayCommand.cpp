@@ -1,144 +1,213 @@
-// `lantern play --local-players N`: split-screen on one machine. Windowed: an SDL2
-// window, keyboard + mouse for player 1, game controllers (hot-plug) for the others.
-// --headless: offscreen with a fixed 1/60 s step, for tests and screenshots.
-#include <SDL.h>
+// `lantern play`: everyone starts the same command; the peers of a session find each other
+// on the LAN, the strongest machine hosts and the others join as thin peers
+// (session/PlaySession.h). Local players share this machine's window in split-screen.
+// With --frames and no --session/--discovery it plays offline on this machine alone, as
+// before discovery existed (app/PlayOffline.h): a screenshot or benchmark run must not
+// wait out a discovery window or send beacons onto a network.
+#include <unistd.h>
 
-#include <chrono>
+#include <charconv>
+#include <csignal>
 #include <cstdio>
-#include <optional>
 
 #include "app/Args.h"
 #include "app/Commands.h"
-#include "app/Play.h"
+#include "app/PlayOffline.h"
 #include "app/RenderOptions.h"
-#include "platform/InputRouter.h"
-#include "platform/Window.h"
-#include "vk/Swapchain.h"
+#include "net/DiscoverySocket.h"
+#include "session/PlaySession.h"
 
 namespace lantern::app {
 
 namespace {
 
-// The options, or nullopt when --help printed the usage.
-Result<std::optional<PlayOptions>> parsePlay(int argc, char** argv) {
-    PlayOptions o;
+std::atomic<bool> g_stop{false};
+void onSignal(int) {
+    g_stop.store(true);
+}
+
+struct PlayArgs {
+    bool help = false;  // --help printed the usage: nothing else is set
+    bool offline = false;
+    session::PlayOptions offline_options;
+    session::PlayDesc session;
+};
+
+std::string defaultName() {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') return "player";
+    std::string name(host);
+    for (char& c : name)
+        if (uint8_t(c) < 0x20 || uint8_t(c) >= 0x7F) c = '_';
+    return name.substr(0, net::kMaxNameBytes);
+}
+
+// A number given as text (so that its presence is known), with Args' own messages.
+Result<uint32_t> boundedNumber(const std::string& name, const std::string& text, uint32_t lo,
+                               uint32_t hi) {
+    uint32_t v = 0;
+    auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size())
+        return makeError(name + " '" + text + "': not a whole number");
+    if (v < lo || v > hi)
+        return makeError(name + " " + text + ": must be between " + std::to_string(lo) + " and " +
+                         std::to_string(hi));
+    return v;
+}
+
+// What --session/--discovery and their neighbours said, as given.
+struct NetworkFlags {
+    std::string name, session;  // empty: not given
+    std::optional<std::string> discovery, discovery_port, port, score_override, deaf_to;
+    uint32_t fps = 60, deaf_ms = 0;
+
+    bool any() const {
+        return !name.empty() || !session.empty() || discovery || discovery_port || port ||
+               score_override || deaf_to;
+    }
+};
+
+void declareNetwork(Args& args, NetworkFlags& n) {
+    args.text("--session", n.session, "only peers of this session count (default lantern)");
+    args.text("--name", n.name, "shown to the others (default: this machine's host name)");
+    args.value("--discovery", n.discovery, "IFACE[,IFACE...]",
+               "interfaces to find peers on (default: every broadcast-capable one)");
+    args.value("--discovery-port", n.discovery_port, "P", "discovery beacons' UDP port");
+    args.value("--port", n.port, "P", "the port this machine hosts on, 0: any");
+    args.number("--fps", n.fps, 1, 240, "host frame-rate cap");
+    args.value("--score-override", n.score_override, "N",
+               "this machine's host score instead of the measured one (0..1000000)");
+    args.number("--test-deaf-ms", n.deaf_ms, 0, 600000, "");
+    args.value("--test-deaf-to", n.deaf_to, "NAMES", "");
+}
+
+Result<void> applyNetwork(const NetworkFlags& n, session::PlayDesc& d) {
+    d.name = n.name.empty() ? defaultName() : n.name;
+    if (!n.session.empty()) d.session = n.session;
+    if (d.session.empty() || d.session.size() > net::kMaxNameBytes)
+        return makeError("--session: 1 to 32 bytes");
+    if (d.name.size() > net::kMaxNameBytes) return makeError("--name: at most 32 bytes");
+    if (n.discovery) {
+        std::string error;
+        d.discovery.interfaces = net::parseInterfaceList(*n.discovery, error);
+        if (!error.empty()) return makeError("--discovery: " + error);
+    }
+    d.discovery.port = net::kDiscoveryPort;
+    if (n.discovery_port) {
+        auto p = boundedNumber("--discovery-port", *n.discovery_port, 1, 65535);
+        if (!p) return makeError(p.error());
+        d.discovery.port = uint16_t(*p);
+    }
+    d.port = net::kDefaultPort;
+    if (n.port) {
+        auto p = boundedNumber("--port", *n.port, 0, 65535);
+        if (!p) return makeError(p.error());
+        d.port = uint16_t(*p);
+    }
+    d.fps = n.fps;
+    d.deaf_seconds = double(n.deaf_ms) / 1000.0;
+    if (n.score_override) {
+        auto score = boundedNumber("--score-override", *n.score_override, 0, 1'000'000);
+        if (!score) return makeError(score.error());
+        d.score_override = *score;
+    }
+    if (n.deaf_to) {
+        std::string error;
+        d.deaf_to = net::parseInterfaceList(*n.deaf_to, error);  // the same comma list rules
+        if (!error.empty()) return makeError("--test-deaf-to: " + error);
+    }
+    return {};
+}
+
+Result<PlayArgs> parsePlay(int argc, char** argv) {
+    PlayArgs p;
+    session::PlayOptions& o = p.offline_options;
     Args args("play",
-              "play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
-              "            [--size WxH] [--seed S] [--telemetry-dir DIR]",
-              "Split-screen on this machine: keyboard + mouse for player 1, game controllers\n"
-              "(hot-plug) for the others; --headless renders offscreen at a fixed 1/60 s step.");
+              "play [--session NAME] [--name NAME] [--local-players N] [--bot] [--headless]\n"
+              "            [--discovery IFACE[,IFACE...]] [--discovery-port P] [--port P]\n"
+              "            [--seconds S] [--frames K] [--screenshot FILE] [--size WxH]\n"
+              "            [--seed S] [--telemetry-dir DIR] [--score-override N]",
+              "Everyone starts the same command: the peers of a session find each other on the\n"
+              "LAN, the strongest machine hosts and the others join as thin peers; local\n"
+              "players share this window in split-screen. With --frames and none of the\n"
+              "network flags it plays offline on this machine alone.");
     SessionFlags flags;
     declareSessionFlags(args, flags);
+    NetworkFlags network;
+    declareNetwork(args, network);
     std::optional<std::string> size;
-    std::string telemetry_dir;
-    uint32_t seed = 1;
+    std::optional<std::string> telemetry_dir;
+    uint32_t seed = 1, seconds = 0;
     args.number("--local-players", o.host.local_players = 1, 1, 4, "players on this screen");
     args.flag("--headless", o.headless, "offscreen, no window (tests, screenshots)");
-    args.flag("--bot", o.host.bots, "bots play every player");
+    args.flag("--bot", o.host.bots, "bots play every local player");
     args.number("--seed", seed, 0, UINT32_MAX, "the bots' seed");
-    args.number("--frames", o.frames = 0, 0, 1000000,
-                "stop after K frames, 0: never (headless: 60)");
+    args.number("--frames", o.frames = 0, 0, 1000000, "stop after K frames, 0: never");
+    args.number("--seconds", seconds, 0, 86400, "stop after S seconds, 0: never");
     args.value("--size", size, "WxH", "window or offscreen size, 16..8192 a side");
-    args.value("--screenshot", o.screenshot, "FILE", "headless: the last frame as a PNG");
+    args.value("--screenshot", o.screenshot, "FILE", "the last frame as a PNG");
     args.value("--telemetry-dir", telemetry_dir, "DIR",
-               "write a telemetry file there (lantern report reads it)");
+               "where the telemetry file goes (lantern report reads it)");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
-    if (*parsed) return std::optional<PlayOptions>();
+    if (*parsed) {
+        p.help = true;
+        return p;
+    }
+    session::RenderSessionDesc render;
+    if (auto r = applySessionFlags(flags, render); !r) return makeError(r.error());
+    o.host.device = render.device;
+    o.host.renderer = render.renderer;
+    o.host.content_dir = std::filesystem::path(render.scene).parent_path();
     o.host.bot_seed = seed;
-    o.host.telemetry_dir = telemetry_dir;
-    RenderSessionDesc session;
-    if (auto r = applySessionFlags(flags, session); !r) return makeError(r.error());
-    o.host.device = session.device;
-    o.host.renderer = session.renderer;
-    o.host.content_dir = std::filesystem::path(session.scene).parent_path();
     if (size) {
         auto parsed_size = parseSize(*size, "--size");
         if (!parsed_size) return makeError(parsed_size.error());
         o.size = *parsed_size;
     }
-    if (o.headless && o.frames == 0) o.frames = 60;
+    o.host.telemetry_dir = telemetry_dir.value_or("");
     o.host.max_view_width = o.size.width;
     o.host.max_view_height = o.size.height;
-    return std::optional<PlayOptions>(std::move(o));
-}
-
-}  // namespace
-
-game::PlayerInput toPlayerInput(const platform::InputState& s) {
-    game::PlayerInput in;
-    in.sequence = s.sequence;
-    in.move_x = s.move_x;
-    in.move_y = s.move_y;
-    in.look_x = s.look_x;
-    in.look_y = s.look_y;
-    in.jump = s.jump || s.jump_pressed_since_take;
-    in.boost = s.boost;
-    in.interact = s.interact || s.interact_pressed_since_take;
-    return in;
-}
-
-int writeScreenshot(const PlayOptions& o, const render::CompletedFrame& last,
-                    std::span<const ViewRect> rects) {
-    if (o.screenshot.empty()) return 0;
-    const Image8 image = composeViews(last, rects, o.size.width, o.size.height);
-    if (auto r = writePng(o.screenshot, image); !r) {
-        std::fprintf(stderr, "lantern play: %s\n", r.error().c_str());
-        return 1;
+    p.offline = o.frames > 0 && !network.any();
+    session::PlayDesc& d = p.session;
+    if (!p.offline) {
+        if (auto r = applyNetwork(network, d); !r) return makeError(r.error());
     }
-    std::printf("wrote %s (%ux%u)\n", o.screenshot.c_str(), o.size.width, o.size.height);
-    return 0;
-}
-
-void keepFrame(render::CompletedFrame& last, const render::CompletedFrame& frame,
-               std::vector<std::vector<uint8_t>>& storage) {
-    last.frame = frame.frame;
-    last.timings = frame.timings;
-    last.images = frame.images;
-    storage.resize(frame.images.size());
-    for (size_t i = 0; i < frame.images.size(); ++i) {
-        const auto& v = frame.images[i];
-        storage[i].assign(v.rgba, v.rgba + size_t(v.width) * v.height * 4);
-        last.images[i].rgba = storage[i].data();
-    }
-}
-
-namespace {
-
-int playHeadless(const PlayOptions& o) {
-    auto host = GameHost::create(o.host);
-    if (!host) {
-        std::fprintf(stderr, "lantern play: %s\n", host.error().c_str());
-        return 1;
-    }
-    const auto rects = splitLayout(o.host.local_players, o.size.width, o.size.height);
-    render::CompletedFrame last;
-    std::vector<std::vector<uint8_t>> storage;
-    auto keep = [&](const render::CompletedFrame& f) { keepFrame(last, f, storage); };
-    for (uint32_t f = 0; f < o.frames; ++f) (*host)->frame(1.0 / 60.0, rects, nullptr, keep);
-    (*host)->finish(keep);
-    if (!(*host)->telemetryPath().empty()) {
-        std::printf("telemetry: %s\n", (*host)->telemetryPath().c_str());
-    }
-    const auto& hud = (*host)->lastDescription().hud;
-    std::printf("lantern play: %u frames headless, %u local players, tick %llu\n", o.frames,
-                o.host.local_players, (unsigned long long)(*host)->simulation().tickCount());
-    for (const auto& line : hud) std::printf("  %s\n", line.text.c_str());
-    if (int rc = writeScreenshot(o, last, rects); rc != 0) return rc;
-    return (*host)->session().device().validationErrorCount() > 0 ? 3 : 0;
+    d.local_players = o.host.local_players;
+    d.headless = o.headless;
+    d.bot = o.host.bots;
+    d.bot_seed = o.host.bot_seed;
+    d.seconds = seconds;
+    d.frames = o.frames;
+    d.screenshot = o.screenshot;
+    d.telemetry_dir = telemetry_dir.value_or(".");
+    d.width = o.size.width;
+    d.height = o.size.height;
+    d.game = o.host;
+    return p;
 }
 
 }  // namespace
 
 int playCommand(int argc, char** argv) {
-    auto options = parsePlay(argc, argv);
-    if (!options) {
-        std::fprintf(stderr, "lantern play: %s\n", options.error().c_str());
+    auto parsed = parsePlay(argc, argv);
+    if (!parsed) {
+        std::fprintf(stderr, "lantern play: %s\n", parsed.error().c_str());
         return 2;
     }
-    if (!*options) return 0;  // --help
-    const PlayOptions& o = **options;
-    return o.headless ? playHeadless(o) : playWindowed(o);
+    if (parsed->help) return 0;
+    tuneMallocForSoftwareVulkan();
+    if (parsed->offline) {
+        std::printf(
+            "lantern play: --frames without --session or --discovery: playing offline "
+            "on this machine (no discovery, no network)\n");
+        std::fflush(stdout);
+        const session::PlayOptions& o = parsed->offline_options;
+        return o.headless ? playOfflineHeadless(o) : playOfflineWindowed(o);
+    }
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    return session::runPlay(parsed->session, g_stop);
 }
 
 }  // namespace lantern::app

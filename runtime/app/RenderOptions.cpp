@@ -27,7 +27,7 @@ void declareSessionFlags(Args& args, SessionFlags& f) {
                 "frames the device works on at once; 0: 1 on a CPU device, 2 on a GPU");
 }
 
-Result<void> applySessionFlags(const SessionFlags& f, RenderSessionDesc& session) {
+Result<void> applySessionFlags(const SessionFlags& f, session::RenderSessionDesc& session) {
     session.scene = f.scene;
     session.device.validation = f.validation;
     session.renderer.reference_lights = f.reference_lights;

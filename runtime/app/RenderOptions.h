@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "app/Args.h"
-#include "app/RenderSession.h"
 #include "render/Camera.h"
+#include "session/RenderSession.h"
 
 namespace lantern::app {
 
@@ -21,7 +21,7 @@ struct RenderDefaults {
 };
 
 struct RenderOptions {
-    RenderSessionDesc session;
+    session::RenderSessionDesc session;
     uint32_t views = 1;
     uint32_t frames = 1;
     Size size;
@@ -35,14 +35,14 @@ struct RenderOptions {
 // --mutate --exposure) as given: declareSessionFlags() adds them to a command's Args,
 // applySessionFlags() checks them into a session after Args::parse().
 struct SessionFlags {
-    std::string scene = defaultScenePath().string();
+    std::string scene = session::defaultScenePath().string();
     bool validation = false, reference_lights = false;
     std::optional<std::string> device, exposure;
     std::vector<std::string> mutate;
     uint32_t frames_in_flight = 0;
 };
 void declareSessionFlags(Args& args, SessionFlags& flags);
-Result<void> applySessionFlags(const SessionFlags& flags, RenderSessionDesc& session);
+Result<void> applySessionFlags(const SessionFlags& flags, session::RenderSessionDesc& session);
 
 // `lantern render`'s command line: --scene --views --size --frames --camera --out --device
 // --validation --mutate --exposure; fails on anything else. `help` is set (and nothing

@@ -248,9 +248,8 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     for (int i = 0; i < 9; ++i) frame.irradiance_sh[i] = m_environment.irradianceSh()[size_t(i)];
     frame.env_params = glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale,
                                  0.0005f, content.time_seconds);
-    frame.counts = glm::uvec4(
-        uint32_t(m_frame_lights.size()), uint32_t(views.size()),
-        m_desc.mutation_flags | (m_desc.reference_lights ? LANTERN_FLAG_FULL_BRDF_LIGHTS : 0u), 0u);
+    frame.counts = glm::uvec4(uint32_t(m_frame_lights.size()), uint32_t(views.size()),
+                              m_desc.mutation_flags, 0u);
     std::memcpy(slot.frame_ubo.mapped(), &frame, sizeof(frame));
     if (!m_frame_lights.empty()) {
         std::memcpy(slot.lights.mapped(), m_frame_lights.data(),
