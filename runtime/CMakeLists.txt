@@ -4,7 +4,7 @@ file(GLOB_RECURSE LANTERN_RUNTIME_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/vk/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/image/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/platform/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/stream/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tier/*.cpp)
 add_library(lantern_runtime STATIC ${LANTERN_RUNTIME_SOURCES})
 lantern_warnings(lantern_runtime)
 target_include_directories(lantern_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/shaders

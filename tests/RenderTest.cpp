@@ -126,10 +126,10 @@ TEST_CASE("the program does not link libvulkan and says so clearly without a loa
 }
 
 TEST_CASE("lantern caps --json has the tier-deciding fields") {
-    const auto caps = test::runProgram(test::lanternProgram() + " caps --json");
+    const auto caps = test::runProgram(test::lanternProgram() + " caps --json --no-calibration");
     REQUIRE(caps.exit_code == 0);
     const auto json = nlohmann::json::parse(caps.output.substr(caps.output.find('{')));
-    CHECK(json["schema"] == "lantern.caps/1");
+    CHECK(json["schema"] == "lantern.caps/2");
     CHECK(json["chosen_tier"] == "raster");
     REQUIRE(json["devices"].size() >= 1);
     const auto& d = json["devices"][0];

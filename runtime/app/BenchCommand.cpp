@@ -16,6 +16,7 @@
 #include "app/RenderOptions.h"
 #include "app/RenderSession.h"
 #include "app/StreamBench.h"
+#include "app/TierBench.h"
 #include "game/GameBench.h"
 
 namespace lantern::app {
@@ -31,12 +32,9 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-struct Case {
-    uint32_t views;
-    Size size;
-};
+}  // namespace
 
-json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
+json runRenderCase(RenderSession& session, const RenderCase& c, uint32_t frames, uint32_t warmup) {
     auto cameras =
         render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
     std::vector<render::ViewRequest> requests;
@@ -85,6 +83,8 @@ json runCase(RenderSession& session, const Case& c, uint32_t frames, uint32_t wa
               {"tonemap_all_views", median(tonemap_ms)},
               {"readback_all_views", median(readback_ms)}}}};
 }
+
+namespace {
 
 std::string streamRunFolder() {
     const std::time_t t = std::time(nullptr);
@@ -181,6 +181,8 @@ int benchCommand(int argc, char** argv) {
     const bool render_bench = args.flag("--render");
     const bool game_bench = args.flag("--game");
     const bool stream_bench = args.flag("--stream");
+    const bool tiers_bench = args.flag("--tiers");
+    const bool full_hd = args.flag("--1080p");
     RenderSessionDesc session;
     if (auto r = parseSessionFlags(args, session); !r) {
         std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
@@ -190,11 +192,12 @@ int benchCommand(int argc, char** argv) {
     auto frames = args.number("--frames", 30, 3, 10000);
     auto done = args.finish();
     if (frames && done && game_bench) return benchGame(session, *frames, as_json);
+    if (frames && done && tiers_bench) return benchTiers(session, *frames, full_hd, as_json);
     if (!frames || !done || !render_bench) {
         std::fprintf(stderr, "lantern bench: %s\n",
                      !frames ? frames.error().c_str()
                      : !done ? done.error().c_str()
-                             : "which bench? --render, --game or --stream");
+                             : "which bench? --render, --game, --tiers or --stream");
         return 2;
     }
     const std::vector<Size> sizes = {{640, 360}, {1280, 720}};
@@ -213,7 +216,7 @@ int benchCommand(int argc, char** argv) {
         device_name = (*s)->device().info().name;
         json first;
         for (uint32_t views : {1u, 2u, 4u}) {
-            json r = runCase(**s, {views, size}, *frames, 5);
+            json r = runRenderCase(**s, {views, size}, *frames, 5);
             if (views == 1) first = r;
             const double one = first["host_frame_ms_median"].get<double>();
             const double t = r["host_frame_ms_median"].get<double>();

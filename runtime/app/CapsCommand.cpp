@@ -6,6 +6,9 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "app/RenderOptions.h"
+#include "app/TierCalibration.h"
+#include "tier/TierPolicy.h"
 #include "vk/Device.h"
 
 namespace lantern::app {
@@ -33,30 +36,16 @@ const char* vendorName(uint32_t id) {
     }
 }
 
-// DESIGN §7: features make a tier possible; the calibration run decides what is
-// affordable. Until it lands the host renders raster.
+// DESIGN §7: features make a tier possible (tier::possibleTiers); the calibration run
+// decides what is affordable.
 json tiers(const vk::PhysicalDeviceInfo& d) {
-    const std::string raster = d.rasterBlocker();
-    std::string rt;
-    if (!raster.empty())
-        rt = "raster is not possible: " + raster;
-    else if (!d.acceleration_structure)
-        rt = "no VK_KHR_acceleration_structure";
-    else if (!d.ray_query && !d.ray_tracing_pipeline)
-        rt = "neither ray queries nor an RT pipeline";
     json list = json::array();
-    auto add = [&](const char* name, const std::string& blocker, const char* ok_reason) {
-        list.push_back({{"tier", name},
-                        {"possible", blocker.empty()},
-                        {"reason", blocker.empty() ? ok_reason : blocker}});
-    };
-    add("raster", raster,
-        "Vulkan 1.3 with dynamic rendering, synchronization2, descriptor indexing");
-    add("rt-shadows", rt,
-        d.ray_query ? "acceleration structures + ray query"
-                    : "acceleration structures + RT pipeline");
-    add("restir-di", rt, "as rt-shadows");
-    add("restir-gi", rt, "as rt-shadows");
+    for (const auto& p : tier::possibleTiers(tierCapabilities(d))) {
+        list.push_back({{"tier", tier::tierName(p.tier)},
+                        {"possible", p.possible},
+                        {"rt_path", tier::rtPathName(p.path)},
+                        {"reason", p.reason}});
+    }
     return list;
 }
 
@@ -131,40 +120,128 @@ void printText(const json& caps) {
     }
     std::printf("chosen tier: %s (%s)\n", caps["chosen_tier"].get<std::string>().c_str(),
                 caps["tier_reason"].get<std::string>().c_str());
+    if (caps.contains("calibration")) {
+        const auto& c = caps["calibration"];
+        std::printf("calibration: %s (%s)\n", c["source"].get<std::string>().c_str(),
+                    c["cache"].get<std::string>().c_str());
+    }
+    for (const auto& t : caps.value("tier_costs", json::array())) {
+        std::printf("    cost %-10s %.2f ms per view + %.2f ms per Mpix (1 view 640x360: %.2f ms, 4 "
+                    "views: %.2f ms)\n",
+                    t["tier"].get<std::string>().c_str(), t["per_view_ms"].get<double>(),
+                    t["per_mpix_ms"].get<double>(), t["ms_1_view_640x360"].get<double>(),
+                    t["ms_4_views_640x360"].get<double>());
+    }
+}
+
+struct CapsOptions {
+    bool as_json = false;
+    vk::DeviceDesc device;
+    std::optional<tier::Tier> forced;
+    TierCalibrationDesc calibration;
+    bool calibrate = true;  // --no-calibration: possible tiers only
+    std::filesystem::path scene;
+    tier::Workload work;
+};
+
+Result<CapsOptions> parseCapsOptions(Args& args) {
+    CapsOptions o;
+    o.as_json = args.flag("--json");
+    o.device.validation = args.flag("--validation");
+    o.device.quiet = true;
+    o.calibration.use_cache = !args.flag("--calibrate");
+    o.calibrate = !args.flag("--no-calibration");
+    o.calibration.progress = !o.as_json;
+    if (auto dir = args.value("--cache-dir")) o.calibration.cache_dir = *dir;
+    o.scene = args.value("--scene").value_or(defaultScenePath().string());
+    auto index = args.number("--device", UINT32_MAX, 0, UINT32_MAX);
+    auto views = args.number("--views", 1, 1, LANTERN_MAX_VIEWS);
+    if (!index) return makeError(index.error());
+    if (!views) return makeError(views.error());
+    o.device.device_index = *index == UINT32_MAX ? -1 : static_cast<int>(*index);
+    o.work.views = *views;
+    if (auto size = args.value("--size")) {
+        auto parsed = parseSize(*size, "--size");
+        if (!parsed) return makeError(parsed.error());
+        o.work.width = parsed->width;
+        o.work.height = parsed->height;
+    }
+    if (auto name = args.value("--tier")) {
+        o.forced = tier::tierFromName(*name);
+        if (!o.forced)
+            return makeError("--tier '" + *name +
+                             "': expected raster, rt-shadows, restir-di or restir-gi");
+    }
+    if (auto done = args.finish(); !done) return makeError(done.error());
+    return o;
+}
+
+// The chosen device's decision: calibrated (or cached) costs on the default scene, then
+// the policy for the asked views. Writes chosen_tier, tier_reason, tier_costs.
+Result<void> decideTier(const CapsOptions& o, json& caps) {
+    RenderSessionDesc sd;
+    sd.scene = o.scene;
+    sd.device = o.device;
+    sd.renderer.max_views = 2;
+    sd.renderer.max_width = 640;
+    sd.renderer.max_height = 360;
+    auto session = RenderSession::create(sd);
+    if (!session) return makeError("calibration: " + session.error());
+    auto outcome = calibrateTiers(**session, o.calibration);
+    if (!outcome) return makeError(outcome.error());
+    const auto caps_in = tierCapabilities((*session)->device().info());
+    const auto costs = outcome->calibration.costs();
+    tier::TierPolicy policy(caps_in, costs, o.forced);
+    const json d = decisionJson(policy.decide(o.work), costs);
+    for (auto it = d.begin(); it != d.end(); ++it) caps[it.key()] = it.value();
+    caps["calibration"] = {{"source", outcome->source},
+                           {"cache", outcome->cache_reason},
+                           {"cache_file", outcome->cache_file.string()},
+                           {"frames", outcome->calibration.frames}};
+    caps["workload"] = {{"views", o.work.views}, {"width", o.work.width}, {"height", o.work.height}};
+    return {};
 }
 
 }  // namespace
 
 int capsCommand(int argc, char** argv) {
     Args args(argc, argv, 2);
-    const bool as_json = args.flag("--json");
-    vk::DeviceDesc desc;
-    desc.validation = args.flag("--validation");
-    desc.quiet = true;
-    auto index = args.number("--device", UINT32_MAX, 0, UINT32_MAX);
-    if (auto done = args.finish(); !done || !index) {
-        std::fprintf(stderr, "lantern caps: %s\n",
-                     !index ? index.error().c_str() : done.error().c_str());
+    auto options = parseCapsOptions(args);
+    if (!options) {
+        std::fprintf(stderr, "lantern caps: %s\n", options.error().c_str());
         return 2;
     }
-    desc.device_index = *index == UINT32_MAX ? -1 : static_cast<int>(*index);
-    auto device = vk::Device::create(desc);
+    const CapsOptions& o = *options;
+    auto device = vk::Device::create(o.device);
     if (!device) {
         std::fprintf(stderr, "lantern caps: %s\n", device.error().c_str());
         return 1;
     }
     const auto& info = (*device)->instanceInfo();
-    json caps = {{"schema", "lantern.caps/1"},
+    const auto caps_in = tierCapabilities((*device)->info());
+    if (o.forced) {
+        if (auto why = tier::TierPolicy::checkForced(caps_in, *o.forced); !why.empty()) {
+            std::fprintf(stderr, "lantern caps: --tier %s: %s\n", tier::tierName(*o.forced),
+                         why.c_str());
+            return 2;
+        }
+    }
+    json caps = {{"schema", "lantern.caps/2"},
                  {"loader_version", vk::versionString(info.loader_version)},
                  {"validation", info.validation},
                  {"chosen_device", (*device)->info().index},
                  {"chosen_tier", "raster"},
-                 {"tier_reason",
-                  "the calibration run that picks an affordable tier arrives with the tier work; "
-                  "until then every host renders raster"}};
+                 {"tier_reason", "not calibrated (--no-calibration)"}};
     caps["devices"] = json::array();
     for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
-    if (as_json)
+    device->reset();  // the calibration makes its own
+    if (o.calibrate) {
+        if (auto r = decideTier(o, caps); !r) {
+            std::fprintf(stderr, "lantern caps: %s\n", r.error().c_str());
+            return 1;
+        }
+    }
+    if (o.as_json)
         std::cout << caps.dump(2) << "\n";
     else
         printText(caps);

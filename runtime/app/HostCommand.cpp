@@ -138,6 +138,13 @@ Result<HostOptions> parseHost(Args& args) {
         o.play.size = *parsed;
     }
     g.telemetry_dir = args.value("--telemetry-dir").value_or(".");
+    o.session.calibrate_tier = !args.flag("--no-calibration");
+    if (auto name = args.value("--tier")) {
+        o.session.forced_tier = tier::tierFromName(*name);
+        if (!o.session.forced_tier)
+            return makeError("--tier '" + *name +
+                             "': expected raster, rt-shadows, restir-di or restir-gi");
+    }
     if (auto done = args.finish(); !done) return makeError(done.error());
     return o;
 }

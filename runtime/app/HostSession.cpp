@@ -10,6 +10,7 @@
 
 #include "app/HostLink.h"
 #include "app/InputWire.h"
+#include "app/TierCalibration.h"
 #include "net/Utf8.h"
 
 namespace lantern::app {
@@ -35,6 +36,61 @@ std::pair<uint16_t, uint16_t> fitView(uint32_t w, uint32_t h, uint32_t max_w, ui
         uint16_t(std::clamp<uint32_t>(uint32_t(double(h) * f + 0.5), net::kMinViewSide, max_h))};
 }
 
+struct TierChoice {
+    tier::Decision decision;
+    std::string source = "none";  // "measured", "cache", "none" (--no-calibration)
+    double raster_ms = 0.0, rt_shadows_ms = 0.0;  // calibrated, 1 view of 640x360
+};
+
+Result<TierChoice> chooseTier(GameHost& game, const HostSessionDesc& desc) {
+    TierChoice c;
+    if (!desc.calibrate_tier) {
+        c.decision.reasons = {"not calibrated (--no-calibration)"};
+        return c;
+    }
+    const auto& rd = game.session().renderer().desc();
+    tier::Workload work;
+    work.views = 1;
+    work.width = std::min(640u, rd.max_width);
+    work.height = std::min(360u, rd.max_height);
+    auto h = startHostTier(game.session(), {}, desc.forced_tier, work);
+    if (!h) return makeError(h.error());
+    c.decision = h->decision;
+    c.source = h->calibration.source;
+    for (const auto& cost : h->costs) {
+        if (cost.tier == tier::Tier::Raster) c.raster_ms = cost.predict(1, 0.2304);
+        if (cost.tier == tier::Tier::RtShadows) c.rt_shadows_ms = cost.predict(1, 0.2304);
+    }
+    return c;
+}
+
+// The reason that names the chosen tier's cost ("raster 11.0 ms for 1 view ..."), else
+// the last one.
+std::string_view deciding(const tier::Decision& d) {
+    const std::string prefix = std::string(tier::tierName(d.tier)) + " ";
+    for (const auto& r : d.reasons)
+        if (r.rfind(prefix, 0) == 0) return r;
+    return d.reasons.empty() ? std::string_view() : std::string_view(d.reasons.back());
+}
+
+// The `tier` record (DESIGN §8): texts are short (47 characters), so the numbers carry the
+// reason; the full reason line went to stderr.
+void recordTier(telemetry::TelemetrySink& sink, const TierChoice& c) {
+    const tier::Decision& d = c.decision;
+    sink.record("tier", {{"tier", tier::tierName(d.tier)},
+                         {"rt_path", tier::rtPathName(d.path)},
+                         {"scale", d.scale},
+                         {"policy_scale", d.policy_scale},
+                         {"predicted_ms", d.predicted_ms},
+                         {"budget_ms", d.budget_ms},
+                         {"raster_ms", c.raster_ms},
+                         {"rt_shadows_ms", c.rt_shadows_ms},
+                         {"forced", d.forced ? 1 : 0},
+                         {"floor", d.floor ? 1 : 0},
+                         {"source", c.source},
+                         {"reason", deciding(d)}});
+}
+
 }  // namespace
 
 HostSession::HostSession(GameHost& game, const HostSessionDesc& desc)
@@ -44,6 +100,9 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
                                                          const HostSessionDesc& desc) {
     std::unique_ptr<HostSession> s(new HostSession(game, desc));
     s->m_telemetry = game.telemetry();
+    // Before listening: the calibration frames must not compete with streaming.
+    auto tier = chooseTier(game, desc);
+    if (!tier) return makeError(tier.error());
     s->m_drop_log = std::make_unique<telemetry::DropLog>(s->m_telemetry);
     net::TransportConfig config;
     config.role = net::TransportRole::Server;
@@ -68,8 +127,7 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
                                         {"max_peers", uint64_t(desc.max_peers)},
                                         {"max_kbps", uint64_t(desc.max_kbps)},
                                         {"encoder_workers", uint64_t(s->m_pool->workers())}});
-        // One tier exists so far; say so, so a reader knows why (DESIGN §7, §8).
-        s->m_telemetry->record("tier", {{"tier", "raster"}, {"reason", "only tier built"}});
+        recordTier(*s->m_telemetry, *tier);
     }
     return s;
 }

@@ -20,6 +20,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <span>
 #include <string>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "app/GameHost.h"
+#include "tier/TierPolicy.h"
 #include "net/AdaptiveQuality.h"
 #include "net/ClockSync.h"
 #include "net/ConnectionGuard.h"
@@ -46,6 +48,9 @@ struct HostSessionDesc {
     uint32_t encoder_workers = 0;  // 0: cores - 1, at least 1
     std::string dump_dir;          // tests: PNGs of remote views' readbacks
     uint32_t dump_every = 0;       // every n-th frame id (0: off)
+    // The tier (DESIGN §7): calibrated (or cached) at start, before the host listens.
+    bool calibrate_tier = true;               // --no-calibration: raster, not measured
+    std::optional<tier::Tier> forced_tier;    // --tier NAME
 };
 
 class HostSession {

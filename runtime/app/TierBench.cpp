@@ -1,0 +1,79 @@
+#include "app/TierBench.h"
+
+#include <cstdio>
+#include <iostream>
+
+#include "app/TierCalibration.h"
+#include "tier/TierPolicy.h"
+
+namespace lantern::app {
+
+namespace {
+
+using nlohmann::json;
+
+// Every size's cases for the tiers in `possible`; false (and the message) on failure.
+bool measureSize(RenderSessionDesc desc, Size size, uint32_t frames,
+                 const std::vector<tier::Possibility>& possible, json& tiers, bool as_json) {
+    desc.renderer.max_views = 4;
+    desc.renderer.max_width = size.width;
+    desc.renderer.max_height = size.height;
+    auto s = RenderSession::create(desc);
+    if (!s) {
+        std::fprintf(stderr, "lantern bench: %s\n", s.error().c_str());
+        return false;
+    }
+    for (size_t t = 0; t < possible.size(); ++t) {
+        if (!possible[t].possible) continue;
+        // The renderer draws the one tier it is built with; an RT tier sets its passes
+        // here once they exist (Capabilities::implemented keeps them impossible till then).
+        for (uint32_t views : {1u, 4u}) {
+            json r = runRenderCase(**s, {views, size}, frames, 5);
+            if (!as_json)
+                std::printf("%-10s %ux%u %u view(s): host %.2f ms, GPU %.2f ms\n",
+                            tier::tierName(possible[t].tier), size.width, size.height, views,
+                            r["host_frame_ms_median"].get<double>(),
+                            r["gpu_frame_ms_median"].get<double>());
+            tiers[t]["cases"].push_back(std::move(r));
+        }
+    }
+    return true;
+}
+
+}  // namespace
+
+int benchTiers(const RenderSessionDesc& session, uint32_t frames, bool full_hd, bool as_json) {
+    vk::DeviceDesc probe = session.device;
+    probe.quiet = true;
+    auto device = vk::Device::create(probe);
+    if (!device) {
+        std::fprintf(stderr, "lantern bench: %s\n", device.error().c_str());
+        return 1;
+    }
+    const vk::PhysicalDeviceInfo info = (*device)->info();
+    device->reset();
+    const auto possible = tier::possibleTiers(tierCapabilities(info));
+    json tiers = json::array();
+    for (const auto& p : possible) {
+        tiers.push_back({{"tier", tier::tierName(p.tier)},
+                         {"possible", p.possible},
+                         {"rt_path", tier::rtPathName(p.path)},
+                         {"reason", p.reason},
+                         {"cases", json::array()}});
+    }
+    std::vector<Size> sizes = {{640, 360}, {1280, 720}};
+    if (full_hd) sizes.push_back({1920, 1080});
+    for (const Size& size : sizes)
+        if (!measureSize(session, size, frames, possible, tiers, as_json)) return 1;
+    const json out = {{"schema", "lantern.bench.tiers/1"},
+                      {"device", info.name},
+                      {"device_type", vk::deviceTypeName(info.type)},
+                      {"driver", calibrationKey(info).driver},
+                      {"scene", session.scene.string()},
+                      {"frames", frames},
+                      {"tiers", tiers}};
+    if (as_json) std::cout << out.dump(2) << "\n";
+    return 0;
+}
+
+}  // namespace lantern::app

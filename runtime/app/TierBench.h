@@ -1,0 +1,28 @@
+// `lantern bench --tiers [--json] [--1080p]`: the tier ladder on this machine — per tier
+// this device and build can draw, the host frame time and GPU time per pass for 1 and 4
+// views at 640x360 and 1280x720 (and 1920x1080 with --1080p), measured like `bench
+// --render` (runRenderCase); tiers that are not possible are listed with the reason.
+// Main thread; one RenderSession per size.
+#pragma once
+
+#include <cstdint>
+
+#include <nlohmann/json.hpp>
+
+#include "app/RenderOptions.h"
+#include "app/RenderSession.h"
+
+namespace lantern::app {
+
+struct RenderCase {
+    uint32_t views;
+    Size size;
+};
+
+// Median host and GPU frame (and per-pass) times of `frames` frames after `warmup`.
+nlohmann::json runRenderCase(RenderSession& session, const RenderCase& c, uint32_t frames,
+                             uint32_t warmup);
+
+int benchTiers(const RenderSessionDesc& session, uint32_t frames, bool full_hd, bool as_json);
+
+}  // namespace lantern::app

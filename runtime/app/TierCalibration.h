@@ -1,0 +1,63 @@
+// TierCalibration: the calibration run of DESIGN §7 on a host's own RenderSession —
+// for each tier this device and build can draw, the real scene after shader warm-up,
+// the median host frame time of >= 5 frames at two shapes (1 view of 640x360, 2 views
+// of 320x180, so per-view and per-megapixel costs separate), with a progress line on
+// stderr; cached per device + driver + build (tier/Calibration) so a start does not
+// measure again. Also the one mapping vk::PhysicalDeviceInfo → tier::Capabilities.
+//
+// Contract: main/render thread, on a session nobody else renders with meanwhile;
+// the renderer is flushed before and after.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "app/RenderSession.h"
+#include "core/Result.h"
+#include "tier/Calibration.h"
+#include "tier/TierPolicy.h"
+#include "vk/PhysicalDeviceInfo.h"
+
+namespace lantern::app {
+
+tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info);
+// The device, its driver (name, version, info) and this build (the program's size and
+// modification time: a rebuilt program measures again).
+tier::CalibrationKey calibrationKey(const vk::PhysicalDeviceInfo& info);
+
+struct TierCalibrationDesc {
+    std::filesystem::path cache_dir;  // empty: tier::defaultCacheDir()
+    bool use_cache = true;            // false: measure, and rewrite the cache
+    bool progress = true;             // "calibrating rt-shadows 2/4 ..." on stderr
+    uint32_t warmup = 3;              // frames per shape before measuring (shader compile)
+    uint32_t frames = 5;              // measured frames per shape; the median counts
+};
+
+struct TierCalibrationOutcome {
+    tier::Calibration calibration;
+    std::string source;  // "measured" or "cache"
+    std::string cache_reason;
+    std::filesystem::path cache_file;
+};
+
+Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
+                                              const TierCalibrationDesc& desc);
+
+// What a host starts with: the calibration (measured or cached) and the policy's first
+// decision for `work`, its reason line printed once on stderr.
+struct HostTier {
+    TierCalibrationOutcome calibration;
+    std::vector<tier::TierCost> costs;
+    tier::Decision decision;
+};
+Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
+                               std::optional<tier::Tier> forced, const tier::Workload& work);
+
+// `lantern caps`' and the `tier` record's view of a decision: chosen_tier, tier_reason
+// (with the measured cost), per-tier costs.
+nlohmann::json decisionJson(const tier::Decision& decision, const std::vector<tier::TierCost>& costs);
+
+}  // namespace lantern::app

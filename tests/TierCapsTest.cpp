@@ -1,0 +1,100 @@
+// The calibration run on the real device (lavapipe here) and `lantern caps` as a user
+// runs it: chosen tier with its measured cost, the cache used on the second run, and
+// --tier refused with the reason when the tier is not possible.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "GpuTestUtil.h"
+#include "app/TierCalibration.h"
+
+using namespace lantern;
+
+namespace {
+
+std::filesystem::path freshDir(const char* name) {
+    const auto dir = std::filesystem::temp_directory_path() / name;
+    std::filesystem::remove_all(dir);
+    return dir;
+}
+
+nlohmann::json capsJson(const std::string& flags) {
+    const auto r = test::runProgram(test::lanternProgram() + " caps --json " + flags);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return nlohmann::json::parse(r.output.substr(r.output.find('{')));
+}
+
+}  // namespace
+
+TEST_CASE("tier calibration: medians per possible tier, cached, remeasured when asked") {
+    auto session = app::RenderSession::create(test::sessionDesc(test::defaultScene(), 2, 320, 180));
+    REQUIRE(session);
+    app::TierCalibrationDesc desc;
+    desc.cache_dir = freshDir("lantern-tier-calibration-test");
+    desc.progress = false;
+    desc.warmup = 2;
+    desc.frames = 5;
+    auto first = app::calibrateTiers(**session, desc);
+    REQUIRE(first);
+    CHECK(first->source == "measured");
+    CHECK(first->cache_reason.find("no cache file") == 0);
+    const auto caps = app::tierCapabilities((*session)->device().info());
+    size_t possible = 0;
+    for (const auto& p : tier::possibleTiers(caps)) possible += p.possible ? 1 : 0;
+    REQUIRE(possible >= 1);
+    REQUIRE(first->calibration.samples.size() == 2 * possible);  // two shapes per tier
+    for (const auto& s : first->calibration.samples) {
+        CHECK(s.median_ms > 0.0);
+        CHECK(s.width <= 320);  // within the renderer's largest size
+    }
+    CHECK(std::filesystem::exists(first->cache_file));
+    auto second = app::calibrateTiers(**session, desc);
+    REQUIRE(second);
+    CHECK(second->source == "cache");
+    CHECK(second->calibration.samples.size() == first->calibration.samples.size());
+    CHECK(second->calibration.samples[0].median_ms == first->calibration.samples[0].median_ms);
+    desc.use_cache = false;
+    auto again = app::calibrateTiers(**session, desc);
+    REQUIRE(again);
+    CHECK(again->source == "measured");
+    CHECK((*session)->device().validationErrorCount() == 0);
+    std::filesystem::remove_all(desc.cache_dir);
+}
+
+TEST_CASE("lantern caps: chosen tier with measured costs, the cache on the second run") {
+    const auto dir = freshDir("lantern-caps-cache-test");
+    const std::string flags = "--cache-dir " + dir.string();
+    const auto first = capsJson(flags);
+    CHECK(first["schema"] == "lantern.caps/2");
+    CHECK(first["calibration"]["source"] == "measured");
+    REQUIRE(first["tier_costs"].size() >= 1);
+    CHECK(first["tier_costs"][0]["tier"] == "raster");
+    CHECK(first["tier_costs"][0]["ms_1_view_640x360"].get<double>() > 0.0);
+    const std::string reason = first["tier_reason"];
+    CHECK(reason.find("device type CPU: target 30 fps") != std::string::npos);
+    CHECK(reason.find(first["chosen_tier"].get<std::string>() + " ") != std::string::npos);
+    CHECK(reason.find(" ms for 1 view at ") != std::string::npos);
+    const auto second = capsJson(flags + " --views 4 --size 640x360");
+    CHECK(second["calibration"]["source"] == "cache");
+    CHECK(second["workload"]["views"] == 4);
+    CHECK(second["tier_reason"].get<std::string>().find("4 views") != std::string::npos);
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("lantern caps --tier: forced when possible, refused with the reason when not") {
+    const std::string exe = test::lanternProgram();
+    const auto bogus = test::runProgram(exe + " caps --tier fastest");
+    CHECK(bogus.exit_code == 2);
+    CHECK(bogus.output.find("--tier 'fastest': expected raster, rt-shadows") != std::string::npos);
+    const auto restir = test::runProgram(exe + " caps --tier restir-di --no-calibration");
+    CHECK(restir.exit_code == 2);
+    CHECK(restir.output.find("restir-di is not possible on") != std::string::npos);
+    CHECK(restir.output.find("not in this build") != std::string::npos);
+    const auto dir = freshDir("lantern-caps-forced-test");
+    const auto forced = capsJson("--tier raster --cache-dir " + dir.string());
+    CHECK(forced["chosen_tier"] == "raster");
+    CHECK(forced["forced"] == true);
+    std::filesystem::remove_all(dir);
+}
