@@ -42,7 +42,8 @@ bool measureSize(RenderSessionDesc desc, Size size, uint32_t frames,
 
 }  // namespace
 
-int benchTiers(const RenderSessionDesc& session, uint32_t frames, bool full_hd, bool as_json) {
+int benchTiers(const RenderSessionDesc& session, uint32_t frames, const std::vector<Size>& sizes,
+               bool as_json) {
     vk::DeviceDesc probe = session.device;
     probe.quiet = true;
     auto device = vk::Device::create(probe);
@@ -61,8 +62,6 @@ int benchTiers(const RenderSessionDesc& session, uint32_t frames, bool full_hd, 
                          {"reason", p.reason},
                          {"cases", json::array()}});
     }
-    std::vector<Size> sizes = {{640, 360}, {1280, 720}};
-    if (full_hd) sizes.push_back({1920, 1080});
     for (const Size& size : sizes)
         if (!measureSize(session, size, frames, possible, tiers, as_json)) return 1;
     const json out = {{"schema", "lantern.bench.tiers/1"},

@@ -1,11 +1,12 @@
-// `lantern bench --tiers [--json] [--1080p]`: the tier ladder on this machine — per tier
+// `lantern bench --tiers [--json] [--sizes WxH,...]`: the tier ladder on this machine — per tier
 // this device and build can draw, the host frame time and GPU time per pass for 1 and 4
-// views at 640x360 and 1280x720 (and 1920x1080 with --1080p), measured like `bench
+// views at each size (640x360 and 1280x720 unless told; 1920x1080 on a GPU), measured like `bench
 // --render` (runRenderCase); tiers that are not possible are listed with the reason.
 // Main thread; one RenderSession per size.
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,7 @@ struct RenderCase {
 nlohmann::json runRenderCase(RenderSession& session, const RenderCase& c, uint32_t frames,
                              uint32_t warmup);
 
-int benchTiers(const RenderSessionDesc& session, uint32_t frames, bool full_hd, bool as_json);
+int benchTiers(const RenderSessionDesc& session, uint32_t frames, const std::vector<Size>& sizes,
+               bool as_json);
 
 }  // namespace lantern::app
