@@ -62,7 +62,8 @@ bool mentions(const Decision& d, const std::string& text) {
 
 // Costs as the calibration would fit them: all per megapixel (640x360 = 0.2304 Mpix).
 std::vector<TierCost> perMpix(double raster_ms_640, double rt_ms_640) {
-    return {{Tier::Raster, 0.0, raster_ms_640 / 0.2304}, {Tier::RtShadows, 0.0, rt_ms_640 / 0.2304}};
+    return {{Tier::Raster, 0.0, raster_ms_640 / 0.2304},
+            {Tier::RtShadows, 0.0, rt_ms_640 / 0.2304}};
 }
 
 }  // namespace
@@ -103,7 +104,8 @@ TEST_CASE("tier policy: lavapipe 25 has RT on a CPU; only measured costs put it 
         TierPolicy policy(caps, perMpix(11, 80));
         const Decision d = policy.decide(work(4, 640, 360));
         CHECK(d.tier == Tier::Raster);
-        CHECK(mentions(d, "rt-shadows 320.0 ms for 4 views at 640x360 > budget 33.3 ms even at scale 0.375"));
+        CHECK(mentions(
+            d, "rt-shadows 320.0 ms for 4 views at 640x360 > budget 33.3 ms even at scale 0.375"));
         CHECK(d.policy_scale == doctest::Approx(0.75));
         CHECK(d.predicted_ms <= d.budget_ms);
     }
@@ -132,7 +134,8 @@ TEST_CASE("tier policy: a full RT GPU uses ray queries; uncalibrated tiers are n
     const Decision d = TierPolicy(fullRtGpu(), perMpix(1.0, 2.0)).decide(work(2, 1280, 720));
     CHECK(d.tier == Tier::RtShadows);
     CHECK(d.path == RtPath::RayQuery);
-    const Decision only_raster = TierPolicy(fullRtGpu(), {{Tier::Raster, 0, 4}}).decide(work(1, 640, 360));
+    const Decision only_raster =
+        TierPolicy(fullRtGpu(), {{Tier::Raster, 0, 4}}).decide(work(1, 640, 360));
     CHECK(only_raster.tier == Tier::Raster);
     CHECK(mentions(only_raster, "rt-shadows not calibrated"));
 }
@@ -171,7 +174,8 @@ TEST_CASE("tier policy: costs near a threshold do not flap") {
 
 TEST_CASE("tier policy: --tier forces a possible tier and names why an impossible one is not") {
     CHECK(TierPolicy::checkForced(lavapipe25(), Tier::RtShadows).empty());
-    const std::string why = TierPolicy::checkForced(raster13("llvmpipe", DeviceKind::Cpu), Tier::RtShadows);
+    const std::string why =
+        TierPolicy::checkForced(raster13("llvmpipe", DeviceKind::Cpu), Tier::RtShadows);
     CHECK(why == "rt-shadows is not possible on llvmpipe: no VK_KHR_acceleration_structure");
     CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirDi).find("not in this build") !=
           std::string::npos);
@@ -228,7 +232,8 @@ TEST_CASE("calibration cache: used, and invalidated by a driver or build change"
 
 TEST_CASE("host score from calibration: tier first, then quantised headroom") {
     // raster 10.5 ms for 2 views at 640x360 → 95 fps → 1 + floor(8 log2 95.2) = 53.
-    const ScoreResult raster = scoreFromCalibration(lavapipe25(), {{Tier::Raster, 0, 10.5 / 0.4608}});
+    const ScoreResult raster =
+        scoreFromCalibration(lavapipe25(), {{Tier::Raster, 0, 10.5 / 0.4608}});
     CHECK(raster.tier == Tier::Raster);
     CHECK(raster.score == 53);
     // 2 % less does not move it here (the step is 9 % wide).
@@ -239,8 +244,8 @@ TEST_CASE("host score from calibration: tier first, then quantised headroom") {
     CHECK(rt.tier == Tier::RtShadows);
     CHECK(rt.score == 128 + 1 + 45);
     // Over the CPU budget rt-shadows does not count.
-    CHECK(scoreFromCalibration(lavapipe25(), {{Tier::Raster, 0, 10.0 / 0.4608},
-                                              {Tier::RtShadows, 0, 40.0 / 0.4608}})
+    CHECK(scoreFromCalibration(
+              lavapipe25(), {{Tier::Raster, 0, 10.0 / 0.4608}, {Tier::RtShadows, 0, 40.0 / 0.4608}})
               .tier == Tier::Raster);
     CHECK(scoreFromCalibration(lavapipe22(), {{Tier::Raster, 0, 1.0}}).score == 0);
 }

@@ -216,7 +216,8 @@ int benchCommand(int argc, char** argv) {
         }
         return benchGame(session, *frames, sizes->front(), as_json);
     }
-    if (frames && sizes && done && tiers_bench) return benchTiers(session, *frames, *sizes, as_json);
+    if (frames && sizes && done && tiers_bench)
+        return benchTiers(session, *frames, *sizes, as_json);
     if (!frames || !sizes || !done || !render_bench) {
         std::fprintf(stderr, "lantern bench: %s\n",
                      !frames  ? frames.error().c_str()

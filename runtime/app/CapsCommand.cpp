@@ -126,11 +126,12 @@ void printText(const json& caps) {
                     c["cache"].get<std::string>().c_str());
     }
     for (const auto& t : caps.value("tier_costs", json::array())) {
-        std::printf("    cost %-10s %.2f ms per view + %.2f ms per Mpix (1 view 640x360: %.2f ms, 4 "
-                    "views: %.2f ms)\n",
-                    t["tier"].get<std::string>().c_str(), t["per_view_ms"].get<double>(),
-                    t["per_mpix_ms"].get<double>(), t["ms_1_view_640x360"].get<double>(),
-                    t["ms_4_views_640x360"].get<double>());
+        std::printf(
+            "    cost %-10s %.2f ms per view + %.2f ms per Mpix (1 view 640x360: %.2f ms, 4 "
+            "views: %.2f ms)\n",
+            t["tier"].get<std::string>().c_str(), t["per_view_ms"].get<double>(),
+            t["per_mpix_ms"].get<double>(), t["ms_1_view_640x360"].get<double>(),
+            t["ms_4_views_640x360"].get<double>());
     }
 }
 
@@ -198,7 +199,8 @@ Result<void> decideTier(const CapsOptions& o, json& caps) {
                            {"cache", outcome->cache_reason},
                            {"cache_file", outcome->cache_file.string()},
                            {"frames", outcome->calibration.frames}};
-    caps["workload"] = {{"views", o.work.views}, {"width", o.work.width}, {"height", o.work.height}};
+    caps["workload"] = {
+        {"views", o.work.views}, {"width", o.work.width}, {"height", o.work.height}};
     return {};
 }
 
@@ -226,12 +228,10 @@ int capsCommand(int argc, char** argv) {
             return 2;
         }
     }
-    json caps = {{"schema", "lantern.caps/2"},
-                 {"loader_version", vk::versionString(info.loader_version)},
-                 {"validation", info.validation},
-                 {"chosen_device", (*device)->info().index},
-                 {"chosen_tier", "raster"},
-                 {"tier_reason", "not calibrated (--no-calibration)"}};
+    json caps = {
+        {"schema", "lantern.caps/2"},    {"loader_version", vk::versionString(info.loader_version)},
+        {"validation", info.validation}, {"chosen_device", (*device)->info().index},
+        {"chosen_tier", "raster"},       {"tier_reason", "not calibrated (--no-calibration)"}};
     caps["devices"] = json::array();
     for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
     device->reset();  // the calibration makes its own

@@ -38,7 +38,7 @@ std::pair<uint16_t, uint16_t> fitView(uint32_t w, uint32_t h, uint32_t max_w, ui
 
 struct TierChoice {
     tier::Decision decision;
-    std::string source = "none";  // "measured", "cache", "none" (--no-calibration)
+    std::string source = "none";                  // "measured", "cache", "none" (--no-calibration)
     double raster_ms = 0.0, rt_shadows_ms = 0.0;  // calibrated, 1 view of 640x360
 };
 

@@ -20,15 +20,14 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "app/GameHost.h"
-#include "tier/TierPolicy.h"
 #include "net/AdaptiveQuality.h"
 #include "net/ClockSync.h"
 #include "net/ConnectionGuard.h"
@@ -37,6 +36,7 @@
 #include "net/Wire.h"
 #include "stream/EncoderPool.h"
 #include "telemetry/DropLog.h"
+#include "tier/TierPolicy.h"
 
 namespace lantern::app {
 
@@ -49,8 +49,8 @@ struct HostSessionDesc {
     std::string dump_dir;          // tests: PNGs of remote views' readbacks
     uint32_t dump_every = 0;       // every n-th frame id (0: off)
     // The tier (DESIGN §7): calibrated (or cached) at start, before the host listens.
-    bool calibrate_tier = true;               // --no-calibration: raster, not measured
-    std::optional<tier::Tier> forced_tier;    // --tier NAME
+    bool calibrate_tier = true;             // --no-calibration: raster, not measured
+    std::optional<tier::Tier> forced_tier;  // --tier NAME
 };
 
 class HostSession {

@@ -46,7 +46,8 @@ double measureShape(RenderSession& session, const Shape& shape, const TierCalibr
         const auto now = std::chrono::steady_clock::now();
         // Steady state: render() returns once the slot two frames back is free, so the
         // time between returns is the host's frame time (as `bench --render` measures).
-        if (i >= d.warmup) ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+        if (i >= d.warmup)
+            ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
         last = now;
     }
     renderer.flush(ignore);
@@ -59,7 +60,8 @@ double measureShape(RenderSession& session, const Shape& shape, const TierCalibr
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     tier::Capabilities c;
     c.device_name = info.name;
-    c.kind = info.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? tier::DeviceKind::Cpu : tier::DeviceKind::Gpu;
+    c.kind =
+        info.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? tier::DeviceKind::Cpu : tier::DeviceKind::Gpu;
     c.vulkan_1_3 = info.api_version >= VK_API_VERSION_1_3;
     c.dynamic_rendering = info.dynamic_rendering;
     c.synchronization2 = info.synchronization2;
@@ -106,13 +108,14 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
         out.cache_reason = "not read (asked to measure)";
     }
     const auto& rd = session.renderer().desc();
-    std::vector<Shape> shapes = {{1, std::min(640u, rd.max_width), std::min(360u, rd.max_height)},
-                                 {std::min(2u, rd.max_views), std::min(320u, rd.max_width),
-                                  std::min(180u, rd.max_height)}};
+    std::vector<Shape> shapes = {
+        {1, std::min(640u, rd.max_width), std::min(360u, rd.max_height)},
+        {std::min(2u, rd.max_views), std::min(320u, rd.max_width), std::min(180u, rd.max_height)}};
     std::vector<tier::Tier> tiers;
     for (const auto& p : tier::possibleTiers(caps))
         if (p.possible) tiers.push_back(p.tier);
-    if (tiers.empty()) return makeError("calibration: cannot host: " + tier::possibleTiers(caps)[0].reason);
+    if (tiers.empty())
+        return makeError("calibration: cannot host: " + tier::possibleTiers(caps)[0].reason);
     out.calibration.key = key;
     out.calibration.frames = desc.frames;
     const uint32_t total = uint32_t(tiers.size() * shapes.size());
@@ -127,8 +130,9 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
             out.calibration.samples.push_back({t, s.views, s.width, s.height, median});
         }
     }
-    if (desc.progress) std::fprintf(stderr, "\rcalibrated %u tier(s) in %u shapes%24s\n",
-                                    uint32_t(tiers.size()), total, "");
+    if (desc.progress)
+        std::fprintf(stderr, "\rcalibrated %u tier(s) in %u shapes%24s\n", uint32_t(tiers.size()),
+                     total, "");
     out.source = "measured";
     if (auto stored = cache.store(out.calibration); !stored)
         out.cache_reason += "; not cached: " + stored.error();

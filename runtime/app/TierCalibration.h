@@ -58,6 +58,7 @@ Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc
 
 // `lantern caps`' and the `tier` record's view of a decision: chosen_tier, tier_reason
 // (with the measured cost), per-tier costs.
-nlohmann::json decisionJson(const tier::Decision& decision, const std::vector<tier::TierCost>& costs);
+nlohmann::json decisionJson(const tier::Decision& decision,
+                            const std::vector<tier::TierCost>& costs);
 
 }  // namespace lantern::app

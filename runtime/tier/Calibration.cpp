@@ -20,8 +20,11 @@ uint64_t fnv1a(uint64_t h, const std::string& s) {
 }
 
 json sampleJson(const CostSample& s) {
-    return {{"tier", tierName(s.tier)}, {"views", s.views},       {"width", s.width},
-            {"height", s.height},       {"median_ms", s.median_ms}};
+    return {{"tier", tierName(s.tier)},
+            {"views", s.views},
+            {"width", s.width},
+            {"height", s.height},
+            {"median_ms", s.median_ms}};
 }
 
 std::optional<CostSample> sampleFrom(const json& j) {
@@ -88,10 +91,14 @@ Result<void> CalibrationCache::store(const Calibration& c) const {
         costs.push_back({{"tier", tierName(t.tier)},
                          {"per_view_ms", t.per_view_ms},
                          {"per_mpix_ms", t.per_mpix_ms}});
-    const json j = {{"schema", kSchema},         {"device", c.key.device},
-                    {"vendor_id", c.key.vendor_id}, {"device_id", c.key.device_id},
-                    {"driver", c.key.driver},    {"build", c.key.build},
-                    {"frames", c.frames},        {"samples", samples},
+    const json j = {{"schema", kSchema},
+                    {"device", c.key.device},
+                    {"vendor_id", c.key.vendor_id},
+                    {"device_id", c.key.device_id},
+                    {"driver", c.key.driver},
+                    {"build", c.key.build},
+                    {"frames", c.frames},
+                    {"samples", samples},
                     {"costs", costs}};
     const auto path = file(c.key);
     const auto tmp = path.string() + ".tmp";

@@ -14,7 +14,9 @@ std::string fmt(const char* format, double a) {
     return buf;
 }
 
-std::string ms(double v) { return fmt("%.1f ms", v); }
+std::string ms(double v) {
+    return fmt("%.1f ms", v);
+}
 
 std::string viewsText(const Workload& w, double scale) {
     const auto sw = uint32_t(std::lround(w.width * scale));
@@ -35,8 +37,7 @@ std::string rasterBlocker(const Capabilities& c) {
 std::string rtBlocker(const Capabilities& c) {
     if (!c.acceleration_structure) return "no VK_KHR_acceleration_structure";
     if (!c.buffer_device_address) return "no bufferDeviceAddress";
-    if (!c.ray_query && !c.ray_tracing_pipeline)
-        return "neither ray query nor an RT pipeline";
+    if (!c.ray_query && !c.ray_tracing_pipeline) return "neither ray query nor an RT pipeline";
     return {};
 }
 
@@ -133,7 +134,9 @@ TierCost fitCost(Tier tier, const std::vector<CostSample>& samples) {
     return c;
 }
 
-double targetFps(DeviceKind kind) { return kind == DeviceKind::Cpu ? 30.0 : 60.0; }
+double targetFps(DeviceKind kind) {
+    return kind == DeviceKind::Cpu ? 30.0 : 60.0;
+}
 
 std::string Decision::reasonLine() const {
     std::string out;

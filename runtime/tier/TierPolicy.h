@@ -26,8 +26,8 @@ namespace lantern::tier {
 
 enum class Tier : uint8_t { Raster = 0, RtShadows = 1, RestirDi = 2, RestirGi = 3 };
 constexpr uint32_t kTierCount = 4;
-constexpr std::array<Tier, kTierCount> kAllTiers = {Tier::Raster, Tier::RtShadows,
-                                                    Tier::RestirDi, Tier::RestirGi};
+constexpr std::array<Tier, kTierCount> kAllTiers = {Tier::Raster, Tier::RtShadows, Tier::RestirDi,
+                                                    Tier::RestirGi};
 
 const char* tierName(Tier tier);
 // "raster", "rt-shadows", "restir-di", "restir-gi"; nullopt for anything else.
@@ -113,8 +113,8 @@ struct Decision {
     double predicted_ms = 0.0;  // at tier and policy_scale
     double budget_ms = 0.0;
     bool forced = false;
-    bool floor = false;     // nothing fitted: raster at the smallest scale
-    bool can_host = true;   // false: not even raster is possible here
+    bool floor = false;    // nothing fitted: raster at the smallest scale
+    bool can_host = true;  // false: not even raster is possible here
     std::vector<std::string> reasons;
     std::string reasonLine() const;  // the reasons joined with "; "
 };
