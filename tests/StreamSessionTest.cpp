@@ -150,6 +150,14 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
     CHECK(records(host_lines, "host_stream_frame").size() >= 10);
     CHECK(records(host_lines, "peer_joined").size() == 2);
     CHECK(!records(host_lines, "peer_summary").empty());
+    // The tier decided at start from the calibration run (measured, or this build's cache).
+    const auto tier = records(host_lines, "tier");
+    REQUIRE(tier.size() == 1);
+    CHECK(tier[0]["tier"] == "raster");
+    CHECK(tier[0]["raster_ms"].get<double>() > 0.0);
+    CHECK(tier[0]["budget_ms"].get<double>() == doctest::Approx(1000.0 / 30.0));
+    const std::string source = tier[0]["source"];
+    CHECK((source == "measured" || source == "cache"));
 }
 
 TEST_CASE("stream session: a 90 degree turn first shows in the frame that says it includes it") {

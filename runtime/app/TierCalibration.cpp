@@ -121,6 +121,11 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
     const uint32_t total = uint32_t(tiers.size() * shapes.size());
     uint32_t step = 0;
     for (tier::Tier t : tiers) {
+        // Shader warm-up first: lavapipe compiles on first use, and a pipeline's variants
+        // can compile over several frames; every shape's frames are then steady.
+        TierCalibrationDesc warm = desc;
+        warm.frames = 1;
+        for (const Shape& s : shapes) measureShape(session, s, warm);
         for (const Shape& s : shapes) {
             ++step;
             if (desc.progress)

@@ -1,9 +1,9 @@
 // TierCalibration: the calibration run of DESIGN §7 on a host's own RenderSession —
 // for each tier this device and build can draw, the real scene after shader warm-up,
-// the median host frame time of >= 5 frames at two shapes (1 view of 640x360, 2 views
-// of 320x180, so per-view and per-megapixel costs separate), with a progress line on
-// stderr; cached per device + driver + build (tier/Calibration) so a start does not
-// measure again. Also the one mapping vk::PhysicalDeviceInfo → tier::Capabilities.
+// the median host frame time of >= 5 frames at two shapes after warm-up frames of both (1 view of
+// 640x360, 2 views of 320x180, so per-view and per-megapixel costs separate), with a progress line
+// on stderr; cached per device + driver + build (tier/Calibration) so a start does not measure
+// again. Also the one mapping vk::PhysicalDeviceInfo → tier::Capabilities.
 //
 // Contract: main/render thread, on a session nobody else renders with meanwhile;
 // the renderer is flushed before and after.
@@ -32,7 +32,7 @@ struct TierCalibrationDesc {
     std::filesystem::path cache_dir;  // empty: tier::defaultCacheDir()
     bool use_cache = true;            // false: measure, and rewrite the cache
     bool progress = true;             // "calibrating rt-shadows 2/4 ..." on stderr
-    uint32_t warmup = 3;              // frames per shape before measuring (shader compile)
+    uint32_t warmup = 4;              // frames per shape before measuring (shader compile), twice
     uint32_t frames = 5;              // measured frames per shape; the median counts
 };
 

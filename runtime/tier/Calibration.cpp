@@ -1,5 +1,7 @@
 #include "tier/Calibration.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -101,7 +103,8 @@ Result<void> CalibrationCache::store(const Calibration& c) const {
                     {"samples", samples},
                     {"costs", costs}};
     const auto path = file(c.key);
-    const auto tmp = path.string() + ".tmp";
+    // One temporary per process: hosts started together may all be calibrating.
+    const auto tmp = path.string() + "." + std::to_string(getpid()) + ".tmp";
     {
         std::ofstream out(tmp);
         if (!out) return makeError(tmp + ": cannot write the calibration cache");
