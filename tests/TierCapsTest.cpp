@@ -98,3 +98,30 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     CHECK(forced["forced"] == true);
     std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per size") {
+    const auto r = test::runProgram(test::lanternProgram() +
+                                    " bench --tiers --json --frames 3 --sizes 160x90");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+    CHECK(j["schema"] == "lantern.bench.tiers/1");
+    REQUIRE(j["tiers"].size() == 4);
+    for (const auto& t : j["tiers"]) {
+        CHECK(!t["reason"].get<std::string>().empty());
+        if (!t["possible"].get<bool>()) {
+            CHECK(t["cases"].empty());
+            continue;
+        }
+        REQUIRE(t["cases"].size() == 2);
+        CHECK(t["cases"][0]["views"] == 1);
+        CHECK(t["cases"][1]["views"] == 4);
+        for (const auto& c : t["cases"]) {
+            CHECK(c["width"] == 160);
+            CHECK(c["host_frame_ms_median"].get<double>() > 0.0);
+            CHECK(c["gpu_pass_ms_median"].contains("shadow"));
+        }
+    }
+    CHECK(j["tiers"][0]["tier"] == "raster");
+    CHECK(j["tiers"][0]["possible"] == true);
+}
