@@ -82,7 +82,7 @@ TEST_CASE("tier policy: lavapipe 22 cannot host, and says why") {
           std::string::npos);
 }
 
-TEST_CASE("tier policy: lavapipe 25 has RT on a CPU; only measured costs put it there") {
+TEST_CASE("tier policy: lavapipe 25 has RT on a CPU, only measured costs put it there") {
     const Capabilities caps = lavapipe25();
     const auto p = possibleTiers(caps);
     REQUIRE(p[1].possible);
@@ -130,7 +130,7 @@ TEST_CASE("tier policy: NVIDIA without ray query takes the RT pipeline") {
     CHECK(mentions(d, "device type GPU: target 60 fps, budget 16.7 ms"));
 }
 
-TEST_CASE("tier policy: a full RT GPU uses ray queries; uncalibrated tiers are not affordable") {
+TEST_CASE("tier policy: a full RT GPU uses ray queries, uncalibrated tiers are not affordable") {
     const Decision d = TierPolicy(fullRtGpu(), perMpix(1.0, 2.0)).decide(work(2, 1280, 720));
     CHECK(d.tier == Tier::RtShadows);
     CHECK(d.path == RtPath::RayQuery);
