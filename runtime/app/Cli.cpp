@@ -34,7 +34,7 @@ void usage(FILE* out) {
         "views\n"
         "  lantern bench --stream [--json] [--seconds S] [--out DIR]\n"
         "                                            streaming floor vs pipeline overhead\n"
-        "  lantern demo [--peers N] [--seconds S] [--headless] [--out DIR]\n"
+        "  lantern demo [--peers N] [--seconds S] [--headless] [--out DIR] [--frames-in-flight N]\n"
         "                                            a host and N thin peers on loopback, bots "
         "play\n"
         "  lantern play [--local-players N] [--bot] [--headless --frames K --screenshot FILE]\n"
