@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -93,20 +94,14 @@ std::string streamRunFolder() {
     return std::string("lantern-runs/bench-stream-") + stamp;
 }
 
-// `--stream [--seconds S] [--out DIR]`: its own flags, so they are read only here.
-int benchStreamCommand(Args& args, const RenderSessionDesc& session, bool as_json) {
+// `--stream [--seconds S] [--out DIR]`.
+int benchStreamCommand(const RenderSessionDesc& session, bool as_json, uint32_t seconds,
+                       const std::string& out_dir) {
     StreamBenchOptions o;
     o.session = session;
     o.json = as_json;
-    auto seconds = args.number("--seconds", 8, 1, 600);
-    o.out_dir = args.value("--out").value_or(streamRunFolder());
-    auto done = args.finish();
-    if (!seconds || !done) {
-        std::fprintf(stderr, "lantern bench: %s\n",
-                     !seconds ? seconds.error().c_str() : done.error().c_str());
-        return 2;
-    }
-    o.seconds = *seconds;
+    o.out_dir = out_dir.empty() ? streamRunFolder() : out_dir;
+    o.seconds = seconds;
     return benchStream(o);
 }
 
@@ -192,43 +187,71 @@ int benchGame(const RenderSessionDesc& session, uint32_t frames, Size size, bool
 
 }  // namespace
 
-int benchCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    const bool as_json = args.flag("--json");
-    const bool render_bench = args.flag("--render");
-    const bool game_bench = args.flag("--game");
-    const bool stream_bench = args.flag("--stream");
-    const bool tiers_bench = args.flag("--tiers");
+// The command line, checked; `help` alone is set when --help printed the usage.
+struct BenchLine {
+    bool help = false, as_json = false, render = false, game = false, stream = false, tiers = false;
+    uint32_t frames = 30, seconds = 8;
+    std::string out_dir;
     RenderSessionDesc session;
-    if (auto r = parseSessionFlags(args, session); !r) {
-        std::fprintf(stderr, "lantern bench: %s\n", r.error().c_str());
+    std::vector<Size> sizes;
+};
+
+Result<BenchLine> parseBench(int argc, char** argv) {
+    BenchLine b;
+    Args args("bench",
+              "bench --render|--game|--tiers|--stream [--json] [--frames K] [--sizes WxH,...]\n"
+              "              [--seconds S] [--out DIR]",
+              "--render: host frame cost for 1/2/4 views at each size.\n"
+              "--game: the game host's frame cost, 1/2/4 local views, at one size.\n"
+              "--stream: the streaming floor (encode, decode) against the pipeline's overhead.");
+    std::optional<std::string> sizes;
+    args.flag("--render", b.render, "the render bench");
+    args.flag("--game", b.game, "the game frame bench");
+    args.flag("--stream", b.stream, "the streaming bench");
+    args.flag("--tiers", b.tiers, "the tier ladder bench");
+    args.flag("--json", b.as_json, "results as JSON on stdout");
+    SessionFlags flags;
+    declareSessionFlags(args, flags);
+    args.number("--frames", b.frames, 3, 10000, "--render/--game: frames per case");
+    args.value(
+        "--sizes", sizes, "WxH,...",
+        "--render/--tiers: view sizes (default 640x360,1280x720); --game: one (default 640x360)");
+    args.number("--seconds", b.seconds, 1, 600, "--stream: seconds per case");
+    args.value("--out", b.out_dir, "DIR",
+               "--stream: where its files go (default lantern-runs/bench-stream-TIME)");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) {
+        b.help = true;
+        return b;
+    }
+    if (auto r = applySessionFlags(flags, b.session); !r) return makeError(r.error());
+    if (!b.render && !b.game && !b.stream && !b.tiers)
+        return makeError("which bench? --render, --game, --tiers or --stream");
+    auto list = parseSizeList(sizes.value_or(b.game ? "640x360" : "640x360,1280x720"));
+    if (!list) return makeError(list.error());
+    if (b.game && list->size() != 1) return makeError("--sizes: --game takes one size");
+    b.sizes = *list;
+    return b;
+}
+
+int benchCommand(int argc, char** argv) {
+    auto line = parseBench(argc, argv);
+    if (!line) {
+        std::fprintf(stderr, "lantern bench: %s\n", line.error().c_str());
         return 2;
     }
-    if (stream_bench) return benchStreamCommand(args, session, as_json);
-    auto frames = args.number("--frames", 30, 3, 10000);
-    auto sizes =
-        parseSizeList(args.value("--sizes").value_or(game_bench ? "640x360" : "640x360,1280x720"));
-    auto done = args.finish();
-    if (frames && sizes && done && game_bench) {
-        if (sizes->size() != 1) {
-            std::fprintf(stderr, "lantern bench: --sizes: --game takes one size\n");
-            return 2;
-        }
-        return benchGame(session, *frames, sizes->front(), as_json);
-    }
-    if (frames && sizes && done && tiers_bench)
-        return benchTiers(session, *frames, *sizes, as_json);
-    if (!frames || !sizes || !done || !render_bench) {
-        std::fprintf(stderr, "lantern bench: %s\n",
-                     !frames  ? frames.error().c_str()
-                     : !sizes ? sizes.error().c_str()
-                     : !done  ? done.error().c_str()
-                              : "which bench? --render, --game, --tiers or --stream");
-        return 2;
-    }
+    if (line->help) return 0;
+    RenderSessionDesc& session = line->session;
+    const bool as_json = line->as_json;
+    if (line->stream) return benchStreamCommand(session, as_json, line->seconds, line->out_dir);
+    if (line->game) return benchGame(session, line->frames, line->sizes.front(), as_json);
+    if (line->tiers) return benchTiers(session, line->frames, line->sizes, as_json);
+    const std::vector<Size>& sizes = line->sizes;
+    const uint32_t frames = line->frames;
     json results = json::array();
     std::string device_name;
-    for (const Size& size : *sizes) {
+    for (const Size& size : sizes) {
         // One session per size: targets are allocated once at the largest size.
         session.renderer.max_views = 4;
         session.renderer.max_width = size.width;
@@ -241,7 +264,7 @@ int benchCommand(int argc, char** argv) {
         device_name = (*s)->device().info().name;
         json first;
         for (uint32_t views : {1u, 2u, 4u}) {
-            json r = runRenderCase(**s, {views, size}, *frames, 5);
+            json r = runRenderCase(**s, {views, size}, frames, 5);
             if (views == 1) first = r;
             const double one = first["host_frame_ms_median"].get<double>();
             const double t = r["host_frame_ms_median"].get<double>();

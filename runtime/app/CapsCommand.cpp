@@ -1,6 +1,8 @@
 // `lantern caps`: the devices, their tier-deciding features, and the possible tiers.
+#include <charconv>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -136,6 +138,7 @@ void printText(const json& caps) {
 }
 
 struct CapsOptions {
+    bool help = false;
     bool as_json = false;
     vk::DeviceDesc device;
     std::optional<tier::Tier> forced;
@@ -145,35 +148,62 @@ struct CapsOptions {
     tier::Workload work;
 };
 
-Result<CapsOptions> parseCapsOptions(Args& args) {
+// The command line, checked; `help` alone is set when --help printed the usage.
+Result<CapsOptions> parseCapsOptions(int argc, char** argv) {
     CapsOptions o;
-    o.as_json = args.flag("--json");
-    o.device.validation = args.flag("--validation");
-    o.device.quiet = true;
-    o.calibration.use_cache = !args.flag("--calibrate");
-    o.calibrate = !args.flag("--no-calibration");
-    o.calibration.progress = !o.as_json;
-    if (auto dir = args.value("--cache-dir")) o.calibration.cache_dir = *dir;
-    o.scene = args.value("--scene").value_or(defaultScenePath().string());
-    auto index = args.number("--device", UINT32_MAX, 0, UINT32_MAX);
-    auto views = args.number("--views", 1, 1, LANTERN_MAX_VIEWS);
-    if (!index) return makeError(index.error());
-    if (!views) return makeError(views.error());
-    o.device.device_index = *index == UINT32_MAX ? -1 : static_cast<int>(*index);
-    o.work.views = *views;
-    if (auto size = args.value("--size")) {
-        auto parsed = parseSize(*size, "--size");
-        if (!parsed) return makeError(parsed.error());
-        o.work.width = parsed->width;
-        o.work.height = parsed->height;
+    Args args("caps",
+              "caps [--json] [--device N] [--validation] [--tier NAME] [--calibrate]\n"
+              "             [--no-calibration] [--views N] [--size WxH] [--cache-dir DIR]",
+              "What this machine's Vulkan devices can do, the tiers possible on each, and the\n"
+              "tier the policy picks from a calibration run (cached per device, driver, build).");
+    bool recalibrate = false, no_calibration = false;
+    std::optional<std::string> device_arg, size, tier_name, cache_dir;
+    std::string scene = defaultScenePath().string();
+    uint32_t views = 1;
+    args.flag("--json", o.as_json, "machine-readable (schema lantern.caps/2)");
+    args.flag("--validation", o.device.validation, "Vulkan validation layers on");
+    args.value("--device", device_arg, "N", "the device to choose (default: lantern's pick)");
+    args.value("--tier", tier_name, "NAME",
+               "force raster, rt-shadows, restir-di or restir-gi (refused when not possible)");
+    args.flag("--calibrate", recalibrate, "measure again, ignoring the cache");
+    args.flag("--no-calibration", no_calibration, "possible tiers only, no calibration run");
+    args.number("--views", views, 1, LANTERN_MAX_VIEWS, "views the tier is decided for");
+    args.value("--size", size, "WxH", "each view's size (default 640x360)");
+    args.value("--cache-dir", cache_dir, "DIR", "calibration cache (default: user cache dir)");
+    args.value("--scene", scene, "FILE", "the scene calibrated on");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) {
+        o.help = true;
+        return o;
     }
-    if (auto name = args.value("--tier")) {
-        o.forced = tier::tierFromName(*name);
+    o.device.quiet = true;
+    o.calibration.use_cache = !recalibrate;
+    o.calibrate = !no_calibration;
+    o.calibration.progress = !o.as_json;
+    if (cache_dir) o.calibration.cache_dir = *cache_dir;
+    o.scene = scene;
+    o.work.views = views;
+    if (device_arg) {
+        uint32_t index = 0;
+        const std::string& text = *device_arg;
+        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), index);
+        if (ec != std::errc() || end != text.data() + text.size())
+            return makeError("--device '" + text + "': not a whole number");
+        o.device.device_index = static_cast<int>(index);
+    }
+    if (size) {
+        auto wh = parseSize(*size, "--size");
+        if (!wh) return makeError(wh.error());
+        o.work.width = wh->width;
+        o.work.height = wh->height;
+    }
+    if (tier_name) {
+        o.forced = tier::tierFromName(*tier_name);
         if (!o.forced)
-            return makeError("--tier '" + *name +
+            return makeError("--tier '" + *tier_name +
                              "': expected raster, rt-shadows, restir-di or restir-gi");
     }
-    if (auto done = args.finish(); !done) return makeError(done.error());
     return o;
 }
 
@@ -207,12 +237,12 @@ Result<void> decideTier(const CapsOptions& o, json& caps) {
 }  // namespace
 
 int capsCommand(int argc, char** argv) {
-    Args args(argc, argv, 2);
-    auto options = parseCapsOptions(args);
+    auto options = parseCapsOptions(argc, argv);
     if (!options) {
         std::fprintf(stderr, "lantern caps: %s\n", options.error().c_str());
         return 2;
     }
+    if (options->help) return 0;
     const CapsOptions& o = *options;
     auto device = vk::Device::create(o.device);
     if (!device) {
