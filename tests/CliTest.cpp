@@ -81,5 +81,5 @@ TEST_CASE("cli: bad values are refused naming the flag and its range") {
     checkMessage("join 127.0.0.1 extra", "lantern join: unknown argument 'extra'");
     checkMessage("join", "missing HOST[:PORT]");
     checkMessage("render --size 12xfoo", "--size '12xfoo': expected WIDTHxHEIGHT");
-    checkMessage("bench", "which bench? --render, --game or --stream");
+    checkMessage("bench", "which bench? --render, --game, --tiers or --stream");
 }
