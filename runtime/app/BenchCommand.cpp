@@ -16,6 +16,7 @@
 #include "app/GameFrameBench.h"
 #include "app/RenderOptions.h"
 #include "app/StreamBench.h"
+#include "app/TierBench.h"
 #include "game/GameBench.h"
 #include "session/GameHost.h"
 #include "session/RenderSession.h"
@@ -33,12 +34,10 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-struct Case {
-    uint32_t views;
-    Size size;
-};
+}  // namespace
 
-json runCase(session::RenderSession& session, const Case& c, uint32_t frames, uint32_t warmup) {
+json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_t frames,
+                   uint32_t warmup) {
     auto cameras =
         render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
     std::vector<render::ViewRequest> requests;
@@ -87,6 +86,8 @@ json runCase(session::RenderSession& session, const Case& c, uint32_t frames, ui
               {"tonemap_all_views", median(tonemap_ms)},
               {"readback_all_views", median(readback_ms)}}}};
 }
+
+namespace {
 
 std::string streamRunFolder() {
     const std::time_t t = std::time(nullptr);
@@ -190,7 +191,7 @@ int benchGame(const session::RenderSessionDesc& session, uint32_t frames, Size s
 
 // The command line, checked; `help` alone is set when --help printed the usage.
 struct BenchLine {
-    bool help = false, as_json = false, render = false, game = false, stream = false;
+    bool help = false, as_json = false, render = false, game = false, stream = false, tiers = false;
     bool election = false;
     ElectionBenchLine election_line;
     uint32_t frames = 30, seconds = 8;
@@ -202,7 +203,7 @@ struct BenchLine {
 Result<BenchLine> parseBench(int argc, char** argv) {
     BenchLine b;
     Args args("bench",
-              "bench --render|--game|--stream|--election [--json] [--frames K]\n"
+              "bench --render|--game|--tiers|--stream|--election [--json] [--frames K]\n"
               "              [--sizes WxH,...] [--seconds S] [--out DIR]\n"
               "              [--runs N] [--peers N] [--size WxH] [--netns LAB]",
               "--render: host frame cost for 1/2/4 views at each size.\n"
@@ -213,6 +214,7 @@ Result<BenchLine> parseBench(int argc, char** argv) {
     args.flag("--render", b.render, "the render bench");
     args.flag("--game", b.game, "the game frame bench");
     args.flag("--stream", b.stream, "the streaming bench");
+    args.flag("--tiers", b.tiers, "the tier ladder bench");
     args.flag("--election", b.election, "the election and migration bench");
     args.number("--runs", b.election_line.runs, 1, 100, "--election: runs");
     args.number("--peers", b.election_line.peers, 2, 7, "--election: processes per run");
@@ -223,8 +225,9 @@ Result<BenchLine> parseBench(int argc, char** argv) {
     SessionFlags flags;
     declareSessionFlags(args, flags);
     args.number("--frames", b.frames, 3, 10000, "--render/--game: frames per case");
-    args.value("--sizes", sizes, "WxH,...",
-               "--render: view sizes (default 640x360,1280x720); --game: one (default 640x360)");
+    args.value(
+        "--sizes", sizes, "WxH,...",
+        "--render/--tiers: view sizes (default 640x360,1280x720); --game: one (default 640x360)");
     args.number("--seconds", b.seconds, 1, 600, "--stream: seconds per case");
     args.value("--out", b.out_dir, "DIR",
                "--stream: where its files go (default lantern-runs/bench-stream-TIME)");
@@ -237,8 +240,8 @@ Result<BenchLine> parseBench(int argc, char** argv) {
     b.election_line.out = b.out_dir;
     if (b.election) return b;
     if (auto r = applySessionFlags(flags, b.session); !r) return makeError(r.error());
-    if (!b.render && !b.game && !b.stream)
-        return makeError("which bench? --render, --game, --stream or --election");
+    if (!b.render && !b.game && !b.stream && !b.tiers)
+        return makeError("which bench? --render, --game, --tiers, --stream or --election");
     auto list = parseSizeList(sizes.value_or(b.game ? "640x360" : "640x360,1280x720"));
     if (!list) return makeError(list.error());
     if (b.game && list->size() != 1) return makeError("--sizes: --game takes one size");
@@ -258,6 +261,7 @@ int benchCommand(int argc, char** argv) {
     const bool as_json = line->as_json;
     if (line->stream) return benchStreamCommand(session, as_json, line->seconds, line->out_dir);
     if (line->game) return benchGame(session, line->frames, line->sizes.front(), as_json);
+    if (line->tiers) return benchTiers(session, line->frames, line->sizes, as_json);
     const std::vector<Size>& sizes = line->sizes;
     const uint32_t frames = line->frames;
     json results = json::array();
@@ -275,7 +279,7 @@ int benchCommand(int argc, char** argv) {
         device_name = (*s)->device().info().name;
         json first;
         for (uint32_t views : {1u, 2u, 4u}) {
-            json r = runCase(**s, {views, size}, frames, 5);
+            json r = runRenderCase(**s, {views, size}, frames, 5);
             if (views == 1) first = r;
             const double one = first["host_frame_ms_median"].get<double>();
             const double t = r["host_frame_ms_median"].get<double>();

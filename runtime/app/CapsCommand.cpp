@@ -8,8 +8,11 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "app/RenderOptions.h"
 #include "session/HostScore.h"
 #include "session/RenderSession.h"
+#include "session/TierCalibration.h"
+#include "tier/TierPolicy.h"
 #include "vk/Device.h"
 
 namespace lantern::app {
@@ -37,30 +40,16 @@ const char* vendorName(uint32_t id) {
     }
 }
 
-// DESIGN §7: features make a tier possible; the calibration run decides what is
-// affordable. Until it lands the host renders raster.
+// DESIGN §7: features make a tier possible (tier::possibleTiers); the calibration run
+// decides what is affordable.
 json tiers(const vk::PhysicalDeviceInfo& d) {
-    const std::string raster = d.rasterBlocker();
-    std::string rt;
-    if (!raster.empty())
-        rt = "raster is not possible: " + raster;
-    else if (!d.acceleration_structure)
-        rt = "no VK_KHR_acceleration_structure";
-    else if (!d.ray_query && !d.ray_tracing_pipeline)
-        rt = "neither ray queries nor an RT pipeline";
     json list = json::array();
-    auto add = [&](const char* name, const std::string& blocker, const char* ok_reason) {
-        list.push_back({{"tier", name},
-                        {"possible", blocker.empty()},
-                        {"reason", blocker.empty() ? ok_reason : blocker}});
-    };
-    add("raster", raster,
-        "Vulkan 1.3 with dynamic rendering, synchronization2, descriptor indexing");
-    add("rt-shadows", rt,
-        d.ray_query ? "acceleration structures + ray query"
-                    : "acceleration structures + RT pipeline");
-    add("restir-di", rt, "as rt-shadows");
-    add("restir-gi", rt, "as rt-shadows");
+    for (const auto& p : tier::possibleTiers(session::tierCapabilities(d))) {
+        list.push_back({{"tier", tier::tierName(p.tier)},
+                        {"possible", p.possible},
+                        {"rt_path", tier::rtPathName(p.path)},
+                        {"reason", p.reason}});
+    }
     return list;
 }
 
@@ -135,6 +124,118 @@ void printText(const json& caps) {
     }
     std::printf("chosen tier: %s (%s)\n", caps["chosen_tier"].get<std::string>().c_str(),
                 caps["tier_reason"].get<std::string>().c_str());
+    if (caps.contains("calibration")) {
+        const auto& c = caps["calibration"];
+        std::printf("calibration: %s (%s)\n", c["source"].get<std::string>().c_str(),
+                    c["cache"].get<std::string>().c_str());
+    }
+    for (const auto& t : caps.value("tier_costs", json::array())) {
+        std::printf(
+            "    cost %-10s %.2f ms per view + %.2f ms per Mpix (1 view 640x360: %.2f ms, 4 "
+            "views: %.2f ms)\n",
+            t["tier"].get<std::string>().c_str(), t["per_view_ms"].get<double>(),
+            t["per_mpix_ms"].get<double>(), t["ms_1_view_640x360"].get<double>(),
+            t["ms_4_views_640x360"].get<double>());
+    }
+}
+
+struct CapsOptions {
+    bool help = false;
+    bool as_json = false;
+    vk::DeviceDesc device;
+    std::optional<tier::Tier> forced;
+    session::TierCalibrationDesc calibration;
+    bool calibrate = true;      // --no-calibration: possible tiers only
+    bool cached_score = false;  // --cached: the host score from the cache, never measured
+    std::filesystem::path scene;
+    tier::Workload work;
+};
+
+// The command line, checked; `help` alone is set when --help printed the usage.
+Result<CapsOptions> parseCapsOptions(int argc, char** argv) {
+    CapsOptions o;
+    Args args("caps",
+              "caps [--json] [--device N] [--validation] [--cached] [--tier NAME] [--calibrate]\n"
+              "             [--no-calibration] [--views N] [--size WxH] [--cache-dir DIR]",
+              "What this machine's Vulkan devices can do, the tiers possible on each, and the\n"
+              "tier the policy picks from a calibration run (cached per device, driver, build).");
+    bool recalibrate = false, no_calibration = false;
+    std::optional<std::string> device_arg, size, tier_name, cache_dir;
+    std::string scene = session::defaultScenePath().string();
+    uint32_t views = 1;
+    args.flag("--json", o.as_json, "machine-readable (schema lantern.caps/2)");
+    args.flag("--validation", o.device.validation, "Vulkan validation layers on");
+    args.value("--device", device_arg, "N", "the device to choose (default: lantern's pick)");
+    args.value("--tier", tier_name, "NAME",
+               "force raster, rt-shadows, restir-di or restir-gi (refused when not possible)");
+    args.flag("--calibrate", recalibrate, "measure again, ignoring the cache");
+    args.flag("--no-calibration", no_calibration, "possible tiers only, no calibration run");
+    args.number("--views", views, 1, LANTERN_MAX_VIEWS, "views the tier is decided for");
+    args.value("--size", size, "WxH", "each view's size (default 640x360)");
+    args.value("--cache-dir", cache_dir, "DIR", "calibration cache (default: user cache dir)");
+    args.value("--scene", scene, "FILE", "the scene calibrated on");
+    args.flag("--cached", o.cached_score, "show the cached host score, never measure one");
+    auto parsed = args.parse(argc, argv, 2);
+    if (!parsed) return makeError(parsed.error());
+    if (*parsed) {
+        o.help = true;
+        return o;
+    }
+    o.device.quiet = true;
+    o.calibration.use_cache = !recalibrate;
+    o.calibrate = !no_calibration;
+    o.calibration.progress = !o.as_json;
+    if (cache_dir) o.calibration.cache_dir = *cache_dir;
+    o.scene = scene;
+    o.work.views = views;
+    if (device_arg) {
+        uint32_t index = 0;
+        const std::string& text = *device_arg;
+        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), index);
+        if (ec != std::errc() || end != text.data() + text.size())
+            return makeError("--device '" + text + "': not a whole number");
+        o.device.device_index = static_cast<int>(index);
+    }
+    if (size) {
+        auto wh = parseSize(*size, "--size");
+        if (!wh) return makeError(wh.error());
+        o.work.width = wh->width;
+        o.work.height = wh->height;
+    }
+    if (tier_name) {
+        o.forced = tier::tierFromName(*tier_name);
+        if (!o.forced)
+            return makeError("--tier '" + *tier_name +
+                             "': expected raster, rt-shadows, restir-di or restir-gi");
+    }
+    return o;
+}
+
+// The chosen device's decision: calibrated (or cached) costs on the default scene, then
+// the policy for the asked views. Writes chosen_tier, tier_reason, tier_costs.
+Result<void> decideTier(const CapsOptions& o, json& caps) {
+    session::RenderSessionDesc sd;
+    sd.scene = o.scene;
+    sd.device = o.device;
+    sd.renderer.max_views = 2;
+    sd.renderer.max_width = 640;
+    sd.renderer.max_height = 360;
+    auto session = session::RenderSession::create(sd);
+    if (!session) return makeError("calibration: " + session.error());
+    auto outcome = session::calibrateTiers(**session, o.calibration);
+    if (!outcome) return makeError(outcome.error());
+    const auto caps_in = session::tierCapabilities((*session)->device().info());
+    const auto costs = outcome->calibration.costs();
+    tier::TierPolicy policy(caps_in, costs, o.forced);
+    const json d = session::decisionJson(policy.decide(o.work), costs);
+    for (auto it = d.begin(); it != d.end(); ++it) caps[it.key()] = it.value();
+    caps["calibration"] = {{"source", outcome->source},
+                           {"cache", outcome->cache_reason},
+                           {"cache_file", outcome->cache_file.string()},
+                           {"frames", outcome->calibration.frames}};
+    caps["workload"] = {
+        {"views", o.work.views}, {"width", o.work.width}, {"height", o.work.height}};
+    return {};
 }
 
 json scoreJson(const session::HostScore& s) {
@@ -156,32 +257,14 @@ void printScore(const session::HostScore& s) {
 }  // namespace
 
 int capsCommand(int argc, char** argv) {
-    Args args("caps", "caps [--json] [--device N] [--validation] [--cached]",
-              "What this machine's Vulkan devices can do, the tier lantern would choose, and\n"
-              "its host score for the election (measured once, then cached).");
-    bool as_json = false, cached_only = false;
-    vk::DeviceDesc desc;
-    desc.quiet = true;
-    std::optional<std::string> device_arg;
-    args.flag("--json", as_json, "machine-readable (schema lantern.caps/1)");
-    args.flag("--validation", desc.validation, "Vulkan validation layers on");
-    args.value("--device", device_arg, "N", "the device to choose (default: lantern's pick)");
-    args.flag("--cached", cached_only, "show the cached host score, never measure one");
-    auto parsed = args.parse(argc, argv, 2);
-    if (parsed && *parsed) return 0;
-    uint32_t index = 0;
-    if (parsed && device_arg) {
-        const std::string& text = *device_arg;
-        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), index);
-        if (ec != std::errc() || end != text.data() + text.size())
-            parsed = makeError("--device '" + text + "': not a whole number");
-    }
-    if (!parsed) {
-        std::fprintf(stderr, "lantern caps: %s\n", parsed.error().c_str());
+    auto options = parseCapsOptions(argc, argv);
+    if (!options) {
+        std::fprintf(stderr, "lantern caps: %s\n", options.error().c_str());
         return 2;
     }
-    desc.device_index = device_arg ? static_cast<int>(index) : -1;
-    auto device = vk::Device::create(desc);
+    if (options->help) return 0;
+    const CapsOptions& o = *options;
+    auto device = vk::Device::create(o.device);
     if (!device) {
         std::fprintf(stderr, "lantern caps: %s\n", device.error().c_str());
         // DESIGN §9: a machine without Vulkan can still play, as a thin peer.
@@ -192,30 +275,41 @@ int capsCommand(int argc, char** argv) {
     }
     session::HostScoreDesc score_desc;
     score_desc.content_dir = session::defaultScenePath().parent_path();
-    score_desc.measure_if_missing = !cached_only;
-    score_desc.device = desc;
+    score_desc.measure_if_missing = !o.cached_score;
+    score_desc.device = o.device;
     device->reset();  // the score's workload makes its own device
     tuneMallocForSoftwareVulkan();
     const session::HostScore score = session::hostScore(score_desc);
-    auto again = vk::Device::create(desc);
+    auto again = vk::Device::create(o.device);
     if (!again) {
         std::fprintf(stderr, "lantern caps: %s\n", again.error().c_str());
         return 1;
     }
     device = std::move(again);
     const auto& info = (*device)->instanceInfo();
-    json caps = {{"schema", "lantern.caps/1"},
-                 {"loader_version", vk::versionString(info.loader_version)},
-                 {"validation", info.validation},
-                 {"chosen_device", (*device)->info().index},
-                 {"chosen_tier", "raster"},
-                 {"tier_reason",
-                  "the calibration run that picks an affordable tier arrives with the tier work; "
-                  "until then every host renders raster"}};
+    const auto caps_in = session::tierCapabilities((*device)->info());
+    if (o.forced) {
+        if (auto why = tier::TierPolicy::checkForced(caps_in, *o.forced); !why.empty()) {
+            std::fprintf(stderr, "lantern caps: --tier %s: %s\n", tier::tierName(*o.forced),
+                         why.c_str());
+            return 2;
+        }
+    }
+    json caps = {
+        {"schema", "lantern.caps/2"},    {"loader_version", vk::versionString(info.loader_version)},
+        {"validation", info.validation}, {"chosen_device", (*device)->info().index},
+        {"chosen_tier", "raster"},       {"tier_reason", "not calibrated (--no-calibration)"}};
     caps["devices"] = json::array();
     for (const auto& d : info.devices) caps["devices"].push_back(deviceJson(d));
     caps["host_score"] = scoreJson(score);
-    if (as_json) {
+    device->reset();  // the calibration makes its own
+    if (o.calibrate) {
+        if (auto r = decideTier(o, caps); !r) {
+            std::fprintf(stderr, "lantern caps: %s\n", r.error().c_str());
+            return 1;
+        }
+    }
+    if (o.as_json) {
         std::cout << caps.dump(2) << "\n";
     } else {
         printText(caps);

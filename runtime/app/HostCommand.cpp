@@ -107,7 +107,8 @@ struct HostFlags {
     uint32_t port = net::kDefaultPort, max_peers = 8, max_kbps = 0, seconds = 0, encoders = 0;
     uint32_t fps = 60, dump_every = 10, local_players = 1;
     std::string bind = "0.0.0.0", dump_dir, telemetry_dir = ".";
-    std::optional<std::string> size;
+    std::optional<std::string> size, tier;
+    bool no_calibration = false;
 };
 
 void declareHost(Args& args, HostFlags& f) {
@@ -125,6 +126,9 @@ void declareHost(Args& args, HostFlags& f) {
                 "players on the host's own screen (windowed)");
     args.value("--size", f.size, "WxH", "the host window's size");
     args.value("--telemetry-dir", f.telemetry_dir, "DIR", "where the telemetry file goes");
+    args.value("--tier", f.tier, "NAME",
+               "force raster, rt-shadows, restir-di or restir-gi (refused when not possible)");
+    args.flag("--no-calibration", f.no_calibration, "no calibration run at start: raster");
     args.value("--dump-frames", f.dump_dir, "DIR", "");  // tests: PNGs of remote views
     args.number("--dump-every", f.dump_every, 1, 100000, "");
 }
@@ -173,6 +177,13 @@ Result<HostOptions> parseHost(int argc, char** argv) {
         o.play.size = *size;
     }
     g.telemetry_dir = f.telemetry_dir;
+    o.session.calibrate_tier = !f.no_calibration;
+    if (f.tier) {
+        o.session.forced_tier = tier::tierFromName(*f.tier);
+        if (!o.session.forced_tier)
+            return makeError("--tier '" + *f.tier +
+                             "': expected raster, rt-shadows, restir-di or restir-gi");
+    }
     return o;
 }
 

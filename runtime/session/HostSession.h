@@ -28,6 +28,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <string>
 #include <thread>
@@ -42,6 +43,7 @@
 #include "session/GameHost.h"
 #include "stream/EncoderPool.h"
 #include "telemetry/DropLog.h"
+#include "tier/TierPolicy.h"
 
 namespace lantern::session {
 
@@ -60,6 +62,9 @@ struct HostSessionDesc {
     std::string role_reason;  // for the `role` record: why this process hosts
     uint32_t term = 0;
     bool record_role = true;  // false: the owner writes the `role` record (lantern play)
+    // The tier (DESIGN §7): calibrated (or cached) at start, before the host listens.
+    bool calibrate_tier = true;             // --no-calibration: raster, not measured
+    std::optional<tier::Tier> forced_tier;  // --tier NAME
 };
 
 // A restored player whose machine is not connected yet (HostSession::adoptSeats).
