@@ -171,8 +171,12 @@ TEST_CASE("lantern render: bad input ends with a clear message and a non-zero ex
 }
 
 TEST_CASE("a retired buffer lives until the frame that may use it has completed") {
-    auto session = makeSession(test::sessionDesc(test::samplePath("Box"), 1, 64, 64));
+    // Two frames in flight, as on a GPU (a CPU device picks one by default).
+    auto desc = test::sessionDesc(test::samplePath("Box"), 1, 64, 64);
+    desc.renderer.frames_in_flight = 2;
+    auto session = makeSession(desc);
     auto& renderer = session->renderer();
+    REQUIRE(renderer.framesInFlight() == 2);
     const auto& scene = session->scene();
     const auto requests =
         test::requestsFor(render::orbitCameras(scene.bounds_min, scene.bounds_max, 1), 64, 64);
@@ -186,6 +190,29 @@ TEST_CASE("a retired buffer lives until the frame that may use it has completed"
     renderer.flush(nullptr);
     renderer.retire(vk::Buffer(session->device(), {1024, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}));
     CHECK(renderer.retiredPending() == 0);  // nothing in flight: destroyed at once
+    CHECK(session->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("one frame in flight: the next render completes the previous frame first") {
+    auto desc = test::sessionDesc(test::samplePath("Box"), 1, 64, 64);
+    desc.renderer.frames_in_flight = 1;
+    auto session = makeSession(desc);
+    auto& renderer = session->renderer();
+    REQUIRE(renderer.framesInFlight() == 1);
+    const auto& scene = session->scene();
+    const auto requests =
+        test::requestsFor(render::orbitCameras(scene.bounds_min, scene.bounds_max, 1), 64, 64);
+    std::vector<uint64_t> completed;
+    const auto done = [&](const render::CompletedFrame& f) { completed.push_back(f.frame); };
+    renderer.render(requests, done);
+    renderer.retire(vk::Buffer(session->device(), {1024, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT}));
+    CHECK(renderer.retiredPending() == 1);
+    CHECK(completed.empty());
+    renderer.render(requests, done);  // frame 0's slot again: it completes first
+    CHECK(completed == std::vector<uint64_t>{0});
+    CHECK(renderer.retiredPending() == 0);
+    renderer.flush(done);
+    CHECK(completed == std::vector<uint64_t>{0, 1});
     CHECK(session->device().validationMessageCount() == 0);
 }
 
