@@ -3,7 +3,8 @@
 # --depfile makes a change to an included shaders/shared/*.h rebuild its users.
 file(GLOB LANTERN_SHADER_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.comp ${CMAKE_CURRENT_SOURCE_DIR}/*.rgen
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.rmiss)
 set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spv)
 file(MAKE_DIRECTORY ${out_dir})
 set(outputs)

@@ -13,6 +13,9 @@ layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
+// rt-shadows (draw.pad & LANTERN_LIGHTING_RT_SHADOWS): the view's shadow mask, written by
+// RtShadowQuery.comp or RtShadow.rgen; x: the sun, yzw: the cluster's first lights.
+layout(set = 1, binding = 4) uniform sampler2D shadow_masks[LANTERN_MAX_VIEWS];
 
 layout(location = 0) out vec4 out_color;
 
@@ -39,8 +42,15 @@ void main() {
     s.n = octDecode(normals.xy);
     s.v = normalize(v.camera_position.xyz - world);
     vec3 color = shadeAmbient(s, material.z);
-    color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) *
-             sunShadow(world, octDecode(normals.zw));
-    color += pointLights(s, world);
+    vec4 mask = vec4(1.0);
+    float sun = 1.0;
+    if ((draw.pad & LANTERN_LIGHTING_RT_SHADOWS) != 0u) {
+        mask = texelFetch(shadow_masks[draw.view], p, 0);
+        sun = mask.x;
+    } else {
+        sun = sunShadow(world, octDecode(normals.zw));
+    }
+    color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) * sun;
+    color += pointLights(s, world, mask.yzw);
     out_color = vec4(color, 0.0);
 }

@@ -21,10 +21,11 @@ float sunShadow(vec3 world, vec3 n) {
     return lit * 0.25;
 }
 
-// The cluster of this pixel: its screen tile and the depth slice of its view distance
-// (same formula as LightClusters.cpp's clusterSlice).
-uint clusterOf(ViewGpu v, vec3 world) {
-    uvec2 tile = min(uvec2(gl_FragCoord.xy - v.viewport.xy) / uint(LANTERN_TILE_SIZE), v.tiles.xy - 1u);
+// The cluster of pixel `frag` (gl_FragCoord.xy or a compute / ray generation shader's pixel
+// centre): its screen tile and the depth slice of its view distance (same formula as
+// LightClusters.cpp's clusterSlice).
+uint clusterAt(ViewGpu v, vec2 frag, vec3 world) {
+    uvec2 tile = min(uvec2(frag - v.viewport.xy) / uint(LANTERN_TILE_SIZE), v.tiles.xy - 1u);
     float depth = -(v.view[0][2] * world.x + v.view[1][2] * world.y + v.view[2][2] * world.z + v.view[3][2]);
     uint slice = 0u;
     if (depth >= LANTERN_CLUSTER_NEAR) {
@@ -34,12 +35,17 @@ uint clusterOf(ViewGpu v, vec3 world) {
     return v.tiles.w + (slice * v.tiles.y + tile.y) * v.tiles.x + tile.x;
 }
 
-vec3 pointLights(Surface s, vec3 world) {
+#ifndef LANTERN_RT_SHADER  // the shadow ray passes take the cluster lookup alone
+// `shadows`: the ray-traced visibility of the first LANTERN_RT_SHADOW_LIGHTS lights of
+// the cluster that reach the pixel (RtShadow.glsl's rule), in order; 1 past them and
+// without the rt-shadows tier.
+vec3 pointLights(Surface s, vec3 world, vec3 shadows) {
     ViewGpu v = views[draw.view];
-    uint cluster = clusterOf(v, world);
+    uint cluster = clusterAt(v, gl_FragCoord.xy, world);
     uint first = clusters[cluster * 2u];
     uint count = clusters[cluster * 2u + 1u];
     vec3 sum = vec3(0.0);
+    uint reached = 0u;
     for (uint i = 0; i < count; ++i) {
         LightGpu light = lights[clusters[first + i]];
         vec3 to_light = light.position_range.xyz - world;
@@ -50,6 +56,8 @@ vec3 pointLights(Surface s, vec3 world) {
         if (ratio >= 1.0) continue;  // clusters are conservative: some lights miss the pixel
         float window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
         float atten = window * window / d2;
+        if (reached < uint(LANTERN_RT_SHADOW_LIGHTS)) atten *= shadows[reached];
+        ++reached;
         if (int(light.direction_type.w) == LANTERN_LIGHT_SPOT) {
             float cd = dot(light.direction_type.xyz, -l);
             float t = clamp((cd - light.cone.x) * light.cone.y, 0.0, 1.0);
@@ -59,4 +67,4 @@ vec3 pointLights(Surface s, vec3 world) {
     }
     return sum;
 }
-
+#endif

@@ -42,8 +42,14 @@ TEST_CASE("tier calibration: medians per possible tier, cached, remeasured when 
     CHECK(first->source == "measured");
     CHECK(first->cache_reason.find("no cache file") == 0);
     const auto caps = session::tierCapabilities((*session)->device().info());
+    // Possible on the device and drawable by this renderer (rt-shadows needs a device made
+    // with ray tracing, which this session's is not).
     size_t possible = 0;
-    for (const auto& p : tier::possibleTiers(caps)) possible += p.possible ? 1 : 0;
+    for (const auto& p : tier::possibleTiers(caps))
+        possible += p.possible && (p.tier != tier::Tier::RtShadows ||
+                                   (*session)->renderer().rtShadowsAvailable())
+                        ? 1
+                        : 0;
     REQUIRE(possible >= 1);
     REQUIRE(first->calibration.samples.size() == 2 * possible);  // two shapes per tier
     for (const auto& s : first->calibration.samples) {
@@ -75,6 +81,10 @@ TEST_CASE("lantern caps: chosen tier with measured costs, the cache on the secon
     CHECK(first["tier_costs"][0]["ms_1_view_640x360"].get<double>() > 0.0);
     const std::string reason = first["tier_reason"];
     CHECK(reason.find("device type CPU: target 30 fps") != std::string::npos);
+    // rt-shadows is calibrated like any other tier (lavapipe 25 has ray queries).
+    REQUIRE(first["tier_costs"].size() >= 2);
+    CHECK(first["tier_costs"][1]["tier"] == "rt-shadows");
+    CHECK(first["tier_costs"][1]["ms_1_view_640x360"].get<double>() > 0.0);
     CHECK(reason.find(first["chosen_tier"].get<std::string>() + " ") != std::string::npos);
     CHECK(reason.find(" ms for 1 view at ") != std::string::npos);
     const auto second = capsJson(flags + " --views 4 --size 640x360");
@@ -125,4 +135,12 @@ TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per si
     }
     CHECK(j["tiers"][0]["tier"] == "raster");
     CHECK(j["tiers"][0]["possible"] == true);
+    // lavapipe 25 traces rays: rt-shadows is measured like raster, with its own passes.
+    const auto& rt = j["tiers"][1];
+    CHECK(rt["tier"] == "rt-shadows");
+    CHECK(rt["possible"] == true);
+    CHECK(rt["rt_path"] == "ray-query");
+    REQUIRE(rt["cases"].size() == 2);
+    CHECK(rt["cases"][0]["gpu_pass_ms_median"]["rt_shadow_rays_all_views"].get<double>() > 0.0);
+    CHECK(rt["cases"][0]["gpu_pass_ms_median"].contains("tlas_build"));
 }

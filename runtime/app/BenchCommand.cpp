@@ -43,21 +43,25 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
     std::vector<render::ViewRequest> requests;
     for (const auto& cam : cameras) requests.push_back({cam, c.size.width, c.size.height, true});
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
+    std::vector<double> tlas_ms, rt_ms;
     uint64_t first_measured = 0;
     auto collect = [&](const render::CompletedFrame& f) {
         if (f.frame < first_measured || !f.timings.valid) return;
         gpu_ms.push_back(f.timings.gpu_total_ms);
         shadow_ms.push_back(f.timings.shadow_ms);
         record_ms.push_back(f.timings.cpu_record_ms);
-        double fw = 0, tm = 0, rb = 0;
+        tlas_ms.push_back(f.timings.tlas_ms);
+        double fw = 0, tm = 0, rb = 0, rt = 0;
         for (size_t v = 0; v < f.timings.forward_ms.size(); ++v) {
             fw += f.timings.forward_ms[v];
+            rt += f.timings.rt_shadow_ms[v];
             tm += f.timings.tonemap_ms[v];
             rb += f.timings.readback_ms[v];
         }
         forward_ms.push_back(fw);
         tonemap_ms.push_back(tm);
         readback_ms.push_back(rb);
+        rt_ms.push_back(rt);
     };
     auto& renderer = session.renderer();
     renderer.flush(nullptr);
@@ -82,7 +86,9 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
             {"cpu_record_ms_median", median(record_ms)},
             {"gpu_pass_ms_median",
              {{"shadow", median(shadow_ms)},
+              {"tlas_build", median(tlas_ms)},
               {"forward_all_views", median(forward_ms)},
+              {"rt_shadow_rays_all_views", median(rt_ms)},
               {"tonemap_all_views", median(tonemap_ms)},
               {"readback_all_views", median(readback_ms)}}}};
 }

@@ -160,7 +160,7 @@ Result<CapsOptions> parseCapsOptions(int argc, char** argv) {
               "What this machine's Vulkan devices can do, the tiers possible on each, and the\n"
               "tier the policy picks from a calibration run (cached per device, driver, build).");
     bool recalibrate = false, no_calibration = false;
-    std::optional<std::string> device_arg, size, tier_name, cache_dir;
+    std::optional<std::string> device_arg, size, tier_name, cache_dir, rt_path;
     std::string scene = session::defaultScenePath().string();
     uint32_t views = 1;
     args.flag("--json", o.as_json, "machine-readable (schema lantern.caps/2)");
@@ -175,6 +175,8 @@ Result<CapsOptions> parseCapsOptions(int argc, char** argv) {
     args.value("--cache-dir", cache_dir, "DIR", "calibration cache (default: user cache dir)");
     args.value("--scene", scene, "FILE", "the scene calibrated on");
     args.flag("--cached", o.cached_score, "show the cached host score, never measure one");
+    args.value("--rt-path", rt_path, "auto|query|pipeline",
+               "the ray path rt-shadows uses: the other one is treated as absent");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
@@ -182,6 +184,11 @@ Result<CapsOptions> parseCapsOptions(int argc, char** argv) {
         return o;
     }
     o.device.quiet = true;
+    if (rt_path) {
+        auto path = vk::parseRayPathRequest(*rt_path);
+        if (!path) return makeError(path.error());
+        o.device.rt_path = *path;
+    }
     o.calibration.use_cache = !recalibrate;
     o.calibrate = !no_calibration;
     o.calibration.progress = !o.as_json;
@@ -217,11 +224,14 @@ Result<void> decideTier(const CapsOptions& o, json& caps) {
     session::RenderSessionDesc sd;
     sd.scene = o.scene;
     sd.device = o.device;
+    sd.device.ray_tracing = !(o.forced && *o.forced == tier::Tier::Raster);
     sd.renderer.max_views = 2;
     sd.renderer.max_width = 640;
     sd.renderer.max_height = 360;
     auto session = session::RenderSession::create(sd);
     if (!session) return makeError("calibration: " + session.error());
+    if (auto why = session::checkForcedTier(**session, o.forced); !why.empty())
+        return makeError(why);
     auto outcome = session::calibrateTiers(**session, o.calibration);
     if (!outcome) return makeError(outcome.error());
     const auto caps_in = session::tierCapabilities((*session)->device().info());

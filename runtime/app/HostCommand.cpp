@@ -184,6 +184,11 @@ Result<HostOptions> parseHost(int argc, char** argv) {
             return makeError("--tier '" + *f.tier +
                              "': expected raster, rt-shadows, restir-di or restir-gi");
     }
+    // Ray tracing is enabled only where a tier that traces may be chosen: a forced raster
+    // host (or one that does not calibrate) runs on a device without it.
+    const bool raster_only =
+        o.session.forced_tier ? *o.session.forced_tier == tier::Tier::Raster : f.no_calibration;
+    g.device.ray_tracing = !raster_only;
     return o;
 }
 

@@ -7,6 +7,7 @@
 #include "app/RenderOptions.h"
 #include "image/Image.h"
 #include "session/RenderSession.h"
+#include "session/TierCalibration.h"
 
 namespace lantern::app {
 
@@ -17,10 +18,10 @@ void printTimings(const render::FrameTimings& t, uint32_t views) {
         std::printf("GPU times: this device has no timestamps\n");
         return;
     }
-    std::printf("GPU times of the last frame (ms): shadow %.3f", t.shadow_ms);
+    std::printf("GPU times of the last frame (ms): shadow %.3f tlas %.3f", t.shadow_ms, t.tlas_ms);
     for (uint32_t v = 0; v < views; ++v) {
-        std::printf(" | view%u forward %.3f tonemap %.3f readback %.3f", v, t.forward_ms[v],
-                    t.tonemap_ms[v], t.readback_ms[v]);
+        std::printf(" | view%u forward %.3f (rays %.3f) tonemap %.3f readback %.3f", v,
+                    t.forward_ms[v], t.rt_shadow_ms[v], t.tonemap_ms[v], t.readback_ms[v]);
     }
     std::printf(" | frame %.3f; CPU record %.3f\n", t.gpu_total_ms, t.cpu_record_ms);
 }
@@ -31,6 +32,14 @@ int runRender(RenderOptions& options, const char* who) {
         std::fprintf(stderr, "%s: %s\n", who, session.error().c_str());
         return 1;
     }
+    if (auto why = session::checkForcedTier(**session, options.tier); !why.empty()) {
+        std::fprintf(stderr, "%s: %s\n", who, why.c_str());
+        return 2;
+    }
+    session::applyTier((*session)->renderer(), options.tier);
+    if (options.tier != tier::Tier::Raster)
+        std::printf("tier %s, rays by %s\n", tier::tierName(options.tier),
+                    vk::rayPathName((*session)->renderer().rtPath()));
     auto requests = options.requests((*session)->scene());
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);

@@ -25,6 +25,9 @@ void declareSessionFlags(Args& args, SessionFlags& f) {
     args.value("--exposure", f.exposure, "X", "exposure multiplier (default 1)");
     args.number("--frames-in-flight", f.frames_in_flight, 0, render::kFramesInFlight,
                 "frames the device works on at once; 0: 1 on a CPU device, 2 on a GPU");
+    args.value("--rt-path", f.rt_path, "auto|query|pipeline",
+               "how rt-shadows traces: ray query, RT pipeline, or auto (query where the device "
+               "has it)");
 }
 
 Result<void> applySessionFlags(const SessionFlags& f, session::RenderSessionDesc& session) {
@@ -32,6 +35,11 @@ Result<void> applySessionFlags(const SessionFlags& f, session::RenderSessionDesc
     session.device.validation = f.validation;
     session.renderer.reference_lights = f.reference_lights;
     session.renderer.frames_in_flight = f.frames_in_flight;
+    if (f.rt_path) {
+        auto path = vk::parseRayPathRequest(*f.rt_path);
+        if (!path) return makeError(path.error());
+        session.device.rt_path = *path;
+    }
     if (const auto& device = f.device) {
         uint32_t index = 0;
         auto [end, ec] = std::from_chars(device->data(), device->data() + device->size(), index);
@@ -80,6 +88,8 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     args.values("--camera", cameras, "ex,ey,ez,tx,ty,tz[,fov]",
                 "a camera (eye, target, vertical fov in degrees); repeatable, one view each");
     args.value("--out", out_dir, "DIR", "where the PNGs go");
+    std::string tier_name = "raster";
+    args.value("--tier", tier_name, "raster|rt-shadows", "the tier drawn (default raster)");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
@@ -87,6 +97,11 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
         return line;
     }
     if (auto r = applySessionFlags(session, o.session); !r) return makeError(r.error());
+    const auto tier = tier::tierFromName(tier_name);
+    if (!tier || (*tier != tier::Tier::Raster && *tier != tier::Tier::RtShadows))
+        return makeError("--tier '" + tier_name + "': expected raster or rt-shadows");
+    o.tier = *tier;
+    o.session.device.ray_tracing = o.tier == tier::Tier::RtShadows;
     if (size) {
         auto wh = parseSize(*size, "--size");
         if (!wh) return makeError(wh.error());

@@ -10,6 +10,7 @@
 #include "app/Args.h"
 #include "render/Camera.h"
 #include "session/RenderSession.h"
+#include "tier/TierPolicy.h"
 
 namespace lantern::app {
 
@@ -27,6 +28,7 @@ struct RenderOptions {
     Size size;
     std::vector<render::Camera> cameras;  // from --camera, else orbit cameras
     std::filesystem::path out_dir;
+    tier::Tier tier = tier::Tier::Raster;  // --tier raster|rt-shadows
 
     std::vector<render::ViewRequest> requests(const SceneData& scene) const;
 };
@@ -40,13 +42,14 @@ struct SessionFlags {
     std::optional<std::string> device, exposure;
     std::vector<std::string> mutate;
     uint32_t frames_in_flight = 0;
+    std::optional<std::string> rt_path;  // auto|query|pipeline
 };
 void declareSessionFlags(Args& args, SessionFlags& flags);
 Result<void> applySessionFlags(const SessionFlags& flags, session::RenderSessionDesc& session);
 
-// `lantern render`'s command line: --scene --views --size --frames --camera --out --device
-// --validation --mutate --exposure; fails on anything else. `help` is set (and nothing
-// else) when --help printed the usage.
+// `lantern render`'s command line: --scene --views --size --frames --camera --out --tier
+// --device --validation --mutate --exposure --rt-path; fails on anything else. `help` is set (and
+// nothing else) when --help printed the usage.
 struct RenderCommandLine {
     RenderOptions options;
     bool help = false;

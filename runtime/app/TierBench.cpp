@@ -25,8 +25,11 @@ bool measureSize(session::RenderSessionDesc desc, Size size, uint32_t frames,
     }
     for (size_t t = 0; t < possible.size(); ++t) {
         if (!possible[t].possible) continue;
-        // The renderer draws the one tier it is built with; an RT tier sets its passes
-        // here once they exist (Capabilities::implemented keeps them impossible till then).
+        const tier::Tier which = possible[t].tier;
+        if (which == tier::Tier::RtShadows && !(*s)->renderer().rtShadowsAvailable()) continue;
+        session::applyTier((*s)->renderer(), which);
+        tiers[t]["rt_path"] =
+            which == tier::Tier::Raster ? "none" : vk::rayPathName((*s)->renderer().rtPath());
         for (uint32_t views : {1u, 4u}) {
             json r = runRenderCase(**s, {views, size}, frames, 5);
             if (!as_json)
@@ -42,8 +45,10 @@ bool measureSize(session::RenderSessionDesc desc, Size size, uint32_t frames,
 
 }  // namespace
 
-int benchTiers(const session::RenderSessionDesc& session, uint32_t frames,
+int benchTiers(const session::RenderSessionDesc& given, uint32_t frames,
                const std::vector<Size>& sizes, bool as_json) {
+    session::RenderSessionDesc session = given;
+    session.device.ray_tracing = true;  // every tier the device can draw is measured
     vk::DeviceDesc probe = session.device;
     probe.quiet = true;
     auto device = vk::Device::create(probe);

@@ -8,11 +8,16 @@ namespace lantern::render {
 
 inline constexpr uint32_t kShadowBegin = 0;
 inline constexpr uint32_t kShadowEnd = 1;
+inline constexpr uint32_t kTlasBegin = 2;  // rt-shadows' TLAS build (back to back without it)
+inline constexpr uint32_t kTlasEnd = 3;
+inline constexpr uint32_t kFrameQueries = 4;
 
-// Per view, after the two shadow slots.
+// Per view, after the frame's slots. Every slot is written every frame (a tier that
+// skips a pass writes its two stamps back to back), so reading them never waits.
 enum ViewQuery : uint32_t {
     kViewBegin = 0,
-    kViewGbufferDone,  // between the G-buffer pass and the lighting pass
+    kViewGbufferDone,  // between the G-buffer pass and the shadow rays
+    kViewRtDone,       // after the rt-shadows mask pass, before the lighting pass
     kViewEnd,
     kTonemapBegin,
     kTonemapEnd,
@@ -22,7 +27,7 @@ enum ViewQuery : uint32_t {
 };
 
 inline uint32_t viewQuery(uint32_t view, uint32_t k) {
-    return 2 + view * kQueriesPerView + k;
+    return kFrameQueries + view * kQueriesPerView + k;
 }
 
 }  // namespace lantern::render

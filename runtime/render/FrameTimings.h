@@ -9,12 +9,14 @@ namespace lantern::render {
 struct FrameTimings {
     bool valid = false;  // false when the device has no timestamps
     double shadow_ms = 0.0;
-    std::vector<double> forward_ms;   // per view: G-buffer + lighting (with sky) + blended
-    std::vector<double> gbuffer_ms;   // per view: the G-buffer pass of forward_ms
-    std::vector<double> tonemap_ms;   // per view
-    std::vector<double> readback_ms;  // per view: image → host buffer copy
-    double gpu_total_ms = 0.0;        // first to last timestamp of the frame
-    double cpu_record_ms = 0.0;       // render(): CPU time to fill buffers and record
+    double tlas_ms = 0.0;              // rt-shadows: the TLAS build of the frame (0 at raster)
+    std::vector<double> forward_ms;    // per view: G-buffer + lighting (with sky) + blended
+    std::vector<double> gbuffer_ms;    // per view: the G-buffer pass of forward_ms
+    std::vector<double> rt_shadow_ms;  // per view: rt-shadows' mask pass of forward_ms
+    std::vector<double> tonemap_ms;    // per view
+    std::vector<double> readback_ms;   // per view: image → host buffer copy
+    double gpu_total_ms = 0.0;         // first to last timestamp of the frame
+    double cpu_record_ms = 0.0;        // render(): CPU time to fill buffers and record
     // Clustered lights of the frame (all views): light-cluster pairs listed, the longest
     // list of one cluster, entries dropped because the list buffer was full.
     uint64_t light_entries = 0;

@@ -58,7 +58,13 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
     m_frames_in_flight = m_desc.frames_in_flight != 0 ? m_desc.frames_in_flight
                          : m_device.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1u
                                                                                : kFramesInFlight;
-    m_queries_per_frame = 2 + kQueriesPerView * m_desc.max_views;
+    m_queries_per_frame = kFrameQueries + kQueriesPerView * m_desc.max_views;
+    if (m_device.rayPath() != vk::RayPath::None) {
+        m_rt_stages = RtShadowPass::shaderStages(m_device.rayPath());
+        m_gbuffer_readers |= m_device.rayPath() == vk::RayPath::Query
+                                 ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+                                 : VK_PIPELINE_STAGE_2_RAY_TRACING_SHADER_BIT_KHR;
+    }
     fitShadow();
     createLayouts();
     createGbufferLayout();
@@ -66,26 +72,51 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
     createTargets();
     createFrameSlots();
     writeDescriptors();
+    createRayTracing();
 }
 
 Renderer::~Renderer() {
     vkDeviceWaitIdle(m_device.handle());
 }
 
+vk::RayPath Renderer::rtPath() const {
+    return m_rt_pass ? m_rt_pass->path() : vk::RayPath::None;
+}
+
+const RtSceneStats* Renderer::rtSceneStats() const {
+    return m_rt_scene ? &m_rt_scene->stats() : nullptr;
+}
+
+// The acceleration structures and the shadow ray pass, on a device with a ray path.
+void Renderer::createRayTracing() {
+    if (m_device.rayPath() == vk::RayPath::None) return;
+    m_rt_scene =
+        std::make_unique<RtScene>(m_device, m_scene, kFramesInFlight, m_desc.max_dynamic_instances);
+    RtShadowPassDesc pass;
+    pass.path = m_device.rayPath();
+    pass.scene_layout = m_scene_layout.get();
+    pass.gbuffer_layout = m_gbuffer_layout.get();
+    pass.cache = m_desc.pipeline_cache;
+    for (uint32_t s = 0; s < kFramesInFlight; ++s) pass.tlas.push_back(m_rt_scene->tlas(s));
+    for (const ViewTargets& t : m_targets) pass.masks.push_back(t.shadow_mask.view());
+    m_rt_pass = std::make_unique<RtShadowPass>(m_device, pass);
+}
+
 void Renderer::createLayouts() {
     const VkDevice dev = m_device.handle();
     const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    const VkShaderStageFlags all = vf | m_rt_stages;  // the shadow rays read frame, lights
     const VkDescriptorSetLayoutBinding scene_bindings[] = {
-        binding(0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf),
-        binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
-        binding(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
-        binding(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
-        binding(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
-        binding(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf),
-        binding(6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, vf),
-        binding(7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, vf),
-        binding(8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, vf),
-        binding(9, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, m_scene.textureCount(), vf),
+        binding(0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all),
+        binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
+        binding(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
+        binding(3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
+        binding(4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
+        binding(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
+        binding(6, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all),
+        binding(7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all),
+        binding(8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all),
+        binding(9, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, m_scene.textureCount(), all),
     };
     VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     info.bindingCount = static_cast<uint32_t>(std::size(scene_bindings));
@@ -252,6 +283,11 @@ void Renderer::createTargets() {
                 m_device, vk::BufferDesc{VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                          vk::MemoryUse::Readback});
         }
+        // Written by the shadow rays, read by the lighting pass: one layout for both.
+        t.shadow_mask =
+            vk::Image(m_device, {w, h, 1, VK_FORMAT_R8G8B8A8_UNORM,
+                                 VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                                 VK_IMAGE_ASPECT_COLOR_BIT});
         m_targets.push_back(std::move(t));
     }
 }
@@ -322,7 +358,7 @@ void Renderer::writeDescriptors() {
         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
          (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight +
-             4 * LANTERN_MAX_VIEWS},
+             5 * LANTERN_MAX_VIEWS},
     };
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool.maxSets = 2 * kFramesInFlight + 1;

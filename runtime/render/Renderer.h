@@ -19,9 +19,12 @@
 #include "render/DrawLists.h"
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
+#include "render/RtScene.h"
+#include "render/RtShadowPass.h"
 #include "render/SceneGpu.h"
 #include "render/SceneLighting.h"
 #include "render/ShadowRegions.h"
+#include "vk/AccelerationStructure.h"
 #include "vk/Barriers.h"
 #include "vk/Owned.h"
 #include "vk/Resources.h"
@@ -67,6 +70,10 @@ struct RendererDesc {
 struct RenderToggles {
     bool point_lights = true;         // off: sun and sky only (the lights' floor)
     bool static_shadow_cache = true;  // off: every shadow caster drawn every frame
+    // The rt-shadows tier: the sun and each pixel's first cluster lights shadowed by rays
+    // (RtShadowPass) instead of the shadow map. Only where rtShadowsAvailable(); the
+    // shadow map is still drawn for the blended (forward) surfaces.
+    bool rt_shadows = false;
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -155,6 +162,13 @@ public:
     void retire(vk::Image&& image);
     size_t retiredPending() const;
 
+    // rt-shadows can be drawn: the device was created with a ray path (DeviceDesc::
+    // ray_tracing on a device that has one), and the path it traces with.
+    bool rtShadowsAvailable() const { return m_rt_pass != nullptr; }
+    vk::RayPath rtPath() const;
+    const RtSceneStats* rtSceneStats() const;
+    void retire(vk::AccelerationStructure&& as);
+
     const RendererDesc& desc() const { return m_desc; }
     void setToggles(const RenderToggles& toggles) { m_toggles = toggles; }
     const RenderToggles& toggles() const { return m_toggles; }
@@ -168,6 +182,7 @@ private:
         vk::Image normals;
         vk::Image material;
         vk::Image ldr;
+        vk::Image shadow_mask;             // rt-shadows: RGBA8, always in GENERAL layout
         std::vector<vk::Buffer> readback;  // ring
     };
     struct FrameSlot {
@@ -227,6 +242,11 @@ private:
     void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
     void drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
     void createGbufferLayout();
+    void createRayTracing();
+    bool rtOn() const { return m_toggles.rt_shadows && m_rt_pass != nullptr; }
+    void recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameContent& content);
+    void recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                         const ViewRequest& request);
     void issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces);
 
     const vk::Device& m_device;
@@ -265,6 +285,12 @@ private:
     std::vector<TexelRect> m_shadow_last, m_shadow_now, m_shadow_restore;
     std::vector<VkImageCopy> m_shadow_copies;
     std::vector<ViewTargets> m_targets;
+    std::unique_ptr<RtScene> m_rt_scene;
+    std::unique_ptr<RtShadowPass> m_rt_pass;
+    VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
+    // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.
+    VkPipelineStageFlags2 m_gbuffer_readers = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    bool m_masks_ready = false;  // the masks went UNDEFINED → GENERAL
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
     uint32_t m_frames_in_flight = kFramesInFlight;

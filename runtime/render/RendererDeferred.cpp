@@ -30,37 +30,54 @@ vk::ImageTransition toAttachment(const vk::Image& image, VkPipelineStageFlags2 l
     return t;
 }
 
-vk::ImageTransition toSampled(const vk::Image& image) {
+vk::ImageTransition toSampled(const vk::Image& image, VkPipelineStageFlags2 readers) {
     vk::ImageTransition t;
     t.image = image.handle();
     t.range = image.range();
     t.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
     t.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
     t.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    t.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    t.dst_stage = readers;
     t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
     t.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     return t;
+}
+
+// The view's shadow mask between its writer (the shadow rays) and its reader (lighting).
+void maskBarrier(VkCommandBuffer cmd, const vk::Image& mask, VkPipelineStageFlags2 src,
+                 VkAccessFlags2 src_access, VkPipelineStageFlags2 dst, VkAccessFlags2 dst_access) {
+    vk::ImageTransition t;
+    t.image = mask.handle();
+    t.range = mask.range();
+    t.src_stage = src;
+    t.src_access = src_access;
+    t.old_layout = VK_IMAGE_LAYOUT_GENERAL;
+    t.dst_stage = dst;
+    t.dst_access = dst_access;
+    t.new_layout = VK_IMAGE_LAYOUT_GENERAL;
+    vk::transition(cmd, t);
 }
 
 }  // namespace
 
 void Renderer::createGbufferLayout() {
     const VkDevice dev = m_device.handle();
-    VkDescriptorSetLayoutBinding bindings[4];
-    VkDescriptorBindingFlags flags[4];
-    for (uint32_t b = 0; b < 4; ++b) {
+    // depth, albedo, normals, material, shadow mask; the shadow rays read depth and normals.
+    VkDescriptorSetLayoutBinding bindings[5];
+    VkDescriptorBindingFlags flags[5];
+    for (uint32_t b = 0; b < 5; ++b) {
+        const VkShaderStageFlags rays = b == 0 || b == 2 ? m_rt_stages : 0;
         bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
-                       VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+                       VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
         flags[b] = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;  // only the views we have
     }
     VkDescriptorSetLayoutBindingFlagsCreateInfo flag_info{
         VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
-    flag_info.bindingCount = 4;
+    flag_info.bindingCount = 5;
     flag_info.pBindingFlags = flags;
     VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
                                          &flag_info};
-    info.bindingCount = 4;
+    info.bindingCount = 5;
     info.pBindings = bindings;
     VkDescriptorSetLayout layout = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
@@ -88,16 +105,17 @@ void Renderer::writeGbufferSet() {
     const VkDescriptorSetLayout layout = m_gbuffer_layout.get();
     alloc.pSetLayouts = &layout;
     VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &m_gbuffer_set));
-    std::vector<VkDescriptorImageInfo> images[4];
+    std::vector<VkDescriptorImageInfo> images[5];
     for (const ViewTargets& t : m_targets) {
         const VkSampler s = m_nearest_clamp.handle();
         images[0].push_back({s, t.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL});
         images[1].push_back({s, t.albedo.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
         images[2].push_back({s, t.normals.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
         images[3].push_back({s, t.material.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+        images[4].push_back({s, t.shadow_mask.view(), VK_IMAGE_LAYOUT_GENERAL});
     }
-    VkWriteDescriptorSet w[4] = {};
-    for (uint32_t b = 0; b < 4; ++b) {
+    VkWriteDescriptorSet w[5] = {};
+    for (uint32_t b = 0; b < 5; ++b) {
         w[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
         w[b].dstSet = m_gbuffer_set;
         w[b].dstBinding = b;
@@ -105,7 +123,7 @@ void Renderer::writeGbufferSet() {
         w[b].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[b].pImageInfo = images[b].data();
     }
-    vkUpdateDescriptorSets(m_device.handle(), 4, w, 0, nullptr);
+    vkUpdateDescriptorSets(m_device.handle(), 5, w, 0, nullptr);
 }
 
 void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
@@ -116,12 +134,12 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     vk::ImageTransition depth;
     depth.image = target.depth.handle();
     depth.range = target.depth.range();
-    depth.src_stage = kDepthStages | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    depth.src_stage = kDepthStages | m_gbuffer_readers;
     depth.dst_stage = kDepthStages;
     depth.dst_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
                        VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
     depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    const VkPipelineStageFlags2 fs = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    const VkPipelineStageFlags2 fs = m_gbuffer_readers;
     const VkImageMemoryBarrier2 before[5] = {
         vk::toBarrier(toAttachment(target.hdr, fs)), vk::toBarrier(toAttachment(target.albedo, fs)),
         vk::toBarrier(toAttachment(target.normals, fs)),
@@ -148,6 +166,9 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
                          viewQuery(v, kViewGbufferDone));
     recordGbufferBarriers(cmd, target);
+    if (rtOn()) recordRtShadows(cmd, slot, v, r);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
+                         viewQuery(v, kViewRtDone));
     const VkRenderingAttachmentInfo hdr = attachment(target.hdr.view(), color, zero, true, true);
     const VkRenderingAttachmentInfo depth_read = attachment(
         target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, far_depth, false, true);
@@ -156,7 +177,7 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     drawLit(cmd, v, m_view_draws);
     vkCmdEndRendering(cmd);
 
-    vk::ImageTransition hdr_done = toSampled(target.hdr);
+    vk::ImageTransition hdr_done = toSampled(target.hdr, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT);
     vk::transition(cmd, hdr_done);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
                          viewQuery(v, kViewEnd));
@@ -180,14 +201,30 @@ void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& tar
     depth.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
     depth.src_access = VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
     depth.old_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    depth.dst_stage = kDepthStages | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    depth.dst_stage = kDepthStages | m_gbuffer_readers;
     depth.dst_access =
         VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
     depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL;
     const VkImageMemoryBarrier2 barriers[5] = {
-        vk::toBarrier(hdr), vk::toBarrier(depth), vk::toBarrier(toSampled(target.albedo)),
-        vk::toBarrier(toSampled(target.normals)), vk::toBarrier(toSampled(target.material))};
+        vk::toBarrier(hdr), vk::toBarrier(depth),
+        vk::toBarrier(toSampled(target.albedo, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT)),
+        vk::toBarrier(toSampled(target.normals, m_gbuffer_readers)),
+        vk::toBarrier(toSampled(target.material, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT))};
     vk::imageBarriers(cmd, barriers, 5);
+}
+
+// The view's shadow rays: last frame's lighting pass is done reading the mask before the
+// rays write it, and the rays are done before this frame's lighting pass reads it.
+void Renderer::recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
+                               const ViewRequest& r) {
+    const vk::Image& mask = m_targets[v].shadow_mask;
+    const VkPipelineStageFlags2 rays = m_rt_pass->stage();
+    maskBarrier(cmd, mask, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, rays,
+                VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+    m_rt_pass->record(cmd, slot.frame % m_frames_in_flight, slot.set, m_gbuffer_set, v, r.width,
+                      r.height);
+    maskBarrier(cmd, mask, rays, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
 void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
@@ -202,7 +239,7 @@ void Renderer::drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& 
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_lighting_pipeline.get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_lighting_pipeline_layout.get(),
                             1, 1, &m_gbuffer_set, 0, nullptr);
-    const gpu::DrawPush push{0, 0, view, 0};
+    const gpu::DrawPush push{0, 0, view, rtOn() ? LANTERN_LIGHTING_RT_SHADOWS : 0u};
     vkCmdPushConstants(cmd, m_lighting_pipeline_layout.get(),
                        VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                        &push);

@@ -125,6 +125,12 @@ void Renderer::retire(vk::Buffer&& buffer) {
     else
         vk::Buffer gone = std::move(buffer);
 }
+void Renderer::retire(vk::AccelerationStructure&& as) {
+    if (lastSubmitted().pending)
+        lastSubmitted().retired.retire(std::move(as));
+    else
+        vk::AccelerationStructure gone = std::move(as);
+}
 void Renderer::retire(vk::Image&& image) {
     if (lastSubmitted().pending)
         lastSubmitted().retired.retire(std::move(image));
@@ -156,7 +162,7 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     std::vector<uint64_t> stamps(m_queries_per_frame, 0);
     const bool timestamps = m_device.info().timestamp_valid_bits > 0;
     if (timestamps) {
-        const uint32_t used = 2 + kQueriesPerView * view_count;
+        const uint32_t used = kFrameQueries + kQueriesPerView * view_count;
         VK_CHECK(vkGetQueryPoolResults(dev, slot.queries.get(), 0, used, used * sizeof(uint64_t),
                                        stamps.data(), sizeof(uint64_t),
                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
@@ -165,13 +171,15 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
         FrameTimings& t = done.timings;
         t.valid = true;
         t.shadow_ms = ms(kShadowBegin, kShadowEnd);
+        t.tlas_ms = ms(kTlasBegin, kTlasEnd);
         for (uint32_t v = 0; v < view_count; ++v) {
             t.forward_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewEnd)));
             t.gbuffer_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewGbufferDone)));
+            t.rt_shadow_ms.push_back(ms(viewQuery(v, kViewGbufferDone), viewQuery(v, kViewRtDone)));
             t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }
-        t.gpu_total_ms = ms(kShadowBegin, viewQuery(view_count - 1, kReadbackEnd));
+        t.gpu_total_ms = ms(kTlasBegin, viewQuery(view_count - 1, kReadbackEnd));
     }
     done.timings.cpu_record_ms = slot.record_ms;
     done.timings.light_entries = slot.light_entries;

@@ -28,6 +28,7 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &offset);
     vkCmdBindIndexBuffer(cmd, m_scene.indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
     m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
+    recordTlas(cmd, slot, content);
     recordShadow(cmd, slot);
     for (uint32_t v = 0; v < views.size(); ++v) {
         recordView(cmd, slot, v, views[v]);
@@ -36,6 +37,33 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     }
     if (content.present != nullptr) recordPresent(cmd, views, *content.present);
     VK_CHECK(vkEndCommandBuffer(cmd));
+}
+
+// Once, the masks into the one layout they keep; then, at rt-shadows, this frame's TLAS
+// from every instance that casts a shadow, shared by all views.
+void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameContent& content) {
+    if (!m_masks_ready) {
+        std::vector<VkImageMemoryBarrier2> barriers;
+        for (const ViewTargets& t : m_targets) {
+            vk::ImageTransition mask;
+            mask.image = t.shadow_mask.handle();
+            mask.range = t.shadow_mask.range();
+            mask.dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | m_gbuffer_readers;
+            mask.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+            mask.new_layout = VK_IMAGE_LAYOUT_GENERAL;
+            barriers.push_back(vk::toBarrier(mask));
+        }
+        vk::imageBarriers(cmd, barriers.data(), uint32_t(barriers.size()));
+        m_masks_ready = true;
+    }
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), kTlasBegin);
+    if (rtOn()) {
+        const auto dynamic = content.instances.first(
+            std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances));
+        m_rt_scene->recordBuild(cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic,
+                                m_rt_pass->stage());
+    }
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(), kTlasEnd);
 }
 
 void Renderer::issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces) {

@@ -65,17 +65,24 @@ Result<std::unique_ptr<SceneGpu>> SceneGpu::create(const vk::Device& device,
 
 Result<void> SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
                                       const SceneData& scene) {
-    auto vertices =
-        uploadBuffer(device, commands, scene.vertices.data(),
-                     scene.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    // With ray tracing on, the same buffers are the acceleration structures' build input.
+    const VkBufferUsageFlags rt =
+        device.rayPath() == vk::RayPath::None
+            ? 0
+            : VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
+                  VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
+    auto vertices = uploadBuffer(device, commands, scene.vertices.data(),
+                                 scene.vertices.size() * sizeof(Vertex),
+                                 VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | rt);
     if (!vertices) {
         return makeError(scene.source + ": meshes: vertex buffer of " +
                          std::to_string(scene.vertices.size()) + " vertices: " + vertices.error());
     }
     m_vertices = std::move(*vertices);
-    auto indices =
-        uploadBuffer(device, commands, scene.indices.data(),
-                     scene.indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    m_vertex_count = static_cast<uint32_t>(scene.vertices.size());
+    auto indices = uploadBuffer(device, commands, scene.indices.data(),
+                                scene.indices.size() * sizeof(uint32_t),
+                                VK_BUFFER_USAGE_INDEX_BUFFER_BIT | rt);
     if (!indices) {
         return makeError(scene.source + ": meshes: index buffer of " +
                          std::to_string(scene.indices.size()) + " indices: " + indices.error());
@@ -87,6 +94,7 @@ Result<void> SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCom
     for (const auto& inst : scene.instances) {
         m_static_instances.push_back(
             {inst.world, glm::transpose(glm::inverse(inst.world)), glm::vec4(1.0f)});
+        m_static_meshes.push_back(inst.mesh);
     }
     return {};
 }

@@ -57,11 +57,18 @@ public:
                                                     const SceneData& scene);
 
     VkBuffer vertexBuffer() const { return m_vertices.handle(); }
+    // With ray tracing on (Device::rayPath()), both are acceleration structure build input.
+    const vk::Buffer& vertices() const { return m_vertices; }
+    const vk::Buffer& indices() const { return m_indices; }
+    uint32_t vertexCount() const { return m_vertex_count; }
     VkBuffer indexBuffer() const { return m_indices.handle(); }
     const vk::Buffer& materialBuffer() const { return m_materials; }
     const std::vector<DrawItem>& draws() const { return m_draws; }
     const std::vector<gpu::InstanceGpu>& staticInstances() const { return m_static_instances; }
     uint32_t meshCount() const { return static_cast<uint32_t>(m_mesh_draws.size()); }
+    // The primitives of `mesh` (object space, instance 0) and the mesh of static instance i.
+    const std::vector<DrawItem>& meshDraws(uint32_t mesh) const { return m_mesh_draws[mesh]; }
+    uint32_t staticInstanceMesh(uint32_t i) const { return m_static_meshes[i]; }
     // Draws of `mesh` placed by `world` as instance `instance` (its slot in the frame's
     // instance buffer), appended to `out`.
     void appendDraws(uint32_t mesh, uint32_t instance, const glm::mat4& world,
@@ -96,6 +103,8 @@ private:
     std::vector<DrawItem> m_draws;
     std::vector<std::vector<DrawItem>> m_mesh_draws;
     std::vector<gpu::InstanceGpu> m_static_instances;
+    std::vector<uint32_t> m_static_meshes;
+    uint32_t m_vertex_count = 0;
     glm::vec3 m_bounds_min{0.0f};
     glm::vec3 m_bounds_max{0.0f};
     uint64_t m_triangles = 0;

@@ -45,7 +45,21 @@ struct TierChoice {
 Result<TierChoice> chooseTier(GameHost& game, const HostSessionDesc& desc) {
     TierChoice c;
     if (!desc.calibrate_tier) {
+        // A forced tier is taken as it is; otherwise raster, unmeasured.
+        if (auto why = checkForcedTier(game.session(), desc.forced_tier); !why.empty())
+            return makeError(why);
         c.decision.reasons = {"not calibrated (--no-calibration)"};
+        if (desc.forced_tier) {
+            c.decision.tier = *desc.forced_tier;
+            c.decision.forced = true;
+            c.decision.path = tier::rtPathFor(tierCapabilities(game.session().device().info()));
+            if (c.decision.tier == tier::Tier::Raster) c.decision.path = tier::RtPath::None;
+            c.decision.reasons.push_back(std::string("forced by --tier ") +
+                                         tier::tierName(*desc.forced_tier));
+        }
+        applyTier(game.session().renderer(), c.decision.tier);
+        std::fprintf(stderr, "tier %s (not calibrated): %s\n", tier::tierName(c.decision.tier),
+                     c.decision.reasonLine().c_str());
         return c;
     }
     const auto& rd = game.session().renderer().desc();

@@ -55,7 +55,32 @@ double measureShape(RenderSession& session, const Shape& shape, const TierCalibr
     return ms[ms.size() / 2];
 }
 
+// The tiers to measure: possible on the device and drawable by this renderer (rt-shadows
+// needs a device created with a ray path: DeviceDesc::ray_tracing).
+std::vector<tier::Tier> drawableTiers(const tier::Capabilities& caps,
+                                      const render::Renderer& renderer) {
+    std::vector<tier::Tier> tiers;
+    for (const auto& p : tier::possibleTiers(caps)) {
+        if (!p.possible) continue;
+        if (p.tier == tier::Tier::RtShadows && !renderer.rtShadowsAvailable()) continue;
+        tiers.push_back(p.tier);
+    }
+    return tiers;
+}
+
+bool hasSamples(const tier::Calibration& c, tier::Tier t) {
+    for (const auto& s : c.samples)
+        if (s.tier == t) return true;
+    return false;
+}
+
 }  // namespace
+
+void applyTier(render::Renderer& renderer, tier::Tier t) {
+    render::RenderToggles toggles = renderer.toggles();
+    toggles.rt_shadows = t == tier::Tier::RtShadows && renderer.rtShadowsAvailable();
+    renderer.setToggles(toggles);
+}
 
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     tier::Capabilities c;
@@ -70,8 +95,9 @@ tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     c.acceleration_structure = info.acceleration_structure;
     c.ray_query = info.ray_query;
     c.ray_tracing_pipeline = info.ray_tracing_pipeline;
-    // The renderer draws raster only until the rt-shadows passes land (issue #10 step 2).
-    c.implemented = {true, false, false, false};
+    // The renderer draws raster and rt-shadows (by ray query or RT pipeline); ReSTIR is
+    // its own issue.
+    c.implemented = {true, true, false, false};
     return c;
 }
 
@@ -94,11 +120,20 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
     TierCalibrationOutcome out;
     const tier::CalibrationCache cache(desc.cache_dir.empty() ? tier::defaultCacheDir()
                                                               : desc.cache_dir);
-    const tier::CalibrationKey key = calibrationKey(info);
+    tier::CalibrationKey key = calibrationKey(info);
+    // The ray path is part of what was measured (--rt-path pipeline costs differ).
+    key.build += std::string(" rays=") + vk::rayPathName(session.renderer().rtPath());
     out.cache_file = cache.file(key);
+    const std::vector<tier::Tier> tiers = drawableTiers(caps, session.renderer());
     if (desc.use_cache) {
         tier::CacheLookup lookup = cache.load(key);
         out.cache_reason = lookup.reason;
+        for (tier::Tier t : tiers) {
+            if (lookup.hit && !hasSamples(*lookup.hit, t)) {
+                out.cache_reason += std::string("; it has no ") + tier::tierName(t) + " samples";
+                lookup.hit.reset();
+            }
+        }
         if (lookup.hit) {
             out.calibration = std::move(*lookup.hit);
             out.source = "cache";
@@ -111,16 +146,15 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
     std::vector<Shape> shapes = {
         {1, std::min(640u, rd.max_width), std::min(360u, rd.max_height)},
         {std::min(2u, rd.max_views), std::min(320u, rd.max_width), std::min(180u, rd.max_height)}};
-    std::vector<tier::Tier> tiers;
-    for (const auto& p : tier::possibleTiers(caps))
-        if (p.possible) tiers.push_back(p.tier);
     if (tiers.empty())
         return makeError("calibration: cannot host: " + tier::possibleTiers(caps)[0].reason);
     out.calibration.key = key;
     out.calibration.frames = desc.frames;
     const uint32_t total = uint32_t(tiers.size() * shapes.size());
     uint32_t step = 0;
+    const render::RenderToggles before = session.renderer().toggles();
     for (tier::Tier t : tiers) {
+        applyTier(session.renderer(), t);
         // Shader warm-up first: lavapipe compiles on first use, and a pipeline's variants
         // can compile over several frames; every shape's frames are then steady.
         TierCalibrationDesc warm = desc;
@@ -135,6 +169,7 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
             out.calibration.samples.push_back({t, s.views, s.width, s.height, median});
         }
     }
+    session.renderer().setToggles(before);
     if (desc.progress)
         std::fprintf(stderr, "\rcalibrated %u tier(s) in %u shapes%24s\n", uint32_t(tiers.size()),
                      total, "");
@@ -144,13 +179,20 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
     return out;
 }
 
+std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> forced) {
+    if (!forced) return {};
+    const std::string flag = "--tier " + std::string(tier::tierName(*forced)) + ": ";
+    const tier::Capabilities caps = tierCapabilities(session.device().info());
+    if (auto why = tier::TierPolicy::checkForced(caps, *forced); !why.empty()) return flag + why;
+    if (*forced == tier::Tier::RtShadows && !session.renderer().rtShadowsAvailable())
+        return flag + "the device was created without ray tracing";
+    return {};
+}
+
 Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
                                std::optional<tier::Tier> forced, const tier::Workload& work) {
     const tier::Capabilities caps = tierCapabilities(session.device().info());
-    if (forced) {
-        if (auto why = tier::TierPolicy::checkForced(caps, *forced); !why.empty())
-            return makeError("--tier " + std::string(tier::tierName(*forced)) + ": " + why);
-    }
+    if (auto why = checkForcedTier(session, forced); !why.empty()) return makeError(why);
     auto outcome = calibrateTiers(session, desc);
     if (!outcome) return makeError(outcome.error());
     HostTier h;
@@ -158,6 +200,7 @@ Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc
     h.costs = h.calibration.calibration.costs();
     tier::TierPolicy policy(caps, h.costs, forced);
     h.decision = policy.decide(work);
+    applyTier(session.renderer(), h.decision.tier);
     std::fprintf(stderr, "tier %s at scale %.3g (calibration %s): %s\n",
                  tier::tierName(h.decision.tier), h.decision.scale, h.calibration.source.c_str(),
                  h.decision.reasonLine().c_str());

@@ -24,6 +24,8 @@
 namespace lantern::session {
 
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info);
+// Switches the renderer to draw `tier` (rt-shadows where the renderer has it, else raster).
+void applyTier(render::Renderer& renderer, tier::Tier tier);
 // The device, its driver (name, version, info) and this build (the program's size and
 // modification time: a rebuilt program measures again).
 tier::CalibrationKey calibrationKey(const vk::PhysicalDeviceInfo& info);
@@ -47,12 +49,15 @@ Result<TierCalibrationOutcome> calibrateTiers(RenderSession& session,
                                               const TierCalibrationDesc& desc);
 
 // What a host starts with: the calibration (measured or cached) and the policy's first
-// decision for `work`, its reason line printed once on stderr.
+// decision for `work`, its reason line printed once on stderr; the renderer is switched
+// to the decided tier.
 struct HostTier {
     TierCalibrationOutcome calibration;
     std::vector<tier::TierCost> costs;
     tier::Decision decision;
 };
+// Empty when `forced` (if any) can be drawn by this session, else the message for --tier.
+std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> forced);
 Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
                                std::optional<tier::Tier> forced, const tier::Workload& work);
 

@@ -38,7 +38,41 @@ int typeRank(VkPhysicalDeviceType type) {
     }
 }
 
+// The features a run hides: DeviceDesc's, LANTERN_HIDE_FEATURES's and --rt-path's.
+Result<HiddenFeatures> hiddenFeatures(const DeviceDesc& desc) {
+    HiddenFeatures h = desc.hidden;
+    if (const char* env = std::getenv("LANTERN_HIDE_FEATURES"); env != nullptr) {
+        auto parsed = parseHiddenFeatures(env);
+        if (!parsed) return makeError("LANTERN_HIDE_FEATURES: " + parsed.error());
+        h.acceleration_structure |= parsed->acceleration_structure;
+        h.ray_query |= parsed->ray_query;
+        h.ray_tracing_pipeline |= parsed->ray_tracing_pipeline;
+    }
+    if (desc.rt_path == RayPathRequest::Query) h.ray_tracing_pipeline = true;
+    if (desc.rt_path == RayPathRequest::Pipeline) h.ray_query = true;
+    return h;
+}
+
 }  // namespace
+
+const char* rayPathName(RayPath path) {
+    switch (path) {
+        case RayPath::None:
+            return "none";
+        case RayPath::Query:
+            return "ray-query";
+        case RayPath::Pipeline:
+            return "rt-pipeline";
+    }
+    return "none";
+}
+
+Result<RayPathRequest> parseRayPathRequest(std::string_view text) {
+    if (text == "auto") return RayPathRequest::Auto;
+    if (text == "query") return RayPathRequest::Query;
+    if (text == "pipeline") return RayPathRequest::Pipeline;
+    return makeError("--rt-path '" + std::string(text) + "': expected auto, query or pipeline");
+}
 
 bool validationRequestedByEnvironment() {
 #ifndef NDEBUG
@@ -54,6 +88,9 @@ Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
     std::unique_ptr<Device> device(new Device());
     device->m_quiet = desc.quiet;
     device->m_simulated_allocation_limit = desc.simulated_allocation_limit;
+    device->m_want_ray_tracing = desc.ray_tracing;
+    auto hidden = hiddenFeatures(desc);
+    if (!hidden) return makeError(hidden.error());
     const bool validation = desc.validation || validationRequestedByEnvironment();
     if (auto r = device->createInstance(validation, desc.instance_extensions); !r) {
         return makeError(r.error());
@@ -64,7 +101,7 @@ Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
             return makeError("the window system could not make a Vulkan surface");
         }
     }
-    if (auto r = device->chooseDevice(desc.device_index); !r) return makeError(r.error());
+    if (auto r = device->chooseDevice(desc.device_index, *hidden); !r) return makeError(r.error());
     if (auto r = device->createLogicalDevice(); !r) return makeError(r.error());
     return device;
 }
@@ -121,7 +158,7 @@ Result<void> Device::createInstance(bool validation, const std::vector<std::stri
     return {};
 }
 
-Result<void> Device::chooseDevice(int index) {
+Result<void> Device::chooseDevice(int index, const HiddenFeatures& hidden) {
     uint32_t count = 0;
     VK_CHECK(vkEnumeratePhysicalDevices(m_instance, &count, nullptr));
     std::vector<VkPhysicalDevice> handles(count);
@@ -129,6 +166,7 @@ Result<void> Device::chooseDevice(int index) {
     if (count == 0) return makeError("no Vulkan device found (the loader lists none)");
     for (uint32_t i = 0; i < count; ++i) {
         m_instance_info.devices.push_back(queryPhysicalDevice(handles[i], i));
+        hideFeatures(m_instance_info.devices.back(), hidden);
     }
     const auto& devices = m_instance_info.devices;
     if (index >= 0) {
@@ -172,13 +210,41 @@ Result<void> Device::createLogicalDevice() {
     v12.hostQueryReset = m_info.host_query_reset;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     features.features.samplerAnisotropy = m_info.sampler_anisotropy;
+    std::vector<const char*> extensions;
+    // Ray tracing only when a tier may need it, and one path only: the other one's
+    // extension stays off, so a path never leans on a feature it does not ask for.
+    VkPhysicalDeviceAccelerationStructureFeaturesKHR accel{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR};
+    VkPhysicalDeviceRayQueryFeaturesKHR ray_query{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+    VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt_pipeline{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+    const bool rt_base = m_want_ray_tracing && m_info.acceleration_structure &&
+                         m_info.buffer_device_address &&
+                         m_info.hasExtension(VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME);
+    if (rt_base && (m_info.ray_query || m_info.ray_tracing_pipeline)) {
+        m_ray_path = m_info.ray_query ? RayPath::Query : RayPath::Pipeline;
+        v12.bufferDeviceAddress = VK_TRUE;
+        accel.accelerationStructure = VK_TRUE;
+        v13.pNext = &accel;
+        extensions.push_back(VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME);
+        extensions.push_back(VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME);
+        if (m_ray_path == RayPath::Query) {
+            ray_query.rayQuery = VK_TRUE;
+            accel.pNext = &ray_query;
+            extensions.push_back(VK_KHR_RAY_QUERY_EXTENSION_NAME);
+        } else {
+            rt_pipeline.rayTracingPipeline = VK_TRUE;
+            accel.pNext = &rt_pipeline;
+            extensions.push_back(VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME);
+        }
+    }
 
     const float priority = 1.0f;
     VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queue.queueFamilyIndex = m_info.queue_family;
     queue.queueCount = 1;
     queue.pQueuePriorities = &priority;
-    std::vector<const char*> extensions;
     if (m_surface != VK_NULL_HANDLE) {
         VkBool32 present = VK_FALSE;
         vkGetPhysicalDeviceSurfaceSupportKHR(m_info.handle, m_info.queue_family, m_surface,
@@ -202,9 +268,11 @@ Result<void> Device::createLogicalDevice() {
     vkGetDeviceQueue(m_device, m_info.queue_family, 0, &m_queue);
     vkGetPhysicalDeviceMemoryProperties(m_info.handle, &m_memory);
     if (!m_quiet) {
-        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s\n", m_info.index,
+        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s%s%s\n", m_info.index,
                      m_info.name.c_str(), deviceTypeName(m_info.type), m_info.driver_name.c_str(),
-                     m_info.driver_info.c_str(), validationEnabled() ? ", validation on" : "");
+                     m_info.driver_info.c_str(), validationEnabled() ? ", validation on" : "",
+                     m_ray_path != RayPath::None ? ", rays by " : "",
+                     m_ray_path != RayPath::None ? rayPathName(m_ray_path) : "");
     }
     return {};
 }

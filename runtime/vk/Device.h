@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/Result.h"
@@ -19,6 +20,14 @@
 #include "vk/VkApi.h"
 
 namespace lantern::vk {
+
+// How a ray-traced tier traces its rays on this device (what the device was created with).
+enum class RayPath : uint8_t { None, Query, Pipeline };
+const char* rayPathName(RayPath path);  // "none", "ray-query", "rt-pipeline"
+// `--rt-path`: auto takes ray query where the device has it, else the RT pipeline; query
+// or pipeline hides the other one, so the tier policy and caps see the device that way.
+enum class RayPathRequest : uint8_t { Auto, Query, Pipeline };
+Result<RayPathRequest> parseRayPathRequest(std::string_view text);  // auto|query|pipeline
 
 struct DeviceDesc {
     int device_index = -1;    // -1: best by type (discrete > integrated > virtual > cpu)
@@ -31,6 +40,14 @@ struct DeviceDesc {
     // Tests of the out-of-memory paths: a memory allocation larger than this many bytes
     // fails with VK_ERROR_OUT_OF_DEVICE_MEMORY, as a full heap would. 0 = off.
     uint64_t simulated_allocation_limit = 0;
+    // A tier that traces rays may run (tier auto or rt-shadows): enable acceleration
+    // structures (+ deferred host operations), bufferDeviceAddress and one ray path when the
+    // device has them all. Off (--tier raster, the host score's raster workload): none of
+    // them, exactly as on a device that lacks them.
+    bool ray_tracing = false;
+    RayPathRequest rt_path = RayPathRequest::Auto;
+    // Tests: features treated as absent (LANTERN_HIDE_FEATURES=ray-query,... adds to them).
+    HiddenFeatures hidden;
 };
 
 // Instance-level view used before a device is chosen (`lantern caps` lists all).
@@ -55,6 +72,8 @@ public:
     const PhysicalDeviceInfo& info() const { return m_info; }
     const InstanceInfo& instanceInfo() const { return m_instance_info; }
     bool validationEnabled() const { return m_messenger != VK_NULL_HANDLE; }
+    // The ray path enabled at creation; None: no ray tracing extension is on.
+    RayPath rayPath() const { return m_ray_path; }
     // VK_NULL_HANDLE when headless.
     VkSurfaceKHR surface() const { return m_surface; }
 
@@ -75,7 +94,7 @@ public:
 private:
     Device() = default;
     Result<void> createInstance(bool validation, const std::vector<std::string>& extensions);
-    Result<void> chooseDevice(int index);
+    Result<void> chooseDevice(int index, const HiddenFeatures& hidden);
     Result<void> createLogicalDevice();
     static VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(
         VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
@@ -94,6 +113,8 @@ private:
     mutable std::mutex m_messages_mutex;
     std::vector<std::string> m_messages;
     bool m_quiet = false;
+    bool m_want_ray_tracing = false;
+    RayPath m_ray_path = RayPath::None;
     uint64_t m_simulated_allocation_limit = 0;
 };
 

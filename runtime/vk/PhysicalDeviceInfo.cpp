@@ -33,8 +33,25 @@ void readExtensions(PhysicalDeviceInfo& info) {
 
 void readProperties(PhysicalDeviceInfo& info) {
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
-    VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+    VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR};
+    VkPhysicalDeviceAccelerationStructurePropertiesKHR accel{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR};
+    void* chain = &driver;
+    if (info.hasExtension(VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME)) {
+        rt.pNext = chain;
+        chain = &rt;
+    }
+    if (info.hasExtension(VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME)) {
+        accel.pNext = chain;
+        chain = &accel;
+    }
+    VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, chain};
     vkGetPhysicalDeviceProperties2(info.handle, &props);
+    info.sbt_handle_size = rt.shaderGroupHandleSize;
+    info.sbt_handle_alignment = rt.shaderGroupHandleAlignment;
+    info.sbt_base_alignment = rt.shaderGroupBaseAlignment;
+    info.as_scratch_alignment = accel.minAccelerationStructureScratchOffsetAlignment;
     const auto& p = props.properties;
     info.name = p.deviceName;
     info.type = p.deviceType;
@@ -125,6 +142,31 @@ PhysicalDeviceInfo queryPhysicalDevice(VkPhysicalDevice device, uint32_t index) 
     readProperties(info);
     readFeatures(info);
     return info;
+}
+
+void hideFeatures(PhysicalDeviceInfo& info, const HiddenFeatures& hidden) {
+    if (hidden.acceleration_structure) info.acceleration_structure = false;
+    if (hidden.ray_query) info.ray_query = false;
+    if (hidden.ray_tracing_pipeline) info.ray_tracing_pipeline = false;
+}
+
+Result<HiddenFeatures> parseHiddenFeatures(std::string_view text) {
+    HiddenFeatures h;
+    while (!text.empty()) {
+        const size_t comma = text.find(',');
+        const std::string_view name = text.substr(0, comma);
+        if (name == "acceleration-structure")
+            h.acceleration_structure = true;
+        else if (name == "ray-query")
+            h.ray_query = true;
+        else if (name == "rt-pipeline")
+            h.ray_tracing_pipeline = true;
+        else if (!name.empty())
+            return makeError("hidden feature '" + std::string(name) +
+                             "': expected acceleration-structure, ray-query or rt-pipeline");
+        text = comma == std::string_view::npos ? std::string_view() : text.substr(comma + 1);
+    }
+    return h;
 }
 
 const char* deviceTypeName(VkPhysicalDeviceType type) {

@@ -9,7 +9,10 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "core/Result.h"
 
 namespace lantern::vk {
 
@@ -48,6 +51,12 @@ struct PhysicalDeviceInfo {
     bool ray_query = false;
     bool ray_tracing_pipeline = false;
     bool invocation_reorder = false;
+    // Ray tracing limits (0 without the extensions): shader binding table records and the
+    // alignment of an acceleration structure build's scratch memory.
+    uint32_t sbt_handle_size = 0;
+    uint32_t sbt_handle_alignment = 0;
+    uint32_t sbt_base_alignment = 0;
+    uint32_t as_scratch_alignment = 0;
     std::vector<std::string> extensions;
 
     bool hasExtension(const char* name) const;
@@ -56,6 +65,19 @@ struct PhysicalDeviceInfo {
 };
 
 PhysicalDeviceInfo queryPhysicalDevice(VkPhysicalDevice device, uint32_t index);
+
+// Features to treat as absent: a device (or a test) that must run without them even
+// though the driver has them. `lantern --rt-path` and LANTERN_HIDE_FEATURES set these.
+struct HiddenFeatures {
+    bool acceleration_structure = false;
+    bool ray_query = false;
+    bool ray_tracing_pipeline = false;
+    bool any() const { return acceleration_structure || ray_query || ray_tracing_pipeline; }
+};
+void hideFeatures(PhysicalDeviceInfo& info, const HiddenFeatures& hidden);
+// "acceleration-structure,ray-query,rt-pipeline" (any subset, comma separated); an unknown
+// name is an error naming it.
+Result<HiddenFeatures> parseHiddenFeatures(std::string_view text);
 const char* deviceTypeName(VkPhysicalDeviceType type);
 std::string versionString(uint32_t api_version);
 std::string driverVersionString(uint32_t vendor_id, uint32_t driver_version);

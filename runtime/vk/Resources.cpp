@@ -16,7 +16,8 @@ namespace {
 // VK_ERROR_OUT_OF_DEVICE_MEMORY also when the device's simulated limit says so.
 VkResult allocate(const Device& device, const VkMemoryRequirements& req,
                   VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
-                  VkMemoryPropertyFlags* flags_out, VkDeviceMemory* memory) {
+                  VkMemoryPropertyFlags* flags_out, VkDeviceMemory* memory,
+                  bool device_address = false) {
     uint32_t type = device.findMemoryType(req.memoryTypeBits, required | preferred);
     if (type == UINT32_MAX) type = device.findMemoryType(req.memoryTypeBits, required);
     assert(type != UINT32_MAX && "no memory type for a resource");
@@ -29,6 +30,10 @@ VkResult allocate(const Device& device, const VkMemoryRequirements& req,
     VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     info.allocationSize = req.size;
     info.memoryTypeIndex = type;
+    // Acceleration structure inputs, storage and scratch are found by address.
+    VkMemoryAllocateFlagsInfo address{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+    address.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+    if (device_address) info.pNext = &address;
     return vkAllocateMemory(device.handle(), &info, nullptr, memory);
 }
 
@@ -85,7 +90,8 @@ CreateFailure Buffer::init(const Device& device, const BufferDesc& desc) {
             break;
     }
     VkMemoryPropertyFlags flags = 0;
-    if (VkResult r = allocate(device, req, required, preferred, &flags, &m_memory); r < 0)
+    const bool address = (desc.usage & VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT) != 0;
+    if (VkResult r = allocate(device, req, required, preferred, &flags, &m_memory, address); r < 0)
         return {r, "vkAllocateMemory", req.size, host_visible};
     if (VkResult r = vkBindBufferMemory(m_device, m_buffer, m_memory, 0); r < 0)
         return {r, "vkBindBufferMemory", req.size, host_visible};
@@ -120,6 +126,12 @@ Buffer& Buffer::operator=(Buffer&& other) noexcept {
         m_coherent = other.m_coherent;
     }
     return *this;
+}
+
+VkDeviceAddress Buffer::deviceAddress() const {
+    VkBufferDeviceAddressInfo info{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
+    info.buffer = m_buffer;
+    return vkGetBufferDeviceAddress(m_device, &info);
 }
 
 void Buffer::invalidate() const {

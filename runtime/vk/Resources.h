@@ -54,6 +54,8 @@ public:
     VkDeviceSize size() const { return m_size; }
     void* mapped() const { return m_mapped; }
     bool coherent() const { return m_coherent; }
+    // Needs VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT (and bufferDeviceAddress enabled).
+    VkDeviceAddress deviceAddress() const;
     // For Readback memory that is not coherent: make GPU writes visible to the CPU.
     void invalidate() const;
     explicit operator bool() const { return m_buffer != VK_NULL_HANDLE; }

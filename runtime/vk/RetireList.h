@@ -7,6 +7,7 @@
 
 #include <vector>
 
+#include "vk/AccelerationStructure.h"
 #include "vk/Resources.h"
 
 namespace lantern::vk {
@@ -15,15 +16,18 @@ class RetireList {
 public:
     void retire(Buffer&& buffer) { m_buffers.push_back(std::move(buffer)); }
     void retire(Image&& image) { m_images.push_back(std::move(image)); }
+    void retire(AccelerationStructure&& as) { m_structures.push_back(std::move(as)); }
     void release() {
+        m_structures.clear();  // before buffers a build may have read
         m_buffers.clear();
         m_images.clear();
     }
-    size_t pending() const { return m_buffers.size() + m_images.size(); }
+    size_t pending() const { return m_buffers.size() + m_images.size() + m_structures.size(); }
 
 private:
     std::vector<Buffer> m_buffers;
     std::vector<Image> m_images;
+    std::vector<AccelerationStructure> m_structures;
 };
 
 }  // namespace lantern::vk

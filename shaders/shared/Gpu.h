@@ -32,6 +32,17 @@ using uint = uint32_t;
 #define LANTERN_MAX_TEXTURES 1024
 #define LANTERN_HUD_CHARS 64  // per view, one character per uint in the HUD buffer
 
+// rt-shadows: point lights per pixel that get a shadow ray (the first ones of the pixel's
+// cluster list, brightest first, whose range reaches it), and the flag the deferred
+// lighting pass gets in DrawPush.pad when the shadow mask replaces the shadow map.
+#define LANTERN_RT_SHADOW_LIGHTS 3
+#define LANTERN_LIGHTING_RT_SHADOWS 1u
+// A shadow ray to a point light stops this far (metres) short of it: the lamp around a
+// light casts no shadow of its own light.
+#define LANTERN_RT_LIGHT_CLEARANCE 0.08
+// Local size of the ray-query shadow mask compute pass.
+#define LANTERN_RT_GROUP 8
+
 // Debug mutations (FrameGpu.flags): deliberately wrong shading, so tests can prove
 // the golden-image metric notices a broken term.
 #define LANTERN_MUTATE_NO_FRESNEL 1u
@@ -100,7 +111,8 @@ struct LightGpu {
 };
 LANTERN_GPU_SIZE(LightGpu, 64);
 
-// One draw: which instance, material and view. Pushed per draw.
+// One draw: which instance, material and view. Pushed per draw. `pad` is 0 for scene
+// draws; the deferred lighting pass gets LANTERN_LIGHTING_* flags in it.
 struct DrawPush {
     uint instance;
     uint material;

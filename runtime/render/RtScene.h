@@ -1,0 +1,78 @@
+// RtScene: the scene's acceleration structures for the rt-shadows tier. One BLAS per mesh,
+// built once into persistent device memory when the renderer starts; one TLAS per frame
+// slot, rebuilt every frame from the static instances and that frame's dynamic ones
+// (players and fireflies move), shared by every view of the frame.
+//
+// What is in it: every opaque and alpha-masked primitive as opaque geometry, and no
+// alpha-blended one (water and lantern glass let the light through: the raster tier's
+// shadow map cuts them out at alpha 0.5, which keeps little of them either). Masked
+// primitives are traced as opaque, so a leaf's holes cast shadow too; any-hit alpha tests
+// would need the UVs and textures in the ray shaders, left for later. Instances that cast
+// no shadow (fireflies) are left out.
+//
+// Rebuilt, not refit: the instance count changes from frame to frame (fireflies are
+// caught, players join), which a refit cannot follow, and a TLAS of a few hundred
+// instances builds in well under a millisecond.
+//
+// Contract: render thread only; built on a Device whose rayPath() is not None. A slot's
+// TLAS, instance buffer and scratch are reused only after that slot's fence signalled
+// (Renderer's frame slots), so recordBuild needs no barrier before it.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "render/SceneGpu.h"
+#include "vk/AccelerationStructure.h"
+#include "vk/Resources.h"
+
+namespace lantern::vk {
+class Device;
+}
+
+namespace lantern::render {
+
+struct DynamicInstance;
+
+struct RtSceneStats {
+    uint32_t blas_count = 0;
+    uint64_t blas_bytes = 0;
+    uint32_t blas_triangles = 0;
+    uint32_t skipped_blended = 0;  // primitives left out of the BLASes
+};
+
+class RtScene {
+public:
+    RtScene(const vk::Device& device, const SceneGpu& scene, uint32_t slots,
+            uint32_t max_dynamic_instances);
+    RtScene(const RtScene&) = delete;
+    RtScene& operator=(const RtScene&) = delete;
+
+    // Writes slot `slot`'s instances (static, then `dynamic` that cast shadows), records
+    // the TLAS build and the barrier that makes it visible to the shadow ray shaders at
+    // `reader` (compute or ray tracing shader stage). Returns the instance count.
+    uint32_t recordBuild(VkCommandBuffer cmd, uint32_t slot,
+                         std::span<const DynamicInstance> dynamic, VkPipelineStageFlags2 reader);
+    VkAccelerationStructureKHR tlas(uint32_t slot) const { return m_slots[slot].tlas.handle(); }
+    const RtSceneStats& stats() const { return m_stats; }
+
+private:
+    struct Slot {
+        vk::Buffer instances;  // VkAccelerationStructureInstanceKHR, host-written
+        vk::Buffer scratch;
+        vk::AccelerationStructure tlas;
+    };
+    void buildBottomLevels(const vk::Device& device, const SceneGpu& scene);
+
+    const SceneGpu& m_scene;
+    std::vector<vk::AccelerationStructure> m_blas;  // per mesh; empty: nothing to trace
+    std::vector<uint32_t> m_static_instances;       // static instance indices with a BLAS
+    std::vector<Slot> m_slots;
+    uint32_t m_capacity = 0;
+    uint32_t m_max_dynamic = 0;
+    VkDeviceSize m_scratch_align = 1;
+    RtSceneStats m_stats;
+};
+
+}  // namespace lantern::render

@@ -1,0 +1,337 @@
+// The rt-shadows tier on the real device (lavapipe 25 has ray queries and RT pipelines):
+// a known occluder's sun shadow, rays against the shadow map away from its edges, the
+// ray-query and RT-pipeline paths against each other on the arena, zero validation
+// messages, and a device without the features falling back to raster with the reason.
+// Sizes stay at or below 320x180 and a few frames (CI runs on two cores).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "GltfTestAssets.h"
+#include "GpuTestUtil.h"
+#include "SessionTestUtil.h"
+#include "image/ImageCompare.h"
+#include "render/Camera.h"
+#include "session/TierCalibration.h"
+#include "tier/TierPolicy.h"
+
+using namespace lantern;
+
+namespace {
+
+constexpr uint32_t kW = 320, kH = 180;
+
+// A 12 m ground plane and a 2 m cube floating 1 m above it, lit by the default sun
+// (no punctual lights): the cube's shadow falls on the ground toward -x, -z.
+std::filesystem::path writeOccluderScene(const test::TempDir& dir) {
+    test::AssetBuilder a;
+    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
+    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
+    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
+    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
+    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
+                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
+    // The cube: 6 faces of 4 vertices, outward normals, counter-clockwise from outside.
+    std::vector<float> pos, nrm;
+    std::vector<uint32_t> idx;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int sign = -1; sign <= 1; sign += 2) {
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const uint32_t base = uint32_t(pos.size() / 3);
+            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+            for (const auto& c : corners) {
+                float p[3], n[3] = {0, 0, 0};
+                p[axis] = float(sign);
+                p[u] = c[0] * float(sign);  // flipping u keeps the winding outward
+                p[v] = c[1];
+                n[axis] = float(sign);
+                pos.insert(pos.end(), {p[0], p[1] + 2.0f, p[2]});
+                nrm.insert(nrm.end(), {n[0], n[1], n[2]});
+            }
+            idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+        }
+    }
+    const int cp = a.add(pos, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(cp)]["min"] = {-1, 1, -1};
+    a.gltf["accessors"][size_t(cp)]["max"] = {1, 3, 1};
+    a.addPrimitive({{"POSITION", cp}, {"NORMAL", a.add(nrm, test::kFloat, "VEC3", 3)}},
+                   a.add(idx, test::kUnsignedInt, "SCALAR", 1));
+    // Both sides of the cube's faces lit: whichever winding the generator produced.
+    a.gltf["materials"] = nlohmann::json::array({{{"doubleSided", true}}});
+    a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+    a.gltf["meshes"][1]["primitives"][0]["material"] = 0;
+    return a.writeGltf(dir.path(), "occluder");
+}
+
+const render::Camera kOccluderCamera{{-7.0f, 11.0f, -9.0f}, {0.0f, 0.5f, 0.0f}};
+
+// The pixel a world point lands on in a kW x kH view of `camera`.
+glm::ivec2 pixelOf(const render::Camera& camera, glm::vec3 world) {
+    const glm::mat4 vp = render::projectionMatrix(camera, float(kW) / float(kH)) *
+                         render::viewMatrix(camera);
+    const glm::vec4 clip = vp * glm::vec4(world, 1.0f);
+    const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+    return {int((ndc.x * 0.5f + 0.5f) * kW), int((ndc.y * 0.5f + 0.5f) * kH)};
+}
+
+double luminance(const Image8& img, glm::ivec2 p) {
+    const uint8_t* px = &img.rgba[(size_t(p.y) * img.width + size_t(p.x)) * 4];
+    return 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2];
+}
+
+// A 3x3 mean, so one pixel's noise decides nothing.
+double areaLuminance(const Image8& img, glm::ivec2 p) {
+    double sum = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) sum += luminance(img, p + glm::ivec2(dx, dy));
+    return sum / 9.0;
+}
+
+// Pixels within `radius` of a luminance step over `step` in `img`: shadow edges (where a
+// 1024-texel PCF map and a hard ray disagree by design) and geometry edges.
+std::vector<bool> nearEdges(const Image8& img, int radius, double step) {
+    const int w = int(img.width), h = int(img.height);
+    std::vector<bool> edge(size_t(w) * h, false), out(size_t(w) * h, false);
+    for (int y = 0; y + 1 < h; ++y)
+        for (int x = 0; x + 1 < w; ++x) {
+            const double l = luminance(img, {x, y});
+            if (std::abs(l - luminance(img, {x + 1, y})) > step ||
+                std::abs(l - luminance(img, {x, y + 1})) > step)
+                edge[size_t(y) * w + x] = true;
+        }
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (!edge[size_t(y) * w + x]) continue;
+            for (int dy = -radius; dy <= radius; ++dy)
+                for (int dx = -radius; dx <= radius; ++dx) {
+                    const int xx = std::clamp(x + dx, 0, w - 1), yy = std::clamp(y + dy, 0, h - 1);
+                    out[size_t(yy) * w + xx] = true;
+                }
+        }
+    return out;
+}
+
+std::unique_ptr<session::RenderSession> rtSession(const std::filesystem::path& scene,
+                                                  vk::RayPathRequest path) {
+    auto desc = test::sessionDesc(scene, 1, kW, kH);
+    desc.device.ray_tracing = true;
+    desc.device.rt_path = path;
+    auto s = session::RenderSession::create(desc);
+    REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
+    return std::move(s.value());
+}
+
+Image8 renderTier(session::RenderSession& s, tier::Tier t, const render::Camera& camera,
+                  uint32_t frames) {
+    session::applyTier(s.renderer(), t);
+    return test::renderFrames(s.renderer(), test::requestsFor({camera}, kW, kH), frames).at(0);
+}
+
+}  // namespace
+
+TEST_CASE("rt-shadows: the sun shadow of a known occluder is dark, and rays agree with the map") {
+    test::TempDir dir;
+    auto s = rtSession(writeOccluderScene(dir), vk::RayPathRequest::Auto);
+    REQUIRE(s->renderer().rtShadowsAvailable());
+    CHECK(s->renderer().rtPath() == vk::RayPath::Query);  // lavapipe 25 has ray queries
+    const Image8 raster = renderTier(*s, tier::Tier::Raster, kOccluderCamera, 2);
+    const Image8 rays = renderTier(*s, tier::Tier::RtShadows, kOccluderCamera, 2);
+    CHECK(s->device().validationMessageCount() == 0);
+    // Ground points: one whose ray to the sun passes through the cube (t = 2.2 lands at
+    // (-0.72, 1.79, -0.79)), one that no ray from the cube's side can reach.
+    const glm::ivec2 shadowed = pixelOf(kOccluderCamera, {-1.5f, 0.0f, -1.8f});
+    const glm::ivec2 lit = pixelOf(kOccluderCamera, {2.5f, 0.0f, -2.5f});
+    MESSAGE("shadowed pixel " << shadowed.x << "," << shadowed.y << ", lit pixel " << lit.x << ","
+                              << lit.y);
+    for (const glm::ivec2 p : {shadowed, lit}) {
+        REQUIRE(p.x > 1);
+        REQUIRE(p.y > 1);
+        REQUIRE(p.x < int(kW) - 2);
+        REQUIRE(p.y < int(kH) - 2);
+    }
+    for (const Image8* img : {&raster, &rays}) {
+        const double dark = areaLuminance(*img, shadowed), bright = areaLuminance(*img, lit);
+        MESSAGE(std::string(img == &rays ? "rays" : "map")
+                << ": shadowed " << dark << ", lit " << bright);
+        // The sky's ambient still lights the shadow (measured: 127 against 194).
+        CHECK(bright > 100.0);
+        CHECK(dark < 0.8 * bright);
+        CHECK(bright - dark > 40.0);
+    }
+    // Away from edges (4 px from any luminance step over 6/255) the two agree closely: the
+    // map's 4-tap PCF and bias only move the edges.
+    const auto edges = nearEdges(raster, 4, 6.0);
+    size_t compared = 0, off = 0;
+    double sum = 0;
+    for (size_t i = 0; i < edges.size(); ++i) {
+        if (edges[i]) continue;
+        int d = 0;
+        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(raster.rgba[i * 4 + c]) -
+                                                             int(rays.rgba[i * 4 + c])));
+        ++compared;
+        sum += d;
+        off += d > 8 ? 1 : 0;
+    }
+    MESSAGE("compared " << compared << " of " << edges.size() << " pixels, mean |d| "
+                        << sum / double(compared) << ", over 8: " << off);
+    REQUIRE(compared > edges.size() / 2);
+    CHECK(sum / double(compared) < 1.0);
+    CHECK(double(off) / double(compared) < 0.005);
+    // The rays themselves are not the map: the shadow's edge is hard, so somewhere near the
+    // edges the images differ.
+    CHECK(compareImages(raster, rays, 0).max_diff > 0);
+    // The golden (tests/golden/README.md): the goldens' tolerance, a scene the test writes
+    // itself, so the arena's generator can change without touching it.
+    const auto golden = std::filesystem::path(LANTERN_SOURCE_DIR) / "tests" / "golden" /
+                        "RtShadowsOccluder.png";
+    const auto out = std::filesystem::path(LANTERN_BINARY_DIR) / "test-output" / "golden";
+    auto checked = checkGolden(rays, golden, out, {1.0, 0.003, 8});
+    CHECK_MESSAGE(checked.ok(), (checked.ok() ? "" : checked.error()));
+}
+
+TEST_CASE("rt-shadows: ray-query and RT-pipeline paths draw the arena alike, validation silent") {
+    const auto scene = test::defaultScene();
+    auto query = rtSession(scene, vk::RayPathRequest::Query);
+    auto pipeline = rtSession(scene, vk::RayPathRequest::Pipeline);
+    REQUIRE(query->renderer().rtPath() == vk::RayPath::Query);
+    REQUIRE(pipeline->renderer().rtPath() == vk::RayPath::Pipeline);
+    // The pipeline path's device has no ray query feature or extension at all.
+    CHECK_FALSE(pipeline->device().info().ray_query);
+    const auto& sd = query->scene();
+    const render::Camera camera = render::orbitCameras(sd.bounds_min, sd.bounds_max, 1).front();
+    const Image8 by_query = renderTier(*query, tier::Tier::RtShadows, camera, 2);
+    const Image8 by_pipeline = renderTier(*pipeline, tier::Tier::RtShadows, camera, 2);
+    const Image8 raster = renderTier(*query, tier::Tier::Raster, camera, 1);
+    CHECK(query->device().validationMessageCount() == 0);
+    CHECK(pipeline->device().validationMessageCount() == 0);
+    const CompareResult paths = compareImages(by_query, by_pipeline, 2);
+    MESSAGE("query vs pipeline: rmse " << paths.rmse << ", max " << paths.max_diff
+                                       << ", share over 2: " << paths.share_over);
+    CHECK(paths.rmse < 0.5);
+    CHECK(paths.share_over < 0.001);
+    // The lanterns' point lights are shadowed by rays too: the tier changes the picture.
+    const CompareResult tiers = compareImages(raster, by_query, 8);
+    MESSAGE("raster vs rt-shadows: rmse " << tiers.rmse << ", share over 8 " << tiers.share_over);
+    CHECK(tiers.rmse > 0.5);
+    const auto* stats = query->renderer().rtSceneStats();
+    REQUIRE(stats != nullptr);
+    CHECK(stats->blas_count > 0);
+    CHECK(stats->skipped_blended > 0);  // water and lantern glass are left out
+}
+
+TEST_CASE("rt-shadows: a device without the features hosts at raster and says why") {
+    test::TempDir dir;
+    const auto scene = writeOccluderScene(dir);
+    auto desc = test::sessionDesc(scene, 1, 64, 64);
+    desc.device.ray_tracing = true;
+    desc.device.hidden.acceleration_structure = true;
+    auto s = session::RenderSession::create(desc);
+    REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
+    auto& session = **s;
+    CHECK(session.device().rayPath() == vk::RayPath::None);
+    CHECK_FALSE(session.renderer().rtShadowsAvailable());
+    const auto caps = session::tierCapabilities(session.device().info());
+    const auto possible = tier::possibleTiers(caps);
+    CHECK(possible[0].possible);
+    CHECK_FALSE(possible[1].possible);
+    CHECK(possible[1].reason == "no VK_KHR_acceleration_structure");
+    const std::string why = session::checkForcedTier(session, tier::Tier::RtShadows);
+    CHECK(why.find("rt-shadows is not possible") != std::string::npos);
+    CHECK(why.find("no VK_KHR_acceleration_structure") != std::string::npos);
+    // Even a cheap rt-shadows cost cannot pick it: the policy falls back to raster.
+    tier::TierPolicy policy(caps, {{tier::Tier::Raster, 1.0, 0.0}, {tier::Tier::RtShadows, 1.0, 0.0}});
+    const tier::Decision d = policy.decide({});
+    CHECK(d.tier == tier::Tier::Raster);
+    CHECK(d.reasonLine().find("rt-shadows: no VK_KHR_acceleration_structure") != std::string::npos);
+    // It still draws, at raster.
+    session::applyTier(session.renderer(), tier::Tier::RtShadows);
+    CHECK_FALSE(session.renderer().toggles().rt_shadows);
+    const auto img = test::renderFrames(session.renderer(),
+                                        test::requestsFor({kOccluderCamera}, 64, 64));
+    CHECK(img.at(0).width == 64);
+    CHECK(session.device().validationMessageCount() == 0);
+
+    // Without ray query but with an RT pipeline (the H100's driver): the pipeline path.
+    auto nvidia_like = test::sessionDesc(scene, 1, 64, 64);
+    nvidia_like.device.ray_tracing = true;
+    nvidia_like.device.hidden.ray_query = true;
+    auto p = session::RenderSession::create(nvidia_like);
+    REQUIRE(p.ok());
+    CHECK((*p)->device().rayPath() == vk::RayPath::Pipeline);
+    const auto pcaps = tier::possibleTiers(session::tierCapabilities((*p)->device().info()));
+    CHECK(pcaps[1].possible);
+    CHECK(pcaps[1].path == tier::RtPath::Pipeline);
+    CHECK(pcaps[1].reason.find("RT pipeline without ray query") == 0);
+
+    // And with no tier asking for rays, none of the extensions is enabled.
+    auto raster_only = test::sessionDesc(scene, 1, 64, 64);
+    auto r = session::RenderSession::create(raster_only);
+    REQUIRE(r.ok());
+    CHECK((*r)->device().rayPath() == vk::RayPath::None);
+}
+
+TEST_CASE("rt-shadows: lantern render --tier rt-shadows writes its image; refused without rays") {
+    test::TempDir dir;
+    const std::string exe = test::lanternProgram();
+    const auto out = dir.path() / "out";
+    const auto ok = test::runProgram(exe + " render --tier rt-shadows --size 160x90 --frames 2 " +
+                                     "--validation --out " + out.string());
+    INFO(ok.output);
+    CHECK(ok.exit_code == 0);
+    CHECK(ok.output.find("tier rt-shadows, rays by ray-query") != std::string::npos);
+    CHECK(std::filesystem::exists(out / "view0.png"));
+    const auto pipe = test::runProgram(exe + " render --tier rt-shadows --rt-path pipeline " +
+                                       "--size 160x90 --validation --out " + out.string());
+    CHECK(pipe.exit_code == 0);
+    CHECK(pipe.output.find("rays by rt-pipeline") != std::string::npos);
+    const auto refused =
+        test::runProgram("LANTERN_HIDE_FEATURES=acceleration-structure " + exe +
+                         " render --tier rt-shadows --size 160x90 --out " + out.string());
+    CHECK(refused.exit_code == 2);
+    CHECK(refused.output.find("no VK_KHR_acceleration_structure") != std::string::npos);
+    const auto caps = test::runProgram(exe + " caps --json --no-calibration --rt-path pipeline");
+    REQUIRE(caps.exit_code == 0);
+    const auto j = nlohmann::json::parse(caps.output.substr(caps.output.find('{')));
+    bool said = false;
+    for (const auto& d : j["devices"])
+        for (const auto& t : d["tiers"])
+            said |= t["tier"] == "rt-shadows" && t["possible"] == true &&
+                    t["reason"].get<std::string>().find("RT pipeline without ray query") == 0;
+    CHECK(said);
+}
+
+// A real host process with a thin peer: the frames it streams are drawn at rt-shadows.
+TEST_SUITE_BEGIN("multiprocess");
+
+TEST_CASE("rt-shadows: lantern host --tier rt-shadows streams a peer its view, dumped as PNG") {
+    const auto dir = test::sessionDir("rt-shadows-host");
+    test::Process host(test::hostArgs(dir, {"--tier", "rt-shadows", "--no-calibration",
+                                            "--validation", "--dump-frames", dir.string(),
+                                            "--dump-every", "3"}),
+                       dir / "host.log");
+    REQUIRE(host.started());
+    const uint16_t port = test::listeningPort(host, 90);
+    REQUIRE_MESSAGE(port != 0, host.log());
+    test::Process peer(
+        test::joinArgs(port, dir, "A", {"--bot", "--seconds", "5", "--size", "160x90"}),
+        dir / "A.log");
+    CHECK_MESSAGE(peer.wait(60) == 0, peer.log());
+    host.signal(SIGINT);
+    REQUIRE_MESSAGE(host.wait(30) == 0, host.log());
+    const std::string log = host.log();
+    CHECK(log.find("rays by ray-query") != std::string::npos);
+    CHECK(log.find("tier rt-shadows (not calibrated)") != std::string::npos);
+    CHECK(log.find("validation error") == std::string::npos);
+    CHECK(log.find("validation warning") == std::string::npos);
+    size_t pngs = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        pngs += e.path().extension() == ".png" ? 1 : 0;
+    CHECK(pngs >= 1);
+}
+
+TEST_SUITE_END();
