@@ -275,7 +275,7 @@ TEST_CASE("rt-shadows: a device without the features hosts at raster and says wh
     CHECK((*r)->device().rayPath() == vk::RayPath::None);
 }
 
-TEST_CASE("rt-shadows: lantern render --tier rt-shadows writes its image; refused without rays") {
+TEST_CASE("rt-shadows: lantern render --tier rt-shadows writes its image, or is refused without rays") {
     test::TempDir dir;
     const std::string exe = test::lanternProgram();
     const auto out = dir.path() / "out";
