@@ -72,8 +72,8 @@ const render::Camera kOccluderCamera{{-7.0f, 11.0f, -9.0f}, {0.0f, 0.5f, 0.0f}};
 
 // The pixel a world point lands on in a kW x kH view of `camera`.
 glm::ivec2 pixelOf(const render::Camera& camera, glm::vec3 world) {
-    const glm::mat4 vp = render::projectionMatrix(camera, float(kW) / float(kH)) *
-                         render::viewMatrix(camera);
+    const glm::mat4 vp =
+        render::projectionMatrix(camera, float(kW) / float(kH)) * render::viewMatrix(camera);
     const glm::vec4 clip = vp * glm::vec4(world, 1.0f);
     const glm::vec2 ndc = glm::vec2(clip) / clip.w;
     return {int((ndc.x * 0.5f + 0.5f) * kW), int((ndc.y * 0.5f + 0.5f) * kH)};
@@ -171,8 +171,8 @@ TEST_CASE("rt-shadows: the sun shadow of a known occluder is dark, and rays agre
     for (size_t i = 0; i < edges.size(); ++i) {
         if (edges[i]) continue;
         int d = 0;
-        for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(raster.rgba[i * 4 + c]) -
-                                                             int(rays.rgba[i * 4 + c])));
+        for (int c = 0; c < 3; ++c)
+            d = std::max(d, std::abs(int(raster.rgba[i * 4 + c]) - int(rays.rgba[i * 4 + c])));
         ++compared;
         sum += d;
         off += d > 8 ? 1 : 0;
@@ -187,8 +187,8 @@ TEST_CASE("rt-shadows: the sun shadow of a known occluder is dark, and rays agre
     CHECK(compareImages(raster, rays, 0).max_diff > 0);
     // The golden (tests/golden/README.md): the goldens' tolerance, a scene the test writes
     // itself, so the arena's generator can change without touching it.
-    const auto golden = std::filesystem::path(LANTERN_SOURCE_DIR) / "tests" / "golden" /
-                        "RtShadowsOccluder.png";
+    const auto golden =
+        std::filesystem::path(LANTERN_SOURCE_DIR) / "tests" / "golden" / "RtShadowsOccluder.png";
     const auto out = std::filesystem::path(LANTERN_BINARY_DIR) / "test-output" / "golden";
     auto checked = checkGolden(rays, golden, out, {1.0, 0.003, 8});
     CHECK_MESSAGE(checked.ok(), (checked.ok() ? "" : checked.error()));
@@ -244,15 +244,16 @@ TEST_CASE("rt-shadows: a device without the features hosts at raster and says wh
     CHECK(why.find("rt-shadows is not possible") != std::string::npos);
     CHECK(why.find("no VK_KHR_acceleration_structure") != std::string::npos);
     // Even a cheap rt-shadows cost cannot pick it: the policy falls back to raster.
-    tier::TierPolicy policy(caps, {{tier::Tier::Raster, 1.0, 0.0}, {tier::Tier::RtShadows, 1.0, 0.0}});
+    tier::TierPolicy policy(caps,
+                            {{tier::Tier::Raster, 1.0, 0.0}, {tier::Tier::RtShadows, 1.0, 0.0}});
     const tier::Decision d = policy.decide({});
     CHECK(d.tier == tier::Tier::Raster);
     CHECK(d.reasonLine().find("rt-shadows: no VK_KHR_acceleration_structure") != std::string::npos);
     // It still draws, at raster.
     session::applyTier(session.renderer(), tier::Tier::RtShadows);
     CHECK_FALSE(session.renderer().toggles().rt_shadows);
-    const auto img = test::renderFrames(session.renderer(),
-                                        test::requestsFor({kOccluderCamera}, 64, 64));
+    const auto img =
+        test::renderFrames(session.renderer(), test::requestsFor({kOccluderCamera}, 64, 64));
     CHECK(img.at(0).width == 64);
     CHECK(session.device().validationMessageCount() == 0);
 
@@ -275,7 +276,8 @@ TEST_CASE("rt-shadows: a device without the features hosts at raster and says wh
     CHECK((*r)->device().rayPath() == vk::RayPath::None);
 }
 
-TEST_CASE("rt-shadows: lantern render --tier rt-shadows writes its image, or is refused without rays") {
+TEST_CASE(
+    "rt-shadows: lantern render --tier rt-shadows writes its image, or is refused without rays") {
     test::TempDir dir;
     const std::string exe = test::lanternProgram();
     const auto out = dir.path() / "out";
@@ -310,10 +312,10 @@ TEST_SUITE_BEGIN("multiprocess");
 
 TEST_CASE("rt-shadows: lantern host --tier rt-shadows streams a peer its view, dumped as PNG") {
     const auto dir = test::sessionDir("rt-shadows-host");
-    test::Process host(test::hostArgs(dir, {"--tier", "rt-shadows", "--no-calibration",
-                                            "--validation", "--dump-frames", dir.string(),
-                                            "--dump-every", "3"}),
-                       dir / "host.log");
+    test::Process host(
+        test::hostArgs(dir, {"--tier", "rt-shadows", "--no-calibration", "--validation",
+                             "--dump-frames", dir.string(), "--dump-every", "3"}),
+        dir / "host.log");
     REQUIRE(host.started());
     const uint16_t port = test::listeningPort(host, 90);
     REQUIRE_MESSAGE(port != 0, host.log());
