@@ -207,6 +207,7 @@ private:
         uint64_t light_entries = 0;
         uint32_t max_lights_per_cluster = 0;
         uint64_t light_entries_dropped = 0;
+        bool rt_shadows = false;  // recorded at rt-shadows (its ray timings mean something)
     };
 
     void createLayouts();

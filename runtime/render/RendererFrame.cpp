@@ -171,11 +171,14 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
         FrameTimings& t = done.timings;
         t.valid = true;
         t.shadow_ms = ms(kShadowBegin, kShadowEnd);
-        t.tlas_ms = ms(kTlasBegin, kTlasEnd);
+        // Without rays the two stamps only bracket barriers: 0, not timer noise.
+        t.tlas_ms = slot.rt_shadows ? ms(kTlasBegin, kTlasEnd) : 0.0;
         for (uint32_t v = 0; v < view_count; ++v) {
             t.forward_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewEnd)));
             t.gbuffer_ms.push_back(ms(viewQuery(v, kViewBegin), viewQuery(v, kViewGbufferDone)));
-            t.rt_shadow_ms.push_back(ms(viewQuery(v, kViewGbufferDone), viewQuery(v, kViewRtDone)));
+            t.rt_shadow_ms.push_back(
+                slot.rt_shadows ? ms(viewQuery(v, kViewGbufferDone), viewQuery(v, kViewRtDone))
+                                : 0.0);
             t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }

@@ -57,6 +57,7 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
         m_masks_ready = true;
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), kTlasBegin);
+    slot.rt_shadows = rtOn();
     if (rtOn()) {
         const auto dynamic = content.instances.first(
             std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances));
