@@ -1,5 +1,5 @@
 // The adaptive controller: rate estimate (AIMD with a remembered capacity and backed-off
-// probes), a learned bytes-per-frame model, and a ladder choice with hysteresis.
+// padding probes), a learned bytes-per-frame model, and a ladder choice with hysteresis.
 #include "net/AdaptiveQuality.h"
 
 #include <algorithm>
@@ -28,11 +28,28 @@ constexpr uint32_t kPacerBacklogUs = 100'000;
 constexpr double kDecrease = 0.9;         // of the delivered rate, on congestion
 constexpr double kFastIncrease = 1.5;     // per clean window while the capacity is unknown
 constexpr double kRecoverIncrease = 1.1;  // per clean window back up to the known capacity
-constexpr double kProbeIncrease = 1.08;   // per clean window above it, once a probe is due
 constexpr double kForgetAbove = 1.3;      // clean this far above it: the link changed
-constexpr uint64_t kInitialProbeWaitUs = 2'000'000;
-constexpr uint64_t kMaxProbeWaitUs = 6'000'000;
-constexpr double kSameCapacity = 0.2;      // a congestion within ±20 % of the last one
+constexpr double kSameCapacity = 0.2;     // a congestion within ±20 % of the last one
+// Padding probes: once a capacity is known and the ladder wants more than it, the host pads
+// the frames channel up to 1.35x the capacity for two windows, frames untouched, and judges
+// one window later (the peer's loss counts lag a window; RTT shows a queue at once).
+// Strictly clean (no report with loss over 2 % or a queue over 15 ms: a probe near the
+// limit must not pass) with at least 1.15x delivered: the link opened, so the capacity is
+// forgotten and the rate climbs as from a start. Not congested but not strictly clean, at
+// least 1.05x delivered: the capacity was an underestimate and grows 5 %. Congested: the
+// probe's doing, so rate and settings stay and the next probe waits twice as long (1 s to
+// 2 s). Probing with filler instead of better settings costs no visible change when it
+// fails, only a short queue at the bottleneck.
+constexpr double kPadProbeGain = 1.35;
+constexpr double kPadOpenShare = 1.15;  // clean and this far above the capacity: opened
+constexpr double kPadRaise = 1.05;      // clean, less far: the capacity grows this much
+constexpr double kPadLossClean = 0.02;
+constexpr double kPadQueueCleanUs = 15'000;
+constexpr uint64_t kPadFillUs = 500'000;   // padding on
+constexpr uint64_t kPadProbeUs = 750'000;  // verdict
+constexpr uint64_t kPadInitialWaitUs = 1'000'000;
+constexpr uint64_t kPadMaxWaitUs = 2'000'000;
+constexpr double kMaxPadBps = 100e6 / 8;   // 100 Mbit/s of filler at most
 constexpr double kAppLimitedFactor = 3.0;  // the estimate stays within 3x what we sent
 
 // Hysteresis: choose at target_utilization (0.8), keep current settings until their
@@ -70,7 +87,7 @@ AdaptiveQuality::AdaptiveQuality(AdaptiveConfig config) : m_config(config) {
     m_config.min_kbps = std::max<uint32_t>(m_config.min_kbps, 1);
     m_estimate_Bps = std::max(m_config.initial_kbps, m_config.min_kbps) * 1000.0 / 8;
     m_bytes_k = std::clamp(finiteOr(m_config.initial_bytes_per_frame, 60'000), 100.0, 1e7);
-    m_probe_wait_us = kInitialProbeWaitUs;
+    m_pad_wait_us = kPadInitialWaitUs;
     m_decision.settings = choose(m_config.target_utilization * deliverableBytesPerSecond());
     m_decision.pacing_bytes_per_second = uint64_t(deliverableBytesPerSecond());
     m_decision.deliverable_bps = uint64_t(deliverableBytesPerSecond() * 8);
@@ -162,9 +179,7 @@ void AdaptiveQuality::updateEstimate(const LinkReport& r, Signal signal, double 
         if (m_last_clean_sent_Bps > 0) delivered = std::min(delivered, m_last_clean_sent_Bps);
         bool same = m_capacity_Bps > 0 &&
                     std::abs(delivered - m_capacity_Bps) <= kSameCapacity * m_capacity_Bps;
-        // A probe that failed where the last one did: wait longer before the next.
-        m_probe_wait_us =
-            same ? std::min(m_probe_wait_us * 2, kMaxProbeWaitUs) : kInitialProbeWaitUs;
+        if (!same) m_pad_wait_us = kPadInitialWaitUs;  // a new limit: probe it soon
         m_capacity_Bps = same ? 0.5 * (m_capacity_Bps + delivered) : delivered;
         double before = m_estimate_Bps;
         m_estimate_Bps = std::min(m_estimate_Bps, delivered) * kDecrease;
@@ -182,12 +197,10 @@ void AdaptiveQuality::updateEstimate(const LinkReport& r, Signal signal, double 
             m_estimate_Bps *= kFastIncrease;
         } else if (m_estimate_Bps < m_capacity_Bps) {
             m_estimate_Bps = std::min(m_capacity_Bps, m_estimate_Bps * kRecoverIncrease);
-        } else if (r.now_us - m_last_congestion_us >= m_probe_wait_us) {
-            m_estimate_Bps *= kProbeIncrease;
         }
+        // Above a known capacity only padding probes look (maybeStartPadProbe).
         if (m_capacity_Bps > 0 && sent_Bps > kForgetAbove * m_capacity_Bps) {
             m_capacity_Bps = 0;  // delivered clean well above the old capacity: it changed
-            m_probe_wait_us = kInitialProbeWaitUs;
         } else if (m_capacity_Bps > 0) {
             m_capacity_Bps = std::max(m_capacity_Bps, sent_Bps);  // shown to get through
         }
@@ -233,10 +246,23 @@ const QualityDecision& AdaptiveQuality::update(const LinkReport& r) {
     const StreamSettings& cur = m_decision.settings;
     if (signal == Signal::Clean && r.now_us - m_last_change_us >= kGoodAfterUs)
         m_last_good = cur, m_have_good = true;
+    const double pad_Bps =
+        std::min(double(r.padding_bytes_sent) * kMicro / double(r.window_us), kMaxRateBps);
+    const bool pad_blamed = padBlamed(r, signal);
     bool probe_failed = signal == Signal::Congested && r.now_us >= m_hold_until_us && m_have_good &&
                         better(cur, m_last_good) && m_have_upgrade &&
-                        r.now_us - m_last_upgrade_us <= kProbeBlameUs;
-    updateEstimate(r, signal, loss, sent_Bps, probe_failed);
+                        r.now_us - m_last_upgrade_us <= kProbeBlameUs && !pad_blamed;
+    if (pad_blamed) {
+        // The filler congested the link, not the frames: stop it, keep rate and settings,
+        // let the queue drain, wait longer before the next probe.
+        m_pad_until_us = 0;
+        m_pad_blame_until_us = 0;
+        m_pad_last_end_us = r.now_us;
+        m_pad_wait_us = std::min(m_pad_wait_us * 2, kPadMaxWaitUs);
+        m_hold_until_us = r.now_us + 2 * r.window_us;
+    } else {
+        updateEstimate(r, signal, loss, sent_Bps, probe_failed);
+    }
     learnBytes(r);
     char why[96];
     switch (signal) {
@@ -254,12 +280,79 @@ const QualityDecision& AdaptiveQuality::update(const LinkReport& r) {
             std::snprintf(why, sizeof why, "clean");
             break;
     }
-    decide(r, signal, why, probe_failed);
+    std::string text = why;
+    if (pad_blamed) text += ", padding probe failed";
+    if (!pad_blamed && m_pad_until_us != 0)
+        padVerdict(r, signal, loss, queue_delay_us, sent_Bps + pad_Bps, text);
+    decide(r, signal, text, probe_failed, pad_blamed);
+    maybeStartPadProbe(r, signal, sent_Bps);
+    const bool filling = m_pad_until_us != 0 && r.now_us + r.window_us / 2 < m_pad_fill_until_us;
+    m_decision.padding_bytes_per_second = filling ? m_pad_Bps : 0;
     return m_decision;
 }
 
+bool AdaptiveQuality::padBlamed(const LinkReport& r, Signal signal) const {
+    return signal == Signal::Congested &&
+           (m_pad_until_us != 0 || (m_pad_blame_until_us != 0 && r.now_us <= m_pad_blame_until_us));
+}
+
+void AdaptiveQuality::padVerdict(const LinkReport& r, Signal signal, double loss,
+                                 double queue_delay_us, double total_Bps, std::string& why) {
+    if (signal != Signal::Clean || loss > kPadLossClean || queue_delay_us > kPadQueueCleanUs)
+        m_pad_clean = false;
+    if (r.now_us <= m_pad_fill_until_us + r.window_us / 2) {  // a window the filler was in
+        m_pad_total_bytes += total_Bps * double(r.window_us) / kMicro;
+        m_pad_window_us += r.window_us;
+    }
+    if (r.now_us + r.window_us / 2 < m_pad_until_us) return;  // the last window is still to come
+    const double mean_Bps =
+        m_pad_total_bytes * kMicro / double(std::max<uint64_t>(1, m_pad_window_us));
+    m_pad_until_us = 0;
+    m_pad_last_end_us = r.now_us;
+    m_pad_blame_until_us = r.now_us + r.window_us;
+    char text[96];
+    const bool clean = m_pad_clean && m_capacity_Bps > 0;
+    if (clean && mean_Bps >= kPadOpenShare * m_capacity_Bps) {
+        std::snprintf(text, sizeof text, ", padding probe clean at %.2f Mbit/s: link opened",
+                      mean_Bps * 8 / 1e6);
+        m_capacity_Bps = 0;
+        m_estimate_Bps = std::max(m_estimate_Bps, mean_Bps);
+        m_pad_wait_us = kPadInitialWaitUs;
+        m_pad_blame_until_us = 0;  // final: a later congestion is the new rate's
+    } else if (m_capacity_Bps > 0 && mean_Bps >= kPadRaise * m_capacity_Bps) {
+        // Not congested, if not strictly clean either: the link carried more than the
+        // capacity says. A small step, since a queue grew: the old figure was measured.
+        std::snprintf(text, sizeof text, ", padding probe carried %.2f Mbit/s: capacity +5%%",
+                      mean_Bps * 8 / 1e6);
+        m_capacity_Bps *= kPadRaise;
+    } else {
+        std::snprintf(text, sizeof text, ", padding probe inconclusive (%.2f Mbit/s%s)",
+                      mean_Bps * 8 / 1e6, m_pad_clean ? "" : ", no clean feedback");
+    }
+    why += text;
+}
+
+void AdaptiveQuality::maybeStartPadProbe(const LinkReport& r, Signal signal, double sent_Bps) {
+    if (m_pad_until_us != 0 || signal != Signal::Clean || r.now_us < m_hold_until_us) return;
+    if (m_capacity_Bps <= 0) return;  // no limit known: the estimate climbs by itself
+    if (m_config.max_kbps != 0 && m_estimate_Bps >= m_config.max_kbps * 1000.0 / 8) return;
+    if (m_pad_blame_until_us != 0 && r.now_us <= m_pad_blame_until_us) return;
+    const uint64_t since = std::max(m_last_congestion_us, m_pad_last_end_us);
+    if (r.now_us < since + m_pad_wait_us) return;
+    // Worth a probe only where the ladder wants more than the estimate gives.
+    if (!better(choose(kMaxRateBps), m_decision.settings)) return;
+    const double target = kPadProbeGain * std::max(m_capacity_Bps, m_estimate_Bps);
+    if (target <= sent_Bps) return;
+    m_pad_Bps = uint64_t(std::min(target - sent_Bps, kMaxPadBps));
+    m_pad_until_us = r.now_us + kPadProbeUs;
+    m_pad_fill_until_us = r.now_us + kPadFillUs;
+    m_pad_clean = true;
+    m_pad_total_bytes = 0;
+    m_pad_window_us = 0;
+}
+
 void AdaptiveQuality::decide(const LinkReport& r, Signal signal, const std::string& why,
-                             bool probe_failed) {
+                             bool probe_failed, bool pad_blamed) {
     double deliverable = deliverableBytesPerSecond();
     StreamSettings cur = m_decision.settings;
     StreamSettings best = choose(m_config.target_utilization * deliverable);
@@ -269,8 +362,9 @@ void AdaptiveQuality::decide(const LinkReport& r, Signal signal, const std::stri
         // Down at once when the link complains or the current settings no longer fit.
         // During the hold after a cut, congestion reports are the old queue draining.
         bool overload = predictBps(cur) > kDowngradeShare * deliverable;
-        bool complaint = (signal == Signal::Congested && r.now_us >= m_hold_until_us) ||
-                         signal == Signal::PacerBacklog;
+        bool complaint =
+            (signal == Signal::Congested && r.now_us >= m_hold_until_us && !pad_blamed) ||
+            signal == Signal::PacerBacklog;
         if (overload || complaint) {
             next = best;
             verdict = "down";

@@ -45,6 +45,7 @@ struct LinkReport {
     uint32_t pacer_oldest_wait_us = 0;  // PeerSendStats::oldest_wait_us at the window end
     uint64_t pacer_superseded = 0;      // slices superseded in the pacer in this window
     double mean_bytes_per_frame = 0;    // mean encoded bytes of the frames sent; 0 = none
+    uint64_t padding_bytes_sent = 0;    // Padding (probe) bytes handed to ENet in the window
 };
 
 struct StreamSettings {
@@ -64,6 +65,9 @@ struct QualityDecision {
     // then is pacing at deliverable_bps worth its latency; an unlimited LAN link may take
     // a frame as one burst.
     bool limit_known = false;
+    // Filler to add on the frames channel for the next window (NetThread::setPadding): a
+    // padding probe of the known capacity, 0 when none runs.
+    uint64_t padding_bytes_per_second = 0;
     std::string reason;  // short, for telemetry ("loss 4.1%: down", ...)
 };
 
@@ -91,8 +95,15 @@ private:
     double predictBps(const StreamSettings& s) const;  // bytes/s
     // Ordering of the ladder: frame rate first, then scale, then quality (see .cpp).
     static bool better(const StreamSettings& a, const StreamSettings& b);
-    void decide(const LinkReport& r, Signal signal, const std::string& why, bool probe_failed);
+    void decide(const LinkReport& r, Signal signal, const std::string& why, bool probe_failed,
+                bool pad_blamed);
     uint64_t upgradeHold() const;
+    // Padding probes (see .cpp): whether this window's congestion is the probe's doing, the
+    // verdict at the probe's end, and whether to start one.
+    bool padBlamed(const LinkReport& r, Signal signal) const;
+    void padVerdict(const LinkReport& r, Signal signal, double loss, double queue_delay_us,
+                    double total_Bps, std::string& why);
+    void maybeStartPadProbe(const LinkReport& r, Signal signal, double sent_Bps);
 
     AdaptiveConfig m_config;
     QualityDecision m_decision;
@@ -100,7 +111,6 @@ private:
     double m_capacity_Bps = 0;  // delivered rate at the last congestion; 0 = unknown
     uint64_t m_last_congestion_us = 0;
     double m_last_clean_sent_Bps = 0;  // sent rate of the last clean window
-    uint64_t m_probe_wait_us;          // clean time at capacity before probing above it
     uint64_t m_hold_until_us = 0;      // no increase (and no second decrease) before this
     uint64_t m_last_change_us = 0;
     bool m_have_change = false;
@@ -110,6 +120,17 @@ private:
     bool m_have_good = false;
     double m_bytes_k;          // learned bytes at max quality/scale (the model's constant)
     double m_offered_fps = 0;  // frames the render loop offers, EWMA; 0 = unknown
+    // The padding probe in flight: until when it pads, at what rate, clean so far, the bytes
+    // it saw sent; when a congestion can still be its doing; the wait before the next.
+    uint64_t m_pad_until_us = 0;       // 0 = none running; its verdict is due then
+    uint64_t m_pad_fill_until_us = 0;  // filler sent until then
+    uint64_t m_pad_Bps = 0;
+    bool m_pad_clean = true;
+    double m_pad_total_bytes = 0;
+    uint64_t m_pad_window_us = 0;
+    uint64_t m_pad_blame_until_us = 0;
+    uint64_t m_pad_last_end_us = 0;
+    uint64_t m_pad_wait_us;
     std::array<uint32_t, 32> m_rtt_ring{};  // recent RTTs for the windowed minimum
     size_t m_rtt_next = 0;
 };

@@ -18,7 +18,7 @@ namespace lantern::net {
 inline constexpr uint32_t kMagic = 0x4E544E4Cu;
 // 2: Hello carries the machine id and host score, Roster the machine and view of every
 // player and its tick; SnapshotChunk, SeatTokens and Handover exist (host migration).
-inline constexpr uint16_t kProtocolVersion = 2;
+inline constexpr uint16_t kProtocolVersion = 3;
 inline constexpr uint16_t kDefaultPort = 47300;  // UDP; `lantern host --port` changes it
 inline constexpr size_t kHeaderBytes = 10;  // magic u32, version u16, type u8, flags u8, len u16
 
@@ -73,8 +73,9 @@ enum class MessageType : uint8_t {
     SnapshotChunk = 13,
     SeatTokens = 14,
     Handover = 15,
+    Padding = 16,
 };
-inline constexpr uint8_t kMessageTypeCount = 16;  // including None
+inline constexpr uint8_t kMessageTypeCount = 17;  // including None
 
 // Who sends it. A bitmask so a rule can allow both (Ping, Pong, Bye).
 enum class Direction : uint8_t { PeerToHost = 1, HostToPeer = 2, Either = 3 };
@@ -280,6 +281,14 @@ struct Handover {                        // peer -> host, control
     bool operator==(const Handover&) const = default;
 };
 
+// Filler on the frames channel that probes whether the link carries more than it did
+// (AdaptiveQuality's padding probe): a peer counts it and does nothing else.
+inline constexpr size_t kMaxPaddingFillerBytes = kMaxSliceMessageBytes - kHeaderBytes - 2;
+struct Padding {                  // host -> peer, frames (unreliable)
+    std::vector<uint8_t> filler;  // u16 length + bytes [1, kMaxPaddingFillerBytes], all zero
+    bool operator==(const Padding&) const = default;
+};
+
 struct Bye {  // either direction, control
     ByeReason reason = ByeReason::Quit;
     bool operator==(const Bye&) const = default;
@@ -287,6 +296,6 @@ struct Bye {  // either direction, control
 
 using Message =
     std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping, Pong,
-                 TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens, Handover>;
+                 TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens, Handover, Padding>;
 
 }  // namespace lantern::net

@@ -153,7 +153,13 @@ uint64_t NetThread::sendQueued(Transport& transport) {
     for (auto& [peer, state] : m_peers) {
         ready.clear();
         state.pacer.release(now, ready);
-        for (PacedPacket& r : ready) sendNow(transport, peer, Channel::Frames, r.bytes, &state);
+        for (PacedPacket& r : ready) {
+            // Padding is counted by the pacer, apart from the frame bytes it probes beside.
+            if (r.padding)
+                transport.send(peer, Channel::Frames, r.bytes);
+            else
+                sendNow(transport, peer, Channel::Frames, r.bytes, &state);
+        }
         sent = sent || !ready.empty();
         due_us = std::min(due_us, state.pacer.nextDueUs(now));
     }
@@ -317,6 +323,13 @@ void NetThread::setPacing(PeerId peer, uint64_t bytes_per_second) {
         it->second.pacer.setRate(bytes_per_second, now);
 }
 
+void NetThread::setPadding(PeerId peer, uint64_t bytes_per_second) {
+    uint64_t now = m_clock();
+    std::lock_guard lock(m_peers_mutex);
+    if (auto it = m_peers.find(peer); it != m_peers.end())
+        it->second.pacer.setPadding(bytes_per_second, now);
+}
+
 PeerSendStats NetThread::peerStats(PeerId peer) const {
     uint64_t now = m_clock();
     std::lock_guard lock(m_peers_mutex);
@@ -330,6 +343,7 @@ PeerSendStats NetThread::peerStats(PeerId peer) const {
     out.frame_packets_sent = st.frame_packets_sent;
     out.pacer_superseded = st.pacer.counters().superseded;
     out.pacer_overflow = st.pacer.counters().overflow;
+    out.padding_bytes_sent = st.pacer.counters().padding_bytes;
     out.pacing_queue_bytes = st.pacer.queuedBytes();
     out.pacing_queue_packets = st.pacer.queuedPackets();
     out.oldest_wait_us = st.pacer.oldestWaitUs(now);

@@ -1,9 +1,9 @@
 // NetThread: the one thread that owns a Transport (and so the only caller of ENet), and
 // the two bounded queues through which every other thread talks to it (DESIGN §3).
 //
-// Threads: construct, send(), poll(), disconnect(), stats(), setPacing(), peerStats() and
-// the destructor may be called from any thread (the queues and the peer table lock); the
-// Transport lives and dies on the net thread.
+// Threads: construct, send(), poll(), disconnect(), stats(), setPacing(), setPadding(),
+// peerStats() and the destructor may be called from any thread (the queues and the peer
+// table lock); the Transport lives and dies on the net thread.
 // Lifetime: start() creates the Transport on the new thread and waits for it; stop() or the
 // destructor says Bye to every peer (flushing briefly) and joins; abandon() instead
 // destroys the ENet host without a word, as a crash would (the remote sees a timeout).
@@ -123,8 +123,9 @@ struct PeerSendStats {
     uint64_t pacing_bytes_per_second = 0;  // 0 = unpaced
     uint64_t frame_bytes_sent = 0;         // frame-channel payload bytes handed to ENet
     uint64_t frame_packets_sent = 0;
-    uint64_t pacer_superseded = 0;  // waiting slices dropped for a newer frame
-    uint64_t pacer_overflow = 0;    // slices dropped: pacing queue full (bytes)
+    uint64_t pacer_superseded = 0;    // waiting slices dropped for a newer frame
+    uint64_t pacer_overflow = 0;      // slices dropped: pacing queue full (bytes)
+    uint64_t padding_bytes_sent = 0;  // Padding messages (link probes), not in frame_bytes
     uint64_t pacing_queue_bytes = 0;
     uint64_t pacing_queue_packets = 0;
     uint64_t oldest_wait_us = 0;  // age of the oldest waiting slice, 0 when none
@@ -164,6 +165,9 @@ public:
     // per packet); 0 = unpaced, the default. Ignored for a peer not (or no longer)
     // connected: the table entry is made on Connect and removed on Disconnect.
     void setPacing(PeerId peer, uint64_t bytes_per_second);
+    // Adds Padding messages at `bytes_per_second` on `peer`'s frame channel while its
+    // pacing queue is empty (a link probe, Pacer::setPadding); 0 = none.
+    void setPadding(PeerId peer, uint64_t bytes_per_second);
     PeerSendStats peerStats(PeerId peer) const;
 
     void stop();     // Bye to all, flush up to ~100 ms, join

@@ -1,6 +1,8 @@
 // Token bucket and pacing queue of one peer; see Pacer.h for the policy.
 #include "net/Pacer.h"
 
+#include "net/Wire.h"
+
 #include <algorithm>
 #include <limits>
 
@@ -70,6 +72,34 @@ bool Pacer::push(PacedPacket&& p, uint64_t now_us) {
     return false;
 }
 
+void Pacer::setPadding(uint64_t bytes_per_second, uint64_t now_us) {
+    bytes_per_second = std::min(bytes_per_second, kMaxPacingBytesPerSecond);
+    if (bytes_per_second != 0 && m_pad_rate == 0) {
+        m_pad_tokens_micro = 0;
+        m_pad_last_us = now_us;
+    }
+    m_pad_rate = bytes_per_second;
+    if (m_pad_rate != 0 && m_pad_packet.empty())
+        m_pad_packet = encode(Padding{std::vector<uint8_t>(kMaxPaddingFillerBytes, 0)});
+}
+
+void Pacer::releasePadding(uint64_t now_us, std::vector<PacedPacket>& out) {
+    if (m_pad_rate == 0 || !m_queue.empty() || m_pad_packet.empty()) return;
+    if (now_us > m_pad_last_us) {
+        const uint64_t dt = std::min(now_us - m_pad_last_us, kMaxRefillUs);
+        m_pad_last_us = now_us;
+        const uint64_t burst = std::max(m_pad_rate * kPacerBurstUs / kMicro, kPacerMinBurstBytes);
+        m_pad_tokens_micro = std::min(m_pad_tokens_micro + m_pad_rate * dt, burst * kMicro);
+    }
+    const uint64_t cost = uint64_t(m_pad_packet.size() + kPacketOverheadBytes) * kMicro;
+    while (m_pad_tokens_micro >= cost) {
+        m_pad_tokens_micro -= cost;
+        out.push_back({m_pad_packet, 0, now_us, true});
+        m_counters.padding_bytes += m_pad_packet.size();
+        ++m_counters.padding_packets;
+    }
+}
+
 void Pacer::release(uint64_t now_us, std::vector<PacedPacket>& out) {
     if (m_rate != 0) refill(now_us);
     uint64_t burst_micro = burstBytes() * kMicro;
@@ -84,6 +114,7 @@ void Pacer::release(uint64_t now_us, std::vector<PacedPacket>& out) {
         out.push_back(std::move(m_queue.front()));
         m_queue.pop_front();
     }
+    releasePadding(now_us, out);
 }
 
 uint64_t Pacer::nextDueUs(uint64_t now_us) const {

@@ -11,6 +11,8 @@
 // packet older than one already waiting is superseded on arrival. The queue is bounded in
 // bytes; a packet that does not fit is dropped new-first (overflow), so the frame already
 // waiting stays contiguous.
+// Padding (setPadding): while no packet waits, the pacer adds Padding messages at that rate
+// on a bucket of its own, so a probe of the link never delays a frame in this queue.
 #pragma once
 
 #include <cstdint>
@@ -34,11 +36,14 @@ struct PacedPacket {
     std::vector<uint8_t> bytes;
     uint64_t frame_key = 0;   // 0: not keyed (never supersedes, never superseded)
     uint64_t enqueue_us = 0;  // when it entered the pacing queue
+    bool padding = false;     // a Padding message made by the pacer (not a frame's)
 };
 
 struct PacerCounters {
-    uint64_t superseded = 0;  // waiting packets dropped by a newer frame (or arriving stale)
-    uint64_t overflow = 0;    // packets dropped because the queue's byte bound was reached
+    uint64_t superseded = 0;     // waiting packets dropped by a newer frame (or arriving stale)
+    uint64_t overflow = 0;       // packets dropped because the queue's byte bound was reached
+    uint64_t padding_bytes = 0;  // Padding messages released (their framed bytes)
+    uint64_t padding_packets = 0;
 };
 
 class Pacer {
@@ -51,6 +56,11 @@ public:
     void setRate(uint64_t bytes_per_second, uint64_t now_us);
     uint64_t rate() const { return m_rate; }
     uint64_t burstBytes() const;
+
+    // Padding filler in bytes/s (0 = none, the default), released only while the queue is
+    // empty. Its bucket starts empty, so padding begins a burst after it is asked for.
+    void setPadding(uint64_t bytes_per_second, uint64_t now_us);
+    uint64_t padding() const { return m_pad_rate; }
 
     // Unpaced: true, and the caller sends `p` now. Paced: false; `p` was queued or dropped.
     bool push(PacedPacket&& p, uint64_t now_us);
@@ -70,11 +80,14 @@ public:
     void addCounters(const PacerCounters& c) {
         m_counters.superseded += c.superseded;
         m_counters.overflow += c.overflow;
+        m_counters.padding_bytes += c.padding_bytes;
+        m_counters.padding_packets += c.padding_packets;
     }
 
 private:
     void refill(uint64_t now_us);
     uint64_t costMicro(const PacedPacket& p) const;
+    void releasePadding(uint64_t now_us, std::vector<PacedPacket>& out);
 
     uint64_t m_rate = 0;
     // Tokens in byte·µs/s units (bytes × 1e6), so refills need no division and lose nothing.
@@ -84,6 +97,10 @@ private:
     size_t m_queued_bytes = 0;
     size_t m_max_queue_bytes;
     PacerCounters m_counters;
+    uint64_t m_pad_rate = 0;
+    uint64_t m_pad_tokens_micro = 0;
+    uint64_t m_pad_last_us = 0;
+    std::vector<uint8_t> m_pad_packet;  // one encoded Padding message, made once
 };
 
 }  // namespace lantern::net

@@ -46,6 +46,8 @@ constexpr std::array<ReceiveRule, kMessageTypeCount> kRules = {{
      kHeaderBytes + 1 + 1 + kMaxPlayers*(4 + 16)},
     {MessageType::Handover, "Handover", Direction::PeerToHost, Channel::Control,
      kHeaderBytes + 1 + kMaxPlayers* kHandoverEntryMax},
+    {MessageType::Padding, "Padding", Direction::HostToPeer, Channel::Frames,
+     kHeaderBytes + kBlobPrefix + kMaxPaddingFillerBytes},
 }};
 static_assert(kMaxSliceMessageBytes + kEnetOverheadBytes + kAeadOverheadBytes <= kDatagramBytes);
 
@@ -104,6 +106,8 @@ bool readByType(MessageType type, Reader& r, Message& out) {
             return readPayload<SeatTokens>(r, out);
         case MessageType::Handover:
             return readPayload<Handover>(r, out);
+        case MessageType::Padding:
+            return readPayload<Padding>(r, out);
         case MessageType::None:
             break;
     }

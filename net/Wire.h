@@ -403,6 +403,16 @@ void serialize(Io& io, Handover& m) {
 }
 
 template <class Io>
+void serialize(Io& io, Padding& m) {
+    io.blob(m.filler, kMaxPaddingFillerBytes, "filler");
+    io.check(!m.filler.empty(), "filler", "empty");
+    // Zeros only: a filler carries nothing, so nothing can hide in it.
+    bool zeros = true;
+    for (uint8_t b : m.filler) zeros = zeros && b == 0;
+    io.check(zeros, "filler", "not all zero");
+}
+
+template <class Io>
 void serialize(Io& io, Bye& m) {
     enumU8(io, m.reason, 1, kByeReasonMax, "reason");
 }

@@ -60,7 +60,8 @@ struct Sim {
     std::map<uint32_t, uint64_t> produced_us;  // frame -> when it was encoded
     std::map<uint32_t, uint64_t> last_tx_us;   // frame -> its last slice off the bottleneck
     // Window accumulators.
-    uint64_t w_bytes = 0, w_superseded_base = 0;
+    uint64_t w_bytes = 0, w_superseded_base = 0, w_pad_bytes = 0;
+    uint64_t pad_bytes_total = 0;
     uint32_t w_frames_sent = 0, w_offered = 0, w_slices_sent = 0;
     uint32_t w_received = 0, w_lost = 0, lag_received = 0, lag_lost = 0;
     double w_frame_bytes = 0;
@@ -104,6 +105,14 @@ struct Sim {
         std::vector<PacedPacket> out;
         pacer.release(now, out);
         for (PacedPacket& p : out) {
+            if (p.padding) {  // filler takes the bottleneck like a slice; the peer ignores it
+                w_pad_bytes += p.bytes.size();
+                size_t wire = p.bytes.size() + kPacketOverheadBytes;
+                if (queued + wire > buffer_bytes) continue;
+                bottleneck.push_back({0, wire});
+                queued += wire;
+                continue;
+            }
             auto frame = uint32_t(p.frame_key);
             w_bytes += p.bytes.size();
             ++w_slices_sent;
@@ -120,8 +129,8 @@ struct Sim {
         while (!bottleneck.empty() && tx_credit >= double(bottleneck.front().wire)) {
             tx_credit -= double(bottleneck.front().wire);
             queued -= bottleneck.front().wire;
-            last_tx_us[bottleneck.front().frame] = now;
-            ++w_received;
+            if (bottleneck.front().frame != 0) last_tx_us[bottleneck.front().frame] = now;
+            if (bottleneck.front().frame != 0) ++w_received;
             bottleneck.pop_front();
         }
         if (bottleneck.empty()) tx_credit = std::min(tx_credit, 1500.0);  // idle earns nothing
@@ -143,13 +152,18 @@ struct Sim {
         r.pacer_oldest_wait_us = uint32_t(pacer.oldestWaitUs(now));
         r.pacer_superseded = pacer.counters().superseded - w_superseded_base;
         r.mean_bytes_per_frame = w_frames_encoded ? w_frame_bytes / w_frames_encoded : 0;
+        r.padding_bytes_sent = w_pad_bytes;
+        pad_bytes_total += w_pad_bytes;
+        w_pad_bytes = 0;
         StreamSettings before = controller.current().settings;
         const QualityDecision& d = controller.update(r);
         if (d.settings.quality != before.quality) ++quality_changes;
         pacer.setRate(d.pacing_bytes_per_second, now);
+        pacer.setPadding(d.padding_bytes_per_second, now);
         if (std::getenv("AQ_TRACE"))
-            std::printf("%6.2f sent %6.2f rtt %5u lost %3u/%3u wait %6u | %s\n", now / 1e6,
-                        double(w_bytes) * 8 / 0.25e6, r.rtt_us / 1000, r.slices_lost,
+            std::printf("%6.2f sent %6.2f pad %6.2f rtt %5u lost %3u/%3u wait %6u | %s\n",
+                        now / 1e6, double(w_bytes) * 8 / 0.25e6,
+                        double(r.padding_bytes_sent) * 8 / 0.25e6, r.rtt_us / 1000, r.slices_lost,
                         r.slices_received, r.pacer_oldest_wait_us / 1000, d.reason.c_str());
         sent_bps.push_back({now, double(w_bytes) * 8 * 1e6 / double(kWindowUs)});
         settings.push_back({now, d.settings});
@@ -260,15 +274,19 @@ TEST_CASE("net adaptive: a link limited to 2000 kbit/s settles, then opens to 50
     sim.setCapacity(2e6);
     sim.runUntil(40 * kSec);
     checkSettled(sim, 2e6, 15 * kSec, 40 * kSec, "link 2000 kbit/s", 0.45, 1.1);
-    // Known gap (see net/README.md): without a cap, only probes above the known capacity
-    // find out that the link opened, and probes that fail cost two changes each; the probe
-    // backoff (2 s doubling to 6 s) trades these two. Measured: 16 changes / 20 s, 9.75 s.
-    CHECK(sim.changesIn(20 * kSec, 40 * kSec, false) <= 20);
+    // Without a cap only probes above the known capacity can find out that the link opened.
+    // They are padding (filler beside unchanged frames), so a failed one changes no setting:
+    // before padding probes, probing with better settings cost 16 changes / 20 s and 9.75 s.
+    const int changes = sim.changesIn(20 * kSec, 40 * kSec, false);
+    MESSAGE("settled on the 2000 kbit/s link: " << changes << " changes in 20 s, "
+                                                << sim.pad_bytes_total << " padding bytes");
+    CHECK(changes <= 6);
+    CHECK(sim.pad_bytes_total > 0);  // it did probe
     sim.setCapacity(50e6);
     sim.runUntil(52 * kSec);
     double rec = sim.recoverySeconds(40 * kSec, before);
     MESSAGE("link opened: back to q" << before.quality << " in " << rec << " s");
-    CHECK(rec <= 12.0);
+    CHECK(rec <= 5.0);
 }
 
 TEST_CASE("net adaptive: starting on a 2000 kbit/s link, settled within 5 s") {

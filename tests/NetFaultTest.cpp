@@ -191,15 +191,13 @@ TEST_CASE(
     CHECK(settled_kbps <= 1.0 * cap_kbps);
     CHECK(settled_kbps >= 0.3 * cap_kbps);  // and uses it
     CHECK(longestGapSeconds(p) < kStallSeconds);
-    // Lifted: quality comes back. Issue 9 asks for 5 s. Today's controller waits out its
-    // probe delay (2-6 s after the last congestion at the same capacity) and then raises
-    // its estimate 8 % per 0.5 s window, upgrading at most once a second: 9-11 s from the
-    // bottom of the ladder here, 18 s when other builds load the machine (README.md). So
-    // 5 s is a WARN with the time measured, and the bound that fails is "before the run
-    // ends" (25 s).
+    // Lifted: quality comes back. Issue 9 asks for 5 s. The controller finds the open link
+    // with a padding probe (net/AdaptiveQuality.cpp: filler at 1.35x the capacity, at most
+    // 2.75 s apart) and then climbs as from a start: 2.6-5.2 s here with three builds loading
+    // the machine (before padding probes: 9-11 s, 18 s under load). So 8 s fails, 5 s warns.
     MESSAGE("quality back to 90 % of the uncapped level " << recovery_s
                                                           << " s after the cap was lifted");
     CHECK(recovery_s >= 0.0);
-    CHECK(recovery_s <= 25.0);
+    CHECK(recovery_s <= 8.0);
     WARN(recovery_s <= 5.0);
 }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "net/Pacer.h"
+#include "net/Wire.h"
 
 using namespace lantern::net;
 
@@ -122,4 +123,59 @@ TEST_CASE("net pacer: rate changes, a clock stepping back, huge rates and times"
     out.clear();
     pacer.release(std::numeric_limits<uint64_t>::max(), out);  // no overflow in the refill
     CHECK(out.size() == 100);
+}
+
+TEST_CASE("net pacer: padding fills only an empty queue, at its own rate, as Padding messages") {
+    Pacer pacer;
+    pacer.setRate(1'000'000, 0);   // 8 Mbit/s for frames
+    pacer.setPadding(125'000, 0);  // 1 Mbit/s of filler
+    std::vector<PacedPacket> out;
+    // A frame waiting: nothing but its slices leaves, however long it waits for tokens.
+    for (int i = 0; i < 40; ++i) pacer.push(slice(1), 0);
+    uint64_t t = 0;
+    size_t frame_packets = 0, pad_bytes = 0;
+    while (pacer.queuedPackets() > 0) {
+        t += 1000;
+        out.clear();
+        pacer.release(t, out);
+        bool padded = false;
+        for (const PacedPacket& p : out) {
+            if (p.padding) {  // only after the queue's last slice left
+                padded = true;
+                pad_bytes += p.bytes.size() + kPacketOverheadBytes;
+                continue;
+            }
+            CHECK_FALSE(padded);
+            ++frame_packets;
+        }
+        if (padded) CHECK(pacer.queuedPackets() == 0);
+    }
+    CHECK(frame_packets == 40);
+    const uint64_t drained_at = t;
+    // The queue empty: filler at ~1 Mbit/s (its bucket fills from when it was asked for,
+    // capped at its burst), every packet a valid Padding of zeros.
+    for (t = drained_at + 1000; t <= drained_at + 2'000'000; t += 1000) {
+        out.clear();
+        pacer.release(t, out);
+        for (const PacedPacket& p : out) {
+            REQUIRE(p.padding);
+            CHECK(p.frame_key == 0);
+            Decoded d = decode(p.bytes, Direction::HostToPeer, Channel::Frames);
+            REQUIRE_MESSAGE(d.ok, d.error);
+            CHECK(d.type == MessageType::Padding);
+            pad_bytes += p.bytes.size() + kPacketOverheadBytes;
+        }
+    }
+    CHECK(double(pad_bytes) <= 125'000 * 2.0 + 2 * kPacerMinBurstBytes + 1200);
+    CHECK(double(pad_bytes) >= 125'000 * 2.0 * 0.9);
+    CHECK(pacer.counters().padding_packets > 0);
+    CHECK(pacer.counters().padding_bytes +
+              pacer.counters().padding_packets * kPacketOverheadBytes ==
+          pad_bytes);
+    CHECK(pacer.counters().superseded == 0);
+    // Off again: nothing more.
+    pacer.setPadding(0, t);
+    out.clear();
+    pacer.release(t + 500'000, out);
+    CHECK(out.empty());
 }

@@ -82,6 +82,7 @@ inline std::vector<Message> sampleMessages() {
         sampleChunk(),
         SeatTokens{true, {{7, token(3)}, {9, token(4)}}},
         Handover{{{0x77ull, 0, "tablet", 12, token(5)}, {0xabcdull, 1, "laptop 2", 0, token(6)}}},
+        Padding{std::vector<uint8_t>(300, 0)},
     };
 }
 
@@ -118,6 +119,7 @@ inline std::vector<Message> maximalMessages() {
         SnapshotChunk{~0u, kMaxSnapshotBytes, 0, kMaxSnapshotChunks, fakeJpeg(kSnapshotChunkBytes)},
         tokens,
         handover,
+        Padding{std::vector<uint8_t>(kMaxPaddingFillerBytes, 0)},
     };
 }
 

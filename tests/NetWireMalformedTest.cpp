@@ -203,6 +203,13 @@ TEST_CASE("net protocol reject: out-of-range values") {
     auto bye = encode(Bye{ByeReason::Quit});
     bye[kP] = 99;
     rejectAs(bye, Direction::PeerToHost, DropReason::BadField, "Bye.reason");
+
+    // Padding carries nothing: one non-zero byte, or none at all, is refused.
+    CHECK(encode(Padding{{}}).empty());
+    auto pad = encode(Padding{std::vector<uint8_t>(64, 0)});
+    REQUIRE(!pad.empty());
+    pad[kP + 2 + 63] = 1;
+    rejectAs(pad, Direction::HostToPeer, DropReason::BadField, "Padding.filler");
 }
 
 TEST_CASE("net protocol fuzz: 20k random mutations never crash and never smuggle junk") {

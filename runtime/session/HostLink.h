@@ -43,6 +43,7 @@ struct HostSession::Link {
     uint64_t window_start_us = 0;
     uint64_t prev_bytes_sent = 0, prev_frames_sent = 0, prev_slices_sent = 0;
     uint64_t prev_superseded = 0, prev_sent_bytes = 0, prev_summaries = 0;
+    uint64_t prev_padding_bytes = 0;  // NetThread padding bytes at the window start
     uint64_t carried_superseded = 0;  // pacer drops the peer has not reported on yet
     // Sender thread, under m_links_mutex.
     std::array<bool, 101> tables_sent{};

@@ -2,6 +2,7 @@
 // encoder pool (latest frame wins) → stream sender thread → JpegTables once per quality
 // → one FrameSlice datagram per tile, paced by the net thread. Plus the adaptive
 // controller's window. Every skip is a `drop` record with stage and reason.
+#include <cstdio>
 #include <cstring>
 #include <thread>
 
@@ -45,11 +46,27 @@ void HostSession::trimQuality(Link& link, uint64_t interval_us) {
     const int current =
         std::clamp(link.quality + link.trim, stream::kMinQuality, stream::kMaxQuality);
     if (used != current) return;  // the last frame is not the one this trim produced yet
+    const int before = link.trim;
     if (double(bytes) > 1.15 * target)
         link.trim -= 5;
     else if (double(bytes) < 0.7 * target)
         link.trim += 5;
     link.trim = std::clamp(link.trim, -15, 15);
+    if (link.trim == before || !m_telemetry) return;
+    // A trim changes the quality frames go out at: a person reading the file sees it and
+    // why, beside the controller's own changes (source "trim" against "controller").
+    char reason[112];
+    std::snprintf(reason, sizeof reason, "trim %+d: frame %.1f kB %s budget %.1f kB", link.trim,
+                  double(bytes) / 1000.0, link.trim < before ? "> 1.15 x" : "< 0.7 x",
+                  target / 1000.0);
+    m_telemetry->record(
+        "quality", {{"conn", uint64_t(link.peer)},
+                    {"source", "trim"},
+                    {"quality", uint64_t(std::clamp(link.quality + link.trim, stream::kMinQuality,
+                                                    stream::kMaxQuality))},
+                    {"scale", double(link.scale)},
+                    {"fps_cap", uint64_t(link.fps_cap)},
+                    {"reason", reason}});
 }
 
 void HostSession::submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
@@ -283,6 +300,7 @@ net::LinkReport HostSession::linkReport(Link& link, uint64_t now_us, const net::
     r.rtt_us = link.rtt_us;
     r.pacer_oldest_wait_us = uint32_t(std::min<uint64_t>(ps.oldest_wait_us, UINT32_MAX));
     r.pacer_superseded = superseded;
+    r.padding_bytes_sent = ps.padding_bytes_sent - link.prev_padding_bytes;
     // The controller's byte model is per its own quality: frames the trim encoded at
     // another quality are scaled back to it before they teach the model.
     std::vector<std::pair<uint32_t, int>> frames;
@@ -321,6 +339,7 @@ uint64_t HostSession::applyDecision(Link& link, const net::QualityDecision& d) {
     if (m_desc.max_kbps != 0)
         pacing = std::min<uint64_t>(pacing, uint64_t(m_desc.max_kbps) * 1000 / 8);
     m_net->setPacing(link.peer, pacing);
+    m_net->setPadding(link.peer, d.padding_bytes_per_second);
     return pacing;
 }
 
@@ -330,6 +349,7 @@ void HostSession::recordWindow(const Link& link, const net::LinkReport& r,
     const double secs = double(r.window_us) / 1e6;
     if (d.changed) {
         m_telemetry->record("quality", {{"conn", uint64_t(link.peer)},
+                                        {"source", "controller"},
                                         {"quality", uint64_t(d.settings.quality)},
                                         {"scale", d.settings.scale},
                                         {"fps_cap", uint64_t(d.settings.fps_cap)},
@@ -349,6 +369,7 @@ void HostSession::recordWindow(const Link& link, const net::LinkReport& r,
                 {"pacer_wait_ms", double(r.pacer_oldest_wait_us) / 1000.0},
                 {"pacer_superseded", r.pacer_superseded},
                 {"pacing_kbps", double(pacing) * 8.0 / 1000.0},
+                {"padding_kbps", double(r.padding_bytes_sent) * 8.0 / secs / 1000.0},
                 {"quality", uint64_t(d.settings.quality)},
                 {"trim", double(link.trim)},
                 {"scale", d.settings.scale}});
@@ -377,6 +398,7 @@ void HostSession::adapt(Link& link, uint64_t now_us) {
     link.prev_sent_bytes = sent_bytes;
     link.prev_slices_sent = ps.frame_packets_sent;
     link.prev_superseded = ps.pacer_superseded;
+    link.prev_padding_bytes = ps.padding_bytes_sent;
     link.prev_summaries = link.summaries;
     link.frames_offered = 0;
     link.frames_submitted = 0;

@@ -154,6 +154,8 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
         m_end = PeerEnd::Refused;
     } else if (auto* s = std::get_if<net::FrameSlice>(&d.message)) {
         onSlice(*s, receive_us);
+    } else if (auto* pad = std::get_if<net::Padding>(&d.message)) {
+        m_padding_bytes += pad->filler.size();  // the host probing the link: nothing to do
     } else if (auto* t = std::get_if<net::JpegTables>(&d.message)) {
         stream::DecodeJob job;
         job.kind = stream::DecodeJob::Kind::Tables;

@@ -116,6 +116,7 @@ private:
     net::ClockSync m_clock;
     net::PingTracker m_pings;  // only a Pong for one of these becomes a clock sample
     net::DropCounters m_drops;
+    uint64_t m_padding_bytes = 0;  // Padding received: the host's link probes
     net::PeerId m_host_peer = 0;
     bool m_connected = false, m_welcomed = false, m_done = false, m_finished = false;
     int m_exit = 0;
