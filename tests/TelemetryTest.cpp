@@ -166,6 +166,7 @@ TEST_CASE("Telemetry: long keys, values and too many fields are truncated, not o
     const std::string long_text(200, 'x');
     (*sink)->record(5, long_text,
                     {{long_text, long_text},
+                     {"second", long_text},
                      {"a", 1},
                      {"b", 2},
                      {"c", 3},
@@ -189,16 +190,18 @@ TEST_CASE("Telemetry: long keys, values and too many fields are truncated, not o
                      {"u", 21},
                      {"v", 22},
                      {"w", 23},
-                     {"y", 24},
-                     {"z", 25}});
+                     {"y", 24}});
     (*sink)->flush();
     const auto lines = readLines((*sink)->path());
     REQUIRE(lines.size() == 1);
     CHECK(lines[0]["kind"].get<std::string>().size() == kMaxKeyChars);
-    CHECK(lines[0][std::string(kMaxKeyChars, 'x')].get<std::string>().size() == kMaxTextChars);
+    // The record's first long text keeps up to kMaxLongTextChars, any other kMaxTextChars.
+    CHECK(lines[0][std::string(kMaxKeyChars, 'x')].get<std::string>().size() == kMaxLongTextChars);
+    CHECK(lines[0]["second"].get<std::string>().size() == kMaxTextChars);
     static_assert(kMaxFields == 24, "26 fields passed: the last two must be cut");
     CHECK(lines[0]["fields_truncated"] == 2);
-    CHECK(lines[0]["w"] == 23);
+    CHECK(lines[0]["v"] == 22);
+    CHECK(!lines[0].contains("w"));
     CHECK(!lines[0].contains("y"));
 }
 
@@ -220,7 +223,8 @@ std::string roundTrip(const std::string& name, const std::string& text) {
     desc.start_time = "t";
     auto sink = TelemetrySink::create(desc);
     REQUIRE(sink.ok());
-    (*sink)->record(1, "k", {{"name", text}});
+    // The first long text of a record takes the long slot: this one tests the short cut.
+    (*sink)->record(1, "k", {{"first", std::string(kMaxTextChars + 1, 'f')}, {"name", text}});
     (*sink)->flush();
     const auto lines = readLines((*sink)->path());  // json::parse refuses invalid UTF-8
     REQUIRE(lines.size() == 1);

@@ -73,8 +73,8 @@ std::string_view deciding(const tier::Decision& d) {
     return d.reasons.empty() ? std::string_view() : std::string_view(d.reasons.back());
 }
 
-// The `tier` record (DESIGN §8): texts are short (47 characters), so the numbers carry the
-// reason; the full reason line went to stderr.
+// The `tier` record (DESIGN §8): the deciding reason with its figures (the record's one
+// long text), and the numbers beside it; every reason line went to stderr.
 void recordTier(telemetry::TelemetrySink& sink, const TierChoice& c) {
     const tier::Decision& d = c.decision;
     sink.record("tier", {{"tier", tier::tierName(d.tier)},

@@ -167,7 +167,7 @@ void formatRecord(const Record& record, std::string_view peer_hex, std::string& 
         appendEscaped(out, field.key);
         out += ':';
         if (field.is_text) {
-            appendEscaped(out, field.text);
+            appendEscaped(out, field.is_long ? record.long_text : field.text);
         } else {
             appendNumber(out, field.number);
         }
@@ -231,6 +231,7 @@ void TelemetrySink::recordFields(uint64_t t_us, std::string_view kind,
     r.t_us = t_us;
     r.role = role();
     copyTruncated(r.kind, sizeof(r.kind), kind);
+    bool long_used = false;
     for (const Field& f : fields) {
         if (r.field_count == kMaxFields) {
             ++r.fields_truncated;
@@ -240,7 +241,13 @@ void TelemetrySink::recordFields(uint64_t t_us, std::string_view kind,
         copyTruncated(out.key, sizeof(out.key), f.key);
         out.is_text = f.is_text;
         out.number = f.number;
-        if (f.is_text) copyTruncated(out.text, sizeof(out.text), f.text);
+        if (!f.is_text) continue;
+        if (f.text.size() > kMaxTextChars && !long_used) {
+            long_used = out.is_long = true;
+            copyTruncated(r.long_text, sizeof(r.long_text), f.text);
+        } else {
+            copyTruncated(out.text, sizeof(out.text), f.text);
+        }
     }
     if (!tryPush(r)) {
         m_dropped_pending.fetch_add(1, std::memory_order_relaxed);

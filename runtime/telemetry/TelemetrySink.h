@@ -16,7 +16,9 @@
 //    from one thread at a time, never from a hot path.
 //  - Lifetime: producers must stop calling record() before the sink is destroyed.
 //  - Limits: kind and keys are truncated to kMaxKeyChars bytes, string values to
-//    kMaxTextChars bytes, each cut on a UTF-8 character boundary; fields past
+//    kMaxTextChars bytes — except the record's first longer text (a decision's reason,
+//    say), which keeps up to kMaxLongTextChars — each cut on a UTF-8 character boundary;
+//    fields past
 //    kMaxFields are dropped (counted in the record as `fields_truncated`) so that a
 //    record stays fixed-size. Bytes that are not well-formed UTF-8 are written as
 //    U+FFFD: the file is always valid UTF-8 and valid JSON.
@@ -48,6 +50,9 @@ const char* roleName(Role role);
 inline constexpr size_t kMaxFields = 24;
 inline constexpr size_t kMaxKeyChars = 23;
 inline constexpr size_t kMaxTextChars = 47;
+// One text per record may be longer: reasons name figures ("raster 0.5 ms for 1 view at
+// 640x360 <= budget 16.7 ms") that a 47-byte cut would lose.
+inline constexpr size_t kMaxLongTextChars = 191;
 
 // One key/value of a record as the caller passes it: views only, copied by record().
 struct Field {
@@ -69,6 +74,7 @@ struct Record {
         char text[kMaxTextChars + 1] = {};
         double number = 0.0;
         bool is_text = false;
+        bool is_long = false;  // the text is in Record::long_text
     };
     uint64_t t_us = 0;
     Role role = Role::Local;
@@ -76,6 +82,7 @@ struct Record {
     uint8_t fields_truncated = 0;
     char kind[kMaxKeyChars + 1] = {};
     StoredField fields[kMaxFields];
+    char long_text[kMaxLongTextChars + 1] = {};  // the one long text, if a field has it
 };
 
 // Appends `record` as one JSON object line (with '\n') to `out`. Exposed for tests.
