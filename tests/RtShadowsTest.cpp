@@ -119,7 +119,7 @@ std::vector<bool> nearEdges(const Image8& img, int radius, double step) {
 std::unique_ptr<session::RenderSession> rtSession(const std::filesystem::path& scene,
                                                   vk::RayPathRequest path) {
     auto desc = test::sessionDesc(scene, 1, kW, kH);
-    desc.device.ray_tracing = true;
+    desc.device.ray_tracing = vk::RayTracing::On;
     desc.device.rt_path = path;
     auto s = session::RenderSession::create(desc);
     REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
@@ -228,7 +228,7 @@ TEST_CASE("rt-shadows: a device without the features hosts at raster and says wh
     test::TempDir dir;
     const auto scene = writeOccluderScene(dir);
     auto desc = test::sessionDesc(scene, 1, 64, 64);
-    desc.device.ray_tracing = true;
+    desc.device.ray_tracing = vk::RayTracing::On;
     desc.device.hidden.acceleration_structure = true;
     auto s = session::RenderSession::create(desc);
     REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
@@ -259,7 +259,7 @@ TEST_CASE("rt-shadows: a device without the features hosts at raster and says wh
 
     // Without ray query but with an RT pipeline (the H100's driver): the pipeline path.
     auto nvidia_like = test::sessionDesc(scene, 1, 64, 64);
-    nvidia_like.device.ray_tracing = true;
+    nvidia_like.device.ray_tracing = vk::RayTracing::On;
     nvidia_like.device.hidden.ray_query = true;
     auto p = session::RenderSession::create(nvidia_like);
     REQUIRE(p.ok());

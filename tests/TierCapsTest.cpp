@@ -81,10 +81,8 @@ TEST_CASE("lantern caps: chosen tier with measured costs, the cache on the secon
     CHECK(first["tier_costs"][0]["ms_1_view_640x360"].get<double>() > 0.0);
     const std::string reason = first["tier_reason"];
     CHECK(reason.find("device type CPU: target 30 fps") != std::string::npos);
-    // rt-shadows is calibrated like any other tier (lavapipe 25 has ray queries).
-    REQUIRE(first["tier_costs"].size() >= 2);
-    CHECK(first["tier_costs"][1]["tier"] == "rt-shadows");
-    CHECK(first["tier_costs"][1]["ms_1_view_640x360"].get<double>() > 0.0);
+    // Tier auto on a CPU device: no rays enabled, so rt-shadows is not measured and says so.
+    CHECK(reason.find("rt-shadows not calibrated") != std::string::npos);
     CHECK(reason.find(first["chosen_tier"].get<std::string>() + " ") != std::string::npos);
     CHECK(reason.find(" ms for 1 view at ") != std::string::npos);
     const auto second = capsJson(flags + " --views 4 --size 640x360");
@@ -107,6 +105,13 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     const auto forced = capsJson("--tier raster --cache-dir " + dir.string());
     CHECK(forced["chosen_tier"] == "raster");
     CHECK(forced["forced"] == true);
+    // Forced rt-shadows is calibrated like any other tier (lavapipe 25 has ray queries).
+    const auto rt = capsJson("--tier rt-shadows --cache-dir " + dir.string());
+    CHECK(rt["chosen_tier"] == "rt-shadows");
+    CHECK(rt["rt_path"] == "ray-query");
+    REQUIRE(rt["tier_costs"].size() == 2);
+    CHECK(rt["tier_costs"][1]["tier"] == "rt-shadows");
+    CHECK(rt["tier_costs"][1]["ms_1_view_640x360"].get<double>() > 0.0);
     std::filesystem::remove_all(dir);
 }
 

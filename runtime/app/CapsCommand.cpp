@@ -224,7 +224,11 @@ Result<void> decideTier(const CapsOptions& o, json& caps) {
     session::RenderSessionDesc sd;
     sd.scene = o.scene;
     sd.device = o.device;
-    sd.device.ray_tracing = !(o.forced && *o.forced == tier::Tier::Raster);
+    // As a host would: rays where a tier that traces may be picked (on a CPU device only
+    // when --tier rt-shadows asks).
+    sd.device.ray_tracing = !o.forced                            ? vk::RayTracing::OnGpu
+                            : *o.forced == tier::Tier::RtShadows ? vk::RayTracing::On
+                                                                 : vk::RayTracing::Off;
     sd.renderer.max_views = 2;
     sd.renderer.max_width = 640;
     sd.renderer.max_height = 360;

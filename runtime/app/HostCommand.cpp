@@ -188,7 +188,10 @@ Result<HostOptions> parseHost(int argc, char** argv) {
     // host (or one that does not calibrate) runs on a device without it.
     const bool raster_only =
         o.session.forced_tier ? *o.session.forced_tier == tier::Tier::Raster : f.no_calibration;
-    g.device.ray_tracing = !raster_only;
+    const bool forced_rt = o.session.forced_tier == tier::Tier::RtShadows;
+    g.device.ray_tracing = raster_only ? vk::RayTracing::Off
+                           : forced_rt ? vk::RayTracing::On
+                                       : vk::RayTracing::OnGpu;
     return o;
 }
 

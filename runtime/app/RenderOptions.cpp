@@ -101,7 +101,8 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     if (!tier || (*tier != tier::Tier::Raster && *tier != tier::Tier::RtShadows))
         return makeError("--tier '" + tier_name + "': expected raster or rt-shadows");
     o.tier = *tier;
-    o.session.device.ray_tracing = o.tier == tier::Tier::RtShadows;
+    o.session.device.ray_tracing =
+        o.tier == tier::Tier::RtShadows ? vk::RayTracing::On : vk::RayTracing::Off;
     if (size) {
         auto wh = parseSize(*size, "--size");
         if (!wh) return makeError(wh.error());

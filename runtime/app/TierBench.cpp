@@ -48,7 +48,7 @@ bool measureSize(session::RenderSessionDesc desc, Size size, uint32_t frames,
 int benchTiers(const session::RenderSessionDesc& given, uint32_t frames,
                const std::vector<Size>& sizes, bool as_json) {
     session::RenderSessionDesc session = given;
-    session.device.ray_tracing = true;  // every tier the device can draw is measured
+    session.device.ray_tracing = vk::RayTracing::On;  // every tier the device can draw is measured
     vk::DeviceDesc probe = session.device;
     probe.quiet = true;
     auto device = vk::Device::create(probe);

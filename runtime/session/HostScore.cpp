@@ -57,7 +57,7 @@ Measured measure(const HostScoreDesc& desc) {
     g.content_dir = desc.content_dir;
     g.device = desc.device;
     g.device.quiet = true;
-    g.device.ray_tracing = false;  // a raster workload: no tier that traces runs here
+    g.device.ray_tracing = vk::RayTracing::Off;  // a raster workload: no tier that traces runs here
     auto host = GameHost::create(g);
     if (!host) return {false, 0.0, host.error()};
     const std::vector<ViewRect> rects = {{0, 0, 640, 360}, {640, 0, 640, 360}};

@@ -88,7 +88,7 @@ Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
     std::unique_ptr<Device> device(new Device());
     device->m_quiet = desc.quiet;
     device->m_simulated_allocation_limit = desc.simulated_allocation_limit;
-    device->m_want_ray_tracing = desc.ray_tracing;
+    device->m_ray_tracing = desc.ray_tracing;
     auto hidden = hiddenFeatures(desc);
     if (!hidden) return makeError(hidden.error());
     const bool validation = desc.validation || validationRequestedByEnvironment();
@@ -219,8 +219,10 @@ Result<void> Device::createLogicalDevice() {
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
     VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt_pipeline{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
-    const bool rt_base = m_want_ray_tracing && m_info.acceleration_structure &&
-                         m_info.buffer_device_address &&
+    const bool wanted =
+        m_ray_tracing == RayTracing::On ||
+        (m_ray_tracing == RayTracing::OnGpu && m_info.type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    const bool rt_base = wanted && m_info.acceleration_structure && m_info.buffer_device_address &&
                          m_info.hasExtension(VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME);
     if (rt_base && (m_info.ray_query || m_info.ray_tracing_pipeline)) {
         m_ray_path = m_info.ray_query ? RayPath::Query : RayPath::Pipeline;

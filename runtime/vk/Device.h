@@ -29,6 +29,8 @@ const char* rayPathName(RayPath path);  // "none", "ray-query", "rt-pipeline"
 enum class RayPathRequest : uint8_t { Auto, Query, Pipeline };
 Result<RayPathRequest> parseRayPathRequest(std::string_view text);  // auto|query|pipeline
 
+enum class RayTracing : uint8_t { Off, OnGpu, On };
+
 struct DeviceDesc {
     int device_index = -1;    // -1: best by type (discrete > integrated > virtual > cpu)
     bool validation = false;  // also on with LANTERN_VALIDATION=1 or in debug builds
@@ -40,11 +42,13 @@ struct DeviceDesc {
     // Tests of the out-of-memory paths: a memory allocation larger than this many bytes
     // fails with VK_ERROR_OUT_OF_DEVICE_MEMORY, as a full heap would. 0 = off.
     uint64_t simulated_allocation_limit = 0;
-    // A tier that traces rays may run (tier auto or rt-shadows): enable acceleration
-    // structures (+ deferred host operations), bufferDeviceAddress and one ray path when the
-    // device has them all. Off (--tier raster, the host score's raster workload): none of
-    // them, exactly as on a device that lacks them.
-    bool ray_tracing = false;
+    // A tier that traces rays may run: enable acceleration structures (+ deferred host
+    // operations), bufferDeviceAddress and one ray path when the device has them all. Off
+    // (--tier raster, the host score's raster workload): none of them, exactly as on a
+    // device that lacks them. OnGpu (a host's tier auto): not on a CPU device, where the
+    // calibration would trade view size for rays (lavapipe: rt-shadows fits only at the
+    // smallest scale); On (--tier rt-shadows, bench --tiers, caps): wherever the device can.
+    RayTracing ray_tracing = RayTracing::Off;
     RayPathRequest rt_path = RayPathRequest::Auto;
     // Tests: features treated as absent (LANTERN_HIDE_FEATURES=ray-query,... adds to them).
     HiddenFeatures hidden;
@@ -113,7 +117,7 @@ private:
     mutable std::mutex m_messages_mutex;
     std::vector<std::string> m_messages;
     bool m_quiet = false;
-    bool m_want_ray_tracing = false;
+    RayTracing m_ray_tracing = RayTracing::Off;
     RayPath m_ray_path = RayPath::None;
     uint64_t m_simulated_allocation_limit = 0;
 };
