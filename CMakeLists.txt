@@ -26,11 +26,6 @@ find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(TinyGLTF REQUIRED)
-# Debian's libcli11-dev (header-only, with a CMake config): subcommands' command lines
-# (runtime/app/Args).
-find_package(CLI11 CONFIG REQUIRED)
-# Debian's libsdl2-dev ships the CMake config that defines the imported target SDL2::SDL2.
-find_package(SDL2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 # libjpeg API (not TurboJPEG's): slices are abbreviated streams, which need
@@ -38,6 +33,26 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 # Debian's libenet-dev (ENet 1.3.x): the transport of lantern_net (net/Transport.h).
 pkg_check_modules(ENET REQUIRED IMPORTED_TARGET libenet)
+
+# A libFuzzer build (tools/lantern.sh fuzz: clang, its own build dir): game/, net/ and
+# the fuzz targets of tests/fuzz, everything under ASan + UBSan with the fuzzer's
+# coverage; none of the program, no Vulkan, no SDL (tests/fuzz/README.md).
+option(LANTERN_FUZZ "Build only the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(LANTERN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(game)
+  add_subdirectory(net)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
+# Debian's libcli11-dev (header-only, with a CMake config): subcommands' command lines
+# (runtime/app/Args).
+find_package(CLI11 CONFIG REQUIRED)
+# Debian's libsdl2-dev ships the CMake config that defines the imported target SDL2::SDL2.
+find_package(SDL2 REQUIRED)
 find_program(GLSLANG glslangValidator REQUIRED)
 
 enable_testing()

@@ -187,8 +187,10 @@ CollisionWorld::CollisionWorld(const ArenaLayout& layout)
 }
 
 glm::ivec2 CollisionWorld::cellOf(glm::vec2 xz) const {
+    // Clamped while still float: converting a float beyond int's range (a body far
+    // outside the arena) is undefined behaviour (found by fuzzing snapshots).
     const glm::vec2 f = glm::floor((xz + glm::vec2(m_half_size)) / m_cell_size);
-    return glm::clamp(glm::ivec2(f), glm::ivec2(0), glm::ivec2(m_cells - 1));
+    return glm::ivec2(glm::clamp(f, glm::vec2(0.0f), glm::vec2(float(m_cells - 1))));
 }
 
 template <typename Visit>

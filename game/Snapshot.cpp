@@ -236,6 +236,15 @@ void transferState(A& a, S& s) {
     }
 }
 
+// Far beyond any arena (at kMaxArenaScale its walls are 240 m from the centre), yet
+// small enough that a tick's arithmetic stays finite and in range: a finite position of
+// 1e35 m used to pass and overflow the collision grid's cell index (found by fuzzing).
+constexpr float kMaxCoordinate = 1.0e5f;
+
+bool withinWorld(glm::vec3 v) {
+    return glm::all(glm::lessThanEqual(glm::abs(v), glm::vec3(kMaxCoordinate)));
+}
+
 // What the format cannot say by itself: the values must also make a sane game.
 std::string checkConsistency(const SimulationState& s) {
     const GameConfig& c = s.config;
@@ -255,6 +264,12 @@ std::string checkConsistency(const SimulationState& s) {
         last = p.id;
         if (std::abs(p.held.move_x) > 1.0f || std::abs(p.held.move_y) > 1.0f)
             return "player move axes beyond [-1, 1]";
+        if (!withinWorld(p.avatar.position) || !withinWorld(p.avatar.prev_position) ||
+            !withinWorld(p.avatar.velocity))
+            return "player position or velocity beyond 1e5";
+    }
+    for (const Firefly& f : s.fireflies) {
+        if (!withinWorld(f.anchor)) return "firefly anchor beyond 1e5";
     }
     return {};
 }

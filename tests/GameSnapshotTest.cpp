@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <bit>
+#include <cmath>
 #include <vector>
 
 #include "game/BotInput.h"
@@ -131,6 +132,12 @@ TEST_CASE("GameSnapshot: well-sealed snapshots with bad content are refused with
     putU32(b, kFirstPositionAt, std::bit_cast<uint32_t>(std::numeric_limits<float>::quiet_NaN()));
     reseal(b);
     refuse(b, "player.position: not a finite number");
+    // Finite but far outside any arena: it used to restore, and the next tick converted
+    // 1e35 to a collision cell index (undefined behaviour; found by the snapshot fuzzer).
+    b = good;
+    putU32(b, kFirstPositionAt, std::bit_cast<uint32_t>(9.98e35f));
+    reseal(b);
+    refuse(b, "player position or velocity beyond 1e5");
     b = good;
     b.push_back(0);
     reseal(b);
@@ -141,4 +148,17 @@ TEST_CASE("GameSnapshot: well-sealed snapshots with bad content are refused with
     refuse(b, "player ids");
     CHECK(target.restoreSnapshot(good).ok());
     CHECK(target.stateHash() == m.sim.stateHash());
+}
+
+TEST_CASE("GameSnapshot: a body far outside the arena ticks without undefined behaviour") {
+    // What the fuzzer's snapshot reached: the collision grid's cell of a far position.
+    // The sanitizer build (tools/lantern.sh sanitize) runs this under UBSan.
+    Simulation sim(GameConfig{6});
+    const PlayerId id = sim.joinPlayer("far");
+    REQUIRE(sim.placePlayer(id, {9.98e35f, 0.0f, -9.98e35f}, 0.0f));
+    for (int t = 0; t < 3; ++t) sim.tick();
+    const Player* p = sim.findPlayer(id);
+    REQUIRE(p != nullptr);
+    CHECK(std::isfinite(p->avatar.position.x));
+    CHECK(std::isfinite(p->avatar.position.z));
 }
