@@ -48,6 +48,15 @@ if(LANTERN_FUZZ)
   return()
 endif()
 
+# The sanitizer build (tools/lantern.sh sanitize, build dir build-asan): the whole tree
+# under ASan + UBSan, every finding fatal (tests/README.md, "Sanitizers").
+option(LANTERN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(LANTERN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Debian's libcli11-dev (header-only, with a CMake config): subcommands' command lines
 # (runtime/app/Args).
 find_package(CLI11 CONFIG REQUIRED)
