@@ -234,12 +234,13 @@ bool JpegSlicer::Impl::encodeBand(const RgbaFrameView& frame, uint32_t x, uint32
     for (uint32_t i = 0; i < height; ++i) {
         row_pointers[i] = const_cast<JSAMPROW>(origin + (size_t{y} + i) * frame.row_pitch);
     }
-    ByteBuffer& out = whole ? whole_bytes : slice_bytes;
-    const size_t start = out.size;
-    destination.out = &out;
+    destination.out = whole ? &whole_bytes : &slice_bytes;
+    // Volatile: a local read after longjmp must not live in a register that libjpeg's
+    // calls may have reused (gcc -Wclobbered under ASan flagged the reference here).
+    volatile const size_t start = destination.out->size;
     if (setjmp(errors.jump)) {
         jpeg_abort_compress(&cinfo);
-        out.size = start;
+        destination.out->size = start;
         return false;
     }
     cinfo.image_width = width;
