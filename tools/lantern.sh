@@ -209,8 +209,10 @@ cmd_fuzz() {
 # What `sanitize` runs under ASan + UBSan (ctest -R): the game, net and unit tests, one
 # lavapipe render and one loopback stream session. The multi-process fault, netns and
 # election tests stay out: they time real processes, which ASan slows several-fold.
-sanitize_tests='^(Game|net |Result|Image|BitmapFont|JpegSlice|decode worker|EncoderPool|Telemetry|telemetry drop log|InputRouter|tier policy|host score|split layout|gltf limits|error: )'
+# The glTF loader's cases have no common prefix: they are named one by one.
+sanitize_tests='^(Game|net |Result|PNG |Comparing|A single changed|Size mismatch|BitmapFont|JpegSlice|decode worker|EncoderPool|Telemetry|telemetry drop log|InputRouter|tier policy|host score|split layout|test names|gltf limits|error: |missing |without NORMAL|generated tangents|GLB |strips and fans|interleaved|sparse accessors|node hierarchy|no scenes|materials: )'
 sanitize_smoke='^(N views in one frame equal N single-view renders|stream session: two thin peers each see their own view)'
+sanitize_skip='^net faults'
 
 # The whole tree in build-asan with -fsanitize=address,undefined (gcc), halt on the first
 # report; leaks of the Vulkan loader and lavapipe are suppressed (tools/lsan.supp, each
@@ -226,7 +228,8 @@ cmd_sanitize() {
   export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
   export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tools/lsan.supp:print_suppressions=0}
-  (cd "$asan_dir" && ctest --output-on-failure -j "$(nproc)" -R "$sanitize_tests|$sanitize_smoke")
+  (cd "$asan_dir" && ctest --output-on-failure -j "$(nproc)" \
+    -R "$sanitize_tests|$sanitize_smoke" -E "$sanitize_skip")
   log "sanitize: no ASan/UBSan report in the selected tests"
 }
 
