@@ -8,7 +8,7 @@ lantern_warnings(lantern_tests)
 # the sanitizer build it stays a warning for the test files that use std::regex.
 if(LANTERN_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(CliTest.cpp HostHardeningTest.cpp NetLabTest.cpp NetFaultTest.cpp
-    NetNamespaces.cpp ReportPageTest.cpp StreamFaultTest.cpp
+    NetNamespaces.cpp ReportPageTest.cpp StreamFaultTest.cpp StreamSessionTest.cpp TelemetryTest.cpp
     PROPERTIES COMPILE_OPTIONS -Wno-error=maybe-uninitialized)
 endif()
 target_link_libraries(lantern_tests PRIVATE lantern_runtime doctest::doctest)
