@@ -130,15 +130,18 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     // Past the room left, every cluster keeps an equal share of its brightest lights.
     uint32_t cap = total <= room ? UINT32_MAX : room / std::max(clusters, 1u);
     if (cap_per_cluster > 0) cap = std::min(cap, cap_per_cluster);
+    std::vector<uint32_t>& starts = out.starts;
+    starts.resize(clusters);
     uint32_t offset = out.used;
     for (uint32_t c = 0; c < clusters; ++c) {
         const uint32_t n = std::min(counts[c], cap);
         out.dropped += counts[c] - n;
         stats.entries += n;
         stats.max_per_cluster = std::max(stats.max_per_cluster, n);
+        starts[c] = offset;
         headers[c * 2] = offset;
-        headers[c * 2 + 1] = 0;  // filled below, up to n
-        counts[c] = n;
+        headers[c * 2 + 1] = n;
+        counts[c] = n;  // from here: the room left in the cluster's list
         offset += n;
     }
     for (size_t i = 0; i < lights.size(); ++i) {
@@ -147,9 +150,9 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
                         for (uint32_t y = y0; y <= y1; ++y)
                             for (uint32_t x = x0; x <= x1; ++x) {
                                 const uint32_t cl = clusterOf(grid, x, y, k);
-                                uint32_t& filled = headers[cl * 2 + 1];
-                                if (filled < counts[cl])
-                                    out.indices[headers[cl * 2] + filled++] = uint32_t(i);
+                                if (counts[cl] == 0) continue;
+                                --counts[cl];
+                                out.indices[starts[cl]++] = uint32_t(i);
                             }
                     });
     }

@@ -39,7 +39,10 @@ struct ClusterOutput {
     uint32_t capacity = 0;
     uint32_t used = 0;             // indices written so far this frame (views append)
     uint64_t dropped = 0;          // light-cluster entries that did not fit
-    std::vector<uint32_t> counts;  // scratch reused from frame to frame: nothing allocated
+    // Scratch reused from frame to frame (nothing allocated): the mapped buffers are only
+    // ever written, since a GPU's host-visible VRAM is uncached for CPU reads.
+    std::vector<uint32_t> counts;
+    std::vector<uint32_t> starts;
 };
 
 // The clusters of one light in one slice: tiles [x0, x1] x [y0, y1], slice k.

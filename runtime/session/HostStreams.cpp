@@ -52,7 +52,9 @@ void HostSession::trimQuality(Link& link, uint64_t interval_us) {
     else if (double(bytes) < 0.7 * target)
         link.trim += 5;
     link.trim = std::clamp(link.trim, -15, 15);
-    if (link.trim == before || !m_telemetry) return;
+    const int now_used =
+        std::clamp(link.quality + link.trim, stream::kMinQuality, stream::kMaxQuality);
+    if (now_used == current || !m_telemetry) return;  // no change a frame would show
     // A trim changes the quality frames go out at: a person reading the file sees it and
     // why, beside the controller's own changes (source "trim" against "controller").
     char reason[112];
@@ -62,8 +64,7 @@ void HostSession::trimQuality(Link& link, uint64_t interval_us) {
     m_telemetry->record(
         "quality", {{"conn", uint64_t(link.peer)},
                     {"source", "trim"},
-                    {"quality", uint64_t(std::clamp(link.quality + link.trim, stream::kMinQuality,
-                                                    stream::kMaxQuality))},
+                    {"quality", uint64_t(now_used)},
                     {"scale", double(link.scale)},
                     {"fps_cap", uint64_t(link.fps_cap)},
                     {"reason", reason}});

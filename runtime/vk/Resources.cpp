@@ -17,19 +17,29 @@ namespace {
 VkResult allocate(const Device& device, const VkMemoryRequirements& req,
                   VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
                   VkMemoryPropertyFlags* flags_out, VkDeviceMemory* memory) {
-    uint32_t type = device.findMemoryType(req.memoryTypeBits, required | preferred);
-    if (type == UINT32_MAX) type = device.findMemoryType(req.memoryTypeBits, required);
+    const uint32_t best = device.findMemoryType(req.memoryTypeBits, required | preferred);
+    const uint32_t fallback = device.findMemoryType(req.memoryTypeBits, required);
+    const uint32_t type = best != UINT32_MAX ? best : fallback;
     assert(type != UINT32_MAX && "no memory type for a resource");
     if (type == UINT32_MAX) return VK_ERROR_FEATURE_NOT_PRESENT;
     VkPhysicalDeviceMemoryProperties props{};
     vkGetPhysicalDeviceMemoryProperties(device.physical(), &props);
-    *flags_out = props.memoryTypes[type].propertyFlags;
     const uint64_t limit = device.simulatedAllocationLimit();
     if (limit != 0 && req.size > limit) return VK_ERROR_OUT_OF_DEVICE_MEMORY;
     VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     info.allocationSize = req.size;
     info.memoryTypeIndex = type;
-    return vkAllocateMemory(device.handle(), &info, nullptr, memory);
+    VkResult r = vkAllocateMemory(device.handle(), &info, nullptr, memory);
+    // A preferred heap can be small (a GPU's host-visible VRAM window without resizable
+    // BAR is 256 MiB): when it is full, the required kind of memory elsewhere will do.
+    if (r < 0 && type != fallback && fallback != UINT32_MAX) {
+        info.memoryTypeIndex = fallback;
+        r = vkAllocateMemory(device.handle(), &info, nullptr, memory);
+        if (r >= 0) *flags_out = props.memoryTypes[fallback].propertyFlags;
+        return r;
+    }
+    *flags_out = props.memoryTypes[type].propertyFlags;
+    return r;
 }
 
 std::string sizeText(VkDeviceSize bytes) {
@@ -77,7 +87,10 @@ CreateFailure Buffer::init(const Device& device, const BufferDesc& desc) {
             preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
             break;
         case MemoryUse::Upload:
+            // The CPU only writes these (per-frame views, lights, clusters) and shaders read
+            // them at every pixel: VRAM the CPU can map beats system memory over PCIe.
             required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+            preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
             break;
         case MemoryUse::Readback:
             required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
