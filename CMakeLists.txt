@@ -38,6 +38,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 # Debian's libenet-dev (ENet 1.3.x): the transport of lantern_net (net/Transport.h).
 pkg_check_modules(ENET REQUIRED IMPORTED_TARGET libenet)
+# Debian's libsodium-dev: the PIN's key exchange (ristretto255) and AEAD of lantern_net.
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 find_program(GLSLANG glslangValidator REQUIRED)
 
 enable_testing()

@@ -18,7 +18,9 @@ namespace lantern::net {
 inline constexpr uint32_t kMagic = 0x4E544E4Cu;
 // 2: Hello carries the machine id and host score, Roster the machine and view of every
 // player and its tick; SnapshotChunk, SeatTokens and Handover exist (host migration).
-inline constexpr uint16_t kProtocolVersion = 2;
+// 3: the PIN handshake (AuthStart, AuthReply, AuthFinish, AuthConfirm) and, with a PIN,
+// every packet sealed (PROTOCOL.md, "Session security").
+inline constexpr uint16_t kProtocolVersion = 3;
 inline constexpr uint16_t kDefaultPort = 47300;  // UDP; `lantern host --port` changes it
 inline constexpr size_t kHeaderBytes = 10;  // magic u32, version u16, type u8, flags u8, len u16
 
@@ -73,8 +75,12 @@ enum class MessageType : uint8_t {
     SnapshotChunk = 13,
     SeatTokens = 14,
     Handover = 15,
+    AuthStart = 16,
+    AuthReply = 17,
+    AuthFinish = 18,
+    AuthConfirm = 19,
 };
-inline constexpr uint8_t kMessageTypeCount = 16;  // including None
+inline constexpr uint8_t kMessageTypeCount = 20;  // including None
 
 // Who sends it. A bitmask so a rule can allow both (Ping, Pong, Bye).
 enum class Direction : uint8_t { PeerToHost = 1, HostToPeer = 2, Either = 3 };
@@ -84,6 +90,11 @@ enum class Channel : uint8_t { Control = 0, Input = 1, Frames = 2, Telemetry = 3
 inline constexpr uint8_t kChannelCount = 4;
 
 using RejoinToken = std::array<uint8_t, 16>;
+// The PIN handshake (PROTOCOL.md, "Session security"): random connection nonces, CPace
+// shares (ristretto255 points) and key-confirmation tags.
+using AuthNonce = std::array<uint8_t, 16>;
+using AuthShare = std::array<uint8_t, 32>;
+using AuthTag = std::array<uint8_t, 32>;
 
 enum class RefuseReason : uint8_t {
     VersionMismatch = 1,
@@ -285,8 +296,35 @@ struct Bye {  // either direction, control
     bool operator==(const Bye&) const = default;
 };
 
+// The PIN handshake. Sent in the clear (nothing in them can be tested against a PIN
+// without a secret scalar), before any other message; handled by the net thread
+// (net/SecureLink.h), never by the session code.
+struct AuthStart {           // peer -> host, control
+    AuthNonce client_nonce{};  // 16 random bytes
+    bool operator==(const AuthStart&) const = default;
+};
+
+struct AuthReply {           // host -> peer, control
+    AuthNonce host_nonce{};  // 16 random bytes
+    std::string session;     // text <= 32: the host's session name (bound into the generator)
+    AuthShare host_share{};  // 32 bytes: ristretto255 point y_h * G
+    bool operator==(const AuthReply&) const = default;
+};
+
+struct AuthFinish {             // peer -> host, control
+    AuthShare client_share{};   // 32 bytes: ristretto255 point y_c * G
+    AuthTag client_confirm{};   // 32 bytes: keyed by the CPace secret
+    bool operator==(const AuthFinish&) const = default;
+};
+
+struct AuthConfirm {          // host -> peer, control
+    AuthTag host_confirm{};   // 32 bytes: keyed by the CPace secret
+    bool operator==(const AuthConfirm&) const = default;
+};
+
 using Message =
     std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping, Pong,
-                 TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens, Handover>;
+                 TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens, Handover, AuthStart,
+                 AuthReply, AuthFinish, AuthConfirm>;
 
 }  // namespace lantern::net

@@ -46,6 +46,14 @@ constexpr std::array<ReceiveRule, kMessageTypeCount> kRules = {{
      kHeaderBytes + 1 + 1 + kMaxPlayers*(4 + 16)},
     {MessageType::Handover, "Handover", Direction::PeerToHost, Channel::Control,
      kHeaderBytes + 1 + kMaxPlayers* kHandoverEntryMax},
+    {MessageType::AuthStart, "AuthStart", Direction::PeerToHost, Channel::Control,
+     kHeaderBytes + 16},
+    {MessageType::AuthReply, "AuthReply", Direction::HostToPeer, Channel::Control,
+     kHeaderBytes + 16 + kTextPrefix + kMaxNameBytes + 32},
+    {MessageType::AuthFinish, "AuthFinish", Direction::PeerToHost, Channel::Control,
+     kHeaderBytes + 32 + 32},
+    {MessageType::AuthConfirm, "AuthConfirm", Direction::HostToPeer, Channel::Control,
+     kHeaderBytes + 32},
 }};
 static_assert(kMaxSliceMessageBytes + kEnetOverheadBytes + kAeadOverheadBytes <= kDatagramBytes);
 
@@ -104,6 +112,14 @@ bool readByType(MessageType type, Reader& r, Message& out) {
             return readPayload<SeatTokens>(r, out);
         case MessageType::Handover:
             return readPayload<Handover>(r, out);
+        case MessageType::AuthStart:
+            return readPayload<AuthStart>(r, out);
+        case MessageType::AuthReply:
+            return readPayload<AuthReply>(r, out);
+        case MessageType::AuthFinish:
+            return readPayload<AuthFinish>(r, out);
+        case MessageType::AuthConfirm:
+            return readPayload<AuthConfirm>(r, out);
         case MessageType::None:
             break;
     }
@@ -161,7 +177,8 @@ const char* dropReasonName(DropReason reason) {
     static constexpr std::array<const char*, kDropReasonCount> kNames = {
         "none",          "truncated",    "trailing_bytes", "bad_magic",
         "bad_version",   "unknown_type", "bad_flags",      "wrong_direction",
-        "wrong_channel", "too_large",    "bad_length",     "bad_field"};
+        "wrong_channel", "too_large",    "bad_length",     "bad_field",
+        "forged",        "replayed",     "unauthenticated"};
     size_t i = size_t(reason);
     return i < kNames.size() ? kNames[i] : "invalid";
 }

@@ -35,8 +35,12 @@ enum class DropReason : uint8_t {
     TooLarge,   // above the type's hard maximum
     BadLength,  // an inner length runs past the payload or above its bound
     BadField,   // a value out of its range (enum, rectangle, index, float ...)
+    // Session security (net/SecureLink.h), counted by the net thread:
+    Forged,           // a sealed packet whose tag does not verify (forged or modified)
+    Replayed,         // a sealed packet whose counter was seen already or is too old
+    Unauthenticated,  // a plain packet where only sealed ones (or the handshake) may come
 };
-inline constexpr size_t kDropReasonCount = 12;
+inline constexpr size_t kDropReasonCount = 15;
 const char* dropReasonName(DropReason reason);
 
 // Rejected packets by reason. Owned by whoever receives (one per peer connection).
@@ -405,6 +409,29 @@ void serialize(Io& io, Handover& m) {
 template <class Io>
 void serialize(Io& io, Bye& m) {
     enumU8(io, m.reason, 1, kByeReasonMax, "reason");
+}
+
+template <class Io>
+void serialize(Io& io, AuthStart& m) {
+    io.raw(m.client_nonce, "client_nonce");
+}
+
+template <class Io>
+void serialize(Io& io, AuthReply& m) {
+    io.raw(m.host_nonce, "host_nonce");
+    io.text(m.session, kMaxNameBytes, "session");
+    io.raw(m.host_share, "host_share");
+}
+
+template <class Io>
+void serialize(Io& io, AuthFinish& m) {
+    io.raw(m.client_share, "client_share");
+    io.raw(m.client_confirm, "client_confirm");
+}
+
+template <class Io>
+void serialize(Io& io, AuthConfirm& m) {
+    io.raw(m.host_confirm, "host_confirm");
 }
 
 // --- framed messages and the receive table ---

@@ -59,6 +59,14 @@ inline SnapshotChunk sampleChunk() {
     return SnapshotChunk{3600, 5000, 1, 3, fakeJpeg(kSnapshotChunkBytes)};
 }
 
+// N bytes counting up from `first`.
+template <size_t N>
+std::array<uint8_t, N> filled(uint8_t first) {
+    std::array<uint8_t, N> a{};
+    for (size_t i = 0; i < N; ++i) a[i] = uint8_t(first + i);
+    return a;
+}
+
 // One valid message of every type, in MessageType order.
 inline std::vector<Message> sampleMessages() {
     TelemetrySummary t{1000000, 58, 2, 1, 700, 3, 900, 2100, 30000, 45000, 9000, 16000, 800, 1500};
@@ -82,6 +90,10 @@ inline std::vector<Message> sampleMessages() {
         sampleChunk(),
         SeatTokens{true, {{7, token(3)}, {9, token(4)}}},
         Handover{{{0x77ull, 0, "tablet", 12, token(5)}, {0xabcdull, 1, "laptop 2", 0, token(6)}}},
+        AuthStart{filled<16>(0x10)},
+        AuthReply{filled<16>(0x20), "friday", filled<32>(0x30)},
+        AuthFinish{filled<32>(0x40), filled<32>(0x50)},
+        AuthConfirm{filled<32>(0x60)},
     };
 }
 
@@ -118,6 +130,10 @@ inline std::vector<Message> maximalMessages() {
         SnapshotChunk{~0u, kMaxSnapshotBytes, 0, kMaxSnapshotChunks, fakeJpeg(kSnapshotChunkBytes)},
         tokens,
         handover,
+        AuthStart{filled<16>(0xFF)},
+        AuthReply{filled<16>(0xFF), name, filled<32>(0xFF)},
+        AuthFinish{filled<32>(0xFF), filled<32>(0xFF)},
+        AuthConfirm{filled<32>(0xFF)},
     };
 }
 
