@@ -21,6 +21,16 @@ constexpr int kByeFlushLoops = 100;        // ~100 ms for Byes to be acknowledge
 // sleep instead; the floor keeps a clock that stands still (tests) from spinning a core.
 constexpr uint64_t kMinPacerSleepUs = 100;
 
+// A plain message's type byte (Wire.h framing), or None.
+MessageType peekType(std::span<const uint8_t> bytes) {
+    if (bytes.size() < kHeaderBytes) return MessageType::None;
+    return MessageType(bytes[6]);
+}
+
+std::string seconds(uint64_t us) {
+    return std::to_string((us + 999'999) / 1'000'000) + " s";
+}
+
 }  // namespace
 
 template <class T>
@@ -73,13 +83,15 @@ size_t PacketQueue<T>::size() const {
 template class PacketQueue<OutgoingPacket>;
 template class PacketQueue<NetEvent>;
 
-NetThread::NetThread(TransportConfig config, Clock clock, NetQueueLimits limits)
+NetThread::NetThread(TransportConfig config, Clock clock, NetQueueLimits limits,
+                     SecurityConfig security)
     : m_config(std::move(config)),
       m_clock(std::move(clock)),
       m_outgoing(limits.outgoing, limits.control_reserve),
       m_incoming(limits.incoming, limits.control_reserve),
       m_pacing_queue_bytes(limits.pacing_queue_bytes),
-      m_max_receive_per_second(limits.max_receive_per_second) {}
+      m_max_receive_per_second(limits.max_receive_per_second),
+      m_security(std::move(security)) {}
 
 NetThread::~NetThread() {
     stop();
@@ -105,6 +117,10 @@ bool NetThread::start(std::string& error) {
 void NetThread::run(std::shared_ptr<std::promise<std::string>> started) {
     std::string error;
     std::unique_ptr<Transport> transport = Transport::create(m_config, error);
+    if (!m_security.pin.empty() && !cryptoReady()) {
+        error = "libsodium cannot start (no randomness)";
+        transport.reset();
+    }
     if (!transport) {
         m_running.store(false);
         started->set_value(error.empty() ? "transport creation failed" : error);
@@ -112,7 +128,9 @@ void NetThread::run(std::shared_ptr<std::promise<std::string>> started) {
     }
     m_port.store(transport->boundPort());
     started->set_value("");
-    Transport::EventSink sink = [this](TransportEvent&& e) { deliver(std::move(e)); };
+    Transport::EventSink sink = [this, t = transport.get()](TransportEvent&& e) {
+        deliver(*t, std::move(e));
+    };
     while (m_running.load()) {
         uint64_t due_us = std::numeric_limits<uint64_t>::max();
         if (!m_send_paused.load()) due_us = sendQueued(*transport);
@@ -135,7 +153,10 @@ uint64_t NetThread::sendQueued(Transport& transport) {
         auto it = m_peers.find(p.peer);
         PeerState* state = it == m_peers.end() ? nullptr : &it->second;
         if (p.disconnect) {
-            if (state != nullptr) state->pacer.clear();  // ENet would refuse them anyway
+            if (state != nullptr) {
+                state->pacer.clear();  // ENet would refuse them anyway
+                state->closed_by_us = true;
+            }
             transport.disconnect(p.peer);
             continue;
         }
@@ -163,12 +184,27 @@ uint64_t NetThread::sendQueued(Transport& transport) {
 
 void NetThread::sendNow(Transport& transport, PeerId peer, Channel channel,
                         std::span<const uint8_t> bytes, PeerState* state) {
-    if (!transport.send(peer, channel, bytes) || channel != Channel::Frames) return;
+    // The one place packets leave: sealed on a PIN link, never plain before its handshake.
+    std::optional<std::vector<uint8_t>> sealed;
+    if (state != nullptr && state->link && state->link->state() != SecureLink::State::Open) {
+        sealed = state->link->seal(channel, bytes);
+    } else if (state == nullptr && !m_security.pin.empty()) {
+        sealed = std::nullopt;
+    } else {
+        sealed.emplace();  // open: as it is (empty marks "not sealed")
+    }
+    if (!sealed) {
+        std::lock_guard lock(m_stats_mutex);
+        ++m_stats.unsealed_refused;
+        return;
+    }
+    const std::span<const uint8_t> out = sealed->empty() ? bytes : *sealed;
+    if (!transport.send(peer, channel, out) || channel != Channel::Frames) return;
     if (state != nullptr) {
-        state->frame_bytes_sent += bytes.size();
+        state->frame_bytes_sent += out.size();
         ++state->frame_packets_sent;
     } else {
-        m_retired.frame_bytes_sent += bytes.size();  // a peer without an entry still counts
+        m_retired.frame_bytes_sent += out.size();  // a peer without an entry still counts
         ++m_retired.frame_packets_sent;
     }
 }
@@ -185,7 +221,7 @@ void NetThread::serviceUntilDue(Transport& transport, const Transport::EventSink
     std::this_thread::sleep_for(std::chrono::microseconds(std::max(due_us, kMinPacerSleepUs)));
 }
 
-void NetThread::deliver(TransportEvent&& e) {
+void NetThread::deliver(Transport& transport, TransportEvent&& e) {
     NetEvent out;
     out.kind = NetEvent::Kind(uint8_t(e.kind));
     out.peer = e.peer;
@@ -196,21 +232,129 @@ void NetThread::deliver(TransportEvent&& e) {
     if (out.kind == NetEvent::Kind::Receive) {
         out.receive_us = m_clock();
         if (!admitReceive(out.peer, out.receive_us)) return;
-    }
-    if (out.kind == NetEvent::Kind::Connect) {
-        std::lock_guard lock(m_peers_mutex);
-        m_peers.try_emplace(out.peer, PeerState{Pacer(m_pacing_queue_bytes)});
+        if (!onReceive(transport, out)) return;
+    } else if (out.kind == NetEvent::Kind::Connect) {
+        if (!onConnect(transport, out)) return;
     } else if (out.kind == NetEvent::Kind::Disconnect) {
-        std::lock_guard lock(m_peers_mutex);
-        if (auto it = m_peers.find(out.peer); it != m_peers.end()) {
-            m_retired.frame_bytes_sent += it->second.frame_bytes_sent;
-            m_retired.frame_packets_sent += it->second.frame_packets_sent;
-            m_retired.pacer.addCounters(it->second.pacer.counters());
-            m_peers.erase(it);
+        onDisconnect(out);
+    }
+    push(std::move(out));
+}
+
+void NetThread::push(NetEvent&& e) {
+    const bool essential = e.kind == NetEvent::Kind::Receive ? e.channel == Channel::Control
+                                                             : e.kind != NetEvent::Kind::Dropped;
+    count(m_incoming.push(std::move(e), essential), false);
+}
+
+bool NetThread::onConnect(Transport& transport, NetEvent& e) {
+    std::lock_guard lock(m_peers_mutex);
+    PeerState& st =
+        m_peers.try_emplace(e.peer, PeerState{Pacer(m_pacing_queue_bytes)}).first->second;
+    st.address = e.address;
+    const bool server = m_config.role == TransportRole::Server;
+    st.link.emplace(server ? SecureLink::host(m_security) : SecureLink::client(m_security));
+    if (!st.link->secured()) return true;
+    if (!server) {
+        // The owner's first act on Connect is its Hello: it hears Connect once sealed.
+        transport.send(e.peer, Channel::Control, st.link->start());
+        st.held_connect = std::move(e);
+        return false;
+    }
+    const std::string ip = ipOf(e.address);
+    const uint64_t wait = m_limiter.refusedFor(ip, m_clock());
+    if (wait == 0) return true;
+    const PeerId peer = e.peer;
+    push(std::move(e));  // the owner hears of the connection, then why it is refused
+    transport.send(peer, Channel::Control,
+                   SecureLink::refusal("too many wrong PINs from this address: try again in " +
+                                       seconds(wait)));
+    {
+        std::lock_guard stats_lock(m_stats_mutex);
+        ++m_stats.auth_rate_limited;
+    }
+    authFailed(transport, st, peer,
+               "too many wrong PINs from " + ip + ": refused for another " + seconds(wait),
+               false);
+    return false;
+}
+
+bool NetThread::onReceive(Transport& transport, NetEvent& e) {
+    std::lock_guard lock(m_peers_mutex);
+    auto it = m_peers.find(e.peer);
+    if (it == m_peers.end() || !it->second.link) return m_security.pin.empty();
+    PeerState& st = it->second;
+    LinkStep step = st.link->receive(e.channel, e.bytes);
+    if (!step.reply.empty()) transport.send(e.peer, Channel::Control, step.reply);
+    if (step.drop != DropReason::None) {
+        {
+            std::lock_guard stats_lock(m_stats_mutex);
+            ++m_stats.security_drops[size_t(step.drop)];
+        }
+        NetEvent dropped;
+        dropped.kind = NetEvent::Kind::Dropped;
+        dropped.peer = e.peer;
+        dropped.channel = e.channel;
+        dropped.receive_us = e.receive_us;
+        dropped.drop = step.drop;
+        push(std::move(dropped));
+        return false;
+    }
+    if (!step.failure.empty()) {
+        authFailed(transport, st, e.peer, std::move(step.failure), step.wrong_guess);
+        return false;
+    }
+    if (step.established) {
+        {
+            std::lock_guard stats_lock(m_stats_mutex);
+            ++m_stats.auth_established;
+        }
+        if (st.held_connect) {
+            push(std::move(*st.held_connect));
+            st.held_connect.reset();
         }
     }
-    bool essential = out.kind != NetEvent::Kind::Receive || out.channel == Channel::Control;
-    count(m_incoming.push(std::move(out), essential), false);
+    if (!step.deliver) return false;
+    e.bytes = std::move(step.plaintext);
+    const MessageType type = peekType(e.bytes);
+    if (st.link->secured() && e.channel == Channel::Control &&
+        (type == MessageType::Bye || type == MessageType::Refuse))
+        st.authenticated_bye = true;
+    return true;
+}
+
+void NetThread::authFailed(Transport& transport, PeerState& st, PeerId peer, std::string why,
+                           bool guess) {
+    if (guess && m_config.role == TransportRole::Server)
+        m_limiter.failed(ipOf(st.address), m_clock());
+    {
+        std::lock_guard stats_lock(m_stats_mutex);
+        ++m_stats.auth_failed;
+    }
+    st.closed_by_us = true;
+    st.held_connect.reset();
+    transport.disconnect(peer);  // after the Refuse already queued
+    NetEvent failed;
+    failed.kind = NetEvent::Kind::AuthFailed;
+    failed.peer = peer;
+    failed.address = st.address;
+    failed.detail = std::move(why);
+    push(std::move(failed));
+}
+
+void NetThread::onDisconnect(NetEvent& e) {
+    std::lock_guard lock(m_peers_mutex);
+    auto it = m_peers.find(e.peer);
+    if (it == m_peers.end()) return;
+    PeerState& st = it->second;
+    // ENet's disconnect data is not authenticated: on a PIN link only what we know counts.
+    if (st.link && st.link->secured())
+        e.reason = st.closed_by_us || st.authenticated_bye ? DisconnectReason::Bye
+                                                           : DisconnectReason::Timeout;
+    m_retired.frame_bytes_sent += st.frame_bytes_sent;
+    m_retired.frame_packets_sent += st.frame_packets_sent;
+    m_retired.pacer.addCounters(st.pacer.counters());
+    m_peers.erase(it);
 }
 
 bool NetThread::admitReceive(PeerId peer, uint64_t now_us) {
@@ -245,15 +389,19 @@ bool NetThread::admitReceive(PeerId peer, uint64_t now_us) {
     flood.kind = NetEvent::Kind::Flood;
     flood.peer = peer;
     flood.detail = std::move(why);
-    count(m_incoming.push(std::move(flood), true), false);
+    push(std::move(flood));
     return false;
 }
 
 void NetThread::finish(Transport& transport) {
     if (m_abandon.load()) return;  // the unique_ptr destroys the host without a Bye
     sendQueued(transport);
+    {
+        std::lock_guard lock(m_peers_mutex);
+        for (auto& [peer, st] : m_peers) st.closed_by_us = true;
+    }
     transport.disconnectAll();
-    auto sink = [this](TransportEvent&& e) { deliver(std::move(e)); };
+    auto sink = [this, &transport](TransportEvent&& e) { deliver(transport, std::move(e)); };
     for (int i = 0; i < kByeFlushLoops && transport.connectedPeers() > 0; ++i) {
         transport.service(kServiceTimeoutMs, sink);
     }

@@ -22,6 +22,16 @@
 // disconnected by the net thread itself, before its flood can crowd honest peers out of
 // the incoming queue; its later packets are discarded (counted) and one Flood event says
 // why, ahead of the Disconnect that follows.
+// Security (net/SecureLink.h, PROTOCOL.md "Session security"): with a PIN the net thread runs
+// the CPace handshake on every connection and seals and opens every packet, so the owner
+// sends and receives plain messages as before and nothing unsealed ever leaves. A client
+// hears Connect only once the handshake completed; a host hears it at once (its strangers'
+// rules time the handshake too) but no Receive before. A failed handshake is refused and
+// closed here and reported once as AuthFailed (its reason in `detail`); packets that fail
+// to open are dropped, counted (NetStats::security_drops) and reported as Dropped. A host
+// refuses an address with too many wrong PINs before any exchange (net/AuthLimiter.h).
+// With a PIN, Disconnect says Bye only after an authenticated Bye or Refuse, or our own
+// disconnect: ENet's disconnect data is not authenticated.
 #pragma once
 
 #include <atomic>
@@ -35,7 +45,9 @@
 #include <unordered_map>
 #include <vector>
 
+#include "net/AuthLimiter.h"
 #include "net/Pacer.h"
+#include "net/SecureLink.h"
 #include "net/Transport.h"
 
 namespace lantern::net {
@@ -47,8 +59,8 @@ using Clock = std::function<uint64_t()>;  // µs, monotonic
 inline constexpr uint32_t kHostMaxReceivePerSecond = 2000;
 
 struct NetEvent {
-    // The first three mirror TransportEvent::Kind; Flood is the net thread's own.
-    enum class Kind : uint8_t { Connect, Receive, Disconnect, Flood };
+    // The first three mirror TransportEvent::Kind; the others are the net thread's own.
+    enum class Kind : uint8_t { Connect, Receive, Disconnect, Flood, AuthFailed, Dropped };
     Kind kind = Kind::Receive;
     PeerId peer = 0;
     std::string address;  // Connect
@@ -56,7 +68,10 @@ struct NetEvent {
     std::vector<uint8_t> bytes;  // Receive, undecoded: Wire.h decides what it is
     uint64_t receive_us = 0;     // Receive: the injected clock when ENet handed it over
     DisconnectReason reason = DisconnectReason::Timeout;
-    std::string detail;  // Flood: why ("2001 packets within 1 s (limit 2000/s)")
+    // Flood: why ("2001 packets within 1 s (limit 2000/s)"); AuthFailed: why ("wrong PIN
+    // (...)", "the host refused: wrong PIN", "too many wrong PINs from 10.0.0.7 ...").
+    std::string detail;
+    DropReason drop = DropReason::None;  // Dropped: Forged, Replayed or Unauthenticated
 };
 
 struct OutgoingPacket {
@@ -114,6 +129,12 @@ struct NetStats {
     uint64_t flood_cut = 0;        // peers disconnected for exceeding max_receive_per_second
     uint64_t flood_discarded = 0;  // their packets received after the cut, discarded
     uint64_t half_open_reset = 0;  // from the Transport
+    // Security: packets dropped by reason (Forged, Replayed, Unauthenticated), handshakes.
+    std::array<uint64_t, kDropReasonCount> security_drops{};
+    uint64_t auth_established = 0;
+    uint64_t auth_failed = 0;        // refused or failed handshakes (rate-limited ones too)
+    uint64_t auth_rate_limited = 0;  // host: connections refused for too many wrong PINs
+    uint64_t unsealed_refused = 0;   // sends before the handshake completed: never sent
 };
 
 // One peer's frame sending, for the adaptive controller (net/AdaptiveQuality.h). Counters
@@ -140,7 +161,8 @@ struct NetQueueLimits {
 
 class NetThread {
 public:
-    NetThread(TransportConfig config, Clock clock, NetQueueLimits limits = {});
+    NetThread(TransportConfig config, Clock clock, NetQueueLimits limits = {},
+              SecurityConfig security = {});
     ~NetThread();
     NetThread(const NetThread&) = delete;
     NetThread& operator=(const NetThread&) = delete;
@@ -179,6 +201,11 @@ private:
         uint64_t window_start_us = 0;
         uint32_t window_packets = 0;
         bool flooded = false;
+        std::optional<SecureLink> link;
+        std::string address;
+        bool closed_by_us = false;       // we disconnected it: its Disconnect is a Bye
+        bool authenticated_bye = false;  // a sealed Bye or Refuse arrived from it
+        std::optional<NetEvent> held_connect;  // client: until the handshake completes
     };
     // False when the packet must be discarded: its peer is over (or was cut for) the limit.
     bool admitReceive(PeerId peer, uint64_t now_us);
@@ -188,7 +215,14 @@ private:
     void sendNow(Transport& transport, PeerId peer, Channel channel, std::span<const uint8_t> bytes,
                  PeerState* state);
     void serviceUntilDue(Transport& transport, const Transport::EventSink& sink, uint64_t due_us);
-    void deliver(TransportEvent&& e);
+    void deliver(Transport& transport, TransportEvent&& e);
+    // Security steps of deliver(); false: the event goes no further (held, handled, dropped).
+    bool onConnect(Transport& transport, NetEvent& e);
+    bool onReceive(Transport& transport, NetEvent& e);
+    void onDisconnect(NetEvent& e);
+    void authFailed(Transport& transport, PeerState& st, PeerId peer, std::string why,
+                    bool guess);
+    void push(NetEvent&& e);
     void finish(Transport& transport);
     void count(PushResult r, bool outgoing);
 
@@ -210,6 +244,8 @@ private:
     PeerState m_retired;  // counters of disconnected peers, so NetStats totals keep them
     size_t m_pacing_queue_bytes;
     uint32_t m_max_receive_per_second;
+    SecurityConfig m_security;
+    AuthLimiter m_limiter;  // net thread only
 };
 
 }  // namespace lantern::net

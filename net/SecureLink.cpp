@@ -249,6 +249,18 @@ std::vector<uint8_t> SecureLink::refusal(const std::string& text) {
                          text.substr(0, kMaxRefuseTextBytes)});
 }
 
+std::string pinProblem(const std::string& pin) {
+    if (pin.size() < kMinPinDigits || pin.size() > kMaxPinDigits)
+        return "expected " + std::to_string(kMinPinDigits) + " to " +
+               std::to_string(kMaxPinDigits) + " digits, got " + std::to_string(pin.size()) +
+               " characters";
+    for (size_t i = 0; i < pin.size(); ++i) {
+        if (pin[i] < '0' || pin[i] > '9')
+            return "only digits 0-9, character " + std::to_string(i + 1) + " is not one";
+    }
+    return {};
+}
+
 const char* linkStateName(SecureLink::State state) {
     switch (state) {
         case SecureLink::State::Open:

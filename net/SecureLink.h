@@ -79,4 +79,10 @@ private:
 
 const char* linkStateName(SecureLink::State state);
 
+// A PIN is 4 to 12 ASCII digits. Empty when `pin` is one; else why not, without echoing it
+// ("4 to 12 digits, got 3 characters", "only digits 0-9, character 2 is not one").
+inline constexpr size_t kMinPinDigits = 4;
+inline constexpr size_t kMaxPinDigits = 12;
+std::string pinProblem(const std::string& pin);
+
 }  // namespace lantern::net

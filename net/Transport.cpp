@@ -53,6 +53,14 @@ PeerId fromData(void* data) {
     return PeerId(reinterpret_cast<uintptr_t>(data));
 }
 
+// ENet fragments a packet longer than mtu - 4 (protocol header) - 24 (a fragment command),
+// though an unsequenced send needs only an 8-byte command: with mtu 1200 a sealed slice of
+// 1184 bytes would go as two fragments (and be lost whole when either is). This mtu lets it
+// go whole, as a 4 + 8 + 1184 = 1196-byte datagram; a datagram into which ENet bundles
+// several commands is at most this long (under IPv6's 1232-byte minimum-path payload).
+constexpr size_t kEnetMtu = kMaxSliceMessageBytes + kAeadOverheadBytes + 4 + 24;  // 1212
+static_assert(4 + 8 + kMaxSliceMessageBytes + kAeadOverheadBytes <= kDatagramBytes);
+
 // Bye is told apart from a timeout by the disconnect's 32-bit data: ENet reports a timeout
 // with data 0, and a remote enet_peer_disconnect with whatever the remote passed.
 constexpr enet_uint32 kByeData = 0x4C42;  // "BL"
@@ -110,8 +118,9 @@ std::unique_ptr<Transport> Transport::create(const TransportConfig& config, std:
         return nullptr;
     }
     // Our datagram budget, not ENet's 1400 default: a slice must fit one datagram on any
-    // path (PROTOCOL.md). Reassembly of anything larger than the biggest message is refused.
-    t->m_host->mtu = enet_uint32(kDatagramBytes);
+    // path (PROTOCOL.md, kEnetMtu above). Reassembly of anything larger than the biggest
+    // message is refused.
+    t->m_host->mtu = enet_uint32(kEnetMtu);
     t->m_host->maximumPacketSize = config.max_packet_bytes;
     t->m_host->maximumWaitingData = config.max_packet_bytes * 64;
     if (!server) {

@@ -5,7 +5,7 @@
 # measure rates and delays. Where namespaces are not permitted they print LANTERN-SKIP and
 # ctest reports them as Skipped, not Passed (tests/NetNamespaces.h).
 foreach(test IN LISTS lantern_tests_TESTS)
-  if(test MATCHES "^(stream faults|stream session|host hardening|net faults|netns lab|udp relay|play election|play session|play netns): ")
+  if(test MATCHES "^(stream faults|stream session|host hardening|net faults|netns lab|udp relay|play election|play session|play netns|pin session): ")
     set_tests_properties("${test}" PROPERTIES RESOURCE_LOCK lantern_processes)
   endif()
   if(test MATCHES "^(net faults|netns lab|play netns): ")

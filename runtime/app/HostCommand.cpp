@@ -107,7 +107,7 @@ struct HostFlags {
     uint32_t port = net::kDefaultPort, max_peers = 8, max_kbps = 0, seconds = 0, encoders = 0;
     uint32_t fps = 60, dump_every = 10, local_players = 1;
     std::string bind = "0.0.0.0", dump_dir, telemetry_dir = ".";
-    std::optional<std::string> size, tier;
+    std::optional<std::string> size, tier, pin;
     bool no_calibration = false;
 };
 
@@ -116,6 +116,8 @@ void declareHost(Args& args, HostFlags& f) {
     args.flag("--headless", f.headless, "no window: a dedicated host for thin peers");
     args.flag("--bot", f.bots, "bots play the local players");
     args.number("--port", f.port, 0, 65535, "UDP port to listen on, 0: any free one");
+    args.value("--pin", f.pin, "PIN",
+               "peers must give this PIN (4-12 digits); every packet is then encrypted");
     args.value("--bind", f.bind, "ADDR", "address to listen on");
     args.number("--max-peers", f.max_peers, 1, LANTERN_MAX_VIEWS, "thin peers at most");
     args.number("--max-kbps", f.max_kbps, 0, 10'000'000, "stream cap per peer, 0: none");
@@ -137,8 +139,8 @@ Result<HostOptions> parseHost(int argc, char** argv) {
     HostOptions o;
     HostFlags f;
     Args args("host",
-              "host [--port P] [--max-peers N] [--headless] [--max-kbps K] [--seconds S]\n"
-              "            [--telemetry-dir DIR]",
+              "host [--port P] [--pin PIN] [--max-peers N] [--headless] [--max-kbps K]\n"
+              "            [--seconds S] [--telemetry-dir DIR]",
               "Runs the game; thin peers join with `lantern join HOST` and get their view.\n"
               "Console (stdin): max-kbps N, status, quit.");
     declareHost(args, f);
@@ -178,6 +180,11 @@ Result<HostOptions> parseHost(int argc, char** argv) {
     }
     g.telemetry_dir = f.telemetry_dir;
     o.session.calibrate_tier = !f.no_calibration;
+    if (f.pin) {
+        if (const std::string problem = net::pinProblem(*f.pin); !problem.empty())
+            return makeError("--pin: " + problem);
+        o.session.pin = *f.pin;
+    }
     if (f.tier) {
         o.session.forced_tier = tier::tierFromName(*f.tier);
         if (!o.session.forced_tier)

@@ -6,6 +6,7 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "net/SecureLink.h"
 #include "session/ThinPeer.h"
 
 namespace lantern::app {
@@ -35,12 +36,12 @@ Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
     session::ThinPeerDesc d;
     d.port = net::kDefaultPort;
     Args args("join",
-              "join HOST[:PORT] [--headless] [--bot] [--seconds S] [--size WxH] [--name N]\n"
-              "            [--rejoin-token HEX] [--telemetry-dir DIR]",
+              "join HOST[:PORT] [--pin PIN] [--headless] [--bot] [--seconds S] [--size WxH]\n"
+              "            [--name N] [--rejoin-token HEX] [--telemetry-dir DIR]",
               "Plays on a host as a thin peer: sends input, shows the host's JPEG stream of\n"
               "its view (no Vulkan needed). F3 toggles the stats overlay.");
     std::vector<std::string> address;
-    std::optional<std::string> size, token, skew;
+    std::optional<std::string> size, token, skew, pin;
     std::string telemetry_dir = d.telemetry_dir.string();
     uint32_t seconds = 0, seed = 1, turn = 0;
     args.operands(address, "HOST[:PORT]",
@@ -55,6 +56,7 @@ Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
     args.value("--telemetry-dir", telemetry_dir, "DIR", "where the telemetry file goes");
     args.value("--screenshot", d.screenshot, "FILE", "the last frame shown, as a PNG, at exit");
     args.value("--rejoin-token", token, "HEX", "rejoin as the player this token was given for");
+    args.value("--pin", pin, "PIN", "the host's session PIN (4-12 digits); none: an open session");
     // Test hooks: PNGs of frames shown, a scripted quarter turn, a skewed clock.
     args.value("--dump-frames", d.dump_dir, "DIR", "");
     args.number("--test-turn-at-ms", turn, 0, 600000, "");
@@ -78,6 +80,11 @@ Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
         d.rejoin_token = session::tokenFromHex(*token);
         if (!d.rejoin_token)
             return makeError("--rejoin-token: expected 32 hex digits, got '" + *token + "'");
+    }
+    if (pin) {
+        if (const std::string problem = net::pinProblem(*pin); !problem.empty())
+            return makeError("--pin: " + problem);
+        d.pin = *pin;
     }
     if (turn > 0) d.turn_at = double(turn) / 1000.0;
     if (skew) d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);

@@ -58,18 +58,20 @@ Result<uint32_t> boundedNumber(const std::string& name, const std::string& text,
 // What --session/--discovery and their neighbours said, as given.
 struct NetworkFlags {
     std::string name, session;  // empty: not given
-    std::optional<std::string> discovery, discovery_port, port, score_override, deaf_to;
+    std::optional<std::string> discovery, discovery_port, port, score_override, deaf_to, pin;
     uint32_t fps = 60, deaf_ms = 0;
 
     bool any() const {
         return !name.empty() || !session.empty() || discovery || discovery_port || port ||
-               score_override || deaf_to;
+               score_override || deaf_to || pin;
     }
 };
 
 void declareNetwork(Args& args, NetworkFlags& n) {
     args.text("--session", n.session, "only peers of this session count (default lantern)");
     args.text("--name", n.name, "shown to the others (default: this machine's host name)");
+    args.value("--pin", n.pin, "PIN",
+               "the session's PIN (4-12 digits), the same on every machine; none: open");
     args.value("--discovery", n.discovery, "IFACE[,IFACE...]",
                "interfaces to find peers on (default: every broadcast-capable one)");
     args.value("--discovery-port", n.discovery_port, "P", "discovery beacons' UDP port");
@@ -87,6 +89,11 @@ Result<void> applyNetwork(const NetworkFlags& n, session::PlayDesc& d) {
     if (d.session.empty() || d.session.size() > net::kMaxNameBytes)
         return makeError("--session: 1 to 32 bytes");
     if (d.name.size() > net::kMaxNameBytes) return makeError("--name: at most 32 bytes");
+    if (n.pin) {
+        if (const std::string problem = net::pinProblem(*n.pin); !problem.empty())
+            return makeError("--pin: " + problem);
+        d.pin = *n.pin;
+    }
     if (n.discovery) {
         std::string error;
         d.discovery.interfaces = net::parseInterfaceList(*n.discovery, error);
@@ -123,8 +130,8 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
     PlayArgs p;
     session::PlayOptions& o = p.offline_options;
     Args args("play",
-              "play [--session NAME] [--name NAME] [--local-players N] [--bot] [--headless]\n"
-              "            [--discovery IFACE[,IFACE...]] [--discovery-port P] [--port P]\n"
+              "play [--session NAME] [--pin PIN] [--name NAME] [--local-players N] [--bot]\n"
+              "            [--headless] [--discovery IFACE[,IFACE...]] [--discovery-port P] [--port P]\n"
               "            [--seconds S] [--frames K] [--screenshot FILE] [--size WxH]\n"
               "            [--seed S] [--telemetry-dir DIR] [--score-override N]",
               "Everyone starts the same command: the peers of a session find each other on the\n"

@@ -11,6 +11,7 @@
 #include "net/Utf8.h"
 #include "session/HostLink.h"
 #include "session/InputWire.h"
+#include "session/Security.h"
 #include "session/TierCalibration.h"
 
 namespace lantern::session {
@@ -112,7 +113,8 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     config.max_peers = desc.max_peers + net::kSpareSlots;
     net::NetQueueLimits limits;
     limits.max_receive_per_second = net::kHostMaxReceivePerSecond;
-    s->m_net = std::make_unique<net::NetThread>(config, &telemetry::steadyMicros, limits);
+    s->m_net = std::make_unique<net::NetThread>(config, &telemetry::steadyMicros, limits,
+                                                net::SecurityConfig{desc.pin, desc.session});
     std::string error;
     if (!s->m_net->start(error)) {
         return makeError("cannot listen on " + desc.bind + ":" + std::to_string(desc.port) + ": " +
@@ -134,6 +136,7 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     // The tier decision of the calibration run (DESIGN §7, §8), also when the owner
     // writes the role record.
     if (s->m_telemetry) recordTier(*s->m_telemetry, *tier);
+    if (desc.announce_security) announceSecurity("lantern host", !desc.pin.empty(), s->m_telemetry);
     return s;
 }
 
@@ -231,8 +234,21 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
         kick(e.peer, "flood: " + e.detail, true);  // the net thread already cut it
         return;
     }
+    if (e.kind == net::NetEvent::Kind::AuthFailed) {
+        refusedAuth(e);
+        return;
+    }
     Link* link = linkOf(e.peer);
     if (link == nullptr) return;
+    if (e.kind == net::NetEvent::Kind::Dropped) {  // failed to open: forged, replayed, plain
+        drop("receive", net::dropReasonName(e.drop), e.peer, 0);
+        if (link->drops.record(e.drop, e.receive_us)) {
+            std::fprintf(stderr, "lantern host: peer %u (%s): dropped a packet: %s\n", e.peer,
+                         link->address.c_str(), net::dropReasonName(e.drop));
+        }
+        if (auto k = m_guard.malformed(e.peer, e.receive_us)) kick(k->peer, k->reason, false);
+        return;
+    }
     if (m_guard.isClosing(e.peer)) {  // refused or kicked: nothing it says counts now
         drop("receive", "closing", e.peer, 0);
         return;
@@ -264,6 +280,19 @@ void HostSession::handle(net::NetEvent& e, uint64_t now_us) {
         return;
     }
     handleMessage(*link, d, e.receive_us);
+}
+
+// The net thread refused the connection's PIN handshake (and closes it): say who and why.
+void HostSession::refusedAuth(const net::NetEvent& e) {
+    m_guard.closing(e.peer);
+    std::fprintf(stderr, "lantern host: refused peer %u (%s): %s\n", e.peer, e.address.c_str(),
+                 e.detail.c_str());
+    if (m_telemetry) {
+        m_telemetry->record("peer_refused", {{"conn", uint64_t(e.peer)},
+                                             {"address", e.address},
+                                             {"refuse", "auth_failed"},
+                                             {"reason", e.detail}});
+    }
 }
 
 void HostSession::handleMessage(Link& link, net::Decoded& d, uint64_t receive_us) {

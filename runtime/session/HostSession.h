@@ -65,6 +65,11 @@ struct HostSessionDesc {
     // The tier (DESIGN §7): calibrated (or cached) at start, before the host listens.
     bool calibrate_tier = true;             // --no-calibration: raster, not measured
     std::optional<tier::Tier> forced_tier;  // --tier NAME
+    // Session security (net/SecureLink.h): with a PIN every peer runs the key exchange and
+    // every packet is sealed; without one the session is open (said once, see announce).
+    std::string pin;
+    std::string session;        // the session name bound into the key exchange (play's)
+    bool announce_security = true;  // false: the owner says "open" / "PIN" once (play)
 };
 
 // A restored player whose machine is not connected yet (HostSession::adoptSeats).
@@ -108,6 +113,7 @@ private:
     HostSession(GameHost& game, const HostSessionDesc& desc);
     void handle(net::NetEvent& event, uint64_t now_us);
     void handleMessage(Link& link, net::Decoded& decoded, uint64_t receive_us);
+    void refusedAuth(const net::NetEvent& event);
     void admit(Link& link, const net::Hello& hello, uint64_t now_us);
     void applyHandover(Link& link, const net::Handover& handover, uint64_t now_us);
     void chooseStandby();

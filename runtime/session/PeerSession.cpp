@@ -10,6 +10,7 @@
 
 #include "image/Image.h"
 #include "net/Utf8.h"
+#include "session/Security.h"
 
 namespace lantern::session {
 
@@ -67,7 +68,8 @@ bool PeerSession::start(std::string& error) {
     config.role = net::TransportRole::Client;
     config.host = m_desc.host;
     config.port = m_desc.port;
-    m_net = std::make_unique<net::NetThread>(config, [this] { return now(); });
+    m_net = std::make_unique<net::NetThread>(config, [this] { return now(); }, net::NetQueueLimits{},
+                                             net::SecurityConfig{m_desc.pin, m_desc.session});
     if (!m_net->start(error)) {
         error = "cannot reach " + m_desc.host + ":" + std::to_string(m_desc.port) + ": " + error;
         return false;
@@ -85,10 +87,29 @@ bool PeerSession::start(std::string& error) {
                 m_desc.host.c_str(), m_desc.port, m_window->videoDriver(), m_window->rendererName(),
                 m_desc.headless ? "headless" : "windowed");
     std::fflush(stdout);
+    announceSecurity("lantern join", !m_desc.pin.empty(), m_telemetry);
     return true;
 }
 
 void PeerSession::handleEvent(net::NetEvent& e) {
+    if (e.kind == net::NetEvent::Kind::AuthFailed) {
+        // The PIN handshake failed or the host refused it; the Disconnect follows.
+        std::fprintf(stderr, "lantern join: not admitted by %s:%u: %s\n", m_desc.host.c_str(),
+                     m_desc.port, e.detail.c_str());
+        m_end_reason = e.detail;
+        m_refuse_reason = net::RefuseReason::AuthFailed;
+        m_exit = 1;
+        m_done = true;
+        m_end = PeerEnd::Refused;
+        return;
+    }
+    if (e.kind == net::NetEvent::Kind::Dropped) {  // failed to open: forged, replayed, plain
+        drop("receive", net::dropReasonName(e.drop), 0);
+        if (m_drops.record(e.drop, e.receive_us))
+            std::fprintf(stderr, "lantern join: dropped a packet from the host: %s\n",
+                         net::dropReasonName(e.drop));
+        return;
+    }
     if (e.kind == net::NetEvent::Kind::Connect) {
         m_connected = true;
         m_host_peer = e.peer;
@@ -149,6 +170,7 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
     } else if (auto* r = std::get_if<net::Refuse>(&d.message)) {
         std::fprintf(stderr, "lantern join: the host refused: %s\n", r->text.c_str());
         m_end_reason = "refused: " + r->text;
+        m_refuse_reason = r->reason;
         m_exit = 1;
         m_done = true;
         m_end = PeerEnd::Refused;

@@ -75,6 +75,8 @@ public:
     PeerEnd end() const { return m_end; }
     const std::string& endReason() const { return m_end_reason; }
     int exitCode() const { return m_exit; }
+    // Why the host refused (end() == Refused); AuthFailed for every PIN refusal.
+    net::RefuseReason refuseReason() const { return m_refuse_reason; }
     bool welcomed() const { return m_welcomed; }
     const net::Welcome& welcome() const { return m_welcome; }
     uint64_t welcomeUs() const { return m_welcome_us; }
@@ -120,6 +122,7 @@ private:
     bool m_connected = false, m_welcomed = false, m_done = false, m_finished = false;
     int m_exit = 0;
     PeerEnd m_end = PeerEnd::None;
+    net::RefuseReason m_refuse_reason = net::RefuseReason::BadHello;
     bool m_host_shutdown = false;  // the host's Bye said HostShutdown
     uint64_t m_presents = 0, m_first_present_us = 0;
     net::Welcome m_welcome;

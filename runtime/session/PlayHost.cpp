@@ -139,6 +139,9 @@ void PlaySession::finishBecomingHost(uint64_t now_us) {
     hd.role_reason = net::decisionReasonName(d.reason);
     hd.term = d.term;
     hd.record_role = false;
+    hd.pin = m_desc.pin;
+    hd.session = m_desc.session;
+    hd.announce_security = false;  // said once at start
     auto host = HostSession::create(*m_game, hd);
     if (!host) {
         std::fprintf(stderr, "lantern play: cannot host: %s\n", host.error().c_str());

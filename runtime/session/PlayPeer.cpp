@@ -47,6 +47,8 @@ bool PlaySession::connectPeer(uint64_t now_us) {
     pd.host_score = m_score.score;
     pd.welcome_timeout_s = 3.0;
     pd.record_role = false;
+    pd.pin = m_desc.pin;
+    pd.session = m_desc.session;
     // This host's own token if it ever welcomed us, else the last host's: after a
     // migration the new host knows it (the standby got every seat's token).
     if (auto it = m_tokens.find(m_peer_host); it != m_tokens.end())
@@ -107,6 +109,7 @@ void PlaySession::peerStep(const platform::PeerWindowEvents& ev, uint64_t now_us
 void PlaySession::onPeerEnd(uint64_t now_us) {
     const PeerEnd end = m_peer->end();
     const std::string why = m_peer->endReason();
+    const bool pin_refused = m_peer->refuseReason() == net::RefuseReason::AuthFailed;
     closePeer();
     net::Election& election = m_discovery->election();
     const uint64_t age = m_discovery->beaconAgeUs(m_peer_host, now_us);
@@ -119,6 +122,16 @@ void PlaySession::onPeerEnd(uint64_t now_us) {
         case PeerEnd::Refused:
             std::fprintf(stderr, "lantern play: host %s refused: %s\n", hex(m_peer_host).c_str(),
                          why.c_str());
+            if (pin_refused) {
+                // Another PIN (or none where the session has one): retrying cannot help.
+                std::fprintf(stderr,
+                             "lantern play: not admitted to session '%s' (PIN): leaving, exit "
+                             "status 4\n",
+                             m_desc.session.c_str());
+                m_exit = 4;
+                m_done = true;
+                return;
+            }
             if (why.find("full") != std::string::npos || why.find("speaks") != std::string::npos) {
                 m_exit = 1;  // the session has no room for us, or speaks another protocol
                 m_done = true;

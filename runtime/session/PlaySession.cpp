@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "session/ChildProcess.h"
+#include "session/Security.h"
 
 namespace lantern::session {
 
@@ -131,6 +132,7 @@ bool PlaySession::start() {
                             {"host_port", uint64_t(m_port)},
                             {"discovery_port", uint64_t(m_discovery->socket().port())},
                             {"video", m_window->videoDriver()}});
+    announceSecurity("lantern play", !m_desc.pin.empty(), m_sink.get());  // once per process
     return true;
 }
 

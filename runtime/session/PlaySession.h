@@ -43,6 +43,7 @@ namespace lantern::session {
 struct PlayDesc {
     std::string session = "lantern";  // only peers of this session count
     std::string name = "player";      // shown to others (beacons, Hello, HUD)
+    std::string pin;                  // the session's PIN ("": open); never in beacons
     uint32_t local_players = 1;
     bool headless = false;
     bool bot = false;
@@ -63,7 +64,8 @@ struct PlayDesc {
 };
 
 // The exit code: 0 after a normal end, 1 if it could not start or was refused, 3 if
-// Vulkan validation reported errors while hosting.
+// Vulkan validation reported errors while hosting, 4 if the host refused this machine's
+// PIN (another PIN, or a PIN against an open session, or none against a PIN session).
 int runPlay(const PlayDesc& desc, const std::atomic<bool>& stop);
 
 class PlaySession {

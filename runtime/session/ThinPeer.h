@@ -43,6 +43,10 @@ struct ThinPeerDesc {
     double welcome_timeout_s = 5.0;
     std::optional<net::Handover> handover;  // sent right after the Welcome (split heal)
     bool record_role = true;                // write the `role` record at start (join)
+    // Session security (net/SecureLink.h): the host's PIN ("" : an open session) and the
+    // session this peer expects ("": whichever the host names, `lantern join`).
+    std::string pin;
+    std::string session;
 };
 
 // `lantern join`: one connection, its own window and telemetry file. Returns the process
