@@ -299,7 +299,7 @@ struct Bye {  // either direction, control
 // The PIN handshake. Sent in the clear (nothing in them can be tested against a PIN
 // without a secret scalar), before any other message; handled by the net thread
 // (net/SecureLink.h), never by the session code.
-struct AuthStart {           // peer -> host, control
+struct AuthStart {             // peer -> host, control
     AuthNonce client_nonce{};  // 16 random bytes
     bool operator==(const AuthStart&) const = default;
 };
@@ -311,20 +311,19 @@ struct AuthReply {           // host -> peer, control
     bool operator==(const AuthReply&) const = default;
 };
 
-struct AuthFinish {             // peer -> host, control
-    AuthShare client_share{};   // 32 bytes: ristretto255 point y_c * G
-    AuthTag client_confirm{};   // 32 bytes: keyed by the CPace secret
+struct AuthFinish {            // peer -> host, control
+    AuthShare client_share{};  // 32 bytes: ristretto255 point y_c * G
+    AuthTag client_confirm{};  // 32 bytes: keyed by the CPace secret
     bool operator==(const AuthFinish&) const = default;
 };
 
-struct AuthConfirm {          // host -> peer, control
-    AuthTag host_confirm{};   // 32 bytes: keyed by the CPace secret
+struct AuthConfirm {         // host -> peer, control
+    AuthTag host_confirm{};  // 32 bytes: keyed by the CPace secret
     bool operator==(const AuthConfirm&) const = default;
 };
 
-using Message =
-    std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping, Pong,
-                 TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens, Handover, AuthStart,
-                 AuthReply, AuthFinish, AuthConfirm>;
+using Message = std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping,
+                             Pong, TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens,
+                             Handover, AuthStart, AuthReply, AuthFinish, AuthConfirm>;
 
 }  // namespace lantern::net

@@ -274,8 +274,7 @@ bool NetThread::onConnect(Transport& transport, NetEvent& e) {
         ++m_stats.auth_rate_limited;
     }
     authFailed(transport, st, peer,
-               "too many wrong PINs from " + ip + ": refused for another " + seconds(wait),
-               false);
+               "too many wrong PINs from " + ip + ": refused for another " + seconds(wait), false);
     return false;
 }
 

@@ -203,8 +203,8 @@ private:
         bool flooded = false;
         std::optional<SecureLink> link;
         std::string address;
-        bool closed_by_us = false;       // we disconnected it: its Disconnect is a Bye
-        bool authenticated_bye = false;  // a sealed Bye or Refuse arrived from it
+        bool closed_by_us = false;             // we disconnected it: its Disconnect is a Bye
+        bool authenticated_bye = false;        // a sealed Bye or Refuse arrived from it
         std::optional<NetEvent> held_connect;  // client: until the handshake completes
     };
     // False when the packet must be discarded: its peer is over (or was cut for) the limit.
@@ -220,8 +220,7 @@ private:
     bool onConnect(Transport& transport, NetEvent& e);
     bool onReceive(Transport& transport, NetEvent& e);
     void onDisconnect(NetEvent& e);
-    void authFailed(Transport& transport, PeerState& st, PeerId peer, std::string why,
-                    bool guess);
+    void authFailed(Transport& transport, PeerState& st, PeerId peer, std::string why, bool guess);
     void push(NetEvent&& e);
     void finish(Transport& transport);
     void count(PushResult r, bool outgoing);

@@ -38,7 +38,9 @@ public:
     uint64_t highest() const { return m_top; }
 
 private:
-    bool bit(uint64_t counter) const { return (m_bits[(counter % kBits) / 64] >> (counter % 64)) & 1; }
+    bool bit(uint64_t counter) const {
+        return (m_bits[(counter % kBits) / 64] >> (counter % 64)) & 1;
+    }
     uint64_t m_top = 0;  // highest accepted counter, 0: none yet
     std::array<uint64_t, kBits / 64> m_bits{};
 };

@@ -96,8 +96,8 @@ LinkStep SecureLink::Impl::hostHandshake(const Decoded& d) {
         return s;
     }
     if (const auto* finish = std::get_if<AuthFinish>(&d.message); d.ok && finish) {
-        auto keys_or = cpaceKeys(mine.secret, finish->client_share, context, finish->client_share,
-                                 mine.share);
+        auto keys_or =
+            cpaceKeys(mine.secret, finish->client_share, context, finish->client_share, mine.share);
         wipe(mine.secret);
         if (!keys_or)
             return fail("broken PIN handshake: the peer's share is not a valid group element",
@@ -152,9 +152,8 @@ LinkStep SecureLink::Impl::clientHandshake(const Decoded& d) {
         d.ok && confirm && step == Step::WaitConfirm) {
         const AuthTag expected = confirmTag(keys.host_confirm, false, mine.share, host_share);
         if (!tagsEqual(expected, confirm->host_confirm))
-            return fail(
-                "the host's key confirmation did not verify (a wrong PIN, or not the host)", "",
-                false);
+            return fail("the host's key confirmation did not verify (a wrong PIN, or not the host)",
+                        "", false);
         establish(SealDirection::ClientToHost, keys.client_to_host, SealDirection::HostToClient,
                   keys.host_to_client);
         s.established = true;
@@ -245,8 +244,8 @@ bool SecureLink::secured() const {
 }
 
 std::vector<uint8_t> SecureLink::refusal(const std::string& text) {
-    return encode(Refuse{RefuseReason::AuthFailed, kProtocolVersion,
-                         text.substr(0, kMaxRefuseTextBytes)});
+    return encode(
+        Refuse{RefuseReason::AuthFailed, kProtocolVersion, text.substr(0, kMaxRefuseTextBytes)});
 }
 
 std::string pinProblem(const std::string& pin) {

@@ -45,7 +45,7 @@ struct LinkStep {
     // Non-empty: the handshake failed; the owner closes the connection (after `reply`, the
     // host's Refuse). `failure` is this side's words, naming the reason.
     std::string failure;
-    bool wrong_guess = false;  // the failure may be a PIN guess: the host rate-limits it
+    bool wrong_guess = false;            // the failure may be a PIN guess: the host rate-limits it
     DropReason drop = DropReason::None;  // dropped and counted (Forged, Replayed, ...)
 };
 

@@ -175,10 +175,9 @@ Decoded checkHeader(std::span<const uint8_t> bytes, Direction expected,
 
 const char* dropReasonName(DropReason reason) {
     static constexpr std::array<const char*, kDropReasonCount> kNames = {
-        "none",          "truncated",    "trailing_bytes", "bad_magic",
-        "bad_version",   "unknown_type", "bad_flags",      "wrong_direction",
-        "wrong_channel", "too_large",    "bad_length",     "bad_field",
-        "forged",        "replayed",     "unauthenticated"};
+        "none",         "truncated", "trailing_bytes",  "bad_magic",     "bad_version",
+        "unknown_type", "bad_flags", "wrong_direction", "wrong_channel", "too_large",
+        "bad_length",   "bad_field", "forged",          "replayed",      "unauthenticated"};
     size_t i = size_t(reason);
     return i < kNames.size() ? kNames[i] : "invalid";
 }

@@ -52,9 +52,9 @@ size_t countKind(const std::vector<NetEvent>& seen, NetEvent::Kind kind) {
 }
 
 std::unique_ptr<NetThread> server(const std::string& pin) {
-    auto s = std::make_unique<NetThread>(TransportConfig{TransportRole::Server, "127.0.0.1", 0},
-                                         &steadyUs, NetQueueLimits{},
-                                         SecurityConfig{pin, "friday"});
+    auto s =
+        std::make_unique<NetThread>(TransportConfig{TransportRole::Server, "127.0.0.1", 0},
+                                    &steadyUs, NetQueueLimits{}, SecurityConfig{pin, "friday"});
     std::string error;
     REQUIRE_MESSAGE(s->start(error), error);
     return s;
@@ -207,9 +207,11 @@ TEST_CASE("net secure transport: replayed and bit-flipped packets are dropped an
     raw.send(Channel::Telemetry, tag_flipped);
     raw.send(Channel::Telemetry, ping);  // the same Ping in the clear
     raw.pump(300ms);
-    REQUIRE(waitFor(*host, hs, [](const auto& s) { return countKind(s, NetEvent::Kind::Dropped) >= 4; }));
+    REQUIRE(waitFor(*host, hs,
+                    [](const auto& s) { return countKind(s, NetEvent::Kind::Dropped) >= 4; }));
     std::this_thread::sleep_for(100ms);
-    waitFor(*host, hs, [](const auto&) { return false; }, 50ms);
+    waitFor(
+        *host, hs, [](const auto&) { return false; }, 50ms);
     CHECK(countKind(hs, NetEvent::Kind::Receive) == 1);  // only the genuine one
     CHECK(findKind(hs, NetEvent::Kind::Receive)->bytes == ping);
     const NetStats st = host->stats();
@@ -266,12 +268,13 @@ TEST_CASE("net secure transport: after 3 wrong PINs an address is refused, even 
     std::vector<NetEvent> rs;
     REQUIRE(waitFor(*right, rs, hasKind(NetEvent::Kind::AuthFailed)));
     const std::string why = findKind(rs, NetEvent::Kind::AuthFailed)->detail;
-    CHECK_MESSAGE(why.find("too many wrong PINs from this address: try again in 3") !=
-                      std::string::npos,
-                  why);
+    CHECK_MESSAGE(
+        why.find("too many wrong PINs from this address: try again in 3") != std::string::npos,
+        why);
     CHECK(findKind(rs, NetEvent::Kind::Connect) == nullptr);
     std::vector<NetEvent> hs;
-    REQUIRE(waitFor(*host, hs, [](const auto& s) { return countKind(s, NetEvent::Kind::AuthFailed) >= 4; }));
+    REQUIRE(waitFor(*host, hs,
+                    [](const auto& s) { return countKind(s, NetEvent::Kind::AuthFailed) >= 4; }));
     CHECK(hs.size() > 0);
     bool named = false;
     for (const NetEvent& e : hs)

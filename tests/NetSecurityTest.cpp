@@ -6,7 +6,9 @@
 
 #include <sodium.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 
 #include "net/AuthLimiter.h"
 #include "net/Cpace.h"
@@ -235,7 +237,7 @@ TEST_CASE("net auth limiter: three wrong PINs in 10 s lock that address out for 
     limit.failed("10.0.0.7", t0 + 2'000'000);
     CHECK(limit.refusedFor("10.0.0.7", t0 + 2'000'000) == kAuthLockoutUs);
     CHECK(limit.refusedFor("10.0.0.7", t0 + 31'999'999) == 1);
-    CHECK(limit.refusedFor("10.0.0.8", t0 + 2'000'000) == 0);  // another address is not
+    CHECK(limit.refusedFor("10.0.0.8", t0 + 2'000'000) == 0);   // another address is not
     CHECK(limit.refusedFor("10.0.0.7", t0 + 32'000'000) == 0);  // over
     // Failures spread wider than the window never lock.
     AuthLimiter slow;
@@ -376,7 +378,8 @@ bool attackerAccepts(const Transcript& t, const std::string& pin, bool& consiste
     // would have to be what the real keys are for the attack to work.
     std::vector<CpacePoint> guesses = {g, t.reply.host_share, t.finish.client_share};
     CpacePoint sum{}, diff{};
-    crypto_core_ristretto255_add(sum.data(), t.reply.host_share.data(), t.finish.client_share.data());
+    crypto_core_ristretto255_add(sum.data(), t.reply.host_share.data(),
+                                 t.finish.client_share.data());
     crypto_core_ristretto255_sub(diff.data(), t.reply.host_share.data(), g.data());
     guesses.push_back(sum);
     guesses.push_back(diff);

@@ -24,7 +24,8 @@ std::string slurp(const fs::path& file) {
 std::vector<std::string> securityModes(const fs::path& dir, const std::string& role) {
     std::vector<std::string> modes;
     for (const auto& f : telemetryFiles(dir, role))
-        for (const auto& r : records(readJsonl(f), "security")) modes.push_back(r.value("mode", ""));
+        for (const auto& r : records(readJsonl(f), "security"))
+            modes.push_back(r.value("mode", ""));
     return modes;
 }
 
@@ -103,15 +104,14 @@ TEST_CASE("pin session: a PIN at an open host is refused and the open host says 
     Process peer(joinArgs(port, dir, "pinned", {"--pin", "4821", "--seconds", "20"}),
                  dir / "peer.log");
     CHECK_MESSAGE(peer.wait(30) == 1, peer.log());
-    CHECK_MESSAGE(peer.log().find("this session has no PIN: join without --pin") !=
-                      std::string::npos,
-                  peer.log());
+    CHECK_MESSAGE(
+        peer.log().find("this session has no PIN: join without --pin") != std::string::npos,
+        peer.log());
     host.signal(SIGINT);
     CHECK(host.wait(30) == 0);
     const std::string log = host.log();
-    CHECK_MESSAGE(log.find("the peer has a PIN (--pin) but this session is open") !=
-                      std::string::npos,
-                  log);
+    CHECK_MESSAGE(
+        log.find("the peer has a PIN (--pin) but this session is open") != std::string::npos, log);
     size_t open_lines = 0;
     for (size_t at = log.find("no --pin: this session is open"); at != std::string::npos;
          at = log.find("no --pin: this session is open", at + 1))
@@ -123,15 +123,16 @@ TEST_CASE("pin session: a PIN at an open host is refused and the open host says 
 
 TEST_CASE("pin session: --pin is checked at the command line") {
     const fs::path dir = sessionDir("pin-flag");
-    for (const std::string& cmd : {"join", "host", "play"}) {
+    for (const char* name : {"join", "host", "play"}) {
+        const std::string cmd = name;
         std::vector<std::string> args = {cmd};
         if (cmd == "join") args.push_back("127.0.0.1:9");
         args.insert(args.end(), {"--headless", "--pin", "12a4"});
         Process p(args, dir / (cmd + ".log"));
         CHECK(p.wait(20) == 2);
-        CHECK_MESSAGE(p.log().find("--pin: only digits 0-9, character 3 is not one") !=
-                          std::string::npos,
-                      p.log());
+        CHECK_MESSAGE(
+            p.log().find("--pin: only digits 0-9, character 3 is not one") != std::string::npos,
+            p.log());
     }
     Process shortPin({"join", "127.0.0.1:9", "--pin", "123"}, dir / "short.log");
     CHECK(shortPin.wait(20) == 2);
@@ -158,6 +159,7 @@ TEST_CASE("pin session: play peers with the right PIN play, a wrong PIN leaves w
     const auto codes = c.stopAll();
     for (size_t i = 0; i < 2; ++i) CHECK_MESSAGE(codes[i] == 0, c.logs());
     size_t a_security = 0;
-    for (const auto& r : kindOf(c.records("A"), "security")) a_security += r.value("mode", "") == "pin";
+    for (const auto& r : kindOf(c.records("A"), "security"))
+        a_security += r.value("mode", "") == "pin";
     CHECK(a_security == 1);
 }

@@ -129,15 +129,16 @@ Result<void> applyNetwork(const NetworkFlags& n, session::PlayDesc& d) {
 Result<PlayArgs> parsePlay(int argc, char** argv) {
     PlayArgs p;
     session::PlayOptions& o = p.offline_options;
-    Args args("play",
-              "play [--session NAME] [--pin PIN] [--name NAME] [--local-players N] [--bot]\n"
-              "            [--headless] [--discovery IFACE[,IFACE...]] [--discovery-port P] [--port P]\n"
-              "            [--seconds S] [--frames K] [--screenshot FILE] [--size WxH]\n"
-              "            [--seed S] [--telemetry-dir DIR] [--score-override N]",
-              "Everyone starts the same command: the peers of a session find each other on the\n"
-              "LAN, the strongest machine hosts and the others join as thin peers; local\n"
-              "players share this window in split-screen. With --frames and none of the\n"
-              "network flags it plays offline on this machine alone.");
+    Args args(
+        "play",
+        "play [--session NAME] [--pin PIN] [--name NAME] [--local-players N] [--bot]\n"
+        "            [--headless] [--discovery IFACE[,IFACE...]] [--discovery-port P] [--port P]\n"
+        "            [--seconds S] [--frames K] [--screenshot FILE] [--size WxH]\n"
+        "            [--seed S] [--telemetry-dir DIR] [--score-override N]",
+        "Everyone starts the same command: the peers of a session find each other on the\n"
+        "LAN, the strongest machine hosts and the others join as thin peers; local\n"
+        "players share this window in split-screen. With --frames and none of the\n"
+        "network flags it plays offline on this machine alone.");
     SessionFlags flags;
     declareSessionFlags(args, flags);
     NetworkFlags network;

@@ -68,7 +68,7 @@ struct HostSessionDesc {
     // Session security (net/SecureLink.h): with a PIN every peer runs the key exchange and
     // every packet is sealed; without one the session is open (said once, see announce).
     std::string pin;
-    std::string session;        // the session name bound into the key exchange (play's)
+    std::string session;            // the session name bound into the key exchange (play's)
     bool announce_security = true;  // false: the owner says "open" / "PIN" once (play)
 };
 

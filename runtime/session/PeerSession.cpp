@@ -68,8 +68,9 @@ bool PeerSession::start(std::string& error) {
     config.role = net::TransportRole::Client;
     config.host = m_desc.host;
     config.port = m_desc.port;
-    m_net = std::make_unique<net::NetThread>(config, [this] { return now(); }, net::NetQueueLimits{},
-                                             net::SecurityConfig{m_desc.pin, m_desc.session});
+    m_net = std::make_unique<net::NetThread>(
+        config, [this] { return now(); }, net::NetQueueLimits{},
+        net::SecurityConfig{m_desc.pin, m_desc.session});
     if (!m_net->start(error)) {
         error = "cannot reach " + m_desc.host + ":" + std::to_string(m_desc.port) + ": " + error;
         return false;
