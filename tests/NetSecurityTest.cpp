@@ -46,6 +46,16 @@ Exchange exchange(const std::string& client_pin, const std::string& host_pin) {
     return x;
 }
 
+std::vector<uint8_t> helloBytes() {
+    Hello h;
+    h.name = "laptop";
+    h.view_width = 640;
+    h.view_height = 360;
+    std::vector<uint8_t> b = encode(h);
+    REQUIRE(!b.empty());
+    return b;
+}
+
 std::vector<uint8_t> bytes(const char* text) {
     return std::vector<uint8_t>(text, text + std::strlen(text));
 }
@@ -294,7 +304,7 @@ TEST_CASE("net secure link: PIN against no PIN, either way, and another session"
     SUBCASE("a peer without a PIN at a host with one") {
         LinkPair p({"", ""}, {"4821", "friday"});
         CHECK(p.client.state() == SecureLink::State::Open);
-        LinkStep s = p.host.receive(Channel::Control, encode(Hello{}));
+        LinkStep s = p.host.receive(Channel::Control, helloBytes());
         CHECK_FALSE(s.deliver);  // its Hello is never applied
         CHECK(s.failure.find("the peer has no PIN") != std::string::npos);
         CHECK_FALSE(s.wrong_guess);
@@ -321,7 +331,7 @@ TEST_CASE("net secure link: PIN against no PIN, either way, and another session"
     SUBCASE("open both: messages pass as they are") {
         LinkPair p({"", ""}, {"", ""});
         CHECK(p.client.start().empty());
-        const auto hello = encode(Hello{});
+        const auto hello = helloBytes();
         LinkStep s = p.host.receive(Channel::Control, hello);
         CHECK(s.deliver);
         CHECK(s.plaintext == hello);
@@ -413,7 +423,7 @@ TEST_CASE("net cpace: a recorded handshake does not single out its PIN among all
     t.reply = decoded<AuthReply>(p.wire[1], Direction::HostToPeer);
     t.finish = decoded<AuthFinish>(p.wire[2], Direction::PeerToHost);
     t.confirm = decoded<AuthConfirm>(p.wire[3], Direction::HostToPeer);
-    t.first_sealed = *p.client.seal(Channel::Control, encode(Hello{}));
+    t.first_sealed = *p.client.seal(Channel::Control, helloBytes());
     // Nothing on the wire contains the PIN or a hash of it alone.
     for (const auto& packet : p.wire)
         CHECK(std::search(packet.begin(), packet.end(), real.begin(), real.end()) == packet.end());
