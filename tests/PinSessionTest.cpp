@@ -154,7 +154,7 @@ TEST_CASE("pin session: play peers with the right PIN play, a wrong PIN leaves w
     const int code = wrong->child->wait(60);
     CHECK_MESSAGE(code == 4, c.logs());
     const std::string log = wrong->child->log();
-    CHECK_MESSAGE(log.find("refused: the host refused: wrong PIN") != std::string::npos, log);
+    CHECK_MESSAGE(log.find(": the host refused: wrong PIN") != std::string::npos, log);
     CHECK(log.find("not admitted to session") != std::string::npos);
     const auto codes = c.stopAll();
     for (size_t i = 0; i < 2; ++i) CHECK_MESSAGE(codes[i] == 0, c.logs());

@@ -94,10 +94,10 @@ bool PeerSession::start(std::string& error) {
 
 void PeerSession::handleEvent(net::NetEvent& e) {
     if (e.kind == net::NetEvent::Kind::AuthFailed) {
-        // The PIN handshake failed or the host refused it; the Disconnect follows.
-        std::fprintf(stderr, "lantern join: not admitted by %s:%u: %s\n", m_desc.host.c_str(),
-                     m_desc.port, e.detail.c_str());
-        m_end_reason = e.detail;
+        // The PIN handshake failed or the host refused it; the Disconnect follows. The
+        // reason is printed once, at the end (runThinPeer), naming the host.
+        m_end_reason =
+            "not admitted by " + m_desc.host + ":" + std::to_string(m_desc.port) + ": " + e.detail;
         m_refuse_reason = net::RefuseReason::AuthFailed;
         m_exit = 1;
         m_done = true;
