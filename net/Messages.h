@@ -18,9 +18,10 @@ namespace lantern::net {
 inline constexpr uint32_t kMagic = 0x4E544E4Cu;
 // 2: Hello carries the machine id and host score, Roster the machine and view of every
 // player and its tick; SnapshotChunk, SeatTokens and Handover exist (host migration).
-// 3: the PIN handshake (AuthStart, AuthReply, AuthFinish, AuthConfirm) and, with a PIN,
+// 3: Padding (the adaptive controller's probe filler).
+// 4: the PIN handshake (AuthStart, AuthReply, AuthFinish, AuthConfirm) and, with a PIN,
 // every packet sealed (PROTOCOL.md, "Session security").
-inline constexpr uint16_t kProtocolVersion = 3;
+inline constexpr uint16_t kProtocolVersion = 4;
 inline constexpr uint16_t kDefaultPort = 47300;  // UDP; `lantern host --port` changes it
 inline constexpr size_t kHeaderBytes = 10;  // magic u32, version u16, type u8, flags u8, len u16
 
@@ -75,12 +76,13 @@ enum class MessageType : uint8_t {
     SnapshotChunk = 13,
     SeatTokens = 14,
     Handover = 15,
-    AuthStart = 16,
-    AuthReply = 17,
-    AuthFinish = 18,
-    AuthConfirm = 19,
+    Padding = 16,
+    AuthStart = 17,
+    AuthReply = 18,
+    AuthFinish = 19,
+    AuthConfirm = 20,
 };
-inline constexpr uint8_t kMessageTypeCount = 20;  // including None
+inline constexpr uint8_t kMessageTypeCount = 21;  // including None
 
 // Who sends it. A bitmask so a rule can allow both (Ping, Pong, Bye).
 enum class Direction : uint8_t { PeerToHost = 1, HostToPeer = 2, Either = 3 };
@@ -291,6 +293,14 @@ struct Handover {                        // peer -> host, control
     bool operator==(const Handover&) const = default;
 };
 
+// Filler on the frames channel that probes whether the link carries more than it did
+// (AdaptiveQuality's padding probe): a peer counts it and does nothing else.
+inline constexpr size_t kMaxPaddingFillerBytes = kMaxSliceMessageBytes - kHeaderBytes - 2;
+struct Padding {                  // host -> peer, frames (unreliable)
+    std::vector<uint8_t> filler;  // u16 length + bytes [1, kMaxPaddingFillerBytes], all zero
+    bool operator==(const Padding&) const = default;
+};
+
 struct Bye {  // either direction, control
     ByeReason reason = ByeReason::Quit;
     bool operator==(const Bye&) const = default;
@@ -324,6 +334,6 @@ struct AuthConfirm {         // host -> peer, control
 
 using Message = std::variant<Hello, Welcome, Refuse, Resize, Input, FrameSlice, JpegTables, Ping,
                              Pong, TelemetrySummary, Roster, Bye, SnapshotChunk, SeatTokens,
-                             Handover, AuthStart, AuthReply, AuthFinish, AuthConfirm>;
+                             Handover, Padding, AuthStart, AuthReply, AuthFinish, AuthConfirm>;
 
 }  // namespace lantern::net

@@ -46,6 +46,8 @@ constexpr std::array<ReceiveRule, kMessageTypeCount> kRules = {{
      kHeaderBytes + 1 + 1 + kMaxPlayers*(4 + 16)},
     {MessageType::Handover, "Handover", Direction::PeerToHost, Channel::Control,
      kHeaderBytes + 1 + kMaxPlayers* kHandoverEntryMax},
+    {MessageType::Padding, "Padding", Direction::HostToPeer, Channel::Frames,
+     kHeaderBytes + kBlobPrefix + kMaxPaddingFillerBytes},
     {MessageType::AuthStart, "AuthStart", Direction::PeerToHost, Channel::Control,
      kHeaderBytes + 16},
     {MessageType::AuthReply, "AuthReply", Direction::HostToPeer, Channel::Control,
@@ -112,6 +114,8 @@ bool readByType(MessageType type, Reader& r, Message& out) {
             return readPayload<SeatTokens>(r, out);
         case MessageType::Handover:
             return readPayload<Handover>(r, out);
+        case MessageType::Padding:
+            return readPayload<Padding>(r, out);
         case MessageType::AuthStart:
             return readPayload<AuthStart>(r, out);
         case MessageType::AuthReply:
