@@ -177,7 +177,7 @@ uint64_t NetThread::sendQueued(Transport& transport) {
         for (PacedPacket& r : ready) {
             // Padding is counted by the pacer, apart from the frame bytes it probes beside.
             if (r.padding)
-                transport.send(peer, Channel::Frames, r.bytes);
+                sealAndSend(transport, peer, Channel::Frames, r.bytes, &state);
             else
                 sendNow(transport, peer, Channel::Frames, r.bytes, &state);
         }
@@ -188,8 +188,8 @@ uint64_t NetThread::sendQueued(Transport& transport) {
     return due_us;
 }
 
-void NetThread::sendNow(Transport& transport, PeerId peer, Channel channel,
-                        std::span<const uint8_t> bytes, PeerState* state) {
+size_t NetThread::sealAndSend(Transport& transport, PeerId peer, Channel channel,
+                              std::span<const uint8_t> bytes, PeerState* state) {
     // The one place packets leave: sealed on a PIN link, never plain before its handshake.
     std::optional<std::vector<uint8_t>> sealed;
     if (state != nullptr && state->link && state->link->state() != SecureLink::State::Open) {
@@ -202,15 +202,21 @@ void NetThread::sendNow(Transport& transport, PeerId peer, Channel channel,
     if (!sealed) {
         std::lock_guard lock(m_stats_mutex);
         ++m_stats.unsealed_refused;
-        return;
+        return 0;
     }
     const std::span<const uint8_t> out = sealed->empty() ? bytes : *sealed;
-    if (!transport.send(peer, channel, out) || channel != Channel::Frames) return;
+    return transport.send(peer, channel, out) ? out.size() : 0;
+}
+
+void NetThread::sendNow(Transport& transport, PeerId peer, Channel channel,
+                        std::span<const uint8_t> bytes, PeerState* state) {
+    const size_t sent = sealAndSend(transport, peer, channel, bytes, state);
+    if (sent == 0 || channel != Channel::Frames) return;
     if (state != nullptr) {
-        state->frame_bytes_sent += out.size();
+        state->frame_bytes_sent += sent;
         ++state->frame_packets_sent;
     } else {
-        m_retired.frame_bytes_sent += out.size();  // a peer without an entry still counts
+        m_retired.frame_bytes_sent += sent;  // a peer without an entry still counts
         ++m_retired.frame_packets_sent;
     }
 }

@@ -218,6 +218,9 @@ private:
     uint64_t sendQueued(Transport& transport);
     void sendNow(Transport& transport, PeerId peer, Channel channel, std::span<const uint8_t> bytes,
                  PeerState* state);
+    // Seals (or refuses, before a PIN handshake) and sends; the bytes sent, 0 if not sent.
+    size_t sealAndSend(Transport& transport, PeerId peer, Channel channel,
+                       std::span<const uint8_t> bytes, PeerState* state);
     void serviceUntilDue(Transport& transport, const Transport::EventSink& sink, uint64_t due_us);
     void deliver(Transport& transport, TransportEvent&& e);
     // Security steps of deliver(); false: the event goes no further (held, handled, dropped).
