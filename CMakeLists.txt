@@ -33,6 +33,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 # Debian's libenet-dev (ENet 1.3.x): the transport of lantern_net (net/Transport.h).
 pkg_check_modules(ENET REQUIRED IMPORTED_TARGET libenet)
+# Debian's libsodium-dev: the PIN's key exchange (ristretto255) and AEAD of lantern_net.
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 # A libFuzzer build (tools/lantern.sh fuzz: clang, its own build dir): game/, net/ and
 # the fuzz targets of tests/fuzz, everything under ASan + UBSan with the fuzzer's
