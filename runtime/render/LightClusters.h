@@ -37,8 +37,8 @@ struct ClusterOutput {
     uint32_t* headers = nullptr;
     uint32_t* indices = nullptr;
     uint32_t capacity = 0;
-    uint32_t used = 0;             // indices written so far this frame (views append)
-    uint64_t dropped = 0;          // light-cluster entries that did not fit
+    uint32_t used = 0;     // indices written so far this frame (views append)
+    uint64_t dropped = 0;  // light-cluster entries that did not fit
     // Scratch reused from frame to frame (nothing allocated): the mapped buffers are only
     // ever written, since a GPU's host-visible VRAM is uncached for CPU reads.
     std::vector<uint32_t> counts;

@@ -61,13 +61,12 @@ void HostSession::trimQuality(Link& link, uint64_t interval_us) {
     std::snprintf(reason, sizeof reason, "trim %+d: frame %.1f kB %s budget %.1f kB", link.trim,
                   double(bytes) / 1000.0, link.trim < before ? "> 1.15 x" : "< 0.7 x",
                   target / 1000.0);
-    m_telemetry->record(
-        "quality", {{"conn", uint64_t(link.peer)},
-                    {"source", "trim"},
-                    {"quality", uint64_t(now_used)},
-                    {"scale", double(link.scale)},
-                    {"fps_cap", uint64_t(link.fps_cap)},
-                    {"reason", reason}});
+    m_telemetry->record("quality", {{"conn", uint64_t(link.peer)},
+                                    {"source", "trim"},
+                                    {"quality", uint64_t(now_used)},
+                                    {"scale", double(link.scale)},
+                                    {"fps_cap", uint64_t(link.fps_cap)},
+                                    {"reason", reason}});
 }
 
 void HostSession::submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
