@@ -38,8 +38,10 @@ using uint = uint32_t;
 #define LANTERN_RT_SHADOW_LIGHTS 3
 #define LANTERN_LIGHTING_RT_SHADOWS 1u
 // A shadow ray to a point light stops this far (metres) short of it: the lamp around a
-// light casts no shadow of its own light.
-#define LANTERN_RT_LIGHT_CLEARANCE 0.08
+// light casts no shadow of its own light. The arena's post lamps are 0.24 m wide with an
+// opaque cap and base plate 0.16 m from the light: at 0.08 m their frames cut the walls'
+// glow into hard wedges (seen on the H200 at 1280x720), which no lamp in a game does.
+#define LANTERN_RT_LIGHT_CLEARANCE 0.25
 // Local size of the ray-query shadow mask compute pass.
 #define LANTERN_RT_GROUP 8
 
