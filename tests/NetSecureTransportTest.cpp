@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "NetTestUtil.h"
+#include "NetThreadTestUtil.h"
 #include "net/NetThread.h"
 
 using namespace lantern::net;
@@ -24,27 +25,6 @@ uint64_t steadyUs() {
                         .count());
 }
 
-template <class Pred>
-bool waitFor(NetThread& net, std::vector<NetEvent>& seen, Pred done,
-             std::chrono::milliseconds limit = 3000ms) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < end) {
-        NetEvent e;
-        while (net.poll(e)) seen.push_back(std::move(e));
-        if (done(seen)) return true;
-        std::this_thread::sleep_for(1ms);
-    }
-    return done(seen);
-}
-
-const NetEvent* findKind(const std::vector<NetEvent>& seen, NetEvent::Kind kind) {
-    for (const NetEvent& e : seen)
-        if (e.kind == kind) return &e;
-    return nullptr;
-}
-auto hasKind(NetEvent::Kind kind) {
-    return [kind](const std::vector<NetEvent>& s) { return findKind(s, kind) != nullptr; };
-}
 size_t countKind(const std::vector<NetEvent>& seen, NetEvent::Kind kind) {
     size_t n = 0;
     for (const NetEvent& e : seen) n += e.kind == kind;

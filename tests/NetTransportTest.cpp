@@ -14,6 +14,7 @@
 
 #include "HalfOpenUtil.h"
 #include "NetTestUtil.h"
+#include "NetThreadTestUtil.h"
 #include "net/NetThread.h"
 
 using namespace lantern::net;
@@ -34,29 +35,6 @@ std::vector<uint8_t> counted(uint32_t n, size_t size = 8) {
 }
 uint32_t countOf(const std::vector<uint8_t>& b) {
     return b.size() < 4 ? 0 : uint32_t(b[0] | b[1] << 8 | b[2] << 16 | uint32_t(b[3]) << 24);
-}
-
-// Polls `net` into `seen` until `done(seen)` or the time limit.
-template <class Pred>
-bool waitFor(NetThread& net, std::vector<NetEvent>& seen, Pred done,
-             std::chrono::milliseconds limit = 3000ms) {
-    auto end = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < end) {
-        NetEvent e;
-        while (net.poll(e)) seen.push_back(std::move(e));
-        if (done(seen)) return true;
-        std::this_thread::sleep_for(1ms);
-    }
-    return done(seen);
-}
-
-const NetEvent* findKind(const std::vector<NetEvent>& seen, NetEvent::Kind kind) {
-    for (const NetEvent& e : seen)
-        if (e.kind == kind) return &e;
-    return nullptr;
-}
-auto hasKind(NetEvent::Kind kind) {
-    return [kind](const std::vector<NetEvent>& s) { return findKind(s, kind) != nullptr; };
 }
 
 // A server on 127.0.0.1, port 0, and a connected client; the peer ids each side got.
