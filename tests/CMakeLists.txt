@@ -5,11 +5,10 @@ add_executable(lantern_tests ${LANTERN_TEST_SOURCES})
 lantern_warnings(lantern_tests)
 # gcc 12 warns "may be used uninitialized" inside libstdc++'s <regex> when it is compiled
 # with -fsanitize=address (GCC's manual: the sanitizers make that warning unreliable). In
-# the sanitizer build it stays a warning for the test files that use std::regex.
+# the sanitizer build it stays a warning for the whole test binary: a list of the files
+# that use std::regex (directly or through a test header) broke whenever one was added.
 if(LANTERN_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(CliTest.cpp HostHardeningTest.cpp NetLabTest.cpp NetFaultTest.cpp
-    NetNamespaces.cpp ReportPageTest.cpp StreamFaultTest.cpp StreamSessionTest.cpp TelemetryTest.cpp
-    PROPERTIES COMPILE_OPTIONS -Wno-error=maybe-uninitialized)
+  target_compile_options(lantern_tests PRIVATE -Wno-error=maybe-uninitialized)
 endif()
 target_link_libraries(lantern_tests PRIVATE lantern_runtime doctest::doctest)
 target_compile_definitions(lantern_tests PRIVATE
