@@ -2,9 +2,30 @@
 // begin of a dynamic-rendering pass over the top-left of its targets. Renderer-internal.
 #pragma once
 
+#include <span>
+
 #include "vk/VkApi.h"
+#include "vk/VkCheck.h"
 
 namespace lantern::render {
+
+// A descriptor set layout of `bindings`; with `flags` (one per binding, e.g. PARTIALLY_BOUND
+// for arrays of which a frame writes only the views it has) chained in.
+inline VkDescriptorSetLayout createSetLayout(VkDevice dev,
+                                             std::span<const VkDescriptorSetLayoutBinding> bindings,
+                                             std::span<const VkDescriptorBindingFlags> flags = {}) {
+    VkDescriptorSetLayoutBindingFlagsCreateInfo flag_info{
+        VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
+    flag_info.bindingCount = static_cast<uint32_t>(flags.size());
+    flag_info.pBindingFlags = flags.data();
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+                                         flags.empty() ? nullptr : &flag_info};
+    info.bindingCount = static_cast<uint32_t>(bindings.size());
+    info.pBindings = bindings.data();
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
+    return layout;
+}
 
 inline void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {
     const VkViewport viewport{0.0f, 0.0f, float(width), float(height), 0.0f, 1.0f};

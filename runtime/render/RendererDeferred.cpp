@@ -71,17 +71,7 @@ void Renderer::createGbufferLayout() {
                        VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
         flags[b] = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;  // only the views we have
     }
-    VkDescriptorSetLayoutBindingFlagsCreateInfo flag_info{
-        VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
-    flag_info.bindingCount = 5;
-    flag_info.pBindingFlags = flags;
-    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                         &flag_info};
-    info.bindingCount = 5;
-    info.pBindings = bindings;
-    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
-    m_gbuffer_layout = {dev, layout};
+    m_gbuffer_layout = {dev, createSetLayout(dev, bindings, flags)};
 
     const VkDescriptorSetLayout sets[2] = {m_scene_layout.get(), m_gbuffer_layout.get()};
     const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,

@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cstring>
 
+#include "render/PassHelpers.h"
 #include "render/Pipelines.h"
 #include "shared/Gpu.h"
 #include "spv/RtShadow.rgen.h"
@@ -56,16 +57,7 @@ void RtShadowPass::createLayouts(const RtShadowPassDesc& desc) {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stages, nullptr},
         {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS, stages, nullptr}};
     const VkDescriptorBindingFlags flags[2] = {0, VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT};
-    VkDescriptorSetLayoutBindingFlagsCreateInfo flag_info{
-        VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
-    flag_info.bindingCount = 2;
-    flag_info.pBindingFlags = flags;
-    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
-                                         &flag_info};
-    info.bindingCount = 2;
-    info.pBindings = bindings;
-    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
+    const VkDescriptorSetLayout layout = createSetLayout(dev, bindings, flags);
     m_layout = {dev, layout};
 
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, layout};
