@@ -183,7 +183,7 @@ public:
     // packets: lets tests fill the outgoing queue deterministically.
     void pauseSending(bool paused) { m_send_paused.store(paused); }
     NetStats stats() const;
-    // Paces `peer`'s frame channel at `bytes_per_second` (payload + kPacketOverheadBytes
+    // Paces `peer`'s frame channel at `bytes_per_second` (payload + Pacer::overheadBytes()
     // per packet); 0 = unpaced, the default. Ignored for a peer not (or no longer)
     // connected: the table entry is made on Connect and removed on Disconnect.
     void setPacing(PeerId peer, uint64_t bytes_per_second);

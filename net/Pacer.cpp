@@ -37,7 +37,7 @@ void Pacer::refill(uint64_t now_us) {
 }
 
 uint64_t Pacer::costMicro(const PacedPacket& p) const {
-    return uint64_t(p.bytes.size() + kPacketOverheadBytes) * kMicro;
+    return uint64_t(p.bytes.size() + m_overhead_bytes) * kMicro;
 }
 
 bool Pacer::push(PacedPacket&& p, uint64_t now_us) {
@@ -91,7 +91,7 @@ void Pacer::releasePadding(uint64_t now_us, std::vector<PacedPacket>& out) {
         const uint64_t burst = std::max(m_pad_rate * kPacerBurstUs / kMicro, kPacerMinBurstBytes);
         m_pad_tokens_micro = std::min(m_pad_tokens_micro + m_pad_rate * dt, burst * kMicro);
     }
-    const uint64_t cost = uint64_t(m_pad_packet.size() + kPacketOverheadBytes) * kMicro;
+    const uint64_t cost = uint64_t(m_pad_packet.size() + m_overhead_bytes) * kMicro;
     while (m_pad_tokens_micro >= cost) {
         m_pad_tokens_micro -= cost;
         out.push_back({m_pad_packet, 0, now_us, true});

@@ -6,7 +6,8 @@
 // and calls it under its peer lock; tests drive it directly with simulated time.
 // Policy: rate 0 = unpaced (push() hands the packet straight back for sending). Paced:
 // packets wait in FIFO order and leave as tokens allow (each costs its bytes plus
-// kPacketOverheadBytes, roughly what it occupies on the wire). Latest frame wins: a packet
+// overheadBytes(): ENet + IPv4/UDP headers and, on a sealed link, the AEAD counter and tag —
+// roughly what it occupies on the wire). Latest frame wins: a packet
 // of a newer frame_key drops every waiting packet of an older key (superseded), and a
 // packet older than one already waiting is superseded on arrival. The queue is bounded in
 // bytes; a packet that does not fit is dropped new-first (overflow), so the frame already
@@ -48,8 +49,14 @@ struct PacerCounters {
 
 class Pacer {
 public:
-    explicit Pacer(size_t max_queue_bytes = kDefaultPacingQueueBytes)
-        : m_max_queue_bytes(max_queue_bytes) {}
+    // `sealed_overhead_bytes`: what a link's sealing adds to every packet on the wire
+    // (kAeadOverheadBytes on a PIN session, 0 when open), so the bucket pays for it too.
+    explicit Pacer(size_t max_queue_bytes = kDefaultPacingQueueBytes,
+                   size_t sealed_overhead_bytes = 0)
+        : m_max_queue_bytes(max_queue_bytes),
+          m_overhead_bytes(kPacketOverheadBytes + sealed_overhead_bytes) {}
+    // Bytes each packet is charged beyond its payload (kPacketOverheadBytes + sealing).
+    size_t overheadBytes() const { return m_overhead_bytes; }
 
     // 0 = unpaced: anything waiting becomes due at once. A new rate keeps the tokens
     // already earned, capped at the new burst; going from unpaced to paced starts full.
@@ -96,6 +103,7 @@ private:
     std::deque<PacedPacket> m_queue;
     size_t m_queued_bytes = 0;
     size_t m_max_queue_bytes;
+    size_t m_overhead_bytes;
     PacerCounters m_counters;
     uint64_t m_pad_rate = 0;
     uint64_t m_pad_tokens_micro = 0;

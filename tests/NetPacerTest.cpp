@@ -53,6 +53,26 @@ TEST_CASE("net pacer: released bytes never exceed rate x time + burst, in order"
     CHECK(pacer.counters().superseded == 0);
 }
 
+TEST_CASE("net pacer: a sealed link's packets pay for the AEAD counter and tag") {
+    // Same queue, same rate, same time: the sealed pacer charges 24 bytes more a packet,
+    // so over 1 s it lets out fewer slices, each within its own wire-byte bound.
+    Pacer open_pacer, sealed_pacer(kDefaultPacingQueueBytes, kAeadOverheadBytes);
+    CHECK(sealed_pacer.overheadBytes() == kPacketOverheadBytes + kAeadOverheadBytes);
+    const uint64_t rate = 100'000;
+    uint64_t released[2] = {0, 0};
+    Pacer* pacers[2] = {&open_pacer, &sealed_pacer};
+    for (int k = 0; k < 2; ++k) {
+        pacers[k]->setRate(rate, 0);
+        for (int i = 0; i < 200; ++i) pacers[k]->push(slice(1, 1100), 0);
+        std::vector<PacedPacket> out;
+        for (uint64_t t = 0; t <= 1'000'000; t += 1000) pacers[k]->release(t, out);
+        released[k] = out.size();
+        CHECK(out.size() * (1100 + pacers[k]->overheadBytes()) <=
+              rate + pacers[k]->burstBytes());
+    }
+    CHECK(released[1] < released[0]);
+}
+
 TEST_CASE("net pacer: nextDueUs says when the head packet may leave") {
     Pacer pacer;
     pacer.setRate(100'000, 0);  // 0.1 B/µs
