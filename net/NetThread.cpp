@@ -264,8 +264,7 @@ bool NetThread::onConnect(Transport& transport, NetEvent& e) {
     // A PIN link seals every packet: its pacer pays for the AEAD counter and tag too.
     const size_t sealing = m_security.pin.empty() ? 0 : kAeadOverheadBytes;
     PeerState& st =
-        m_peers.try_emplace(e.peer, PeerState{Pacer(m_pacing_queue_bytes, sealing)})
-            .first->second;
+        m_peers.try_emplace(e.peer, PeerState{Pacer(m_pacing_queue_bytes, sealing)}).first->second;
     st.address = e.address;
     const bool server = m_config.role == TransportRole::Server;
     st.link.emplace(server ? SecureLink::host(m_security) : SecureLink::client(m_security));

@@ -67,8 +67,7 @@ TEST_CASE("net pacer: a sealed link's packets pay for the AEAD counter and tag")
         std::vector<PacedPacket> out;
         for (uint64_t t = 0; t <= 1'000'000; t += 1000) pacers[k]->release(t, out);
         released[k] = out.size();
-        CHECK(out.size() * (1100 + pacers[k]->overheadBytes()) <=
-              rate + pacers[k]->burstBytes());
+        CHECK(out.size() * (1100 + pacers[k]->overheadBytes()) <= rate + pacers[k]->burstBytes());
     }
     CHECK(released[1] < released[0]);
 }
