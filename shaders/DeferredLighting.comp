@@ -1,56 +1,19 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-#include "Common.glsl"
-#include "Pbr.glsl"
-#include "Lighting.glsl"
-#include "Gbuffer.glsl"
+// The lighting pass as compute, one invocation per pixel (Renderer: GPUs). A data-centre
+// GPU (H100, H200) runs pixel shaders on its few graphics-capable units only and compute
+// on all of them: this pass took 2.3 ms per 1080p view as a full-screen triangle on the
+// H200 and 0.14 ms as compute. On llvmpipe the full-screen triangle is ~10 % cheaper.
+#include "DeferredLighting.glsl"
 
-// One full-screen pass per view: every pixel the G-buffer holds gets the sky's ambient,
-// the sun and its clustered point lights, added onto its emissive; pixels nothing
-// covered get the sky. A rasterizer that shades whole blocks of pixels (llvmpipe: 4x4)
-// wastes none of them here, unlike shading each small triangle's blocks.
-layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
-layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
-layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
-layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
-// rt-shadows (draw.pad & LANTERN_LIGHTING_RT_SHADOWS): the view's shadow mask, written by
-// RtShadowQuery.comp or RtShadow.rgen; x: the sun, yzw: the cluster's first lights.
-layout(set = 1, binding = 4) uniform sampler2D shadow_masks[LANTERN_MAX_VIEWS];
-
-layout(location = 0) out vec4 out_color;
+layout(local_size_x = LANTERN_PASS_GROUP, local_size_y = LANTERN_PASS_GROUP) in;
+// The view's HDR target: its emissive (from the G-buffer pass) in, emissive + light out.
+layout(set = 2, binding = 0, rgba16f) uniform image2D hdr;
 
 void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     ViewGpu v = views[draw.view];
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    float depth = texelFetch(gbuffer_depth[draw.view], p, 0).r;
-    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
-    if (depth >= 1.0) {
-        vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
-        vec3 dir = normalize(far_point.xyz / far_point.w - v.camera_position.xyz);
-        out_color = vec4(textureLod(env_radiance, equirectUv(dir), 0.0).rgb, 0.0);
-        return;
-    }
-    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
-    vec3 world = h.xyz / h.w;
-    vec4 normals = texelFetch(gbuffer_normals[draw.view], p, 0);
-    vec4 material = texelFetch(gbuffer_material[draw.view], p, 0);
-    Surface s;
-    s.albedo = texelFetch(gbuffer_albedo[draw.view], p, 0).rgb;
-    s.metallic = material.x;
-    s.roughness = material.y;
-    s.f0 = mix(vec3(0.04), s.albedo, s.metallic);
-    s.n = octDecode(normals.xy);
-    s.v = normalize(v.camera_position.xyz - world);
-    vec3 color = shadeAmbient(s, material.z);
-    vec4 mask = vec4(1.0);
-    float sun = 1.0;
-    if ((draw.pad & LANTERN_LIGHTING_RT_SHADOWS) != 0u) {
-        mask = texelFetch(shadow_masks[draw.view], p, 0);
-        sun = mask.x;
-    } else {
-        sun = sunShadow(world, octDecode(normals.zw));
-    }
-    color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) * sun;
-    color += pointLights(s, world, mask.yzw);
-    out_color = vec4(color, 0.0);
+    if (p.x >= int(v.viewport.z) || p.y >= int(v.viewport.w)) return;
+    vec4 emissive = imageLoad(hdr, p);
+    imageStore(hdr, p, vec4(emissive.rgb + shade(v, p), emissive.a));
 }

@@ -31,7 +31,7 @@ void main() {
     vec3 color = shadeAmbient(s, ms.occlusion);
     color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) *
              sunShadow(in_world, normalize(in_normal));
-    color += pointLights(s, in_world, vec3(1.0));
+    color += pointLights(s, in_world, vec3(1.0), gl_FragCoord.xy);
     color += ms.emissive;
     float alpha = ms.alpha;
     if (m.surface.y > 0.0 && m.texture_b.y == LANTERN_ALPHA_BLEND) {

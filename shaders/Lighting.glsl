@@ -1,7 +1,7 @@
 // Direct light at a surface point, shared by the deferred lighting pass and the forward
 // pass of blended surfaces: the sun through its 4-tap bilinear PCF shadow map and the clustered
 // point/spot lights of the pixel's cluster. Needs Common.glsl and Pbr.glsl first; uses
-// gl_FragCoord (the cluster's tile) and draw.view.
+// the pixel's centre (the cluster's tile) and draw.view.
 
 float sunShadow(vec3 world, vec3 n) {
     // Normal offset by a shadow texel keeps acne away without peter-panning.
@@ -39,9 +39,10 @@ uint clusterAt(ViewGpu v, vec2 frag, vec3 world) {
 // `shadows`: the ray-traced visibility of the first LANTERN_RT_SHADOW_LIGHTS lights of
 // the cluster that reach the pixel (RtShadow.glsl's rule), in order; 1 past them and
 // without the rt-shadows tier.
-vec3 pointLights(Surface s, vec3 world, vec3 shadows) {
+// `frag`: the pixel's centre in the view (gl_FragCoord.xy in a fragment shader).
+vec3 pointLights(Surface s, vec3 world, vec3 shadows, vec2 frag) {
     ViewGpu v = views[draw.view];
-    uint cluster = clusterAt(v, gl_FragCoord.xy, world);
+    uint cluster = clusterAt(v, frag, world);
     uint first = clusters[cluster * 2u];
     uint count = clusters[cluster * 2u + 1u];
     vec3 sum = vec3(0.0);

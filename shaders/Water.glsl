@@ -29,7 +29,7 @@ vec4 shadeWater(MaterialGpu m, vec3 world, float sun_visibility) {
     s.n = n;
     s.v = v;
     vec3 glints = shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) * sun_visibility;
-    glints += pointLights(s, world, vec3(1.0));
+    glints += pointLights(s, world, vec3(1.0), gl_FragCoord.xy);
     // Blend so that result = reflection * F + (1 - F) * (murk * colour + (1 - murk) * floor).
     float murk = m.base_color.a;
     float alpha = f + (1.0 - f) * murk;

@@ -69,6 +69,39 @@ TEST_CASE("N views in one frame equal N single-view renders, and the views diffe
     CHECK(session->device().validationMessageCount() == 0);
 }
 
+TEST_CASE("compute and full-screen-triangle lighting and tonemap draw the same image") {
+    // GPUs run the per-view lighting and tonemap passes as compute, CPU devices as
+    // full-screen triangles (render::PassKind): both, forced here on lavapipe, must agree,
+    // blended surfaces and a smaller second view included.
+    const uint32_t w = 160, h = 96;
+    std::vector<Image8> images[2];
+    for (int k = 0; k < 2; ++k) {
+        auto desc = test::sessionDesc(test::samplePath("AlphaBlendModeTest"), 2, w, h);
+        desc.renderer.passes = k == 0 ? render::PassKind::Fragment : render::PassKind::Compute;
+        auto session = makeSession(desc);
+        CHECK(session->renderer().computePasses() == (k == 1));
+        const auto& scene = session->scene();
+        const auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, 2);
+        std::vector<render::ViewRequest> requests = {{cameras[0], w, h, true},
+                                                     {cameras[1], w / 2, h / 2, true}};
+        images[k] = test::renderFrames(session->renderer(), requests, 2);
+        REQUIRE(images[k].size() == 2);
+        CHECK(session->device().validationMessageCount() == 0);
+    }
+    for (size_t v = 0; v < 2; ++v) {
+        const CompareResult diff = compareImages(images[0][v], images[1][v], 1);
+        MESSAGE("view " << v << ": rmse " << diff.rmse << ", max " << diff.max_diff
+                        << ", share over 1: " << diff.share_over);
+        CHECK(diff.max_diff <= 2);  // the same shaders; only the blend unit's rounding differs
+        CHECK(diff.share_over < 0.01);
+    }
+    // And the images are a scene, not two equally blank pictures.
+    size_t lit = 0;
+    const auto& rgba = images[1][0].rgba;
+    for (size_t i = 0; i + 3 < rgba.size(); i += 4) lit += rgba[i] + rgba[i + 1] + rgba[i + 2] > 60;
+    CHECK(lit > size_t{w} * h / 5);
+}
+
 TEST_CASE("a smaller view renders into a sub-rectangle of the largest target") {
     auto session = makeSession(test::sessionDesc(test::samplePath("BoxTextured"), 2, 128, 96));
     const auto& scene = session->scene();

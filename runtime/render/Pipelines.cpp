@@ -147,4 +147,19 @@ vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipe
     return vk::Owned<VkPipeline>(device, pipeline);
 }
 
+vk::Owned<VkPipeline> createComputePipeline(VkDevice device, VkPipelineLayout layout,
+                                            VkPipelineCache cache, ShaderCode shader) {
+    vk::Owned<VkShaderModule> module(
+        device, vk::createShaderModule(device, shader.code, shader.size_bytes));
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    info.stage.module = module.get();
+    info.stage.pName = "main";
+    info.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateComputePipelines(device, cache, 1, &info, nullptr, &pipeline));
+    return {device, pipeline};
+}
+
 }  // namespace lantern::render

@@ -1,6 +1,6 @@
 // Graphics pipeline creation from a GraphicsPipelineDesc with sensible defaults, for
-// dynamic rendering (no render passes). Contract: render thread, at start-up; the
-// shader modules live only as long as the call.
+// dynamic rendering (no render passes), and compute pipelines of one shader. Contract: render
+// thread, at start-up; the shader modules live only as long as the call.
 #pragma once
 
 #include <array>
@@ -39,6 +39,9 @@ struct GraphicsPipelineDesc {
 };
 
 vk::Owned<VkPipeline> createGraphicsPipeline(VkDevice device, const GraphicsPipelineDesc& desc);
+// A compute pipeline of one shader (entry point "main").
+vk::Owned<VkPipeline> createComputePipeline(VkDevice device, VkPipelineLayout layout,
+                                            VkPipelineCache cache, ShaderCode shader);
 
 }  // namespace lantern::render
 

@@ -1,4 +1,5 @@
 #include "render/Renderer.h"
+#include "render/PassHelpers.h"
 
 #include <cassert>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
 #include "spv/AlphaCutout.frag.h"
+#include "spv/DeferredLighting.comp.h"
 #include "spv/DeferredLighting.frag.h"
 #include "spv/Forward.frag.h"
 #include "spv/Forward.vert.h"
@@ -18,6 +20,7 @@
 #include "spv/Gbuffer.frag.h"
 #include "spv/GbufferMasked.frag.h"
 #include "spv/Shadow.vert.h"
+#include "spv/Tonemap.comp.h"
 #include "spv/Tonemap.frag.h"
 #include "vk/Device.h"
 #include "vk/VkCheck.h"
@@ -28,11 +31,9 @@ namespace {
 
 constexpr VkFormat kHdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
-// The tonemapped view: its bytes are sRGB-encoded and copied as they are (readback,
-// swapchain blit); the tonemap pass writes through an sRGB view, so the encode is the
-// rasterizer's blend-unit conversion, not a pow() per channel in the shader.
+// The tonemapped view: its bytes are sRGB-encoded by the tonemap pass (a storage image has
+// no sRGB format) and copied as they are (readback, swapchain blit).
 constexpr VkFormat kLdrFormat = VK_FORMAT_R8G8B8A8_UNORM;
-constexpr VkFormat kLdrViewFormat = VK_FORMAT_R8G8B8A8_SRGB;
 // The G-buffer (shaders/Gbuffer.glsl says what each holds).
 constexpr VkFormat kAlbedoFormat = VK_FORMAT_R8G8B8A8_SRGB;
 constexpr VkFormat kNormalsFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
@@ -59,6 +60,10 @@ Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
                          : m_device.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 1u
                                                                                : kFramesInFlight;
     m_queries_per_frame = kFrameQueries + kQueriesPerView * m_desc.max_views;
+    m_compute_passes =
+        m_desc.passes == PassKind::Compute ||
+        (m_desc.passes == PassKind::Auto && m_device.info().type != VK_PHYSICAL_DEVICE_TYPE_CPU);
+    m_gbuffer_readers = passStage();
     if (m_device.rayPath() != vk::RayPath::None) {
         m_rt_stages = RtShadowPass::shaderStages(m_device.rayPath());
         m_gbuffer_readers |= m_device.rayPath() == vk::RayPath::Query
@@ -105,7 +110,8 @@ void Renderer::createRayTracing() {
 void Renderer::createLayouts() {
     const VkDevice dev = m_device.handle();
     const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    const VkShaderStageFlags all = vf | m_rt_stages;  // the shadow rays read frame, lights
+    // The lighting pass (compute) and the shadow rays read frame, views, lights, clusters.
+    const VkShaderStageFlags all = vf | VK_SHADER_STAGE_COMPUTE_BIT | m_rt_stages;
     const VkDescriptorSetLayoutBinding scene_bindings[] = {
         binding(0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all),
         binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
@@ -125,11 +131,11 @@ void Renderer::createLayouts() {
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
     m_scene_layout = {dev, layout};
 
+    const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     const VkDescriptorSetLayoutBinding tonemap_bindings[] = {
-        binding(0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
-                VK_SHADER_STAGE_FRAGMENT_BIT),
-        binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT),
-        binding(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT),
+        binding(0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS, cs),
+        binding(1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs),
+        binding(2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs),
     };
     // Only as many HDR views as the renderer has are written.
     const VkDescriptorBindingFlags tonemap_flags[] = {VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT, 0,
@@ -143,6 +149,11 @@ void Renderer::createLayouts() {
     info.pBindings = tonemap_bindings;
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
     m_tonemap_layout = {dev, layout};
+    // One view's target that a compute pass writes (hdr by lighting, ldr by tonemap): a
+    // set per view and target, so no storage-image array is indexed in a shader.
+    const VkDescriptorSetLayoutBinding storage =
+        binding(0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, cs);
+    m_storage_layout = {dev, createSetLayout(dev, {&storage, 1})};
 
     VkPushConstantRange draw_push{vf, 0, sizeof(gpu::DrawPush)};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -155,9 +166,11 @@ void Renderer::createLayouts() {
     VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
     m_scene_pipeline_layout = {dev, pipeline_layout};
 
-    VkPushConstantRange tonemap_push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, 32};
-    const VkDescriptorSetLayout tonemap_layout = m_tonemap_layout.get();
-    pl.pSetLayouts = &tonemap_layout;
+    VkPushConstantRange tonemap_push{passShaderStage(), 0, 32};
+    const VkDescriptorSetLayout tonemap_layouts[2] = {m_tonemap_layout.get(),
+                                                      m_storage_layout.get()};
+    pl.setLayoutCount = 2;
+    pl.pSetLayouts = tonemap_layouts;
     pl.pPushConstantRanges = &tonemap_push;
     VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
     m_tonemap_pipeline_layout = {dev, pipeline_layout};
@@ -191,19 +204,25 @@ void Renderer::createPipelines() {
     m_gbuffer_masked_pipeline = createGraphicsPipeline(dev, gbuffer);
 
     // Light added onto the emissive the G-buffer pass left in the HDR target; the sky
-    // where nothing was drawn. Reads depth as a texture, so no depth test.
-    GraphicsPipelineDesc lighting;
-    lighting.cache = m_desc.pipeline_cache;
-    lighting.layout = m_lighting_pipeline_layout.get();
-    lighting.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
-    lighting.fragment = LANTERN_SHADER(kSpv_DeferredLighting_frag);
-    lighting.scene_vertices = false;
-    lighting.color_formats = {kHdrFormat};
-    lighting.depth_format = kDepthFormat;
-    lighting.depth_test = false;
-    lighting.depth_write = false;
-    lighting.blend = BlendMode::Additive;
-    m_lighting_pipeline = createGraphicsPipeline(dev, lighting);
+    // where nothing was drawn (compute: shaders/DeferredLighting.comp says why).
+    if (m_compute_passes) {
+        m_lighting_pipeline =
+            createComputePipeline(dev, m_lighting_pipeline_layout.get(), m_desc.pipeline_cache,
+                                  LANTERN_SHADER(kSpv_DeferredLighting_comp));
+    } else {
+        GraphicsPipelineDesc lighting;
+        lighting.cache = m_desc.pipeline_cache;
+        lighting.layout = m_lighting_pipeline_layout.get();
+        lighting.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+        lighting.fragment = LANTERN_SHADER(kSpv_DeferredLighting_frag);
+        lighting.scene_vertices = false;
+        lighting.color_formats = {kHdrFormat};
+        lighting.depth_format = kDepthFormat;  // the pass goes on with the blended draws
+        lighting.depth_test = false;
+        lighting.depth_write = false;
+        lighting.blend = BlendMode::Additive;
+        m_lighting_pipeline = createGraphicsPipeline(dev, lighting);
+    }
 
     // Water and glass, forward shaded over the lit image, back to front.
     GraphicsPipelineDesc blend;
@@ -217,16 +236,22 @@ void Renderer::createPipelines() {
     blend.blend = BlendMode::Alpha;
     m_blend_pipeline = createGraphicsPipeline(dev, blend);
 
-    GraphicsPipelineDesc tonemap;
-    tonemap.cache = m_desc.pipeline_cache;
-    tonemap.layout = m_tonemap_pipeline_layout.get();
-    tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
-    tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
-    tonemap.scene_vertices = false;
-    tonemap.color_formats = {kLdrViewFormat};
-    tonemap.depth_test = false;
-    tonemap.depth_write = false;
-    m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
+    if (m_compute_passes) {
+        m_tonemap_pipeline =
+            createComputePipeline(dev, m_tonemap_pipeline_layout.get(), m_desc.pipeline_cache,
+                                  LANTERN_SHADER(kSpv_Tonemap_comp));
+    } else {
+        GraphicsPipelineDesc tonemap;
+        tonemap.cache = m_desc.pipeline_cache;
+        tonemap.layout = m_tonemap_pipeline_layout.get();
+        tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+        tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
+        tonemap.scene_vertices = false;
+        tonemap.color_formats = {kLdrFormat};  // Tonemap.glsl encodes sRGB itself
+        tonemap.depth_test = false;
+        tonemap.depth_write = false;
+        m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
+    }
 }
 
 void Renderer::createTargets() {
@@ -258,10 +283,10 @@ void Renderer::createTargets() {
     const uint32_t w = m_desc.max_width, h = m_desc.max_height;
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
         ViewTargets t;
-        t.hdr =
-            vk::Image(m_device, {w, h, 1, kHdrFormat,
-                                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
-                                 VK_IMAGE_ASPECT_COLOR_BIT});
+        t.hdr = vk::Image(m_device, {w, h, 1, kHdrFormat,
+                                     VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
+                                         VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT,
+                                     VK_IMAGE_ASPECT_COLOR_BIT});
         t.depth = vk::Image(
             m_device, {w, h, 1, kDepthFormat,
                        VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
@@ -274,10 +299,11 @@ void Renderer::createTargets() {
             vk::Image(m_device, {w, h, 1, kNormalsFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
         t.material =
             vk::Image(m_device, {w, h, 1, kMaterialFormat, gbuffer, VK_IMAGE_ASPECT_COLOR_BIT});
-        t.ldr = vk::Image(m_device,
-                          {w, h, 1, kLdrFormat,
-                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                           VK_IMAGE_ASPECT_COLOR_BIT, kLdrViewFormat});
+        t.ldr =
+            vk::Image(m_device, {w, h, 1, kLdrFormat,
+                                 VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
+                                     VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                 VK_IMAGE_ASPECT_COLOR_BIT});
         for (uint32_t r = 0; r < m_desc.readback_ring; ++r) {
             t.readback.emplace_back(
                 m_device, vk::BufferDesc{VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -359,9 +385,10 @@ void Renderer::writeDescriptors() {
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
          (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight +
              5 * LANTERN_MAX_VIEWS},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 * m_desc.max_views},
     };
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = 2 * kFramesInFlight + 1;
+    pool.maxSets = 2 * kFramesInFlight + 1 + 2 * m_desc.max_views;
     pool.poolSizeCount = static_cast<uint32_t>(std::size(sizes));
     pool.pPoolSizes = sizes;
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
@@ -376,6 +403,33 @@ void Renderer::writeDescriptors() {
         writeTonemapSet(slot);
     }
     writeGbufferSet();
+    writeStorageSets();
+}
+
+// Per view: the hdr target the lighting pass adds to, the ldr one tonemap writes; both in
+// GENERAL layout while a compute pass uses them.
+void Renderer::writeStorageSets() {
+    const VkDescriptorSetLayout layout = m_storage_layout.get();
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = m_pool.get();
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &layout;
+    for (ViewTargets& t : m_targets) {
+        VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &t.hdr_storage));
+        VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &t.ldr_storage));
+        const VkDescriptorImageInfo images[2] = {
+            {VK_NULL_HANDLE, t.hdr.view(), VK_IMAGE_LAYOUT_GENERAL},
+            {VK_NULL_HANDLE, t.ldr.view(), VK_IMAGE_LAYOUT_GENERAL}};
+        VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
+                                     {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+        for (uint32_t i = 0; i < 2; ++i) {
+            w[i].dstSet = i == 0 ? t.hdr_storage : t.ldr_storage;
+            w[i].descriptorCount = 1;
+            w[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+            w[i].pImageInfo = &images[i];
+        }
+        vkUpdateDescriptorSets(m_device.handle(), 2, w, 0, nullptr);
+    }
 }
 
 void Renderer::writeSceneSet(FrameSlot& slot) {

@@ -41,6 +41,12 @@ class EnvironmentGpu;
 // The most frames the renderer keeps in flight; RendererDesc::frames_in_flight picks 1 or 2.
 constexpr uint32_t kFramesInFlight = 2;
 
+// How the per-view full-screen passes (deferred lighting, tonemap) run. A data-centre GPU
+// (H100/H200) runs pixel shaders on a few graphics-capable units only: compute there is
+// 16x (lighting) and 12x (tonemap) faster per 1080p view; on llvmpipe the full-screen
+// triangle is ~10 % cheaper. Auto: compute unless the device is a CPU.
+enum class PassKind { Auto, Fragment, Compute };
+
 struct RendererDesc {
     uint32_t max_views = 4;
     uint32_t max_width = 1280;
@@ -63,6 +69,7 @@ struct RendererDesc {
     // Tests only: at most this many lights per cluster (0: no cap), the faintest dropped,
     // to prove that the reference comparison notices missing light.
     uint32_t cluster_light_cap = 0;
+    PassKind passes = PassKind::Auto;
 };
 
 // Switches that may change between frames: the bench compares a frame with and without
@@ -170,6 +177,7 @@ public:
     void retire(vk::AccelerationStructure&& as);
 
     const RendererDesc& desc() const { return m_desc; }
+    bool computePasses() const { return m_compute_passes; }
     void setToggles(const RenderToggles& toggles) { m_toggles = toggles; }
     const RenderToggles& toggles() const { return m_toggles; }
     uint64_t nextFrame() const { return m_next_frame; }
@@ -182,8 +190,10 @@ private:
         vk::Image normals;
         vk::Image material;
         vk::Image ldr;
-        vk::Image shadow_mask;             // rt-shadows: RGBA8, always in GENERAL layout
-        std::vector<vk::Buffer> readback;  // ring
+        vk::Image shadow_mask;  // rt-shadows: RGBA8, always in GENERAL layout
+        VkDescriptorSet hdr_storage = VK_NULL_HANDLE;  // hdr for the lighting pass to add to
+        VkDescriptorSet ldr_storage = VK_NULL_HANDLE;  // ldr for tonemap to write
+        std::vector<vk::Buffer> readback;              // ring
     };
     struct FrameSlot {
         vk::Owned<VkCommandPool> pool;
@@ -218,6 +228,7 @@ private:
     void writeSceneSet(FrameSlot& slot);
     void writeTonemapSet(FrameSlot& slot);
     void writeGbufferSet();
+    void writeStorageSets();
     void recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& target);
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
     FrameSlot& lastSubmitted();
@@ -241,10 +252,30 @@ private:
                     VkRect2D area);
     bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
     void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
-    void drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void recordLighting(VkCommandBuffer cmd, const FrameSlot& slot, const ViewTargets& target,
+                        uint32_t view, const ViewRequest& request);
+    void drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint32_t view,
+                     const ViewRequest& request, const ViewDrawLists& lists);
     void createGbufferLayout();
     void createRayTracing();
     bool rtOn() const { return m_toggles.rt_shadows && m_rt_pass != nullptr; }
+    // The stage of the lighting and tonemap passes (compute or fragment, PassKind).
+    VkPipelineStageFlags2 passStage() const {
+        return m_compute_passes ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+                                : VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    }
+    VkShaderStageFlags passShaderStage() const {
+        return m_compute_passes ? VK_SHADER_STAGE_COMPUTE_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
+    }
+    // The lighting layout's push range: the scene layout's on the graphics path, so that
+    // set 0 stays bound across the two.
+    VkShaderStageFlags lightingPushStages() const {
+        return m_compute_passes ? VK_SHADER_STAGE_COMPUTE_BIT
+                                : VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+    }
+    VkPipelineBindPoint passBindPoint() const {
+        return m_compute_passes ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS;
+    }
     void recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameContent& content);
     void recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                          const ViewRequest& request);
@@ -262,6 +293,7 @@ private:
     vk::Owned<VkDescriptorSetLayout> m_scene_layout;
     vk::Owned<VkDescriptorSetLayout> m_tonemap_layout;
     vk::Owned<VkDescriptorSetLayout> m_gbuffer_layout;  // set 1 of the lighting pass
+    vk::Owned<VkDescriptorSetLayout> m_storage_layout;  // one view's hdr or ldr, for compute
     vk::Owned<VkPipelineLayout> m_lighting_pipeline_layout;
     VkDescriptorSet m_gbuffer_set = VK_NULL_HANDLE;  // every view's G-buffer, all frames
     vk::Owned<VkPipelineLayout> m_scene_pipeline_layout;
@@ -272,9 +304,9 @@ private:
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
     vk::Owned<VkPipeline> m_gbuffer_pipeline;
     vk::Owned<VkPipeline> m_gbuffer_masked_pipeline;
-    vk::Owned<VkPipeline> m_lighting_pipeline;
+    vk::Owned<VkPipeline> m_lighting_pipeline;  // compute or a full-screen triangle
     vk::Owned<VkPipeline> m_blend_pipeline;
-    vk::Owned<VkPipeline> m_tonemap_pipeline;
+    vk::Owned<VkPipeline> m_tonemap_pipeline;  // compute or a full-screen triangle
     vk::Sampler m_shadow_sampler;
     vk::Sampler m_linear_clamp;
     vk::Sampler m_nearest_clamp;
@@ -290,8 +322,9 @@ private:
     std::unique_ptr<RtShadowPass> m_rt_pass;
     VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
     // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.
-    VkPipelineStageFlags2 m_gbuffer_readers = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    bool m_masks_ready = false;  // the masks went UNDEFINED → GENERAL
+    VkPipelineStageFlags2 m_gbuffer_readers = VK_PIPELINE_STAGE_2_NONE;
+    bool m_compute_passes = true;  // PassKind resolved for this device
+    bool m_masks_ready = false;    // the masks went UNDEFINED → GENERAL
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
     uint32_t m_frames_in_flight = kFramesInFlight;

@@ -3,8 +3,9 @@
 //   pass 1: opaque draws front to back, then masked ones: emissive into hdr, albedo,
 //           normals, material, depth. (A depth pre-pass was measured slower on lavapipe:
 //           its second geometry pass costs more than the overdraw it saves.)
-//   pass 2: full-screen lighting added onto hdr, reading depth and the G-buffer as
-//           textures; blended draws tested against the same depth, read-only
+//   then:   the lighting compute pass adds light onto hdr, reading depth and the G-buffer
+//           as textures (shaders/DeferredLighting.comp says why compute);
+//   pass 2: blended draws onto hdr, tested against the same depth, read-only
 #include "render/FrameQueries.h"
 #include "render/PassHelpers.h"
 #include "render/Renderer.h"
@@ -68,16 +69,16 @@ void Renderer::createGbufferLayout() {
     for (uint32_t b = 0; b < 5; ++b) {
         const VkShaderStageFlags rays = b == 0 || b == 2 ? m_rt_stages : 0;
         bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
-                       VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
+                       VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
         flags[b] = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;  // only the views we have
     }
     m_gbuffer_layout = {dev, createSetLayout(dev, bindings, flags)};
 
-    const VkDescriptorSetLayout sets[2] = {m_scene_layout.get(), m_gbuffer_layout.get()};
-    const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                   sizeof(gpu::DrawPush)};
+    const VkDescriptorSetLayout sets[3] = {m_scene_layout.get(), m_gbuffer_layout.get(),
+                                           m_storage_layout.get()};
+    const VkPushConstantRange push{lightingPushStages(), 0, sizeof(gpu::DrawPush)};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 2;
+    pl.setLayoutCount = 3;
     pl.pSetLayouts = sets;
     pl.pushConstantRangeCount = 1;
     pl.pPushConstantRanges = &push;
@@ -159,22 +160,14 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     if (rtOn()) recordRtShadows(cmd, slot, v, r);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kViewRtDone));
-    const VkRenderingAttachmentInfo hdr = attachment(target.hdr.view(), color, zero, true, true);
-    const VkRenderingAttachmentInfo depth_read = attachment(
-        target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, far_depth, false, true);
-    beginPass(cmd, r.width, r.height, &hdr, 1, &depth_read);
-    m_cull = VK_CULL_MODE_NONE;
-    drawLit(cmd, v, m_view_draws);
-    vkCmdEndRendering(cmd);
-
-    vk::ImageTransition hdr_done = toSampled(target.hdr, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT);
-    vk::transition(cmd, hdr_done);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
+    recordLighting(cmd, slot, target, v, r);
+    drawBlended(cmd, target, v, r, m_view_draws);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kViewEnd));
 }
 
 // Between the passes: the G-buffer becomes textures, depth becomes read-only (sampled by
-// the lighting pass, tested by blended draws), hdr stays an attachment that blends.
+// the lighting pass, tested by blended draws), hdr a storage image the lighting adds to.
 void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& target) {
     vk::ImageTransition hdr;
     hdr.image = target.hdr.handle();
@@ -182,9 +175,16 @@ void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& tar
     hdr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
     hdr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
     hdr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    hdr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    hdr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
-    hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    if (m_compute_passes) {
+        hdr.dst_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+        hdr.dst_access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+        hdr.new_layout = VK_IMAGE_LAYOUT_GENERAL;
+    } else {  // an attachment the lighting blends onto
+        hdr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        hdr.dst_access =
+            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
+        hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    }
     vk::ImageTransition depth;
     depth.image = target.depth.handle();
     depth.range = target.depth.range();
@@ -197,9 +197,9 @@ void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& tar
     depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL;
     const VkImageMemoryBarrier2 barriers[5] = {
         vk::toBarrier(hdr), vk::toBarrier(depth),
-        vk::toBarrier(toSampled(target.albedo, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT)),
+        vk::toBarrier(toSampled(target.albedo, passStage())),
         vk::toBarrier(toSampled(target.normals, m_gbuffer_readers)),
-        vk::toBarrier(toSampled(target.material, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT))};
+        vk::toBarrier(toSampled(target.material, passStage()))};
     vk::imageBarriers(cmd, barriers, 5);
 }
 
@@ -209,12 +209,12 @@ void Renderer::recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                                const ViewRequest& r) {
     const vk::Image& mask = m_targets[v].shadow_mask;
     const VkPipelineStageFlags2 rays = m_rt_pass->stage();
-    maskBarrier(cmd, mask, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, rays,
+    maskBarrier(cmd, mask, passStage(), VK_ACCESS_2_NONE, rays,
                 VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     m_rt_pass->record(cmd, slot.frame % m_frames_in_flight, slot.set, m_gbuffer_set, v, r.width,
                       r.height);
-    maskBarrier(cmd, mask, rays, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    maskBarrier(cmd, mask, rays, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, passStage(),
+                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
 void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
@@ -225,18 +225,80 @@ void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLis
     for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
 }
 
-void Renderer::drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_lighting_pipeline.get());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_lighting_pipeline_layout.get(),
-                            1, 1, &m_gbuffer_set, 0, nullptr);
+// The view's light added onto the emissive in hdr: a compute dispatch, or a full-screen
+// triangle whose pass the blended draws go on in (PassKind).
+void Renderer::recordLighting(VkCommandBuffer cmd, const FrameSlot& slot, const ViewTargets& target,
+                              uint32_t view, const ViewRequest& r) {
+    const VkPipelineBindPoint point = passBindPoint();
+    const VkDescriptorSet sets[3] = {slot.set, m_gbuffer_set, target.hdr_storage};
+    if (!m_compute_passes) {
+        const VkClearValue zero{};
+        const VkRenderingAttachmentInfo color = attachment(
+            target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, zero, true, true);
+        const VkRenderingAttachmentInfo depth_read = attachment(
+            target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, zero, false, true);
+        beginPass(cmd, r.width, r.height, &color, 1, &depth_read);
+        m_cull = VK_CULL_MODE_NONE;
+    }
+    vkCmdBindPipeline(cmd, point, m_lighting_pipeline.get());
+    // Graphics: set 0, bound with the scene layout, stays (the layouts agree up to set 0,
+    // push ranges included) for the blended draws that follow in this pass.
+    const uint32_t first = m_compute_passes ? 0 : 1;
+    vkCmdBindDescriptorSets(cmd, point, m_lighting_pipeline_layout.get(), first,
+                            m_compute_passes ? 3 : 1, &sets[first], 0, nullptr);
     const gpu::DrawPush push{0, 0, view, rtOn() ? LANTERN_LIGHTING_RT_SHADOWS : 0u};
-    vkCmdPushConstants(cmd, m_lighting_pipeline_layout.get(),
-                       VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
+    vkCmdPushConstants(cmd, m_lighting_pipeline_layout.get(), lightingPushStages(), 0, sizeof(push),
                        &push);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    if (lists.blended.empty()) return;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
-    for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
+    if (m_compute_passes) {
+        const uint32_t g = LANTERN_PASS_GROUP;
+        vkCmdDispatch(cmd, (r.width + g - 1) / g, (r.height + g - 1) / g, 1);
+    } else {
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+    }
+}
+
+// Water and glass over the lit image, then hdr becomes a texture for tonemap. Compute
+// passes: a raster pass of its own, only when the view has any.
+void Renderer::drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint32_t view,
+                           const ViewRequest& r, const ViewDrawLists& lists) {
+    if (!m_compute_passes) {
+        if (!lists.blended.empty()) {
+            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
+            for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
+        }
+        vkCmdEndRendering(cmd);
+        vk::transition(cmd, toSampled(target.hdr, passStage()));
+        return;
+    }
+    vk::ImageTransition hdr;
+    hdr.image = target.hdr.handle();
+    hdr.range = target.hdr.range();
+    hdr.src_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    hdr.src_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    hdr.old_layout = VK_IMAGE_LAYOUT_GENERAL;
+    if (!lists.blended.empty()) {
+        hdr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        hdr.dst_access =
+            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
+        hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        vk::transition(cmd, hdr);
+        const VkClearValue zero{};
+        const VkRenderingAttachmentInfo color = attachment(
+            target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, zero, true, true);
+        const VkRenderingAttachmentInfo depth_read = attachment(
+            target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, zero, false, true);
+        beginPass(cmd, r.width, r.height, &color, 1, &depth_read);
+        m_cull = VK_CULL_MODE_NONE;
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
+        for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
+        vkCmdEndRendering(cmd);
+        hdr = toSampled(target.hdr, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT);
+    } else {
+        hdr.dst_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+        hdr.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+        hdr.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    }
+    vk::transition(cmd, hdr);
 }
 
 }  // namespace lantern::render

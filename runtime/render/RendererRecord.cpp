@@ -1,5 +1,5 @@
-// Renderer, command recording: shadow map once, then per view sky + opaque +
-// blended → tonemap → copy into the view's readback ring slot.
+// Renderer, command recording: shadow map once, then per view G-buffer → lighting →
+// blended (RendererDeferred.cpp) → tonemap → copy into the view's readback ring slot.
 #include <algorithm>
 
 #include "render/FrameQueries.h"
@@ -86,31 +86,45 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
-    ldr.src_stage = VK_PIPELINE_STAGE_2_COPY_BIT;  // last frame's readback copy
-    ldr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    ldr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    ldr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    ldr.src_stage = VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT;  // last frame's
+    if (m_compute_passes) {
+        ldr.dst_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+        ldr.dst_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+        ldr.new_layout = VK_IMAGE_LAYOUT_GENERAL;
+    } else {
+        ldr.dst_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        ldr.dst_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+        ldr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    }
     vk::transition(cmd, ldr);
-    VkClearValue clear{};
-    const VkRenderingAttachmentInfo color =
-        attachment(target.ldr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, clear);
-    beginPass(cmd, r.width, r.height, &color, 1, nullptr);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline.get());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_tonemap_pipeline_layout.get(),
-                            0, 1, &slot.tonemap_set, 0, nullptr);
+    if (!m_compute_passes) {
+        const VkRenderingAttachmentInfo color =
+            attachment(target.ldr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VkClearValue{});
+        beginPass(cmd, r.width, r.height, &color, 1, nullptr);
+    }
+    const VkPipelineBindPoint point = passBindPoint();
+    vkCmdBindPipeline(cmd, point, m_tonemap_pipeline.get());
+    const VkDescriptorSet sets[2] = {slot.tonemap_set, target.ldr_storage};
+    vkCmdBindDescriptorSets(cmd, point, m_tonemap_pipeline_layout.get(), 0,
+                            m_compute_passes ? 2 : 1, sets, 0, nullptr);
     struct {
         uint32_t rect[4];
         float params[4];
     } push{{v, slot.hud_scale[v] * std::max(1u, r.height / 180u), r.width, r.height},
            {m_desc.exposure, 0, 0, 0}};
-    vkCmdPushConstants(cmd, m_tonemap_pipeline_layout.get(), VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                       sizeof(push), &push);
-    vkCmdDraw(cmd, 3, 1, 0, 0);
-    vkCmdEndRendering(cmd);
-    // The scene set is bound again for the next view's draws.
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
-                            1, &slot.set, 0, nullptr);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
+    vkCmdPushConstants(cmd, m_tonemap_pipeline_layout.get(), passShaderStage(), 0, sizeof(push),
+                       &push);
+    if (m_compute_passes) {
+        const uint32_t g = LANTERN_PASS_GROUP;
+        vkCmdDispatch(cmd, (r.width + g - 1) / g, (r.height + g - 1) / g, 1);
+    } else {
+        vkCmdDraw(cmd, 3, 1, 0, 0);
+        vkCmdEndRendering(cmd);
+        // The scene set is bound again for the next view's draws.
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(),
+                                0, 1, &slot.set, 0, nullptr);
+    }
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kTonemapEnd));
 }
 
@@ -122,9 +136,15 @@ void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
-    ldr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-    ldr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
-    ldr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    if (m_compute_passes) {
+        ldr.src_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+        ldr.src_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+        ldr.old_layout = VK_IMAGE_LAYOUT_GENERAL;
+    } else {
+        ldr.src_stage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
+        ldr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+        ldr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    }
     ldr.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
     ldr.dst_access = VK_ACCESS_2_TRANSFER_READ_BIT;
     ldr.new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;

@@ -44,6 +44,8 @@ using uint = uint32_t;
 #define LANTERN_RT_LIGHT_CLEARANCE 0.25
 // Local size of the ray-query shadow mask compute pass.
 #define LANTERN_RT_GROUP 8
+// Local size (8x8) of the per-view compute passes: deferred lighting and tonemap.
+#define LANTERN_PASS_GROUP 8
 
 // Debug mutations (FrameGpu.flags): deliberately wrong shading, so tests can prove
 // the golden-image metric notices a broken term.

@@ -1,0 +1,50 @@
+// The deferred lighting of one pixel, shared by DeferredLighting.comp (GPUs) and
+// DeferredLighting.frag (CPU devices): the G-buffer's bindings (set 1) and shade().
+#include "Common.glsl"
+#include "Pbr.glsl"
+#include "Lighting.glsl"
+#include "Gbuffer.glsl"
+
+layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
+// rt-shadows (draw.pad & LANTERN_LIGHTING_RT_SHADOWS): the view's shadow mask, written by
+// RtShadowQuery.comp or RtShadow.rgen; x: the sun, yzw: the cluster's first lights.
+layout(set = 1, binding = 4) uniform sampler2D shadow_masks[LANTERN_MAX_VIEWS];
+
+// shade(): every pixel the G-buffer holds gets the sky's ambient, the sun and its clustered point
+// lights, added onto its emissive; pixels nothing covered get the sky.
+vec3 shade(ViewGpu v, ivec2 p) {
+    float depth = texelFetch(gbuffer_depth[draw.view], p, 0).r;
+    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
+    if (depth >= 1.0) {
+        vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
+        vec3 dir = normalize(far_point.xyz / far_point.w - v.camera_position.xyz);
+        return textureLod(env_radiance, equirectUv(dir), 0.0).rgb;
+    }
+    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
+    vec3 world = h.xyz / h.w;
+    vec4 normals = texelFetch(gbuffer_normals[draw.view], p, 0);
+    vec4 material = texelFetch(gbuffer_material[draw.view], p, 0);
+    Surface s;
+    s.albedo = texelFetch(gbuffer_albedo[draw.view], p, 0).rgb;
+    s.metallic = material.x;
+    s.roughness = material.y;
+    s.f0 = mix(vec3(0.04), s.albedo, s.metallic);
+    s.n = octDecode(normals.xy);
+    s.v = normalize(v.camera_position.xyz - world);
+    vec3 color = shadeAmbient(s, material.z);
+    vec4 mask = vec4(1.0);
+    float sun = 1.0;
+    if ((draw.pad & LANTERN_LIGHTING_RT_SHADOWS) != 0u) {
+        mask = texelFetch(shadow_masks[draw.view], p, 0);
+        sun = mask.x;
+    } else {
+        sun = sunShadow(world, octDecode(normals.zw));
+    }
+    color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) * sun;
+    color += pointLights(s, world, mask.yzw, vec2(p) + 0.5);
+    return color;
+}
+
