@@ -21,7 +21,9 @@ inline constexpr uint32_t kMagic = 0x4E544E4Cu;
 // 3: Padding (the adaptive controller's probe filler).
 // 4: the PIN handshake (AuthStart, AuthReply, AuthFinish, AuthConfirm) and, with a PIN,
 // every packet sealed (PROTOCOL.md, "Session security").
-inline constexpr uint16_t kProtocolVersion = 4;
+// 5: a thin peer brings up to 4 local players: Hello says how many, Welcome lists the
+// players and views after the first, Input names the connection's local player it is for.
+inline constexpr uint16_t kProtocolVersion = 5;
 inline constexpr uint16_t kDefaultPort = 47300;  // UDP; `lantern host --port` changes it
 inline constexpr size_t kHeaderBytes = 10;  // magic u32, version u16, type u8, flags u8, len u16
 
@@ -42,6 +44,9 @@ inline constexpr size_t kMaxRefuseTextBytes = 200;
 inline constexpr size_t kMaxJpegTablesBytes = 2048;
 inline constexpr size_t kMaxInputsPerMessage = 4;
 inline constexpr size_t kMaxPlayers = 8;
+// Players one connection brings (split-screen on a thin peer): what a machine allows
+// locally (platform/InputRouter's kMaxLocalPlayers).
+inline constexpr uint8_t kMaxLocalPlayers = 4;
 inline constexpr uint16_t kMinViewSide = 16;
 inline constexpr uint16_t kMaxViewSide = 4096;
 inline constexpr float kMinAspect = 0.2f;
@@ -133,9 +138,17 @@ struct Hello {                                     // peer -> host, control
     float aspect = 1.0f;                           // f32 [0.2, 5], display aspect (not pixels)
     bool has_rejoin_token = false;                 // u8 0/1
     RejoinToken rejoin_token{};                    // 16 bytes, present only when has_rejoin_token
-    uint64_t machine_id = 1;  // u64 != 0: the sender's discovery id (random per process start)
-    uint32_t host_score = 0;  // u32: the sender's host score (0: cannot host); picks the standby
+    uint64_t machine_id = 1;    // u64 != 0: the sender's discovery id (random per process start)
+    uint32_t host_score = 0;    // u32: the sender's host score (0: cannot host); picks the standby
+    uint8_t local_players = 1;  // u8 [1, 4]: players on this connection (split-screen peer)
     bool operator==(const Hello&) const = default;
+};
+
+// A connection's local player after the first (Welcome::more).
+struct WelcomeSeat {
+    uint32_t player_id = 0;  // u32 != 0
+    uint8_t view = 0;        // u8 < 8: the view id this player's FrameSlices carry
+    bool operator==(const WelcomeSeat&) const = default;
 };
 
 struct Welcome {                 // host -> peer, control
@@ -145,6 +158,9 @@ struct Welcome {                 // host -> peer, control
     uint8_t view = 0;            // u8 < 8: the view id FrameSlices will carry
     uint16_t view_width = 0;     // u16 [16, 4096]: the host may clamp the asked size
     uint16_t view_height = 0;
+    // u8 count [0, 3], then each: local players 1.. of the connection (player_id, view is
+    // local player 0's). One rejoin token covers them all.
+    std::vector<WelcomeSeat> more;
     bool operator==(const Welcome&) const = default;
 };
 
@@ -172,6 +188,7 @@ struct InputSample {
 };
 
 struct Input {                  // peer -> host, input channel
+    uint8_t local_index = 0;    // u8 < 4: which of the connection's players (Welcome order)
     uint32_t sequence = 0;      // u32 of samples[0], the newest; >= count
     uint64_t peer_time_us = 0;  // u64, the peer's monotonic clock when sent
     uint8_t count = 0;          // u8 [1, 4]

@@ -26,28 +26,42 @@ Admission SeatTable::admit(PeerId peer, const Hello& hello) {
                            std::to_string(kProtocolVersion));
     }
     if (hello.has_rejoin_token) {
-        for (Seat& s : m_seats) {
-            if (s.token != hello.rejoin_token) continue;
-            const PeerId previous = s.state == PlayerState::Playing ? s.peer : 0;
-            s.peer = peer;
-            s.state = PlayerState::Playing;
-            s.parked_since_us = 0;
-            s.name = hello.name;
-            s.view_width = hello.view_width;
-            s.view_height = hello.view_height;
-            s.aspect = hello.aspect;
-            s.last_peer_sequence = 0;
-            s.machine_id = hello.machine_id;
-            s.host_score = hello.host_score;
+        std::vector<Seat*> covered;
+        for (Seat& s : m_seats)
+            if (s.token == hello.rejoin_token) covered.push_back(&s);
+        std::sort(covered.begin(), covered.end(),
+                  [](const Seat* a, const Seat* b) { return a->player_id < b->player_id; });
+        if (!covered.empty()) {
             Admission a;
-            a.kind = previous != 0 ? Admission::Kind::TookOver : Admission::Kind::Rejoined;
-            a.seat = &s;
-            a.previous = previous;
+            a.previous = covered.front()->state == PlayerState::Playing ? covered.front()->peer : 0;
+            a.kind = a.previous != 0 ? Admission::Kind::TookOver : Admission::Kind::Rejoined;
+            a.seat = covered.front();
+            for (size_t i = 0; i < covered.size(); ++i) {
+                Seat& s = *covered[i];
+                s.peer = peer;
+                s.state = PlayerState::Playing;
+                s.parked_since_us = 0;
+                if (i == 0) s.name = hello.name;  // the others keep theirs ("name 2", ...)
+                s.view_width = hello.view_width;
+                s.view_height = hello.view_height;
+                s.aspect = hello.aspect;
+                s.last_peer_sequence = 0;
+                s.machine_id = hello.machine_id;
+                s.host_score = hello.host_score;
+                s.local_index = uint8_t(i);
+            }
             return a;
         }
-        // An unknown or expired token is not an error: the peer simply gets a new player.
+        // An unknown or expired token is not an error: the peer simply gets new players.
     }
-    if (m_seats.size() >= m_max) {
+    if (m_seats.size() + hello.local_players > m_max) {
+        const size_t free = m_seats.size() < m_max ? m_max - m_seats.size() : 0;
+        if (hello.local_players > 1) {
+            return refused(RefuseReason::Full,
+                           "host has " + std::to_string(free) + " free seat(s) (" +
+                               std::to_string(m_max) + " thin-peer players, parked included), " +
+                               "this peer brings " + std::to_string(hello.local_players));
+        }
         return refused(RefuseReason::Full,
                        "host is full (" + std::to_string(m_max) + " thin peers, parked included)");
     }
@@ -66,9 +80,10 @@ uint8_t SeatTable::freeView() const {
 }
 
 Seat& SeatTable::addSeat(PeerId peer, const Hello& hello, uint32_t player_id,
-                         const RejoinToken& token) {
+                         const RejoinToken& token, uint8_t local_index) {
     Seat s;
     s.peer = peer;
+    s.local_index = local_index;
     s.player_id = player_id;
     s.view = freeView();
     s.token = token;
@@ -104,31 +119,46 @@ Seat* SeatTable::seatOfPlayer(uint32_t player_id) {
     return nullptr;
 }
 
-Seat* SeatTable::seatOfMachine(uint64_t machine_id) {
+Seat* SeatTable::seatOfMachine(uint64_t machine_id, uint8_t nth) {
     if (machine_id == 0) return nullptr;
+    std::vector<Seat*> mine;
     for (Seat& s : m_seats)
-        if (s.machine_id == machine_id) return &s;
-    return nullptr;
+        if (s.machine_id == machine_id) mine.push_back(&s);
+    std::sort(mine.begin(), mine.end(),
+              [](const Seat* a, const Seat* b) { return a->player_id < b->player_id; });
+    return nth < mine.size() ? mine[nth] : nullptr;
 }
 
-Seat* SeatTable::seatOf(PeerId peer) {
+Seat* SeatTable::seatOf(PeerId peer, uint8_t local_index) {
     if (peer == 0) return nullptr;
     for (Seat& s : m_seats)
-        if (s.peer == peer && s.state == PlayerState::Playing) return &s;
+        if (s.peer == peer && s.state == PlayerState::Playing && s.local_index == local_index)
+            return &s;
     return nullptr;
 }
 
-const Seat* SeatTable::seatOf(PeerId peer) const {
-    return const_cast<SeatTable*>(this)->seatOf(peer);
+const Seat* SeatTable::seatOf(PeerId peer, uint8_t local_index) const {
+    return const_cast<SeatTable*>(this)->seatOf(peer, local_index);
+}
+
+std::vector<Seat*> SeatTable::seatsOf(PeerId peer) {
+    std::vector<Seat*> out;
+    if (peer == 0) return out;
+    for (Seat& s : m_seats)
+        if (s.peer == peer && s.state == PlayerState::Playing) out.push_back(&s);
+    std::sort(out.begin(), out.end(),
+              [](const Seat* a, const Seat* b) { return a->local_index < b->local_index; });
+    return out;
 }
 
 bool SeatTable::park(PeerId peer, uint64_t now_us) {
-    Seat* s = seatOf(peer);
-    if (s == nullptr) return false;
-    s->peer = 0;
-    s->state = PlayerState::Parked;
-    s->parked_since_us = now_us;
-    return true;
+    const std::vector<Seat*> seats = seatsOf(peer);
+    for (Seat* s : seats) {
+        s->peer = 0;
+        s->state = PlayerState::Parked;
+        s->parked_since_us = now_us;
+    }
+    return !seats.empty();
 }
 
 std::vector<Seat> SeatTable::expire(uint64_t now_us) {
@@ -154,12 +184,13 @@ std::vector<SeatTable::FreshSample> SeatTable::freshInputs(Seat& seat, const Inp
 }
 
 bool SeatTable::resize(PeerId peer, const Resize& resize) {
-    Seat* s = seatOf(peer);
-    if (s == nullptr) return false;
-    s->view_width = resize.view_width;
-    s->view_height = resize.view_height;
-    s->aspect = resize.aspect;
-    return true;
+    const std::vector<Seat*> seats = seatsOf(peer);
+    for (Seat* s : seats) {
+        s->view_width = resize.view_width;
+        s->view_height = resize.view_height;
+        s->aspect = resize.aspect;
+    }
+    return !seats.empty();
 }
 
 size_t SeatTable::playing() const {

@@ -1,8 +1,11 @@
 // SeatTable: the host's record of which connection owns which player and view
 // (DESIGN §6, §9). A peer that leaves or drops keeps its seat parked for 10 s; a Hello
 // carrying that seat's rejoin token within the time gets the same player and view back.
-// Authority lives here: the host looks a connection up to find *its* seat, so a peer
-// can steer only its own player (no peer message names a player).
+// Authority lives here: the host looks a connection up to find *its* seats, so a peer
+// can steer only its own players (no peer message names a player; an Input names one of
+// the connection's local players by index, checked against that connection's seats).
+// A connection brings 1-4 players (split-screen on a thin peer): one seat each, all with
+// the connection's one token, so a rejoin with it brings every one of them back.
 // Contract: a value type owned by the host's main thread; no clock reads (times are
 // passed in), no I/O, no locks. Player ids come from the game (the caller), tokens from
 // the caller's random source, so the table is deterministic under test.
@@ -36,6 +39,7 @@ struct Seat {
     uint32_t last_peer_sequence = 0;  // newest peer sequence handed to the game
     uint64_t machine_id = 0;          // from the Hello (0: not yet known: adopted, parked)
     uint32_t host_score = 0;          // from the Hello: who is next in line to host
+    uint8_t local_index = 0;          // which of its connection's players (Input.local_index)
 };
 
 struct Admission {
@@ -46,7 +50,8 @@ struct Admission {
     Kind kind = Kind::Refused;
     Refuse refuse;         // Refused
     Seat* seat = nullptr;  // NewSeat / Rejoined / TookOver: valid until the table changes
-    PeerId previous = 0;   // TookOver: the connection that held the seat
+    // (Rejoined / TookOver: local player 0's; the token's other seats moved with it)
+    PeerId previous = 0;  // TookOver: the connection that held the seat
 };
 
 class SeatTable {
@@ -55,13 +60,18 @@ public:
         : m_max(max_seats), m_parked_us(parked_us) {}
 
     // A Hello from `peer`. A valid token of a parked seat rejoins it, of a playing seat takes
-    // it over from its old connection (NewSeat otherwise);
-    // a peer that already has a seat, a full table or a bad view size is refused with a
-    // reason the peer can print. For NewSeat the caller then calls addSeat() with the game's new
-    // player; for Rejoined it resets the seat's input base to the player's last applied sequence.
+    // it over from its old connection (NewSeat otherwise), with every other seat of that
+    // token (local indices in player-id order, the order they were created in);
+    // a peer that already has a seat, a table without room for all of its
+    // hello.local_players (all or none: a split-screen peer never comes half) or a bad view
+    // size is refused with a reason the peer can print. For NewSeat the caller then calls addSeat()
+    // with the game's new player; for Rejoined it resets the seat's input base to the player's last
+    // applied sequence.
     Admission admit(PeerId peer, const Hello& hello);
-    // Creates the seat for an admitted NewSeat.
-    Seat& addSeat(PeerId peer, const Hello& hello, uint32_t player_id, const RejoinToken& token);
+    // Creates the seat of local player `local_index` for an admitted NewSeat (the caller
+    // adds one per hello.local_players, all with the same token).
+    Seat& addSeat(PeerId peer, const Hello& hello, uint32_t player_id, const RejoinToken& token,
+                  uint8_t local_index = 0);
     // A seat for a player already in the game whose machine is not connected yet: the
     // players a new host adopts after a migration, or that a host that stepped down handed
     // over. Parked from `now_us`: the token brings the player back within the parking time.
@@ -70,12 +80,16 @@ public:
                    uint64_t machine_id, uint64_t now_us);
     // The seat of a player, playing or parked; nullptr if none.
     Seat* seatOfPlayer(uint32_t player_id);
-    // The first seat (playing or parked) of a machine; nullptr if none.
-    Seat* seatOfMachine(uint64_t machine_id);
-    // The sender's seat, or nullptr (not admitted, or parked).
-    Seat* seatOf(PeerId peer);
-    const Seat* seatOf(PeerId peer) const;
-    // A leave or a drop: the seat is parked (not removed). False if the peer had none.
+    // The nth seat (playing or parked) of a machine in player-id order (the order a
+    // split-screen peer's players were made in, and its local indices); nullptr if none.
+    Seat* seatOfMachine(uint64_t machine_id, uint8_t nth = 0);
+    // The sender's seat of local player `local_index` (0: the first), or nullptr (not
+    // admitted, parked, or no such local player on that connection).
+    Seat* seatOf(PeerId peer, uint8_t local_index = 0);
+    const Seat* seatOf(PeerId peer, uint8_t local_index = 0) const;
+    // Every playing seat of the sender, in local-index order.
+    std::vector<Seat*> seatsOf(PeerId peer);
+    // A leave or a drop: the peer's seats are parked (not removed). False if it had none.
     bool park(PeerId peer, uint64_t now_us);
     // Seats parked for longer than the parking time: removed and returned (the caller
     // removes their players from the game).
@@ -87,7 +101,8 @@ public:
         InputSample sample;
     };
     std::vector<FreshSample> freshInputs(Seat& seat, const Input& input) const;
-    // Applies a Resize to the sender's seat; false with no seat.
+    // Applies a Resize to the sender's seats (each view is one split-screen rectangle of
+    // the peer's window, all the same size); false with no seat.
     bool resize(PeerId peer, const Resize& resize);
 
     const std::vector<Seat>& seats() const { return m_seats; }

@@ -153,6 +153,19 @@ void viewSize(Io& io, uint16_t& w, uint16_t& h) {
     io.check(h >= kMinViewSide && h <= kMaxViewSide, "view_height", "outside [16, 4096]");
 }
 
+// A u8 count of at most `max` entries, then each entry: the one shape of every list.
+template <class Io, class T>
+void boundedList(Io& io, std::vector<T>& items, size_t min, size_t max, const char* field) {
+    uint8_t count = uint8_t(std::min<size_t>(items.size(), 255));
+    io.check(items.size() <= max, field, "too many entries");
+    io.u8(count, field);
+    io.check(count <= max, field, max == kMaxPlayers ? "more than 8" : "too many entries");
+    io.check(count >= min, field, "empty");
+    if (!io.ok()) return;
+    if constexpr (Io::kReading) items.resize(count);
+    for (size_t i = 0; io.ok() && i < count; ++i) serialize(io, items[i]);
+}
+
 template <class Io>
 void serialize(Io& io, Hello& m) {
     io.u16(m.protocol_version, "protocol_version");
@@ -166,6 +179,17 @@ void serialize(Io& io, Hello& m) {
     io.u64(m.machine_id, "machine_id");
     io.check(m.machine_id != 0, "machine_id", "is 0 (no machine)");
     io.u32(m.host_score, "host_score");
+    io.u8(m.local_players, "local_players");
+    io.check(m.local_players >= 1 && m.local_players <= kMaxLocalPlayers, "local_players",
+             "outside [1, 4]");
+}
+
+template <class Io>
+void serialize(Io& io, WelcomeSeat& m) {
+    io.u32(m.player_id, "player_id");
+    io.check(m.player_id != 0, "player_id", "is 0 (no player)");
+    io.u8(m.view, "view");
+    io.check(m.view < kMaxPlayers, "view", "not below 8");
 }
 
 template <class Io>
@@ -179,6 +203,7 @@ void serialize(Io& io, Welcome& m) {
     io.u8(m.view, "view");
     io.check(m.view < kMaxPlayers, "view", "not below 8");
     viewSize(io, m.view_width, m.view_height);
+    boundedList(io, m.more, 0, kMaxLocalPlayers - 1, "more");
 }
 
 template <class Io, class E>
@@ -221,6 +246,8 @@ void serialize(Io& io, InputSample& s) {
 
 template <class Io>
 void serialize(Io& io, Input& m) {
+    io.u8(m.local_index, "local_index");
+    io.check(m.local_index < kMaxLocalPlayers, "local_index", "not below 4");
     io.u32(m.sequence, "sequence");
     io.u64(m.peer_time_us, "peer_time_us");
     io.u8(m.count, "count");
@@ -333,19 +360,6 @@ void serialize(Io& io, RosterEntry& e) {
     io.check(e.machine_id != 0, "machine_id", "is 0 (no machine)");
     io.u8(e.view, "view");
     io.check(e.view < kMaxPlayers, "view", "not below 8");
-}
-
-// A u8 count of at most `max` entries, then each entry: the one shape of every list.
-template <class Io, class T>
-void boundedList(Io& io, std::vector<T>& items, size_t min, size_t max, const char* field) {
-    uint8_t count = uint8_t(std::min<size_t>(items.size(), 255));
-    io.check(items.size() <= max, field, "too many entries");
-    io.u8(count, field);
-    io.check(count <= max, field, max == kMaxPlayers ? "more than 8" : "too many entries");
-    io.check(count >= min, field, "empty");
-    if (!io.ok()) return;
-    if constexpr (Io::kReading) items.resize(count);
-    for (size_t i = 0; io.ok() && i < count; ++i) serialize(io, items[i]);
 }
 
 template <class Io>

@@ -72,8 +72,8 @@ inline std::vector<Message> sampleMessages() {
     TelemetrySummary t{1000000, 58, 2, 1, 700, 3, 900, 2100, 30000, 45000, 9000, 16000, 800, 1500};
     return {
         Hello{kProtocolVersion, "laptop", 1280, 720, 16.0f / 9.0f, true, token(1),
-              0x1234'5678'9abc'def0ull, 46},
-        Welcome{7, token(2), 60, 1, 1280, 720},
+              0x1234'5678'9abc'def0ull, 46, 2},
+        Welcome{7, token(2), 60, 1, 1280, 720, {{8, 2}}},
         Refuse{RefuseReason::VersionMismatch, kProtocolVersion, "peer speaks 3, host speaks 2"},
         Resize{800, 600, 4.0f / 3.0f},
         sampleInput(),
@@ -105,6 +105,7 @@ inline std::vector<Message> maximalMessages() {
     s.jpeg = fakeJpeg(kMaxSliceJpegBytes);
     Input in = sampleInput();
     in.count = kMaxInputsPerMessage;
+    in.local_index = kMaxLocalPlayers - 1;
     Roster r;
     r.tick = ~0u;
     r.host_machine_id = ~0ull;
@@ -116,8 +117,9 @@ inline std::vector<Message> maximalMessages() {
         handover.players.push_back({~0ull, 7, name, -5, token(uint8_t(i))});
     }
     return {
-        Hello{kProtocolVersion, name, 4096, 4096, 5.0f, true, token(1), ~0ull, ~0u},
-        Welcome{7, token(2), 1000, 7, 4096, 4096},
+        Hello{kProtocolVersion, name, 4096, 4096, 5.0f, true, token(1), ~0ull, ~0u,
+              kMaxLocalPlayers},
+        Welcome{7, token(2), 1000, 7, 4096, 4096, {{~0u, 7}, {~0u, 7}, {~0u, 7}}},
         Refuse{RefuseReason::Full, kProtocolVersion, std::string(kMaxRefuseTextBytes, 't')},
         Resize{4096, 4096, 0.2f},
         in,

@@ -180,18 +180,18 @@ TEST_CASE("net protocol reject: slice index, count and rectangle") {
 TEST_CASE("net protocol reject: out-of-range values") {
     Input in = sampleInput();
     auto bytes = encode(in);
-    bytes[kP + 12] = 5;  // count
+    bytes[kP + 13] = 5;  // count (after local_index u8, sequence u32, peer_time_us u64)
     rejectAs(bytes, Direction::PeerToHost, DropReason::BadField, "Input.count");
-    bytes[kP + 12] = 0;
+    bytes[kP + 13] = 0;
     rejectAs(bytes, Direction::PeerToHost, DropReason::BadField, "Input.count");
 
     bytes = encode(in);
-    bytes[kP + 13 + 12] = 0x08;  // buttons of sample 0: a reserved bit
+    bytes[kP + 14 + 12] = 0x08;  // buttons of sample 0: a reserved bit
     rejectAs(bytes, Direction::PeerToHost, DropReason::BadField, "buttons");
 
     bytes = encode(in);
     uint32_t nan = 0x7FC00000u;  // look_x of sample 0
-    for (int i = 0; i < 4; ++i) bytes[kP + 13 + 4 + size_t(i)] = uint8_t(nan >> (8 * i));
+    for (int i = 0; i < 4; ++i) bytes[kP + 14 + 4 + size_t(i)] = uint8_t(nan >> (8 * i));
     rejectAs(bytes, Direction::PeerToHost, DropReason::BadField, "look_x");
 
     auto hello = encode(Hello{kProtocolVersion, "a\nb", 640, 360, 1.5f, false, {}});

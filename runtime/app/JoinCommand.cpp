@@ -35,11 +35,12 @@ Result<void> parseAddress(const std::string& text, session::ThinPeerDesc& d) {
 Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
     session::ThinPeerDesc d;
     d.port = net::kDefaultPort;
-    Args args("join",
-              "join HOST[:PORT] [--pin PIN] [--headless] [--bot] [--seconds S] [--size WxH]\n"
-              "            [--name N] [--rejoin-token HEX] [--telemetry-dir DIR]",
-              "Plays on a host as a thin peer: sends input, shows the host's JPEG stream of\n"
-              "its view (no Vulkan needed). F3 toggles the stats overlay.");
+    Args args(
+        "join",
+        "join HOST[:PORT] [--pin PIN] [--headless] [--bot] [--seconds S] [--size WxH]\n"
+        "            [--name N] [--local-players N] [--rejoin-token HEX] [--telemetry-dir DIR]",
+        "Plays on a host as a thin peer: sends input, shows the host's JPEG stream of\n"
+        "its view (no Vulkan needed). F3 toggles the stats overlay.");
     std::vector<std::string> address;
     std::optional<std::string> size, token, skew, pin;
     std::string telemetry_dir = d.telemetry_dir.string();
@@ -50,6 +51,8 @@ Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
     args.flag("--bot", d.bot, "a bot plays");
     args.flag("--overlay", d.overlay, "the F3 stats overlay shown from the start");
     args.text("--name", d.name, "the name other players see (printable UTF-8, <= 32 bytes)");
+    args.number("--local-players", d.local_players = 1, 1, net::kMaxLocalPlayers,
+                "players on this screen (split-screen, one view each from the host)");
     args.number("--seconds", seconds, 0, 86400, "leave after S seconds, 0: never");
     args.number("--seed", seed, 0, UINT32_MAX, "the bot's seed");
     args.value("--size", size, "WxH", "the view to ask the host for (default 640x360)");

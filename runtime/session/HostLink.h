@@ -19,9 +19,14 @@ struct HostSession::Link {
     std::string address;
     bool welcomed = false;
     bool said_bye = false;
-    game::PlayerId player = game::kNoPlayer;
-    uint8_t view = 0;
-    uint64_t machine_id = 0;  // from its Hello
+    game::PlayerId player = game::kNoPlayer;  // local player 0's (players[0])
+    uint8_t view = 0;                         // local player 0's (views[0])
+    // Every local player of the connection (a split-screen peer brings up to 4), in
+    // local-index order, and each one's FrameSlice view id: one stream per view.
+    std::vector<game::PlayerId> players;
+    std::vector<uint8_t> views;
+    uint64_t forged_inputs = 0;  // Inputs naming a local index this connection does not have
+    uint64_t machine_id = 0;     // from its Hello
     uint32_t host_score = 0;
     bool handover_done = false;
     net::DropCounters drops;
@@ -36,7 +41,8 @@ struct HostSession::Link {
     int quality = 75;
     float scale = 1.0f;
     float fps_cap = 60.0f;
-    uint64_t last_submit_us = 0;
+    uint64_t last_submit_us = 0;  // the newest submit of any of its views
+    std::array<uint64_t, net::kMaxLocalPlayers> view_submit_us{};  // per local player: fps cap
     // Counters for the controller's window (main thread).
     uint32_t frames_offered = 0;
     uint32_t frames_submitted = 0;
@@ -51,6 +57,7 @@ struct HostSession::Link {
     // Per-frame rate control: the last frame's bytes and the quality it was encoded at,
     // and every frame's (bytes, quality) since the controller's last window.
     uint64_t last_frame_bytes = 0;
+    uint32_t last_frame_id = 0;
     int last_frame_quality = 0;
     std::vector<std::pair<uint32_t, int>> window_frames;
     // Main thread: the controller's budget and the per-frame trim on its quality.

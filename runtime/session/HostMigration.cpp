@@ -123,12 +123,15 @@ void HostSession::applyHandover(Link& link, const net::Handover& h, uint64_t now
         // stall, say): they play here, their score here is theirs.
         if (e.machine_id == m_desc.machine_id) continue;
         if (e.machine_id == link.machine_id) {
-            // The sender's own players: its first one is the player of this connection.
-            if (e.local_index == 0 && link.player != game::kNoPlayer)
-                moved += sim.setScore(link.player, uint32_t(std::max(0, e.score))) ? 1 : 0;
-            continue;  // more than one local player cannot follow a thin peer (one view)
+            // The sender's own players: its local player i is this connection's player i
+            // (it joined with as many local players as it had).
+            if (e.local_index < link.players.size())
+                moved += sim.setScore(link.players[e.local_index], uint32_t(std::max(0, e.score)))
+                             ? 1
+                             : 0;
+            continue;
         }
-        if (net::Seat* s = m_seats.seatOfMachine(e.machine_id)) {
+        if (net::Seat* s = m_seats.seatOfMachine(e.machine_id, e.local_index)) {
             sim.setScore(s->player_id, uint32_t(std::max(0, e.score)));
             // A parked seat takes the token its machine will come back with; a playing one
             // keeps the token it was welcomed with (that is the one its peer holds now).

@@ -351,16 +351,35 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     if (a.kind == net::Admission::Kind::NewSeat) {
         const std::string name =
             hello.name.empty() ? "peer" + std::to_string(link.peer) : hello.name;
-        const game::PlayerId player = m_game.addRemotePlayer(name);
-        if (player == game::kNoPlayer) {
+        const net::RejoinToken token = randomToken();
+        // All of a split-screen peer's players or none: named like local split-screen
+        // ("name", "name 2", ...), one token for the connection.
+        std::vector<game::PlayerId> made;
+        for (uint8_t i = 0; i < hello.local_players; ++i) {
+            const game::PlayerId player =
+                m_game.addRemotePlayer(i == 0 ? name : name + " " + std::to_string(i + 1));
+            if (player == game::kNoPlayer) break;
+            made.push_back(player);
+        }
+        if (made.size() < hello.local_players) {
+            for (game::PlayerId p : made) m_game.removeRemotePlayer(p);
             a.kind = net::Admission::Kind::Refused;
-            a.refuse = {net::RefuseReason::Full, net::kProtocolVersion, "the game is full"};
+            a.refuse = {net::RefuseReason::Full, net::kProtocolVersion,
+                        hello.local_players > 1
+                            ? "the game has no room for " + std::to_string(hello.local_players) +
+                                  " more players"
+                            : "the game is full"};
         } else {
-            a.seat = &m_seats.addSeat(link.peer, hello, player, randomToken());
+            for (uint8_t i = 0; i < made.size(); ++i) {
+                net::Seat& seat = m_seats.addSeat(link.peer, hello, made[i], token, i);
+                if (i > 0) seat.name = name + " " + std::to_string(i + 1);
+            }
+            a.seat = m_seats.seatOf(link.peer);
         }
     } else if (a.kind == net::Admission::Kind::Rejoined ||
                a.kind == net::Admission::Kind::TookOver) {
-        a.seat->input_base = m_game.simulation().lastAppliedSequence(a.seat->player_id);
+        for (net::Seat* seat : m_seats.seatsOf(link.peer))
+            seat->input_base = m_game.simulation().lastAppliedSequence(seat->player_id);
     }
     if (a.kind == net::Admission::Kind::TookOver) {
         // The peer came back on a new connection before the old one timed out here: the
@@ -390,13 +409,24 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     w.view = a.seat->view;
     std::tie(w.view_width, w.view_height) =
         fitView(a.seat->view_width, a.seat->view_height, limits.max_width, limits.max_height);
-    a.seat->view_width = w.view_width;
-    a.seat->view_height = w.view_height;
+    const std::vector<net::Seat*> mine = m_seats.seatsOf(link.peer);
+    for (net::Seat* seat : mine) {
+        seat->view_width = w.view_width;
+        seat->view_height = w.view_height;
+        if (seat != a.seat) w.more.push_back({seat->player_id, seat->view});
+    }
     {
         std::lock_guard lock(m_links_mutex);
         link.welcomed = true;
         link.player = w.player_id;
         link.view = w.view;
+        link.players.clear();
+        link.views.clear();
+        for (const net::Seat* seat : mine) {
+            link.players.push_back(seat->player_id);
+            link.views.push_back(seat->view);
+        }
+        link.view_submit_us.fill(0);
         link.machine_id = hello.machine_id;
         link.host_score = hello.host_score;
         link.tables_sent.fill(false);
@@ -408,9 +438,12 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     m_guard.admitted(link.peer);
     m_views_dirty = true;
     const bool rejoined = a.kind != net::Admission::Kind::NewSeat;
-    std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u\n",
+    std::printf("lantern host: %s %s (peer %u, %s) as player %u, view %u at %ux%u%s\n",
                 rejoined ? "rejoined" : "joined", a.seat->name.c_str(), link.peer,
-                link.address.c_str(), w.player_id, w.view, w.view_width, w.view_height);
+                link.address.c_str(), w.player_id, w.view, w.view_width, w.view_height,
+                w.more.empty()
+                    ? ""
+                    : (" with " + std::to_string(w.more.size()) + " more local players").c_str());
     std::fflush(stdout);
     if (m_telemetry) {
         m_telemetry->record("peer_joined",
@@ -418,6 +451,7 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
                              {"player", uint64_t(w.player_id)},
                              {"view", uint64_t(w.view)},
                              {"name", a.seat->name},
+                             {"local_players", uint64_t(mine.size())},
                              {"width", uint64_t(w.view_width)},
                              {"height", uint64_t(w.view_height)},
                              {"rejoined", rejoined ? 1 : 0},
@@ -429,10 +463,18 @@ void HostSession::admit(Link& link, const net::Hello& hello, uint64_t now_us) {
     m_last_roster_us = 0;
 }
 
-// Authority: the seat comes from the connection, never from the message.
+// Authority: the seat comes from the connection, never from the message: the message's
+// local index only picks among that connection's own seats. An index it does not have
+// (a forged or confused peer) is dropped and counted; it reaches no other player.
 void HostSession::applyInput(Link& link, const net::Input& input) {
-    net::Seat* seat = m_seats.seatOf(link.peer);
-    if (seat == nullptr) return;
+    net::Seat* seat = m_seats.seatOf(link.peer, input.local_index);
+    if (seat == nullptr) {
+        if (m_seats.seatOf(link.peer) != nullptr) {
+            link.forged_inputs += 1;
+            drop("receive", "bad_local_index", link.peer, 0);
+        }
+        return;
+    }
     for (const auto& fresh : m_seats.freshInputs(*seat, input))
         m_game.submitRemoteInput(seat->player_id,
                                  fromWireSample(fresh.game_sequence, fresh.sample));
@@ -490,14 +532,15 @@ void HostSession::rebuildViews() {
     m_remote_views.clear();
     m_view_peers.clear();
     for (auto& l : m_links) {
-        const net::Seat* seat = m_seats.seatOf(l->peer);
-        if (!l->welcomed || seat == nullptr) continue;
+        if (!l->welcomed) continue;
         const auto scaled = [&](uint16_t side) {
             return std::max(16u, uint32_t(float(side) * l->scale + 0.5f) & ~1u);
         };
-        m_remote_views.push_back(
-            {seat->player_id, scaled(seat->view_width), scaled(seat->view_height)});
-        m_view_peers.push_back(l->peer);
+        for (const net::Seat* seat : m_seats.seatsOf(l->peer)) {
+            m_remote_views.push_back(
+                {seat->player_id, scaled(seat->view_width), scaled(seat->view_height)});
+            m_view_peers.push_back(l->peer);
+        }
     }
 }
 

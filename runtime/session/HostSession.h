@@ -132,8 +132,14 @@ private:
                       const net::QualityDecision& decision, uint64_t pacing);
     void trimQuality(Link& link, uint64_t interval_us);
     void rebuildViews();
-    void submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
-                    uint64_t done_us);
+    void submitView(Link& link, uint8_t local, const render::ViewImage& image,
+                    const FrameViews& views, uint64_t done_us);
+    // The encoder pool's stream key of a connection's local player's view, and back: one
+    // stream per view (latest frame wins per view, not across a peer's views).
+    static uint32_t streamKey(net::PeerId peer, uint8_t local) {
+        return peer | uint32_t(local) << 24;
+    }
+    static net::PeerId streamPeer(uint32_t stream) { return stream & 0xFFFFFFu; }
     void send(net::PeerId peer, net::Channel channel, const net::Message& message);
     void senderLoop();
     void sendEncoded(stream::EncodedFrame& frame);

@@ -2,6 +2,7 @@
 // encoder pool (latest frame wins) → stream sender thread → JpegTables once per quality
 // → one FrameSlice datagram per tile, paced by the net thread. Plus the adaptive
 // controller's window. Every skip is a `drop` record with stage and reason.
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <thread>
@@ -19,8 +20,11 @@ void HostSession::onFrameComplete(const render::CompletedFrame& frame) {
         if (image.view < views->local_views || image.view >= views->owners.size()) continue;
         const game::PlayerId player = views->owners[image.view].player;
         for (auto& l : m_links) {
-            if (l->welcomed && l->player == player && m_seats.seatOf(l->peer) != nullptr) {
-                submitView(*l, image, *views, done_us);
+            if (!l->welcomed) continue;
+            const auto it = std::find(l->players.begin(), l->players.end(), player);
+            const uint8_t local = uint8_t(it - l->players.begin());
+            if (it != l->players.end() && m_seats.seatOf(l->peer, local) != nullptr) {
+                submitView(*l, local, image, *views, done_us);
                 break;
             }
         }
@@ -69,12 +73,17 @@ void HostSession::trimQuality(Link& link, uint64_t interval_us) {
                                     {"reason", reason}});
 }
 
-void HostSession::submitView(Link& link, const render::ViewImage& image, const FrameViews& views,
-                             uint64_t done_us) {
-    link.frames_offered += 1;
-    // The frame-rate cap: a small slack so a 30 fps cap on a 60 fps loop keeps every other.
+// One stream per view: a split-screen peer's views are encoded and sent as separate
+// streams (own encoder slot, own frame ids per view id) under the connection's one
+// controller, whose budget and pacing cover the link (all of its views together).
+void HostSession::submitView(Link& link, uint8_t local, const render::ViewImage& image,
+                             const FrameViews& views, uint64_t done_us) {
+    if (local == 0) link.frames_offered += 1;  // the controller's figures: per frame, not view
+    // The frame-rate cap, per view: a small slack so a 30 fps cap on a 60 fps loop keeps
+    // every other frame.
     const double period_us = 1e6 / double(std::max(1.0f, link.fps_cap));
-    if (link.last_submit_us != 0 && double(done_us - link.last_submit_us) < period_us * 0.9) {
+    uint64_t& view_last_us = link.view_submit_us[local];
+    if (view_last_us != 0 && double(done_us - view_last_us) < period_us * 0.9) {
         drop("encode", "rate_cap", link.peer, views.frame);
         return;
     }
@@ -82,20 +91,26 @@ void HostSession::submitView(Link& link, const render::ViewImage& image, const F
     // that frame's last slices in the pacer (the peer would see a torn frame and count the
     // missing slices as loss). Skip it; the next frame after the pacer drains goes whole.
     const net::PeerSendStats ps = m_net->peerStats(link.peer);
-    if (ps.pacing_bytes_per_second > 0 &&
+    if (local == 0 && ps.pacing_bytes_per_second > 0 &&
         ps.pacing_queue_bytes > ps.pacing_bytes_per_second / 100) {
         drop("encode", "pacer_busy", link.peer, views.frame);
         return;
     }
-    const uint64_t interval_us = link.last_submit_us != 0 ? done_us - link.last_submit_us : 0;
-    link.last_submit_us = done_us;
-    link.frames_submitted += 1;
-    trimQuality(link, interval_us);
-    const net::Seat* seat = m_seats.seatOf(link.peer);
+    view_last_us = done_us;
+    if (local == 0) {
+        // The per-frame trim and the controller's counters follow local player 0's view:
+        // the others of the frame go at the same quality.
+        const uint64_t interval_us = link.last_submit_us != 0 ? done_us - link.last_submit_us : 0;
+        link.last_submit_us = done_us;
+        link.frames_submitted += 1;
+        trimQuality(link, interval_us);
+    }
+    const net::Seat* seat = m_seats.seatOf(link.peer, local);
     const uint32_t game_seq = views.owners[image.view].input_sequence;
+    const uint8_t view_id = seat != nullptr ? seat->view : link.view;
     stream::EncodeJob job;
-    job.meta.stream = link.peer;
-    job.meta.view = link.view;
+    job.meta.stream = streamKey(link.peer, local);
+    job.meta.view = view_id;
     job.meta.frame_id = uint32_t(views.frame);
     job.meta.tick = views.tick;
     job.meta.last_input_applied =
@@ -110,7 +125,7 @@ void HostSession::submitView(Link& link, const render::ViewImage& image, const F
     job.config.quality =
         std::clamp(link.quality + link.trim, stream::kMinQuality, stream::kMaxQuality);
     if (m_desc.dump_every != 0 && views.frame % m_desc.dump_every == 0)
-        dumpView(image, link.view, views.frame);
+        dumpView(image, view_id, views.frame);
     const stream::SubmitResult r = m_pool->submit(std::move(job));
     if (r.outcome == stream::SubmitOutcome::ReplacedWaiting)
         drop("encode", "encoder_busy", link.peer, r.dropped.frame_id);
@@ -139,7 +154,7 @@ void HostSession::senderLoop() {
 }
 
 void HostSession::sendEncoded(stream::EncodedFrame& f) {
-    const net::PeerId peer = f.meta.stream;
+    const net::PeerId peer = streamPeer(f.meta.stream);
     if (!f.error.empty()) {
         drop("encode", "encode_failed", peer, f.meta.frame_id);
         return;
@@ -197,7 +212,12 @@ void HostSession::sendEncoded(stream::EncodedFrame& f) {
         std::lock_guard lock(m_links_mutex);
         if (Link* link = linkOf(peer)) {
             link->sent_frames += 1;
-            link->last_frame_bytes = bytes;
+            // A split-screen peer's views of one frame count as one frame's bytes for the
+            // per-frame trim (their sum is what the link carries).
+            const bool same_frame =
+                link->views.size() > 1 && link->last_frame_id == f.meta.frame_id;
+            link->last_frame_bytes = same_frame ? link->last_frame_bytes + bytes : bytes;
+            link->last_frame_id = f.meta.frame_id;
             link->last_frame_quality = f.quality;
             if (link->window_frames.size() < 1024)
                 link->window_frames.push_back({uint32_t(bytes), f.quality});
@@ -210,7 +230,7 @@ void HostSession::sendEncoded(stream::EncodedFrame& f) {
 
 void HostSession::recordStreamFrame(const stream::EncodedFrame& f, size_t slices, size_t bytes,
                                     uint64_t send_start, uint64_t send_done) {
-    const net::PeerId peer = f.meta.stream;
+    const net::PeerId peer = streamPeer(f.meta.stream);
     if (!m_telemetry) return;
     const auto ms = [](uint64_t a, uint64_t b) { return b > a ? double(b - a) / 1000.0 : 0.0; };
     m_telemetry->record("host_stream_frame",

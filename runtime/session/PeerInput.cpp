@@ -48,42 +48,53 @@ std::optional<net::RejoinToken> tokenFromHex(const std::string& hex) {
     return t;
 }
 
-net::InputSample PeerSession::nextSample() {
+net::InputSample PeerSession::nextSample(uint8_t local) {
     net::InputSample s;
+    Local& l = m_locals[local];
     if (m_desc.turn_at >= 0.0) {
         // Test script: stand still, then one quarter turn right, logged with its sequence.
         const double since = double(now() - m_welcome_us) / 1e6;
-        if (!m_turned && m_welcomed && since >= m_desc.turn_at) {
-            m_turned = true;
+        if (!l.turned && m_welcomed && since >= m_desc.turn_at) {
+            l.turned = true;
             s.look_x = kQuarterTurn;
-            m_telemetry->record("input_turn",
-                                {{"seq", uint64_t(m_sequence + 1)}, {"look_x", double(s.look_x)}});
+            m_telemetry->record("input_turn", {{"seq", uint64_t(l.sequence + 1)},
+                                               {"local", uint64_t(local)},
+                                               {"look_x", double(s.look_x)}});
         }
         return s;
     }
     if (m_desc.bot) {
-        if (!m_bot) m_bot = std::make_unique<game::BotInput>(m_desc.bot_seed);
-        return toWireSample(m_bot->next());
+        // Each local player's bot has its own seed, so they wander apart.
+        if (!l.bot) l.bot = std::make_unique<game::BotInput>(m_desc.bot_seed + local);
+        return toWireSample(l.bot->next());
     }
-    return toWireSample(toPlayerInput(m_input->take(0)));
+    // Devices split like local split-screen (platform/InputRouter): player i's.
+    return toWireSample(toPlayerInput(m_input->take(local)));
 }
 
+// Every local player's input goes at once, one Input each, with its own sequence: the
+// host applies it to that player of this connection (Input.local_index).
 void PeerSession::sendInput(bool changed) {
     const uint64_t t = now();
     const uint64_t gap = t - m_last_input_us;
     if (!m_welcomed || !(gap >= kInputPeriodUs || (changed && gap >= kMinInputGapUs))) return;
     m_last_input_us = t;
-    const net::InputSample sample = nextSample();
-    ++m_sequence;
-    for (size_t i = m_recent.size() - 1; i > 0; --i) m_recent[i] = m_recent[i - 1];
-    m_recent[0] = sample;
-    m_sent_us[m_sequence % m_sent_us.size()] = t;
-    net::Input in;
-    in.sequence = m_sequence;
-    in.peer_time_us = t;
-    in.count = uint8_t(std::min<uint32_t>(m_sequence, net::kMaxInputsPerMessage));
-    in.samples = m_recent;
-    send(net::Channel::Input, in);
+    for (size_t local = 0; local < m_locals.size(); ++local) {
+        if (m_views[local].player == 0) continue;  // the host did not seat this one
+        Local& l = m_locals[local];
+        const net::InputSample sample = nextSample(uint8_t(local));
+        ++l.sequence;
+        for (size_t i = l.recent.size() - 1; i > 0; --i) l.recent[i] = l.recent[i - 1];
+        l.recent[0] = sample;
+        l.sent_us[l.sequence % l.sent_us.size()] = t;
+        net::Input in;
+        in.local_index = uint8_t(local);
+        in.sequence = l.sequence;
+        in.peer_time_us = t;
+        in.count = uint8_t(std::min<uint32_t>(l.sequence, net::kMaxInputsPerMessage));
+        in.samples = l.recent;
+        send(net::Channel::Input, in);
+    }
 }
 
 void PeerSession::periodic() {
@@ -125,7 +136,7 @@ void PeerSession::sendSummary() {
                          {"frames_partial", uint64_t(w.frames_partial)},
                          {"frames_dropped", uint64_t(w.frames_dropped)},
                          {"slices_lost", uint64_t(w.slices_lost)},
-                         {"decode_queue_drops", m_decoder->queueDrops()}});
+                         {"decode_queue_drops", decodeQueueDrops()}});
     m_last_stats = std::move(m_window_stats);
     m_window_stats = PeerWindowStats{};
     m_window_stats.start_us = t;
@@ -145,8 +156,10 @@ std::vector<std::string> PeerSession::overlayLines() const {
                   telemetry::percentile(w.age_us, 95) / 1000.0,
                   telemetry::percentile(w.decode_us, 50) / 1000.0,
                   m_clock.best() ? double(m_clock.best()->rtt_us) / 1000.0 : 0.0);
-    std::snprintf(buf[2], sizeof buf[2], "Q%u %ux%u  %.0f KBIT/S", unsigned(m_quality),
-                  m_assembler.width(), m_assembler.height(), double(w.bytes) * 8.0 / secs / 1000.0);
+    std::snprintf(buf[2], sizeof buf[2], "Q%u %ux%u%s  %.0f KBIT/S", unsigned(m_views[0].quality),
+                  m_views[0].assembler.width(), m_views[0].assembler.height(),
+                  m_views.size() > 1 ? (" X" + std::to_string(m_views.size())).c_str() : "",
+                  double(w.bytes) * 8.0 / secs / 1000.0);
     std::snprintf(buf[3], sizeof buf[3], "DROPS: PARTIAL %u LOST %u SKIPPED %u CORRUPT %llu",
                   w.frames_partial, w.slices_lost, w.frames_dropped,
                   (unsigned long long)m_totals.corrupt);
@@ -156,10 +169,10 @@ std::vector<std::string> PeerSession::overlayLines() const {
 void PeerSession::step(const platform::PeerWindowEvents& ev) {
     if (m_done) return;
     if (ev.resized && m_welcomed) {
+        const Size view = viewSize(ev.width, ev.height);  // each view's rectangle
         send(net::Channel::Control,
-             net::Resize{uint16_t(std::clamp<uint32_t>(ev.width, 16, 4096)),
-                         uint16_t(std::clamp<uint32_t>(ev.height, 16, 4096)),
-                         std::clamp(float(ev.width) / float(ev.height), 0.2f, 5.0f)});
+             net::Resize{uint16_t(view.width), uint16_t(view.height),
+                         std::clamp(float(view.width) / float(view.height), 0.2f, 5.0f)});
     }
     for (net::NetEvent& e : m_net->drainEvents()) handleEvent(e);
     sendInput(ev.resized);
@@ -182,7 +195,7 @@ void PeerSession::finish() {
     m_finished = true;
     if (m_connected) send(net::Channel::Control, net::Bye{net::ByeReason::Quit});
     m_net->stop();  // flushes the Bye, then disconnects
-    retireFrames(m_assembler.takeAll());
+    for (View& v : m_views) retireFrames(v, v.assembler.takeAll());
     if (!m_desc.screenshot.empty()) {
         Image8 out;
         const auto& pixels = m_window->captured(out.width, out.height);
@@ -258,7 +271,7 @@ int runThinPeer(const ThinPeerDesc& desc_in, const std::atomic<bool>& stop) {
     }
     (*window)->setOverlay(desc.overlay);
     (*window)->setCapture(!desc.screenshot.empty());
-    platform::InputRouter input(1);
+    platform::InputRouter input(std::clamp<uint32_t>(desc.local_players, 1, net::kMaxLocalPlayers));
     if (!desc.headless && !desc.bot) SDL_SetRelativeMouseMode(SDL_TRUE);
     MigrationMemory memory;
     PeerSession session(desc, {telemetry->get(), window->get(), &input, &memory});

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <thread>
 
@@ -61,9 +62,42 @@ void PeerSession::drop(const char* stage, const char* reason, uint32_t frame) {
     if (m_drop_log) m_drop_log->add(stage, reason, 0, frame, now());
 }
 
+uint32_t PeerSession::localPlayers() const {
+    return std::clamp<uint32_t>(m_desc.local_players, 1, net::kMaxLocalPlayers);
+}
+
+Size PeerSession::viewSize(uint32_t width, uint32_t height) const {
+    const ViewRect r = splitLayout(localPlayers(), width, height).front();
+    return {std::clamp<uint32_t>(r.width, 16, 4096), std::clamp<uint32_t>(r.height, 16, 4096)};
+}
+
+uint64_t PeerSession::decodeQueueDrops() const {
+    uint64_t n = 0;
+    for (const View& v : m_views) n += v.decoder->queueDrops();
+    return n;
+}
+
+PeerSession::View* PeerSession::viewOf(uint8_t view_id) {
+    for (View& v : m_views)
+        if (v.view_id == view_id) return &v;
+    return nullptr;
+}
+
+std::vector<uint32_t> PeerSession::playerIds() const {
+    std::vector<uint32_t> ids;
+    for (const View& v : m_views)
+        if (v.player != 0) ids.push_back(v.player);
+    return ids;
+}
+
 bool PeerSession::start(std::string& error) {
     m_drop_log = std::make_unique<telemetry::DropLog>(m_telemetry);
-    m_decoder = std::make_unique<stream::DecodeWorker>([this] { return now(); });
+    // Every local player's view and input exist from the start (the Welcome names their
+    // ids); each view decodes on its own worker, so one busy view never holds another.
+    m_views.resize(localPlayers());
+    for (View& v : m_views)
+        v.decoder = std::make_unique<stream::DecodeWorker>([this] { return now(); });
+    m_locals.resize(localPlayers());
     net::TransportConfig config;
     config.role = net::TransportRole::Client;
     config.host = m_desc.host;
@@ -116,8 +150,10 @@ void PeerSession::handleEvent(net::NetEvent& e) {
         m_host_peer = e.peer;
         net::Hello h;
         h.name = net::truncateUtf8(m_desc.name, net::kMaxNameBytes);  // whole characters
-        h.view_width = uint16_t(std::clamp<uint32_t>(m_window->width(), 16, 4096));
-        h.view_height = uint16_t(std::clamp<uint32_t>(m_window->height(), 16, 4096));
+        const Size view = viewSize(m_window->width(), m_window->height());
+        h.view_width = uint16_t(view.width);
+        h.view_height = uint16_t(view.height);
+        h.local_players = uint8_t(localPlayers());
         h.aspect = std::clamp(float(h.view_width) / float(h.view_height), 0.2f, 5.0f);
         if (m_desc.rejoin_token) {
             h.has_rejoin_token = true;
@@ -184,7 +220,10 @@ void PeerSession::handleMessage(net::Decoded& d, uint64_t receive_us) {
         job.kind = stream::DecodeJob::Kind::Tables;
         job.quality = t->quality;
         job.bytes = std::move(t->tables);
-        m_decoder->push(std::move(job));
+        for (View& v : m_views) {  // every view's decoder needs the tables of its quality
+            stream::DecodeJob copy = job;
+            v.decoder->push(std::move(copy));
+        }
     } else if (auto* ping = std::get_if<net::Ping>(&d.message)) {
         send(net::Channel::Telemetry,
              net::Pong{ping->id, ping->t0_us, receive_us, std::max(receive_us, now())});
@@ -231,9 +270,20 @@ void PeerSession::onWelcome(const net::Welcome& w) {
     m_welcomed = true;
     m_welcome = w;
     m_welcome_us = now();
+    // The host admits all of a split-screen peer's players or none; a rejoin brings back
+    // those its token covers. Views beyond what it granted stay black.
+    m_views[0].view_id = w.view;
+    m_views[0].player = w.player_id;
+    for (size_t i = 0; i < w.more.size() && i + 1 < m_views.size(); ++i) {
+        m_views[i + 1].view_id = w.more[i].view;
+        m_views[i + 1].player = w.more[i].player_id;
+    }
     const std::string token = tokenToHex(w.rejoin_token);
-    std::printf("lantern join: welcome: player %u, view %u at %ux%u, rejoin token %s\n",
-                w.player_id, w.view, w.view_width, w.view_height, token.c_str());
+    std::string others;
+    for (const net::WelcomeSeat& m : w.more)
+        others += ", player " + std::to_string(m.player_id) + " view " + std::to_string(m.view);
+    std::printf("lantern join: welcome: player %u, view %u at %ux%u%s, rejoin token %s\n",
+                w.player_id, w.view, w.view_width, w.view_height, others.c_str(), token.c_str());
     std::fflush(stdout);
     // The token is a bearer secret: the user's terminal gets it (to rejoin), telemetry never.
     m_telemetry->record("welcome", {{"player", uint64_t(w.player_id)},
@@ -242,6 +292,7 @@ void PeerSession::onWelcome(const net::Welcome& w) {
                                     {"height", uint64_t(w.view_height)},
                                     {"host", m_desc.host},
                                     {"port", uint64_t(m_desc.port)},
+                                    {"local_players", uint64_t(1 + w.more.size())},
                                     {"rejoin", m_desc.rejoin_token ? 1 : 0}});
     if (m_desc.handover) send(net::Channel::Control, *m_desc.handover);
 }
@@ -249,7 +300,12 @@ void PeerSession::onWelcome(const net::Welcome& w) {
 void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
     m_window_stats.bytes += s.jpeg.size();
     m_totals.bytes += s.jpeg.size();
-    const net::SliceVerdict v = m_assembler.accept(s, receive_us);
+    View* view = viewOf(s.view);
+    if (view == nullptr || view->player == 0) {
+        drop("reassemble", "unknown_view", s.frame_id);  // not a view the Welcome gave us
+        return;
+    }
+    const net::SliceVerdict v = view->assembler.accept(s, receive_us);
     if (v != net::SliceVerdict::Decode) {
         drop("reassemble", net::sliceVerdictName(v), s.frame_id);
         if (v == net::SliceVerdict::Superseded) ++m_totals.superseded;
@@ -261,7 +317,7 @@ void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
         if (v == net::SliceVerdict::Duplicate) ++m_totals.duplicate;
         return;
     }
-    m_quality = s.quality;
+    view->quality = s.quality;
     stream::DecodeJob job;
     job.quality = s.quality;
     job.frame_id = s.frame_id;
@@ -272,91 +328,133 @@ void PeerSession::onSlice(net::FrameSlice& s, uint64_t receive_us) {
     job.width = s.width;  // the decoder checks the JPEG against the header's tile
     job.height = s.height;
     job.bytes = std::move(s.jpeg);
-    ++m_slices_pushed;
-    m_decoder->push(std::move(job));
+    ++view->slices_pushed;
+    view->decoder->push(std::move(job));
 }
 
 void PeerSession::drainDecodes() {
-    m_results.clear();
-    m_decoder->drainResults(m_results);
-    for (const auto& r : m_results) {
-        ++m_slices_done;
-        if (r.status == stream::DecodeResult::Status::Decoded) {
-            m_decode_by_frame.push_back({r.frame_id, r.decode_us});
-            m_window_stats.decode_us.push_back(double(r.decode_us));
-        } else if (r.status == stream::DecodeResult::Status::Corrupt) {
-            ++m_totals.corrupt;
-            drop("decode", "corrupt_slice", r.frame_id);
-        } else if (r.status == stream::DecodeResult::Status::NoTables) {
-            ++m_totals.no_tables;
-            drop("decode", "no_tables", r.frame_id);
-        } else {
-            std::fprintf(stderr, "lantern join: bad JPEG tables from the host: %s\n",
-                         r.error.c_str());
-            drop("decode", "bad_tables", r.frame_id);
+    for (View& view : m_views) {
+        m_results.clear();
+        view.decoder->drainResults(m_results);
+        for (const auto& r : m_results) {
+            ++view.slices_done;
+            if (r.status == stream::DecodeResult::Status::Decoded) {
+                view.decode_by_frame.push_back({r.frame_id, r.decode_us});
+                m_window_stats.decode_us.push_back(double(r.decode_us));
+            } else if (r.status == stream::DecodeResult::Status::Corrupt) {
+                ++m_totals.corrupt;
+                drop("decode", "corrupt_slice", r.frame_id);
+            } else if (r.status == stream::DecodeResult::Status::NoTables) {
+                ++m_totals.no_tables;
+                drop("decode", "no_tables", r.frame_id);
+            } else {
+                std::fprintf(stderr, "lantern join: bad JPEG tables from the host: %s\n",
+                             r.error.c_str());
+                drop("decode", "bad_tables", r.frame_id);
+            }
         }
     }
 }
 
-// Presents once the newest frame is complete and decoded, or when decoded pixels have
-// waited kPresentWaitUs for missing slices (a lost slice must not hold the picture back).
+// Presents once a view's newest frame is complete and decoded, or when decoded pixels
+// have waited kPresentWaitUs for missing slices (a lost slice must not hold the picture
+// back). A split-screen peer presents when any view is ready: the others show their last.
 void PeerSession::presentIfNew() {
     constexpr uint64_t kPresentWaitUs = 8'000;
-    const uint64_t version = m_decoder->version();
     const uint64_t t = now();
-    const bool fresh = version != m_presented_version;
-    if (fresh && m_pending_since_us == 0) m_pending_since_us = t;
-    const bool all_decoded = m_slices_done == m_slices_pushed;
-    const bool ready = fresh && ((all_decoded && m_assembler.newestComplete()) ||
-                                 t - m_pending_since_us >= kPresentWaitUs);
+    bool any_ready = false;
+    std::vector<bool> ready(m_views.size(), false);
+    for (size_t i = 0; i < m_views.size(); ++i) {
+        View& v = m_views[i];
+        const bool fresh = v.decoder->version() != v.presented_version;
+        if (fresh && v.pending_since_us == 0) v.pending_since_us = t;
+        const bool all_decoded = v.slices_done == v.slices_pushed;
+        ready[i] = fresh && ((all_decoded && v.assembler.newestComplete()) ||
+                             t - v.pending_since_us >= kPresentWaitUs);
+        any_ready = any_ready || ready[i];
+    }
     const bool overlay_due = m_window->overlayShown() && t - m_last_overlay_us > 250'000;
-    if (!ready && !overlay_due) return;
-    m_decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
-        if (auto u = m_window->upload(rgba, w, h, size_t(w) * 4); !u)
-            std::fprintf(stderr, "lantern join: %s\n", u.error().c_str());
-    });
+    if (!any_ready && !overlay_due) return;
+    uploadViews();
     // The overlay's percentiles sort their windows: only when it is shown.
     const auto lines = m_window->overlayShown() ? overlayLines() : std::vector<std::string>{};
     m_window->present(lines);
     m_last_overlay_us = t;
-    if (!ready) return;
-    m_presented_version = version;
-    m_pending_since_us = 0;
+    if (!any_ready) return;
     const uint64_t shown_us = now();
     m_last_present_us = shown_us;
-    const uint32_t newest = m_assembler.presented(shown_us);
     m_window_stats.presents += 1;
-    if (fresh) {
-        ++m_presents;
-        if (m_first_present_us == 0) m_first_present_us = shown_us;
-        if (m_memory) m_memory->last_frame_us = shown_us;
+    ++m_presents;
+    if (m_first_present_us == 0) m_first_present_us = shown_us;
+    if (m_memory) m_memory->last_frame_us = shown_us;
+    for (size_t i = 0; i < m_views.size(); ++i) {
+        if (!ready[i]) continue;
+        View& v = m_views[i];
+        v.presented_version = v.decoder->version();
+        v.pending_since_us = 0;
+        const uint32_t newest = v.assembler.presented(shown_us);
+        if (!m_desc.dump_dir.empty() && newest != v.last_dumped_frame &&
+            v.slices_done == v.slices_pushed && v.assembler.wholeFrame(newest)) {
+            dumpWholeFrame(v, newest);
+            v.last_dumped_frame = newest;
+        }
+        retireFrames(v, v.assembler.takeRetired());
     }
-    if (!m_desc.dump_dir.empty() && newest != m_last_dumped_frame && all_decoded &&
-        m_assembler.wholeFrame(newest)) {
-        dumpWholeFrame(newest);
-        m_last_dumped_frame = newest;
-    }
-    retireFrames(m_assembler.takeRetired());
 }
 
-void PeerSession::dumpWholeFrame(uint32_t frame_id) {
+// One view: its frame as it is (the window scales it). Several: each view scaled into its
+// split-screen rectangle of a window-sized picture (nearest pixel: the host renders each
+// view at its rectangle's size, so this is a copy unless the adaptive scale shrank it).
+void PeerSession::uploadViews() {
+    const uint32_t ww = m_window->width(), wh = m_window->height();
+    if (m_views.size() == 1) {
+        m_views[0].decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
+            if (auto u = m_window->upload(rgba, w, h, size_t(w) * 4); !u)
+                std::fprintf(stderr, "lantern join: %s\n", u.error().c_str());
+        });
+        return;
+    }
+    m_composed.assign(size_t(ww) * wh * 4, 0);
+    for (size_t i = 0; i < ww * size_t(wh); ++i) m_composed[i * 4 + 3] = 255;
+    const std::vector<ViewRect> rects = splitLayout(uint32_t(m_views.size()), ww, wh);
+    for (size_t i = 0; i < m_views.size() && i < rects.size(); ++i) {
+        const ViewRect r = rects[i];
+        m_views[i].decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
+            if (rgba == nullptr || w == 0 || h == 0 || r.width == 0 || r.height == 0) return;
+            for (uint32_t y = 0; y < r.height && r.y + int32_t(y) < int32_t(wh); ++y) {
+                const uint32_t sy = uint32_t(uint64_t(y) * h / r.height);
+                uint8_t* row = m_composed.data() + (size_t(r.y + int32_t(y)) * ww + r.x) * 4;
+                const uint8_t* src = rgba + size_t(sy) * w * 4;
+                for (uint32_t x = 0; x < r.width && r.x + int32_t(x) < int32_t(ww); ++x)
+                    std::memcpy(row + size_t(x) * 4, src + size_t(uint64_t(x) * w / r.width) * 4,
+                                4);
+            }
+        });
+    }
+    if (auto u = m_window->upload(m_composed.data(), ww, wh, size_t(ww) * 4); !u)
+        std::fprintf(stderr, "lantern join: %s\n", u.error().c_str());
+}
+
+void PeerSession::dumpWholeFrame(View& view, uint32_t frame_id) {
     Image8 out;
-    m_decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
+    view.decoder->withFrame([&](const uint8_t* rgba, uint32_t w, uint32_t h) {
         out.width = w;
         out.height = h;
         out.rgba.assign(rgba, rgba + size_t(w) * h * 4);
     });
     const std::string name =
-        "peer-view" + std::to_string(m_welcome.view) + "-frame" + std::to_string(frame_id) + ".png";
+        "peer-view" + std::to_string(view.view_id) + "-frame" + std::to_string(frame_id) + ".png";
     if (auto w = writePng(std::filesystem::path(m_desc.dump_dir) / name, out); !w)
         std::fprintf(stderr, "lantern join: --dump-frames: %s\n", w.error().c_str());
 }
 
-void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
+void PeerSession::retireFrames(View& view, std::vector<net::FrameRecord> frames) {
     const int64_t offset = hostOffset();  // host − ours
+    const size_t local = size_t(&view - m_views.data());
+    const auto& sent_us = m_locals[local].sent_us;  // this view's player's inputs
     for (const net::FrameRecord& f : frames) {
         uint32_t decode_us = 0;
-        std::erase_if(m_decode_by_frame, [&](const auto& p) {
+        std::erase_if(view.decode_by_frame, [&](const auto& p) {
             if (p.first == f.frame_id) decode_us += p.second;
             return p.first <= f.frame_id;
         });
@@ -379,7 +477,7 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
         double ito_ms = -1.0, age_ms = -1.0, first_ms = -1.0;
         if (f.presented_us != 0) {
             ++m_totals.frames_shown;
-            const uint64_t sent = m_sent_us[f.last_input_applied % m_sent_us.size()];
+            const uint64_t sent = sent_us[f.last_input_applied % sent_us.size()];
             if (f.last_input_applied != 0 && sent != 0 && f.presented_us >= sent) {
                 ito_ms = double(f.presented_us - sent) / 1000.0;
                 m_window_stats.input_to_photon_us.push_back(ito_ms * 1000.0);
@@ -394,18 +492,21 @@ void PeerSession::retireFrames(std::vector<net::FrameRecord> frames) {
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
-        recordFrame(f, decode_us, ito_ms, age_ms, first_ms, offset);
+        recordFrame(view, f, decode_us, ito_ms, age_ms, first_ms, offset);
     }
 }
 
-void PeerSession::recordFrame(const net::FrameRecord& f, uint32_t decode_us, double ito_ms,
-                              double age_ms, double first_ms, int64_t offset) {
+void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us,
+                              double ito_ms, double age_ms, double first_ms, int64_t offset) {
     const auto host_ms = [](uint64_t a, uint64_t b) {
         return b >= a ? double(b - a) / 1000.0 : 0.0;
     };
     m_telemetry->record(
         "peer_frame",
         {{"frame", uint64_t(f.frame_id)},
+         {"view", uint64_t(view.view_id)},
+         {"local", uint64_t(&view - m_views.data())},
+         {"player", uint64_t(view.player)},
          {"tick", uint64_t(f.tick)},
          {"input_seq", uint64_t(f.last_input_applied)},
          {"slices", uint64_t(f.slices_received)},

@@ -22,6 +22,7 @@
 #include "platform/InputRouter.h"
 #include "platform/PeerWindow.h"
 #include "session/Migration.h"
+#include "session/SplitLayout.h"
 #include "session/ThinPeer.h"
 #include "stream/DecodeWorker.h"
 #include "telemetry/DropLog.h"
@@ -45,7 +46,7 @@ struct PeerWindowStats {
 struct PeerContext {
     telemetry::TelemetrySink* telemetry = nullptr;  // required
     platform::PeerWindow* window = nullptr;         // required
-    platform::InputRouter* input = nullptr;         // required; player 0 is this peer's
+    platform::InputRouter* input = nullptr;         // required; player i is local player i's
     MigrationMemory* memory = nullptr;              // optional
 };
 
@@ -79,11 +80,37 @@ public:
     net::RefuseReason refuseReason() const { return m_refuse_reason; }
     bool welcomed() const { return m_welcomed; }
     const net::Welcome& welcome() const { return m_welcome; }
+    // Every game player id this connection got, in local-player order (Welcome).
+    std::vector<uint32_t> playerIds() const;
     uint64_t welcomeUs() const { return m_welcome_us; }
     uint64_t framesShown() const { return m_totals.frames_shown; }
     uint64_t presents() const { return m_presents; }
     uint64_t firstPresentUs() const { return m_first_present_us; }
     uint64_t now() const;
+
+    // One view of this connection (one per local player): its own frame ids, assembler,
+    // decoder and presentation state; they are laid out in the window by splitLayout.
+    struct View {
+        uint8_t view_id = 0;  // the id its FrameSlices carry (Welcome)
+        uint32_t player = 0;
+        net::FrameAssembler assembler;
+        std::unique_ptr<stream::DecodeWorker> decoder;
+        uint64_t presented_version = 0;
+        uint64_t slices_pushed = 0, slices_done = 0;
+        uint32_t last_dumped_frame = 0;
+        uint64_t pending_since_us = 0;
+        uint8_t quality = 0;
+        std::vector<std::pair<uint32_t, uint32_t>> decode_by_frame;  // (frame, µs) not retired
+    };
+    // One local player's input stream: its own sequence (per player on the host), its
+    // own bot (seeded apart) and send times for its input-to-photon.
+    struct Local {
+        uint32_t sequence = 0;
+        std::array<net::InputSample, net::kMaxInputsPerMessage> recent{};
+        std::array<uint64_t, 4096> sent_us{};  // by sequence % size: input-to-photon
+        bool turned = false;
+        std::unique_ptr<game::BotInput> bot;
+    };
 
 private:
     void handleEvent(net::NetEvent& e);
@@ -92,12 +119,18 @@ private:
     void onSlice(net::FrameSlice& s, uint64_t receive_us);
     void drainDecodes();
     void presentIfNew();
-    void retireFrames(std::vector<net::FrameRecord> frames);
-    void recordFrame(const net::FrameRecord& f, uint32_t decode_us, double ito_ms, double age_ms,
-                     double first_ms, int64_t offset);
-    void dumpWholeFrame(uint32_t frame_id);
+    void uploadViews();
+    void retireFrames(View& view, std::vector<net::FrameRecord> frames);
+    void recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us, double ito_ms,
+                     double age_ms, double first_ms, int64_t offset);
+    void dumpWholeFrame(View& view, uint32_t frame_id);
     void sendInput(bool changed);
-    net::InputSample nextSample();
+    net::InputSample nextSample(uint8_t local);
+    View* viewOf(uint8_t view_id);
+    uint32_t localPlayers() const;
+    uint64_t decodeQueueDrops() const;
+    // The size each view asks the host for: its split-screen rectangle in the window.
+    Size viewSize(uint32_t width, uint32_t height) const;
     void periodic();
     void sendSummary();
     std::vector<std::string> overlayLines() const;
@@ -113,8 +146,7 @@ private:
     MigrationMemory* m_memory;
     std::unique_ptr<telemetry::DropLog> m_drop_log;  // `drop` records, one per reason per second
     std::unique_ptr<net::NetThread> m_net;
-    std::unique_ptr<stream::DecodeWorker> m_decoder;
-    net::FrameAssembler m_assembler;
+    std::vector<View> m_views;  // local-player order; [0] exists from start()
     net::ClockSync m_clock;
     net::PingTracker m_pings;  // only a Pong for one of these becomes a clock sample
     net::DropCounters m_drops;
@@ -130,21 +162,12 @@ private:
     std::string m_end_reason;
     uint64_t m_start_us = 0, m_welcome_us = 0;
     // Input.
-    uint32_t m_sequence = 0;
-    std::array<net::InputSample, net::kMaxInputsPerMessage> m_recent{};
-    std::array<uint64_t, 4096> m_sent_us{};  // by sequence % size: input-to-photon
+    std::vector<Local> m_locals;  // one per local player
     uint64_t m_last_input_us = 0;
-    bool m_turned = false;
-    std::unique_ptr<game::BotInput> m_bot;
     // Frames.
-    uint64_t m_presented_version = 0;
-    uint64_t m_slices_pushed = 0, m_slices_done = 0;
-    uint32_t m_last_dumped_frame = 0;
-    uint64_t m_pending_since_us = 0;
     uint64_t m_last_present_us = 0;
-    uint8_t m_quality = 0;
     std::vector<stream::DecodeResult> m_results;
-    std::vector<std::pair<uint32_t, uint32_t>> m_decode_by_frame;  // (frame, µs) not yet retired
+    std::vector<uint8_t> m_composed;  // split-screen: the views laid out (window size)
     // Periodic.
     uint64_t m_last_ping_us = 0, m_last_summary_us = 0, m_last_overlay_us = 0;
     PeerWindowStats m_window_stats;

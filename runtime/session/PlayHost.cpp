@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -215,9 +216,10 @@ net::Handover PlaySession::handoverOf() const {
                              net::truncateUtf8(p->name, net::kMaxNameBytes), int32_t(p->score),
                              randomToken()});
     }
-    for (const net::RosterEntry& e : m_host->roster().players) {
+    std::map<uint64_t, uint8_t> nth;  // a split-screen peer's players: its local indices
+    for (const net::RosterEntry& e : m_host->roster().players) {  // in player-id order
         if (e.machine_id == m_machine_id || h.players.size() >= net::kMaxPlayers) continue;
-        net::HandoverEntry entry{e.machine_id, 0, e.name, e.score, {}};
+        net::HandoverEntry entry{e.machine_id, nth[e.machine_id]++, e.name, e.score, {}};
         for (const net::Seat& s : m_host->seats())
             if (s.player_id == e.player_id) entry.token = s.token;
         h.players.push_back(std::move(entry));

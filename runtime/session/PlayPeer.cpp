@@ -42,6 +42,7 @@ bool PlaySession::connectPeer(uint64_t now_us) {
     pd.headless = m_desc.headless;
     pd.bot = m_desc.bot;
     pd.bot_seed = m_desc.bot_seed;
+    pd.local_players = m_desc.local_players;  // every player on this screen plays there
     pd.telemetry_dir = m_desc.telemetry_dir;
     pd.machine_id = m_machine_id;
     pd.host_score = m_score.score;
@@ -90,8 +91,11 @@ void PlaySession::peerStep(const platform::PeerWindowEvents& ev, uint64_t now_us
         m_tokens[m_peer_host] = *m_last_token;
         m_pending_handover.reset();
         m_discovery->election().setHostLink(true);
-        std::printf("lantern play: playing on host %s as player %u\n", hex(m_peer_host).c_str(),
-                    m_peer->welcome().player_id);
+        std::string ids;
+        for (uint32_t id : m_peer->playerIds())
+            ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+        std::printf("lantern play: playing on host %s as player%s %s\n", hex(m_peer_host).c_str(),
+                    m_peer->playerIds().size() > 1 ? "s" : "", ids.c_str());
         std::fflush(stdout);
     }
     const uint64_t presents = m_peer->presents();

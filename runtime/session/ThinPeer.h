@@ -27,8 +27,11 @@ struct ThinPeerDesc {
     std::string name = "peer";
     uint32_t width = 640, height = 360;
     bool headless = false;
-    bool bot = false;  // scripted input instead of devices
-    uint64_t bot_seed = 1;
+    bool bot = false;       // scripted input instead of devices
+    uint64_t bot_seed = 1;  // local player i's bot: bot_seed + i
+    // Players on this peer (split-screen across machines, 1-4): one connection, one view
+    // each, laid out in the window like local split-screen; names "name", "name 2", ...
+    uint32_t local_players = 1;
     double seconds = 0.0;  // 0: until the window closes or Ctrl-C
     std::filesystem::path telemetry_dir = ".";
     std::string dump_dir;       // tests: PNGs of frames shown whole
