@@ -9,7 +9,7 @@
 #include "net/SeatTable.h"
 
 using namespace lantern::net;
-using lantern::test::token;
+using lantern::net::test::token;
 
 namespace {
 

@@ -268,7 +268,8 @@ TEST_CASE("net protocol authority: only the handshake before Welcome") {
     CHECK(!allowedBeforeWelcome(MessageType::TelemetrySummary, Direction::PeerToHost));
     CHECK(!allowedBeforeWelcome(MessageType::FrameSlice, Direction::HostToPeer));
     CHECK(!allowedBeforeWelcome(MessageType::Hello, Direction::HostToPeer));
-    // Input carries no player id at all: the host applies it to the sender's player.
+    // Input carries no player id at all: the host applies it to the sender's player (its
+    // local_index byte picks among the sender's own players only).
     Input in = sampleInput();
-    CHECK(encode(in).size() == kHeaderBytes + 13 + in.count * 13);
+    CHECK(encode(in).size() == kHeaderBytes + 1 + 13 + in.count * 13);
 }

@@ -135,9 +135,12 @@ TEST_CASE(
     REQUIRE_MESSAGE(resumed, c.logs());
     // 4 players before and after (A's, B's, C's two), every score kept.
     checkScoresKept(c.records("B"), quit_us, 4);
-    // C came back with both players (the one token covers them) and the same ids.
+    // C came back with both players (the one token covers them) and the same ids. (Its
+    // frames after quit_us may still be the old host's last: wait for the new Welcome.)
+    const bool rejoined =
+        PlayCluster::waitUntil([&] { return kindOf(c.records("C"), "welcome").size() >= 2; }, 30);
+    REQUIRE_MESSAGE(rejoined, c.logs());
     const auto welcomes = kindOf(c.records("C"), "welcome");
-    REQUIRE(welcomes.size() >= 2);
     CHECK(welcomes.back().value("rejoin", 0) == 1);
     CHECK(welcomes.back().value("local_players", 0) == 2);
     CHECK(welcomes.back().value("player", 0ull) == first.back().value("player", 0ull));
