@@ -74,3 +74,48 @@ TEST_CASE("play session: a windowed thin peer that becomes host keeps its window
         sum += image->rgba[i] + image->rgba[i + 1] + image->rgba[i + 2];
     CHECK(sum / double(image->rgba.size() / 4) > 10.0);
 }
+
+// `lantern play --tier rt-shadows` (forced, so lavapipe traces): the first host and the
+// standby that takes over after it is killed both create their device with the ray path,
+// write a `tier` record at rt-shadows and draw their frames with rays (host_frame's
+// rt_frames counts frames recorded at rt-shadows).
+TEST_CASE("play session: a play host and its migrated successor trace at --tier rt-shadows") {
+    session::PlayCluster c = playCluster("rt-tier", 90);
+    REQUIRE(c.start("A", member(300, {"--tier", "rt-shadows"})).ok());
+    REQUIRE(c.start("B", member(200, {"--tier", "rt-shadows"})).ok());
+    settle(c, "A", {"B"});
+    const auto tierOf = [&](const std::string& name) {
+        const auto tiers = kindOf(c.records(name), "tier");
+        return tiers.empty() ? nlohmann::json() : tiers.back();
+    };
+    // Frames drawn at rt-shadows between its first and last host_frame after `after_us`
+    // (the counter also holds the warm-up's and the calibration's).
+    const auto rtFrames = [&](const std::string& name, uint64_t after_us) {
+        std::vector<uint64_t> counts;
+        for (const auto& r : kindOf(c.records(name), "host_frame"))
+            if (r.value("t_us", uint64_t(0)) >= after_us)
+                counts.push_back(r.value("rt_frames", uint64_t(0)));
+        return counts.size() < 2 ? uint64_t(0) : counts.back() - counts.front();
+    };
+    const nlohmann::json a = tierOf("A");
+    REQUIRE_MESSAGE(!a.is_null(), c.logs());
+    CHECK(a.value("tier", "") == "rt-shadows");
+    CHECK(a.value("rt_path", "") != "none");
+    CHECK(a.value("forced", 0) == 1);
+    CHECK(rtFrames("A", 0) >= 4);
+    REQUIRE(PlayCluster::waitUntil(
+        [&] { return !kindOf(c.records("B"), "warm_host_ready").empty(); }, 60));
+    const uint64_t kill_us = telemetry::steadyMicros();
+    c.find("A")->child->signal(SIGKILL);
+    const bool hosting = PlayCluster::waitUntil(
+        [&] { return c.role("B") == "host" && framesAfter(c.records("B"), kill_us) >= 3; }, 60);
+    REQUIRE_MESSAGE(hosting, c.logs());
+    const nlohmann::json b = tierOf("B");
+    REQUIRE_MESSAGE(!b.is_null(), c.logs());
+    CHECK(b.value("tier", "") == "rt-shadows");
+    // The standby calibrated while it was built (cache or measured), not at take-over.
+    CHECK(b.value("source", "") == "cache");
+    CHECK(rtFrames("B", kill_us) >= 2);
+    const auto codes = c.stopAll(40);
+    CHECK_MESSAGE(codes[1] == 0, c.logs());
+}

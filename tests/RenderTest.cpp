@@ -149,7 +149,11 @@ TEST_CASE("lantern caps --json has the tier-deciding fields") {
     // on a machine that renders, with the workload it stands for.
     const auto& score = json["host_score"];
     CHECK(score["score"].get<uint32_t>() > 0);
-    CHECK((score["source"] == "measured" || score["source"] == "cache"));
+    // From the tier calibration where one is cached (--no-calibration measures none), else
+    // the fixed workload's, and it says which.
+    const std::string source = score["source"];
+    CHECK((source == "measured" || source == "cache" || source == "calibration-cache"));
+    CHECK(score["from"] == (source == "calibration-cache" ? "tier calibration" : "fixed workload"));
     CHECK(score["workload"].get<std::string>().find("640x360") != std::string::npos);
     CHECK(!score["key"].get<std::string>().empty());
 }

@@ -15,6 +15,7 @@
 #include "SessionTestUtil.h"
 #include "image/ImageCompare.h"
 #include "render/Camera.h"
+#include "session/GameHost.h"
 #include "session/TierCalibration.h"
 #include "tier/TierPolicy.h"
 
@@ -222,6 +223,14 @@ TEST_CASE("rt-shadows: ray-query and RT-pipeline paths draw the arena alike, val
     REQUIRE(stats != nullptr);
     CHECK(stats->blas_count > 0);
     CHECK(stats->skipped_blended > 0);  // water and lantern glass are left out
+    // The arena's golden at rt-shadows (tests/golden/README.md; the occluder's tolerance:
+    // lavapipe draws this static scene the same each run). Regenerated with the arena:
+    // tools/approve-goldens.sh after a reviewed change of the scene generator.
+    const auto golden =
+        std::filesystem::path(LANTERN_SOURCE_DIR) / "tests" / "golden" / "RtShadowsArena.png";
+    const auto out = std::filesystem::path(LANTERN_BINARY_DIR) / "test-output" / "golden";
+    auto checked = checkGolden(by_query, golden, out, {1.0, 0.003, 8});
+    CHECK_MESSAGE(checked.ok(), (checked.ok() ? "" : checked.error()));
 }
 
 TEST_CASE("rt-shadows: a device without the features hosts at raster and says why") {
@@ -305,6 +314,34 @@ TEST_CASE(
             said |= t["tier"] == "rt-shadows" && t["possible"] == true &&
                     t["reason"].get<std::string>().find("RT pipeline without ray query") == 0;
     CHECK(said);
+}
+
+TEST_CASE("rt-shadows: a host's warm-up draws the ray pipelines before its first frame") {
+    // A host forced to rt-shadows without calibration switches after create(): the frame
+    // at rt-shadows that warm-up drew is what compiled the ray shaders, not its frame 0.
+    session::GameHostDesc g;
+    g.content_dir = test::defaultScene().parent_path();
+    g.max_view_width = kW;
+    g.max_view_height = kH;
+    g.device.quiet = true;
+    g.device.ray_tracing = vk::RayTracing::On;
+    auto host = session::GameHost::create(g);
+    REQUIRE_MESSAGE(host.ok(), (host.ok() ? "" : host.error()));
+    render::Renderer& renderer = (*host)->session().renderer();
+    REQUIRE(renderer.rtShadowsAvailable());
+    CHECK(renderer.nextFrame() == 0);  // nothing shown yet
+    CHECK(renderer.rtFramesRecorded() == 1);
+    CHECK_FALSE(renderer.toggles().rt_shadows);  // the warm-up put the tier back
+    session::applyTier(renderer, tier::Tier::RtShadows);
+    const std::vector<session::ViewRect> rects = {{0, 0, kW, kH}};
+    (*host)->frame(1.0 / 60.0, rects, nullptr, nullptr);
+    (*host)->finish(nullptr);
+    CHECK(renderer.rtFramesRecorded() == 2);
+    // Without rays there is nothing to warm: raster alone.
+    g.device.ray_tracing = vk::RayTracing::Off;
+    auto raster = session::GameHost::create(g);
+    REQUIRE(raster.ok());
+    CHECK((*raster)->session().renderer().rtFramesRecorded() == 0);
 }
 
 // A real host process with a thin peer: the frames it streams are drawn at rt-shadows.

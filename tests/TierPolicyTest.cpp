@@ -230,22 +230,56 @@ TEST_CASE("calibration cache: used, and invalidated by a driver or build change"
     std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("host score from calibration: tier first, then quantised headroom") {
-    // raster 10.5 ms for 2 views at 640x360 → 95 fps → 1 + floor(8 log2 95.2) = 53.
+TEST_CASE("host score from calibration: quantised headroom first, then the tier") {
+    // raster 10.5 ms for 2 views at 640x360 → 95 fps → floor(8 log2 95.2) = 52 steps.
     const ScoreResult raster =
         scoreFromCalibration(lavapipe25(), {{Tier::Raster, 0, 10.5 / 0.4608}});
     CHECK(raster.tier == Tier::Raster);
-    CHECK(raster.score == 53);
+    CHECK(raster.score == 1 + 4 * 52);
+    CHECK(raster.frame_ms == doctest::Approx(10.5));
     // 2 % less does not move it here (the step is 9 % wide).
-    CHECK(scoreFromCalibration(lavapipe25(), {{Tier::Raster, 0, 10.3 / 0.4608}}).score == 53);
-    // An affordable rt-shadows outranks any raster-only host.
+    CHECK(scoreFromCalibration(lavapipe25(), {{Tier::Raster, 0, 10.3 / 0.4608}}).score ==
+          raster.score);
+    // An affordable rt-shadows is the rung: +1 on the same headroom (raster 10 ms: 53 steps).
     const ScoreResult rt = scoreFromCalibration(
         lavapipe25(), {{Tier::Raster, 0, 10.0 / 0.4608}, {Tier::RtShadows, 0, 20.0 / 0.4608}});
     CHECK(rt.tier == Tier::RtShadows);
-    CHECK(rt.score == 128 + 1 + 45);
+    CHECK(rt.score == 1 + 4 * 53 + 1);
+    CHECK(rt.tier_ms == doctest::Approx(20.0));
+    CHECK(rt.reason.find("best affordable rt-shadows 20.0 ms") != std::string::npos);
     // Over the CPU budget rt-shadows does not count.
-    CHECK(scoreFromCalibration(
-              lavapipe25(), {{Tier::Raster, 0, 10.0 / 0.4608}, {Tier::RtShadows, 0, 40.0 / 0.4608}})
-              .tier == Tier::Raster);
+    const ScoreResult over = scoreFromCalibration(
+        lavapipe25(), {{Tier::Raster, 0, 10.0 / 0.4608}, {Tier::RtShadows, 0, 40.0 / 0.4608}});
+    CHECK(over.tier == Tier::Raster);
+    CHECK(over.score == 1 + 4 * 53);
     CHECK(scoreFromCalibration(lavapipe22(), {{Tier::Raster, 0, 1.0}}).score == 0);
+    CHECK(scoreFromCalibration(lavapipe25(), {}).score == 0);  // raster not calibrated
+}
+
+TEST_CASE("host score order: a CPU that affords rays stays below a faster raster-only GPU") {
+    // lavapipe-like: raster 25 ms and rt-shadows 30 ms for 2 views at 640x360, both
+    // within the CPU's 33 ms budget.
+    const ScoreResult cpu = scoreFromCalibration(
+        lavapipe25(), {{Tier::Raster, 0, 25.0 / 0.4608}, {Tier::RtShadows, 0, 30.0 / 0.4608}});
+    REQUIRE(cpu.tier == Tier::RtShadows);
+    // A GPU without rays, twice the CPU's rate, and one just 10 % faster at raster.
+    const Capabilities raster_gpu = raster13("a raster-only GPU", DeviceKind::Gpu);
+    const ScoreResult gpu = scoreFromCalibration(raster_gpu, {{Tier::Raster, 0, 12.5 / 0.4608}});
+    const ScoreResult close = scoreFromCalibration(raster_gpu, {{Tier::Raster, 0, 22.5 / 0.4608}});
+    REQUIRE(gpu.tier == Tier::Raster);
+    CHECK(gpu.score > cpu.score);
+    CHECK(close.score > cpu.score);
+    // A fast GPU at raster far outranks the CPU (the old "tier first" order put it below).
+    CHECK(scoreFromCalibration(raster_gpu, {{Tier::Raster, 0, 2.0 / 0.4608}}).score >
+          cpu.score + 100);
+    // Between GPUs of the same raster rate the one that affords rt-shadows comes first...
+    const ScoreResult rt_gpu = scoreFromCalibration(
+        fullRtGpu(), {{Tier::Raster, 0, 2.0 / 0.4608}, {Tier::RtShadows, 0, 3.0 / 0.4608}});
+    CHECK(rt_gpu.tier == Tier::RtShadows);
+    CHECK(rt_gpu.score ==
+          scoreFromCalibration(raster_gpu, {{Tier::Raster, 0, 2.0 / 0.4608}}).score + 1);
+    // ... but never before a GPU a step faster.
+    CHECK(scoreFromCalibration(raster_gpu, {{Tier::Raster, 0, 1.8 / 0.4608}}).score > rt_gpu.score);
+    // A CPU faster than a weak GPU at raster does rank first: headroom is what the score is.
+    CHECK(cpu.score > scoreFromCalibration(raster_gpu, {{Tier::Raster, 0, 40.0 / 0.4608}}).score);
 }

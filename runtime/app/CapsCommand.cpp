@@ -226,9 +226,7 @@ Result<void> decideTier(const CapsOptions& o, json& caps) {
     sd.device = o.device;
     // As a host would: rays where a tier that traces may be picked (on a CPU device only
     // when --tier rt-shadows asks).
-    sd.device.ray_tracing = !o.forced                            ? vk::RayTracing::OnGpu
-                            : *o.forced == tier::Tier::RtShadows ? vk::RayTracing::On
-                                                                 : vk::RayTracing::Off;
+    sd.device.ray_tracing = session::hostRayTracing(o.forced);
     sd.renderer.max_views = 2;
     sd.renderer.max_width = 640;
     sd.renderer.max_height = 360;
@@ -260,7 +258,10 @@ json scoreJson(const session::HostScore& s) {
             {"tier", s.tier},
             {"key", s.key},
             {"cache_file", s.cache_file.string()},
-            {"workload", "the arena, 2 views at 640x360, raster, median of 7 frames after 5"}};
+            {"from", s.source.rfind("calibration", 0) == 0 ? "tier calibration" : "fixed workload"},
+            {"workload",
+             "the arena, 2 views at 640x360 (the calibration's costs predict it; the "
+             "fixed workload: raster, median of 7 frames after 5)"}};
 }
 
 void printScore(const session::HostScore& s) {
@@ -291,6 +292,10 @@ int capsCommand(int argc, char** argv) {
     score_desc.content_dir = session::defaultScenePath().parent_path();
     score_desc.measure_if_missing = !o.cached_score;
     score_desc.device = o.device;
+    // The device as `play` would host on it, so the score's calibration is the host's.
+    score_desc.device.ray_tracing = session::hostRayTracing(o.forced);
+    score_desc.calibrate = o.calibrate;  // --no-calibration: the fixed workload's score
+    score_desc.cache_dir = o.calibration.cache_dir;
     device->reset();  // the score's workload makes its own device
     tuneMallocForSoftwareVulkan();
     const session::HostScore score = session::hostScore(score_desc);

@@ -19,6 +19,7 @@
 #include "app/Commands.h"
 #include "app/RenderOptions.h"
 #include "session/HostSession.h"
+#include "session/TierCalibration.h"
 #include "session/WindowedPlay.h"
 #include "vk/Device.h"
 
@@ -191,14 +192,8 @@ Result<HostOptions> parseHost(int argc, char** argv) {
             return makeError("--tier '" + *f.tier +
                              "': expected raster, rt-shadows, restir-di or restir-gi");
     }
-    // Ray tracing is enabled only where a tier that traces may be chosen: a forced raster
-    // host (or one that does not calibrate) runs on a device without it.
-    const bool raster_only =
-        o.session.forced_tier ? *o.session.forced_tier == tier::Tier::Raster : f.no_calibration;
-    const bool forced_rt = o.session.forced_tier == tier::Tier::RtShadows;
-    g.device.ray_tracing = raster_only ? vk::RayTracing::Off
-                           : forced_rt ? vk::RayTracing::On
-                                       : vk::RayTracing::OnGpu;
+    // Ray tracing is enabled only where a tier that traces may be chosen.
+    g.device.ray_tracing = session::hostRayTracing(o.session.forced_tier, !f.no_calibration);
     return o;
 }
 

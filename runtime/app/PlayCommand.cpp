@@ -16,6 +16,7 @@
 #include "app/RenderOptions.h"
 #include "net/DiscoverySocket.h"
 #include "session/PlaySession.h"
+#include "session/TierCalibration.h"
 
 namespace lantern::app {
 
@@ -143,7 +144,7 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
     declareSessionFlags(args, flags);
     NetworkFlags network;
     declareNetwork(args, network);
-    std::optional<std::string> size;
+    std::optional<std::string> size, tier_name;
     std::optional<std::string> telemetry_dir;
     uint32_t seed = 1, seconds = 0;
     args.number("--local-players", o.host.local_players = 1, 1, 4, "players on this screen");
@@ -154,6 +155,8 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
     args.number("--seconds", seconds, 0, 86400, "stop after S seconds, 0: never");
     args.value("--size", size, "WxH", "window or offscreen size, 16..8192 a side");
     args.value("--screenshot", o.screenshot, "FILE", "the last frame as a PNG");
+    args.value("--tier", tier_name, "raster|rt-shadows",
+               "the tier this machine hosts at (default: the calibration decides)");
     args.value("--telemetry-dir", telemetry_dir, "DIR",
                "where the telemetry file goes (lantern report reads it)");
     auto parsed = args.parse(argc, argv, 2);
@@ -192,6 +195,16 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
     d.width = o.size.width;
     d.height = o.size.height;
     d.game = o.host;
+    if (tier_name) {
+        // A hosting matter: offline play draws raster, as `render` does without --tier.
+        if (p.offline) return makeError("--tier: only in a session (add --session or --discovery)");
+        d.forced_tier = tier::tierFromName(*tier_name);
+        if (!d.forced_tier)
+            return makeError("--tier '" + *tier_name +
+                             "': expected raster, rt-shadows, restir-di or restir-gi");
+    }
+    // As `lantern host`: the device has rays where the tier this machine hosts at may trace.
+    if (!p.offline) d.game.device.ray_tracing = session::hostRayTracing(d.forced_tier);
     return p;
 }
 

@@ -150,11 +150,11 @@ public:
     size_t pollCompleted(const FrameCallback& on_complete);
     // Waits for every frame in flight and completes them in order.
     void flush(const FrameCallback& on_complete);
-    // Draws one throw-away frame — one small view that sees the whole scene, with
-    // `content` — and waits for it, so that every pipeline and state a
-    // frame uses is compiled before a frame anyone sees (llvmpipe builds its shader
-    // variants at their first draw: 0.5-0.9 s). Nothing is passed on; frame numbers start
-    // again at 0. Returns the wall time it took, ms.
+    // Draws throw-away frames — one small view that sees the whole scene, with `content`;
+    // one at raster and, where rays are available, one at rt-shadows — and waits for them,
+    // so that every pipeline and state a frame of either tier uses is compiled before a
+    // frame anyone sees (llvmpipe builds its shader variants at their first draw: 0.5-0.9
+    // s). Nothing is passed on; frame numbers start again at 0. Returns the wall time, ms.
     double warmUp(const FrameContent& content);
     // A resource the last submitted frame may still read: destroyed once that frame
     // has completed, never earlier (per-frame retire list, no captured lambdas).
@@ -165,6 +165,10 @@ public:
     // rt-shadows can be drawn: the device was created with a ray path (DeviceDesc::
     // ray_tracing on a device that has one), and the path it traces with.
     bool rtShadowsAvailable() const { return m_rt_pass != nullptr; }
+    // Frames recorded at rt-shadows, warmUp()'s included (it is not reset with the frame
+    // numbers): where rays are available, warm-up draws a frame at each tier, so no frame
+    // anyone sees waits for a ray pipeline's first-use compile, whichever tier runs.
+    uint64_t rtFramesRecorded() const { return m_rt_frames; }
     vk::RayPath rtPath() const;
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
@@ -294,6 +298,7 @@ private:
     bool m_masks_ready = false;  // the masks went UNDEFINED → GENERAL
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
+    uint64_t m_rt_frames = 0;  // recorded at rt-shadows, warm-up included
     uint32_t m_frames_in_flight = kFramesInFlight;
     uint32_t m_queries_per_frame = 0;
     // Reused every frame, so recording allocates nothing once they have grown.

@@ -97,6 +97,14 @@ double Renderer::warmUp(const FrameContent& content) {
     FrameContent warm = content;
     warm.present = nullptr;  // nothing is shown
     render(views, {}, warm);
+    if (rtShadowsAvailable()) {
+        // Every tier that may run: the policy (or --tier) switches after the warm-up, and a
+        // ray pipeline compiled at first use would stall a shown frame.
+        const RenderToggles before = m_toggles;
+        m_toggles.rt_shadows = !before.rt_shadows;
+        render(views, {}, warm);
+        m_toggles = before;
+    }
     flush({});
     m_next_frame = 0;
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)

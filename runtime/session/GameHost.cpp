@@ -310,7 +310,8 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
                                       {"ticks_run", uint64_t(ticks)},
                                       {"sim_and_record_ms", sim_ms},
                                       {"views", uint64_t(m_requests.size())},
-                                      {"remote_views", uint64_t(remote.size())}});
+                                      {"remote_views", uint64_t(remote.size())},
+                                      {"rt_frames", m_session->renderer().rtFramesRecorded()}});
     }
 }
 

@@ -12,12 +12,14 @@
 
 #include "session/ChildProcess.h"
 #include "session/GameHost.h"
+#include "session/TierCalibration.h"
+#include "tier/Calibration.h"
 
 namespace lantern::session {
 
 namespace {
 
-constexpr const char* kSchema = "lantern.host_score/1";
+constexpr const char* kSchema = "lantern.host_score/2";  // /2: 1 + 4 steps + rung
 constexpr uint32_t kWarmupFrames = 5;
 constexpr uint32_t kMeasuredFrames = 7;
 
@@ -46,8 +48,9 @@ struct Measured {
     std::string error;
 };
 
-// The fixed workload on an already-probed device description.
-Measured measure(const HostScoreDesc& desc) {
+// The score's host: the arena with 2 bot players at 640x360, on the device as this
+// machine would host (its ray path included, so the calibration is the host's).
+Result<std::unique_ptr<GameHost>> scoreHost(const HostScoreDesc& desc) {
     GameHostDesc g;
     g.local_players = 2;
     g.max_view_width = 640;
@@ -57,14 +60,17 @@ Measured measure(const HostScoreDesc& desc) {
     g.content_dir = desc.content_dir;
     g.device = desc.device;
     g.device.quiet = true;
-    g.device.ray_tracing = vk::RayTracing::Off;  // a raster workload: no tier that traces runs here
-    auto host = GameHost::create(g);
-    if (!host) return {false, 0.0, host.error()};
+    return GameHost::create(g);
+}
+
+// The fallback's fixed workload: 2 views at 640x360 at raster on `host`.
+Measured measureFixed(GameHost& host) {
+    applyTier(host.session().renderer(), tier::Tier::Raster);
     const std::vector<ViewRect> rects = {{0, 0, 640, 360}, {640, 0, 640, 360}};
     std::vector<double> ms;
     auto last = std::chrono::steady_clock::now();
     for (uint32_t i = 0; i < kWarmupFrames + kMeasuredFrames; ++i) {
-        (*host)->frame(1.0 / 60.0, rects, nullptr, nullptr);
+        host.frame(1.0 / 60.0, rects, nullptr, nullptr);
         const auto now = std::chrono::steady_clock::now();
         // Steady state: frame() returns once the slot two frames back is free, so the time
         // between returns is the host's frame time.
@@ -72,9 +78,43 @@ Measured measure(const HostScoreDesc& desc) {
             ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
         last = now;
     }
-    (*host)->finish(nullptr);
+    host.finish(nullptr);
     std::sort(ms.begin(), ms.end());
     return {true, ms[ms.size() / 2], {}};
+}
+
+// The score from a calibration (DESIGN §7); false if it cannot give one.
+bool scoreOf(const vk::PhysicalDeviceInfo& info, const tier::Calibration& c, HostScore& s) {
+    const tier::ScoreResult r = tier::scoreFromCalibration(tierCapabilities(info), c.costs());
+    if (r.score == 0) return false;
+    s.score = r.score;
+    s.tier = tier::tierName(r.tier);
+    s.frame_ms = r.frame_ms;
+    s.reason = "tier calibration: " + r.reason;
+    return true;
+}
+
+// A cached calibration of this device, driver, build and ray path that covers every tier
+// it could draw (as calibrateTiers would take it).
+std::optional<tier::Calibration> cachedCalibration(const std::filesystem::path& dir,
+                                                   const vk::Device& device,
+                                                   std::filesystem::path& file) {
+    tier::CalibrationKey key = calibrationKey(device.info());
+    key.build += std::string(" rays=") + vk::rayPathName(device.rayPath());
+    const tier::CalibrationCache cache(dir);
+    file = cache.file(key);
+    tier::CacheLookup lookup = cache.load(key);
+    if (!lookup.hit) return std::nullopt;
+    const auto possible = tier::possibleTiers(tierCapabilities(device.info()));
+    for (const auto& p : possible) {
+        if (!p.possible ||
+            (p.tier == tier::Tier::RtShadows && device.rayPath() == vk::RayPath::None))
+            continue;
+        bool has = false;
+        for (const auto& smp : lookup.hit->samples) has = has || smp.tier == p.tier;
+        if (!has) return std::nullopt;
+    }
+    return lookup.hit;
 }
 
 bool readCache(const std::filesystem::path& file, const std::string& key, HostScore& out) {
@@ -117,9 +157,7 @@ void writeCache(const HostScore& s) {
 
 uint32_t quantiseScore(double frame_ms) {
     if (!(frame_ms > 0.0) || !std::isfinite(frame_ms)) return 0;
-    const double fps = 1000.0 / frame_ms;
-    const double steps = std::floor(8.0 * std::log2(std::max(fps, 1.0)));
-    return uint32_t(std::clamp(steps, 0.0, 998.0)) + 1;
+    return tier::composeScore(tier::rateSteps(frame_ms), tier::Tier::Raster);
 }
 
 std::filesystem::path hostScoreCacheDir() {
@@ -147,7 +185,7 @@ HostScore hostScore(const HostScoreDesc& desc) {
         s.reason = "cannot host: " + device.error();
         return s;
     }
-    const vk::PhysicalDeviceInfo& info = (*device)->info();
+    const vk::PhysicalDeviceInfo info = (*device)->info();
     s.device = info.name;
     s.driver = info.driver_name + " " + info.driver_info;
     uint64_t h = 0xcbf29ce484222325ull;
@@ -158,10 +196,20 @@ HostScore hostScore(const HostScoreDesc& desc) {
     s.key = hex16(h);
     const auto dir = desc.cache_dir.empty() ? hostScoreCacheDir() : desc.cache_dir;
     s.cache_file = dir / ("host-score-" + s.key + ".json");
+    // The tier calibration first (the host's own, cached per device + driver + build + ray
+    // path); the fixed workload only where there is none.
+    std::filesystem::path calibration_file;
+    if (auto c = cachedCalibration(dir, **device, calibration_file); c && scoreOf(info, *c, s)) {
+        s.source = "calibration-cache";
+        s.cache_file = calibration_file;
+        return s;
+    }
     device->reset();  // the workload makes its own device
-    if (readCache(s.cache_file, s.key, s)) {
+    // The fixed workload's cached score where no calibration is to be made (a machine that
+    // calibrates measures that rather than keep an older fallback).
+    if ((!desc.calibrate || !desc.measure_if_missing) && readCache(s.cache_file, s.key, s)) {
         s.source = "cache";
-        s.reason = "measured earlier on this device, driver and build";
+        s.reason = "fixed workload, measured earlier on this device, driver and build";
         return s;
     }
     if (!desc.measure_if_missing) {
@@ -169,18 +217,30 @@ HostScore hostScore(const HostScoreDesc& desc) {
         s.reason = "not measured yet on this device, driver and build";
         return s;
     }
-    const Measured m = measure(desc);
-    if (!m.ok) {
+    auto host = scoreHost(desc);
+    if (!host) {
         s.source = "unavailable";
-        s.reason = "cannot host: " + m.error;
+        s.reason = "cannot host: " + host.error();
         return s;
     }
+    if (desc.calibrate) {
+        TierCalibrationDesc cd;
+        cd.cache_dir = dir;
+        if (auto c = calibrateTiers((*host)->session(), cd);
+            c && scoreOf((*host)->session().device().info(), c->calibration, s)) {
+            s.source = "calibration";
+            s.cache_file = c->cache_file;
+            return s;
+        }
+    }
+    const Measured m = measureFixed(**host);
     s.frame_ms = m.frame_ms;
     s.score = quantiseScore(m.frame_ms);
+    s.tier = "raster";
     s.source = "measured";
     char line[160];
-    std::snprintf(line, sizeof line, "arena, 2 views at 640x360, raster: median %.2f ms",
-                  m.frame_ms);
+    std::snprintf(line, sizeof line,
+                  "fixed workload: arena, 2 views at 640x360, raster: median %.2f ms", m.frame_ms);
     s.reason = line;
     writeCache(s);
     return s;

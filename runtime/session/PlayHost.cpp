@@ -112,7 +112,7 @@ void PlaySession::becomeHost(const net::Decision& d, uint64_t now_us) {
     if (!m_game && !m_warm.started()) {
         std::printf("lantern play: building the host (scene, device, pipelines)...\n");
         std::fflush(stdout);
-        m_warm.start(gameDesc());
+        m_warm.start(gameDesc(), true);
         m_warm_started_us = now_us;
     }
 }
@@ -139,6 +139,7 @@ void PlaySession::finishBecomingHost(uint64_t now_us) {
     hd.role_reason = net::decisionReasonName(d.reason);
     hd.term = d.term;
     hd.record_role = false;
+    hd.forced_tier = m_desc.forced_tier;  // the calibration was read or measured by the warm host
     hd.pin = m_desc.pin;
     hd.session = m_desc.session;
     hd.announce_security = false;  // said once at start

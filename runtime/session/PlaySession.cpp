@@ -262,7 +262,7 @@ void PlaySession::maybeWarm(uint64_t now_us) {
     const bool standby = m_memory.standby && m_first_frame_us != 0 &&
                          now_us >= m_first_frame_us + kStandbyWarmAfterFramesUs;
     if (!(likely || standby)) return;
-    m_warm.start(gameDesc());
+    m_warm.start(gameDesc(), true);
     m_warm_started_us = now_us;
     m_sink->record(now_us, "warm_host", {{"why", likely ? "likely_winner" : "standby"}});
 }

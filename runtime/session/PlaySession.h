@@ -55,9 +55,10 @@ struct PlayDesc {
     net::DiscoveryConfig discovery;     // port and interfaces (empty: every broadcast one)
     uint16_t port = net::kDefaultPort;  // ENet port when hosting; 0: a free one
     std::optional<uint32_t> score_override;
-    uint32_t width = 1280, height = 720;  // the window; also the largest view hosted
-    uint32_t fps = 60;                    // host frame-rate cap
-    GameHostDesc game;                    // device, renderer options, content
+    std::optional<tier::Tier> forced_tier;  // --tier NAME: hosting at it (else calibrated)
+    uint32_t width = 1280, height = 720;    // the window; also the largest view hosted
+    uint32_t fps = 60;                      // host frame-rate cap
+    GameHostDesc game;                      // device, renderer options, content
     // Test hook: beacons from these display names are not heard for `deaf_seconds`.
     std::vector<std::string> deaf_to;
     double deaf_seconds = 0.0;

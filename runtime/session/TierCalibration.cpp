@@ -82,6 +82,11 @@ void applyTier(render::Renderer& renderer, tier::Tier t) {
     renderer.setToggles(toggles);
 }
 
+vk::RayTracing hostRayTracing(std::optional<tier::Tier> forced, bool calibrate) {
+    if (forced) return *forced == tier::Tier::Raster ? vk::RayTracing::Off : vk::RayTracing::On;
+    return calibrate ? vk::RayTracing::OnGpu : vk::RayTracing::Off;
+}
+
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     tier::Capabilities c;
     c.device_name = info.name;

@@ -19,11 +19,17 @@
 #include "session/RenderSession.h"
 #include "tier/Calibration.h"
 #include "tier/TierPolicy.h"
+#include "vk/Device.h"
 #include "vk/PhysicalDeviceInfo.h"
 
 namespace lantern::session {
 
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info);
+// The ray path a host's device is created with (`host`, `play` and `caps` alike): rays only
+// where a tier that traces may be chosen — none for --tier raster or a host that does not
+// calibrate, on any device (lavapipe too) for --tier rt-shadows, else on a GPU only (features
+// alone never put a CPU device in an RT tier, DESIGN §7).
+vk::RayTracing hostRayTracing(std::optional<tier::Tier> forced, bool calibrate = true);
 // Switches the renderer to draw `tier` (rt-shadows where the renderer has it, else raster).
 void applyTier(render::Renderer& renderer, tier::Tier tier);
 // The device, its driver (name, version, info) and this build (the program's size and

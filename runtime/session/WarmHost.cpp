@@ -2,21 +2,30 @@
 
 #include <chrono>
 
+#include "session/TierCalibration.h"
+
 namespace lantern::session {
 
 WarmHost::~WarmHost() {
     if (m_future.valid()) m_future.wait();
 }
 
-void WarmHost::start(const GameHostDesc& desc) {
+void WarmHost::start(const GameHostDesc& desc, bool calibrate) {
     if (started()) return;
-    m_future = std::async(std::launch::async, [desc] {
+    m_future = std::async(std::launch::async, [desc, calibrate] {
         auto created = GameHost::create(desc);
         Built b;
-        if (created)
-            b.host = std::move(created.value());
-        else
+        if (!created) {
             b.error = created.error();
+            return b;
+        }
+        b.host = std::move(created.value());
+        if (calibrate) {
+            TierCalibrationDesc cd;
+            cd.progress = false;  // the main thread's progress line is the one shown
+            // A failure is the HostSession's to report (it calibrates again and says why).
+            (void)calibrateTiers(b.host->session(), cd);
+        }
         return b;
     });
 }

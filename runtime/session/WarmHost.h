@@ -23,7 +23,10 @@ public:
 
     // Builds `desc` on a helper thread (desc.telemetry must be null: the host is not ours
     // to record with until taken). A second start() while one is held is ignored.
-    void start(const GameHostDesc& desc);
+    // `calibrate`: then the tier calibration (session/TierCalibration) on the built host, read
+    // from the cache or measured and cached, so that the HostSession made at take-over reads
+    // it back instead of rendering calibration frames mid-game (DESIGN §7).
+    void start(const GameHostDesc& desc, bool calibrate = false);
     bool started() const { return m_future.valid() || m_host != nullptr; }
     bool ready() const;
     // The host, waiting for the build if it is still running; an error if it failed or

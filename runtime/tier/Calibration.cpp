@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -124,6 +125,16 @@ std::filesystem::path defaultCacheDir() {
     return std::filesystem::path(".lantern-cache");
 }
 
+uint32_t rateSteps(double frame_ms) {
+    if (!(frame_ms > 0.0) || !std::isfinite(frame_ms)) return 0;
+    const double steps = std::floor(8.0 * std::log2(std::max(1000.0 / frame_ms, 1.0)));
+    return uint32_t(std::clamp(steps, 0.0, double(kMaxRateSteps)));
+}
+
+uint32_t composeScore(uint32_t rate_steps, Tier best) {
+    return 1 + kRungsPerStep * std::min(rate_steps, kMaxRateSteps) + uint32_t(best);
+}
+
 ScoreResult scoreFromCalibration(const Capabilities& caps, const std::vector<TierCost>& costs) {
     ScoreResult r;
     const auto possible = possibleTiers(caps);
@@ -133,25 +144,37 @@ ScoreResult scoreFromCalibration(const Capabilities& caps, const std::vector<Tie
     }
     const double budget = 1000.0 / targetFps(caps.kind);
     const double mpix = 2.0 * 640 * 360 / 1e6;
-    for (uint32_t ti = kTierCount; ti-- > 0;) {
-        const Tier t = kAllTiers[ti];
-        const TierCost* c = nullptr;
+    const auto costOf = [&](Tier t) -> const TierCost* {
         for (const auto& k : costs)
-            if (k.tier == t) c = &k;
-        if (!possible[ti].possible || !c) continue;
-        const double pred = c->predict(2, mpix);
-        if (pred <= 0.0 || (pred > budget && t != Tier::Raster)) continue;
-        const double steps = std::floor(8.0 * std::log2(std::max(1000.0 / pred, 1.0)));
-        r.tier = t;
-        r.frame_ms = pred;
-        r.score = 128 * ti + 1 + uint32_t(std::min(steps, 126.0));
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "%s %.1f ms for 2 views at 640x360 (%s budget %.1f ms)",
-                      tierName(t), pred, pred <= budget ? "within" : "over", budget);
-        r.reason = buf;
+            if (k.tier == t) return &k;
+        return nullptr;
+    };
+    // The rate on the fixed workload at raster: every tier builds on it, and it is what
+    // another machine's score measured too (a CPU device's affordable rays must not make
+    // it outrank a GPU with several times its frame rate).
+    const TierCost* raster = costOf(Tier::Raster);
+    if (!raster || raster->predict(2, mpix) <= 0.0) {
+        r.reason = "raster not calibrated";
         return r;
     }
-    r.reason = "raster not calibrated";
+    r.frame_ms = raster->predict(2, mpix);
+    for (uint32_t ti = kTierCount; ti-- > 1;) {
+        const TierCost* c = costOf(kAllTiers[ti]);
+        if (!possible[ti].possible || !c) continue;
+        const double pred = c->predict(2, mpix);
+        if (pred <= 0.0 || pred > budget) continue;
+        r.tier = kAllTiers[ti];
+        r.tier_ms = pred;
+        break;
+    }
+    if (r.tier == Tier::Raster) r.tier_ms = r.frame_ms;
+    r.score = composeScore(rateSteps(r.frame_ms), r.tier);
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "raster %.1f ms for 2 views at 640x360; best affordable %s %.1f ms (budget "
+                  "%.1f ms)",
+                  r.frame_ms, tierName(r.tier), r.tier_ms, budget);
+    r.reason = buf;
     return r;
 }
 

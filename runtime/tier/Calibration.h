@@ -58,15 +58,23 @@ private:
 // $XDG_CACHE_HOME/lantern, else $HOME/.cache/lantern, else ./.lantern-cache.
 std::filesystem::path defaultCacheDir();
 
-// The election score (DESIGN §7) from a calibration, on the fixed workload (2 views at
-// 640x360, full scale): the best tier affordable there ranks first (128 per rung), the
-// headroom at it second, as 8 steps per doubling of the frame rate (1 + floor(8 log2
-// fps), at most 127; at raster this is session/HostScore's quantiseScore). Nothing
-// affordable: raster's steps. 0: cannot host. Noise of a few % rarely moves a step.
+// The election score (DESIGN §7) on the fixed workload (2 views at 640x360, full scale):
+// headroom first, tier second. 1 + 4 × the rate steps (8 per doubling of the frame rate at
+// raster, floor(8 log2 fps), at most kMaxRateSteps) + the best affordable rung (0 raster ..
+// 3). A step is 9 % of frame rate, so run-to-run noise rarely moves one; the rung only
+// orders machines of the same step (an RT GPU before a raster-only one as fast), never a
+// slower machine before a faster one: a CPU device that affords rt-shadows at 30 ms stays
+// below a GPU at raster in 2 ms. The headroom is measured at raster because every machine
+// has it: "the headroom at the best tier" would rank a machine lower for affording rays.
+constexpr uint32_t kRungsPerStep = 4;
+constexpr uint32_t kMaxRateSteps = 249;  // scores stay within 1 + 4 × 249 + 3 = 1000
+uint32_t rateSteps(double frame_ms);     // 0 for nothing measured
+uint32_t composeScore(uint32_t rate_steps, Tier best);
 struct ScoreResult {
-    uint32_t score = 0;
+    uint32_t score = 0;  // 0: cannot host
     Tier tier = Tier::Raster;
-    double frame_ms = 0.0;  // predicted for the fixed workload at `tier`
+    double frame_ms = 0.0;  // predicted for the fixed workload at raster (the headroom)
+    double tier_ms = 0.0;   // predicted for the fixed workload at `tier`
     std::string reason;
 };
 ScoreResult scoreFromCalibration(const Capabilities& caps, const std::vector<TierCost>& costs);
