@@ -102,20 +102,22 @@ TEST_CASE("play session: a play host and its migrated successor trace at --tier 
     CHECK(a.value("tier", "") == "rt-shadows");
     CHECK(a.value("rt_path", "") != "none");
     CHECK(a.value("forced", 0) == 1);
+    CHECK(a.value("source", "").rfind("warm ", 0) == 0);
     CHECK(rtFrames("A", 0) >= 4);
     REQUIRE(PlayCluster::waitUntil(
         [&] { return !kindOf(c.records("B"), "warm_host_ready").empty(); }, 60));
     const uint64_t kill_us = telemetry::steadyMicros();
     c.find("A")->child->signal(SIGKILL);
+    // Its frames as host (framesAfter also counts the frames it still showed as a peer).
     const bool hosting = PlayCluster::waitUntil(
-        [&] { return c.role("B") == "host" && framesAfter(c.records("B"), kill_us) >= 3; }, 60);
-    REQUIRE_MESSAGE(hosting, c.logs());
+        [&] { return c.role("B") == "host" && rtFrames("B", kill_us) >= 2; }, 60);
+    CHECK_MESSAGE(hosting, c.logs());
     const nlohmann::json b = tierOf("B");
     REQUIRE_MESSAGE(!b.is_null(), c.logs());
     CHECK(b.value("tier", "") == "rt-shadows");
     // The standby calibrated while it was built (cache or measured), not at take-over.
-    CHECK(b.value("source", "") == "cache");
-    CHECK(rtFrames("B", kill_us) >= 2);
+    CHECK(b.value("source", "").rfind("warm ", 0) == 0);
+    CHECK(c.logs().find("calibrating ") == std::string::npos);  // no host measured at take-over
     const auto codes = c.stopAll(40);
     CHECK_MESSAGE(codes[1] == 0, c.logs());
 }

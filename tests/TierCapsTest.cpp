@@ -75,7 +75,12 @@ TEST_CASE("lantern caps: chosen tier with measured costs, the cache on the secon
     const std::string flags = "--cache-dir " + dir.string();
     const auto first = capsJson(flags);
     CHECK(first["schema"] == "lantern.caps/2");
-    CHECK(first["calibration"]["source"] == "measured");
+    // The host score measured the calibration (and cached it); the tier decision read it.
+    CHECK(first["host_score"]["source"] == "calibration");
+    CHECK(first["host_score"]["from"] == "tier calibration");
+    CHECK(first["host_score"]["reason"].get<std::string>().find("tier calibration: raster") == 0);
+    CHECK(first["host_score"]["score"].get<uint32_t>() > 0);
+    CHECK(first["calibration"]["source"] == "cache");
     REQUIRE(first["tier_costs"].size() >= 1);
     CHECK(first["tier_costs"][0]["tier"] == "raster");
     CHECK(first["tier_costs"][0]["ms_1_view_640x360"].get<double>() > 0.0);
@@ -87,6 +92,8 @@ TEST_CASE("lantern caps: chosen tier with measured costs, the cache on the secon
     CHECK(reason.find(" ms for 1 view at ") != std::string::npos);
     const auto second = capsJson(flags + " --views 4 --size 640x360");
     CHECK(second["calibration"]["source"] == "cache");
+    CHECK(second["host_score"]["source"] == "calibration-cache");
+    CHECK(second["host_score"]["score"] == first["host_score"]["score"]);
     CHECK(second["workload"]["views"] == 4);
     CHECK(second["tier_reason"].get<std::string>().find("4 views") != std::string::npos);
     std::filesystem::remove_all(dir);

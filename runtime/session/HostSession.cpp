@@ -68,7 +68,8 @@ Result<TierChoice> chooseTier(GameHost& game, const HostSessionDesc& desc) {
     work.views = 1;
     work.width = std::min(640u, rd.max_width);
     work.height = std::min(360u, rd.max_height);
-    auto h = startHostTier(game.session(), {}, desc.forced_tier, work);
+    auto h = startHostTier(game.session(), {}, desc.forced_tier, work,
+                           desc.calibration ? &*desc.calibration : nullptr);
     if (!h) return makeError(h.error());
     c.decision = h->decision;
     c.source = h->calibration.source;

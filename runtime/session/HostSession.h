@@ -41,6 +41,7 @@
 #include "net/SeatTable.h"
 #include "net/Wire.h"
 #include "session/GameHost.h"
+#include "session/TierCalibration.h"
 #include "stream/EncoderPool.h"
 #include "telemetry/DropLog.h"
 #include "tier/TierPolicy.h"
@@ -65,6 +66,9 @@ struct HostSessionDesc {
     // The tier (DESIGN §7): calibrated (or cached) at start, before the host listens.
     bool calibrate_tier = true;             // --no-calibration: raster, not measured
     std::optional<tier::Tier> forced_tier;  // --tier NAME
+    // Calibrated ahead (play's WarmHost, on its helper thread): used instead of calibrating
+    // here, so that a host taking over renders no calibration frames mid-game.
+    std::optional<TierCalibrationOutcome> calibration;
     // Session security (net/SecureLink.h): with a PIN every peer runs the key exchange and
     // every packet is sealed; without one the session is open (said once, see announce).
     std::string pin;

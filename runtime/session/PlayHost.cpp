@@ -139,7 +139,8 @@ void PlaySession::finishBecomingHost(uint64_t now_us) {
     hd.role_reason = net::decisionReasonName(d.reason);
     hd.term = d.term;
     hd.record_role = false;
-    hd.forced_tier = m_desc.forced_tier;  // the calibration was read or measured by the warm host
+    hd.forced_tier = m_desc.forced_tier;
+    hd.calibration = m_warm.calibration();  // read or measured while the host was built
     hd.pin = m_desc.pin;
     hd.session = m_desc.session;
     hd.announce_security = false;  // said once at start

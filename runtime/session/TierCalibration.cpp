@@ -195,10 +195,11 @@ std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> fo
 }
 
 Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
-                               std::optional<tier::Tier> forced, const tier::Workload& work) {
+                               std::optional<tier::Tier> forced, const tier::Workload& work,
+                               const TierCalibrationOutcome* known) {
     const tier::Capabilities caps = tierCapabilities(session.device().info());
     if (auto why = checkForcedTier(session, forced); !why.empty()) return makeError(why);
-    auto outcome = calibrateTiers(session, desc);
+    auto outcome = known ? Result<TierCalibrationOutcome>(*known) : calibrateTiers(session, desc);
     if (!outcome) return makeError(outcome.error());
     HostTier h;
     h.calibration = std::move(*outcome);

@@ -64,8 +64,10 @@ struct HostTier {
 };
 // Empty when `forced` (if any) can be drawn by this session, else the message for --tier.
 std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> forced);
+// `known`: a calibration of this session made earlier (not measured again).
 Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
-                               std::optional<tier::Tier> forced, const tier::Workload& work);
+                               std::optional<tier::Tier> forced, const tier::Workload& work,
+                               const TierCalibrationOutcome* known = nullptr);
 
 // `lantern caps`' and the `tier` record's view of a decision: chosen_tier, tier_reason
 // (with the measured cost), per-tier costs.

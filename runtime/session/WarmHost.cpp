@@ -24,7 +24,10 @@ void WarmHost::start(const GameHostDesc& desc, bool calibrate) {
             TierCalibrationDesc cd;
             cd.progress = false;  // the main thread's progress line is the one shown
             // A failure is the HostSession's to report (it calibrates again and says why).
-            (void)calibrateTiers(b.host->session(), cd);
+            if (auto c = calibrateTiers(b.host->session(), cd)) {
+                b.calibration = std::move(*c);
+                b.calibration->source = "warm " + b.calibration->source;
+            }
         }
         return b;
     });
@@ -43,6 +46,7 @@ Result<std::unique_ptr<GameHost>> WarmHost::take() {
         Built b = m_future.get();
         if (!b.host) return makeError(b.error);
         host = std::move(b.host);
+        m_calibration = std::move(b.calibration);
     }
     return host;
 }

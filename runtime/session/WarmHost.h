@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "session/GameHost.h"
+#include "session/TierCalibration.h"
 
 namespace lantern::session {
 
@@ -34,14 +35,19 @@ public:
     Result<std::unique_ptr<GameHost>> take();
     // Keeps an already built host for later (a host that stepped down keeps its device).
     void keep(std::unique_ptr<GameHost> host);
+    // The calibration made with the last host taken (start(..., true)); its source is
+    // "warm cache" or "warm measured". Kept with a host given back by keep().
+    const std::optional<TierCalibrationOutcome>& calibration() const { return m_calibration; }
 
 private:
     struct Built {
         std::unique_ptr<GameHost> host;
         std::string error;
+        std::optional<TierCalibrationOutcome> calibration;
     };
     std::future<Built> m_future;
     std::unique_ptr<GameHost> m_host;
+    std::optional<TierCalibrationOutcome> m_calibration;
 };
 
 }  // namespace lantern::session
