@@ -82,6 +82,11 @@ void applyTier(render::Renderer& renderer, tier::Tier t) {
     renderer.setToggles(toggles);
 }
 
+vk::RayTracing hostRayTracing(std::optional<tier::Tier> forced, bool calibrate) {
+    if (forced) return *forced == tier::Tier::Raster ? vk::RayTracing::Off : vk::RayTracing::On;
+    return calibrate ? vk::RayTracing::OnGpu : vk::RayTracing::Off;
+}
+
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     tier::Capabilities c;
     c.device_name = info.name;
@@ -190,10 +195,11 @@ std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> fo
 }
 
 Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
-                               std::optional<tier::Tier> forced, const tier::Workload& work) {
+                               std::optional<tier::Tier> forced, const tier::Workload& work,
+                               const TierCalibrationOutcome* known) {
     const tier::Capabilities caps = tierCapabilities(session.device().info());
     if (auto why = checkForcedTier(session, forced); !why.empty()) return makeError(why);
-    auto outcome = calibrateTiers(session, desc);
+    auto outcome = known ? Result<TierCalibrationOutcome>(*known) : calibrateTiers(session, desc);
     if (!outcome) return makeError(outcome.error());
     HostTier h;
     h.calibration = std::move(*outcome);

@@ -19,11 +19,17 @@
 #include "session/RenderSession.h"
 #include "tier/Calibration.h"
 #include "tier/TierPolicy.h"
+#include "vk/Device.h"
 #include "vk/PhysicalDeviceInfo.h"
 
 namespace lantern::session {
 
 tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info);
+// The ray path a host's device is created with (`host`, `play` and `caps` alike): rays only
+// where a tier that traces may be chosen — none for --tier raster or a host that does not
+// calibrate, on any device (lavapipe too) for --tier rt-shadows, else on a GPU only (features
+// alone never put a CPU device in an RT tier, DESIGN §7).
+vk::RayTracing hostRayTracing(std::optional<tier::Tier> forced, bool calibrate = true);
 // Switches the renderer to draw `tier` (rt-shadows where the renderer has it, else raster).
 void applyTier(render::Renderer& renderer, tier::Tier tier);
 // The device, its driver (name, version, info) and this build (the program's size and
@@ -58,8 +64,10 @@ struct HostTier {
 };
 // Empty when `forced` (if any) can be drawn by this session, else the message for --tier.
 std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> forced);
+// `known`: a calibration of this session made earlier (not measured again).
 Result<HostTier> startHostTier(RenderSession& session, const TierCalibrationDesc& desc,
-                               std::optional<tier::Tier> forced, const tier::Workload& work);
+                               std::optional<tier::Tier> forced, const tier::Workload& work,
+                               const TierCalibrationOutcome* known = nullptr);
 
 // `lantern caps`' and the `tier` record's view of a decision: chosen_tier, tier_reason
 // (with the measured cost), per-tier costs.
