@@ -25,6 +25,11 @@ struct Instance {
     PlayerId owner = kNoPlayer;  // whose avatar/lantern; a first-person view hides its own
     glm::mat4 transform{1.0f};   // model to world
     glm::vec4 tint{1.0f};        // linear RGB multiplier (emissive for fireflies), alpha 1
+    // Names the thing across frames (the renderer's motion history), never 0, unique in a
+    // frame; it changes when the thing jumps (a round's respawn, a caught firefly), so a
+    // teleport reads as "no history", not as a streak. Players: (id mod 2^28) << 3, the
+    // round mod 4 << 1, 1 for the lantern; fireflies: bit 31, index mod 2^11 << 20, seed mod 2^20.
+    uint32_t key = 0;
 };
 
 struct PointLight {

@@ -36,6 +36,14 @@ struct Pose {
     float yaw, pitch;
 };
 
+uint32_t playerKey(PlayerId id, uint32_t round, bool lantern) {
+    return (id & 0x0fffffffu) << 3 | (round & 3u) << 1 | (lantern ? 1u : 0u);
+}
+
+uint32_t fireflyKey(size_t index, uint32_t seed) {
+    return 0x80000000u | uint32_t(index & 0x7ffu) << 20 | (seed & 0xfffffu);
+}
+
 Pose interpolate(const Entity& e, float alpha) {
     return {glm::mix(e.prev_position, e.position, alpha), lerpAngle(e.prev_yaw, e.yaw, alpha),
             e.prev_pitch + (e.pitch - e.prev_pitch) * alpha};
@@ -81,11 +89,11 @@ void Simulation::describe(float alpha, FrameDescription& out) const {
         const Player& player = m_state.players[i];
         const Pose body = interpolate(player.avatar, alpha);
         const glm::vec3 colour = kPlayerColours[player.slot % std::size(kPlayerColours)];
-        out.instances.push_back(
-            {MeshKind::Avatar, player.id, placeAt(body.position, body.yaw), glm::vec4(colour, 1)});
+        out.instances.push_back({MeshKind::Avatar, player.id, placeAt(body.position, body.yaw),
+                                 glm::vec4(colour, 1), playerKey(player.id, out.round, false)});
         const Pose lamp = interpolate(player.lantern, alpha);
-        out.instances.push_back(
-            {MeshKind::Lantern, player.id, placeAt(lamp.position, lamp.yaw), kLanternGlass});
+        out.instances.push_back({MeshKind::Lantern, player.id, placeAt(lamp.position, lamp.yaw),
+                                 kLanternGlass, playerKey(player.id, out.round, true)});
         const LightEmission& light = player.lantern.light;
         out.lights.push_back(
             {lamp.position, light.colour, light.intensity_cd, light.range, player.id});
@@ -104,7 +112,8 @@ void Simulation::describe(float alpha, FrameDescription& out) const {
         const glm::mat4 transform =
             glm::scale(glm::translate(glm::mat4(1.0f), p), glm::vec3(kFireflyRadius));
         out.instances.push_back({MeshKind::Firefly, kNoPlayer, transform,
-                                 glm::vec4(kFireflyColour * (0.4f + 1.6f * glow), 1)});
+                                 glm::vec4(kFireflyColour * (0.4f + 1.6f * glow), 1),
+                                 fireflyKey(i, fly.seed)});
         out.lights.push_back({p, kFireflyColour,
                               kFireflyMinCd + (kFireflyMaxCd - kFireflyMinCd) * glow, kFireflyRange,
                               kNoPlayer});

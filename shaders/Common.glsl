@@ -14,6 +14,8 @@ layout(set = 0, binding = 6) uniform sampler2DShadow shadow_map;
 layout(set = 0, binding = 7) uniform sampler2D env_radiance;
 layout(set = 0, binding = 8) uniform sampler2D brdf_lut;
 layout(set = 0, binding = 9) uniform sampler2D textures[];
+// Per instance, its world matrix in the previous frame (shared/Gpu.h, above InstanceGpu).
+layout(set = 0, binding = 10, std430) readonly buffer PrevWorldBlock { mat4 prev_worlds[]; };
 
 layout(push_constant) uniform DrawBlock { DrawPush draw; };
 

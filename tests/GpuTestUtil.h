@@ -63,7 +63,7 @@ inline std::vector<Image8> renderFrames(render::Renderer& renderer,
 inline std::vector<render::ViewRequest> requestsFor(const std::vector<render::Camera>& cameras,
                                                     uint32_t width, uint32_t height) {
     std::vector<render::ViewRequest> out;
-    for (const auto& c : cameras) out.push_back({c, width, height, true});
+    for (const auto& c : cameras) out.push_back({c, width, height, true, uint32_t(out.size())});
     return out;
 }
 

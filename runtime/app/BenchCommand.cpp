@@ -41,7 +41,8 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
     auto cameras =
         render::orbitCameras(session.scene().bounds_min, session.scene().bounds_max, c.views);
     std::vector<render::ViewRequest> requests;
-    for (const auto& cam : cameras) requests.push_back({cam, c.size.width, c.size.height, true});
+    for (const auto& cam : cameras)
+        requests.push_back({cam, c.size.width, c.size.height, true, uint32_t(requests.size())});
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
     std::vector<double> tlas_ms, rt_ms;
     uint64_t first_measured = 0;

@@ -10,7 +10,8 @@ std::vector<render::ViewRequest> RenderOptions::requests(const SceneData& scene)
     std::vector<render::Camera> chosen = cameras;
     if (chosen.empty()) chosen = render::orbitCameras(scene.bounds_min, scene.bounds_max, views);
     std::vector<render::ViewRequest> out;
-    for (const auto& camera : chosen) out.push_back({camera, size.width, size.height, true});
+    for (const auto& camera : chosen)
+        out.push_back({camera, size.width, size.height, true, uint32_t(out.size())});
     return out;
 }
 

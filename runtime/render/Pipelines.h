@@ -16,7 +16,7 @@ struct ShaderCode {
     size_t size_bytes = 0;
 };
 
-inline constexpr uint32_t kMaxColorTargets = 4;
+inline constexpr uint32_t kMaxColorTargets = 5;
 
 enum class BlendMode { None, Alpha, Additive };
 

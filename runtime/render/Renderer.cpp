@@ -17,6 +17,9 @@
 #include "spv/Fullscreen.vert.h"
 #include "spv/Gbuffer.frag.h"
 #include "spv/GbufferMasked.frag.h"
+#include "spv/GbufferMaskedMotion.frag.h"
+#include "spv/GbufferMotion.frag.h"
+#include "spv/GbufferMotion.vert.h"
 #include "spv/Shadow.vert.h"
 #include "spv/Tonemap.frag.h"
 #include "vk/Device.h"
@@ -37,6 +40,7 @@ constexpr VkFormat kLdrViewFormat = VK_FORMAT_R8G8B8A8_SRGB;
 constexpr VkFormat kAlbedoFormat = VK_FORMAT_R8G8B8A8_SRGB;
 constexpr VkFormat kNormalsFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 constexpr VkFormat kMaterialFormat = VK_FORMAT_R8G8B8A8_UNORM;
+constexpr VkFormat kMotionFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // 8 bytes, the readback's
 
 VkDescriptorSetLayoutBinding binding(uint32_t index, VkDescriptorType type, uint32_t count,
                                      VkShaderStageFlags stages) {
@@ -117,6 +121,7 @@ void Renderer::createLayouts() {
         binding(7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all),
         binding(8, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all),
         binding(9, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, m_scene.textureCount(), all),
+        binding(10, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, all),
     };
     VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     info.bindingCount = static_cast<uint32_t>(std::size(scene_bindings));
@@ -189,6 +194,13 @@ void Renderer::createPipelines() {
     m_gbuffer_pipeline = createGraphicsPipeline(dev, gbuffer);
     gbuffer.fragment = LANTERN_SHADER(kSpv_GbufferMasked_frag);
     m_gbuffer_masked_pipeline = createGraphicsPipeline(dev, gbuffer);
+    // The same two that also write motion vectors (RenderToggles::motion_vectors).
+    gbuffer.vertex = LANTERN_SHADER(kSpv_GbufferMotion_vert);
+    gbuffer.fragment = LANTERN_SHADER(kSpv_GbufferMotion_frag);
+    gbuffer.color_formats[4] = kMotionFormat;
+    m_gbuffer_motion_pipeline = createGraphicsPipeline(dev, gbuffer);
+    gbuffer.fragment = LANTERN_SHADER(kSpv_GbufferMaskedMotion_frag);
+    m_gbuffer_masked_motion_pipeline = createGraphicsPipeline(dev, gbuffer);
 
     // Light added onto the emissive the G-buffer pass left in the HDR target; the sky
     // where nothing was drawn. Reads depth as a texture, so no depth test.
@@ -288,6 +300,9 @@ void Renderer::createTargets() {
             vk::Image(m_device, {w, h, 1, VK_FORMAT_R8G8B8A8_UNORM,
                                  VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                                  VK_IMAGE_ASPECT_COLOR_BIT});
+        t.motion =
+            vk::Image(m_device, {w, h, 1, kMotionFormat, gbuffer | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                 VK_IMAGE_ASPECT_COLOR_BIT});
         m_targets.push_back(std::move(t));
     }
 }
@@ -338,6 +353,18 @@ void Renderer::createFrameSlots() {
             std::memcpy(slot.instances.mapped(), statics.data(),
                         statics.size() * sizeof(gpu::InstanceGpu));
         }
+        // Static instances never move: their previous matrix is their own, written once.
+        slot.prev_worlds =
+            vk::Buffer(m_device, {sizeof(glm::mat4) * instance_count,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        auto* prev = static_cast<glm::mat4*>(slot.prev_worlds.mapped());
+        for (size_t i = 0; i < statics.size(); ++i) prev[i] = statics[i].world;
+        if (m_desc.debug_motion_readback) {
+            slot.motion_readback = vk::Buffer(
+                m_device,
+                {VkDeviceSize(m_desc.max_width) * m_desc.max_height * 8 * m_desc.max_views,
+                 VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::Readback});
+        }
         slot.lights =
             vk::Buffer(m_device, {sizeof(gpu::LightGpu) * light_count,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
@@ -355,7 +382,7 @@ void Renderer::writeDescriptors() {
     const VkDevice dev = m_device.handle();
     const VkDescriptorPoolSize sizes[] = {
         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kFramesInFlight},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * kFramesInFlight},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 * kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
          (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight +
              5 * LANTERN_MAX_VIEWS},
@@ -403,17 +430,18 @@ void Renderer::writeSceneSet(FrameSlot& slot) {
         {slot.lights.handle(), 0, VK_WHOLE_SIZE},
         {slot.clusters.handle(), 0, VK_WHOLE_SIZE},
     };
+    const VkDescriptorBufferInfo prev_worlds{slot.prev_worlds.handle(), 0, VK_WHOLE_SIZE};
     const VkDescriptorImageInfo* images[] = {&shadow, &env, &lut, textures.data()};
     std::vector<VkWriteDescriptorSet> writes;
-    for (uint32_t b = 0; b < 10; ++b) {
+    for (uint32_t b = 0; b < 11; ++b) {
         VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w.dstSet = slot.set;
         w.dstBinding = b;
         w.descriptorCount = b == 9 ? m_scene.textureCount() : 1;
-        if (b < 6) {
+        if (b < 6 || b == 10) {
             w.descriptorType =
                 b == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-            w.pBufferInfo = &buffers[b];
+            w.pBufferInfo = b == 10 ? &prev_worlds : &buffers[b];
         } else {
             w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
             w.pImageInfo = images[b - 6];

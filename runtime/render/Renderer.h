@@ -6,6 +6,8 @@
 // frame N-2, whose slot it reuses, and hands that finished frame to the caller.
 // Per-view targets are allocated once at RendererDesc's largest size; a smaller view
 // renders into a sub-rectangle, so nothing is allocated per frame.
+// Per-view history (motion vectors) is keyed by ViewRequest::view_id, never by a view's
+// index in a frame's list; MotionHistory.h says what is kept and for how long.
 #pragma once
 
 #include <array>
@@ -19,6 +21,7 @@
 #include "render/DrawLists.h"
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
+#include "render/MotionHistory.h"
 #include "render/RtScene.h"
 #include "render/RtShadowPass.h"
 #include "render/SceneGpu.h"
@@ -63,6 +66,9 @@ struct RendererDesc {
     // Tests only: at most this many lights per cluster (0: no cap), the faintest dropped,
     // to prove that the reference comparison notices missing light.
     uint32_t cluster_light_cap = 0;
+    // Tests only: a host-visible buffer per frame slot that ViewRequest::read_motion copies a
+    // view's motion vectors into (CompletedFrame::motion). Off: no buffer, no copy.
+    bool debug_motion_readback = false;
 };
 
 // Switches that may change between frames: the bench compares a frame with and without
@@ -74,6 +80,11 @@ struct RenderToggles {
     // (RtShadowPass) instead of the shadow map. Only where rtShadowsAvailable(); the
     // shadow map is still drawn for the blended (forward) surfaces.
     bool rt_shadows = false;
+    // The G-buffer pass also writes per-pixel motion vectors (shaders/Gbuffer.glsl's
+    // motionVector) and the renderer keeps per-view and per-instance history for them; for
+    // the tiers that reuse earlier frames (ReSTIR). Off: the pass, its cost and its
+    // pipelines are raster's own, and all history is forgotten.
+    bool motion_vectors = false;
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -83,6 +94,11 @@ struct DynamicInstance {
     glm::vec4 tint{1.0f};
     bool cast_shadow = true;       // small glowing things (fireflies) cast none
     uint32_t hidden_in_views = 0;  // bit v: not drawn in view v (a first-person player's own body)
+    // Stable for the thing's life (GameHost: game::Instance::key), unique in a frame; the
+    // renderer keeps last frame's world matrix per key for motion vectors. 0: no history
+    // (motion vectors say "unknown" on it). The renderer, not the caller, keeps the previous
+    // matrix: it alone knows which frame was drawn last, and callers stay one-matrix simple.
+    uint32_t key = 0;
 };
 
 // A window's swapchain image this frame's views are copied into (split-screen).
@@ -108,6 +124,12 @@ struct ViewRequest {
     uint32_t width = 640;
     uint32_t height = 360;
     bool readback = true;
+    // Who this view is, stable across frames whatever its place in the list and its size:
+    // the key of its history. GameHost: the player's game::PlayerId (a local player's or a
+    // thin peer's; stable across host migration). render, bench, calibration: 0..N-1 for a
+    // fixed list. Unique in a frame; kNoViewId: no history, none kept.
+    uint32_t view_id = kNoViewId;
+    bool read_motion = false;  // with RendererDesc::debug_motion_readback: CompletedFrame::motion
 };
 
 // One view's pixels, valid until render() is called readback_ring - 1 more times.
@@ -116,12 +138,25 @@ struct ViewImage {
     uint32_t width = 0;
     uint32_t height = 0;
     const uint8_t* rgba = nullptr;  // tightly packed rows, width * 4 bytes each
+    uint32_t view_id = kNoViewId;
+};
+
+// A view's motion target read back (tests): texels as shaders/Gbuffer.glsl's motionVector
+// writes them, width * height, rows top to bottom.
+struct MotionImage {
+    uint32_t view = 0;
+    uint32_t view_id = kNoViewId;
+    uint32_t width = 0;
+    uint32_t height = 0;
+    std::vector<glm::vec4> texels;
 };
 
 struct CompletedFrame {
     uint64_t frame = 0;
     FrameTimings timings;
     std::vector<ViewImage> images;
+    std::vector<uint32_t> view_ids;   // per view of the frame, in its order
+    std::vector<MotionImage> motion;  // views that asked (read_motion) on a motion frame
 };
 
 using FrameCallback = std::function<void(const CompletedFrame&)>;
@@ -183,6 +218,7 @@ private:
         vk::Image material;
         vk::Image ldr;
         vk::Image shadow_mask;             // rt-shadows: RGBA8, always in GENERAL layout
+        vk::Image motion;                  // RGBA16F, written on motion-vector frames only
         std::vector<vk::Buffer> readback;  // ring
     };
     struct FrameSlot {
@@ -194,8 +230,10 @@ private:
         vk::Buffer views;
         vk::Buffer instances;  // static instances, then this frame's dynamic ones
         vk::Buffer lights;
-        vk::Buffer clusters;  // (offset, count) per cluster of every view, then light lists
-        vk::Buffer hud;       // LANTERN_HUD_CHARS uints per view
+        vk::Buffer clusters;         // (offset, count) per cluster of every view, then light lists
+        vk::Buffer hud;              // LANTERN_HUD_CHARS uints per view
+        vk::Buffer prev_worlds;      // per instance, its previous world matrix (Gpu.h)
+        vk::Buffer motion_readback;  // debug_motion_readback: max_views motion images
         VkDescriptorSet set = VK_NULL_HANDLE;
         VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
         std::array<uint32_t, LANTERN_MAX_VIEWS> hud_scale{};
@@ -208,6 +246,7 @@ private:
         uint32_t max_lights_per_cluster = 0;
         uint64_t light_entries_dropped = 0;
         bool rt_shadows = false;  // recorded at rt-shadows (its ray timings mean something)
+        bool motion = false;      // recorded with motion vectors
     };
 
     void createLayouts();
@@ -240,7 +279,13 @@ private:
     void shadowPass(VkCommandBuffer cmd, const vk::Image& image, ShadowCasters which, bool load,
                     VkRect2D area);
     bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
-    void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
+    void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists, bool motion);
+    // Motion vectors (RendererMotion.cpp).
+    void writeMotionData(FrameSlot& slot, std::span<const DynamicInstance> dynamic);
+    void viewMotion(const ViewRequest& request, gpu::ViewGpu& view);
+    void recordMotionDone(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                          const ViewRequest& request);
+    void collectMotion(const FrameSlot& slot, CompletedFrame& done) const;
     void drawLit(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists);
     void createGbufferLayout();
     void createRayTracing();
@@ -272,6 +317,8 @@ private:
     vk::Owned<VkPipeline> m_shadow_alpha_pipeline;  // masked and blended casters
     vk::Owned<VkPipeline> m_gbuffer_pipeline;
     vk::Owned<VkPipeline> m_gbuffer_masked_pipeline;
+    vk::Owned<VkPipeline> m_gbuffer_motion_pipeline;  // the same with the motion target
+    vk::Owned<VkPipeline> m_gbuffer_masked_motion_pipeline;
     vk::Owned<VkPipeline> m_lighting_pipeline;
     vk::Owned<VkPipeline> m_blend_pipeline;
     vk::Owned<VkPipeline> m_tonemap_pipeline;
@@ -305,6 +352,9 @@ private:
     VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;  // the cull mode last set
     std::vector<DrawItem> m_frame_draws;
     std::vector<gpu::LightGpu> m_frame_lights;
+    MotionHistory m_history;
+    std::vector<uint32_t> m_instance_keys;  // this frame's dynamic instances, for m_history
+    std::vector<glm::mat4> m_instance_worlds;
 };
 
 }  // namespace lantern::render

@@ -1,8 +1,9 @@
 // Renderer, one view: the G-buffer in one pass, then the deferred lighting pass (sky
 // where nothing was drawn) and the blended surfaces in a second one.
 //   pass 1: opaque draws front to back, then masked ones: emissive into hdr, albedo,
-//           normals, material, depth. (A depth pre-pass was measured slower on lavapipe:
-//           its second geometry pass costs more than the overdraw it saves.)
+//           normals, material, depth, and on motion-vector frames motion. (A depth
+//           pre-pass was measured slower on lavapipe: its second geometry pass costs more
+//           than the overdraw it saves.)
 //   pass 2: full-screen lighting added onto hdr, reading depth and the G-buffer as
 //           textures; blended draws tested against the same depth, read-only
 #include "render/FrameQueries.h"
@@ -130,11 +131,16 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
                        VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
     depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
     const VkPipelineStageFlags2 fs = m_gbuffer_readers;
-    const VkImageMemoryBarrier2 before[5] = {
-        vk::toBarrier(toAttachment(target.hdr, fs)), vk::toBarrier(toAttachment(target.albedo, fs)),
+    // Last frame's motion target was read by later passes or copied out (tests).
+    const VkImageMemoryBarrier2 before[6] = {
+        vk::toBarrier(toAttachment(target.hdr, fs)),
+        vk::toBarrier(toAttachment(target.albedo, fs)),
         vk::toBarrier(toAttachment(target.normals, fs)),
-        vk::toBarrier(toAttachment(target.material, fs)), vk::toBarrier(depth)};
-    vk::imageBarriers(cmd, before, 5);
+        vk::toBarrier(toAttachment(target.material, fs)),
+        vk::toBarrier(depth),
+        vk::toBarrier(toAttachment(target.motion, fs | VK_PIPELINE_STAGE_2_COPY_BIT))};
+    const uint32_t targets = slot.motion ? 5 : 4;  // colour targets of the G-buffer pass
+    vk::imageBarriers(cmd, before, targets + 1);
 
     const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
     buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);
@@ -142,20 +148,22 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     VkClearValue far_depth{};
     far_depth.depthStencil = {1.0f, 0};
     const VkImageLayout color = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    const VkRenderingAttachmentInfo gbuffer[4] = {attachment(target.hdr.view(), color, zero),
+    const VkRenderingAttachmentInfo gbuffer[5] = {attachment(target.hdr.view(), color, zero),
                                                   attachment(target.albedo.view(), color, zero),
                                                   attachment(target.normals.view(), color, zero),
-                                                  attachment(target.material.view(), color, zero)};
+                                                  attachment(target.material.view(), color, zero),
+                                                  attachment(target.motion.view(), color, zero)};
     const VkRenderingAttachmentInfo depth_write =
         attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, far_depth);
-    beginPass(cmd, r.width, r.height, gbuffer, 4, &depth_write);
+    beginPass(cmd, r.width, r.height, gbuffer, targets, &depth_write);
     m_cull = VK_CULL_MODE_NONE;
-    drawGbuffer(cmd, v, m_view_draws);
+    drawGbuffer(cmd, v, m_view_draws, slot.motion);
     vkCmdEndRendering(cmd);
 
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
                          viewQuery(v, kViewGbufferDone));
     recordGbufferBarriers(cmd, target);
+    if (slot.motion) recordMotionDone(cmd, slot, v, r);
     if (rtOn()) recordRtShadows(cmd, slot, v, r);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kViewRtDone));
@@ -217,11 +225,15 @@ void Renderer::recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                 VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
 
-void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_gbuffer_pipeline.get());
+void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists,
+                           bool motion) {
+    const VkPipeline opaque = motion ? m_gbuffer_motion_pipeline.get() : m_gbuffer_pipeline.get();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, opaque);
     for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
     if (lists.masked.empty()) return;
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_gbuffer_masked_pipeline.get());
+    const VkPipeline masked =
+        motion ? m_gbuffer_masked_motion_pipeline.get() : m_gbuffer_masked_pipeline.get();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked);
     for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
 }
 

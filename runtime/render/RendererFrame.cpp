@@ -44,6 +44,11 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
+    slot.motion = m_toggles.motion_vectors;
+    if (slot.motion)
+        m_history.beginFrame(slot.frame);
+    else
+        m_history.reset();  // a frame without motion vectors breaks every history
     gatherContent(slot, content);
     writeFrameData(slot, views, content);
     record(slot, views, content);
@@ -92,13 +97,14 @@ double Renderer::warmUp(const FrameContent& content) {
     flush({});
     // One small view is enough: shader variants depend on state, not on sizes or counts.
     const Camera camera = orbitCameras(m_scene.boundsMin(), m_scene.boundsMax(), 1).front();
-    const ViewRequest views[] = {
-        {camera, std::min(m_desc.max_width, 320u), std::min(m_desc.max_height, 180u), true}};
+    const ViewRequest views[] = {{camera, std::min(m_desc.max_width, 320u),
+                                  std::min(m_desc.max_height, 180u), true, kNoViewId}};
     FrameContent warm = content;
     warm.present = nullptr;  // nothing is shown
     render(views, {}, warm);
     flush({});
     m_next_frame = 0;
+    m_history.reset();  // its frame numbers start again
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
         .count();
 }
@@ -191,11 +197,14 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     const uint32_t ring = static_cast<uint32_t>(slot.frame % m_desc.readback_ring);
     for (uint32_t v = 0; v < view_count; ++v) {
         const ViewRequest& r = slot.requests[v];
+        done.view_ids.push_back(r.view_id);
         if (!r.readback) continue;
         const vk::Buffer& buffer = m_targets[v].readback[ring];
         buffer.invalidate();
-        done.images.push_back({v, r.width, r.height, static_cast<const uint8_t*>(buffer.mapped())});
+        done.images.push_back(
+            {v, r.width, r.height, static_cast<const uint8_t*>(buffer.mapped()), r.view_id});
     }
+    collectMotion(slot, done);
     if (on_complete) on_complete(done);
 }
 
@@ -225,6 +234,7 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
             m_frame_draws[k].hidden_in_views = d.hidden_in_views;
         }
     }
+    if (slot.motion) writeMotionData(slot, content.instances.first(dynamic_count));
     auto* hud = static_cast<uint32_t*>(slot.hud.mapped());
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
         const std::string_view line =
@@ -260,7 +270,7 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     frame.env_params = glm::vec4(float(m_environment.radianceMips()), m_lighting.ambient_scale,
                                  0.0005f, content.time_seconds);
     frame.counts = glm::uvec4(uint32_t(m_frame_lights.size()), uint32_t(views.size()),
-                              m_desc.mutation_flags, 0u);
+                              m_desc.mutation_flags, uint32_t(m_scene.staticInstances().size()));
     std::memcpy(slot.frame_ubo.mapped(), &frame, sizeof(frame));
     if (!m_frame_lights.empty()) {
         std::memcpy(slot.lights.mapped(), m_frame_lights.data(),
@@ -289,6 +299,8 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.viewport = glm::vec4(0.0f, 0.0f, float(r.width), float(r.height));
         const ClusterGrid grid = clusterGrid(r.width, r.height);
         g.tiles = glm::uvec4(grid.tiles_x, grid.tiles_y, 0u, first_cluster);
+        g.prev_view_proj = g.view_proj;
+        if (slot.motion) viewMotion(r, g);
         view_data[v] = g;
         const ClusterStats stats =
             cullLightsClustered(m_frame_lights, g.view, g.proj, grid, first_cluster,

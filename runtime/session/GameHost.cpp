@@ -191,7 +191,7 @@ void GameHost::buildContent(std::span<const RemoteView> remote) {
             if (((first_person_views >> i) & 1u) != 0 && inst.owner == owners[i]) hidden |= 1u << i;
         }
         m_instances.push_back({m_meshes[static_cast<size_t>(inst.mesh)], inst.transform, inst.tint,
-                               inst.mesh != game::MeshKind::Firefly, hidden});
+                               inst.mesh != game::MeshKind::Firefly, hidden, inst.key});
     }
     m_lights.clear();
     for (const auto& light : m_description.lights) {
@@ -260,6 +260,7 @@ void GameHost::addRequest(game::PlayerId player, uint32_t width, uint32_t height
     r.width = std::clamp(width, 16u, limits.max_width);
     r.height = std::clamp(height, 16u, limits.max_height);
     r.readback = readback;
+    r.view_id = player != game::kNoPlayer ? player : render::kNoViewId;  // stable: history key
     m_requests.push_back(r);
     views.owners.push_back({player, cam != m_description.cameras.end() ? cam->input_sequence : 0u});
     const auto hud = std::find_if(m_description.hud.begin(), m_description.hud.end(),

@@ -35,7 +35,8 @@ double measureShape(RenderSession& session, const Shape& shape, const TierCalibr
     const auto& scene = session.scene();
     auto cameras = render::orbitCameras(scene.bounds_min, scene.bounds_max, shape.views);
     std::vector<render::ViewRequest> requests;
-    for (const auto& cam : cameras) requests.push_back({cam, shape.width, shape.height, true});
+    for (const auto& cam : cameras)
+        requests.push_back({cam, shape.width, shape.height, true, uint32_t(requests.size())});
     auto& renderer = session.renderer();
     const render::FrameCallback ignore = [](const render::CompletedFrame&) {};
     renderer.flush(ignore);

@@ -45,6 +45,12 @@ using uint = uint32_t;
 // Local size of the ray-query shadow mask compute pass.
 #define LANTERN_RT_GROUP 8
 
+// Motion vectors (ViewGpu.tiles.z): the view id was drawn before (prev_view_proj holds
+// its camera then), and that was the frame just before this one (so last frame's dynamic
+// instance transforms are also this view's previous ones).
+#define LANTERN_VIEW_HISTORY 1u
+#define LANTERN_VIEW_HISTORY_LAST_FRAME 2u
+
 // Debug mutations (FrameGpu.flags): deliberately wrong shading, so tests can prove
 // the golden-image metric notices a broken term.
 #define LANTERN_MUTATE_NO_FRESNEL 1u
@@ -70,11 +76,16 @@ struct FrameGpu {
     vec4 sun_radiance;      // rgb: illuminance (lux-like linear units), w: exposure
     vec4 irradiance_sh[9];  // SH9 of irradiance / pi (diffuse = albedo * eval)
     vec4 env_params;        // x: radiance mip count, y: ambient scale, z: shadow bias, w: time
-    uvec4 counts;           // x: light count, y: view count, z: flags (LANTERN_MUTATE_*), w: 0
+    // x: light count, y: view count, z: flags (LANTERN_MUTATE_*), w: static instance count
+    // (instances from w on are this frame's dynamic ones)
+    uvec4 counts;
 };
 LANTERN_GPU_SIZE(FrameGpu, 64 + 16 * 4 + 16 * 9);
 
 // One camera. Its light clusters start at cluster tiles.w of the cluster buffer.
+// prev_view_proj: the camera of the same view id (ViewRequest::view_id, not the index in
+// this frame's list) the last time it was drawn; meaningful where tiles.z has
+// LANTERN_VIEW_HISTORY (runtime/render/MotionHistory.h keeps it).
 struct ViewGpu {
     mat4 view;
     mat4 proj;
@@ -82,10 +93,15 @@ struct ViewGpu {
     mat4 inv_view_proj;
     vec4 camera_position;  // xyz world, w: 0
     vec4 viewport;         // x, y, width, height in pixels of the view's sub-rectangle
-    uvec4 tiles;           // x: tiles across, y: tiles down, z: 0, w: first cluster index
+    uvec4 tiles;  // x: tiles across, y: tiles down, z: LANTERN_VIEW_* flags, w: first cluster
+    mat4 prev_view_proj;
 };
-LANTERN_GPU_SIZE(ViewGpu, 64 * 4 + 16 * 3);
+LANTERN_GPU_SIZE(ViewGpu, 64 * 5 + 16 * 3);
 
+// Binding 10 of the scene set holds, per instance (same index), its world matrix in the
+// previous frame: static instances their own (they never move), dynamic ones last
+// frame's matrix of the same DynamicInstance::key, or the zero matrix (w.w == 0) when
+// there is none. Written only on frames drawn with motion vectors.
 struct InstanceGpu {
     mat4 world;
     mat4 normal_world;  // inverse transpose of world's upper 3x3
