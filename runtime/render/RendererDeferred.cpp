@@ -60,6 +60,18 @@ void maskBarrier(VkCommandBuffer cmd, const vk::Image& mask, VkPipelineStageFlag
     vk::transition(cmd, t);
 }
 
+// A pass that adds onto hdr (loaded and kept), tested against the G-buffer's depth
+// (read-only): the lighting triangle and the blended draws.
+void beginHdrPass(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Image& depth, uint32_t width,
+                  uint32_t height) {
+    const VkClearValue zero{};
+    const VkRenderingAttachmentInfo color =
+        attachment(hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, zero, true, true);
+    const VkRenderingAttachmentInfo depth_read =
+        attachment(depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, zero, false, true);
+    beginPass(cmd, width, height, &color, 1, &depth_read);
+}
+
 }  // namespace
 
 void Renderer::createGbufferLayout() {
@@ -244,12 +256,7 @@ void Renderer::recordLighting(VkCommandBuffer cmd, const FrameSlot& slot, const 
     const VkPipelineBindPoint point = passBindPoint();
     const VkDescriptorSet sets[3] = {slot.set, m_gbuffer_set, target.hdr_storage};
     if (!m_compute_passes) {
-        const VkClearValue zero{};
-        const VkRenderingAttachmentInfo color = attachment(
-            target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, zero, true, true);
-        const VkRenderingAttachmentInfo depth_read = attachment(
-            target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, zero, false, true);
-        beginPass(cmd, r.width, r.height, &color, 1, &depth_read);
+        beginHdrPass(cmd, target.hdr, target.depth, r.width, r.height);
         m_cull = VK_CULL_MODE_NONE;
     }
     vkCmdBindPipeline(cmd, point, m_lighting_pipeline.get());
@@ -294,12 +301,7 @@ void Renderer::drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint3
             VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT;
         hdr.new_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
         vk::transition(cmd, hdr);
-        const VkClearValue zero{};
-        const VkRenderingAttachmentInfo color = attachment(
-            target.hdr.view(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, zero, true, true);
-        const VkRenderingAttachmentInfo depth_read = attachment(
-            target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, zero, false, true);
-        beginPass(cmd, r.width, r.height, &color, 1, &depth_read);
+        beginHdrPass(cmd, target.hdr, target.depth, r.width, r.height);
         m_cull = VK_CULL_MODE_NONE;
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
         for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
