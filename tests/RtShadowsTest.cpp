@@ -13,8 +13,10 @@
 #include "GltfTestAssets.h"
 #include "GpuTestUtil.h"
 #include "SessionTestUtil.h"
+#include "image/Image.h"
 #include "image/ImageCompare.h"
 #include "render/Camera.h"
+#include "render/SceneLighting.h"
 #include "session/GameHost.h"
 #include "session/TierCalibration.h"
 #include "tier/TierPolicy.h"
@@ -67,6 +69,61 @@ std::filesystem::path writeOccluderScene(const test::TempDir& dir) {
     a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
     a.gltf["meshes"][1]["primitives"][0]["material"] = 0;
     return a.writeGltf(dir.path(), "occluder");
+}
+
+// The ground of writeOccluderScene and, 2.5 m above it, a flat 2 m cut-out (alphaMode MASK,
+// cutoff 0.5) over x, z in [-1, 1] whose 2x2 nearest-filtered base colour texture is a
+// checker of solid (alpha 1) and hole (alpha 0) cells: u = (x + 1) / 2 picks the column,
+// v = (z + 1) / 2 the row; cell (0, 0) is solid.
+constexpr float kCutoutHeight = 2.5f;
+
+std::filesystem::path writeCutoutScene(const test::TempDir& dir) {
+    test::AssetBuilder a;
+    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
+    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
+    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
+    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
+    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
+                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
+    const float h = kCutoutHeight;
+    const std::vector<float> cut = {-1, h, -1, -1, h, 1, 1, h, 1, 1, h, -1};
+    const std::vector<float> uv = {0, 0, 0, 1, 1, 1, 1, 0};
+    const int cp = a.add(cut, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(cp)]["min"] = {-1, h, -1};
+    a.gltf["accessors"][size_t(cp)]["max"] = {1, h, 1};
+    a.addPrimitive({{"POSITION", cp},
+                    {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)},
+                    {"TEXCOORD_0", a.add(uv, test::kFloat, "VEC2", 2)}},
+                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
+    Image8 checker = Image8::make(2, 2);
+    for (uint32_t i = 0; i < 4; ++i) {
+        const bool solid = (i % 2 + i / 2) % 2 == 0;
+        for (int c = 0; c < 3; ++c) checker.rgba[i * 4 + c] = 200;
+        checker.rgba[i * 4 + 3] = solid ? 255 : 0;
+    }
+    REQUIRE(writePng(dir.path() / "checker.png", checker).ok());
+    a.gltf["images"] = nlohmann::json::array({{{"uri", "checker.png"}}});
+    a.gltf["samplers"] = nlohmann::json::array(
+        {{{"magFilter", 9728}, {"minFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33071}}});
+    a.gltf["textures"] = nlohmann::json::array({{{"source", 0}, {"sampler", 0}}});
+    a.gltf["materials"] =
+        nlohmann::json::array({{{"doubleSided", true}},
+                               {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}},
+                                {"alphaMode", "MASK"},
+                                {"alphaCutoff", 0.5},
+                                {"doubleSided", true}}});
+    a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+    a.gltf["meshes"][1]["primitives"][0]["material"] = 1;
+    return a.writeGltf(dir.path(), "cutout");
+}
+
+// Where the sun's shadow of the cut-out's point (x, kCutoutHeight, z) falls on the ground.
+glm::vec3 shadowOnGround(const SceneData& scene, float x, float z) {
+    const glm::vec3 sun = render::lightingFor(scene).sun_direction;
+    const glm::vec3 p{x, kCutoutHeight, z};
+    return p - sun * (kCutoutHeight / sun.y);
 }
 
 const render::Camera kOccluderCamera{{-7.0f, 11.0f, -9.0f}, {0.0f, 0.5f, 0.0f}};
@@ -195,6 +252,93 @@ TEST_CASE("rt-shadows: the sun shadow of a known occluder is dark, and rays agre
     CHECK_MESSAGE(checked.ok(), (checked.ok() ? "" : checked.error()));
 }
 
+TEST_CASE("rt-shadows: light passes an alpha-masked cut-out's holes as in the shadow map") {
+    test::TempDir dir;
+    auto s = rtSession(writeCutoutScene(dir), vk::RayPathRequest::Query);
+    REQUIRE(s->renderer().rtPath() == vk::RayPath::Query);
+    const auto* stats = s->renderer().rtSceneStats();
+    REQUIRE(stats != nullptr);
+    CHECK(stats->masked_geometries == 1);  // the cut-out; the ground stays opaque
+    const Image8 raster = renderTier(*s, tier::Tier::Raster, kOccluderCamera, 2);
+    const Image8 rays = renderTier(*s, tier::Tier::RtShadows, kOccluderCamera, 2);
+    CHECK(s->device().validationMessageCount() == 0);
+    // The shadows of the four cells' centres: (-0.5, -0.5) and (0.5, 0.5) solid, the
+    // other two holes; and a ground point no part of the cut-out shades.
+    const glm::ivec2 lit = pixelOf(kOccluderCamera, {2.5f, 0.0f, -2.5f});
+    struct Cell {
+        glm::ivec2 pixel;
+        bool solid;
+    };
+    std::vector<Cell> cells;
+    for (const float x : {-0.5f, 0.5f})
+        for (const float z : {-0.5f, 0.5f})
+            cells.push_back({pixelOf(kOccluderCamera, shadowOnGround(s->scene(), x, z)), x == z});
+    for (const Cell& c : cells) {
+        REQUIRE(c.pixel.x > 1);
+        REQUIRE(c.pixel.y > 1);
+        REQUIRE(c.pixel.x < int(kW) - 2);
+        REQUIRE(c.pixel.y < int(kH) - 2);
+    }
+    for (const Image8* img : {&raster, &rays}) {
+        const std::string name = img == &rays ? "rays" : "map";
+        const double bright = areaLuminance(*img, lit);
+        CHECK(bright > 100.0);
+        for (const Cell& c : cells) {
+            const double l = areaLuminance(*img, c.pixel);
+            MESSAGE(name << ": cell at " << c.pixel.x << "," << c.pixel.y
+                         << (c.solid ? " solid " : " hole ") << l << ", lit " << bright);
+            // A hole's ground is lit (the ground's specular varies a little with the
+            // view), a solid cell's is in shadow.
+            if (c.solid)
+                CHECK(bright - l > 40.0);
+            else
+                CHECK(bright - l < 15.0);
+        }
+    }
+    for (const Cell& c : cells)
+        CHECK(std::abs(areaLuminance(rays, c.pixel) - areaLuminance(raster, c.pixel)) < 3.0);
+    // Away from edges the rays draw the map's picture, holes included.
+    const auto edges = nearEdges(raster, 4, 6.0);
+    size_t compared = 0, off = 0;
+    double sum = 0;
+    for (size_t i = 0; i < edges.size(); ++i) {
+        if (edges[i]) continue;
+        int d = 0;
+        for (int c = 0; c < 3; ++c)
+            d = std::max(d, std::abs(int(raster.rgba[i * 4 + c]) - int(rays.rgba[i * 4 + c])));
+        ++compared;
+        sum += d;
+        off += d > 8 ? 1 : 0;
+    }
+    MESSAGE("compared " << compared << " of " << edges.size() << " pixels, mean |d| "
+                        << sum / double(compared) << ", over 8: " << off);
+    REQUIRE(compared > edges.size() / 2);
+    CHECK(sum / double(compared) < 1.0);
+    CHECK(double(off) / double(compared) < 0.005);
+}
+
+TEST_CASE("rt-shadows: ray-query candidates and RT-pipeline any-hit alpha-test alike") {
+    test::TempDir dir;
+    const auto scene = writeCutoutScene(dir);
+    auto query = rtSession(scene, vk::RayPathRequest::Query);
+    auto pipeline = rtSession(scene, vk::RayPathRequest::Pipeline);
+    REQUIRE(query->renderer().rtPath() == vk::RayPath::Query);
+    REQUIRE(pipeline->renderer().rtPath() == vk::RayPath::Pipeline);
+    const Image8 by_query = renderTier(*query, tier::Tier::RtShadows, kOccluderCamera, 2);
+    const Image8 by_pipeline = renderTier(*pipeline, tier::Tier::RtShadows, kOccluderCamera, 2);
+    CHECK(query->device().validationMessageCount() == 0);
+    CHECK(pipeline->device().validationMessageCount() == 0);
+    const CompareResult paths = compareImages(by_query, by_pipeline, 2);
+    MESSAGE("query vs pipeline: rmse " << paths.rmse << ", max " << paths.max_diff
+                                       << ", share over 2: " << paths.share_over);
+    CHECK(paths.rmse < 0.5);
+    CHECK(paths.share_over < 0.001);
+    // The pipeline path does see the holes: a hole cell's shadow is lit there too.
+    const glm::ivec2 hole = pixelOf(kOccluderCamera, shadowOnGround(query->scene(), 0.5f, -0.5f));
+    const glm::ivec2 solid = pixelOf(kOccluderCamera, shadowOnGround(query->scene(), -0.5f, -0.5f));
+    CHECK(areaLuminance(by_pipeline, hole) - areaLuminance(by_pipeline, solid) > 40.0);
+}
+
 TEST_CASE("rt-shadows: ray-query and RT-pipeline paths draw the arena alike, validation silent") {
     const auto scene = test::defaultScene();
     auto query = rtSession(scene, vk::RayPathRequest::Query);
@@ -222,7 +366,8 @@ TEST_CASE("rt-shadows: ray-query and RT-pipeline paths draw the arena alike, val
     const auto* stats = query->renderer().rtSceneStats();
     REQUIRE(stats != nullptr);
     CHECK(stats->blas_count > 0);
-    CHECK(stats->skipped_blended > 0);  // water and lantern glass are left out
+    CHECK(stats->skipped_blended > 0);    // water and lantern glass are left out
+    CHECK(stats->masked_geometries > 0);  // leaf_lattice, alpha-tested by the rays
     // The arena's golden at rt-shadows (tests/golden/README.md; the occluder's tolerance:
     // lavapipe draws this static scene the same each run). Regenerated with the arena:
     // tools/approve-goldens.sh after a reviewed change of the scene generator.

@@ -108,6 +108,9 @@ void Renderer::createRayTracing() {
     pass.cache = m_desc.pipeline_cache;
     for (uint32_t s = 0; s < kFramesInFlight; ++s) pass.tlas.push_back(m_rt_scene->tlas(s));
     for (const ViewTargets& t : m_targets) pass.masks.push_back(t.shadow_mask.view());
+    pass.geometries = m_rt_scene->geometryTable();
+    pass.indices = m_scene.indices().handle();
+    pass.vertices = m_scene.vertices().handle();
     m_rt_pass = std::make_unique<RtShadowPass>(m_device, pass);
 }
 

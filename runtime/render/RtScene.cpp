@@ -1,9 +1,11 @@
 #include "render/RtScene.h"
 
 #include <cassert>
+#include <cstddef>
 #include <cstring>
 
 #include "render/Renderer.h"
+#include "shared/Gpu.h"
 #include "vk/Barriers.h"
 #include "vk/Commands.h"
 #include "vk/Device.h"
@@ -11,18 +13,25 @@
 
 namespace lantern::render {
 
+// The ray shaders read the vertex buffer as floats (shaders/RtAlpha.glsl).
+static_assert(sizeof(Vertex) == LANTERN_VERTEX_FLOATS * sizeof(float));
+static_assert(offsetof(Vertex, uv0) == LANTERN_VERTEX_UV0 * sizeof(float));
+static_assert(offsetof(Vertex, uv1) == LANTERN_VERTEX_UV1 * sizeof(float));
+
 namespace {
 
 VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) {
     return a <= 1 ? v : (v + a - 1) / a * a;
 }
 
-VkAccelerationStructureInstanceKHR instanceOf(const glm::mat4& world, uint32_t index,
+// `geometry_base`: the instance's mesh's first entry of the geometry table, which the ray
+// shaders read as the custom index (shaders/RtAlpha.glsl).
+VkAccelerationStructureInstanceKHR instanceOf(const glm::mat4& world, uint32_t geometry_base,
                                               VkDeviceAddress blas) {
     VkAccelerationStructureInstanceKHR out{};
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) out.transform.matrix[r][c] = world[c][r];  // row-major 3x4
-    out.instanceCustomIndex = index & 0xFFFFFFu;
+    out.instanceCustomIndex = geometry_base & 0xFFFFFFu;
     out.mask = 0xFF;
     out.instanceShaderBindingTableRecordOffset = 0;
     // Shadow rays hit both faces: a wall's back face shadows as its front does.
@@ -85,7 +94,8 @@ RtScene::RtScene(const vk::Device& device, const SceneGpu& scene, uint32_t slots
         auto* out = static_cast<VkAccelerationStructureInstanceKHR*>(slot.instances.mapped());
         for (size_t k = 0; k < m_static_instances.size(); ++k) {
             const uint32_t i = m_static_instances[k];
-            out[k] = instanceOf(statics[i].world, i, m_blas[scene.staticInstanceMesh(i)].address());
+            const uint32_t mesh = scene.staticInstanceMesh(i);
+            out[k] = instanceOf(statics[i].world, m_geometry_base[mesh], m_blas[mesh].address());
         }
         m_slots.push_back(std::move(slot));
     }
@@ -105,7 +115,10 @@ void RtScene::buildBottomLevels(const vk::Device& device, const SceneGpu& scene)
     VkDeviceSize scratch_total = 0;
     const VkDeviceSize align = std::max<VkDeviceSize>(device.info().as_scratch_alignment, 1);
     m_blas.resize(meshes);
+    m_geometry_base.assign(meshes, 0);
+    std::vector<gpu::RtGeometryGpu> table;
     for (uint32_t mesh = 0; mesh < meshes; ++mesh) {
+        m_geometry_base[mesh] = uint32_t(table.size());
         for (const DrawItem& d : scene.meshDraws(mesh)) {
             if (d.alpha_mode == AlphaMode::Blend) {
                 ++m_stats.skipped_blended;
@@ -114,7 +127,12 @@ void RtScene::buildBottomLevels(const vk::Device& device, const SceneGpu& scene)
             VkAccelerationStructureGeometryKHR g{
                 VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
             g.geometryType = VK_GEOMETRY_TYPE_TRIANGLES_KHR;
-            g.flags = VK_GEOMETRY_OPAQUE_BIT_KHR;
+            // Masked geometry is the only non-opaque kind: rays alpha-test it (any-hit or
+            // ray-query candidates), the rest never runs a shader.
+            const bool masked = d.alpha_mode == AlphaMode::Mask;
+            g.flags = masked ? 0 : VK_GEOMETRY_OPAQUE_BIT_KHR;
+            m_stats.masked_geometries += masked ? 1 : 0;
+            table.push_back({d.first_index, uint32_t(d.vertex_offset), d.material, 0});
             auto& t = g.geometry.triangles;
             t.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_TRIANGLES_DATA_KHR;
             t.vertexFormat = VK_FORMAT_R32G32B32_SFLOAT;  // Vertex::position, first member
@@ -152,6 +170,11 @@ void RtScene::buildBottomLevels(const vk::Device& device, const SceneGpu& scene)
         ++m_stats.blas_count;
         m_stats.blas_bytes += sizes.accelerationStructureSize;
     }
+    // At least one entry: a descriptor cannot name an empty buffer.
+    if (table.empty()) table.push_back({});
+    m_geometries = vk::Buffer(device, {table.size() * sizeof(gpu::RtGeometryGpu),
+                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+    std::memcpy(m_geometries.mapped(), table.data(), table.size() * sizeof(gpu::RtGeometryGpu));
     if (infos.empty()) return;
     vk::Buffer scratch(
         device, {scratch_total + align,
@@ -173,11 +196,10 @@ uint32_t RtScene::recordBuild(VkCommandBuffer cmd, uint32_t slot_index,
     Slot& slot = m_slots[slot_index];
     auto* out = static_cast<VkAccelerationStructureInstanceKHR*>(slot.instances.mapped());
     uint32_t n = uint32_t(m_static_instances.size());
-    const uint32_t first_dynamic = uint32_t(m_scene.staticInstances().size());
     for (size_t i = 0; i < dynamic.size() && i < m_max_dynamic; ++i) {
         const DynamicInstance& d = dynamic[i];
         if (!d.cast_shadow || d.mesh >= m_blas.size() || !m_blas[d.mesh]) continue;
-        out[n++] = instanceOf(d.world, first_dynamic + uint32_t(i), m_blas[d.mesh].address());
+        out[n++] = instanceOf(d.world, m_geometry_base[d.mesh], m_blas[d.mesh].address());
     }
     // The BLASes were built by an earlier submission: its build writes before this read.
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,

@@ -3,12 +3,18 @@
 // slot, rebuilt every frame from the static instances and that frame's dynamic ones
 // (players and fireflies move), shared by every view of the frame.
 //
-// What is in it: every opaque and alpha-masked primitive as opaque geometry, and no
-// alpha-blended one (water and lantern glass let the light through: the raster tier's
-// shadow map cuts them out at alpha 0.5, which keeps little of them either). Masked
-// primitives are traced as opaque, so a leaf's holes cast shadow too; any-hit alpha tests
-// would need the UVs and textures in the ray shaders, left for later. Instances that cast
-// no shadow (fireflies) are left out.
+// What is in it: every opaque primitive as opaque geometry, every alpha-masked one as
+// non-opaque geometry (no VK_GEOMETRY_OPAQUE_BIT_KHR: the shadow rays alpha-test it, so a
+// leaf's holes let light through as in the shadow map), and no alpha-blended one (water
+// and lantern glass let the light through: the raster tier's shadow map cuts them out at
+// alpha 0.5, which keeps little of them either). Instances that cast no shadow
+// (fireflies) are left out.
+//
+// The alpha test's inputs: a geometry table (gpu::RtGeometryGpu: first index, vertex
+// offset, material per BLAS geometry, every mesh's geometries in BLAS order), built once
+// with the BLASes; an instance's custom index is its mesh's first entry, so a hit's entry
+// is custom index + geometry index. The shaders read the scene's vertex and index buffers
+// as storage buffers beside it.
 //
 // Rebuilt, not refit: the instance count changes from frame to frame (fireflies are
 // caught, players join), which a refit cannot follow, and a TLAS of a few hundred
@@ -39,7 +45,8 @@ struct RtSceneStats {
     uint32_t blas_count = 0;
     uint64_t blas_bytes = 0;
     uint32_t blas_triangles = 0;
-    uint32_t skipped_blended = 0;  // primitives left out of the BLASes
+    uint32_t skipped_blended = 0;    // primitives left out of the BLASes
+    uint32_t masked_geometries = 0;  // non-opaque ones, alpha-tested by the rays
 };
 
 class RtScene {
@@ -56,6 +63,8 @@ public:
                          std::span<const DynamicInstance> dynamic, VkPipelineStageFlags2 reader);
     VkAccelerationStructureKHR tlas(uint32_t slot) const { return m_slots[slot].tlas.handle(); }
     const RtSceneStats& stats() const { return m_stats; }
+    // The geometry table (gpu::RtGeometryGpu), a storage buffer of at least one entry.
+    VkBuffer geometryTable() const { return m_geometries.handle(); }
 
 private:
     struct Slot {
@@ -67,6 +76,8 @@ private:
 
     const SceneGpu& m_scene;
     std::vector<vk::AccelerationStructure> m_blas;  // per mesh; empty: nothing to trace
+    std::vector<uint32_t> m_geometry_base;          // per mesh, its first table entry
+    vk::Buffer m_geometries;                        // gpu::RtGeometryGpu per BLAS geometry
     std::vector<uint32_t> m_static_instances;       // static instance indices with a BLAS
     std::vector<Slot> m_slots;
     uint32_t m_capacity = 0;

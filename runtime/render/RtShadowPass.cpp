@@ -6,6 +6,7 @@
 #include "render/PassHelpers.h"
 #include "render/Pipelines.h"
 #include "shared/Gpu.h"
+#include "spv/RtShadow.rahit.h"
 #include "spv/RtShadow.rgen.h"
 #include "spv/RtShadow.rmiss.h"
 #include "spv/RtShadowQuery.comp.h"
@@ -27,7 +28,7 @@ VkShaderStageFlags RtShadowPass::shaderStages(vk::RayPath path) {
         case vk::RayPath::Query:
             return VK_SHADER_STAGE_COMPUTE_BIT;
         case vk::RayPath::Pipeline:
-            return VK_SHADER_STAGE_RAYGEN_BIT_KHR;
+            return VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR;
         case vk::RayPath::None:
             break;
     }
@@ -53,10 +54,14 @@ VkPipelineStageFlags2 RtShadowPass::stage() const {
 void RtShadowPass::createLayouts(const RtShadowPassDesc& desc) {
     const VkDevice dev = m_device.handle();
     const VkShaderStageFlags stages = shaderStages(m_path);
-    const VkDescriptorSetLayoutBinding bindings[2] = {
+    const VkDescriptorSetLayoutBinding bindings[5] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stages, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS, stages, nullptr}};
-    const VkDescriptorBindingFlags flags[2] = {0, VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT};
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS, stages, nullptr},
+        {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stages, nullptr},
+        {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stages, nullptr},
+        {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stages, nullptr}};
+    const VkDescriptorBindingFlags flags[5] = {0, VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT, 0, 0,
+                                               0};
     const VkDescriptorSetLayout layout = createSetLayout(dev, bindings, flags);
     m_layout = {dev, layout};
 
@@ -75,18 +80,22 @@ void RtShadowPass::createLayouts(const RtShadowPassDesc& desc) {
 void RtShadowPass::writeSets(const RtShadowPassDesc& desc) {
     const VkDevice dev = m_device.handle();
     const uint32_t slots = uint32_t(desc.tlas.size());
-    const VkDescriptorPoolSize sizes[2] = {
+    const VkDescriptorPoolSize sizes[3] = {
         {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
-        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots}};
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3 * slots}};
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool.maxSets = slots;
-    pool.poolSizeCount = 2;
+    pool.poolSizeCount = 3;
     pool.pPoolSizes = sizes;
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
     m_pool = {dev, pool_handle};
     std::vector<VkDescriptorImageInfo> masks;
     for (VkImageView v : desc.masks) masks.push_back({VK_NULL_HANDLE, v, VK_IMAGE_LAYOUT_GENERAL});
+    const VkDescriptorBufferInfo buffers[3] = {{desc.geometries, 0, VK_WHOLE_SIZE},
+                                               {desc.indices, 0, VK_WHOLE_SIZE},
+                                               {desc.vertices, 0, VK_WHOLE_SIZE}};
     for (uint32_t s = 0; s < slots; ++s) {
         VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
         alloc.descriptorPool = pool_handle;
@@ -100,8 +109,8 @@ void RtShadowPass::writeSets(const RtShadowPassDesc& desc) {
             VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
         as.accelerationStructureCount = 1;
         as.pAccelerationStructures = &desc.tlas[s];
-        VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
-                                     {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+        VkWriteDescriptorSet w[5];
+        for (auto& write : w) write = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w[0].pNext = &as;
         w[0].dstSet = set;
         w[0].dstBinding = 0;
@@ -112,7 +121,14 @@ void RtShadowPass::writeSets(const RtShadowPassDesc& desc) {
         w[1].descriptorCount = uint32_t(masks.size());
         w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
         w[1].pImageInfo = masks.data();
-        vkUpdateDescriptorSets(dev, 2, w, 0, nullptr);
+        for (uint32_t b = 0; b < 3; ++b) {
+            w[2 + b].dstSet = set;
+            w[2 + b].dstBinding = 2 + b;
+            w[2 + b].descriptorCount = 1;
+            w[2 + b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            w[2 + b].pBufferInfo = &buffers[b];
+        }
+        vkUpdateDescriptorSets(dev, 5, w, 0, nullptr);
     }
 }
 
@@ -131,23 +147,28 @@ void RtShadowPass::createQueryPipeline(VkPipelineCache cache) {
     m_pipeline = {dev, pipeline};
 }
 
-// Groups: 0 ray generation, 1 miss, 2 a triangle hit group without shaders (shadow rays
-// skip closest hits, and every geometry is opaque, so no hit shader would ever run).
+// Groups: 0 ray generation, 1 miss, 2 a triangle hit group with only an any-hit shader
+// (shadow rays skip closest hits; the any-hit shader runs on alpha-masked geometry alone,
+// the rest is built opaque).
 void RtShadowPass::createRtPipeline(VkPipelineCache cache) {
     const VkDevice dev = m_device.handle();
     vk::Owned<VkShaderModule> rgen(
         dev, vk::createShaderModule(dev, kSpv_RtShadow_rgen, sizeof(kSpv_RtShadow_rgen)));
     vk::Owned<VkShaderModule> rmiss(
         dev, vk::createShaderModule(dev, kSpv_RtShadow_rmiss, sizeof(kSpv_RtShadow_rmiss)));
-    VkPipelineShaderStageCreateInfo stages[2] = {
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
+    vk::Owned<VkShaderModule> rahit(
+        dev, vk::createShaderModule(dev, kSpv_RtShadow_rahit, sizeof(kSpv_RtShadow_rahit)));
+    VkPipelineShaderStageCreateInfo stages[3];
+    for (auto& stage : stages) stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     stages[0].stage = VK_SHADER_STAGE_RAYGEN_BIT_KHR;
     stages[0].module = rgen.get();
     stages[0].pName = "main";
     stages[1].stage = VK_SHADER_STAGE_MISS_BIT_KHR;
     stages[1].module = rmiss.get();
     stages[1].pName = "main";
+    stages[2].stage = VK_SHADER_STAGE_ANY_HIT_BIT_KHR;
+    stages[2].module = rahit.get();
+    stages[2].pName = "main";
     VkRayTracingShaderGroupCreateInfoKHR groups[3];
     for (uint32_t g = 0; g < 3; ++g) {
         groups[g] = {VK_STRUCTURE_TYPE_RAY_TRACING_SHADER_GROUP_CREATE_INFO_KHR};
@@ -158,8 +179,9 @@ void RtShadowPass::createRtPipeline(VkPipelineCache cache) {
         groups[g].intersectionShader = VK_SHADER_UNUSED_KHR;
     }
     groups[2].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR;
+    groups[2].anyHitShader = 2;
     VkRayTracingPipelineCreateInfoKHR info{VK_STRUCTURE_TYPE_RAY_TRACING_PIPELINE_CREATE_INFO_KHR};
-    info.stageCount = 2;
+    info.stageCount = 3;
     info.pStages = stages;
     info.groupCount = 3;
     info.pGroups = groups;

@@ -1,11 +1,13 @@
 // RtShadowPass: the rt-shadows tier's shadow mask pass, one per view after its G-buffer:
 // a compute shader with ray queries (RtShadowQuery.comp) or, on a device with RT pipelines
 // but no ray query (the H100's driver), a ray generation + miss shader pipeline with its
-// shader binding table (RtShadow.rgen/.rmiss). Both write the same RGBA8 mask (sun, then
+// shader binding table (RtShadow.rgen/.rmiss, the hit group's any-hit shader RtShadow.rahit
+// alpha-testing masked geometry). Both write the same RGBA8 mask (sun, then
 // the cluster's first lights: shaders/RtShadow.glsl) that the deferred lighting pass reads.
 //
 // Contract: render thread; created at renderer start on a Device whose rayPath() is the
-// path asked for. Owns its set 2 layout (the TLAS, the views' mask images as storage), the
+// path asked for. Owns its set 2 layout (the TLAS, the views' mask images as storage, the
+// alpha test's geometry table, indices and vertices), the
 // pipeline layout (sets 0 scene, 1 G-buffer, 2 this), the pipeline, the SBT and one set
 // per frame slot; the masks stay in GENERAL layout for their whole life.
 #pragma once
@@ -27,6 +29,11 @@ struct RtShadowPassDesc {
     VkPipelineCache cache = VK_NULL_HANDLE;
     std::vector<VkAccelerationStructureKHR> tlas;  // per frame slot
     std::vector<VkImageView> masks;                // per view
+    // The alpha test's inputs (shaders/RtAlpha.glsl): RtScene's geometry table and the
+    // scene's index and vertex buffers, read as storage buffers.
+    VkBuffer geometries = VK_NULL_HANDLE;
+    VkBuffer indices = VK_NULL_HANDLE;
+    VkBuffer vertices = VK_NULL_HANDLE;
 };
 
 class RtShadowPass {

@@ -65,12 +65,14 @@ Result<std::unique_ptr<SceneGpu>> SceneGpu::create(const vk::Device& device,
 
 Result<void> SceneGpu::uploadGeometry(const vk::Device& device, vk::ImmediateCommands& commands,
                                       const SceneData& scene) {
-    // With ray tracing on, the same buffers are the acceleration structures' build input.
+    // With ray tracing on, the same buffers are the acceleration structures' build input
+    // and the shadow rays' alpha test reads them (shaders/RtAlpha.glsl).
     const VkBufferUsageFlags rt =
         device.rayPath() == vk::RayPath::None
             ? 0
             : VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
-                  VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
+                  VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
+                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     auto vertices = uploadBuffer(device, commands, scene.vertices.data(),
                                  scene.vertices.size() * sizeof(Vertex),
                                  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | rt);

@@ -123,6 +123,22 @@ struct MaterialGpu {
 };
 LANTERN_GPU_SIZE(MaterialGpu, 96);
 
+// rt-shadows: one geometry (glTF primitive) of a BLAS, what a shadow ray needs to alpha-test
+// a candidate hit on it (shaders/RtAlpha.glsl). An instance's custom index is its mesh's
+// first entry; the BLAS geometry index counts from there (runtime/render/RtScene.h).
+struct RtGeometryGpu {
+    uint first_index;    // into the scene index buffer
+    uint vertex_offset;  // added to each index (the primitive's first vertex)
+    uint material;       // into the material buffer
+    uint pad;
+};
+LANTERN_GPU_SIZE(RtGeometryGpu, 16);
+// Floats per scene Vertex (runtime/scene/SceneData.h, 72 bytes) and where its UV sets start,
+// for shaders reading the vertex buffer as a float array.
+#define LANTERN_VERTEX_FLOATS 18
+#define LANTERN_VERTEX_UV0 10
+#define LANTERN_VERTEX_UV1 12
+
 struct LightGpu {
     vec4 position_range;   // xyz world, w: range (radius of influence)
     vec4 color_intensity;  // rgb linear colour, w: intensity (candela)
