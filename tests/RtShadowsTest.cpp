@@ -285,8 +285,9 @@ TEST_CASE("rt-shadows: light passes an alpha-masked cut-out's holes as in the sh
         CHECK(bright > 100.0);
         for (const Cell& c : cells) {
             const double l = areaLuminance(*img, c.pixel);
-            MESSAGE(name << ": cell at " << c.pixel.x << "," << c.pixel.y
-                         << (c.solid ? " solid " : " hole ") << l << ", lit " << bright);
+            MESSAGE(name << ": cell at " << c.pixel.x << "," << c.pixel.y << " "
+                         << std::string(c.solid ? "solid" : "hole") << " " << l << ", lit "
+                         << bright);
             // A hole's ground is lit (the ground's specular varies a little with the
             // view), a solid cell's is in shadow.
             if (c.solid)
@@ -314,7 +315,10 @@ TEST_CASE("rt-shadows: light passes an alpha-masked cut-out's holes as in the sh
                         << sum / double(compared) << ", over 8: " << off);
     REQUIRE(compared > edges.size() / 2);
     CHECK(sum / double(compared) < 1.0);
-    CHECK(double(off) / double(compared) < 0.005);
+    // Measured 0 of ~50000; opaque cut-outs made 88.
+    CHECK(double(off) / double(compared) < 0.001);
+    // And these are rays: the hard edges differ from the map's PCF somewhere.
+    CHECK(compareImages(raster, rays, 0).max_diff > 0);
 }
 
 TEST_CASE("rt-shadows: ray-query candidates and RT-pipeline any-hit alpha-test alike") {
