@@ -163,8 +163,12 @@ bool SeatTable::park(PeerId peer, uint64_t now_us) {
 
 std::vector<Seat> SeatTable::expire(uint64_t now_us) {
     std::vector<Seat> gone;
+    // A seat parked "later" than now_us (a caller whose clock reading is older than the one
+    // the seat was parked with, e.g. a handover applied mid-pump) is not expired: unsigned
+    // now - since would wrap and remove it at once.
     auto it = std::stable_partition(m_seats.begin(), m_seats.end(), [&](const Seat& s) {
-        return !(s.state == PlayerState::Parked && now_us - s.parked_since_us >= m_parked_us);
+        return !(s.state == PlayerState::Parked && now_us >= s.parked_since_us &&
+                 now_us - s.parked_since_us >= m_parked_us);
     });
     gone.assign(std::make_move_iterator(it), std::make_move_iterator(m_seats.end()));
     m_seats.erase(it, m_seats.end());

@@ -91,8 +91,9 @@ public:
     std::vector<Seat*> seatsOf(PeerId peer);
     // A leave or a drop: the peer's seats are parked (not removed). False if it had none.
     bool park(PeerId peer, uint64_t now_us);
-    // Seats parked for longer than the parking time: removed and returned (the caller
-    // removes their players from the game).
+    // Seats parked for longer than the parking time: removed and returned; the caller
+    // removes their players from the game. A seat parked after `now_us` is not expired
+    // (clock readings taken at different moments never remove a seat early).
     std::vector<Seat> expire(uint64_t now_us);
     // The Input samples of `input` that are new for this seat, oldest first, with the
     // game's sequence (base + peer sequence). Repeats and stale samples are dropped.

@@ -91,6 +91,19 @@ TEST_CASE("net seats: a parked seat is removed after 10 s and its token no longe
     CHECK(table.admit(12, hello("a", true, test::token(5))).kind == Admission::Kind::NewSeat);
 }
 
+TEST_CASE("net seats: a seat parked after the expiry clock's reading is not removed early") {
+    // A split heal's handover parks seats with a clock read inside message handling, and
+    // the pump then expires with its own earlier reading: that must not remove them.
+    SeatTable table(3);
+    REQUIRE(table.addParked(201, "c", test::token(7), 0xC, 5'000'100));
+    CHECK(table.expire(5'000'000).empty());
+    CHECK(table.expire(14'000'000).empty());  // parked 8.9 s
+    REQUIRE(table.seatOfPlayer(201) != nullptr);
+    const auto gone = table.expire(15'000'100);  // 10 s
+    REQUIRE(gone.size() == 1);
+    CHECK(gone[0].player_id == 201);
+}
+
 TEST_CASE("net seats: inputs are fresh once, oldest first, and grow across a rejoin") {
     SeatTable table(2);
     table.admit(7, hello("a"));
