@@ -48,6 +48,22 @@ VkDescriptorSetLayoutBinding binding(uint32_t index, VkDescriptorType type, uint
     return {index, type, count, stages, nullptr};
 }
 
+// A full-screen triangle's pipeline (CPU devices' lighting and tonemap passes): no vertex
+// input, no depth test, one colour target.
+GraphicsPipelineDesc fullscreenPass(VkPipelineCache cache, VkPipelineLayout layout,
+                                    ShaderCode fragment, VkFormat color) {
+    GraphicsPipelineDesc d;
+    d.cache = cache;
+    d.layout = layout;
+    d.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
+    d.fragment = fragment;
+    d.scene_vertices = false;
+    d.color_formats = {color};
+    d.depth_test = false;
+    d.depth_write = false;
+    return d;
+}
+
 }  // namespace
 
 Renderer::Renderer(const vk::Device& device, const SceneGpu& scene,
@@ -225,16 +241,10 @@ void Renderer::createPipelines() {
             createComputePipeline(dev, m_lighting_pipeline_layout.get(), m_desc.pipeline_cache,
                                   LANTERN_SHADER(kSpv_DeferredLighting_comp));
     } else {
-        GraphicsPipelineDesc lighting;
-        lighting.cache = m_desc.pipeline_cache;
-        lighting.layout = m_lighting_pipeline_layout.get();
-        lighting.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
-        lighting.fragment = LANTERN_SHADER(kSpv_DeferredLighting_frag);
-        lighting.scene_vertices = false;
-        lighting.color_formats = {kHdrFormat};
+        GraphicsPipelineDesc lighting =
+            fullscreenPass(m_desc.pipeline_cache, m_lighting_pipeline_layout.get(),
+                           LANTERN_SHADER(kSpv_DeferredLighting_frag), kHdrFormat);
         lighting.depth_format = kDepthFormat;  // the pass goes on with the blended draws
-        lighting.depth_test = false;
-        lighting.depth_write = false;
         lighting.blend = BlendMode::Additive;
         m_lighting_pipeline = createGraphicsPipeline(dev, lighting);
     }
@@ -256,15 +266,10 @@ void Renderer::createPipelines() {
             createComputePipeline(dev, m_tonemap_pipeline_layout.get(), m_desc.pipeline_cache,
                                   LANTERN_SHADER(kSpv_Tonemap_comp));
     } else {
-        GraphicsPipelineDesc tonemap;
-        tonemap.cache = m_desc.pipeline_cache;
-        tonemap.layout = m_tonemap_pipeline_layout.get();
-        tonemap.vertex = LANTERN_SHADER(kSpv_Fullscreen_vert);
-        tonemap.fragment = LANTERN_SHADER(kSpv_Tonemap_frag);
-        tonemap.scene_vertices = false;
-        tonemap.color_formats = {kLdrFormat};  // Tonemap.glsl encodes sRGB itself
-        tonemap.depth_test = false;
-        tonemap.depth_write = false;
+        // kLdrFormat: Tonemap.glsl encodes sRGB itself.
+        const GraphicsPipelineDesc tonemap =
+            fullscreenPass(m_desc.pipeline_cache, m_tonemap_pipeline_layout.get(),
+                           LANTERN_SHADER(kSpv_Tonemap_frag), kLdrFormat);
         m_tonemap_pipeline = createGraphicsPipeline(dev, tonemap);
     }
 }
