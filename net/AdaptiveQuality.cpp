@@ -191,7 +191,12 @@ void AdaptiveQuality::updateEstimate(const LinkReport& r, Signal signal, double 
         // The queue needs a window or two to drain and the peer's counts lag: don't cut twice.
         m_hold_until_us = r.now_us + 2 * r.window_us;
     } else if (signal == Signal::Clean && r.now_us >= m_hold_until_us) {
-        m_last_clean_sent_Bps = sent_Bps;
+        // What got through, not what was sent: a window "clean" at a few percent loss (under
+        // kLossCongested, with a standing queue the windowed RTT minimum has forgotten)
+        // would otherwise teach a capacity above the link's, and the stream then settles
+        // at that loss (a netns tbf cap of 3.5 Mbit/s was sent 3.53 Mbit/s of payload).
+        const double delivered = sent_Bps * (1 - loss);
+        m_last_clean_sent_Bps = delivered;
         const double before_increase = m_estimate_Bps;
         if (m_capacity_Bps <= 0) {
             m_estimate_Bps *= kFastIncrease;
@@ -199,10 +204,10 @@ void AdaptiveQuality::updateEstimate(const LinkReport& r, Signal signal, double 
             m_estimate_Bps = std::min(m_capacity_Bps, m_estimate_Bps * kRecoverIncrease);
         }
         // Above a known capacity only padding probes look (maybeStartPadProbe).
-        if (m_capacity_Bps > 0 && sent_Bps > kForgetAbove * m_capacity_Bps) {
+        if (m_capacity_Bps > 0 && delivered > kForgetAbove * m_capacity_Bps) {
             m_capacity_Bps = 0;  // delivered clean well above the old capacity: it changed
-        } else if (m_capacity_Bps > 0) {
-            m_capacity_Bps = std::max(m_capacity_Bps, sent_Bps);  // shown to get through
+        } else if (m_capacity_Bps > 0 && loss <= kPadLossClean) {
+            m_capacity_Bps = std::max(m_capacity_Bps, delivered);  // shown to get through
         }
         // App-limited: never *grow* far beyond what we have shown the link can carry. A
         // clean window with little sent (a slow render loop, a stall) is no evidence
@@ -283,7 +288,7 @@ const QualityDecision& AdaptiveQuality::update(const LinkReport& r) {
     std::string text = why;
     if (pad_blamed) text += ", padding probe failed";
     if (!pad_blamed && m_pad_until_us != 0)
-        padVerdict(r, signal, loss, queue_delay_us, sent_Bps + pad_Bps, text);
+        padVerdict(r, signal, loss, queue_delay_us, (sent_Bps + pad_Bps) * (1 - loss), text);
     decide(r, signal, text, probe_failed, pad_blamed);
     maybeStartPadProbe(r, signal, sent_Bps);
     const bool filling = m_pad_until_us != 0 && r.now_us + r.window_us / 2 < m_pad_fill_until_us;

@@ -350,3 +350,39 @@ TEST_CASE("net adaptive: no peer reports, zero RTT, empty windows and absurd num
     CHECK(lossy.current().deliverable_bps >= 200'000);
     CHECK(lossy.current().reason.find("congested") == 0);
 }
+
+TEST_CASE("net adaptive: a few percent loss above a known capacity does not raise it") {
+    // Reports without a simulator: what a netns tbf looked like once its queue stood full
+    // for longer than the RTT minimum's memory (8 s): the RTT flat, 4 % of the slices lost
+    // (under the 5 % that counts as congestion), 4 % more sent than the link carries.
+    AdaptiveQuality aq;
+    const uint64_t window = 250'000;
+    uint64_t now = 0;
+    auto report = [&](double sent_bps, uint32_t received, uint32_t lost) {
+        now += window;
+        LinkReport r{.now_us = now,
+                     .window_us = window,
+                     .bytes_sent = uint64_t(sent_bps / 8 * 0.25),
+                     .frames_sent = 8,
+                     .frames_offered = 8,
+                     .slices_sent = received + lost,
+                     .slices_received = received,
+                     .slices_lost = lost,
+                     .rtt_us = 20'000,
+                     .mean_bytes_per_frame = sent_bps / 8 / 32};
+        return aq.update(r);
+    };
+    for (int i = 0; i < 8; ++i) report(4e6, 100, 0);
+    CHECK(report(4e6, 75, 25).reason.find("congested") == 0);  // capacity 3 Mbit/s learnt
+    for (int i = 0; i < 60; ++i) report(3.12e6, 96, 4);
+    const double stuck = double(aq.current().deliverable_bps);
+    MESSAGE("after 15 s at 3.12 Mbit/s sent, 4 % lost, over a 3 Mbit/s capacity: estimate "
+            << stuck / 1e6 << " Mbit/s");
+    CHECK(stuck <= 3.0e6 * 1.001);  // what got through (3.0), not what was sent (3.12)
+    // A percent of loss (Wi-Fi) above the capacity is evidence the link carries more.
+    for (int i = 0; i < 20; ++i) report(3.4e6, 99, 1);
+    const double grown = double(aq.current().deliverable_bps);
+    MESSAGE("then 5 s at 3.4 Mbit/s sent, 1 % lost: estimate " << grown / 1e6 << " Mbit/s");
+    CHECK(grown >= 3.3e6);
+    CHECK(grown <= 3.4e6);
+}

@@ -186,6 +186,15 @@ TEST_CASE(
     REQUIRE(n >= 5);
     const double settled_kbps = sum / n;
     CAPTURE(settled_kbps);
+    // What the controller decided while settled, for a failure to explain itself.
+    std::string decisions;
+    for (const auto& r : records(h.lines, "quality")) {
+        const uint64_t t = r["t_us"].get<uint64_t>();
+        if (r.value("conn", 0ull) != conn || t < lifted_at - 7'000'000 || t >= lifted_at) continue;
+        decisions += r.value("reason", std::string()) + " (deliverable " +
+                     std::to_string(r.value("deliverable_kbps", 0.0)) + " kbit/s); ";
+    }
+    CAPTURE(decisions);
     MESSAGE("cap " << cap_kbps << " kbit/s (offered " << offered_kbps << "): level " << open_level
                    << " -> " << capped_level << ", settled " << settled_kbps << " kbit/s sent");
     CHECK(settled_kbps <= 1.0 * cap_kbps);
