@@ -143,6 +143,8 @@ TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per si
             CHECK(c["width"] == 160);
             CHECK(c["host_frame_ms_median"].get<double>() > 0.0);
             CHECK(c["gpu_pass_ms_median"].contains("shadow"));
+            // lavapipe is a CPU device: its passes are timed by fences (PassTiming).
+            CHECK(c["pass_timing"] == "fences");
         }
     }
     CHECK(j["tiers"][0]["tier"] == "raster");

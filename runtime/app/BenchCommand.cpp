@@ -78,6 +78,21 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         last = now;
     }
     renderer.flush(collect);
+    // A CPU device's passes are timed by fences (render::PassTiming): frames then run one
+    // pass at a time, so the host frame time above comes from the pipelined frames and the
+    // per-pass times from as many again, fenced.
+    const bool fenced = session.device().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    if (fenced) {
+        const std::vector<double> pipelined_record_ms = record_ms;  // fenced records wait
+        gpu_ms.clear(), shadow_ms.clear(), tlas_ms.clear();
+        forward_ms.clear(), tonemap_ms.clear(), readback_ms.clear(), rt_ms.clear();
+        renderer.setPassTiming(render::PassTiming::Fences);
+        first_measured = renderer.nextFrame() + 1;  // its first frame waited for the last
+        for (uint32_t i = 0; i < 1 + frames; ++i) renderer.render(requests, collect);
+        renderer.flush(collect);
+        renderer.setPassTiming(render::PassTiming::Timestamps);
+        record_ms = pipelined_record_ms;
+    }
     return {{"views", c.views},
             {"width", c.size.width},
             {"height", c.size.height},
@@ -85,6 +100,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
             {"host_frame_ms_median", median(host_ms)},
             {"gpu_frame_ms_median", median(gpu_ms)},
             {"cpu_record_ms_median", median(record_ms)},
+            {"pass_timing", fenced ? "fences" : "timestamps"},
             {"gpu_pass_ms_median",
              {{"shadow", median(shadow_ms)},
               {"tlas_build", median(tlas_ms)},

@@ -1,4 +1,5 @@
-// FrameTimings: GPU time per pass of one frame, from timestamp queries. Plain data.
+// FrameTimings: GPU time per pass of one frame, from timestamp queries or, with
+// PassTiming::Fences, from fence waits around each pass. Plain data.
 #pragma once
 
 #include <cstdint>
@@ -7,7 +8,8 @@
 namespace lantern::render {
 
 struct FrameTimings {
-    bool valid = false;  // false when the device has no timestamps
+    bool valid = false;   // false when the device has no timestamps (and not fenced)
+    bool fenced = false;  // PassTiming::Fences: each pass submitted alone and waited for
     double shadow_ms = 0.0;
     double tlas_ms = 0.0;              // rt-shadows: the TLAS build of the frame (0 at raster)
     std::vector<double> forward_ms;    // per view: G-buffer + lighting (with sky) + blended

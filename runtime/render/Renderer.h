@@ -50,6 +50,14 @@ constexpr uint32_t kFramesInFlight = 2;
 // triangle is ~10 % cheaper. Auto: compute unless the device is a CPU.
 enum class PassKind { Auto, Fragment, Compute };
 
+// How per-pass GPU times are measured. Timestamps: queries in the frame's one command
+// buffer (free, pipelined). Fences: the frame is cut at every timing mark into its own
+// submit, waited for on the CPU, and each pass's time is the steady clock between the
+// waits — frames become serial, so only for benches; on lavapipe it is the only way to
+// time compute dispatches (its timestamps read ~0.05 ms around a 50 ms dispatch:
+// ../shared/MACHINE.md).
+enum class PassTiming { Timestamps, Fences };
+
 struct RendererDesc {
     uint32_t max_views = 4;
     uint32_t max_width = 1280;
@@ -218,6 +226,9 @@ public:
     const RendererDesc& desc() const { return m_desc; }
     bool computePasses() const { return m_compute_passes; }
     void setToggles(const RenderToggles& toggles) { m_toggles = toggles; }
+    // From the next frame recorded; FrameTimings::fenced says which a frame used.
+    void setPassTiming(PassTiming timing) { m_pass_timing = timing; }
+    PassTiming passTiming() const { return m_pass_timing; }
     const RenderToggles& toggles() const { return m_toggles; }
     uint64_t nextFrame() const { return m_next_frame; }
 
@@ -261,6 +272,8 @@ private:
         uint64_t light_entries_dropped = 0;
         bool rt_shadows = false;  // recorded at rt-shadows (its ray timings mean something)
         bool motion = false;      // recorded with motion vectors
+        bool fenced = false;      // recorded with PassTiming::Fences
+        std::vector<uint64_t> fence_stamps;  // Fences: steady ns at each mark's wait
     };
 
     void createLayouts();
@@ -273,6 +286,10 @@ private:
     void writeGbufferSet();
     void writeStorageSets();
     void recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& target);
+    // A timing mark `query` (FrameQueries.h) after the work recorded so far.
+    void mark(VkCommandBuffer cmd, FrameSlot& slot, VkPipelineStageFlags2 stage, uint32_t query);
+    void beginRecording(FrameSlot& slot);
+    void bindFrameState(VkCommandBuffer cmd, FrameSlot& slot);
     void complete(FrameSlot& slot, const FrameCallback& on_complete);
     FrameSlot& lastSubmitted();
     void writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
@@ -336,6 +353,7 @@ private:
     SceneLighting m_lighting;
     RendererDesc m_desc;
     RenderToggles m_toggles;
+    PassTiming m_pass_timing = PassTiming::Timestamps;
     glm::mat4 m_shadow_view_proj{1.0f};
     float m_shadow_texel_world = 0.0f;
 

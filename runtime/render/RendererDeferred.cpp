@@ -132,8 +132,7 @@ void Renderer::writeGbufferSet() {
 
 void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, kViewBegin));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, viewQuery(v, kViewBegin));
     // Last frame: tonemap read hdr, the lighting pass read the G-buffer and depth.
     vk::ImageTransition depth;
     depth.image = target.depth.handle();
@@ -173,17 +172,14 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     drawGbuffer(cmd, v, m_view_draws, slot.motion);
     vkCmdEndRendering(cmd);
 
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
-                         viewQuery(v, kViewGbufferDone));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, viewQuery(v, kViewGbufferDone));
     recordGbufferBarriers(cmd, target);
     if (slot.motion) recordMotionDone(cmd, slot, v, r);
     if (rtOn()) recordRtShadows(cmd, slot, v, r);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
-                         viewQuery(v, kViewRtDone));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRtDone));
     recordLighting(cmd, slot, target, v, r);
     drawBlended(cmd, target, v, r, m_view_draws);
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
-                         viewQuery(v, kViewEnd));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewEnd));
 }
 
 // Between the passes: the G-buffer becomes textures, depth becomes read-only (sampled by

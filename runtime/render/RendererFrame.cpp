@@ -175,15 +175,21 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     const uint32_t view_count = static_cast<uint32_t>(slot.requests.size());
     std::vector<uint64_t> stamps(m_queries_per_frame, 0);
     const bool timestamps = m_device.info().timestamp_valid_bits > 0;
-    if (timestamps) {
-        const uint32_t used = kFrameQueries + kQueriesPerView * view_count;
-        VK_CHECK(vkGetQueryPoolResults(dev, slot.queries.get(), 0, used, used * sizeof(uint64_t),
-                                       stamps.data(), sizeof(uint64_t),
-                                       VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-        const double ns = m_device.info().timestamp_period_ns;
+    if (timestamps || slot.fenced) {
+        double ns = 1.0;  // fence stamps are steady-clock nanoseconds
+        if (slot.fenced) {
+            stamps = slot.fence_stamps;
+        } else {
+            const uint32_t used = kFrameQueries + kQueriesPerView * view_count;
+            VK_CHECK(vkGetQueryPoolResults(dev, slot.queries.get(), 0, used,
+                                           used * sizeof(uint64_t), stamps.data(), sizeof(uint64_t),
+                                           VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+            ns = m_device.info().timestamp_period_ns;
+        }
         auto ms = [&](uint32_t a, uint32_t b) { return double(stamps[b] - stamps[a]) * ns * 1e-6; };
         FrameTimings& t = done.timings;
         t.valid = true;
+        t.fenced = slot.fenced;
         t.shadow_ms = ms(kShadowBegin, kShadowEnd);
         // Without rays the two stamps only bracket barriers: 0, not timer noise.
         t.tlas_ms = slot.rt_shadows ? ms(kTlasBegin, kTlasEnd) : 0.0;

@@ -1,6 +1,7 @@
 // Renderer, command recording: shadow map once, then per view G-buffer → lighting →
 // blended (RendererDeferred.cpp) → tonemap → copy into the view's readback ring slot.
 #include <algorithm>
+#include <chrono>
 
 #include "render/FrameQueries.h"
 #include "render/PassHelpers.h"
@@ -15,19 +16,11 @@ namespace lantern::render {
 
 void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
                       const FrameContent& content) {
-    VK_CHECK(vkResetCommandPool(m_device.handle(), slot.pool.get(), 0));
-    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    slot.fenced = m_pass_timing == PassTiming::Fences;
+    slot.fence_stamps.assign(m_queries_per_frame, 0);
+    beginRecording(slot);
     const VkCommandBuffer cmd = slot.cmd;
-    VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
     vkCmdResetQueryPool(cmd, slot.queries.get(), 0, m_queries_per_frame);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
-                            1, &slot.set, 0, nullptr);
-    const VkDeviceSize offset = 0;
-    const VkBuffer vertices = m_scene.vertexBuffer();
-    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &offset);
-    vkCmdBindIndexBuffer(cmd, m_scene.indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
-    m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
     recordTlas(cmd, slot, content);
     recordShadow(cmd, slot);
     for (uint32_t v = 0; v < views.size(); ++v) {
@@ -37,6 +30,51 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     }
     if (content.present != nullptr) recordPresent(cmd, views, *content.present);
     VK_CHECK(vkEndCommandBuffer(cmd));
+}
+
+void Renderer::beginRecording(FrameSlot& slot) {
+    VK_CHECK(vkResetCommandPool(m_device.handle(), slot.pool.get(), 0));
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_CHECK(vkBeginCommandBuffer(slot.cmd, &begin));
+    bindFrameState(slot.cmd, slot);
+}
+
+// What every graphics pass of the frame takes as bound: the scene set, vertices, indices.
+void Renderer::bindFrameState(VkCommandBuffer cmd, FrameSlot& slot) {
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(), 0,
+                            1, &slot.set, 0, nullptr);
+    const VkDeviceSize offset = 0;
+    const VkBuffer vertices = m_scene.vertexBuffer();
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &offset);
+    vkCmdBindIndexBuffer(cmd, m_scene.indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
+    m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;
+}
+
+// Timestamps: a query. Fences: what was recorded since the last mark is submitted alone and
+// waited for, the steady clock read, and recording goes on in the same command buffer
+// (reset with its pool: it has completed) with the frame's state bound again. Every mark is
+// outside a rendering pass, and the next pass binds its own pipeline.
+void Renderer::mark(VkCommandBuffer cmd, FrameSlot& slot, VkPipelineStageFlags2 stage,
+                    uint32_t query) {
+    if (!slot.fenced) {
+        vkCmdWriteTimestamp2(cmd, stage, slot.queries.get(), query);
+        return;
+    }
+    VK_CHECK(vkEndCommandBuffer(cmd));
+    VkCommandBufferSubmitInfo cmd_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+    cmd_info.commandBuffer = cmd;
+    VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+    submit.commandBufferInfoCount = 1;
+    submit.pCommandBufferInfos = &cmd_info;
+    const VkFence fence = slot.fence.get();
+    VK_CHECK(vkQueueSubmit2(m_device.queue(), 1, &submit, fence));
+    VK_CHECK(vkWaitForFences(m_device.handle(), 1, &fence, VK_TRUE, UINT64_MAX));
+    slot.fence_stamps[query] = uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                            std::chrono::steady_clock::now().time_since_epoch())
+                                            .count());
+    VK_CHECK(vkResetFences(m_device.handle(), 1, &fence));
+    beginRecording(slot);
 }
 
 // Once, the masks into the one layout they keep; then, at rt-shadows, this frame's TLAS
@@ -56,7 +94,7 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
         vk::imageBarriers(cmd, barriers.data(), uint32_t(barriers.size()));
         m_masks_ready = true;
     }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), kTlasBegin);
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, kTlasBegin);
     slot.rt_shadows = rtOn();
     if (rtOn()) {
         ++m_rt_frames;
@@ -65,7 +103,7 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
         m_rt_scene->recordBuild(cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic,
                                 m_rt_pass->stage());
     }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(), kTlasEnd);
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, kTlasEnd);
 }
 
 void Renderer::issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces) {
@@ -82,8 +120,7 @@ void Renderer::issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool
 void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                              const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, kTonemapBegin));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, viewQuery(v, kTonemapBegin));
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
@@ -125,15 +162,13 @@ void Renderer::recordTonemap(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_scene_pipeline_layout.get(),
                                 0, 1, &slot.set, 0, nullptr);
     }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
-                         viewQuery(v, kTonemapEnd));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kTonemapEnd));
 }
 
 void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
                               const ViewRequest& r) {
     const ViewTargets& target = m_targets[v];
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         viewQuery(v, kReadbackBegin));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, viewQuery(v, kReadbackBegin));
     vk::ImageTransition ldr;
     ldr.image = target.ldr.handle();
     ldr.range = target.ldr.range();
@@ -161,8 +196,7 @@ void Renderer::recordReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
         vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                           VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
     }
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, slot.queries.get(),
-                         viewQuery(v, kReadbackEnd));
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, viewQuery(v, kReadbackEnd));
 }
 
 void Renderer::recordPresent(VkCommandBuffer cmd, std::span<const ViewRequest> views,

@@ -57,8 +57,7 @@ void Renderer::shadowPass(VkCommandBuffer cmd, const vk::Image& image, ShadowCas
 }
 
 void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(),
-                         kShadowBegin);
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, kShadowBegin);
     const VkRect2D whole{{0, 0}, {m_desc.shadow_size, m_desc.shadow_size}};
     vk::ImageTransition map;
     map.image = m_shadow_map.handle();
@@ -75,8 +74,7 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
         vk::transition(cmd, map);
         shadowPass(cmd, m_shadow_map, ShadowCasters::All, false, whole);
     } else if (!updateShadowFromCache(cmd, map)) {
-        vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(),
-                             kShadowEnd);
+        mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, kShadowEnd);
         return;  // nothing moved: last frame's map is still right
     }
     map.src_stage = VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
@@ -87,7 +85,7 @@ void Renderer::recordShadow(VkCommandBuffer cmd, FrameSlot& slot) {
     map.new_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
     vk::transition(cmd, map);
     m_shadow_map_ready = true;
-    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, slot.queries.get(), kShadowEnd);
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, kShadowEnd);
 }
 
 // Leaves the map in DEPTH_ATTACHMENT_OPTIMAL with this frame's casters drawn, or
