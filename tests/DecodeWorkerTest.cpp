@@ -5,6 +5,7 @@
 // reallocated; the queue never holds more than its capacity, tables included.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -74,7 +75,8 @@ TEST_CASE("decode worker: a corrupt slice is skipped and counted, its band keeps
     const auto a = test::photoLikeFrame(w, h, 1);
     const auto b = test::photoLikeFrame(w, h, 9);
     JpegSlicer slicer;
-    DecodeWorker worker(&telemetry::steadyMicros);
+    // One thread: the results below are read in queue order.
+    DecodeWorker worker(&telemetry::steadyMicros, 1024, net::kMaxViewSide, 1);
     // A slice before any tables: reported, nothing decoded.
     auto first = slicer.encode({a.data(), w, h, size_t(w) * 4}, {});
     REQUIRE(first);
@@ -198,7 +200,8 @@ TEST_CASE("decode worker: the queue never holds more than its capacity, tables i
     auto sliced = slicer.encode({pixels.data(), w, h, size_t(w) * 4}, {});
     REQUIRE(sliced);
     constexpr size_t kCapacity = 4;
-    DecodeWorker worker(&telemetry::steadyMicros, kCapacity);
+    // One thread, so that holding the frame stalls all decoding.
+    DecodeWorker worker(&telemetry::steadyMicros, kCapacity, net::kMaxViewSide, 1);
     worker.push(tablesJob(75, sliced->tables->bytes));
     worker.push(sliceJob(sliced->slices[0], 1, w, h));
     REQUIRE(waitResults(worker, 1).size() == 1);  // the frame exists now
@@ -222,4 +225,52 @@ TEST_CASE("decode worker: the queue never holds more than its capacity, tables i
         CHECK(worker.queued() == kCapacity);
         CHECK(worker.queueDrops() == 9);
     });
+}
+
+TEST_CASE("decode worker: four threads decode a frame's many slices to the pixels one does") {
+    constexpr uint32_t w = 1280, h = 720;
+    const auto pixels = test::photoLikeFrame(w, h, 5, 24);
+    JpegSlicer slicer;
+    SliceConfig config;
+    config.quality = 90;  // hundreds of slices, bands and column tiles
+    auto sliced = slicer.encode({pixels.data(), w, h, size_t(w) * 4}, config);
+    REQUIRE(sliced);
+    REQUIRE(sliced->slices.size() > 100);
+    CHECK(defaultDecodeThreads() >= 1);
+    CHECK(defaultDecodeThreads() <= 4);
+    std::vector<std::vector<uint8_t>> frames;
+    for (const size_t threads : {size_t{1}, size_t{4}}) {
+        CAPTURE(threads);
+        DecodeWorker worker(&telemetry::steadyMicros, 1024, net::kMaxViewSide, threads);
+        CHECK(worker.threads() == threads);
+        worker.push(tablesJob(90, sliced->tables->bytes));
+        size_t corrupted = 0;
+        for (size_t i = 0; i < sliced->slices.size(); ++i) {
+            DecodeJob j = sliceJob(sliced->slices[i], 1, w, h);
+            j.quality = 90;
+            if (i % 37 == 5) {  // truncated: must be counted and leave its tile black
+                j.bytes.resize(j.bytes.size() / 2);
+                ++corrupted;
+            }
+            worker.push(std::move(j));
+        }
+        std::vector<DecodeResult> r;
+        for (int i = 0; i < 10'000 && r.size() < sliced->slices.size(); ++i) {
+            worker.drainResults(r);
+            if (r.size() < sliced->slices.size())
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        REQUIRE(r.size() == sliced->slices.size());
+        const auto count = [&](DecodeResult::Status s) {
+            return size_t(std::count_if(r.begin(), r.end(),
+                                        [s](const DecodeResult& x) { return x.status == s; }));
+        };
+        CHECK(count(DecodeResult::Status::Corrupt) == corrupted);
+        CHECK(count(DecodeResult::Status::Decoded) == sliced->slices.size() - corrupted);
+        CHECK(worker.version() == sliced->slices.size() - corrupted);
+        frames.push_back(frameCopy(worker));
+    }
+    REQUIRE(frames[0].size() == size_t(w) * h * 4);
+    CHECK(frames[0] == frames[1]);                   // byte for byte: disjoint tiles, same decoder
+    CHECK(test::psnrRgb(pixels, frames[1]) > 15.0);  // (the truncated tiles stay black)
 }

@@ -1,8 +1,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <set>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -234,4 +236,175 @@ TEST_CASE("EncoderPool: waitPoll times out when idle and wakes for a finished fr
     CHECK(frame.meta.frame_id == 42);
     CHECK(frame.error.empty());
     CHECK_FALSE(frame.tiles.empty());
+}
+
+namespace {
+
+// How many times each pixel is covered by `rects` (x, y, width, height each).
+template <typename Rects>
+std::vector<uint8_t> coverage(const Rects& rects, uint32_t width, uint32_t height) {
+    std::vector<uint8_t> count(size_t{width} * height, 0);
+    for (const auto& r : rects) {
+        for (uint32_t y = r.y; y < r.y + r.height && y < height; ++y)
+            for (uint32_t x = r.x; x < r.x + r.width && x < width; ++x)
+                ++count[size_t{y} * width + x];
+    }
+    return count;
+}
+
+bool coveredOnce(const std::vector<uint8_t>& count) {
+    return std::all_of(count.begin(), count.end(), [](uint8_t c) { return c == 1; });
+}
+
+struct OwnedSlice {
+    uint32_t x, y, width, height;
+    std::vector<uint8_t> bytes;
+};
+
+std::vector<OwnedSlice> own(const SlicedFrame& frame) {
+    std::vector<OwnedSlice> out;
+    for (const JpegSlice& s : frame.slices)
+        out.push_back({s.x, s.y, s.width, s.height, {s.bytes.begin(), s.bytes.end()}});
+    return out;
+}
+
+template <typename Slices>
+std::vector<uint8_t> decodeSlices(const Slices& slices, int quality, uint32_t width,
+                                  uint32_t height, const std::vector<uint8_t>& tables) {
+    JpegSliceDecoder decoder;
+    REQUIRE(decoder.setTables(quality, tables).ok());
+    std::vector<uint8_t> out(size_t{width} * height * 4, 0);
+    const RgbaFrameBuffer target{out.data(), width, height, size_t{width} * 4};
+    for (const auto& s : slices) {
+        const std::span<const uint8_t> bytes(s.bytes.data(), s.bytes.size());
+        REQUIRE(decoder.decodeSlice(quality, {s.x, s.y, s.width, s.height}, bytes, target).ok());
+    }
+    return out;
+}
+
+// Slices that sit at the same rectangle in both cuts must be the same bytes; returns
+// how many did.
+size_t sameRectsIdentical(const std::vector<OwnedSlice>& a, const std::vector<OwnedSlice>& b) {
+    size_t same = 0;
+    for (const OwnedSlice& s : a) {
+        for (const OwnedSlice& t : b) {
+            if (s.x != t.x || s.y != t.y || s.width != t.width || s.height != t.height) continue;
+            CHECK(s.bytes == t.bytes);
+            ++same;
+        }
+    }
+    return same;
+}
+
+}  // namespace
+
+TEST_CASE("JpegSlicer: row ranges sliced at once on four slicers cut the frame once, as one does") {
+    constexpr uint32_t w = 1280, h = 720, kParts = 4;
+    SliceConfig config;
+    config.quality = 90;  // rows that need column tiles too
+    JpegSlicer single;
+    std::array<JpegSlicer, kParts> slicers;
+    SliceCostHistory history;
+    const uint32_t rows = (h + 15) / 16;
+    std::vector<OwnedSlice> one, parts;
+    for (uint32_t phase = 0; phase < 2; ++phase) {  // the second frame predicts from the first
+        const std::vector<uint8_t> pixels = photoLikeFrame(w, h, phase, 24);
+        const RgbaFrameView view{pixels.data(), w, h, size_t{w} * 4};
+        auto whole = single.encode(view, config);
+        REQUIRE(whole);
+        one = own(*whole);
+        history.prepare(w, h, config);
+        std::array<std::vector<OwnedSlice>, kParts> got;
+        std::vector<std::thread> threads;
+        for (uint32_t i = 0; i < kParts; ++i) {
+            threads.emplace_back([&, i] {
+                const RowRange range{rows * i / kParts,
+                                     rows * (i + 1) / kParts - rows * i / kParts};
+                auto sliced = slicers[i].encodeRows(view, config, range, history);
+                if (sliced) got[i] = own(*sliced);
+            });
+        }
+        for (std::thread& t : threads) t.join();
+        parts.clear();
+        for (uint32_t i = 0; i < kParts; ++i) {
+            REQUIRE_FALSE(got[i].empty());
+            CHECK(got[i].front().y == rows * i / kParts * 16);  // each starts at its range
+            for (OwnedSlice& s : got[i]) parts.push_back(std::move(s));
+        }
+        CHECK(std::is_sorted(parts.begin(), parts.end(), [](const auto& a, const auto& b) {
+            return a.y < b.y || (a.y == b.y && a.x < b.x);
+        }));
+        CHECK(coveredOnce(coverage(parts, w, h)));
+        for (const OwnedSlice& s : parts) CHECK(s.bytes.size() <= kDefaultSliceBudget);
+        // Every row's cost was learnt by whichever slicer had it.
+        CHECK(std::all_of(history.row_cost.begin(), history.row_cost.end(),
+                          [](double c) { return c > 0.0; }));
+        const std::vector<uint8_t> tables = single.tables(90)->bytes;
+        const std::vector<uint8_t> a = decodeSlices(one, 90, w, h, tables);
+        const std::vector<uint8_t> b = decodeSlices(parts, 90, w, h, tables);
+        // Only chroma upsampling at the edges of bands that differ can tell them apart.
+        CHECK(psnrRgb(a, b) >= 40.0);
+        CHECK(psnrRgb(pixels, b) >= 30.0);
+        // Bands and tiles away from the range edges come out where a single slicer puts
+        // them, and then byte for byte the same.
+        CHECK(sameRectsIdentical(one, parts) * 2 >= one.size());
+    }
+    // A range past the frame, or a history of another geometry, is an error.
+    const std::vector<uint8_t> pixels = photoLikeFrame(w, h, 0);
+    const RgbaFrameView view{pixels.data(), w, h, size_t{w} * 4};
+    CHECK_FALSE(slicers[0].encodeRows(view, config, {rows, 1}, history));
+    SliceCostHistory other;
+    other.prepare(640, 360, config);
+    CHECK_FALSE(slicers[0].encodeRows(view, config, {0, 4}, other));
+}
+
+TEST_CASE("EncoderPool: one frame is split across idle workers, covered once, decoded alike") {
+    constexpr uint32_t w = 1280, h = 720;
+    EncoderPoolDesc desc;
+    desc.workers = 4;
+    EncoderPool pool(desc);
+    JpegSlicer single;
+    const std::vector<uint8_t> tables = pool.tables(90);
+    // Frames one at a time, so every other worker is idle when each starts; helpers
+    // must wake and take a part before the frame's own worker does them all, which on
+    // a loaded machine may take a few frames.
+    uint32_t id = 0;
+    for (; id < 24 && pool.stats().helper_parts == 0; ++id) {
+        REQUIRE(pool.submit(makeJob(pool, 3, id, w, h, 90)).outcome == SubmitOutcome::Queued);
+        std::vector<EncodedFrame> frames = waitFor(pool, 1);
+        const EncodedFrame& frame = frames.front();
+        REQUIRE_MESSAGE(frame.error.empty(), frame.error);
+        CHECK(coveredOnce(coverage(frame.tiles, w, h)));
+        size_t bytes = 0;
+        for (const EncodedTile& tile : frame.tiles) bytes += tile.jpeg.size();
+        CHECK(bytes == frame.total_bytes);
+        CHECK(frame.over_budget_tiles == 0);
+        std::vector<OwnedSlice> parallel;
+        for (const EncodedTile& t : frame.tiles)
+            parallel.push_back({t.x, t.y, t.width, t.height, t.jpeg});
+        const std::vector<uint8_t> pixels = photoLikeFrame(w, h, id + 3 * 50);
+        SliceConfig config;
+        config.quality = 90;
+        auto whole = single.encode({pixels.data(), w, h, size_t{w} * 4}, config);
+        REQUIRE(whole);
+        const std::vector<OwnedSlice> one = own(*whole);
+        CHECK(psnrRgb(decodeSlices(one, 90, w, h, tables),
+                      decodeSlices(parallel, 90, w, h, tables)) >= 40.0);
+        CHECK(sameRectsIdentical(one, parallel) > 0);
+    }
+    const EncoderPoolStats stats = pool.stats();
+    CHECK(stats.split_frames > 0);
+    CHECK(stats.helper_parts > 0);  // more than one worker encoded one frame
+    CHECK(stats.encoded == id);
+
+    // max_parts 1: the one-worker-a-frame encoder, never split.
+    desc.max_parts = 1;
+    EncoderPool serial(desc);
+    for (uint32_t i = 0; i < 3; ++i) {
+        REQUIRE(serial.submit(makeJob(serial, 3, i, w, h, 90)).outcome == SubmitOutcome::Queued);
+        const std::vector<EncodedFrame> frames = waitFor(serial, 1);
+        CHECK(coveredOnce(coverage(frames.front().tiles, w, h)));
+    }
+    CHECK(serial.stats().split_frames == 0);
+    CHECK(serial.stats().helper_parts == 0);
 }

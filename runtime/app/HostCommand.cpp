@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -164,6 +165,10 @@ Result<HostOptions> parseHost(int argc, char** argv) {
     o.session.bind = f.bind;
     o.session.max_kbps = f.max_kbps;
     o.session.encoder_workers = f.encoders;
+    // The stream bench's serial run: one worker a frame, as before frames were split.
+    if (const char* serial = std::getenv("LANTERN_STREAM_SERIAL");
+        serial && *serial && *serial != '0')
+        o.session.encoder_max_parts = 1;
     o.session.dump_dir = f.dump_dir;
     o.session.dump_every = o.session.dump_dir.empty() ? 0 : f.dump_every;
     o.seconds = f.seconds;

@@ -1,6 +1,7 @@
 // `lantern join HOST[:PORT]`: a thin peer. No Vulkan on this path (DESIGN §2, §9).
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <vector>
 
@@ -91,6 +92,11 @@ Result<std::optional<session::ThinPeerDesc>> parseJoin(int argc, char** argv) {
     }
     if (turn > 0) d.turn_at = double(turn) / 1000.0;
     if (skew) d.clock_skew_us = std::strtoll(skew->c_str(), nullptr, 10);
+    // The stream bench's serial run: one decode thread, as before slices were decoded
+    // at once.
+    if (const char* serial = std::getenv("LANTERN_STREAM_SERIAL");
+        serial && *serial && *serial != '0')
+        d.decode_threads = 1;
     return std::optional<session::ThinPeerDesc>(std::move(d));
 }
 

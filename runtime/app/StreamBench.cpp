@@ -8,8 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -205,17 +208,49 @@ json summarizePipeline(const LocalSessionResult& r, uint32_t width, uint32_t hei
     return out;
 }
 
-Result<json> runPipeline(const StreamBenchOptions& o, uint32_t width, uint32_t height) {
+// How the host encodes and the peer decodes one frame: "parallel" (a frame's rows split
+// across idle encoder workers, slices decoded on several threads: what ships) or
+// "serial" (one encoder worker and one decode thread a frame, as before), chosen for the
+// child processes through LANTERN_STREAM_SERIAL.
+const char* const kModes[] = {"parallel", "serial"};
+
+// Sets LANTERN_STREAM_SERIAL for the children spawned in its lifetime, then restores it.
+class SerialEnv {
+public:
+    explicit SerialEnv(bool serial) {
+        if (const char* old = std::getenv(kName)) m_old = old;
+        setenv(kName, serial ? "1" : "0", 1);
+    }
+    ~SerialEnv() {
+        if (m_old)
+            setenv(kName, m_old->c_str(), 1);
+        else
+            unsetenv(kName);
+    }
+    SerialEnv(const SerialEnv&) = delete;
+    SerialEnv& operator=(const SerialEnv&) = delete;
+
+private:
+    static constexpr const char* kName = "LANTERN_STREAM_SERIAL";
+    std::optional<std::string> m_old;
+};
+
+Result<json> runPipeline(const StreamBenchOptions& o, uint32_t width, uint32_t height,
+                         const std::string& mode) {
+    const SerialEnv env(mode == "serial");
     LocalSessionDesc d;
     d.peers = 1;
     d.seconds = o.seconds;  // a thin peer's --seconds runs from its Welcome
     d.headless = true;
     d.width = width;
     d.height = height;
-    d.out_dir = o.out_dir / (std::to_string(width) + "x" + std::to_string(height));
+    d.out_dir = o.out_dir / (std::to_string(width) + "x" + std::to_string(height) +
+                             (mode == "serial" ? "-serial" : ""));
     auto r = runLocalSession(d);
     if (!r) return makeError(r.error());
-    return summarizePipeline(*r, width, height, o.seconds, d.out_dir);
+    json out = summarizePipeline(*r, width, height, o.seconds, d.out_dir);
+    out["mode"] = mode;
+    return out;
 }
 
 const json* floorRow(const json& floor, uint32_t width, uint32_t height, int quality) {
@@ -253,6 +288,7 @@ Result<json> ratioRow(const json& pipe, const std::vector<Captured>& frames, jso
     const double last95 = pipe.value("to_last_slice_ms_p95", 0.0);
     return json{{"width", w},
                 {"height", h},
+                {"mode", pipe.value("mode", "parallel")},
                 {"quality", q},
                 {"floor_ms_p50", f["floor_ms_p50"]},
                 {"floor_ms_p95", f["floor_ms_p95"]},
@@ -291,16 +327,20 @@ const char* kNotes =
     "reassembly) says when the whole frame was there, and is given with its own ratio "
     "(informational, not the goal). "
     "bytes_ratio: sliced JPEG bytes (tables excluded, sent once per quality) / one whole "
-    "JPEG of the frame.";
+    "JPEG of the frame. mode: each size is streamed twice in the same run, \"parallel\" "
+    "(what ships: the host's encoder pool splits one frame's MCU rows across idle workers, the "
+    "peer decodes slices on min(4, cores - 1) threads) and \"serial\" (LANTERN_STREAM_SERIAL=1: "
+    "one worker encodes a frame, one thread decodes); goal_met counts the parallel rows.";
 
 void printRatios(const json& ratios) {
     std::printf("\nratio (overhead / floor, goal <= %.1fx; bytes sliced / whole, goal <= %.1fx):\n",
                 kOverheadGoal, kBytesGoal);
     for (const json& r : ratios) {
         std::printf(
-            "%4ux%-5u q%d: p50 %.2fx p95 %.2fx %s (to last slice: p50 %.2fx p95 %.2fx); "
+            "%4ux%-5u %-8s q%d: p50 %.2fx p95 %.2fx %s (to last slice: p50 %.2fx p95 %.2fx); "
             "bytes %.3fx %s\n",
-            r["width"].get<uint32_t>(), r["height"].get<uint32_t>(), r["quality"].get<int>(),
+            r["width"].get<uint32_t>(), r["height"].get<uint32_t>(),
+            r.value("mode", "parallel").c_str(), r["quality"].get<int>(),
             r["ratio_p50"].get<double>(), r["ratio_p95"].get<double>(),
             r["goal_met"].get<bool>() ? "met" : "NOT met",
             r["to_last_slice_ratio_p50"].get<double>(), r["to_last_slice_ratio_p95"].get<double>(),
@@ -324,10 +364,10 @@ void printTable(const json& out) {
     std::printf("\npipeline (host readback -> shown on the peer):\n");
     for (const json& p : out["pipeline"]) {
         std::printf(
-            "%4ux%-5u %llu shown (%llu at this size), %.1f fps, overhead p50 %.2f ms p95 %.2f ms, "
-            "to last slice p50 %.2f ms, %.1f KB/frame, quality median %.0f\n",
+            "%4ux%-5u %-8s %llu shown (%llu at this size), %.1f fps, overhead p50 %.2f ms p95 "
+            "%.2f ms, to last slice p50 %.2f ms, %.1f KB/frame, quality median %.0f\n",
             p["width"].get<uint32_t>(), p["height"].get<uint32_t>(),
-            (unsigned long long)p.value("frames_shown", 0ull),
+            p.value("mode", "parallel").c_str(), (unsigned long long)p.value("frames_shown", 0ull),
             (unsigned long long)p.value("frames_shown_at_size", 0ull), p.value("fps", 0.0),
             p.value("overhead_ms_p50", 0.0), p.value("overhead_ms_p95", 0.0),
             p.value("to_last_slice_ms_p50", 0.0), p.value("jpeg_bytes_per_frame_p50", 0.0) / 1024.0,
@@ -342,33 +382,38 @@ void printTable(const json& out) {
     std::printf("\nrun folder: %s\n", out["run_dir"].get<std::string>().c_str());
 }
 
-// Pipeline runs and their ratios; false when a run failed or showed nothing.
+// One pipeline run and its ratio; false when it failed or showed nothing.
+bool runOnePipeline(const StreamBenchOptions& o, const std::vector<Captured>& frames,
+                    const FloorPlan& size, const std::string& mode, json& out) {
+    char text[160];
+    std::snprintf(text, sizeof text, "pipeline: one thin peer at %ux%u for %u s, %s", size.width,
+                  size.height, o.seconds, mode.c_str());
+    progress(text);
+    auto pipe = runPipeline(o, size.width, size.height, mode);
+    if (!pipe) {
+        out["pipeline"].push_back({{"width", size.width},
+                                   {"height", size.height},
+                                   {"mode", mode},
+                                   {"error", pipe.error()}});
+        return false;
+    }
+    out["pipeline"].push_back(*pipe);
+    if (pipe->value("frames_shown_at_size", 0ull) == 0) return false;
+    auto ratio = ratioRow(*pipe, frames, out["floor"]);
+    if (!ratio) {
+        progress(ratio.error().c_str());
+        return false;
+    }
+    out["ratio"].push_back(*ratio);
+    return true;
+}
+
+// Pipeline runs and their ratios, each size in both modes; false when a run failed or
+// showed nothing.
 bool runPipelines(const StreamBenchOptions& o, const std::vector<Captured>& frames, json& out) {
     bool ok = true;
     for (const FloorPlan& size : {FloorPlan{640, 360, 0}, FloorPlan{1280, 720, 0}}) {
-        char text[160];
-        std::snprintf(text, sizeof text, "pipeline: one thin peer at %ux%u for %u s", size.width,
-                      size.height, o.seconds);
-        progress(text);
-        auto pipe = runPipeline(o, size.width, size.height);
-        if (!pipe) {
-            out["pipeline"].push_back(
-                {{"width", size.width}, {"height", size.height}, {"error", pipe.error()}});
-            ok = false;
-            continue;
-        }
-        out["pipeline"].push_back(*pipe);
-        if (pipe->value("frames_shown_at_size", 0ull) == 0) {
-            ok = false;
-            continue;
-        }
-        auto ratio = ratioRow(*pipe, frames, out["floor"]);
-        if (!ratio) {
-            progress(ratio.error().c_str());
-            ok = false;
-            continue;
-        }
-        out["ratio"].push_back(*ratio);
+        for (const char* mode : kModes) ok = runOnePipeline(o, frames, size, mode, out) && ok;
     }
     return ok;
 }
@@ -406,6 +451,7 @@ int benchStream(const StreamBenchOptions& o) {
     bool all_met = !out["ratio"].empty();
     bool bytes_met = !out["ratio"].empty();
     for (const json& r : out["ratio"]) {
+        if (r.value("mode", "parallel") != "parallel") continue;
         all_met = all_met && r["goal_met"].get<bool>();
         bytes_met = bytes_met && r["bytes_goal_met"].get<bool>();
     }

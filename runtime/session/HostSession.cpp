@@ -137,6 +137,7 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     }
     stream::EncoderPoolDesc pool;
     pool.workers = desc.encoder_workers;
+    pool.max_parts = desc.encoder_max_parts;
     s->m_pool = std::make_unique<stream::EncoderPool>(pool);
     s->m_sender = std::thread([raw = s.get()] { raw->senderLoop(); });
     if (s->m_telemetry && desc.record_role) {
@@ -145,6 +146,7 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
                                         {"max_peers", uint64_t(desc.max_peers)},
                                         {"max_kbps", uint64_t(desc.max_kbps)},
                                         {"encoder_workers", uint64_t(s->m_pool->workers())},
+                                        {"encoder_max_parts", uint64_t(desc.encoder_max_parts)},
                                         {"reason", desc.role_reason},
                                         {"term", uint64_t(desc.term)}});
     }

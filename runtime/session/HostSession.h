@@ -54,9 +54,12 @@ struct HostSessionDesc {
     uint32_t max_peers = 8;
     uint32_t max_kbps = 0;         // per peer; 0: no hard cap, the link decides
     uint32_t encoder_workers = 0;  // 0: cores - 1, at least 1
-    std::string dump_dir;          // tests: PNGs of remote views' readbacks
-    uint32_t dump_every = 0;       // every n-th frame id (0: off)
-    uint64_t machine_id = 1;       // this host's discovery id: its own players in the Roster
+    // Parts one frame may be split into across idle encoder workers (EncoderPoolDesc):
+    // 0 the pool's default, 1 never split (LANTERN_STREAM_SERIAL=1, for benches).
+    uint32_t encoder_max_parts = 0;
+    std::string dump_dir;     // tests: PNGs of remote views' readbacks
+    uint32_t dump_every = 0;  // every n-th frame id (0: off)
+    uint64_t machine_id = 1;  // this host's discovery id: its own players in the Roster
     // Split heal: whether a Handover from this machine id may be applied (it beaconed as a
     // host of the session lately). Empty: never.
     std::function<bool(uint64_t machine_id)> accept_handover;

@@ -50,6 +50,9 @@ struct ThinPeerDesc {
     // session this peer expects ("": whichever the host names, `lantern join`).
     std::string pin;
     std::string session;
+    // Decode threads per view (stream::DecodeWorker): 0 its default, 1 one thread (the
+    // bench's side-by-side serial run, LANTERN_STREAM_SERIAL=1).
+    uint32_t decode_threads = 0;
 };
 
 // `lantern join`: one connection, its own window and telemetry file. Returns the process

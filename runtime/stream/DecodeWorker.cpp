@@ -5,15 +5,29 @@
 
 namespace lantern::stream {
 
+struct DecodeWorker::Thread {
+    JpegSliceDecoder decoder;
+    std::array<uint64_t, kMaxQuality + 1> loaded{};  // generation of each quality's blob
+};
+
+size_t defaultDecodeThreads() {
+    const unsigned cores = std::thread::hardware_concurrency();
+    return std::clamp<size_t>(cores > 1 ? cores - 1 : 1, 1, 4);
+}
+
 DecodeWorker::DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity,
-                           uint32_t max_view_side)
+                           uint32_t max_view_side, size_t threads)
     : m_clock(std::move(clock_us)),
       m_capacity(std::max<size_t>(capacity, 1)),
       m_max_side(max_view_side),
       // Default-initialised, not zeroed: the pages stay untouched (and unbacked) until
       // a view of that size writes them.
       m_frame(new uint8_t[size_t(max_view_side) * max_view_side * 4]) {
-    m_thread = std::thread([this] { run(); });
+    const size_t count = threads == 0 ? defaultDecodeThreads() : threads;
+    for (size_t i = 0; i < count; ++i) m_thread_state.push_back(std::make_unique<Thread>());
+    for (size_t i = 0; i < count; ++i) {
+        m_threads.emplace_back([this, self = m_thread_state[i].get()] { run(*self); });
+    }
 }
 
 DecodeWorker::~DecodeWorker() {
@@ -22,7 +36,7 @@ DecodeWorker::~DecodeWorker() {
         m_stop = true;
     }
     m_wake.notify_all();
-    m_thread.join();
+    for (std::thread& thread : m_threads) thread.join();
 }
 
 // With the queue lock held and the queue full: frees one place, or says it cannot.
@@ -82,23 +96,57 @@ void DecodeWorker::withFrame(const std::function<void(const uint8_t*, uint32_t, 
     if (m_width != 0) fn(m_frame.get(), m_width, m_height);
 }
 
-void DecodeWorker::run() {
+void DecodeWorker::run(Thread& self) {
     for (;;) {
         DecodeJob job;
+        SharedTables tables;
         {
             std::unique_lock lock(m_queue_mutex);
             m_wake.wait(lock, [&] { return m_stop || !m_jobs.empty(); });
             if (m_stop) return;
             job = std::move(m_jobs.front());
             m_jobs.pop_front();
+            if (job.kind == DecodeJob::Kind::Tables) {
+                // Under the lock: a slice queued after this blob, taken by any thread,
+                // must find it published.
+                publishTables(self, job);
+                continue;
+            }
+            if (job.quality >= kMinQuality && job.quality <= kMaxQuality)
+                tables = m_tables[size_t(job.quality)];
         }
-        decode(job);
+        DecodeResult r;
+        r.frame_id = job.frame_id;
+        if (tables.blob == nullptr) {
+            r.status = DecodeResult::Status::NoTables;
+        } else {
+            const uint64_t start = m_clock();
+            decodeSlice(self, job, tables, r);
+            r.decode_us = uint32_t(std::min<uint64_t>(m_clock() - start, UINT32_MAX));
+        }
+        std::lock_guard lock(m_queue_mutex);
+        m_results.push_back(std::move(r));
     }
 }
 
-// With the frame lock held. A new view size reuses the one buffer: rows are tight at
-// the new width, the area it covers starts opaque black.
-void DecodeWorker::decodeSlice(const DecodeJob& job, DecodeResult& r) {
+void DecodeWorker::publishTables(Thread& self, DecodeJob& job) {
+    if (auto set = self.decoder.setTables(job.quality, job.bytes); !set) {
+        DecodeResult r;
+        r.frame_id = job.frame_id;
+        r.status = DecodeResult::Status::BadTables;
+        r.error = set.error();
+        m_results.push_back(std::move(r));
+        return;
+    }
+    SharedTables& shared = m_tables[size_t(job.quality)];  // setTables checked the range
+    shared.blob = std::make_shared<const std::vector<uint8_t>>(std::move(job.bytes));
+    shared.generation = ++m_tables_generation;
+    self.loaded[size_t(job.quality)] = shared.generation;
+}
+
+// Decodes into the thread's scratch with no lock held, then places it in the frame.
+void DecodeWorker::decodeSlice(Thread& self, const DecodeJob& job, const SharedTables& tables,
+                               DecodeResult& r) {
     if (job.view_width == 0 || job.view_height == 0 || job.view_width > m_max_side ||
         job.view_height > m_max_side) {
         r.status = DecodeResult::Status::Corrupt;
@@ -107,6 +155,29 @@ void DecodeWorker::decodeSlice(const DecodeJob& job, DecodeResult& r) {
                   std::to_string(m_max_side);
         return;
     }
+    uint64_t& loaded = self.loaded[size_t(job.quality)];
+    if (loaded != tables.generation) {
+        if (auto set = self.decoder.setTables(job.quality, *tables.blob); !set) {
+            r.status = DecodeResult::Status::BadTables;
+            r.error = set.error();
+            return;
+        }
+        loaded = tables.generation;
+    }
+    const SliceRect rect{job.x, job.y, job.width, job.height};
+    if (auto d = self.decoder.decode(job.quality, rect, job.bytes, job.view_width, job.view_height);
+        !d) {
+        r.status = DecodeResult::Status::Corrupt;
+        r.error = d.error();
+        return;
+    }
+    placeInFrame(self, job);
+}
+
+// A new view size reuses the one buffer: rows are tight at the new width, the area it
+// covers starts opaque black.
+void DecodeWorker::placeInFrame(Thread& self, const DecodeJob& job) {
+    std::lock_guard lock(m_frame_mutex);
     if (job.view_width != m_width || job.view_height != m_height) {
         m_width = job.view_width;
         m_height = job.view_height;
@@ -115,38 +186,8 @@ void DecodeWorker::decodeSlice(const DecodeJob& job, DecodeResult& r) {
         std::memset(p, 0, bytes);
         for (size_t i = 3; i < bytes; i += 4) p[i] = 255;
     }
-    const RgbaFrameBuffer frame{m_frame.get(), m_width, m_height, size_t(m_width) * 4};
-    const SliceRect rect{job.x, job.y, job.width, job.height};
-    if (auto d = m_decoder.decodeSlice(job.quality, rect, job.bytes, frame); !d) {
-        r.status = DecodeResult::Status::Corrupt;
-        r.error = d.error();
-    } else {
-        m_version.fetch_add(1);
-    }
-}
-
-void DecodeWorker::decode(DecodeJob& job) {
-    DecodeResult r;
-    r.frame_id = job.frame_id;
-    if (job.kind == DecodeJob::Kind::Tables) {
-        if (auto set = m_decoder.setTables(job.quality, job.bytes); !set) {
-            r.status = DecodeResult::Status::BadTables;
-            r.error = set.error();
-        } else {
-            return;  // nothing to report
-        }
-    } else if (!m_decoder.hasTables(job.quality)) {
-        r.status = DecodeResult::Status::NoTables;
-    } else {
-        const uint64_t start = m_clock();
-        {
-            std::lock_guard lock(m_frame_mutex);
-            decodeSlice(job, r);
-        }
-        r.decode_us = uint32_t(std::min<uint64_t>(m_clock() - start, UINT32_MAX));
-    }
-    std::lock_guard lock(m_queue_mutex);
-    m_results.push_back(std::move(r));
+    self.decoder.copyDecoded({m_frame.get(), m_width, m_height, size_t(m_width) * 4});
+    m_version.fetch_add(1);
 }
 
 }  // namespace lantern::stream

@@ -1,10 +1,15 @@
-// DecodeWorker: the thin peer's decode thread (DESIGN §4). Slices queue here from the
-// peer's main thread; the worker decodes each into its rectangle of the one frame buffer
-// it owns (a missing or corrupt slice leaves that rectangle's previous pixels) and
-// reports how long each took. The main thread uploads the buffer to the window under
-// the lock.
+// DecodeWorker: the thin peer's decode threads (DESIGN §4). Slices queue here from the
+// peer's main thread; `threads` worker threads take them in queue order and each
+// decodes its slice into its rectangle of the one frame buffer owned here (a missing or
+// corrupt slice leaves that rectangle's previous pixels) and reports how long it took.
+// Slices never overlap, so threads decode at once into private scratch and hold the
+// frame lock only to copy their rectangle in. The main thread uploads the buffer to the
+// window under the same lock.
 // Contract: push(), drainResults(), withFrame() and the counters are for the main
-// thread; the worker thread alone touches the libjpeg decoder.
+// thread; each worker thread owns its libjpeg decoder. A tables blob is checked and
+// published under the queue lock by the thread that takes it (shared read-only per
+// quality, with a generation), so every slice queued after it decodes with it; a
+// thread loads a newer blob into its own decoder before its next slice of that quality.
 // Memory: the frame buffer is allocated once, in the constructor, for the largest view
 // (max_view_side² RGBA8; kMaxViewSide = 4096 → 64 MiB of address space, of which only
 // the pages a view of the current size uses are ever touched). A view size change
@@ -14,9 +19,11 @@
 // blob of the same quality (the decoder keeps only the newest anyway); when full, the
 // oldest waiting slice is dropped (a newer frame is on its way) and counted; with no
 // slice to drop, a new slice is dropped, or else the oldest tables blob. The
-// destructor stops and joins; waiting jobs are discarded.
+// destructor stops and joins; each thread finishes the slice in hand, waiting jobs are
+// discarded.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -52,10 +59,14 @@ struct DecodeResult {
     std::string error;  // Corrupt / BadTables: the decoder's message
 };
 
+// Decode threads by default: min(4, hardware threads - 1), at least 1.
+size_t defaultDecodeThreads();
+
 class DecodeWorker {
 public:
+    // threads 0: defaultDecodeThreads(); 1: one thread, slices decoded in queue order.
     explicit DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity = 1024,
-                          uint32_t max_view_side = net::kMaxViewSide);
+                          uint32_t max_view_side = net::kMaxViewSide, size_t threads = 0);
     ~DecodeWorker();
     DecodeWorker(const DecodeWorker&) = delete;
     DecodeWorker& operator=(const DecodeWorker&) = delete;
@@ -66,19 +77,30 @@ public:
     // Bumps after every slice written into the frame: the main thread presents on change.
     uint64_t version() const { return m_version.load(); }
     uint64_t queueDrops() const { return m_queue_drops.load(); }
+    size_t threads() const { return m_threads.size(); }
     // fn(rgba, width, height) with the frame locked; nothing while no frame exists yet.
     void withFrame(const std::function<void(const uint8_t*, uint32_t, uint32_t)>& fn);
 
 private:
-    void run();
-    void decode(DecodeJob& job);
-    void decodeSlice(const DecodeJob& job, DecodeResult& result);
+    struct SharedTables {
+        std::shared_ptr<const std::vector<uint8_t>> blob;
+        uint64_t generation = 0;  // 0: none yet
+    };
+    struct Thread;  // one decode thread's decoder and what tables it has loaded
+
+    void run(Thread& self);
+    void decodeSlice(Thread& self, const DecodeJob& job, const SharedTables& tables,
+                     DecodeResult& result);
+    void placeInFrame(Thread& self, const DecodeJob& job);
+    // With the queue lock held: checks a blob with `self`'s decoder and publishes it.
+    void publishTables(Thread& self, DecodeJob& job);
     bool makeRoom(DecodeJob::Kind incoming);
 
     std::function<uint64_t()> m_clock;
     size_t m_capacity;
-    JpegSliceDecoder m_decoder;  // worker thread only
     std::mutex m_queue_mutex;
+    std::array<SharedTables, kMaxQuality + 1> m_tables;  // guarded by m_queue_mutex
+    uint64_t m_tables_generation = 0;
     std::condition_variable m_wake;
     std::deque<DecodeJob> m_jobs;
     std::vector<DecodeResult> m_results;
@@ -89,7 +111,8 @@ private:
     uint32_t m_width = 0, m_height = 0;
     std::atomic<uint64_t> m_version{0};
     std::atomic<uint64_t> m_queue_drops{0};
-    std::thread m_thread;
+    std::vector<std::unique_ptr<Thread>> m_thread_state;
+    std::vector<std::thread> m_threads;  // last: started after everything above exists
 };
 
 }  // namespace lantern::stream

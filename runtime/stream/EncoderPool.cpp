@@ -17,8 +17,8 @@ constexpr size_t kMaxSpareBuffers = 16;
 // Tile coordinates travel as u16 (and JPEG sizes are 16-bit anyway).
 constexpr uint32_t kMaxJobSide = std::numeric_limits<uint16_t>::max();
 
-// Slices the job's pixels into `out.tiles`; returns the error, empty on success.
-std::string sliceJob(JpegSlicer& slicer, const EncodeJob& job, EncodedFrame& out) {
+// Why the job cannot be encoded at all; empty when its frame and buffer are usable.
+std::string checkJob(const EncodeJob& job) {
     if (job.width == 0 || job.height == 0 || job.width > kMaxJobSide || job.height > kMaxJobSide) {
         return "encoder pool: frame " + std::to_string(job.width) + "x" +
                std::to_string(job.height) + " is empty or too large";
@@ -29,23 +29,42 @@ std::string sliceJob(JpegSlicer& slicer, const EncodeJob& job, EncodedFrame& out
                std::to_string(job.height) + " needs " + std::to_string(needed) +
                " bytes, buffer has " + std::to_string(job.rgba.size());
     }
-    const RgbaFrameView view{job.rgba.data(), job.width, job.height, size_t{job.width} * 4};
-    Result<SlicedFrame> sliced = slicer.encode(view, job.config);
-    if (!sliced) return sliced.error();
-    out.tiles.reserve(sliced->slices.size());
-    for (const JpegSlice& slice : sliced->slices) {
-        out.tiles.push_back({uint16_t(slice.x), uint16_t(slice.y), uint16_t(slice.width),
-                             uint16_t(slice.height),
-                             std::vector<uint8_t>(slice.bytes.begin(), slice.bytes.end())});
-    }
-    out.total_bytes = sliced->total_bytes;
-    out.over_budget_tiles = sliced->over_budget_slices;
     return {};
+}
+
+uint32_t mcuRows(const EncodeJob& job) {
+    const uint32_t mcu = mcuHeight(job.config.subsampling);
+    return (job.height + mcu - 1) / mcu;
 }
 
 }  // namespace
 
+// One contiguous range of a frame's MCU rows and what slicing it gave.
+struct EncoderPool::Part {
+    RowRange rows;
+    std::vector<EncodedTile> tiles;
+    size_t total_bytes = 0;
+    uint32_t over_budget = 0;
+    uint32_t next_fallback_rows = 0;
+    std::string error;
+};
+
+// A frame being encoded in parts; lives on its leader's stack until every part is done.
+struct EncoderPool::FrameTask {
+    const EncodeJob* job = nullptr;
+    SliceCostHistory* costs = nullptr;
+    std::vector<Part> parts;
+    size_t next = 0;  // first part no worker has taken
+    size_t done = 0;  // parts finished (guarded by the pool's lock, as is `next`)
+};
+
+struct EncoderPool::WorkerState {
+    JpegSlicer slicer;
+    std::vector<bool> checked = std::vector<bool>(kMaxQuality + 1, false);
+};
+
 EncoderPool::EncoderPool(const EncoderPoolDesc& desc) {
+    m_max_parts = desc.max_parts == 0 ? kDefaultMaxParts : desc.max_parts;
     size_t count = desc.workers;
     if (count == 0) {
         const unsigned cores = std::thread::hardware_concurrency();
@@ -162,12 +181,25 @@ size_t EncoderPool::workers() const {
 }
 
 void EncoderPool::workerLoop(size_t) {
-    JpegSlicer slicer;
-    std::vector<bool> checked(kMaxQuality + 1, false);  // qualities whose tables matched
+    WorkerState worker;
     std::unique_lock lock(m_mutex);
     for (;;) {
-        m_wake.wait(lock, [this] { return m_stopping || !m_runnable.empty(); });
+        ++m_idle;
+        m_wake.wait(lock, [this] { return m_stopping || !m_split.empty() || !m_runnable.empty(); });
+        --m_idle;
         if (m_stopping) return;
+        if (!m_split.empty()) {  // a frame in progress comes before a new one
+            FrameTask& task = *m_split.front();
+            size_t index = 0;
+            takePart(task, index);
+            lock.unlock();
+            encodePart(worker, task, index);
+            lock.lock();
+            ++task.done;
+            ++m_stats.helper_parts;
+            m_part_done.notify_all();
+            continue;
+        }
         const uint32_t key = m_runnable.front();
         m_runnable.pop_front();
         Stream& stream = m_streams[key];  // element references survive rehashing
@@ -175,8 +207,11 @@ void EncoderPool::workerLoop(size_t) {
         const uint64_t submit_us = stream.waiting_submit_us;
         stream.has_waiting = false;
         stream.busy = true;
+        // Idle workers not already called for another stream's frame help with this one.
+        const size_t free = m_idle > m_runnable.size() ? m_idle - m_runnable.size() : 0;
+        const size_t parts = std::min({m_max_parts, 1 + free, size_t{mcuRows(job) / kMinPartRows}});
         lock.unlock();
-        EncodedFrame frame = encode(slicer, job, checked);
+        EncodedFrame frame = encode(worker, job, stream.costs, std::max<size_t>(parts, 1));
         frame.submit_us = submit_us;
         lock.lock();
         ++(frame.error.empty() ? m_stats.encoded : m_stats.failed);
@@ -190,26 +225,96 @@ void EncoderPool::workerLoop(size_t) {
     }
 }
 
-EncodedFrame EncoderPool::encode(JpegSlicer& slicer, EncodeJob& job, std::vector<bool>& checked) {
+bool EncoderPool::takePart(FrameTask& task, size_t& index) {
+    if (task.next >= task.parts.size()) return false;
+    index = task.next++;
+    if (task.next == task.parts.size()) {
+        m_split.erase(std::find(m_split.begin(), m_split.end(), &task));
+    }
+    return true;
+}
+
+std::string EncoderPool::checkTables(WorkerState& worker, int quality) {
+    if (quality < kMinQuality || quality > kMaxQuality || worker.checked[size_t(quality)])
+        return {};
+    // Peers decode every worker's slices with tables(quality): they must agree.
+    const JpegTables* own = worker.slicer.tables(quality);
+    const bool same = own != nullptr && own->bytes == tables(quality);
+    assert(same);
+    worker.checked[size_t(quality)] = same;
+    return same ? std::string() : "encoder pool: worker tables differ from the pool's";
+}
+
+void EncoderPool::encodePart(WorkerState& worker, FrameTask& task, size_t index) {
+    const EncodeJob& job = *task.job;
+    Part& part = task.parts[index];
+    part.error = checkTables(worker, job.config.quality);
+    if (!part.error.empty()) return;
+    const RgbaFrameView view{job.rgba.data(), job.width, job.height, size_t{job.width} * 4};
+    Result<SlicedFrame> sliced = worker.slicer.encodeRows(view, job.config, part.rows, *task.costs);
+    if (!sliced) {
+        part.error = sliced.error();
+        return;
+    }
+    // The slicer's spans last only until its next encode: copy before taking more work.
+    part.tiles.reserve(sliced->slices.size());
+    for (const JpegSlice& slice : sliced->slices) {
+        part.tiles.push_back({uint16_t(slice.x), uint16_t(slice.y), uint16_t(slice.width),
+                              uint16_t(slice.height),
+                              std::vector<uint8_t>(slice.bytes.begin(), slice.bytes.end())});
+    }
+    part.total_bytes = sliced->total_bytes;
+    part.over_budget = sliced->over_budget_slices;
+    part.next_fallback_rows = sliced->next_fallback_rows;
+}
+
+EncodedFrame EncoderPool::encode(WorkerState& worker, EncodeJob& job, SliceCostHistory& costs,
+                                 size_t parts) {
     EncodedFrame out;
     out.meta = job.meta;
     out.quality = job.config.quality;
     out.width = job.width;
     out.height = job.height;
     out.encode_start_us = telemetry::steadyMicros();
-    const int quality = job.config.quality;
-    if (quality >= kMinQuality && quality <= kMaxQuality && !checked[size_t(quality)]) {
-        // Peers decode every worker's slices with tables(quality): they must agree.
-        const JpegTables* own = slicer.tables(quality);
-        const bool same = own != nullptr && own->bytes == tables(quality);
-        assert(same);
-        if (!same) out.error = "encoder pool: worker tables differ from the pool's";
-        checked[size_t(quality)] = same;
+    out.error = checkJob(job);
+    FrameTask task;
+    task.job = &job;
+    task.costs = &costs;
+    if (out.error.empty()) {
+        costs.prepare(job.width, job.height, job.config);
+        const uint32_t rows = mcuRows(job);
+        task.parts.resize(parts);
+        for (size_t i = 0; i < parts; ++i) {
+            const auto first = uint32_t(rows * i / parts);
+            task.parts[i].rows = {first, uint32_t(rows * (i + 1) / parts) - first};
+        }
+        std::unique_lock lock(m_mutex);
+        if (parts > 1) {
+            m_split.push_back(&task);
+            ++m_stats.split_frames;
+            for (size_t i = 1; i < parts; ++i) m_wake.notify_one();
+        }
+        // Encodes what no helper took, then waits only for parts in a helper's hands.
+        for (size_t index = 0; takePart(task, index);) {
+            lock.unlock();
+            encodePart(worker, task, index);
+            lock.lock();
+            ++task.done;
+        }
+        m_part_done.wait(lock, [&] { return task.done == task.parts.size(); });
     }
-    if (out.error.empty()) out.error = sliceJob(slicer, job, out);
+    for (Part& part : task.parts) {
+        if (out.error.empty()) out.error = part.error;
+        for (EncodedTile& tile : part.tiles) out.tiles.push_back(std::move(tile));
+        out.total_bytes += part.total_bytes;
+        out.over_budget_tiles += part.over_budget;
+    }
+    if (!task.parts.empty() && task.parts.back().error.empty())
+        costs.fallback_rows = task.parts.back().next_fallback_rows;
     if (!out.error.empty()) {
         out.tiles.clear();
         out.total_bytes = 0;
+        out.over_budget_tiles = 0;
     }
     out.encode_done_us = telemetry::steadyMicros();
     out.rgba = std::move(job.rgba);

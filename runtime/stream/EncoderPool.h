@@ -5,15 +5,23 @@
 // Latest frame wins: per stream (one peer's view) at most one job is being encoded and
 // one is waiting. A submit while one is waiting replaces it, and the dropped job's meta
 // comes back in SubmitResult so the caller logs a drop ("encoder_busy"). Jobs of
-// different streams encode in parallel on different workers.
+// different streams encode in parallel on different workers, and one frame is split
+// across workers that are idle when it starts: its MCU rows are cut into up to
+// max_parts contiguous ranges (at least kMinPartRows rows each), each range sliced by
+// the worker that takes it, the slices concatenated in raster order. The worker that
+// took the job (its leader) encodes parts too and never waits for a part nobody took.
+// Band-height prediction uses one cost history per stream, kept here, so it does not
+// depend on which worker encoded which rows last.
 //
 // Ownership: owns its worker threads, one JpegSlicer per worker, every waiting job and
 // every finished frame until polled. A job's pixel buffer travels with it and comes
 // back in EncodedFrame::rgba (or through recycle()) so the caller can reuse it.
 // Threads: every public function may be called from any thread; in practice the render
-// thread submits and polls. Workers hold the lock only to take and hand back jobs,
-// never while encoding. Lifetime: the destructor stops and joins the workers; a worker
-// finishes the one frame it is encoding, waiting and unpolled work is discarded.
+// thread submits and polls. Workers hold the lock only to take and hand back jobs and
+// parts, never while encoding; the parts of one frame write disjoint rows of their
+// stream's cost history. Lifetime: the destructor stops and joins the workers; a
+// worker finishes the one frame it is encoding (its leader encodes the parts no helper
+// took), waiting and unpolled work is discarded.
 #pragma once
 
 #include <array>
@@ -89,13 +97,22 @@ struct SubmitResult {
 
 struct EncoderPoolDesc {
     size_t workers = 0;  // 0: hardware threads - 1, at least 1
+    // Most parts one frame is split into (idle workers permitting); 1: never split
+    // (the one-worker-a-frame encoder, for side-by-side benches), 0: kDefaultMaxParts.
+    size_t max_parts = 0;
 };
+
+constexpr size_t kDefaultMaxParts = 8;
+// A part smaller than this many MCU rows costs more in hand-over than it saves.
+constexpr uint32_t kMinPartRows = 4;
 
 struct EncoderPoolStats {
     uint64_t submitted = 0;
-    uint64_t encoded = 0;   // finished without error
-    uint64_t replaced = 0;  // dropped waiting jobs (latest frame wins)
-    uint64_t failed = 0;    // finished with error
+    uint64_t encoded = 0;       // finished without error
+    uint64_t replaced = 0;      // dropped waiting jobs (latest frame wins)
+    uint64_t failed = 0;        // finished with error
+    uint64_t split_frames = 0;  // frames encoded in more than one part
+    uint64_t helper_parts = 0;  // parts encoded by a worker other than the frame's leader
 };
 
 class EncoderPool {
@@ -133,10 +150,19 @@ private:
         bool has_waiting = false;
         EncodeJob waiting;
         uint64_t waiting_submit_us = 0;
+        SliceCostHistory costs;  // touched only by the worker encoding this stream
     };
+    struct Part;
+    struct FrameTask;
+    // One worker's own slicer and the qualities whose tables it has checked.
+    struct WorkerState;
 
     void workerLoop(size_t index);
-    EncodedFrame encode(JpegSlicer& slicer, EncodeJob& job, std::vector<bool>& checked);
+    EncodedFrame encode(WorkerState& worker, EncodeJob& job, SliceCostHistory& costs, size_t parts);
+    void encodePart(WorkerState& worker, FrameTask& task, size_t index);
+    // With the lock held: takes the next untaken part of `task`, or returns false.
+    bool takePart(FrameTask& task, size_t& index);
+    std::string checkTables(WorkerState& worker, int quality);
 
     mutable std::mutex m_mutex;
     std::condition_variable m_wake;
@@ -145,6 +171,10 @@ private:
     std::unordered_map<uint32_t, Stream> m_streams;
     std::deque<uint32_t> m_runnable;  // streams with a waiting job and no busy worker
     std::deque<EncodedFrame> m_done;
+    std::deque<FrameTask*> m_split;  // frames with parts no worker has taken yet
+    std::condition_variable m_part_done;
+    size_t m_idle = 0;  // workers waiting for work
+    size_t m_max_parts = kDefaultMaxParts;
     std::vector<std::vector<uint8_t>> m_spare;  // recycled pixel buffers
     EncoderPoolStats m_stats;
 

@@ -43,6 +43,7 @@ struct JpegSliceDecoder::Impl {
     SliceDecodeStats stats;
     // Why the last decode failed when libjpeg itself was happy (geometry checks).
     std::string reject_reason;
+    SliceRect decoded_rect;  // where the slice in scratch goes; width 0: none
 
     bool create();
     bool loadTables(std::span<const uint8_t> bytes);
@@ -155,7 +156,20 @@ bool JpegSliceDecoder::hasTables(int quality) const {
 Result<void> JpegSliceDecoder::decodeSlice(int quality, const SliceRect& rect,
                                            std::span<const uint8_t> slice,
                                            const RgbaFrameBuffer& frame) {
+    if (frame.pixels == nullptr || frame.row_pitch < size_t{frame.width} * 4) {
+        return m_impl->reject("the frame buffer is missing or its rows are too short");
+    }
+    if (Result<void> done = decode(quality, rect, slice, frame.width, frame.height); !done)
+        return done;
+    copyDecoded(frame);
+    return {};
+}
+
+Result<void> JpegSliceDecoder::decode(int quality, const SliceRect& rect,
+                                      std::span<const uint8_t> slice, uint32_t frame_width,
+                                      uint32_t frame_height) {
     Impl& impl = *m_impl;
+    impl.decoded_rect = {};
     // Built only on the way out with an error: a good slice allocates nothing.
     const auto at = [&rect] {
         return " (slice " + std::to_string(rect.width) + "x" + std::to_string(rect.height) +
@@ -164,11 +178,11 @@ Result<void> JpegSliceDecoder::decodeSlice(int quality, const SliceRect& rect,
     if (!impl.created) return impl.reject("libjpeg decompressor not created");
     if (!hasTables(quality)) return impl.reject("no tables for quality " + std::to_string(quality));
     // Subtractions, so that no header value can overflow the check.
-    if (frame.pixels == nullptr || frame.row_pitch < size_t{frame.width} * 4 || rect.width == 0 ||
-        rect.height == 0 || rect.x >= frame.width || rect.width > frame.width - rect.x ||
-        rect.y >= frame.height || rect.height > frame.height - rect.y) {
-        return impl.reject("the rectangle is not inside the " + std::to_string(frame.width) + "x" +
-                           std::to_string(frame.height) + " frame" + at());
+    if (rect.width == 0 || rect.height == 0 || rect.x >= frame_width ||
+        rect.width > frame_width - rect.x || rect.y >= frame_height ||
+        rect.height > frame_height - rect.y) {
+        return impl.reject("the rectangle is not inside the " + std::to_string(frame_width) + "x" +
+                           std::to_string(frame_height) + " frame" + at());
     }
     if (slice.empty() || slice.size() > kMaxSliceBytes) {
         return impl.reject("slice of " + std::to_string(slice.size()) + " bytes" + at());
@@ -185,14 +199,23 @@ Result<void> JpegSliceDecoder::decodeSlice(int quality, const SliceRect& rect,
             impl.reject_reason.empty() ? std::string(impl.errors.message) : impl.reject_reason;
         return impl.reject(why + at());
     }
+    impl.decoded_rect = rect;
+    ++impl.stats.decoded;
+    return {};
+}
+
+void JpegSliceDecoder::copyDecoded(const RgbaFrameBuffer& frame) const {
+    const Impl& impl = *m_impl;
+    const SliceRect& rect = impl.decoded_rect;
+    if (rect.width == 0 || frame.pixels == nullptr || rect.x + rect.width > frame.width ||
+        rect.y + rect.height > frame.height)
+        return;  // nothing accepted, or a frame of another size: decode() checked that one
     const size_t pitch = size_t{rect.width} * 4;
     uint8_t* origin = frame.pixels + size_t{rect.x} * 4;
     for (uint32_t i = 0; i < rect.height; ++i) {
         std::memcpy(origin + (size_t{rect.y} + i) * frame.row_pitch,
                     impl.scratch.data() + pitch * i, pitch);
     }
-    ++impl.stats.decoded;
-    return {};
 }
 
 const SliceDecodeStats& JpegSliceDecoder::stats() const {

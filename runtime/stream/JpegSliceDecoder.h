@@ -12,7 +12,8 @@
 //
 // Ownership: owns its libjpeg decompressor, the tables and the scratch band; borrows
 // the frame buffer for the duration of one decodeSlice() call.
-// Threads: one decoder belongs to the peer's decode worker; not thread-safe. After
+// Threads: one decoder belongs to one decode-worker thread; not thread-safe (several
+// decoders decode at once, each copying into the shared frame under its lock). After
 // warm-up (largest slice seen once) decodeSlice() allocates nothing.
 #pragma once
 
@@ -47,6 +48,15 @@ public:
     // width and height. On error the frame is unchanged and rejected is counted.
     Result<void> decodeSlice(int quality, const SliceRect& rect, std::span<const uint8_t> slice,
                              const RgbaFrameBuffer& frame);
+
+    // decodeSlice() in two steps, so that several decoders can decode at once and only
+    // the copy needs the frame's lock: decode() checks the slice against a frame of
+    // `frame_width` x `frame_height` and decodes it into this decoder's scratch (counted
+    // as decoded or rejected there); copyDecoded() then writes the last slice decode()
+    // accepted into its rectangle of `frame`, which must have that size.
+    Result<void> decode(int quality, const SliceRect& rect, std::span<const uint8_t> slice,
+                        uint32_t frame_width, uint32_t frame_height);
+    void copyDecoded(const RgbaFrameBuffer& frame) const;
 
     const SliceDecodeStats& stats() const;
 

@@ -150,15 +150,10 @@ struct JpegSlicer::Impl {
     std::vector<JSAMPROW> row_pointers;
     std::vector<SliceRecord> records;
     std::vector<JpegSlice> slices;
-    // Bytes each MCU row cost in the last frame of the same geometry and settings:
-    // consecutive frames look alike, so this predicts band heights that fit first time.
-    std::vector<double> row_cost;
-    // Same for each kTileGrid column of every MCU row (rows x columns), learnt only in
-    // rows that had to be cut into tiles; predicts tile widths the same way.
-    std::vector<double> tile_cost;
-    uint32_t columns = 0;  // kTileGrid columns of the current geometry
-    uint64_t cost_key = 0;
-    uint32_t fallback_rows = 2;  // MCU rows a band when no prediction is known
+    SliceCostHistory own_costs;  // encode()'s; encodeRows() uses the caller's
+    // During one encode: the history in use and the band guess where costs are unknown.
+    SliceCostHistory* history = &own_costs;
+    uint32_t fallback_rows = 2;
 
     bool create();
     bool selectQuality(int quality);
@@ -166,9 +161,9 @@ struct JpegSlicer::Impl {
     bool encodeBand(const RgbaFrameView& frame, uint32_t x, uint32_t y, uint32_t width,
                     uint32_t height, bool whole);
     void prepare(const RgbaFrameView& frame, Subsampling subsampling);
-    void resetCosts(const RgbaFrameView& frame, const SliceConfig& config);
     void learnCost(uint32_t first_row, uint32_t rows, size_t size);
-    bool cutBands(const RgbaFrameView& frame, const SliceConfig& config, SlicedFrame& out);
+    bool cutBands(const RgbaFrameView& frame, const SliceConfig& config, RowRange range,
+                  SlicedFrame& out);
     bool cutTiles(const RgbaFrameView& frame, uint32_t row, uint32_t y, uint32_t height,
                   size_t budget, SlicedFrame& out);
     Error libjpegError(const char* what) const {
@@ -268,38 +263,30 @@ void JpegSlicer::Impl::prepare(const RgbaFrameView& frame, Subsampling subsampli
     if (row_pointers.size() < frame.height) row_pointers.resize(frame.height);
 }
 
-// Forgets the cost history when the geometry or settings change (a resize, a quality
-// step): costs of another size or quality predict nothing. Allocates only on growth.
-void JpegSlicer::Impl::resetCosts(const RgbaFrameView& frame, const SliceConfig& config) {
-    const uint32_t mcu = mcuHeight(config.subsampling);
-    const uint64_t key = uint64_t(frame.width) << 32 | uint64_t(frame.height) << 8 |
-                         uint64_t(config.quality) << 1 | (mcu == 16 ? 1u : 0u);
-    if (key == cost_key) return;
-    const uint32_t rows = (frame.height + mcu - 1) / mcu;
-    columns = (frame.width + kTileGrid - 1) / kTileGrid;
-    row_cost.assign(rows, 0.0);
-    tile_cost.assign(size_t{rows} * columns, 0.0);
-    cost_key = key;
-}
-
 void JpegSlicer::Impl::learnCost(uint32_t first_row, uint32_t rows, size_t size) {
     const double per_row = double(size) / rows;
-    for (uint32_t i = 0; i < rows; ++i) row_cost[first_row + i] = per_row;
+    for (uint32_t i = 0; i < rows; ++i) history->row_cost[first_row + i] = per_row;
 }
 
+// Cuts the MCU rows of `range` into bands (and tiles), top to bottom; a band ends at
+// the range's last row at the latest.
 bool JpegSlicer::Impl::cutBands(const RgbaFrameView& frame, const SliceConfig& config,
-                                SlicedFrame& out) {
+                                RowRange range, SlicedFrame& out) {
     const uint32_t mcu = mcuHeight(config.subsampling);
     const size_t budget = config.byte_budget;
-    uint32_t y = 0;
-    while (y < frame.height) {
+    const std::vector<double>& row_cost = history->row_cost;
+    const uint32_t columns = history->columns;
+    const uint32_t end =
+        uint32_t(std::min<uint64_t>(frame.height, (uint64_t{range.first} + range.count) * mcu));
+    uint32_t y = range.first * mcu;
+    while (y < end) {
         const uint32_t first_row = y / mcu;
-        const uint32_t rows_left = (frame.height - y + mcu - 1) / mcu;
+        const uint32_t rows_left = (end - y + mcu - 1) / mcu;
         const std::span<const double> costs(row_cost.data() + first_row, rows_left);
         uint32_t rows = predictCount(costs, double(budget) * kPredictFill, fallback_rows);
         uint32_t height = 0;
         for (;;) {
-            height = std::min(rows * mcu, frame.height - y);
+            height = std::min(rows * mcu, end - y);
             // A single row known to be over budget (last frame, or the try just made)
             // goes straight to column tiles.
             if (rows == 1 && columns > 1 && row_cost[first_row] > double(budget)) {
@@ -332,9 +319,10 @@ bool JpegSlicer::Impl::cutBands(const RgbaFrameView& frame, const SliceConfig& c
 // one column, which is kept even if still over (flagged by the caller).
 bool JpegSlicer::Impl::cutTiles(const RgbaFrameView& frame, uint32_t row, uint32_t y,
                                 uint32_t height, size_t budget, SlicedFrame& out) {
-    const std::span<double> costs(tile_cost.data() + size_t{row} * columns, columns);
+    const uint32_t columns = history->columns;
+    const std::span<double> costs(history->tile_cost.data() + size_t{row} * columns, columns);
     // Columns never tiled before get an even share of what the whole row cost.
-    const double seed = row_cost[row] / double(columns);
+    const double seed = history->row_cost[row] / double(columns);
     for (double& cost : costs) cost = cost > 0.0 ? cost : seed;
     double row_bytes = 0.0;
     uint32_t column = 0;
@@ -359,7 +347,7 @@ bool JpegSlicer::Impl::cutTiles(const RgbaFrameView& frame, uint32_t row, uint32
             count = shrinkCount(count, size, budget);
         }
     }
-    row_cost[row] = row_bytes;  // over budget as a band unless the content got cheaper
+    history->row_cost[row] = row_bytes;  // over budget as a band unless the content got cheaper
     ++out.tiled_rows;
     return true;
 }
@@ -384,20 +372,57 @@ const JpegTables* JpegSlicer::tables(int quality) {
     return cached.get();
 }
 
+void SliceCostHistory::prepare(uint32_t width, uint32_t height, const SliceConfig& config) {
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    const uint64_t wanted = uint64_t(width) << 32 | uint64_t(height) << 8 |
+                            uint64_t(config.quality) << 1 | (mcu == 16 ? 1u : 0u);
+    if (wanted == key) return;
+    const uint32_t rows = (height + mcu - 1) / mcu;
+    columns = (width + kTileGrid - 1) / kTileGrid;
+    row_cost.assign(rows, 0.0);
+    tile_cost.assign(size_t{rows} * columns, 0.0);
+    key = wanted;
+}
+
 Result<SlicedFrame> JpegSlicer::encode(const RgbaFrameView& frame, const SliceConfig& config) {
+    // Checked before prepare(), which sizes the history by the frame.
+    if (Result<void> checked = checkInput(frame, config); !checked)
+        return makeError(checked.error());
+    m_impl->own_costs.prepare(frame.width, frame.height, config);
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    Result<SlicedFrame> out =
+        encodeRows(frame, config, {0, (frame.height + mcu - 1) / mcu}, m_impl->own_costs);
+    if (out) m_impl->own_costs.fallback_rows = out->next_fallback_rows;
+    return out;
+}
+
+Result<SlicedFrame> JpegSlicer::encodeRows(const RgbaFrameView& frame, const SliceConfig& config,
+                                           RowRange rows, SliceCostHistory& history) {
     Impl& impl = *m_impl;
     if (Result<void> checked = checkInput(frame, config); !checked)
         return makeError(checked.error());
+    const uint32_t mcu = mcuHeight(config.subsampling);
+    const uint32_t frame_rows = (frame.height + mcu - 1) / mcu;
+    if (rows.count == 0 || rows.first >= frame_rows || history.row_cost.size() != frame_rows ||
+        history.columns != (frame.width + kTileGrid - 1) / kTileGrid) {
+        return makeError("jpeg slicer: rows " + std::to_string(rows.first) + "+" +
+                         std::to_string(rows.count) + " of a " + std::to_string(frame_rows) +
+                         "-row frame, or a cost history not prepared for it");
+    }
     if (!impl.created) return makeError("jpeg slicer: libjpeg compressor could not be created");
     SlicedFrame out;
     out.tables = tables(config.quality);
     if (out.tables == nullptr) return impl.libjpegError("building tables");
     if (!impl.selectQuality(config.quality)) return impl.libjpegError("setting quality");
     impl.prepare(frame, config.subsampling);
-    impl.resetCosts(frame, config);
+    impl.history = &history;
+    impl.fallback_rows = std::max(1u, history.fallback_rows);
     impl.slice_bytes.size = 0;
     impl.records.clear();
-    if (!impl.cutBands(frame, config, out)) return impl.libjpegError("encoding a slice");
+    const bool cut = impl.cutBands(frame, config, rows, out);
+    impl.history = &impl.own_costs;
+    if (!cut) return impl.libjpegError("encoding a slice");
+    out.next_fallback_rows = impl.fallback_rows;
     // Spans are built only now: the byte store may have moved while it grew.
     impl.slices.clear();
     for (const SliceRecord& record : impl.records) {
