@@ -66,8 +66,10 @@ TEST_CASE("lantern bench --stream --json measures floor, pipeline and their rati
         }
     }
 
-    // Pipeline: both sizes streamed and shown, overhead measured and split into parts.
-    REQUIRE(doc["pipeline"].size() == 2);
+    // Pipeline: both sizes streamed and shown, each parallel (what ships) and serial (one
+    // encoder worker and one decode thread a frame) side by side, overhead measured and
+    // split into parts.
+    REQUIRE(doc["pipeline"].size() == 4);
     for (const json& p : doc["pipeline"]) {
         INFO(p.dump());
         CHECK(p.value("frames_shown", 0) > 0);
@@ -79,13 +81,18 @@ TEST_CASE("lantern bench --stream --json measures floor, pipeline and their rati
         CHECK(p.value("jpeg_bytes_per_frame_p50", 0.0) > 0.0);
         CHECK(!p["qualities_shown"].empty());
     }
-    CHECK(doc["pipeline"][0]["width"] == 640);
-    CHECK(doc["pipeline"][1]["width"] == 1280);
+    const char* const modes[] = {"parallel", "serial", "parallel", "serial"};
+    for (size_t i = 0; i < 4; ++i) {
+        CHECK(doc["pipeline"][i]["width"] == (i < 2 ? 640 : 1280));
+        CHECK(doc["pipeline"][i]["mode"] == modes[i]);
+    }
 
-    // Ratio: one row per pipeline size, against a floor row of that size.
-    REQUIRE(doc["ratio"].size() == 2);
-    for (const json& r : doc["ratio"]) {
+    // Ratio: one row per pipeline run, against a floor row of that size.
+    REQUIRE(doc["ratio"].size() == 4);
+    for (size_t i = 0; i < 4; ++i) {
+        const json& r = doc["ratio"][i];
         INFO(r.dump());
+        CHECK(r["mode"] == modes[i]);
         for (const char* key : {"ratio_p50", "ratio_p95", "bytes_ratio", "floor_ms_p50",
                                 "overhead_ms_p50", "quality"})
             CHECK(r.contains(key));

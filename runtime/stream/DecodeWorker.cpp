@@ -100,12 +100,14 @@ void DecodeWorker::run(Thread& self) {
     for (;;) {
         DecodeJob job;
         SharedTables tables;
+        uint64_t taken = 0;  // queue order, for placeInFrame
         {
             std::unique_lock lock(m_queue_mutex);
             m_wake.wait(lock, [&] { return m_stop || !m_jobs.empty(); });
             if (m_stop) return;
             job = std::move(m_jobs.front());
             m_jobs.pop_front();
+            taken = ++m_taken;
             if (job.kind == DecodeJob::Kind::Tables) {
                 // Under the lock: a slice queued after this blob, taken by any thread,
                 // must find it published.
@@ -121,7 +123,7 @@ void DecodeWorker::run(Thread& self) {
             r.status = DecodeResult::Status::NoTables;
         } else {
             const uint64_t start = m_clock();
-            decodeSlice(self, job, tables, r);
+            decodeSlice(self, job, tables, taken, r);
             r.decode_us = uint32_t(std::min<uint64_t>(m_clock() - start, UINT32_MAX));
         }
         std::lock_guard lock(m_queue_mutex);
@@ -146,7 +148,7 @@ void DecodeWorker::publishTables(Thread& self, DecodeJob& job) {
 
 // Decodes into the thread's scratch with no lock held, then places it in the frame.
 void DecodeWorker::decodeSlice(Thread& self, const DecodeJob& job, const SharedTables& tables,
-                               DecodeResult& r) {
+                               uint64_t taken, DecodeResult& r) {
     if (job.view_width == 0 || job.view_height == 0 || job.view_width > m_max_side ||
         job.view_height > m_max_side) {
         r.status = DecodeResult::Status::Corrupt;
@@ -171,14 +173,18 @@ void DecodeWorker::decodeSlice(Thread& self, const DecodeJob& job, const SharedT
         r.error = d.error();
         return;
     }
-    placeInFrame(self, job);
+    placeInFrame(self, job, taken);
 }
 
 // A new view size reuses the one buffer: rows are tight at the new width, the area it
-// covers starts opaque black.
-void DecodeWorker::placeInFrame(Thread& self, const DecodeJob& job) {
+// covers starts opaque black. A slice of the old size that a slower thread finishes
+// after the first slice of the new size (taken later from the queue) is not drawn: it
+// would switch the buffer back and wipe what the new size has drawn.
+void DecodeWorker::placeInFrame(Thread& self, const DecodeJob& job, uint64_t taken) {
     std::lock_guard lock(m_frame_mutex);
     if (job.view_width != m_width || job.view_height != m_height) {
+        if (taken < m_size_taken) return;
+        m_size_taken = taken;
         m_width = job.view_width;
         m_height = job.view_height;
         uint8_t* p = m_frame.get();

@@ -14,7 +14,8 @@
 // (max_view_side² RGBA8; kMaxViewSide = 4096 → 64 MiB of address space, of which only
 // the pages a view of the current size uses are ever touched). A view size change
 // reuses it: nothing is allocated per slice or per size change. A slice whose view is
-// larger is skipped as corrupt.
+// larger is skipped as corrupt. A slice of the old size that one thread finishes after
+// another has drawn a later-queued slice of the new size is decoded but not drawn.
 // Queue: bounded at `capacity` jobs, tables included. A tables blob replaces a queued
 // blob of the same quality (the decoder keeps only the newest anyway); when full, the
 // oldest waiting slice is dropped (a newer frame is on its way) and counted; with no
@@ -89,9 +90,9 @@ private:
     struct Thread;  // one decode thread's decoder and what tables it has loaded
 
     void run(Thread& self);
-    void decodeSlice(Thread& self, const DecodeJob& job, const SharedTables& tables,
+    void decodeSlice(Thread& self, const DecodeJob& job, const SharedTables& tables, uint64_t taken,
                      DecodeResult& result);
-    void placeInFrame(Thread& self, const DecodeJob& job);
+    void placeInFrame(Thread& self, const DecodeJob& job, uint64_t taken);
     // With the queue lock held: checks a blob with `self`'s decoder and publishes it.
     void publishTables(Thread& self, DecodeJob& job);
     bool makeRoom(DecodeJob::Kind incoming);
@@ -101,6 +102,7 @@ private:
     std::mutex m_queue_mutex;
     std::array<SharedTables, kMaxQuality + 1> m_tables;  // guarded by m_queue_mutex
     uint64_t m_tables_generation = 0;
+    uint64_t m_taken = 0;  // jobs taken from the queue so far (guarded by m_queue_mutex)
     std::condition_variable m_wake;
     std::deque<DecodeJob> m_jobs;
     std::vector<DecodeResult> m_results;
@@ -109,6 +111,7 @@ private:
     uint32_t m_max_side;
     std::unique_ptr<uint8_t[]> m_frame;  // max_side² * 4 bytes, tight rows of m_width
     uint32_t m_width = 0, m_height = 0;
+    uint64_t m_size_taken = 0;  // queue position of the slice that set this size
     std::atomic<uint64_t> m_version{0};
     std::atomic<uint64_t> m_queue_drops{0};
     std::vector<std::unique_ptr<Thread>> m_thread_state;

@@ -228,8 +228,9 @@ void EncoderPool::workerLoop(size_t) {
 bool EncoderPool::takePart(FrameTask& task, size_t& index) {
     if (task.next >= task.parts.size()) return false;
     index = task.next++;
-    if (task.next == task.parts.size()) {
-        m_split.erase(std::find(m_split.begin(), m_split.end(), &task));
+    if (task.next == task.parts.size()) {  // a frame of one part was never listed
+        const auto listed = std::find(m_split.begin(), m_split.end(), &task);
+        if (listed != m_split.end()) m_split.erase(listed);
     }
     return true;
 }
