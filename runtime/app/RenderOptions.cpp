@@ -90,7 +90,7 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
                 "a camera (eye, target, vertical fov in degrees); repeatable, one view each");
     args.value("--out", out_dir, "DIR", "where the PNGs go");
     std::string tier_name = "raster";
-    args.value("--tier", tier_name, "raster|rt-shadows", "the tier drawn (default raster)");
+    args.value("--tier", tier_name, "raster|rt-shadows", "the tier drawn");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
