@@ -42,7 +42,9 @@ Run renderRun(render::Renderer& renderer, const std::vector<render::ViewRequest>
     return run;
 }
 
-double sum(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
+double sum(const std::vector<double>& v) {
+    return std::accumulate(v.begin(), v.end(), 0.0);
+}
 
 }  // namespace
 
