@@ -5,7 +5,9 @@
 #include "app/Args.h"
 #include "app/Commands.h"
 #include "app/RenderOptions.h"
+#include "image/HdrImage.h"
 #include "image/Image.h"
+#include "session/ReferenceRender.h"
 #include "session/RenderSession.h"
 #include "session/TierCalibration.h"
 
@@ -37,6 +39,21 @@ int runRender(RenderOptions& options, const char* who) {
         return 2;
     }
     session::applyTier((*session)->renderer(), options.tier);
+    if (options.reference) {
+        auto& r = (*session)->renderer();
+        if (!r.referenceAvailable()) {
+            std::fprintf(stderr,
+                         "%s: --reference: needs a device with ray query (VK_KHR_ray_query); "
+                         "this one traces by %s\n",
+                         who, vk::rayPathName(r.rtPath()));
+            return 2;
+        }
+        render::RenderToggles toggles = r.toggles();
+        toggles.reference = true;
+        r.setToggles(toggles);
+        std::printf("reference: every light with its own ray, %u spp (delta lights: 1 is exact)\n",
+                    options.spp);
+    }
     if (options.tier != tier::Tier::Raster)
         std::printf("tier %s, rays by %s\n", tier::tierName(options.tier),
                     vk::rayPathName((*session)->renderer().rtPath()));
@@ -50,7 +67,10 @@ int runRender(RenderOptions& options, const char* who) {
     }
     render::CompletedFrame last;
     std::vector<Image8> images(requests.size());
+    std::vector<ImageF> hdr(requests.size());
+    for (auto& request : requests) request.read_hdr = options.reference;
     auto keep = [&](const render::CompletedFrame& frame) {
+        for (const auto& view : frame.hdr) hdr[view.view] = session::toImageF(view);
         last.frame = frame.frame;
         last.timings = frame.timings;
         for (const auto& view : frame.images) {
@@ -70,6 +90,13 @@ int runRender(RenderOptions& options, const char* who) {
             return 1;
         }
         std::printf("wrote %s (%ux%u)\n", path.c_str(), images[i].width, images[i].height);
+        if (!options.reference) continue;
+        const auto pfm = options.out_dir / ("view" + std::to_string(i) + ".pfm");
+        if (auto written = writePfm(pfm, hdr[i]); !written) {
+            std::fprintf(stderr, "%s: %s\n", who, written.error().c_str());
+            return 1;
+        }
+        std::printf("wrote %s (HDR radiance before exposure, float32 RGB)\n", pfm.c_str());
     }
     printTimings(last.timings, static_cast<uint32_t>(requests.size()));
     const uint32_t errors = (*session)->device().validationErrorCount();

@@ -91,6 +91,12 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     args.value("--out", out_dir, "DIR", "where the PNGs go");
     std::string tier_name = "raster";
     args.value("--tier", tier_name, "raster|rt-shadows", "the tier drawn (default raster)");
+    args.flag("--reference", o.reference,
+              "draw the reference of the direct light (every light with its own shadow ray, no "
+              "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
+    args.number("--spp", o.spp, 1, 65536,
+                "--reference: samples per pixel of sampled lights (today's lights are all delta "
+                "lights: one sample is exact)");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
@@ -102,8 +108,19 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     if (!tier || (*tier != tier::Tier::Raster && *tier != tier::Tier::RtShadows))
         return makeError("--tier '" + tier_name + "': expected raster or rt-shadows");
     o.tier = *tier;
+    if (o.spp != render::kReferenceDefaultSpp && !o.reference)
+        return makeError("--spp: only with --reference (samples of the reference)");
+    if (o.reference && o.tier != tier::Tier::Raster)
+        return makeError("--reference: draws its own light; --tier '" + tier_name +
+                         "' does not apply to it");
     o.session.device.ray_tracing =
-        o.tier == tier::Tier::RtShadows ? vk::RayTracing::On : vk::RayTracing::Off;
+        o.tier == tier::Tier::RtShadows || o.reference ? vk::RayTracing::On : vk::RayTracing::Off;
+    if (o.reference) {
+        // It writes hdr as a storage image (compute lighting passes, CPU devices too) and reads
+        // it back for the .pfm.
+        o.session.renderer.passes = render::PassKind::Compute;
+        o.session.renderer.debug_hdr_readback = true;
+    }
     if (size) {
         auto wh = parseSize(*size, "--size");
         if (!wh) return makeError(wh.error());

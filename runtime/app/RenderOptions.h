@@ -29,6 +29,10 @@ struct RenderOptions {
     std::vector<render::Camera> cameras;  // from --camera, else orbit cameras
     std::filesystem::path out_dir;
     tier::Tier tier = tier::Tier::Raster;  // --tier raster|rt-shadows
+    // --reference [--spp N]: the reference of the direct light (render::ReferencePass) in place
+    // of the tier's lighting, and an HDR .pfm per view beside the PNG.
+    bool reference = false;
+    uint32_t spp = render::kReferenceDefaultSpp;
 
     std::vector<render::ViewRequest> requests(const SceneData& scene) const;
 };
@@ -48,8 +52,8 @@ void declareSessionFlags(Args& args, SessionFlags& flags);
 Result<void> applySessionFlags(const SessionFlags& flags, session::RenderSessionDesc& session);
 
 // `lantern render`'s command line: --scene --views --size --frames --camera --out --tier
-// --device --validation --mutate --exposure --rt-path; fails on anything else. `help` is set (and
-// nothing else) when --help printed the usage.
+// --reference --spp --device --validation --mutate --exposure --rt-path; fails on anything else.
+// `help` is set (and nothing else) when --help printed the usage.
 struct RenderCommandLine {
     RenderOptions options;
     bool help = false;

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "render/Camera.h"
+#include "session/ReferenceRender.h"
 #include "session/TierCalibration.h"
 #include "tier/TierPolicy.h"
 
@@ -43,6 +45,59 @@ bool measureSize(session::RenderSessionDesc desc, Size size, uint32_t frames,
     return true;
 }
 
+// The tiers this build draws and can compare with the reference. The ReSTIR tiers join here
+// when the renderer draws them (session::applyTier switches to them): relmseAgainstReference
+// is the same call for every tier.
+bool drawnTier(tier::Tier t, const render::Renderer& r) {
+    return t == tier::Tier::Raster || (t == tier::Tier::RtShadows && r.rtShadowsAvailable());
+}
+
+// The reference of the scene's first orbit camera at 160x90 (from the cache where it is), its
+// time, and each drawn tier's relMSE against it (its direct light: the same one-frame HDR
+// target). Returns the "reference" object; fills tiers[t]["relmse"].
+json referenceAndRelmse(session::RenderSessionDesc desc, json& tiers,
+                        const std::vector<tier::Possibility>& possible) {
+    desc.renderer.max_views = 1;
+    desc.renderer.max_width = session::kReferenceWidth;
+    desc.renderer.max_height = session::kReferenceHeight;
+    desc.renderer.passes = render::PassKind::Compute;  // the reference writes hdr from compute
+    desc.renderer.debug_hdr_readback = true;
+    json out = {{"width", session::kReferenceWidth},
+                {"height", session::kReferenceHeight},
+                {"epsilon", kRelMseEpsilon}};
+    auto s = session::RenderSession::create(desc);
+    if (!s) {
+        out["error"] = s.error();
+        return out;
+    }
+    const SceneData& scene = (*s)->scene();
+    const render::Camera camera = render::orbitCameras(scene.bounds_min, scene.bounds_max, 1)[0];
+    auto key = session::referenceKeyFor(**s, camera);
+    if (!key) {
+        out["error"] = key.error();
+        return out;
+    }
+    const session::ReferenceCache cache(session::defaultReferenceCacheDir());
+    auto ref = session::referenceImage(**s, *key, &cache);
+    if (!ref) {
+        out["error"] = ref.error();
+        return out;
+    }
+    out["spp"] = key->spp;
+    out["ms"] = ref->ms;
+    out["cached"] = ref->cached;
+    out["cache_file"] = cache.pathOf(*key).string();
+    for (size_t t = 0; t < possible.size(); ++t) {
+        if (!possible[t].possible || !drawnTier(possible[t].tier, (*s)->renderer())) continue;
+        auto e = session::relmseAgainstReference(**s, possible[t].tier, *key, ref->image);
+        if (e)
+            tiers[t]["relmse"] = *e;
+        else
+            tiers[t]["relmse_error"] = e.error();
+    }
+    return out;
+}
+
 }  // namespace
 
 int benchTiers(const session::RenderSessionDesc& given, uint32_t frames,
@@ -69,12 +124,25 @@ int benchTiers(const session::RenderSessionDesc& given, uint32_t frames,
     }
     for (const Size& size : sizes)
         if (!measureSize(session, size, frames, possible, tiers, as_json)) return 1;
+    const json reference = referenceAndRelmse(session, tiers, possible);
+    if (!as_json) {
+        if (reference.contains("error"))
+            std::printf("reference: %s\n", reference["error"].get<std::string>().c_str());
+        else
+            std::printf("reference 160x90: %.1f ms%s\n", reference["ms"].get<double>(),
+                        reference["cached"].get<bool>() ? " (cached)" : "");
+        for (const auto& t : tiers)
+            if (t.contains("relmse"))
+                std::printf("%-10s relMSE vs reference %.5f\n",
+                            t["tier"].get<std::string>().c_str(), t["relmse"].get<double>());
+    }
     const json out = {{"schema", "lantern.bench.tiers/1"},
                       {"device", info.name},
                       {"device_type", vk::deviceTypeName(info.type)},
                       {"driver", session::calibrationKey(info).driver},
                       {"scene", session.scene.string()},
                       {"frames", frames},
+                      {"reference", reference},
                       {"tiers", tiers}};
     if (as_json) std::cout << out.dump(2) << "\n";
     return 0;

@@ -128,6 +128,7 @@ void Renderer::createRayTracing() {
     pass.indices = m_scene.indices().handle();
     pass.vertices = m_scene.vertices().handle();
     m_rt_pass = std::make_unique<RtShadowPass>(m_device, pass);
+    createReference();
 }
 
 void Renderer::createLayouts() {
@@ -305,7 +306,8 @@ void Renderer::createTargets() {
         ViewTargets t;
         t.hdr = vk::Image(m_device, {w, h, 1, kHdrFormat,
                                      VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
-                                         VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT,
+                                         VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
+                                         VK_IMAGE_USAGE_TRANSFER_SRC_BIT,  // debug_hdr_readback
                                      VK_IMAGE_ASPECT_COLOR_BIT});
         t.depth = vk::Image(
             m_device, {w, h, 1, kDepthFormat,
@@ -395,6 +397,12 @@ void Renderer::createFrameSlots() {
         for (size_t i = 0; i < statics.size(); ++i) prev[i] = statics[i].world;
         if (m_desc.debug_motion_readback) {
             slot.motion_readback = vk::Buffer(
+                m_device,
+                {VkDeviceSize(m_desc.max_width) * m_desc.max_height * 8 * m_desc.max_views,
+                 VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::Readback});
+        }
+        if (m_desc.debug_hdr_readback) {
+            slot.hdr_readback = vk::Buffer(
                 m_device,
                 {VkDeviceSize(m_desc.max_width) * m_desc.max_height * 8 * m_desc.max_views,
                  VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::Readback});

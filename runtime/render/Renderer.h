@@ -22,6 +22,7 @@
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
 #include "render/MotionHistory.h"
+#include "render/ReferencePass.h"
 #include "render/RtScene.h"
 #include "render/RtShadowPass.h"
 #include "render/SceneGpu.h"
@@ -76,6 +77,9 @@ struct RendererDesc {
     // Tests only: a host-visible buffer per frame slot that ViewRequest::read_motion copies a
     // view's motion vectors into (CompletedFrame::motion). Off: no buffer, no copy.
     bool debug_motion_readback = false;
+    // A host-visible buffer per frame slot that ViewRequest::read_hdr copies a view's HDR
+    // target into (CompletedFrame::hdr): the reference and relMSE. Off: no buffer, no copy.
+    bool debug_hdr_readback = false;
 };
 
 // Switches that may change between frames: the bench compares a frame with and without
@@ -92,6 +96,13 @@ struct RenderToggles {
     // the tiers that reuse earlier frames (ReSTIR). Off: the pass, its cost and its
     // pipelines are raster's own, and all history is forgotten.
     bool motion_vectors = false;
+    // The reference of the direct light (ReferencePass, shaders/Reference.comp) in place of
+    // the deferred lighting pass: every light behind its own ray, no tiles, no cap. Only where
+    // referenceAvailable(); rt_shadows is then not drawn (the reference traces its own rays).
+    bool reference = false;
+    // Test hook: the reference's rays all count as unblocked (the raster path's unshadowed
+    // point lights), LANTERN_REFERENCE_NO_VISIBILITY.
+    bool reference_no_visibility = false;
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -137,6 +148,7 @@ struct ViewRequest {
     // fixed list. Unique in a frame; kNoViewId: no history, none kept.
     uint32_t view_id = kNoViewId;
     bool read_motion = false;  // with RendererDesc::debug_motion_readback: CompletedFrame::motion
+    bool read_hdr = false;     // with RendererDesc::debug_hdr_readback: CompletedFrame::hdr
 };
 
 // One view's pixels, valid until render() is called readback_ring - 1 more times.
@@ -158,12 +170,23 @@ struct MotionImage {
     std::vector<glm::vec4> texels;
 };
 
+// A view's HDR target read back (the radiance before exposure and tonemap, blended surfaces
+// drawn): width * height texels of RGBA, rows top to bottom.
+struct HdrImage {
+    uint32_t view = 0;
+    uint32_t view_id = kNoViewId;
+    uint32_t width = 0;
+    uint32_t height = 0;
+    std::vector<glm::vec4> texels;
+};
+
 struct CompletedFrame {
     uint64_t frame = 0;
     FrameTimings timings;
     std::vector<ViewImage> images;
     std::vector<uint32_t> view_ids;   // per view of the frame, in its order
     std::vector<MotionImage> motion;  // views that asked (read_motion) on a motion frame
+    std::vector<HdrImage> hdr;        // views that asked (read_hdr)
 };
 
 using FrameCallback = std::function<void(const CompletedFrame&)>;
@@ -214,6 +237,9 @@ public:
     vk::RayPath rtPath() const;
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
+    // The reference (RenderToggles::reference) can be drawn: a ray-query device (DeviceDesc::
+    // ray_tracing on) with compute lighting passes (PassKind::Compute on a CPU device).
+    bool referenceAvailable() const { return m_reference != nullptr; }
 
     const RendererDesc& desc() const { return m_desc; }
     bool computePasses() const { return m_compute_passes; }
@@ -248,6 +274,7 @@ private:
         vk::Buffer hud;              // LANTERN_HUD_CHARS uints per view
         vk::Buffer prev_worlds;      // per instance, its previous world matrix (Gpu.h)
         vk::Buffer motion_readback;  // debug_motion_readback: max_views motion images
+        vk::Buffer hdr_readback;     // debug_hdr_readback: max_views HDR images
         VkDescriptorSet set = VK_NULL_HANDLE;
         VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
         std::array<uint32_t, LANTERN_MAX_VIEWS> hud_scale{};
@@ -301,6 +328,14 @@ private:
     void recordMotionDone(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                           const ViewRequest& request);
     void collectMotion(const FrameSlot& slot, CompletedFrame& done) const;
+    // The reference and HDR readback (RendererReference.cpp).
+    void createReference();
+    bool referenceOn() const { return m_toggles.reference && m_reference != nullptr; }
+    void recordReference(VkCommandBuffer cmd, const FrameSlot& slot, uint32_t view,
+                         const ViewRequest& request);
+    void recordHdrReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                           const ViewRequest& request);
+    void collectHdr(const FrameSlot& slot, CompletedFrame& done) const;
     void recordLighting(VkCommandBuffer cmd, const FrameSlot& slot, const ViewTargets& target,
                         uint32_t view, const ViewRequest& request);
     void drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint32_t view,
@@ -371,6 +406,7 @@ private:
     std::vector<ViewTargets> m_targets;
     std::unique_ptr<RtScene> m_rt_scene;
     std::unique_ptr<RtShadowPass> m_rt_pass;
+    std::unique_ptr<ReferencePass> m_reference;
     VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
     // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.
     VkPipelineStageFlags2 m_gbuffer_readers = VK_PIPELINE_STAGE_2_NONE;

@@ -146,7 +146,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     const VkPipelineStageFlags2 fs = m_gbuffer_readers;
     // Last frame's motion target was read by later passes or copied out (tests).
     const VkImageMemoryBarrier2 before[6] = {
-        vk::toBarrier(toAttachment(target.hdr, fs)),
+        vk::toBarrier(
+            toAttachment(target.hdr, fs | VK_PIPELINE_STAGE_2_COPY_BIT)),  // + hdr readback
         vk::toBarrier(toAttachment(target.albedo, fs)),
         vk::toBarrier(toAttachment(target.normals, fs)),
         vk::toBarrier(toAttachment(target.material, fs)),
@@ -177,10 +178,13 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
                          viewQuery(v, kViewGbufferDone));
     recordGbufferBarriers(cmd, target);
     if (slot.motion) recordMotionDone(cmd, slot, v, r);
-    if (rtOn()) recordRtShadows(cmd, slot, v, r);
+    if (rtOn() && !referenceOn()) recordRtShadows(cmd, slot, v, r);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kViewRtDone));
-    recordLighting(cmd, slot, target, v, r);
+    if (referenceOn())
+        recordReference(cmd, slot, v, r);
+    else
+        recordLighting(cmd, slot, target, v, r);
     drawBlended(cmd, target, v, r, m_view_draws);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kViewEnd));

@@ -213,6 +213,7 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
             {v, r.width, r.height, static_cast<const uint8_t*>(buffer.mapped()), r.view_id});
     }
     collectMotion(slot, done);
+    collectHdr(slot, done);
     if (on_complete) on_complete(done);
 }
 

@@ -33,6 +33,7 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     for (uint32_t v = 0; v < views.size(); ++v) {
         recordView(cmd, slot, v, views[v]);
         recordTonemap(cmd, slot, v, views[v]);
+        recordHdrReadback(cmd, slot, v, views[v]);
         recordReadback(cmd, slot, v, views[v]);
     }
     if (content.present != nullptr) recordPresent(cmd, views, *content.present);
@@ -57,13 +58,14 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
         m_masks_ready = true;
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), kTlasBegin);
-    slot.rt_shadows = rtOn();
-    if (rtOn()) {
-        ++m_rt_frames;
+    slot.rt_shadows = rtOn() && !referenceOn();
+    if (slot.rt_shadows) ++m_rt_frames;
+    if (rtOn() || referenceOn()) {  // the reference traces the same TLAS
         const auto dynamic = content.instances.first(
             std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances));
-        m_rt_scene->recordBuild(cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic,
-                                m_rt_pass->stage());
+        m_rt_scene->recordBuild(
+            cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic,
+            m_rt_pass->stage() | (referenceOn() ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT : 0));
     }
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(), kTlasEnd);
 }

@@ -44,6 +44,9 @@ using uint = uint32_t;
 #define LANTERN_RT_LIGHT_CLEARANCE 0.25
 // Local size of the ray-query shadow mask compute pass.
 #define LANTERN_RT_GROUP 8
+// The reference pass (shaders/Reference.comp), flags in DrawPush.pad: test hook, every
+// shadow ray counts as unblocked (the raster path's unshadowed point lights, to compare with).
+#define LANTERN_REFERENCE_NO_VISIBILITY 1u
 // Local size (8x8) of the per-view compute passes: deferred lighting and tonemap.
 #define LANTERN_PASS_GROUP 8
 

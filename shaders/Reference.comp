@@ -1,0 +1,103 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_ray_query : require
+// The reference of the direct light (runtime/render/ReferencePass.h), one invocation per
+// pixel of one view's G-buffer: no tiles, no clusters, no cap, no reuse. Every light of the
+// frame (static and dynamic, frame.counts.x of them) with DeferredLighting.glsl's BRDF and
+// Lighting.glsl's attenuation, each behind its own shadow ray, the sun behind one, the
+// sky's ambient (SH irradiance + pre-filtered radiance, unshadowed) as the deferred pass
+// has it, added onto the emissive the G-buffer pass left in hdr. The rays start where
+// RtShadow.glsl's do (off the surface along the turned geometric normal) and stop
+// LANTERN_RT_LIGHT_CLEARANCE short of a point light, so a pixel both passes trace sees the
+// same occluders. Every light today is a delta light (points, spots, the sun): one sample
+// is exact, so the pass takes none of ReferencePass's samples; a sampled light would loop
+// over them here, seeded by the sample index.
+#define LANTERN_RT_SHADER  // Lighting.glsl without the cluster loop
+#include "Common.glsl"
+#include "Pbr.glsl"
+#include "Lighting.glsl"
+#include "Gbuffer.glsl"
+#include "RtAlpha.glsl"
+
+layout(local_size_x = LANTERN_RT_GROUP, local_size_y = LANTERN_RT_GROUP) in;
+layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
+layout(set = 2, binding = 0) uniform accelerationStructureEXT tlas;
+// The view's HDR target: its emissive in, emissive + light out.
+layout(set = 3, binding = 0, rgba16f) uniform image2D hdr;
+
+#include "RtOccluded.glsl"
+
+// 1 where the surface faces `dir` (geometric normal `ng`, RtShadow.glsl's test) and nothing
+// blocks it up to tmax (no ray where tmax <= 0: the light is closer than its clearance), else
+// 0; always 1 with the test hook LANTERN_REFERENCE_NO_VISIBILITY.
+float visible(vec3 origin, vec3 ng, vec3 dir, float tmax) {
+    if ((draw.pad & LANTERN_REFERENCE_NO_VISIBILITY) != 0u) return 1.0;
+    if (dot(ng, dir) <= 0.0) return 0.0;
+    if (tmax <= 0.0) return 1.0;
+    return occluded(origin, dir, tmax) ? 0.0 : 1.0;
+}
+
+vec3 referenceShade(ViewGpu v, ivec2 p) {
+    float depth = texelFetch(gbuffer_depth[draw.view], p, 0).r;
+    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
+    if (depth >= 1.0) {
+        vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
+        vec3 dir = normalize(far_point.xyz / far_point.w - v.camera_position.xyz);
+        return textureLod(env_radiance, equirectUv(dir), 0.0).rgb;
+    }
+    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
+    vec3 world = h.xyz / h.w;
+    vec4 normals = texelFetch(gbuffer_normals[draw.view], p, 0);
+    vec4 material = texelFetch(gbuffer_material[draw.view], p, 0);
+    Surface s;
+    s.albedo = texelFetch(gbuffer_albedo[draw.view], p, 0).rgb;
+    s.metallic = material.x;
+    s.roughness = material.y;
+    s.f0 = mix(vec3(0.04), s.albedo, s.metallic);
+    s.n = octDecode(normals.xy);
+    s.v = normalize(v.camera_position.xyz - world);
+    vec3 color = shadeAmbient(s, material.z);
+
+    // Ray origin and the facing test as RtShadow.glsl has them.
+    vec3 eye = v.camera_position.xyz - world;
+    vec3 ng = octDecode(normals.zw);
+    if (dot(ng, eye) < 0.0) ng = -ng;
+    vec3 origin = world + ng * (0.01 + 0.002 * length(eye));
+
+    vec3 sun = frame.sun_direction.xyz;
+    vec3 sun_light = shadeLight(s, sun, frame.sun_radiance.rgb);
+    if (any(greaterThan(sun_light, vec3(0.0)))) color += sun_light * visible(origin, ng, sun, 1.0e4);
+
+    for (uint i = 0u; i < frame.counts.x; ++i) {
+        LightGpu light = lights[i];
+        vec3 to_light = light.position_range.xyz - world;
+        float d2 = max(dot(to_light, to_light), 1e-4);
+        // Lighting.glsl's pointLights: inverse square in a smooth window to zero at the range.
+        float ratio = d2 / (light.position_range.w * light.position_range.w);
+        if (ratio >= 1.0) continue;
+        float d = sqrt(d2);
+        vec3 l = to_light / d;
+        float window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
+        float atten = window * window / d2;
+        if (int(light.direction_type.w) == LANTERN_LIGHT_SPOT) {
+            float cd = dot(light.direction_type.xyz, -l);
+            float t = clamp((cd - light.cone.x) * light.cone.y, 0.0, 1.0);
+            atten *= t * t;
+        }
+        vec3 c = shadeLight(s, l, light.color_intensity.rgb * light.color_intensity.w * atten);
+        if (!any(greaterThan(c, vec3(0.0)))) continue;  // no ray where the light adds nothing
+        color += c * visible(origin, ng, l, d - float(LANTERN_RT_LIGHT_CLEARANCE));
+    }
+    return color;
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    ViewGpu v = views[draw.view];
+    if (p.x >= int(v.viewport.z) || p.y >= int(v.viewport.w)) return;
+    vec4 emissive = imageLoad(hdr, p);
+    imageStore(hdr, p, vec4(emissive.rgb + referenceShade(v, p), emissive.a));
+}
