@@ -398,7 +398,10 @@ TEST_CASE("reference: the arena's lights as the raster path shades them, where n
     auto all = relMse(raster, reference, exposure);
     REQUIRE(all.ok());
     INFO("relMSE raster vs reference: unshadowed " << *same << ", all pixels " << *all);
-    CHECK(*same < 2e-3);
+    // Measured 4.9e-5 (half floats, the shadow map's edges); the reference's attenuation 10 %
+    // low gave 3.7e-4, one light a cluster 2.4e-2.
+    constexpr double kSameLight = 1.5e-4;
+    CHECK(*same < kSameLight);
     CHECK(*all > *same);  // shadows are what the raster point lights miss
     // It notices missing light: raster with each cluster cut to one light fails it.
     auto capped_desc = test::sessionDesc(test::defaultScene(), 1, kW, kH);
@@ -411,7 +414,7 @@ TEST_CASE("reference: the arena's lights as the raster path shades them, where n
     auto missing = relMse(few, reference, exposure, kRelMseEpsilon, &mask);
     REQUIRE(missing.ok());
     INFO("capped at one light a cluster: " << *missing);
-    CHECK(*missing > 10.0 * 2e-3);
+    CHECK(*missing > kSameLight);
     CHECK(s->device().validationMessageCount() == 0);
     CHECK((*capped)->device().validationMessageCount() == 0);
 }

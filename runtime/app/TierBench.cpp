@@ -52,8 +52,8 @@ bool drawnTier(tier::Tier t, const render::Renderer& r) {
     return t == tier::Tier::Raster || (t == tier::Tier::RtShadows && r.rtShadowsAvailable());
 }
 
-// The reference of the scene's first orbit camera at 160x90 (from the cache where it is), its
-// time, and each drawn tier's relMSE against it (its direct light: the same one-frame HDR
+// The reference of the scene's first orbit camera at 160x90 (from the cache where it is; "ms"
+// is a warm draw's wall time, fence to fence, "load_ms" the cache's or first draw's), and each drawn tier's relMSE against it (its direct light: the same one-frame HDR
 // target). Returns the "reference" object; fills tiers[t]["relmse"].
 json referenceAndRelmse(session::RenderSessionDesc desc, json& tiers,
                         const std::vector<tier::Possibility>& possible) {
@@ -83,9 +83,16 @@ json referenceAndRelmse(session::RenderSessionDesc desc, json& tiers,
         out["error"] = ref.error();
         return out;
     }
+    // Its draw time warm (a first draw compiles the pipeline on lavapipe): the second of two.
+    double draw_ms = 0.0;
+    for (int i = 0; i < 2; ++i) {
+        auto drawn = session::referenceImage(**s, *key, nullptr);
+        if (drawn) draw_ms = drawn->ms;
+    }
     out["spp"] = key->spp;
-    out["ms"] = ref->ms;
+    out["ms"] = draw_ms;
     out["cached"] = ref->cached;
+    out["load_ms"] = ref->ms;
     out["cache_file"] = cache.pathOf(*key).string();
     for (size_t t = 0; t < possible.size(); ++t) {
         if (!possible[t].possible || !drawnTier(possible[t].tier, (*s)->renderer())) continue;

@@ -33,10 +33,11 @@ Result<ImageF> readPfm(const std::filesystem::path& path);
 Result<void> writePfm(const std::filesystem::path& path, const ImageF& image);
 
 // relMSE's ε: added to ref² so that black reference pixels do not divide by zero. On
-// radiance scaled by the frame's exposure (what the tonemap maps; 1.0 is a bright
-// mid-grey), 1e-2 keeps pixels darker than ~0.1 from dominating the mean, as in the
-// ReSTIR papers' relMSE.
-constexpr double kRelMseEpsilon = 1e-2;
+// radiance scaled by the frame's exposure (what the tonemap maps; 1.0 is bright), where the
+// night arena's median pixel is ~0.03 and its sky ~0.01: 1e-4 keeps pixels darker than ~0.01
+// (near black after the tonemap) from dominating the mean while the rest count relatively.
+// (The ReSTIR papers' 1e-2 assumes pixels near 1: here it would make relMSE an MSE.)
+constexpr double kRelMseEpsilon = 1e-4;
 
 // relMSE = mean over pixels and the 3 channels of (x - ref)^2 / (ref^2 + epsilon), both
 // images multiplied by `scale` first (the exposure). Sizes must match (an error says
