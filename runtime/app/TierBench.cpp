@@ -53,8 +53,9 @@ bool drawnTier(tier::Tier t, const render::Renderer& r) {
 }
 
 // The reference of the scene's first orbit camera at 160x90 (from the cache where it is; "ms"
-// is a warm draw's wall time, fence to fence, "load_ms" the cache's or first draw's), and each drawn tier's relMSE against it (its direct light: the same one-frame HDR
-// target). Returns the "reference" object; fills tiers[t]["relmse"].
+// is a warm draw's wall time, fence to fence, "load_ms" the cache's or first draw's), and each
+// drawn tier's relMSE against it (its direct light: the same one-frame HDR target). Returns the
+// "reference" object; fills tiers[t]["relmse"].
 json referenceAndRelmse(session::RenderSessionDesc desc, json& tiers,
                         const std::vector<tier::Possibility>& possible) {
     desc.renderer.max_views = 1;

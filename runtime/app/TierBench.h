@@ -3,9 +3,9 @@
 // views at each size (640x360 and 1280x720 unless told; 1920x1080 on a GPU), measured like `bench
 // --render` (runRenderCase); tiers that are not possible are listed with the reason. Then
 // the reference of the direct light at 160x90 (session/ReferenceRender, from the cache: "ms" a
-// warm draw's wall time, "load_ms" the first one's, "cached" whether that was a cache hit) and each drawn tier's "relmse" against it
-// (image/HdrImage.h's relMSE of one frame's HDR target, exposed, epsilon in the output).
-// Main thread; one session::RenderSession per size.
+// warm draw's wall time, "load_ms" the first one's, "cached" whether that was a cache hit) and each
+// drawn tier's "relmse" against it (image/HdrImage.h's relMSE of one frame's HDR target, exposed,
+// epsilon in the output). Main thread; one session::RenderSession per size.
 #pragma once
 
 #include <cstdint>
