@@ -228,7 +228,7 @@ TEST_CASE("PFM: written bottom row first with a little-endian header, read back 
     CHECK(bad.error().find("not a colour PFM") != std::string::npos);
 }
 
-TEST_CASE("reference cache: keys name shaders, scene, camera, size and spp; a change misses") {
+TEST_CASE("reference cache: keys name shaders, scene, camera, size and spp, a change misses") {
     test::TempDir dir;
     const session::ReferenceCache cache(dir.path() / "refs");
     session::ReferenceKey key;
@@ -280,7 +280,7 @@ TEST_CASE("reference cache: keys name shaders, scene, camera, size and spp; a ch
     CHECK(missing.error().find("nope.gltf") != std::string::npos);
 }
 
-TEST_CASE("reference: a floor lit by one point light matches the closed form; shadow is dark") {
+TEST_CASE("reference: a floor lit by one point light matches the closed form, its shadow dark") {
     constexpr uint32_t kW = 320, kH = 180;
     constexpr float kIntensity = 40.0f;
     test::TempDir dir;
@@ -324,7 +324,7 @@ TEST_CASE("reference: a floor lit by one point light matches the closed form; sh
     CHECK(s->device().validationMessageCount() == 0);
 }
 
-TEST_CASE("reference: drawn once, then read from the cache; a changed scene draws again") {
+TEST_CASE("reference: drawn once, then read from the cache, a changed scene drawn again") {
     test::TempDir dir;
     const session::ReferenceCache cache(dir.path() / "refs");
     const uint32_t w = session::kReferenceWidth, h = session::kReferenceHeight;
@@ -419,7 +419,7 @@ TEST_CASE("reference: the arena's lights as the raster path shades them, where n
     CHECK((*capped)->device().validationMessageCount() == 0);
 }
 
-TEST_CASE("lantern render --reference: errors name the flag; writes a PNG and an HDR .pfm") {
+TEST_CASE("lantern render --reference: errors name the flag, it writes a PNG and an HDR .pfm") {
     test::TempDir dir;
     const std::string exe = test::lanternProgram();
     const std::string scene = writeAnalyticScene(dir, 40.0f).string();
