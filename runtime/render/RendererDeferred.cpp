@@ -145,7 +145,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     const VkPipelineStageFlags2 fs = m_gbuffer_readers;
     // Last frame's motion target was read by later passes or copied out (tests).
     const VkImageMemoryBarrier2 before[6] = {
-        vk::toBarrier(toAttachment(target.hdr, fs)),
+        vk::toBarrier(
+            toAttachment(target.hdr, fs | VK_PIPELINE_STAGE_2_COPY_BIT)),  // + hdr readback
         vk::toBarrier(toAttachment(target.albedo, fs)),
         vk::toBarrier(toAttachment(target.normals, fs)),
         vk::toBarrier(toAttachment(target.material, fs)),
@@ -175,9 +176,12 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, viewQuery(v, kViewGbufferDone));
     recordGbufferBarriers(cmd, target);
     if (slot.motion) recordMotionDone(cmd, slot, v, r);
-    if (rtOn()) recordRtShadows(cmd, slot, v, r);
+    if (rtOn() && !referenceOn()) recordRtShadows(cmd, slot, v, r);
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRtDone));
-    recordLighting(cmd, slot, target, v, r);
+    if (referenceOn())
+        recordReference(cmd, slot, v, r);
+    else
+        recordLighting(cmd, slot, target, v, r);
     drawBlended(cmd, target, v, r, m_view_draws);
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewEnd));
 }
