@@ -178,7 +178,7 @@ json summarizePipeline(const LocalSessionResult& r, uint32_t width, uint32_t hei
     const Fields hs = atSize(r.host_stream_fields, width, height);
     json parts = json::object();
     for (const char* name : {"host_copy_ms", "host_encode_ms", "host_send_ms", "network_ms",
-                             "reassembly_ms", "decode_ms", "decode_wall_ms"})
+                             "reassembly_ms", "decode_ms"})
         parts[name] = percentiles(field(f, name));
     json drops = json::object();
     for (const auto& [reason, n] : p.drops) drops[reason] = n;

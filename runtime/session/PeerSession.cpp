@@ -340,7 +340,7 @@ void PeerSession::drainDecodes() {
         for (const auto& r : m_results) {
             ++view.slices_done;
             if (r.status == stream::DecodeResult::Status::Decoded) {
-                view.decode_by_frame.push_back({r.frame_id, r.decode_us, r.start_us, r.done_us});
+                view.decode_by_frame.push_back({r.frame_id, r.decode_us});
                 m_window_stats.decode_us.push_back(double(r.decode_us));
             } else if (r.status == stream::DecodeResult::Status::Corrupt) {
                 ++m_totals.corrupt;
@@ -454,17 +454,11 @@ void PeerSession::retireFrames(View& view, std::vector<net::FrameRecord> frames)
     const size_t local = size_t(&view - m_views.data());
     const auto& sent_us = m_locals[local].sent_us;  // this view's player's inputs
     for (const net::FrameRecord& f : frames) {
-        uint32_t decode_us = 0;  // summed over slices (CPU time, whichever thread)
-        uint64_t first_start = UINT64_MAX, last_done = 0;
-        std::erase_if(view.decode_by_frame, [&](const View::SliceDecode& d) {
-            if (d.frame == f.frame_id) {
-                decode_us += d.us;
-                first_start = std::min(first_start, d.start_us);
-                last_done = std::max(last_done, d.done_us);
-            }
-            return d.frame <= f.frame_id;
+        uint32_t decode_us = 0;
+        std::erase_if(view.decode_by_frame, [&](const auto& p) {
+            if (p.first == f.frame_id) decode_us += p.second;
+            return p.first <= f.frame_id;
         });
-        const uint64_t decode_wall_us = last_done > first_start ? last_done - first_start : 0;
         const uint32_t lost = f.slice_count - f.slices_received;
         m_window_stats.slices_received += f.slices_received;
         m_window_stats.slices_lost += lost;
@@ -499,13 +493,12 @@ void PeerSession::retireFrames(View& view, std::vector<net::FrameRecord> frames)
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
-        recordFrame(view, f, decode_us, decode_wall_us, ito_ms, age_ms, first_ms, offset);
+        recordFrame(view, f, decode_us, ito_ms, age_ms, first_ms, offset);
     }
 }
 
 void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us,
-                              uint64_t decode_wall_us, double ito_ms, double age_ms,
-                              double first_ms, int64_t offset) {
+                              double ito_ms, double age_ms, double first_ms, int64_t offset) {
     const auto host_ms = [](uint64_t a, uint64_t b) {
         return b >= a ? double(b - a) / 1000.0 : 0.0;
     };
@@ -532,7 +525,6 @@ void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, uint3
           double(net::wrappingDiff(f.first_receive_us, f.send_us - uint64_t(offset))) / 1000.0},
          {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
          {"decode_ms", double(decode_us) / 1000.0},
-         {"decode_wall_ms", double(decode_wall_us) / 1000.0},
          {"age_ms", age_ms},
          {"first_shown_ms", first_ms},
          {"input_to_photon_ms", ito_ms},

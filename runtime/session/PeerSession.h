@@ -100,11 +100,7 @@ public:
         uint32_t last_dumped_frame = 0;
         uint64_t pending_since_us = 0;
         uint8_t quality = 0;
-        struct SliceDecode {
-            uint32_t frame = 0, us = 0;
-            uint64_t start_us = 0, done_us = 0;
-        };
-        std::vector<SliceDecode> decode_by_frame;  // of frames not retired yet
+        std::vector<std::pair<uint32_t, uint32_t>> decode_by_frame;  // (frame, µs) not retired
     };
     // One local player's input stream: its own sequence (per player on the host), its
     // own bot (seeded apart) and send times for its input-to-photon.
@@ -125,9 +121,8 @@ private:
     void presentIfNew();
     void uploadViews();
     void retireFrames(View& view, std::vector<net::FrameRecord> frames);
-    void recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us,
-                     uint64_t decode_wall_us, double ito_ms, double age_ms, double first_ms,
-                     int64_t offset);
+    void recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us, double ito_ms,
+                     double age_ms, double first_ms, int64_t offset);
     void dumpWholeFrame(View& view, uint32_t frame_id);
     void sendInput(bool changed);
     net::InputSample nextSample(uint8_t local);

@@ -122,10 +122,9 @@ void DecodeWorker::run(Thread& self) {
         if (tables.blob == nullptr) {
             r.status = DecodeResult::Status::NoTables;
         } else {
-            r.start_us = m_clock();
+            const uint64_t start = m_clock();
             decodeSlice(self, job, tables, taken, r);
-            r.done_us = m_clock();
-            r.decode_us = uint32_t(std::min<uint64_t>(r.done_us - r.start_us, UINT32_MAX));
+            r.decode_us = uint32_t(std::min<uint64_t>(m_clock() - start, UINT32_MAX));
         }
         std::lock_guard lock(m_queue_mutex);
         m_results.push_back(std::move(r));

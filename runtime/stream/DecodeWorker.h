@@ -57,9 +57,6 @@ struct DecodeResult {
     Status status = Status::Decoded;
     uint32_t frame_id = 0;
     uint32_t decode_us = 0;
-    // The worker's clock when the decode began and when the slice was in the frame: with
-    // several threads a frame's wall time is last done - first start, not the sum.
-    uint64_t start_us = 0, done_us = 0;
     std::string error;  // Corrupt / BadTables: the decoder's message
 };
 
