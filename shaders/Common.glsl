@@ -17,7 +17,10 @@ layout(set = 0, binding = 9) uniform sampler2D textures[];
 // Per instance, its world matrix in the previous frame (shared/Gpu.h, above InstanceGpu).
 layout(set = 0, binding = 10, std430) readonly buffer PrevWorldBlock { mat4 prev_worlds[]; };
 
+// A pass with push constants of its own (restir-di's RestirPush) defines LANTERN_OWN_PUSH.
+#ifndef LANTERN_OWN_PUSH
 layout(push_constant) uniform DrawBlock { DrawPush draw; };
+#endif
 
 const float kPi = 3.14159265358979;
 

@@ -12,6 +12,9 @@ layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEW
 // rt-shadows (draw.pad & LANTERN_LIGHTING_RT_SHADOWS): the view's shadow mask, written by
 // RtShadowQuery.comp or RtShadow.rgen; x: the sun, yzw: the cluster's first lights.
 layout(set = 1, binding = 4) uniform sampler2D shadow_masks[LANTERN_MAX_VIEWS];
+// restir-di (draw.pad & LANTERN_LIGHTING_RESTIR): the view's ReSTIR image, the point lights'
+// light from each pixel's reservoir sample, its shadow ray traced (runtime/render/RestirPass.h).
+layout(set = 1, binding = 5) uniform sampler2D restir_images[LANTERN_MAX_VIEWS];
 
 // shade(): every pixel the G-buffer holds gets the sky's ambient, the sun and its clustered point
 // lights, added onto its emissive; pixels nothing covered get the sky.
@@ -44,7 +47,10 @@ vec3 shade(ViewGpu v, ivec2 p) {
         sun = sunShadow(world, octDecode(normals.zw));
     }
     color += shadeLight(s, frame.sun_direction.xyz, frame.sun_radiance.rgb) * sun;
-    color += pointLights(s, world, mask.yzw, vec2(p) + 0.5);
+    if ((draw.pad & LANTERN_LIGHTING_RESTIR) != 0u)
+        color += texelFetch(restir_images[draw.view], p, 0).rgb;
+    else
+        color += pointLights(s, world, mask.yzw, vec2(p) + 0.5);
     return color;
 }
 

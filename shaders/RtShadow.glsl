@@ -28,6 +28,7 @@ vec4 shadowMask(uint view, ivec2 p) {
     vec4 mask = vec4(1.0);
     vec3 sun = frame.sun_direction.xyz;
     mask.x = dot(ng, sun) <= 0.0 ? 0.0 : (occluded(origin, sun, 1.0e4) ? 0.0 : 1.0);
+    if ((draw.pad & LANTERN_RT_SHADOW_SUN_ONLY) != 0u) return mask;
 
     uint cluster = clusterAt(v, vec2(p) + 0.5, world);
     uint first = clusters[cluster * 2u];

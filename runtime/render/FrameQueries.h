@@ -17,7 +17,8 @@ inline constexpr uint32_t kFrameQueries = 4;
 enum ViewQuery : uint32_t {
     kViewBegin = 0,
     kViewGbufferDone,  // between the G-buffer pass and the shadow rays
-    kViewRtDone,       // after the rt-shadows mask pass, before the lighting pass
+    kViewRtDone,       // after the rt-shadows mask pass
+    kViewRestirDone,   // after restir-di's passes, before the lighting pass
     kViewEnd,
     kTonemapBegin,
     kTonemapEnd,

@@ -128,6 +128,7 @@ void Renderer::createRayTracing() {
     pass.indices = m_scene.indices().handle();
     pass.vertices = m_scene.vertices().handle();
     m_rt_pass = std::make_unique<RtShadowPass>(m_device, pass);
+    createRestir();
 }
 
 void Renderer::createLayouts() {
@@ -337,6 +338,11 @@ void Renderer::createTargets() {
         t.motion =
             vk::Image(m_device, {w, h, 1, kMotionFormat, gbuffer | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                  VK_IMAGE_ASPECT_COLOR_BIT});
+        // Written by restir-di's last pass, read by lighting (and copied by tests): GENERAL.
+        t.restir = vk::Image(m_device, {w, h, 1, kHdrFormat,
+                                        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+                                            VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                        VK_IMAGE_ASPECT_COLOR_BIT});
         m_targets.push_back(std::move(t));
     }
 }
@@ -419,7 +425,7 @@ void Renderer::writeDescriptors() {
         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 8 * kFramesInFlight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
          (3 + m_scene.textureCount() + LANTERN_MAX_VIEWS) * kFramesInFlight +
-             5 * LANTERN_MAX_VIEWS},
+             6 * LANTERN_MAX_VIEWS},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 * m_desc.max_views},
     };
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};

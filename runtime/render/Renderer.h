@@ -22,6 +22,7 @@
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
 #include "render/MotionHistory.h"
+#include "render/RestirPass.h"
 #include "render/RtScene.h"
 #include "render/RtShadowPass.h"
 #include "render/SceneGpu.h"
@@ -76,6 +77,9 @@ struct RendererDesc {
     // Tests only: a host-visible buffer per frame slot that ViewRequest::read_motion copies a
     // view's motion vectors into (CompletedFrame::motion). Off: no buffer, no copy.
     bool debug_motion_readback = false;
+    // Tests only: a host-visible buffer per frame slot that ViewRequest::read_restir copies a
+    // view's ReSTIR image into (CompletedFrame::restir). Off: no buffer, no copy.
+    bool debug_restir_readback = false;
 };
 
 // Switches that may change between frames: the bench compares a frame with and without
@@ -92,6 +96,16 @@ struct RenderToggles {
     // the tiers that reuse earlier frames (ReSTIR). Off: the pass, its cost and its
     // pipelines are raster's own, and all history is forgotten.
     bool motion_vectors = false;
+    // The restir-di tier (RestirPass): the point lights by ReSTIR — every light of the frame,
+    // one reservoir sample per pixel with its shadow ray — instead of the cluster lists; the
+    // sun keeps its rt-shadows ray (implied), motion vectors are implied. Only where
+    // restirAvailable() (ray queries).
+    bool restir_di = false;
+    bool restir_temporal = true;         // reuse of the view id's last reservoirs
+    uint32_t restir_spatial_passes = 2;  // spatial reuse passes (0: none)
+    // Tests: every light at every pixel with one shadow ray each, in place of the reservoirs
+    // (what ReSTIR converges to).
+    bool restir_brute_force = false;
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -137,6 +151,9 @@ struct ViewRequest {
     // fixed list. Unique in a frame; kNoViewId: no history, none kept.
     uint32_t view_id = kNoViewId;
     bool read_motion = false;  // with RendererDesc::debug_motion_readback: CompletedFrame::motion
+    // With RendererDesc::debug_restir_readback on a restir-di frame: CompletedFrame::restir.
+    // Not together with read_motion (the motion target would leave the layout ReSTIR reads).
+    bool read_restir = false;
 };
 
 // One view's pixels, valid until render() is called readback_ring - 1 more times.
@@ -149,7 +166,8 @@ struct ViewImage {
 };
 
 // A view's motion target read back (tests): texels as shaders/Gbuffer.glsl's motionVector
-// writes them, width * height, rows top to bottom.
+// writes them, width * height, rows top to bottom. Also a view's ReSTIR image (the point
+// lights' linear light, CompletedFrame::restir).
 struct MotionImage {
     uint32_t view = 0;
     uint32_t view_id = kNoViewId;
@@ -164,6 +182,7 @@ struct CompletedFrame {
     std::vector<ViewImage> images;
     std::vector<uint32_t> view_ids;   // per view of the frame, in its order
     std::vector<MotionImage> motion;  // views that asked (read_motion) on a motion frame
+    std::vector<MotionImage> restir;  // views that asked (read_restir) on a restir-di frame
 };
 
 using FrameCallback = std::function<void(const CompletedFrame&)>;
@@ -212,6 +231,8 @@ public:
     // anyone sees waits for a ray pipeline's first-use compile, whichever tier runs.
     uint64_t rtFramesRecorded() const { return m_rt_frames; }
     vk::RayPath rtPath() const;
+    // restir-di can be drawn: rays by ray query (the RT-pipeline variant is not written yet).
+    bool restirAvailable() const { return m_restir != nullptr; }
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
 
@@ -231,6 +252,7 @@ private:
         vk::Image ldr;
         vk::Image shadow_mask;  // rt-shadows: RGBA8, always in GENERAL layout
         vk::Image motion;       // RGBA16F, written on motion-vector frames only
+        vk::Image restir;       // restir-di: the point lights' light, RGBA16F, always GENERAL
         VkDescriptorSet hdr_storage = VK_NULL_HANDLE;  // hdr for the lighting pass to add to
         VkDescriptorSet ldr_storage = VK_NULL_HANDLE;  // ldr for tonemap to write
         std::vector<vk::Buffer> readback;              // ring
@@ -261,6 +283,7 @@ private:
         uint64_t light_entries_dropped = 0;
         bool rt_shadows = false;  // recorded at rt-shadows (its ray timings mean something)
         bool motion = false;      // recorded with motion vectors
+        bool restir = false;      // recorded at restir-di
     };
 
     void createLayouts();
@@ -307,7 +330,13 @@ private:
                      const ViewRequest& request, const ViewDrawLists& lists);
     void createGbufferLayout();
     void createRayTracing();
-    bool rtOn() const { return m_toggles.rt_shadows && m_rt_pass != nullptr; }
+    bool restirOn() const { return m_toggles.restir_di && m_restir != nullptr; }
+    bool rtOn() const { return (m_toggles.rt_shadows || restirOn()) && m_rt_pass != nullptr; }
+    // restir-di (RendererRestir.cpp).
+    void createRestir();
+    void recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                      const ViewRequest& request);
+    void collectRestir(const FrameSlot& slot, CompletedFrame& done) const;
     // The stage of the lighting and tonemap passes (compute or fragment, PassKind).
     VkPipelineStageFlags2 passStage() const {
         return m_compute_passes ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
@@ -371,6 +400,7 @@ private:
     std::vector<ViewTargets> m_targets;
     std::unique_ptr<RtScene> m_rt_scene;
     std::unique_ptr<RtShadowPass> m_rt_pass;
+    std::unique_ptr<RestirPass> m_restir;
     VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
     // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.
     VkPipelineStageFlags2 m_gbuffer_readers = VK_PIPELINE_STAGE_2_NONE;

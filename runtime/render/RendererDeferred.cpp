@@ -76,10 +76,11 @@ void beginHdrPass(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Image& de
 
 void Renderer::createGbufferLayout() {
     const VkDevice dev = m_device.handle();
-    // depth, albedo, normals, material, shadow mask; the shadow rays read depth and normals.
-    VkDescriptorSetLayoutBinding bindings[5];
-    VkDescriptorBindingFlags flags[5];
-    for (uint32_t b = 0; b < 5; ++b) {
+    // depth, albedo, normals, material, shadow mask, ReSTIR image; the shadow rays read depth
+    // and normals, restir-di's passes (compute) the first four.
+    VkDescriptorSetLayoutBinding bindings[6];
+    VkDescriptorBindingFlags flags[6];
+    for (uint32_t b = 0; b < 6; ++b) {
         const VkShaderStageFlags rays = b == 0 || b == 2 ? m_rt_stages : 0;
         bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
                        VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
@@ -109,7 +110,7 @@ void Renderer::writeGbufferSet() {
     const VkDescriptorSetLayout layout = m_gbuffer_layout.get();
     alloc.pSetLayouts = &layout;
     VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &m_gbuffer_set));
-    std::vector<VkDescriptorImageInfo> images[5];
+    std::vector<VkDescriptorImageInfo> images[6];
     for (const ViewTargets& t : m_targets) {
         const VkSampler s = m_nearest_clamp.handle();
         images[0].push_back({s, t.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL});
@@ -117,9 +118,10 @@ void Renderer::writeGbufferSet() {
         images[2].push_back({s, t.normals.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
         images[3].push_back({s, t.material.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
         images[4].push_back({s, t.shadow_mask.view(), VK_IMAGE_LAYOUT_GENERAL});
+        images[5].push_back({s, t.restir.view(), VK_IMAGE_LAYOUT_GENERAL});
     }
-    VkWriteDescriptorSet w[5] = {};
-    for (uint32_t b = 0; b < 5; ++b) {
+    VkWriteDescriptorSet w[6] = {};
+    for (uint32_t b = 0; b < 6; ++b) {
         w[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
         w[b].dstSet = m_gbuffer_set;
         w[b].dstBinding = b;
@@ -127,7 +129,7 @@ void Renderer::writeGbufferSet() {
         w[b].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[b].pImageInfo = images[b].data();
     }
-    vkUpdateDescriptorSets(m_device.handle(), 5, w, 0, nullptr);
+    vkUpdateDescriptorSets(m_device.handle(), 6, w, 0, nullptr);
 }
 
 void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
@@ -180,6 +182,9 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     if (rtOn()) recordRtShadows(cmd, slot, v, r);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
                          viewQuery(v, kViewRtDone));
+    if (slot.restir) recordRestir(cmd, slot, v, r);
+    vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
+                         viewQuery(v, kViewRestirDone));
     recordLighting(cmd, slot, target, v, r);
     drawBlended(cmd, target, v, r, m_view_draws);
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, slot.queries.get(),
@@ -217,9 +222,9 @@ void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& tar
     depth.new_layout = VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL;
     const VkImageMemoryBarrier2 barriers[5] = {
         vk::toBarrier(hdr), vk::toBarrier(depth),
-        vk::toBarrier(toSampled(target.albedo, passStage())),
+        vk::toBarrier(toSampled(target.albedo, m_gbuffer_readers)),
         vk::toBarrier(toSampled(target.normals, m_gbuffer_readers)),
-        vk::toBarrier(toSampled(target.material, passStage()))};
+        vk::toBarrier(toSampled(target.material, m_gbuffer_readers))};
     vk::imageBarriers(cmd, barriers, 5);
 }
 
@@ -232,7 +237,7 @@ void Renderer::recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     maskBarrier(cmd, mask, passStage(), VK_ACCESS_2_NONE, rays,
                 VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     m_rt_pass->record(cmd, slot.frame % m_frames_in_flight, slot.set, m_gbuffer_set, v, r.width,
-                      r.height);
+                      r.height, slot.restir);
     maskBarrier(cmd, mask, rays, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, passStage(),
                 VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
 }
@@ -265,7 +270,9 @@ void Renderer::recordLighting(VkCommandBuffer cmd, const FrameSlot& slot, const 
     const uint32_t first = m_compute_passes ? 0 : 1;
     vkCmdBindDescriptorSets(cmd, point, m_lighting_pipeline_layout.get(), first,
                             m_compute_passes ? 3 : 1, &sets[first], 0, nullptr);
-    const gpu::DrawPush push{0, 0, view, rtOn() ? LANTERN_LIGHTING_RT_SHADOWS : 0u};
+    const uint32_t flags = (slot.rt_shadows ? LANTERN_LIGHTING_RT_SHADOWS : 0u) |
+                           (slot.restir ? LANTERN_LIGHTING_RESTIR : 0u);
+    const gpu::DrawPush push{0, 0, view, flags};
     vkCmdPushConstants(cmd, m_lighting_pipeline_layout.get(), lightingPushStages(), 0, sizeof(push),
                        &push);
     if (m_compute_passes) {

@@ -44,12 +44,17 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
-    slot.motion = m_toggles.motion_vectors;
+    slot.restir = restirOn();
+    slot.motion = m_toggles.motion_vectors || slot.restir;  // ReSTIR reprojects by them
     if (slot.motion)
         m_history.beginFrame(slot.frame);
     else
         m_history.reset();  // a frame without motion vectors breaks every history
     gatherContent(slot, content);
+    if (slot.restir)
+        m_restir->beginFrame(slot.frame, uint32_t(slot.frame % m_frames_in_flight), m_frame_lights);
+    else if (m_restir)
+        m_restir->reset();  // a frame without it breaks every reservoir history
     writeFrameData(slot, views, content);
     record(slot, views, content);
 
@@ -107,12 +112,18 @@ double Renderer::warmUp(const FrameContent& content) {
         // ray pipeline compiled at first use would stall a shown frame.
         const RenderToggles before = m_toggles;
         m_toggles.rt_shadows = !before.rt_shadows;
+        m_toggles.restir_di = false;
         render(views, {}, warm);
+        if (restirAvailable()) {
+            m_toggles.restir_di = true;  // its three pipelines and the lighting's variant
+            render(views, {}, warm);
+        }
         m_toggles = before;
     }
     flush({});
     m_next_frame = 0;
     m_history.reset();  // its frame numbers start again
+    if (m_restir) m_restir->reset();
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
         .count();
 }
@@ -193,6 +204,8 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
             t.rt_shadow_ms.push_back(
                 slot.rt_shadows ? ms(viewQuery(v, kViewGbufferDone), viewQuery(v, kViewRtDone))
                                 : 0.0);
+            t.restir_ms.push_back(
+                slot.restir ? ms(viewQuery(v, kViewRtDone), viewQuery(v, kViewRestirDone)) : 0.0);
             t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }
@@ -213,6 +226,7 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
             {v, r.width, r.height, static_cast<const uint8_t*>(buffer.mapped()), r.view_id});
     }
     collectMotion(slot, done);
+    collectRestir(slot, done);
     if (on_complete) on_complete(done);
 }
 

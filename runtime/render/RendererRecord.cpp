@@ -52,6 +52,9 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
             mask.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
             mask.new_layout = VK_IMAGE_LAYOUT_GENERAL;
             barriers.push_back(vk::toBarrier(mask));
+            mask.image = t.restir.handle();
+            mask.range = t.restir.range();
+            barriers.push_back(vk::toBarrier(mask));
         }
         vk::imageBarriers(cmd, barriers.data(), uint32_t(barriers.size()));
         m_masks_ready = true;

@@ -215,14 +215,14 @@ void RtShadowPass::createRtPipeline(VkPipelineCache cache) {
 
 void RtShadowPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                           VkDescriptorSet gbuffer_set, uint32_t view, uint32_t width,
-                          uint32_t height) {
+                          uint32_t height, bool sun_only) {
     const VkPipelineBindPoint bind = m_path == vk::RayPath::Query
                                          ? VK_PIPELINE_BIND_POINT_COMPUTE
                                          : VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR;
     vkCmdBindPipeline(cmd, bind, m_pipeline.get());
     const VkDescriptorSet sets[3] = {scene_set, gbuffer_set, m_sets[slot]};
     vkCmdBindDescriptorSets(cmd, bind, m_pipeline_layout.get(), 0, 3, sets, 0, nullptr);
-    const gpu::DrawPush push{0, 0, view, 0};
+    const gpu::DrawPush push{0, 0, view, sun_only ? LANTERN_RT_SHADOW_SUN_ONLY : 0u};
     vkCmdPushConstants(cmd, m_pipeline_layout.get(), shaderStages(m_path), 0, sizeof(push), &push);
     if (m_path == vk::RayPath::Query) {
         const uint32_t g = LANTERN_RT_GROUP;

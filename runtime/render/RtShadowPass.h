@@ -50,8 +50,10 @@ public:
 
     // Writes view `view`'s mask over width x height pixels (its G-buffer already sampled-
     // readable); the caller orders it against the lighting pass that reads it.
+    // `sun_only`: the sun's ray alone (restir-di traces the point lights' own).
     void record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
-                VkDescriptorSet gbuffer_set, uint32_t view, uint32_t width, uint32_t height);
+                VkDescriptorSet gbuffer_set, uint32_t view, uint32_t width, uint32_t height,
+                bool sun_only = false);
 
 private:
     void createLayouts(const RtShadowPassDesc& desc);

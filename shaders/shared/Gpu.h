@@ -37,6 +37,9 @@ using uint = uint32_t;
 // lighting pass gets in DrawPush.pad when the shadow mask replaces the shadow map.
 #define LANTERN_RT_SHADOW_LIGHTS 3
 #define LANTERN_LIGHTING_RT_SHADOWS 1u
+// The shadow mask pass's flag (DrawPush.pad): the sun's ray only (restir-di traces the point
+// lights' rays itself); the mask's yzw stay 1.
+#define LANTERN_RT_SHADOW_SUN_ONLY 1u
 // A shadow ray to a point light stops this far (metres) short of it: the lamp around a
 // light casts no shadow of its own light. The arena's post lamps are 0.24 m wide with an
 // opaque cap and base plate 0.16 m from the light: at 0.08 m their frames cut the walls'
@@ -146,6 +149,63 @@ struct LightGpu {
     vec4 cone;             // x: cos(outer), y: 1 / max(cos(inner) - cos(outer), 1e-4)
 };
 LANTERN_GPU_SIZE(LightGpu, 64);
+
+// restir-di (runtime/render/RestirPass.h, shaders/RestirCommon.glsl).
+// The deferred lighting pass's flag (DrawPush.pad): the point lights come from the view's
+// ReSTIR image (one reservoir sample per pixel, shaded, visibility traced) instead of the
+// cluster lists.
+#define LANTERN_LIGHTING_RESTIR 2u
+#define LANTERN_RESTIR_CANDIDATES 32      // RIS candidates per pixel
+#define LANTERN_RESTIR_TEMPORAL_CAP 20    // temporal M at most this many times the current M
+#define LANTERN_RESTIR_NEIGHBOURS 5       // per spatial pass
+#define LANTERN_RESTIR_RADIUS_1080P 30.0  // spatial radius in pixels at a 1080-pixel height
+#define LANTERN_RESTIR_NO_LIGHT 0xffffffffu
+// RestirPush.flags
+#define LANTERN_RESTIR_TEMPORAL 1u    // the initial pass merges the slot's previous reservoirs
+#define LANTERN_RESTIR_SHADE 2u       // the pass writes the view's ReSTIR image
+#define LANTERN_RESTIR_VISIBILITY 4u  // the initial pass traces its sample's shadow ray
+
+// One entry of the frame's light alias table (Vose), built on the CPU each frame over every
+// light of the frame, weights = power (runtime/render/AliasTable.h). Pick i uniformly; keep
+// it where a uniform u < prob, else take alias. pdf: light i's probability (power / total).
+struct AliasEntryGpu {
+    float prob;
+    uint alias;
+    float pdf;
+    uint pad;
+};
+LANTERN_GPU_SIZE(AliasEntryGpu, 16);
+
+// One pixel's reservoir: the chosen light (by id: its index in the frame's light buffer,
+// re-evaluated wherever it is reused, so a moving light stays right), the unbiased contribution
+// weight W (0: the sample's shadow ray was blocked), the candidates it stands for (M), and the
+// surface it was made at (view depth in metres, world normal) for the reuse passes'
+// disocclusion tests.
+struct ReservoirGpu {
+    uint light;
+    float weight;
+    float m;
+    float depth;
+    vec4 normal;  // xyz: the interpolated surface normal, toward the camera; w: 0
+};
+LANTERN_GPU_SIZE(ReservoirGpu, 32);
+
+// Pushed per ReSTIR dispatch. Offsets are in reservoirs into the one reservoir buffer.
+struct RestirPush {
+    uint view;
+    uint flags;       // LANTERN_RESTIR_*
+    uint frame;       // seeds the random numbers
+    uint pass;        // seeds too: 0 initial, 1.. spatial
+    uint in_offset;   // spatial: the reservoirs read; initial: the slot's previous ones
+    uint out_offset;  // the reservoirs written
+    uint prev_width;  // the previous reservoirs' view size (temporal)
+    uint prev_height;
+    float radius;  // spatial radius, pixels
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+LANTERN_GPU_SIZE(RestirPush, 48);
 
 // One draw: which instance, material and view. Pushed per draw. `pad` is 0 for scene
 // draws; the deferred lighting pass gets LANTERN_LIGHTING_* flags in it.

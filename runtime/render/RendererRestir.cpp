@@ -1,0 +1,58 @@
+// Renderer, restir-di (RenderToggles::restir_di): the RestirPass made beside the shadow
+// rays on a ray-query device, its passes recorded per view between the rt-shadows mask and
+// the lighting pass, and tests' copies of the ReSTIR images collected.
+#include "render/Renderer.h"
+#include "render/SceneGpu.h"
+#include "shared/Gpu.h"
+
+namespace lantern::render {
+
+// Ray query only: the RT-pipeline variant (ray generation shaders for the three passes) is
+// not written yet, so a device with RT pipelines alone has no restir-di.
+void Renderer::createRestir() {
+    if (m_device.rayPath() != vk::RayPath::Query || !m_rt_scene) return;
+    RestirPassDesc desc;
+    desc.scene_layout = m_scene_layout.get();
+    desc.gbuffer_layout = m_gbuffer_layout.get();
+    desc.cache = m_desc.pipeline_cache;
+    for (uint32_t s = 0; s < kFramesInFlight; ++s) desc.tlas.push_back(m_rt_scene->tlas(s));
+    for (const ViewTargets& t : m_targets) {
+        desc.images.push_back(t.restir.view());
+        desc.image_handles.push_back(t.restir.handle());
+        desc.motion.push_back(t.motion.view());
+    }
+    desc.sampler = m_nearest_clamp.handle();
+    desc.geometries = m_rt_scene->geometryTable();
+    desc.indices = m_scene.indices().handle();
+    desc.vertices = m_scene.vertices().handle();
+    desc.max_width = m_desc.max_width;
+    desc.max_height = m_desc.max_height;
+    desc.light_capacity = uint32_t(m_lighting.lights.size() + m_desc.max_dynamic_lights);
+    desc.image_readers = passStage();
+    desc.debug_readback = m_desc.debug_restir_readback;
+    m_restir = std::make_unique<RestirPass>(m_device, desc);
+}
+
+void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
+                            const ViewRequest& r) {
+    RestirSettings settings;
+    settings.temporal = m_toggles.restir_temporal;
+    settings.spatial_passes = m_toggles.restir_spatial_passes;
+    settings.brute_force = m_toggles.restir_brute_force;
+    m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
+                     r.view_id, r.width, r.height, settings, r.read_restir);
+}
+
+void Renderer::collectRestir(const FrameSlot& slot, CompletedFrame& done) const {
+    if (!slot.restir || !m_desc.debug_restir_readback) return;
+    for (uint32_t v = 0; v < slot.requests.size(); ++v) {
+        const ViewRequest& r = slot.requests[v];
+        if (!r.read_restir) continue;
+        MotionImage image{v, r.view_id, r.width, r.height, {}};
+        image.texels =
+            m_restir->readback(uint32_t(slot.frame % m_frames_in_flight), v, r.width, r.height);
+        done.restir.push_back(std::move(image));
+    }
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,324 @@
+#include "render/RestirPass.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cstring>
+
+#include <glm/gtc/packing.hpp>
+
+#include "render/AliasTable.h"
+#include "render/PassHelpers.h"
+#include "render/Pipelines.h"
+#include "spv/RestirBruteForce.comp.h"
+#include "spv/RestirInitial.comp.h"
+#include "spv/RestirSpatial.comp.h"
+#include "vk/Barriers.h"
+#include "vk/VkCheck.h"
+
+namespace lantern::render {
+
+namespace {
+
+constexpr VkDeviceSize kImageTexelBytes = 8;  // RGBA16F
+constexpr uint32_t kNoId = 0xffffffffu;
+constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+constexpr VkAccessFlags2 kStorageRw =
+    VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+
+}  // namespace
+
+void RestirHistorySlots::beginFrame(uint64_t frame, uint64_t keep_frames) {
+    m_frame = frame;
+    for (Entry& e : m_entries)
+        if (e.id != kNoId && frame - e.frame > keep_frames) e = Entry{};
+}
+
+RestirHistorySlots::Use RestirHistorySlots::acquire(uint32_t id, uint32_t width, uint32_t height) {
+    Use use;
+    if (id == kNoId) return use;
+    int32_t pick = -1;
+    for (size_t i = 0; i < m_entries.size(); ++i) {
+        if (m_entries[i].id != id) continue;
+        if (m_entries[i].frame == m_frame) return use;  // twice in one frame: none
+        pick = int32_t(i);
+        use.history = true;
+        use.width = m_entries[i].width;
+        use.height = m_entries[i].height;
+    }
+    // A free slot, else the one drawn longest ago but not this frame.
+    for (size_t i = 0; pick < 0 && i < m_entries.size(); ++i)
+        if (m_entries[i].id == kNoId) pick = int32_t(i);
+    for (size_t i = 0; pick < 0 && i < m_entries.size(); ++i) {
+        const Entry& e = m_entries[i];
+        if (e.frame == m_frame) continue;
+        if (pick < 0 || e.frame < m_entries[size_t(pick)].frame) pick = int32_t(i);
+    }
+    if (pick < 0) return use;
+    m_entries[size_t(pick)] = Entry{id, m_frame, width, height};
+    use.slot = pick;
+    return use;
+}
+
+void RestirHistorySlots::reset() {
+    for (Entry& e : m_entries) e = Entry{};
+}
+
+uint32_t RestirHistorySlots::used() const {
+    return uint32_t(std::count_if(m_entries.begin(), m_entries.end(),
+                                  [](const Entry& e) { return e.id != kNoId; }));
+}
+
+RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
+    : m_device(device), m_desc(desc), m_slots(uint32_t(desc.images.size())) {
+    assert(device.rayPath() == vk::RayPath::Query);
+    m_region = desc.max_width * desc.max_height;
+    m_history_regions = uint32_t(desc.images.size());
+    const VkDeviceSize regions = m_history_regions + 2;  // + two scratch
+    m_reservoirs = vk::Buffer(
+        m_device, {regions * m_region * sizeof(gpu::ReservoirGpu),
+                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                       VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                   vk::MemoryUse::DeviceLocal});
+    for (size_t s = 0; s < desc.tlas.size(); ++s) {
+        m_alias.emplace_back(
+            m_device, vk::BufferDesc{std::max<VkDeviceSize>(desc.light_capacity, 1) *
+                                         sizeof(gpu::AliasEntryGpu),
+                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+        if (desc.debug_readback) {
+            m_readback.emplace_back(
+                m_device,
+                vk::BufferDesc{kImageTexelBytes * m_region * desc.images.size(),
+                               VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::Readback});
+        }
+    }
+    createLayouts(desc);
+    writeSets(desc);
+    createPipelines(desc.cache);
+}
+
+void RestirPass::createLayouts(const RestirPassDesc& desc) {
+    const VkDevice dev = m_device.handle();
+    const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
+    const uint32_t views = LANTERN_MAX_VIEWS;
+    const VkDescriptorSetLayoutBinding bindings[8] = {
+        {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, cs, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, views, cs, nullptr},
+        {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr}};
+    const VkDescriptorBindingFlags partial = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
+    const VkDescriptorBindingFlags flags[8] = {0, partial, 0, 0, 0, 0, 0, partial};
+    m_layout = {dev, createSetLayout(dev, bindings, flags)};
+    const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get()};
+    const VkPushConstantRange push{cs, 0, sizeof(gpu::RestirPush)};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 3;
+    pl.pSetLayouts = sets;
+    pl.pushConstantRangeCount = 1;
+    pl.pPushConstantRanges = &push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &layout));
+    m_pipeline_layout = {dev, layout};
+}
+
+void RestirPass::writeSets(const RestirPassDesc& desc) {
+    const VkDevice dev = m_device.handle();
+    const uint32_t slots = uint32_t(desc.tlas.size());
+    const VkDescriptorPoolSize sizes[4] = {
+        {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * slots},
+        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS * slots}};
+    VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool.maxSets = slots;
+    pool.poolSizeCount = 4;
+    pool.pPoolSizes = sizes;
+    VkDescriptorPool pool_handle = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
+    m_pool = {dev, pool_handle};
+    std::vector<VkDescriptorImageInfo> images, motion;
+    for (VkImageView v : desc.images)
+        images.push_back({VK_NULL_HANDLE, v, VK_IMAGE_LAYOUT_GENERAL});
+    for (VkImageView v : desc.motion)
+        motion.push_back({desc.sampler, v, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+    for (uint32_t s = 0; s < slots; ++s) {
+        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        alloc.descriptorPool = pool_handle;
+        alloc.descriptorSetCount = 1;
+        const VkDescriptorSetLayout layout = m_layout.get();
+        alloc.pSetLayouts = &layout;
+        VkDescriptorSet set = VK_NULL_HANDLE;
+        VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &set));
+        m_sets.push_back(set);
+        VkWriteDescriptorSetAccelerationStructureKHR as{
+            VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+        as.accelerationStructureCount = 1;
+        as.pAccelerationStructures = &desc.tlas[s];
+        const VkDescriptorBufferInfo buffers[5] = {{desc.geometries, 0, VK_WHOLE_SIZE},
+                                                   {desc.indices, 0, VK_WHOLE_SIZE},
+                                                   {desc.vertices, 0, VK_WHOLE_SIZE},
+                                                   {m_reservoirs.handle(), 0, VK_WHOLE_SIZE},
+                                                   {m_alias[s].handle(), 0, VK_WHOLE_SIZE}};
+        VkWriteDescriptorSet w[8];
+        for (uint32_t b = 0; b < 8; ++b) {
+            w[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            w[b].dstSet = set;
+            w[b].dstBinding = b;
+            w[b].descriptorCount = 1;
+            w[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            if (b >= 2 && b <= 6) w[b].pBufferInfo = &buffers[b - 2];
+        }
+        w[0].pNext = &as;
+        w[0].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+        w[1].descriptorCount = uint32_t(images.size());
+        w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+        w[1].pImageInfo = images.data();
+        w[7].descriptorCount = uint32_t(motion.size());
+        w[7].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        w[7].pImageInfo = motion.data();
+        vkUpdateDescriptorSets(dev, 8, w, 0, nullptr);
+    }
+}
+
+void RestirPass::createPipelines(VkPipelineCache cache) {
+    const VkDevice dev = m_device.handle();
+    const VkPipelineLayout layout = m_pipeline_layout.get();
+    m_initial = createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirInitial_comp));
+    m_spatial = createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirSpatial_comp));
+    m_brute_force =
+        createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirBruteForce_comp));
+}
+
+void RestirPass::beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights) {
+    m_frame = frame;
+    m_slots.beginFrame(frame, 60);
+    m_weights.clear();
+    for (const gpu::LightGpu& l : lights) m_weights.push_back(lightPower(l));
+    buildAliasTable(m_weights, m_table);
+    const size_t n = std::min<size_t>(m_table.size(), std::max(m_desc.light_capacity, 1u));
+    if (n > 0) std::memcpy(m_alias[slot].mapped(), m_table.data(), n * sizeof(gpu::AliasEntryGpu));
+}
+
+void RestirPass::dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
+                          uint32_t width, uint32_t height) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    vkCmdPushConstants(cmd, m_pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
+                       &push);
+    const uint32_t g = LANTERN_PASS_GROUP;
+    vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
+}
+
+// Reservoir regions: history slot s at s * region, scratch A and B after them. Passes
+// ping-pong A/B; the last one writes the view's history slot (with a slot), which the next
+// frame's initial pass reads as "previous". A lone initial pass writes A, copied to the slot.
+void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
+                        VkDescriptorSet gbuffer_set, uint32_t view, uint32_t view_id,
+                        uint32_t width, uint32_t height, const RestirSettings& settings,
+                        bool read_back) {
+    // Earlier passes (this frame's other views, the last frame) are done with the reservoirs
+    // and the image (the lighting pass read it).
+    vk::memoryBarrier(cmd, kCompute | VK_PIPELINE_STAGE_2_COPY_BIT | m_desc.image_readers,
+                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      kCompute, kStorageRw);
+    const VkDescriptorSet sets[3] = {scene_set, gbuffer_set, m_sets[slot]};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline_layout.get(), 0, 3,
+                            sets, 0, nullptr);
+    gpu::RestirPush push{};
+    push.view = view;
+    push.frame = uint32_t(m_frame);
+    if (settings.brute_force) {
+        dispatch(cmd, m_brute_force.get(), push, width, height);
+    } else {
+        const RestirHistorySlots::Use use = m_slots.acquire(view_id, width, height);
+        const uint32_t scratch[2] = {m_history_regions * m_region,
+                                     (m_history_regions + 1) * m_region};
+        const uint32_t history = use.slot >= 0 ? uint32_t(use.slot) * m_region : 0;
+        const uint32_t passes = 1 + settings.spatial_passes;
+        // Scale the 1080p radius to this view's height, at least 1.5 pixels.
+        push.radius = std::max(1.5f, float(LANTERN_RESTIR_RADIUS_1080P) * float(height) / 1080.0f);
+        for (uint32_t k = 0; k < passes; ++k) {
+            const bool last = k + 1 == passes;
+            push.pass = k;
+            push.flags = last ? LANTERN_RESTIR_SHADE : 0u;
+            push.out_offset = last && use.slot >= 0 && k > 0 ? history : scratch[k % 2];
+            if (k == 0) {
+                push.flags |= LANTERN_RESTIR_VISIBILITY;
+                if (settings.temporal && use.history) push.flags |= LANTERN_RESTIR_TEMPORAL;
+                push.in_offset = history;
+                push.prev_width = use.width;
+                push.prev_height = use.height;
+            } else {
+                push.in_offset = scratch[(k - 1) % 2];
+            }
+            dispatch(cmd, k == 0 ? m_initial.get() : m_spatial.get(), push, width, height);
+            if (!last)
+                vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kCompute,
+                                  kStorageRw);
+        }
+        if (passes == 1 && use.slot >= 0) {
+            vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                              VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+            const VkBufferCopy copy{scratch[0] * sizeof(gpu::ReservoirGpu),
+                                    history * sizeof(gpu::ReservoirGpu),
+                                    VkDeviceSize(width) * height * sizeof(gpu::ReservoirGpu)};
+            vkCmdCopyBuffer(cmd, m_reservoirs.handle(), m_reservoirs.handle(), 1, &copy);
+        }
+    }
+    vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_desc.image_readers,
+                      VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    if (read_back && !m_readback.empty()) copyOut(cmd, slot, view, width, height);
+}
+
+void RestirPass::copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint32_t width,
+                         uint32_t height) {
+    // GENERAL → TRANSFER_SRC for the copy and back (validation warns about copies from
+    // GENERAL); the lighting pass reads it after (image_readers).
+    vk::ImageTransition t;
+    t.image = m_desc.image_handles[view];
+    t.range = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    t.src_stage = kCompute | m_desc.image_readers;
+    t.src_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    t.old_layout = VK_IMAGE_LAYOUT_GENERAL;
+    t.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
+    t.dst_access = VK_ACCESS_2_TRANSFER_READ_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    vk::transition(cmd, t);
+    VkBufferImageCopy region{};
+    region.bufferOffset = VkDeviceSize(view) * m_region * kImageTexelBytes;
+    region.bufferRowLength = width;
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {width, height, 1};
+    vkCmdCopyImageToBuffer(cmd, m_desc.image_handles[view], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                           m_readback[slot].handle(), 1, &region);
+    t.src_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
+    t.src_access = VK_ACCESS_2_NONE;
+    t.old_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    t.dst_stage = m_desc.image_readers | kCompute;
+    t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    t.new_layout = VK_IMAGE_LAYOUT_GENERAL;
+    vk::transition(cmd, t);
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+}
+
+std::vector<glm::vec4> RestirPass::readback(uint32_t slot, uint32_t view, uint32_t width,
+                                            uint32_t height) const {
+    std::vector<glm::vec4> out;
+    if (m_readback.empty()) return out;
+    const vk::Buffer& buffer = m_readback[slot];
+    buffer.invalidate();
+    const auto* base = static_cast<const uint8_t*>(buffer.mapped()) +
+                       VkDeviceSize(view) * m_region * kImageTexelBytes;
+    out.resize(size_t(width) * height);
+    for (size_t i = 0; i < out.size(); ++i) {
+        uint64_t packed = 0;
+        std::memcpy(&packed, base + i * kImageTexelBytes, sizeof(packed));
+        out[i] = glm::unpackHalf4x16(packed);
+    }
+    return out;
+}
+
+}  // namespace lantern::render

@@ -1,0 +1,134 @@
+// RestirPass: the restir-di tier's direct light from every point light of the frame, per
+// view after its G-buffer (and the sun's rt-shadows mask): RIS over
+// LANTERN_RESTIR_CANDIDATES lights drawn from a power alias table + one shadow ray
+// (RestirInitial.comp), temporal reuse of the same view id's reservoirs reprojected by the
+// motion target (same pass), spatial reuse (RestirSpatial.comp, 2 passes), the last pass
+// writing the view's ReSTIR image (RGBA16F: the point lights' light) that the deferred
+// lighting pass adds instead of its cluster loop. A brute-force mode (RestirBruteForce.comp:
+// every light, one ray each) writes the same image for tests.
+//
+// Contract: render thread; created at renderer start on a Device with ray queries
+// (vk::RayPath::Query; the RT-pipeline variant is not written yet). Owns its set 2 layout,
+// pipeline layout (sets 0 scene, 1 G-buffer, 2 this; its own RestirPush), the three
+// pipelines, one set per frame slot, the alias-table upload buffers (per frame slot), the
+// reservoir buffer and the history slots. Reservoirs: one region per history slot
+// (max_views of them, each at the largest view size, so a view whose scale changes keeps its
+// history) + two scratch regions shared by all views (their passes are ordered by barriers).
+// History slots are keyed by stable view id (ViewRequest::view_id), never by a view's index;
+// an id not drawn for MotionHistory::kViewHistoryFrames frames frees its slot.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "shared/Gpu.h"
+#include "vk/Device.h"
+#include "vk/Owned.h"
+#include "vk/Resources.h"
+
+namespace lantern::render {
+
+struct RestirPassDesc {
+    VkDescriptorSetLayout scene_layout = VK_NULL_HANDLE;
+    VkDescriptorSetLayout gbuffer_layout = VK_NULL_HANDLE;
+    VkPipelineCache cache = VK_NULL_HANDLE;
+    std::vector<VkAccelerationStructureKHR> tlas;  // per frame slot
+    std::vector<VkImageView> images;               // per view: the ReSTIR image (GENERAL)
+    std::vector<VkImage> image_handles;            // the same images (readback copies)
+    std::vector<VkImageView> motion;               // per view: the motion target (sampled)
+    VkSampler sampler = VK_NULL_HANDLE;            // nearest; texelFetch only
+    VkBuffer geometries = VK_NULL_HANDLE;          // RtScene's table, for the alpha test
+    VkBuffer indices = VK_NULL_HANDLE;
+    VkBuffer vertices = VK_NULL_HANDLE;
+    uint32_t max_width = 0;
+    uint32_t max_height = 0;
+    uint32_t light_capacity = 0;  // the most lights a frame has (the alias table's size)
+    // The stages that read the ReSTIR image after the last pass (the lighting pass).
+    VkPipelineStageFlags2 image_readers = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    bool debug_readback = false;  // tests: readback() copies of the images
+};
+
+struct RestirSettings {
+    bool temporal = true;
+    uint32_t spatial_passes = 2;
+    bool brute_force = false;  // every light, one ray each; no reservoirs (tests)
+};
+
+// Which history slot each stable view id uses. Plain CPU data (unit-testable).
+class RestirHistorySlots {
+public:
+    struct Use {
+        int32_t slot = -1;     // -1: none (kNoViewId, an id twice in a frame)
+        bool history = false;  // the slot holds this id's reservoirs of an earlier frame
+        uint32_t width = 0;    // ... drawn at this size
+        uint32_t height = 0;
+    };
+    explicit RestirHistorySlots(uint32_t slots = 0) : m_entries(slots) {}
+    // Starts `frame`: slots whose id was not drawn for `keep_frames` frames are freed.
+    void beginFrame(uint64_t frame, uint64_t keep_frames);
+    // The slot of `id` this frame (records its size for the next frame): its own, a free one,
+    // or the one drawn longest ago (not this frame).
+    Use acquire(uint32_t id, uint32_t width, uint32_t height);
+    void reset();
+    uint32_t used() const;
+
+private:
+    struct Entry {
+        uint32_t id = 0xffffffffu;
+        uint64_t frame = 0;
+        uint32_t width = 0, height = 0;
+    };
+    uint64_t m_frame = 0;
+    std::vector<Entry> m_entries;
+};
+
+class RestirPass {
+public:
+    RestirPass(const vk::Device& device, const RestirPassDesc& desc);
+    RestirPass(const RestirPass&) = delete;
+    RestirPass& operator=(const RestirPass&) = delete;
+
+    // Before recording frame `frame` in frame slot `slot`: the alias table of `lights` (the
+    // frame's light buffer, same order) into the slot's buffer; stale history slots freed.
+    void beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights);
+    // View `view`'s passes (its G-buffer sampled-readable, its motion target written).
+    // `read_back`: with debug_readback, copy its image into the slot's readback buffer.
+    void record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
+                VkDescriptorSet gbuffer_set, uint32_t view, uint32_t view_id, uint32_t width,
+                uint32_t height, const RestirSettings& settings, bool read_back);
+    // A frame drawn without restir-di (or a restart of frame numbers) breaks every history.
+    void reset() { m_slots.reset(); }
+    // Tests: view `view`'s image as copied in frame slot `slot` (RGBA16F texels, rows of width).
+    std::vector<glm::vec4> readback(uint32_t slot, uint32_t view, uint32_t width,
+                                    uint32_t height) const;
+    const RestirHistorySlots& historySlots() const { return m_slots; }
+
+private:
+    void createLayouts(const RestirPassDesc& desc);
+    void writeSets(const RestirPassDesc& desc);
+    void createPipelines(VkPipelineCache cache);
+    void dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
+                  uint32_t width, uint32_t height);
+    void copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint32_t width,
+                 uint32_t height);
+
+    const vk::Device& m_device;
+    RestirPassDesc m_desc;
+    vk::Owned<VkDescriptorSetLayout> m_layout;
+    vk::Owned<VkPipelineLayout> m_pipeline_layout;
+    vk::Owned<VkDescriptorPool> m_pool;
+    vk::Owned<VkPipeline> m_initial, m_spatial, m_brute_force;
+    std::vector<VkDescriptorSet> m_sets;  // per frame slot
+    std::vector<vk::Buffer> m_alias;      // per frame slot
+    std::vector<vk::Buffer> m_readback;   // per frame slot (debug_readback)
+    std::vector<gpu::AliasEntryGpu> m_table;
+    std::vector<float> m_weights;
+    vk::Buffer m_reservoirs;
+    uint32_t m_region = 0;  // reservoirs per region (max_width * max_height)
+    uint32_t m_history_regions = 0;
+    uint64_t m_frame = 0;
+    RestirHistorySlots m_slots;
+};
+
+}  // namespace lantern::render

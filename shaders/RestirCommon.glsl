@@ -1,0 +1,188 @@
+// restir-di, shared by its compute passes (RestirInitial.comp, RestirSpatial.comp,
+// RestirBruteForce.comp): set 2's bindings, the pixel's surface from the G-buffer, the
+// target function p̂ (unshadowed BRDF · Li · cos, the same attenuation and BRDF as
+// Lighting.glsl's point lights), reservoirs, random numbers and the shadow ray.
+// Ray query only (runtime/render/RestirPass.h).
+#extension GL_EXT_ray_query : require
+#define LANTERN_RT_SHADER
+#define LANTERN_OWN_PUSH
+#include "Common.glsl"
+#include "Pbr.glsl"
+#include "Lighting.glsl"
+#include "Gbuffer.glsl"
+#include "RtAlpha.glsl"
+
+layout(local_size_x = LANTERN_PASS_GROUP, local_size_y = LANTERN_PASS_GROUP) in;
+
+layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
+layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
+layout(set = 2, binding = 0) uniform accelerationStructureEXT tlas;
+// The view's ReSTIR image: the point lights' light at the pixel (RGBA16F, GENERAL layout).
+layout(set = 2, binding = 1, rgba16f) uniform writeonly image2D restir_images[LANTERN_MAX_VIEWS];
+layout(set = 2, binding = 5, std430) buffer ReservoirBlock { ReservoirGpu reservoirs[]; };
+layout(set = 2, binding = 6, std430) readonly buffer AliasBlock { AliasEntryGpu alias_table[]; };
+layout(set = 2, binding = 7) uniform sampler2D motion_targets[LANTERN_MAX_VIEWS];
+layout(push_constant) uniform RestirBlock { RestirPush rp; };
+
+// ---- random numbers: a PCG hash per pixel, frame and pass, then a counter.
+uint g_rng;
+uint pcg(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+void seedRandom(ivec2 p, uint salt) {
+    g_rng = pcg(uint(p.x) + pcg(uint(p.y) + pcg(rp.frame * 16u + rp.pass + salt * 4096u)));
+}
+float random01() {
+    g_rng = pcg(g_rng);
+    return float(g_rng >> 8u) * (1.0 / 16777216.0);
+}
+
+// ---- the pixel's surface.
+struct Pixel {
+    Surface s;
+    vec3 world;
+    vec3 ng;      // interpolated surface normal, toward the camera
+    vec3 origin;  // shadow rays start here
+    float depth;  // view depth, metres
+};
+
+bool loadPixel(uint view, ivec2 p, out Pixel px) {
+    ViewGpu v = views[view];
+    float depth = texelFetch(gbuffer_depth[view], p, 0).r;
+    if (depth >= 1.0) return false;  // the sky
+    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
+    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
+    px.world = h.xyz / h.w;
+    vec4 normals = texelFetch(gbuffer_normals[view], p, 0);
+    vec4 material = texelFetch(gbuffer_material[view], p, 0);
+    px.s.albedo = texelFetch(gbuffer_albedo[view], p, 0).rgb;
+    px.s.metallic = material.x;
+    px.s.roughness = material.y;
+    px.s.f0 = mix(vec3(0.04), px.s.albedo, px.s.metallic);
+    px.s.n = octDecode(normals.xy);
+    vec3 eye = v.camera_position.xyz - px.world;
+    float dist = length(eye);
+    px.s.v = eye / max(dist, 1e-6);
+    px.ng = octDecode(normals.zw);
+    if (dot(px.ng, eye) < 0.0) px.ng = -px.ng;
+    px.origin = px.world + px.ng * (0.01 + 0.002 * dist);  // as RtShadow.glsl
+    px.depth = -(v.view[0][2] * px.world.x + v.view[1][2] * px.world.y +
+                 v.view[2][2] * px.world.z + v.view[3][2]);
+    return true;
+}
+
+// ---- the target function: light `id`'s unshadowed contribution at the pixel, exactly
+// Lighting.glsl's pointLights() term for it.
+vec3 lightContribution(Pixel px, uint id) {
+    if (id >= frame.counts.x) return vec3(0.0);
+    LightGpu light = lights[id];
+    vec3 to_light = light.position_range.xyz - px.world;
+    float d2 = max(dot(to_light, to_light), 1e-4);
+    vec3 l = to_light * inversesqrt(d2);
+    float ratio = d2 / (light.position_range.w * light.position_range.w);
+    if (ratio >= 1.0) return vec3(0.0);
+    float window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
+    float atten = window * window / d2;
+    if (int(light.direction_type.w) == LANTERN_LIGHT_SPOT) {
+        float cd = dot(light.direction_type.xyz, -l);
+        float t = clamp((cd - light.cone.x) * light.cone.y, 0.0, 1.0);
+        atten *= t * t;
+    }
+    return shadeLight(px.s, l, light.color_intensity.rgb * light.color_intensity.w * atten);
+}
+
+float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
+float targetPdf(Pixel px, uint id) { return luminance(lightContribution(px, id)); }
+
+// ---- the shadow ray toward light `id` (RtShadow.glsl's rule: stops LANTERN_RT_LIGHT_CLEARANCE
+// short of the light; the first confirmed hit ends it; masked geometry alpha-tested).
+bool occluded(vec3 origin, vec3 dir, float tmax) {
+    rayQueryEXT q;
+    rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xFF, origin, 0.0, dir,
+                          tmax);
+    while (rayQueryProceedEXT(q)) {
+        if (rayQueryGetIntersectionTypeEXT(q, false) != gl_RayQueryCandidateIntersectionTriangleEXT)
+            continue;
+        if (rtAlphaSolid(rayQueryGetIntersectionInstanceCustomIndexEXT(q, false),
+                         rayQueryGetIntersectionGeometryIndexEXT(q, false),
+                         rayQueryGetIntersectionPrimitiveIndexEXT(q, false),
+                         rayQueryGetIntersectionBarycentricsEXT(q, false)))
+            rayQueryConfirmIntersectionEXT(q);
+    }
+    return rayQueryGetIntersectionTypeEXT(q, true) != gl_RayQueryCommittedIntersectionNoneEXT;
+}
+
+bool visible(Pixel px, uint id) {
+    vec3 to_light = lights[id].position_range.xyz - px.origin;
+    float d = length(to_light);
+    float tmax = d - float(LANTERN_RT_LIGHT_CLEARANCE);
+    if (tmax <= 0.0) return true;
+    return !occluded(px.origin, to_light / d, tmax);
+}
+
+// ---- reservoirs (weighted reservoir sampling; w_sum lives only while one is built).
+struct Builder {
+    uint light;
+    float w_sum;
+    float m;
+    float p_hat;  // of the kept sample at this pixel
+};
+
+Builder emptyBuilder() { return Builder(LANTERN_RESTIR_NO_LIGHT, 0.0, 0.0, 0.0); }
+
+void addSample(inout Builder b, uint id, float w, float m, float p_hat) {
+    b.m += m;
+    if (w <= 0.0) return;
+    b.w_sum += w;
+    if (random01() * b.w_sum < w) {
+        b.light = id;
+        b.p_hat = p_hat;
+    }
+}
+
+// Another reservoir (temporal or a neighbour's) merged in: its sample re-evaluated here.
+void mergeReservoir(inout Builder b, Pixel px, ReservoirGpu r, float m) {
+    float p_hat = r.light == LANTERN_RESTIR_NO_LIGHT ? 0.0 : targetPdf(px, r.light);
+    addSample(b, r.light, p_hat * r.weight * m, m, p_hat);
+}
+
+ReservoirGpu finish(Builder b, Pixel px) {
+    ReservoirGpu r;
+    r.light = b.light;
+    r.weight = b.p_hat > 0.0 && b.m > 0.0 ? b.w_sum / (b.m * b.p_hat) : 0.0;
+    if (r.weight == 0.0) r.light = LANTERN_RESTIR_NO_LIGHT;
+    r.m = b.m;
+    r.depth = px.depth;
+    r.normal = vec4(px.ng, 0.0);
+    return r;
+}
+
+ReservoirGpu skyReservoir() {
+    return ReservoirGpu(LANTERN_RESTIR_NO_LIGHT, 0.0, 0.0, 0.0, vec4(0.0));
+}
+
+// Another pixel's surface is the same surface: view depth within 10 %, normals within 25°.
+bool similarSurface(float depth, vec3 normal, float other_depth, vec3 other_normal) {
+    if (other_depth <= 0.0) return false;
+    if (abs(other_depth - depth) > 0.1 * depth) return false;
+    return dot(normal, other_normal) >= 0.906307787;  // cos 25°
+}
+
+// The last pass: the pixel's shaded point light from its final reservoir. A sample reused
+// from another pixel or frame gets its own shadow ray here (`traced`: the light this pixel's
+// initial ray already tested visible, or LANTERN_RESTIR_NO_LIGHT); blocked, it shades 0 and
+// the stored reservoir's W becomes 0, so no later frame or neighbour reuses it.
+void shadeOut(ivec2 p, Pixel px, inout ReservoirGpu r, bool surface, uint traced) {
+    vec3 c = vec3(0.0);
+    if (surface && r.light != LANTERN_RESTIR_NO_LIGHT && r.weight > 0.0) {
+        if (r.light != traced && !visible(px, r.light))
+            r.weight = 0.0;
+        else
+            c = lightContribution(px, r.light) * r.weight;
+    }
+    imageStore(restir_images[rp.view], p, vec4(c, 1.0));
+}

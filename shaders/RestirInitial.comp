@@ -1,0 +1,71 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// restir-di, pass 1 per view: LANTERN_RESTIR_CANDIDATES lights drawn from the frame's
+// alias table (source pdf = power share), resampled by p̂ (RIS); one shadow ray for the kept
+// one (blocked: W = 0, the sample stays for M); then, with LANTERN_RESTIR_TEMPORAL, the
+// reservoir at the pixel's previous position in the same view id's history merged in (its M
+// capped at LANTERN_RESTIR_TEMPORAL_CAP × this one's) unless the surface there differs.
+#include "RestirCommon.glsl"
+
+ReservoirGpu initialCandidates(Pixel px) {
+    Builder b = emptyBuilder();
+    uint n = frame.counts.x;
+    if (n == 0u) return finish(b, px);
+    for (int k = 0; k < LANTERN_RESTIR_CANDIDATES; ++k) {
+        uint i = min(uint(random01() * float(n)), n - 1u);
+        AliasEntryGpu e = alias_table[i];
+        if (random01() >= e.prob) i = e.alias;
+        float source = alias_table[i].pdf;
+        if (source <= 0.0) {
+            b.m += 1.0;
+            continue;
+        }
+        float p_hat = targetPdf(px, i);
+        addSample(b, i, p_hat / source, 1.0, p_hat);
+    }
+    ReservoirGpu r = finish(b, px);
+    if ((rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u && r.light != LANTERN_RESTIR_NO_LIGHT &&
+        !visible(px, r.light))
+        r.weight = 0.0;
+    return r;
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    ViewGpu v = views[rp.view];
+    int width = int(v.viewport.z);
+    if (p.x >= width || p.y >= int(v.viewport.w)) return;
+    uint out_index = rp.out_offset + uint(p.y * width + p.x);
+    Pixel px;
+    if (!loadPixel(rp.view, p, px)) {
+        reservoirs[out_index] = skyReservoir();
+        ReservoirGpu sky = skyReservoir();
+        if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u)
+            shadeOut(p, px, sky, false, LANTERN_RESTIR_NO_LIGHT);
+        return;
+    }
+    seedRandom(p, 0u);
+    ReservoirGpu r = initialCandidates(px);
+    // The initial sample's ray said visible where W is still > 0.
+    uint traced = r.weight > 0.0 ? r.light : LANTERN_RESTIR_NO_LIGHT;
+    vec4 motion = texelFetch(motion_targets[rp.view], p, 0);
+    if ((rp.flags & LANTERN_RESTIR_TEMPORAL) != 0u && motion.z > 0.5) {
+        vec2 prev = (vec2(p) + 0.5 + motion.xy) * vec2(rp.prev_width, rp.prev_height) /
+                    v.viewport.zw;
+        ivec2 q = ivec2(floor(prev));
+        if (q.x >= 0 && q.y >= 0 && q.x < int(rp.prev_width) && q.y < int(rp.prev_height)) {
+            ReservoirGpu h = reservoirs[rp.in_offset + uint(q.y) * rp.prev_width + uint(q.x)];
+            // motion.w: this point's view depth in the previous camera, against the depth the
+            // history's reservoir was made at.
+            if (similarSurface(motion.w, px.ng, h.depth, h.normal.xyz)) {
+                Builder b = emptyBuilder();
+                float p_hat = r.light == LANTERN_RESTIR_NO_LIGHT ? 0.0 : targetPdf(px, r.light);
+                addSample(b, r.light, p_hat * r.weight * r.m, r.m, p_hat);
+                mergeReservoir(b, px, h, min(h.m, float(LANTERN_RESTIR_TEMPORAL_CAP) * r.m));
+                r = finish(b, px);
+            }
+        }
+    }
+    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced);
+    reservoirs[out_index] = r;
+}

@@ -1,0 +1,331 @@
+// restir-di (RenderToggles::restir_di, RestirPass) on the real device (lavapipe 25 has ray
+// queries): the alias table's frequencies match its weights; on a floor with an occluder and
+// a few point lights the mean of ReSTIR frames without reuse converges to the brute-force
+// sum (every light, one shadow ray each); with a still camera over many lights each frame's
+// error against that sum falls as reservoirs accumulate; two views that swap places keep their
+// own reservoirs. Images are the ReSTIR image itself (linear RGBA16F, read back), so nothing
+// of the sun, sky or tonemap enters. 160x90, at most 32 frames; validation on.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "GltfTestAssets.h"
+#include "GpuTestUtil.h"
+#include "render/AliasTable.h"
+#include "render/RestirPass.h"
+
+using namespace lantern;
+
+namespace {
+
+constexpr uint32_t kW = 160, kH = 90;
+
+// A 12 m ground plane and a 2 m cube floating 1 m above it (tests/RtShadowsTest.cpp's
+// occluder scene), dielectric (metallic 0) so lights show as diffuse pools.
+std::filesystem::path writeFloorScene(const test::TempDir& dir) {
+    test::AssetBuilder a;
+    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
+    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
+    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
+    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
+    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
+                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
+    std::vector<float> pos, nrm;
+    std::vector<uint32_t> idx;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int sign = -1; sign <= 1; sign += 2) {
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const uint32_t base = uint32_t(pos.size() / 3);
+            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+            for (const auto& c : corners) {
+                float p[3], n[3] = {0, 0, 0};
+                p[axis] = float(sign);
+                p[u] = c[0] * float(sign);
+                p[v] = c[1];
+                n[axis] = float(sign);
+                pos.insert(pos.end(), {p[0], p[1] + 2.0f, p[2]});
+                nrm.insert(nrm.end(), {n[0], n[1], n[2]});
+            }
+            idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+        }
+    }
+    const int cp = a.add(pos, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(cp)]["min"] = {-1, 1, -1};
+    a.gltf["accessors"][size_t(cp)]["max"] = {1, 3, 1};
+    a.addPrimitive({{"POSITION", cp}, {"NORMAL", a.add(nrm, test::kFloat, "VEC3", 3)}},
+                   a.add(idx, test::kUnsignedInt, "SCALAR", 1));
+    a.gltf["materials"] = nlohmann::json::array(
+        {{{"doubleSided", true},
+          {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}}});
+    a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+    a.gltf["meshes"][1]["primitives"][0]["material"] = 0;
+    return a.writeGltf(dir.path(), "floor");
+}
+
+gpu::LightGpu pointLight(glm::vec3 p, glm::vec3 colour, float intensity, float range) {
+    gpu::LightGpu l{};
+    l.position_range = glm::vec4(p, range);
+    l.color_intensity = glm::vec4(colour, intensity);
+    l.direction_type = glm::vec4(0, -1, 0, float(LANTERN_LIGHT_POINT));
+    l.cone = glm::vec4(-1, 1, 0, 0);
+    return l;
+}
+
+// Three lights of unequal power around the cube, low enough that it shadows each.
+std::vector<gpu::LightGpu> fewLights() {
+    return {pointLight({-3.0f, 1.5f, 0.0f}, {1.0f, 0.8f, 0.6f}, 6.0f, 9.0f),
+            pointLight({3.0f, 1.2f, 1.0f}, {0.5f, 0.7f, 1.0f}, 3.0f, 9.0f),
+            pointLight({0.0f, 1.0f, -3.5f}, {1.0f, 1.0f, 1.0f}, 1.5f, 9.0f)};
+}
+
+// 64 lights on an 8x8 grid 0.5 m over the floor, colours and powers spread by a fixed seed.
+std::vector<gpu::LightGpu> manyLights() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<gpu::LightGpu> out;
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j) {
+            const glm::vec3 p{-5.25f + 1.5f * float(i), 0.5f + u(rng), -5.25f + 1.5f * float(j)};
+            const glm::vec3 c{0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng)};
+            out.push_back(pointLight(p, c, 0.2f + 2.0f * u(rng), 4.0f));
+        }
+    return out;
+}
+
+render::Camera floorCamera() {
+    render::Camera c;
+    c.eye = {-7.0f, 9.0f, -8.0f};
+    c.target = {0.0f, 0.5f, 0.0f};
+    return c;
+}
+
+std::unique_ptr<session::RenderSession> restirSession(const std::filesystem::path& scene,
+                                                      uint32_t views) {
+    auto desc = test::sessionDesc(scene, views, kW, kH);
+    desc.device.ray_tracing = vk::RayTracing::On;
+    desc.renderer.debug_restir_readback = true;
+    auto s = session::RenderSession::create(desc);
+    REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
+    REQUIRE(s.value()->renderer().restirAvailable());
+    return std::move(s.value());
+}
+
+using Texels = std::vector<glm::vec4>;
+
+// One frame of `views`, completed at once: each view's ReSTIR image by view index.
+std::vector<Texels> renderRestir(render::Renderer& renderer, std::vector<render::ViewRequest> views,
+                                 std::span<const gpu::LightGpu> lights) {
+    for (auto& v : views) {
+        v.readback = false;
+        v.read_restir = true;
+    }
+    std::vector<Texels> out(views.size());
+    const auto keep = [&](const render::CompletedFrame& f) {
+        for (const auto& img : f.restir) out[img.view] = img.texels;
+    };
+    render::FrameContent content;
+    content.lights = lights;
+    renderer.render(views, keep, content);
+    renderer.flush(keep);
+    for (const Texels& t : out) REQUIRE(t.size() == size_t(kW) * kH);
+    return out;
+}
+
+double lum(const glm::vec4& c) {
+    return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+}
+
+// Per-pixel relative MSE against `ref` over the pixels the reference lights.
+double relMse(const Texels& img, const Texels& ref) {
+    double sum = 0.0;
+    size_t n = 0;
+    for (size_t i = 0; i < ref.size(); ++i) {
+        const double r = lum(ref[i]);
+        if (r <= 1e-4) continue;
+        const double d = lum(img[i]) - r;
+        sum += d * d / (r * r);
+        ++n;
+    }
+    REQUIRE(n > ref.size() / 4);
+    return sum / double(n);
+}
+
+render::RenderToggles restirToggles(bool temporal, uint32_t spatial, bool brute_force) {
+    render::RenderToggles t;
+    t.restir_di = true;
+    t.restir_temporal = temporal;
+    t.restir_spatial_passes = spatial;
+    t.restir_brute_force = brute_force;
+    return t;
+}
+
+}  // namespace
+
+TEST_CASE("restir alias table: draw frequencies match the weights (Vose)") {
+    const std::vector<float> weights = {5.0f, 0.0f, 1.0f, 12.0f, 0.5f, 3.0f, 0.0f, 7.5f};
+    std::vector<gpu::AliasEntryGpu> table;
+    const float total = render::buildAliasTable(weights, table);
+    REQUIRE(table.size() == weights.size());
+    CHECK(total == doctest::Approx(29.0));
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<uint32_t> counts(weights.size(), 0);
+    constexpr uint32_t kDraws = 400000;
+    for (uint32_t i = 0; i < kDraws; ++i) ++counts[render::sampleAliasTable(table, u(rng), u(rng))];
+    for (size_t i = 0; i < weights.size(); ++i) {
+        const double expect = weights[i] / total;
+        CHECK(table[i].pdf == doctest::Approx(expect));
+        // 400k draws: a frequency's standard error is below 0.0008.
+        CHECK(std::abs(double(counts[i]) / kDraws - expect) < 0.004);
+        if (weights[i] == 0.0f) CHECK(counts[i] == 0);
+    }
+    // No weight at all: every pdf 0 (the shader then draws nothing).
+    const std::vector<float> none = {0.0f, 0.0f};
+    CHECK(render::buildAliasTable(none, table) == 0.0f);
+    CHECK(table[0].pdf == 0.0f);
+    // Power: luminance of the colour times intensity.
+    const gpu::LightGpu white{{0, 0, 0, 1}, {1, 1, 1, 2}, {}, {}};
+    CHECK(render::lightPower(white) == doctest::Approx(2.0));
+}
+
+TEST_CASE("restir history slots: by id, kept for a while, reused, none twice a frame") {
+    render::RestirHistorySlots slots(2);
+    slots.beginFrame(0, 60);
+    auto a = slots.acquire(10, 160, 90);
+    auto b = slots.acquire(20, 80, 45);
+    CHECK(a.slot >= 0);
+    CHECK(b.slot >= 0);
+    CHECK(a.slot != b.slot);
+    CHECK_FALSE(a.history);
+    CHECK(slots.acquire(10, 160, 90).slot == -1);  // twice in a frame
+    CHECK(slots.acquire(render::kNoViewId, 160, 90).slot == -1);
+    slots.beginFrame(1, 60);
+    const auto b1 = slots.acquire(20, 160, 90);  // order swapped, size changed
+    const auto a1 = slots.acquire(10, 160, 90);
+    CHECK(b1.slot == b.slot);
+    CHECK(a1.slot == a.slot);
+    CHECK(b1.history);
+    CHECK(b1.width == 80);     // the size its reservoirs were made at
+    slots.beginFrame(70, 60);  // both gone stale
+    CHECK(slots.used() == 0);
+    CHECK_FALSE(slots.acquire(10, 160, 90).history);
+}
+
+TEST_CASE("restir-di: without reuse the mean of frames converges to the brute-force sum") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = fewLights();
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    r.setToggles(restirToggles(false, 0, true));
+    const Texels ref = renderRestir(r, views, lights).at(0);
+    r.setToggles(restirToggles(false, 0, false));
+    constexpr uint32_t kFrames = 32;
+    Texels mean(ref.size(), glm::vec4(0.0f));
+    double first_rel = 0.0;
+    for (uint32_t f = 0; f < kFrames; ++f) {
+        const Texels img = renderRestir(r, views, lights).at(0);
+        if (f == 0) first_rel = relMse(img, ref);
+        for (size_t i = 0; i < img.size(); ++i) mean[i] += img[i] / float(kFrames);
+    }
+    // The whole image's light (bias shows here; noise averages out over 14 400 pixels), and
+    // the pixels the occluder shadows from every light stay dark.
+    double sum_mean = 0.0, sum_ref = 0.0, dark_mean = 0.0;
+    size_t dark = 0;
+    for (size_t i = 0; i < ref.size(); ++i) {
+        sum_mean += lum(mean[i]);
+        sum_ref += lum(ref[i]);
+        if (lum(ref[i]) == 0.0 && mean[i].a > 0.0) {
+            ++dark;
+            dark_mean += lum(mean[i]);
+        }
+    }
+    const double rel_mean = relMse(mean, ref);
+    MESSAGE("restir-di no reuse (3 lights): image light mean/ref = "
+            << sum_mean / sum_ref << ", relMSE 1 frame " << first_rel << ", mean of 32 " << rel_mean
+            << ", dark pixels " << dark << " light there " << dark_mean);
+    CHECK(sum_ref > 0.0);
+    CHECK(sum_mean / sum_ref == doctest::Approx(1.0).epsilon(0.02));
+    // Averaging 32 independent frames divides the per-pixel error by about 32.
+    CHECK(rel_mean < first_rel / 8.0);
+    CHECK(rel_mean < 0.01);
+    CHECK(dark_mean == 0.0);
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
+// Each frame alone against the brute-force sum. Temporal reuse alone: the error falls as M
+// grows (16 frames: well under half of the first's). Temporal + 2 spatial passes: far below
+// RIS alone from the first frame, but it levels off after a few frames (the biased spatial
+// merge's floor, see runtime/render/README.md), so only its ratio to RIS is asserted.
+TEST_CASE("restir-di: a still camera's per-frame error falls as reservoirs accumulate") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = manyLights();
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    r.setToggles(restirToggles(false, 0, true));
+    const Texels ref = renderRestir(r, views, lights).at(0);
+    r.setToggles(restirToggles(false, 0, false));
+    const double ris = relMse(renderRestir(r, views, lights).at(0), ref);
+    const auto run = [&](uint32_t spatial) {
+        r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
+        test::renderFrames(r, views, 1);
+        r.setToggles(restirToggles(true, spatial, false));
+        std::vector<double> rel;
+        for (uint32_t f = 0; f < 16; ++f)
+            rel.push_back(relMse(renderRestir(r, views, lights).at(0), ref));
+        return rel;
+    };
+    const std::vector<double> temporal = run(0);
+    const std::vector<double> full = run(2);
+    MESSAGE("restir-di 64 lights, per-frame relMSE: RIS only "
+            << ris << "; temporal only: frame 1 " << temporal.front() << ", 4 " << temporal[3]
+            << ", 16 " << temporal.back() << "; temporal + spatial x2: frame 1 " << full.front()
+            << ", 4 " << full[3] << ", 16 " << full.back());
+    CHECK(temporal.back() < 0.5 * temporal.front());
+    CHECK(temporal.back() < ris / 4.0);
+    CHECK(full.front() < ris / 4.0);
+    CHECK(full.back() < ris / 4.0);
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("restir-di: two views that swap places keep their own reservoirs") {
+    test::TempDir dir;
+    const auto scene = writeFloorScene(dir);
+    const auto lights = manyLights();
+    render::Camera other = floorCamera();
+    other.eye = {6.0f, 7.0f, -7.0f};
+    const auto ab = test::requestsFor({floorCamera(), other}, kW, kH);  // ids 0, 1
+    const std::vector<render::ViewRequest> ba = {ab[1], ab[0]};
+    std::vector<Texels> straight, swapped;
+    {
+        auto s = restirSession(scene, 2);
+        s->renderer().setToggles(restirToggles(true, 2, false));
+        for (uint32_t f = 0; f < 8; ++f) straight = renderRestir(s->renderer(), ab, lights);
+    }
+    {
+        auto s = restirSession(scene, 2);
+        s->renderer().setToggles(restirToggles(true, 2, false));
+        for (uint32_t f = 0; f < 8; ++f) {
+            swapped = renderRestir(s->renderer(), f < 4 ? ab : ba, lights);
+            if (f >= 4) std::swap(swapped[0], swapped[1]);  // back to id order
+        }
+        CHECK(s->device().validationMessageCount() == 0);
+    }
+    for (size_t v = 0; v < 2; ++v) {
+        double diff = 0.0, total = 0.0;
+        for (size_t i = 0; i < straight[v].size(); ++i) {
+            diff += std::abs(lum(straight[v][i]) - lum(swapped[v][i]));
+            total += lum(straight[v][i]);
+        }
+        MESSAGE("view id " << v << ": swapped vs straight, relative L1 " << diff / total);
+        CHECK(total > 0.0);
+        CHECK(diff / total < 0.01);
+    }
+}
