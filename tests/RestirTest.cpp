@@ -329,3 +329,47 @@ TEST_CASE("restir-di: two views that swap places keep their own reservoirs") {
         CHECK(diff / total < 0.01);
     }
 }
+
+// The tier's whole image: where every light gets a ray in both (three lights: rt-shadows
+// traces the first three of each cluster), restir-di's brute-force image equals rt-shadows'
+// — same BRDF, attenuation, shadow rays and sun — and ReSTIR's own (reuse on) is near it.
+TEST_CASE("restir-di: its lit image matches rt-shadows' where both trace every light") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = fewLights();
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    render::FrameContent content;
+    content.lights = lights;
+    const auto frames = [&](const render::RenderToggles& t, uint32_t n) {
+        r.setToggles(t);
+        std::vector<Image8> images(1);
+        const auto keep = [&](const render::CompletedFrame& f) {
+            for (const auto& v : f.images)
+                images[0].rgba.assign(v.rgba, v.rgba + size_t(v.width) * v.height * 4);
+        };
+        for (uint32_t i = 0; i < n; ++i) r.render(views, keep, content);
+        r.flush(keep);
+        return images[0];
+    };
+    render::RenderToggles rt;
+    rt.rt_shadows = true;
+    const Image8 rt_image = frames(rt, 1);
+    const Image8 brute = frames(restirToggles(false, 0, true), 1);
+    const Image8 restir = frames(restirToggles(true, 2, false), 8);
+    REQUIRE(rt_image.rgba.size() == brute.rgba.size());
+    int worst = 0;
+    double sum_rt = 0.0, sum_restir = 0.0;
+    for (size_t i = 0; i < rt_image.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        worst = std::max(worst, std::abs(int(rt_image.rgba[i]) - int(brute.rgba[i])));
+        sum_rt += rt_image.rgba[i];
+        sum_restir += restir.rgba[i];
+    }
+    MESSAGE("rt-shadows vs restir-di brute force: worst channel difference "
+            << worst << "/255; ReSTIR (8 frames) / rt-shadows mean " << sum_restir / sum_rt);
+    CHECK(worst <= 2);
+    CHECK(sum_restir / sum_rt == doctest::Approx(1.0).epsilon(0.03));
+    CHECK(r.restirFramesRecorded() >= 9);
+    CHECK(s->device().validationMessageCount() == 0);
+}

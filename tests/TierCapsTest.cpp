@@ -42,12 +42,14 @@ TEST_CASE("tier calibration: medians per possible tier, cached, remeasured when 
     CHECK(first->source == "measured");
     CHECK(first->cache_reason.find("no cache file") == 0);
     const auto caps = session::tierCapabilities((*session)->device().info());
-    // Possible on the device and drawable by this renderer (rt-shadows needs a device made
-    // with ray tracing, which this session's is not).
+    // Possible on the device and drawable by this renderer (rt-shadows and restir-di need a
+    // device made with ray tracing, which this session's is not).
     size_t possible = 0;
+    const render::Renderer& renderer = (*session)->renderer();
     for (const auto& p : tier::possibleTiers(caps))
-        possible += p.possible && (p.tier != tier::Tier::RtShadows ||
-                                   (*session)->renderer().rtShadowsAvailable())
+        possible += p.possible &&
+                            (p.tier != tier::Tier::RtShadows || renderer.rtShadowsAvailable()) &&
+                            (p.tier != tier::Tier::RestirDi || renderer.restirAvailable())
                         ? 1
                         : 0;
     REQUIRE(possible >= 1);
@@ -104,9 +106,9 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     const auto bogus = test::runProgram(exe + " caps --tier fastest");
     CHECK(bogus.exit_code == 2);
     CHECK(bogus.output.find("--tier 'fastest': expected raster, rt-shadows") != std::string::npos);
-    const auto restir = test::runProgram(exe + " caps --tier restir-di --no-calibration");
+    const auto restir = test::runProgram(exe + " caps --tier restir-gi --no-calibration");
     CHECK(restir.exit_code == 2);
-    CHECK(restir.output.find("restir-di is not possible on") != std::string::npos);
+    CHECK(restir.output.find("restir-gi is not possible on") != std::string::npos);
     CHECK(restir.output.find("not in this build") != std::string::npos);
     const auto dir = freshDir("lantern-caps-forced-test");
     const auto forced = capsJson("--tier raster --cache-dir " + dir.string());
@@ -116,8 +118,10 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     const auto rt = capsJson("--tier rt-shadows --cache-dir " + dir.string());
     CHECK(rt["chosen_tier"] == "rt-shadows");
     CHECK(rt["rt_path"] == "ray-query");
-    REQUIRE(rt["tier_costs"].size() == 2);
+    // A device made with rays calibrates restir-di too (lavapipe has ray queries).
+    REQUIRE(rt["tier_costs"].size() == 3);
     CHECK(rt["tier_costs"][1]["tier"] == "rt-shadows");
+    CHECK(rt["tier_costs"][2]["tier"] == "restir-di");
     CHECK(rt["tier_costs"][1]["ms_1_view_640x360"].get<double>() > 0.0);
     std::filesystem::remove_all(dir);
 }

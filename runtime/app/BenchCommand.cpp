@@ -44,7 +44,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
     for (const auto& cam : cameras)
         requests.push_back({cam, c.size.width, c.size.height, true, uint32_t(requests.size())});
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
-    std::vector<double> tlas_ms, rt_ms;
+    std::vector<double> tlas_ms, rt_ms, restir_ms;
     uint64_t first_measured = 0;
     auto collect = [&](const render::CompletedFrame& f) {
         if (f.frame < first_measured || !f.timings.valid) return;
@@ -52,10 +52,11 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         shadow_ms.push_back(f.timings.shadow_ms);
         record_ms.push_back(f.timings.cpu_record_ms);
         tlas_ms.push_back(f.timings.tlas_ms);
-        double fw = 0, tm = 0, rb = 0, rt = 0;
+        double fw = 0, tm = 0, rb = 0, rt = 0, rs = 0;
         for (size_t v = 0; v < f.timings.forward_ms.size(); ++v) {
             fw += f.timings.forward_ms[v];
             rt += f.timings.rt_shadow_ms[v];
+            rs += f.timings.restir_ms[v];
             tm += f.timings.tonemap_ms[v];
             rb += f.timings.readback_ms[v];
         }
@@ -63,6 +64,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         tonemap_ms.push_back(tm);
         readback_ms.push_back(rb);
         rt_ms.push_back(rt);
+        restir_ms.push_back(rs);
     };
     auto& renderer = session.renderer();
     renderer.flush(nullptr);
@@ -90,6 +92,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
               {"tlas_build", median(tlas_ms)},
               {"forward_all_views", median(forward_ms)},
               {"rt_shadow_rays_all_views", median(rt_ms)},
+              {"restir_all_views", median(restir_ms)},
               {"tonemap_all_views", median(tonemap_ms)},
               {"readback_all_views", median(readback_ms)}}}};
 }

@@ -99,11 +99,11 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     }
     if (auto r = applySessionFlags(session, o.session); !r) return makeError(r.error());
     const auto tier = tier::tierFromName(tier_name);
-    if (!tier || (*tier != tier::Tier::Raster && *tier != tier::Tier::RtShadows))
-        return makeError("--tier '" + tier_name + "': expected raster or rt-shadows");
+    if (!tier || *tier == tier::Tier::RestirGi)
+        return makeError("--tier '" + tier_name + "': expected raster, rt-shadows or restir-di");
     o.tier = *tier;
     o.session.device.ray_tracing =
-        o.tier == tier::Tier::RtShadows ? vk::RayTracing::On : vk::RayTracing::Off;
+        o.tier == tier::Tier::Raster ? vk::RayTracing::Off : vk::RayTracing::On;
     if (size) {
         auto wh = parseSize(*size, "--size");
         if (!wh) return makeError(wh.error());

@@ -230,6 +230,8 @@ public:
     // numbers): where rays are available, warm-up draws a frame at each tier, so no frame
     // anyone sees waits for a ray pipeline's first-use compile, whichever tier runs.
     uint64_t rtFramesRecorded() const { return m_rt_frames; }
+    // The same for restir-di (its frames are not counted above).
+    uint64_t restirFramesRecorded() const { return m_restir_frames; }
     vk::RayPath rtPath() const;
     // restir-di can be drawn: rays by ray query (the RT-pipeline variant is not written yet).
     bool restirAvailable() const { return m_restir != nullptr; }
@@ -408,7 +410,8 @@ private:
     bool m_masks_ready = false;    // the masks went UNDEFINED → GENERAL
     std::array<FrameSlot, kFramesInFlight> m_slots;
     uint64_t m_next_frame = 0;
-    uint64_t m_rt_frames = 0;  // recorded at rt-shadows, warm-up included
+    uint64_t m_rt_frames = 0;      // recorded at rt-shadows, warm-up included
+    uint64_t m_restir_frames = 0;  // recorded at restir-di, warm-up included
     uint32_t m_frames_in_flight = kFramesInFlight;
     uint32_t m_queries_per_frame = 0;
     // Reused every frame, so recording allocates nothing once they have grown.

@@ -62,7 +62,7 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
     vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, slot.queries.get(), kTlasBegin);
     slot.rt_shadows = rtOn();
     if (rtOn()) {
-        ++m_rt_frames;
+        ++(slot.restir ? m_restir_frames : m_rt_frames);
         const auto dynamic = content.instances.first(
             std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances));
         m_rt_scene->recordBuild(cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic,

@@ -64,6 +64,7 @@ std::vector<tier::Tier> drawableTiers(const tier::Capabilities& caps,
     for (const auto& p : tier::possibleTiers(caps)) {
         if (!p.possible) continue;
         if (p.tier == tier::Tier::RtShadows && !renderer.rtShadowsAvailable()) continue;
+        if (p.tier == tier::Tier::RestirDi && !renderer.restirAvailable()) continue;
         tiers.push_back(p.tier);
     }
     return tiers;
@@ -80,6 +81,7 @@ bool hasSamples(const tier::Calibration& c, tier::Tier t) {
 void applyTier(render::Renderer& renderer, tier::Tier t) {
     render::RenderToggles toggles = renderer.toggles();
     toggles.rt_shadows = t == tier::Tier::RtShadows && renderer.rtShadowsAvailable();
+    toggles.restir_di = t == tier::Tier::RestirDi && renderer.restirAvailable();
     renderer.setToggles(toggles);
 }
 
@@ -101,9 +103,9 @@ tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     c.acceleration_structure = info.acceleration_structure;
     c.ray_query = info.ray_query;
     c.ray_tracing_pipeline = info.ray_tracing_pipeline;
-    // The renderer draws raster and rt-shadows (by ray query or RT pipeline); ReSTIR is
-    // its own issue.
-    c.implemented = {true, true, false, false};
+    // The renderer draws raster, rt-shadows (by ray query or RT pipeline) and restir-di (by
+    // ray query; possibleTiers needs ray_query for it); restir-gi is not written yet.
+    c.implemented = {true, true, true, false};
     return c;
 }
 
@@ -192,6 +194,8 @@ std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> fo
     if (auto why = tier::TierPolicy::checkForced(caps, *forced); !why.empty()) return flag + why;
     if (*forced == tier::Tier::RtShadows && !session.renderer().rtShadowsAvailable())
         return flag + "the device was created without ray tracing";
+    if (*forced == tier::Tier::RestirDi && !session.renderer().restirAvailable())
+        return flag + "the device was created without ray queries";
     return {};
 }
 

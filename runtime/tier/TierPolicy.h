@@ -50,8 +50,9 @@ struct Capabilities {
     bool acceleration_structure = false;
     bool ray_query = false;
     bool ray_tracing_pipeline = false;
-    // Tiers this build's renderer draws (ReSTIR arrives with its own issue).
-    std::array<bool, kTierCount> implemented = {true, true, false, false};
+    // Tiers this build's renderer draws (restir-di by ray query only: possibleTiers says
+    // "needs ray query in this build" without it; restir-gi is not written yet).
+    std::array<bool, kTierCount> implemented = {true, true, true, false};
 };
 
 struct Possibility {
