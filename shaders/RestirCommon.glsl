@@ -21,7 +21,9 @@ layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEW
 layout(set = 2, binding = 0) uniform accelerationStructureEXT tlas;
 // The view's ReSTIR image: the point lights' light at the pixel (RGBA16F, GENERAL layout).
 layout(set = 2, binding = 1, rgba16f) uniform writeonly image2D restir_images[LANTERN_MAX_VIEWS];
-layout(set = 2, binding = 5, std430) buffer ReservoirBlock { ReservoirGpu reservoirs[]; };
+layout(set = 2, binding = 5, std430) buffer ReservoirBlock {
+    ReservoirGpu r[];
+} reservoir_regions[LANTERN_RESTIR_REGIONS];
 layout(set = 2, binding = 6, std430) readonly buffer AliasBlock { AliasEntryGpu alias_table[]; };
 layout(set = 2, binding = 7) uniform sampler2D motion_targets[LANTERN_MAX_VIEWS];
 layout(push_constant) uniform RestirBlock { RestirPush rp; };

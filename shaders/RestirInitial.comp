@@ -35,10 +35,10 @@ void main() {
     ViewGpu v = views[rp.view];
     int width = int(v.viewport.z);
     if (p.x >= width || p.y >= int(v.viewport.w)) return;
-    uint out_index = rp.out_offset + uint(p.y * width + p.x);
+    uint out_index = uint(p.y * width + p.x);
     Pixel px;
     if (!loadPixel(rp.view, p, px)) {
-        reservoirs[out_index] = skyReservoir();
+        reservoir_regions[rp.out_region].r[out_index] = skyReservoir();
         ReservoirGpu sky = skyReservoir();
         if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u)
             shadeOut(p, px, sky, false, LANTERN_RESTIR_NO_LIGHT);
@@ -54,7 +54,7 @@ void main() {
                     v.viewport.zw;
         ivec2 q = ivec2(floor(prev));
         if (q.x >= 0 && q.y >= 0 && q.x < int(rp.prev_width) && q.y < int(rp.prev_height)) {
-            ReservoirGpu h = reservoirs[rp.in_offset + uint(q.y) * rp.prev_width + uint(q.x)];
+            ReservoirGpu h = reservoir_regions[rp.in_region].r[uint(q.y) * rp.prev_width + uint(q.x)];
             // motion.w: this point's view depth in the previous camera, against the depth the
             // history's reservoir was made at.
             if (similarSurface(motion.w, px.ng, h.depth, h.normal.xyz)) {
@@ -67,5 +67,5 @@ void main() {
         }
     }
     if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced);
-    reservoirs[out_index] = r;
+    reservoir_regions[rp.out_region].r[out_index] = r;
 }

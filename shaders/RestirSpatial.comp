@@ -11,13 +11,13 @@ void main() {
     ViewGpu v = views[rp.view];
     int width = int(v.viewport.z), height = int(v.viewport.w);
     if (p.x >= width || p.y >= height) return;
-    uint out_index = rp.out_offset + uint(p.y * width + p.x);
-    ReservoirGpu centre = reservoirs[rp.in_offset + uint(p.y * width + p.x)];
+    uint out_index = uint(p.y * width + p.x);
+    ReservoirGpu centre = reservoir_regions[rp.in_region].r[uint(p.y * width + p.x)];
     Pixel px;
     if (!loadPixel(rp.view, p, px)) {
         if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u)
             shadeOut(p, px, centre, false, LANTERN_RESTIR_NO_LIGHT);
-        reservoirs[out_index] = centre;
+        reservoir_regions[rp.out_region].r[out_index] = centre;
         return;
     }
     seedRandom(p, 1u);
@@ -28,12 +28,12 @@ void main() {
         float r = rp.radius * sqrt(random01());
         ivec2 q = p + ivec2(round(vec2(cos(a), sin(a)) * r));
         if (q == p || q.x < 0 || q.y < 0 || q.x >= width || q.y >= height) continue;
-        ReservoirGpu n = reservoirs[rp.in_offset + uint(q.y * width + q.x)];
+        ReservoirGpu n = reservoir_regions[rp.in_region].r[uint(q.y * width + q.x)];
         if (!similarSurface(px.depth, px.ng, n.depth, n.normal.xyz)) continue;
         mergeReservoir(b, px, n, n.m);
     }
     ReservoirGpu out_r = finish(b, px);
     if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u)
         shadeOut(p, px, out_r, true, LANTERN_RESTIR_NO_LIGHT);
-    reservoirs[out_index] = out_r;
+    reservoir_regions[rp.out_region].r[out_index] = out_r;
 }

@@ -73,12 +73,15 @@ RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
     assert(device.rayPath() == vk::RayPath::Query);
     m_region = desc.max_width * desc.max_height;
     m_history_regions = uint32_t(desc.images.size());
-    const VkDeviceSize regions = m_history_regions + 2;  // + two scratch
-    m_reservoirs = vk::Buffer(
-        m_device, {regions * m_region * sizeof(gpu::ReservoirGpu),
-                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                       VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                   vk::MemoryUse::DeviceLocal});
+    assert(m_history_regions + 2 <= LANTERN_RESTIR_REGIONS);
+    for (uint32_t i = 0; i < m_history_regions + 2; ++i) {  // + two scratch
+        m_regions.emplace_back(
+            m_device,
+            vk::BufferDesc{VkDeviceSize(m_region) * sizeof(gpu::ReservoirGpu),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                               VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                           vk::MemoryUse::DeviceLocal});
+    }
     for (size_t s = 0; s < desc.tlas.size(); ++s) {
         m_alias.emplace_back(
             m_device, vk::BufferDesc{std::max<VkDeviceSize>(desc.light_capacity, 1) *
@@ -106,11 +109,11 @@ void RestirPass::createLayouts(const RestirPassDesc& desc) {
         {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
-        {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, LANTERN_RESTIR_REGIONS, cs, nullptr},
         {6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr}};
     const VkDescriptorBindingFlags partial = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
-    const VkDescriptorBindingFlags flags[8] = {0, partial, 0, 0, 0, 0, 0, partial};
+    const VkDescriptorBindingFlags flags[8] = {0, partial, 0, 0, 0, partial, 0, partial};
     m_layout = {dev, createSetLayout(dev, bindings, flags)};
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get()};
     const VkPushConstantRange push{cs, 0, sizeof(gpu::RestirPush)};
@@ -130,7 +133,7 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
     const VkDescriptorPoolSize sizes[4] = {
         {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (4 + LANTERN_RESTIR_REGIONS) * slots},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS * slots}};
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool.maxSets = slots;
@@ -160,8 +163,10 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
         const VkDescriptorBufferInfo buffers[5] = {{desc.geometries, 0, VK_WHOLE_SIZE},
                                                    {desc.indices, 0, VK_WHOLE_SIZE},
                                                    {desc.vertices, 0, VK_WHOLE_SIZE},
-                                                   {m_reservoirs.handle(), 0, VK_WHOLE_SIZE},
+                                                   {},
                                                    {m_alias[s].handle(), 0, VK_WHOLE_SIZE}};
+        std::vector<VkDescriptorBufferInfo> regions;
+        for (const vk::Buffer& b : m_regions) regions.push_back({b.handle(), 0, VK_WHOLE_SIZE});
         VkWriteDescriptorSet w[8];
         for (uint32_t b = 0; b < 8; ++b) {
             w[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -176,6 +181,8 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
         w[1].descriptorCount = uint32_t(images.size());
         w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
         w[1].pImageInfo = images.data();
+        w[5].descriptorCount = uint32_t(regions.size());
+        w[5].pBufferInfo = regions.data();
         w[7].descriptorCount = uint32_t(motion.size());
         w[7].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[7].pImageInfo = motion.data();
@@ -211,7 +218,7 @@ void RestirPass::dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::R
     vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
 }
 
-// Reservoir regions: history slot s at s * region, scratch A and B after them. Passes
+// Reservoir regions: history slot s is region s, scratch A and B after them. Passes
 // ping-pong A/B; the last one writes the view's history slot (with a slot), which the next
 // frame's initial pass reads as "previous". A lone initial pass writes A, copied to the slot.
 void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
@@ -233,9 +240,8 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
         dispatch(cmd, m_brute_force.get(), push, width, height);
     } else {
         const RestirHistorySlots::Use use = m_slots.acquire(view_id, width, height);
-        const uint32_t scratch[2] = {m_history_regions * m_region,
-                                     (m_history_regions + 1) * m_region};
-        const uint32_t history = use.slot >= 0 ? uint32_t(use.slot) * m_region : 0;
+        const uint32_t scratch[2] = {m_history_regions, m_history_regions + 1};
+        const uint32_t history = use.slot >= 0 ? uint32_t(use.slot) : 0;
         const uint32_t passes = 1 + settings.spatial_passes;
         // Scale the 1080p radius to this view's height, at least 1.5 pixels.
         push.radius = std::max(1.5f, float(LANTERN_RESTIR_RADIUS_1080P) * float(height) / 1080.0f);
@@ -243,15 +249,15 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
             const bool last = k + 1 == passes;
             push.pass = k;
             push.flags = last ? LANTERN_RESTIR_SHADE : 0u;
-            push.out_offset = last && use.slot >= 0 && k > 0 ? history : scratch[k % 2];
+            push.out_region = last && use.slot >= 0 && k > 0 ? history : scratch[k % 2];
             if (k == 0) {
                 push.flags |= LANTERN_RESTIR_VISIBILITY;
                 if (settings.temporal && use.history) push.flags |= LANTERN_RESTIR_TEMPORAL;
-                push.in_offset = history;
+                push.in_region = history;
                 push.prev_width = use.width;
                 push.prev_height = use.height;
             } else {
-                push.in_offset = scratch[(k - 1) % 2];
+                push.in_region = scratch[(k - 1) % 2];
             }
             dispatch(cmd, k == 0 ? m_initial.get() : m_spatial.get(), push, width, height);
             if (!last)
@@ -261,10 +267,9 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
         if (passes == 1 && use.slot >= 0) {
             vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                               VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
-            const VkBufferCopy copy{scratch[0] * sizeof(gpu::ReservoirGpu),
-                                    history * sizeof(gpu::ReservoirGpu),
-                                    VkDeviceSize(width) * height * sizeof(gpu::ReservoirGpu)};
-            vkCmdCopyBuffer(cmd, m_reservoirs.handle(), m_reservoirs.handle(), 1, &copy);
+            const VkBufferCopy copy{0, 0, VkDeviceSize(width) * height * sizeof(gpu::ReservoirGpu)};
+            vkCmdCopyBuffer(cmd, m_regions[scratch[0]].handle(), m_regions[history].handle(), 1,
+                            &copy);
         }
     }
     vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_desc.image_readers,

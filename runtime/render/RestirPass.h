@@ -11,9 +11,10 @@
 // (vk::RayPath::Query; the RT-pipeline variant is not written yet). Owns its set 2 layout,
 // pipeline layout (sets 0 scene, 1 G-buffer, 2 this; its own RestirPush), the three
 // pipelines, one set per frame slot, the alias-table upload buffers (per frame slot), the
-// reservoir buffer and the history slots. Reservoirs: one region per history slot
+// reservoir buffers and the history slots. Reservoirs: one buffer (region) per history slot
 // (max_views of them, each at the largest view size, so a view whose scale changes keeps its
-// history) + two scratch regions shared by all views (their passes are ordered by barriers).
+// history) + two scratch regions shared by all views (their passes are ordered by barriers);
+// separate buffers, as one would pass lavapipe's 128 MiB maxStorageBufferRange.
 // History slots are keyed by stable view id (ViewRequest::view_id), never by a view's index;
 // an id not drawn for MotionHistory::kViewHistoryFrames frames frees its slot.
 #pragma once
@@ -124,8 +125,8 @@ private:
     std::vector<vk::Buffer> m_readback;   // per frame slot (debug_readback)
     std::vector<gpu::AliasEntryGpu> m_table;
     std::vector<float> m_weights;
-    vk::Buffer m_reservoirs;
-    uint32_t m_region = 0;  // reservoirs per region (max_width * max_height)
+    std::vector<vk::Buffer> m_regions;  // history slots, then two scratch
+    uint32_t m_region = 0;              // reservoirs per region (max_width * max_height)
     uint32_t m_history_regions = 0;
     uint64_t m_frame = 0;
     RestirHistorySlots m_slots;

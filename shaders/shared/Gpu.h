@@ -190,14 +190,18 @@ struct ReservoirGpu {
 };
 LANTERN_GPU_SIZE(ReservoirGpu, 32);
 
-// Pushed per ReSTIR dispatch. Offsets are in reservoirs into the one reservoir buffer.
+// Reservoir regions (one storage buffer each: a history slot per view, then two scratch; one
+// buffer of them all would pass lavapipe's 128 MiB maxStorageBufferRange).
+#define LANTERN_RESTIR_REGIONS (LANTERN_MAX_VIEWS + 2)
+
+// Pushed per ReSTIR dispatch. Regions index LANTERN_RESTIR_REGIONS' buffers.
 struct RestirPush {
     uint view;
     uint flags;       // LANTERN_RESTIR_*
     uint frame;       // seeds the random numbers
     uint pass;        // seeds too: 0 initial, 1.. spatial
-    uint in_offset;   // spatial: the reservoirs read; initial: the slot's previous ones
-    uint out_offset;  // the reservoirs written
+    uint in_region;   // spatial: the reservoirs read; initial: the slot's previous ones
+    uint out_region;  // the reservoirs written
     uint prev_width;  // the previous reservoirs' view size (temporal)
     uint prev_height;
     float radius;  // spatial radius, pixels
