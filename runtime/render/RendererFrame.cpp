@@ -44,7 +44,7 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
-    slot.restir = restirOn();
+    slot.restir = restirOn() && !referenceOn();             // the reference replaces the lighting
     slot.motion = m_toggles.motion_vectors || slot.restir;  // ReSTIR reprojects by them
     if (slot.motion)
         m_history.beginFrame(slot.frame);
@@ -233,6 +233,7 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
     }
     collectMotion(slot, done);
     collectRestir(slot, done);
+    collectHdr(slot, done);
     if (on_complete) on_complete(done);
 }
 
