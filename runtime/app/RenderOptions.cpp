@@ -90,7 +90,7 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
                 "a camera (eye, target, vertical fov in degrees); repeatable, one view each");
     args.value("--out", out_dir, "DIR", "where the PNGs go");
     std::string tier_name = "raster";
-    args.value("--tier", tier_name, "raster|rt-shadows", "the tier drawn");
+    args.value("--tier", tier_name, "raster|rt-shadows|restir-di", "the tier drawn");
     args.flag("--reference", o.reference,
               "draw the reference of the direct light (every light with its own shadow ray, no "
               "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
