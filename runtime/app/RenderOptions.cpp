@@ -90,7 +90,7 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
                 "a camera (eye, target, vertical fov in degrees); repeatable, one view each");
     args.value("--out", out_dir, "DIR", "where the PNGs go");
     std::string tier_name = "raster";
-    args.value("--tier", tier_name, "raster|rt-shadows", "the tier drawn");
+    args.value("--tier", tier_name, "raster|rt-shadows|restir-di", "the tier drawn");
     args.flag("--reference", o.reference,
               "draw the reference of the direct light (every light with its own shadow ray, no "
               "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
@@ -105,8 +105,8 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     }
     if (auto r = applySessionFlags(session, o.session); !r) return makeError(r.error());
     const auto tier = tier::tierFromName(tier_name);
-    if (!tier || (*tier != tier::Tier::Raster && *tier != tier::Tier::RtShadows))
-        return makeError("--tier '" + tier_name + "': expected raster or rt-shadows");
+    if (!tier || *tier == tier::Tier::RestirGi)
+        return makeError("--tier '" + tier_name + "': expected raster, rt-shadows or restir-di");
     o.tier = *tier;
     if (o.spp != render::kReferenceDefaultSpp && !o.reference)
         return makeError("--spp: only with --reference (samples of the reference)");
@@ -114,7 +114,7 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
         return makeError("--reference: draws its own light; --tier '" + tier_name +
                          "' does not apply to it");
     o.session.device.ray_tracing =
-        o.tier == tier::Tier::RtShadows || o.reference ? vk::RayTracing::On : vk::RayTracing::Off;
+        o.tier != tier::Tier::Raster || o.reference ? vk::RayTracing::On : vk::RayTracing::Off;
     if (o.reference) {
         // It writes hdr as a storage image (compute lighting passes, CPU devices too) and reads
         // it back for the .pfm.

@@ -91,13 +91,16 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
             mask.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
             mask.new_layout = VK_IMAGE_LAYOUT_GENERAL;
             barriers.push_back(vk::toBarrier(mask));
+            mask.image = t.restir.handle();
+            mask.range = t.restir.range();
+            barriers.push_back(vk::toBarrier(mask));
         }
         vk::imageBarriers(cmd, barriers.data(), uint32_t(barriers.size()));
         m_masks_ready = true;
     }
     mark(cmd, slot, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, kTlasBegin);
     slot.rt_shadows = rtOn() && !referenceOn();
-    if (slot.rt_shadows) ++m_rt_frames;
+    if (slot.rt_shadows) ++(slot.restir ? m_restir_frames : m_rt_frames);
     if (rtOn() || referenceOn()) {  // the reference traces the same TLAS
         const auto dynamic = content.instances.first(
             std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances));
