@@ -1,6 +1,7 @@
 #include "render/LightClusters.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace lantern::render {
@@ -95,7 +96,9 @@ uint32_t clusterSlice(float depth) {
 ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
                                  const glm::mat4& proj, const ClusterGrid& grid,
                                  uint32_t first_cluster, bool reference, uint32_t cap_per_cluster,
-                                 ClusterOutput& out) {
+                                 ClusterOutput& out, std::span<const uint32_t> order) {
+    assert(order.empty() || order.size() == lights.size());
+    auto at = [&](size_t k) { return order.empty() ? uint32_t(k) : order[k]; };
     ClusterStats stats;
     const uint32_t clusters = grid.clusters();
     uint32_t* headers = out.headers + size_t(first_cluster) * 2;
@@ -103,7 +106,7 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     if (reference) {
         // Every light everywhere, one shared list: the brute-force image.
         const uint32_t n = std::min<uint32_t>(uint32_t(lights.size()), room);
-        for (uint32_t i = 0; i < n; ++i) out.indices[out.used + i] = i;
+        for (uint32_t i = 0; i < n; ++i) out.indices[out.used + i] = at(i);
         for (uint32_t c = 0; c < clusters; ++c) {
             headers[c * 2] = out.used;
             headers[c * 2 + 1] = n;
@@ -115,9 +118,9 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     }
     std::vector<uint32_t>& counts = out.counts;
     counts.assign(clusters, 0);
-    for (size_t i = 0; i < lights.size(); ++i) {
+    for (size_t n = 0; n < lights.size(); ++n) {
         bool listed = false;
-        forEachSlab(lights[i], view, proj, grid,
+        forEachSlab(lights[at(n)], view, proj, grid,
                     [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint32_t k) {
                         listed = true;
                         for (uint32_t y = y0; y <= y1; ++y)
@@ -144,7 +147,8 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
         counts[c] = n;  // from here: the room left in the cluster's list
         offset += n;
     }
-    for (size_t i = 0; i < lights.size(); ++i) {
+    for (size_t n = 0; n < lights.size(); ++n) {
+        const uint32_t i = at(n);
         forEachSlab(lights[i], view, proj, grid,
                     [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint32_t k) {
                         for (uint32_t y = y0; y <= y1; ++y)
@@ -152,7 +156,7 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
                                 const uint32_t cl = clusterOf(grid, x, y, k);
                                 if (counts[cl] == 0) continue;
                                 --counts[cl];
-                                out.indices[starts[cl]++] = uint32_t(i);
+                                out.indices[starts[cl]++] = i;
                             }
                     });
     }

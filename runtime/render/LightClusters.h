@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -56,12 +57,15 @@ struct ClusterStats {
     uint32_t max_per_cluster = 0;
 };
 
-// `lights` sorted by importance (brightest first), so a full buffer drops the faintest.
+// `order`: indices into `lights`, most important (brightest) first, so a full buffer drops
+// the faintest and a cluster's list starts with its brightest; the lists hold indices into
+// `lights`, whose order stays the caller's (ReSTIR keeps reservoirs by light index, so a
+// light's index must not move with its brightness). Empty: `lights` as given.
 // `cap` > 0 keeps at most that many lights a cluster (tests: proof that dropped light is
 // noticed); 0 is no cap.
 ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const glm::mat4& view,
                                  const glm::mat4& proj, const ClusterGrid& grid,
                                  uint32_t first_cluster, bool reference, uint32_t cap,
-                                 ClusterOutput& out);
+                                 ClusterOutput& out, std::span<const uint32_t> order = {});
 
 }  // namespace lantern::render

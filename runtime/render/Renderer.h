@@ -477,6 +477,7 @@ private:
     VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;  // the cull mode last set
     std::vector<DrawItem> m_frame_draws;
     std::vector<gpu::LightGpu> m_frame_lights;
+    std::vector<uint32_t> m_light_order;  // m_frame_lights' indices, brightest first
     MotionHistory m_history;
     std::vector<uint32_t> m_instance_keys;  // this frame's dynamic instances, for m_history
     std::vector<glm::mat4> m_instance_worlds;

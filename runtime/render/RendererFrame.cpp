@@ -282,11 +282,15 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
         m_frame_lights.insert(m_frame_lights.end(), content.lights.begin(),
                               content.lights.begin() + static_cast<std::ptrdiff_t>(light_count));
     }
-    // Brightest first: a crowded tile keeps the lights that matter most.
-    std::stable_sort(m_frame_lights.begin(), m_frame_lights.end(),
-                     [](const gpu::LightGpu& a, const gpu::LightGpu& b) {
-                         return a.color_intensity.w > b.color_intensity.w;
-                     });
+    // The buffer keeps the caller's order (static lights, then the frame's in FrameContent
+    // order), so a light's index is its id from frame to frame (ReSTIR's reservoirs hold
+    // indices); the cluster lists go brightest first, so a crowded cluster keeps the lights
+    // that matter most and rt-shadows' first lights are the brightest.
+    m_light_order.resize(m_frame_lights.size());
+    for (uint32_t i = 0; i < m_light_order.size(); ++i) m_light_order[i] = i;
+    std::stable_sort(m_light_order.begin(), m_light_order.end(), [&](uint32_t a, uint32_t b) {
+        return m_frame_lights[a].color_intensity.w > m_frame_lights[b].color_intensity.w;
+    });
 }
 
 void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> views,
@@ -331,9 +335,9 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.prev_view_proj = g.view_proj;
         if (slot.motion) viewMotion(r, g);
         view_data[v] = g;
-        const ClusterStats stats =
-            cullLightsClustered(m_frame_lights, g.view, g.proj, grid, first_cluster,
-                                m_desc.reference_lights, m_desc.cluster_light_cap, m_cluster_out);
+        const ClusterStats stats = cullLightsClustered(
+            m_frame_lights, g.view, g.proj, grid, first_cluster, m_desc.reference_lights,
+            m_desc.cluster_light_cap, m_cluster_out, m_light_order);
         slot.light_entries += stats.entries;
         slot.max_lights_per_cluster = std::max(slot.max_lights_per_cluster, stats.max_per_cluster);
         first_cluster += grid.clusters();
