@@ -102,21 +102,7 @@ float targetPdf(Pixel px, uint id) { return luminance(lightContribution(px, id))
 
 // ---- the shadow ray toward light `id` (RtShadow.glsl's rule: stops LANTERN_RT_LIGHT_CLEARANCE
 // short of the light; the first confirmed hit ends it; masked geometry alpha-tested).
-bool occluded(vec3 origin, vec3 dir, float tmax) {
-    rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xFF, origin, 0.0, dir,
-                          tmax);
-    while (rayQueryProceedEXT(q)) {
-        if (rayQueryGetIntersectionTypeEXT(q, false) != gl_RayQueryCandidateIntersectionTriangleEXT)
-            continue;
-        if (rtAlphaSolid(rayQueryGetIntersectionInstanceCustomIndexEXT(q, false),
-                         rayQueryGetIntersectionGeometryIndexEXT(q, false),
-                         rayQueryGetIntersectionPrimitiveIndexEXT(q, false),
-                         rayQueryGetIntersectionBarycentricsEXT(q, false)))
-            rayQueryConfirmIntersectionEXT(q);
-    }
-    return rayQueryGetIntersectionTypeEXT(q, true) != gl_RayQueryCommittedIntersectionNoneEXT;
-}
+#include "RtOccluded.glsl"
 
 bool visible(Pixel px, uint id) {
     vec3 to_light = lights[id].position_range.xyz - px.origin;

@@ -1,6 +1,7 @@
-// A shadow ray by ray query, shared by the rt-shadows mask pass (RtShadowQuery.comp) and the
-// reference pass (Reference.comp), so both see the same occluders. The first confirmed hit
-// ends the ray: only whether the light is blocked matters. Opaque geometry
+// A shadow ray by ray query, shared by the rt-shadows mask pass (RtShadowQuery.comp), the
+// reference pass (Reference.comp) and ReSTIR (RestirCommon.glsl), so all see the same
+// occluders. The first confirmed hit ends the ray: only whether the light is blocked
+// matters. Opaque geometry
 // (VK_GEOMETRY_OPAQUE_BIT_KHR) commits by itself; alpha-masked geometry comes back as a
 // candidate, confirmed where the alpha test says solid (RtAlpha.glsl). Alpha-blended
 // surfaces are not in the TLAS at all (RtScene.h). Needs GL_EXT_ray_query, RtAlpha.glsl and
