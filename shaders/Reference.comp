@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_ray_query : require
+#include "RtPath.glsl"  // ray query, or a ray generation shader (LANTERN_RT_PIPELINE)
 // The reference of the direct light (runtime/render/ReferencePass.h), one invocation per
 // pixel of one view's G-buffer: no tiles, no clusters, no cap, no reuse. Every light of the
 // frame (static and dynamic, frame.counts.x of them) with DeferredLighting.glsl's BRDF and
@@ -19,7 +19,9 @@
 #include "Gbuffer.glsl"
 #include "RtAlpha.glsl"
 
+#ifndef LANTERN_RT_PIPELINE
 layout(local_size_x = LANTERN_RT_GROUP, local_size_y = LANTERN_RT_GROUP) in;
+#endif
 layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
@@ -28,7 +30,7 @@ layout(set = 2, binding = 0) uniform accelerationStructureEXT tlas;
 // The view's HDR target: its emissive in, emissive + light out.
 layout(set = 3, binding = 0, rgba16f) uniform image2D hdr;
 
-#include "RtOccluded.glsl"
+#include "RtVisibility.glsl"
 
 // 1 where the surface faces `dir` (geometric normal `ng`, RtShadow.glsl's test) and nothing
 // blocks it up to tmax (no ray where tmax <= 0: the light is closer than its clearance), else
@@ -95,7 +97,7 @@ vec3 referenceShade(ViewGpu v, ivec2 p) {
 }
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 p = LANTERN_PIXEL_ID;
     ViewGpu v = views[draw.view];
     if (p.x >= int(v.viewport.z) || p.y >= int(v.viewport.w)) return;
     vec4 emissive = imageLoad(hdr, p);

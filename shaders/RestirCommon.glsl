@@ -2,8 +2,9 @@
 // RestirBruteForce.comp): set 2's bindings, the pixel's surface from the G-buffer, the
 // target function p̂ (unshadowed BRDF · Li · cos, the same attenuation and BRDF as
 // Lighting.glsl's point lights), reservoirs, random numbers and the shadow ray.
-// Ray query only (runtime/render/RestirPass.h).
-#extension GL_EXT_ray_query : require
+// Built both ways (RtPath.glsl): compute + ray query, or ray generation shaders of one RT
+// pipeline (runtime/render/RestirPass.h); only the shadow ray differs (RtVisibility.glsl).
+#include "RtPath.glsl"
 #define LANTERN_RT_SHADER
 #define LANTERN_OWN_PUSH
 #include "Common.glsl"
@@ -12,7 +13,9 @@
 #include "Gbuffer.glsl"
 #include "RtAlpha.glsl"
 
+#ifndef LANTERN_RT_PIPELINE
 layout(local_size_x = LANTERN_PASS_GROUP, local_size_y = LANTERN_PASS_GROUP) in;
+#endif
 
 layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
@@ -102,7 +105,7 @@ float targetPdf(Pixel px, uint id) { return luminance(lightContribution(px, id))
 
 // ---- the shadow ray toward light `id` (RtShadow.glsl's rule: stops LANTERN_RT_LIGHT_CLEARANCE
 // short of the light; the first confirmed hit ends it; masked geometry alpha-tested).
-#include "RtOccluded.glsl"
+#include "RtVisibility.glsl"
 
 bool visible(Pixel px, uint id) {
     vec3 to_light = lights[id].position_range.xyz - px.origin;

@@ -437,12 +437,20 @@ TEST_CASE("lantern render --reference: errors name the flag, it writes a PNG and
         CHECK(r.exit_code == 2);
         CHECK(r.output.find(b.says) != std::string::npos);
     }
-    // A device that traces only by RT pipeline (the H100's driver) has no reference.
-    const auto pipeline = test::runProgram(base + "--reference --rt-path pipeline --out " +
+    // A device that traces only by RT pipeline (the H100's driver) draws it too; one with no
+    // ray tracing at all is refused with the reason.
+    const auto pipeline = test::runProgram(base +
+                                           "--reference --rt-path pipeline --validation "
+                                           "--out " +
                                            (dir.path() / "p").string());
     INFO(pipeline.output);
-    CHECK(pipeline.exit_code == 2);
-    CHECK(pipeline.output.find("--reference: needs a device with ray query") != std::string::npos);
+    CHECK(pipeline.exit_code == 0);
+    CHECK(std::filesystem::exists(dir.path() / "p" / "view0.pfm"));
+    const auto none = test::runProgram("LANTERN_HIDE_FEATURES=acceleration-structure " + base +
+                                       "--reference --out " + (dir.path() / "n").string());
+    INFO(none.output);
+    CHECK(none.exit_code == 2);
+    CHECK(none.output.find("--reference: needs a device that traces rays") != std::string::npos);
 
     const auto out = dir.path() / "out";
     const auto ok =

@@ -183,9 +183,12 @@ TEST_CASE("tier policy: --tier forces a possible tier and names why an impossibl
     CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirGi).find("not in this build") !=
           std::string::npos);
     CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirDi).empty());
-    // The RT-pipeline path of restir-di is not written: the H100's driver (no ray query) can't.
-    CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirDi)
-              .find("restir-di: needs ray query in this build") != std::string::npos);
+    // restir-di by the RT pipeline where there is no ray query (the H100's driver).
+    CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirDi).empty());
+    const auto nvidia = possibleTiers(nvidiaNoRayQuery());
+    CHECK(nvidia[2].tier == Tier::RestirDi);
+    CHECK(nvidia[2].possible);
+    CHECK(nvidia[2].path == RtPath::Pipeline);
     TierPolicy forced(lavapipe25(), perMpix(11, 480), Tier::RtShadows);
     const Decision d = forced.decide(work(1, 640, 360));
     CHECK(d.tier == Tier::RtShadows);  // even over budget

@@ -44,8 +44,8 @@ int runRender(RenderOptions& options, const char* who) {
         auto& r = (*session)->renderer();
         if (!r.referenceAvailable()) {
             std::fprintf(stderr,
-                         "%s: --reference: needs a device with ray query (VK_KHR_ray_query); "
-                         "this one traces by %s\n",
+                         "%s: --reference: needs a device that traces rays (ray query or an RT "
+                         "pipeline) and compute lighting passes; this one traces by %s\n",
                          who, vk::rayPathName(r.rtPath()));
             return 2;
         }

@@ -27,8 +27,8 @@ void declareSessionFlags(Args& args, SessionFlags& f) {
     args.number("--frames-in-flight", f.frames_in_flight, 0, render::kFramesInFlight,
                 "frames the device works on at once; 0: 1 on a CPU device, 2 on a GPU");
     args.value("--rt-path", f.rt_path, "auto|query|pipeline",
-               "how rt-shadows traces: ray query, RT pipeline, or auto (query where the device "
-               "has it)");
+               "how the ray-traced tiers and --reference trace: ray query, RT pipeline, or auto "
+               "(query where the device has it)");
 }
 
 Result<void> applySessionFlags(const SessionFlags& f, session::RenderSessionDesc& session) {
@@ -93,7 +93,7 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     args.value("--tier", tier_name, "raster|rt-shadows|restir-di", "the tier drawn");
     args.flag("--reference", o.reference,
               "draw the reference of the direct light (every light with its own shadow ray, no "
-              "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
+              "tile cap, no reuse; needs ray tracing) and write an HDR viewN.pfm beside each PNG");
     args.number("--spp", o.spp, 1, 65536,
                 "--reference: samples per pixel of sampled lights (today's lights are all delta "
                 "lights: one sample is exact)");

@@ -4,17 +4,19 @@
 
 #include "render/PassHelpers.h"
 #include "render/Pipelines.h"
+#include "render/RtShadowPass.h"
 #include "shared/Gpu.h"
 #include "spv/Reference.comp.h"
+#include "spv/Reference.rgen.h"
 #include "vk/VkCheck.h"
 
 namespace lantern::render {
 
 ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& desc)
-    : m_device(device) {
-    assert(device.rayPath() == vk::RayPath::Query);
+    : m_device(device), m_path(device.rayPath()) {
+    assert(m_path != vk::RayPath::None);
     const VkDevice dev = m_device.handle();
-    const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    const VkShaderStageFlags stage = RtShadowPass::shaderStages(m_path);
     // Bindings 2-4 are RtAlpha.glsl's; 1 is RtShadowPass's masks, unused here.
     const VkDescriptorSetLayoutBinding bindings[4] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stage, nullptr},
@@ -35,8 +37,14 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
     VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
     VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
     m_pipeline_layout = {dev, pipeline_layout};
-    m_pipeline = createComputePipeline(dev, pipeline_layout, desc.cache,
-                                       LANTERN_SHADER(kSpv_Reference_comp));
+    if (m_path == vk::RayPath::Query) {
+        m_pipeline = createComputePipeline(dev, pipeline_layout, desc.cache,
+                                           LANTERN_SHADER(kSpv_Reference_comp));
+    } else {
+        const ShaderCode raygen = LANTERN_SHADER(kSpv_Reference_rgen);
+        m_rt = std::make_unique<ShadowRayPipeline>(m_device, pipeline_layout, desc.cache,
+                                                   std::span(&raygen, 1));
+    }
 
     const uint32_t slots = uint32_t(desc.tlas.size());
     const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
@@ -82,16 +90,26 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
     }
 }
 
+VkPipelineStageFlags2 ReferencePass::stage() const {
+    return m_path == vk::RayPath::Query ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+                                        : VK_PIPELINE_STAGE_2_RAY_TRACING_SHADER_BIT_KHR;
+}
+
 void ReferencePass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                            VkDescriptorSet gbuffer_set, VkDescriptorSet hdr_set, uint32_t view,
                            uint32_t width, uint32_t height, uint32_t flags) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline.get());
+    const VkPipelineBindPoint bind =
+        m_rt ? VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR : VK_PIPELINE_BIND_POINT_COMPUTE;
     const VkDescriptorSet sets[4] = {scene_set, gbuffer_set, m_sets[slot], hdr_set};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline_layout.get(), 0, 4,
-                            sets, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, bind, m_pipeline_layout.get(), 0, 4, sets, 0, nullptr);
     const gpu::DrawPush push{0, 0, view, flags};
-    vkCmdPushConstants(cmd, m_pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
-                       &push);
+    vkCmdPushConstants(cmd, m_pipeline_layout.get(), RtShadowPass::shaderStages(m_path), 0,
+                       sizeof(push), &push);
+    if (m_rt) {
+        m_rt->trace(cmd, 0, width, height);
+        return;
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline.get());
     const uint32_t g = LANTERN_RT_GROUP;
     vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
 }

@@ -177,8 +177,10 @@ void Renderer::createLayouts() {
     m_tonemap_layout = {dev, layout};
     // One view's target that a compute pass writes (hdr by lighting, ldr by tonemap): a
     // set per view and target, so no storage-image array is indexed in a shader.
+    // The reference's ray generation shader writes hdr too (the RT-pipeline path).
     const VkDescriptorSetLayoutBinding storage =
-        binding(0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, cs);
+        binding(0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1,
+                cs | (m_rt_stages & VK_SHADER_STAGE_RAYGEN_BIT_KHR));
     m_storage_layout = {dev, createSetLayout(dev, {&storage, 1})};
 
     VkPushConstantRange draw_push{vf, 0, sizeof(gpu::DrawPush)};

@@ -111,7 +111,7 @@ struct RenderToggles {
     // The restir-di tier (RestirPass): the point lights by ReSTIR — every light of the frame,
     // one reservoir sample per pixel with its shadow ray — instead of the cluster lists; the
     // sun keeps its rt-shadows ray (implied), motion vectors are implied. Only where
-    // restirAvailable() (ray queries).
+    // restirAvailable() (a ray path: ray query or RT pipeline).
     bool restir_di = false;
     bool restir_temporal = true;         // reuse of the view id's last reservoirs
     uint32_t restir_spatial_passes = 2;  // spatial reuse passes (0: none)
@@ -264,12 +264,13 @@ public:
     // The same for restir-di (its frames are not counted above).
     uint64_t restirFramesRecorded() const { return m_restir_frames; }
     vk::RayPath rtPath() const;
-    // restir-di can be drawn: rays by ray query (the RT-pipeline variant is not written yet).
+    // restir-di can be drawn: a device with a ray path (ray query or RT pipeline, rtPath()).
     bool restirAvailable() const { return m_restir != nullptr; }
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
-    // The reference (RenderToggles::reference) can be drawn: a ray-query device (DeviceDesc::
-    // ray_tracing on) with compute lighting passes (PassKind::Compute on a CPU device).
+    // The reference (RenderToggles::reference) can be drawn: a device with a ray path (ray
+    // query or RT pipeline; DeviceDesc::ray_tracing on) with compute lighting passes
+    // (PassKind::Compute on a CPU device).
     bool referenceAvailable() const { return m_reference != nullptr; }
 
     const RendererDesc& desc() const { return m_desc; }
@@ -373,6 +374,11 @@ private:
     // The reference and HDR readback (RendererReference.cpp).
     void createReference();
     bool referenceOn() const { return m_toggles.reference && m_reference != nullptr; }
+    // Compute passes: the stages that write hdr as a storage image (the lighting pass, and
+    // the reference's ray generation shader on the RT-pipeline path).
+    VkPipelineStageFlags2 hdrStorageStages() const {
+        return VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | (m_reference ? m_reference->stage() : 0);
+    }
     void recordReference(VkCommandBuffer cmd, const FrameSlot& slot, uint32_t view,
                          const ViewRequest& request);
     void recordHdrReadback(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,

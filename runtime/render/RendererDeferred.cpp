@@ -77,11 +77,12 @@ void beginHdrPass(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Image& de
 void Renderer::createGbufferLayout() {
     const VkDevice dev = m_device.handle();
     // depth, albedo, normals, material, shadow mask, ReSTIR image; the shadow rays read depth
-    // and normals, restir-di's passes (compute) the first four.
+    // and normals, restir-di's passes and the reference the first four (compute, or ray
+    // generation shaders on the RT-pipeline path).
     VkDescriptorSetLayoutBinding bindings[6];
     VkDescriptorBindingFlags flags[6];
     for (uint32_t b = 0; b < 6; ++b) {
-        const VkShaderStageFlags rays = b == 0 || b == 2 ? m_rt_stages : 0;
+        const VkShaderStageFlags rays = b < 4 ? m_rt_stages : 0;
         bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
                        VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
         flags[b] = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;  // only the views we have
@@ -200,7 +201,7 @@ void Renderer::recordGbufferBarriers(VkCommandBuffer cmd, const ViewTargets& tar
     hdr.src_access = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
     hdr.old_layout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     if (m_compute_passes) {
-        hdr.dst_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+        hdr.dst_stage = hdrStorageStages();
         hdr.dst_access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
         hdr.new_layout = VK_IMAGE_LAYOUT_GENERAL;
     } else {  // an attachment the lighting blends onto
@@ -298,7 +299,7 @@ void Renderer::drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint3
     vk::ImageTransition hdr;
     hdr.image = target.hdr.handle();
     hdr.range = target.hdr.range();
-    hdr.src_stage = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    hdr.src_stage = hdrStorageStages();
     hdr.src_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
     hdr.old_layout = VK_IMAGE_LAYOUT_GENERAL;
     if (!lists.blended.empty()) {

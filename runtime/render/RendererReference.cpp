@@ -17,10 +17,10 @@ constexpr VkDeviceSize kHdrTexelBytes = 8;  // RGBA16F
 
 }  // namespace
 
-// On a ray-query device whose lighting passes are compute: the shader traces by ray query
-// and writes hdr as a storage image, as DeferredLighting.comp does.
+// On a device with a ray path (ray query or RT pipeline) whose lighting passes are compute:
+// the shader writes hdr as a storage image, as DeferredLighting.comp does.
 void Renderer::createReference() {
-    if (m_device.rayPath() != vk::RayPath::Query || !m_compute_passes || !m_rt_scene) return;
+    if (m_device.rayPath() == vk::RayPath::None || !m_compute_passes || !m_rt_scene) return;
     ReferencePassDesc desc;
     desc.scene_layout = m_scene_layout.get();
     desc.gbuffer_layout = m_gbuffer_layout.get();

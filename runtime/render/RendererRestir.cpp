@@ -1,16 +1,16 @@
 // Renderer, restir-di (RenderToggles::restir_di): the RestirPass made beside the shadow
-// rays on a ray-query device, its passes recorded per view between the rt-shadows mask and
-// the lighting pass, and tests' copies of the ReSTIR images collected.
+// rays on a device with a ray path (ray query or RT pipeline, as rt-shadows), its passes recorded
+// per view between the rt-shadows mask and the lighting pass, and tests' copies of the ReSTIR
+// images collected.
 #include "render/Renderer.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
 
 namespace lantern::render {
 
-// Ray query only: the RT-pipeline variant (ray generation shaders for the three passes) is
-// not written yet, so a device with RT pipelines alone has no restir-di.
+// By the device's ray path: compute + ray query, or ray generation shaders (RestirPass.h).
 void Renderer::createRestir() {
-    if (m_device.rayPath() != vk::RayPath::Query || !m_rt_scene) return;
+    if (m_device.rayPath() == vk::RayPath::None || !m_rt_scene) return;
     RestirPassDesc desc;
     desc.scene_layout = m_scene_layout.get();
     desc.gbuffer_layout = m_gbuffer_layout.get();

@@ -9,9 +9,13 @@
 #include "render/AliasTable.h"
 #include "render/PassHelpers.h"
 #include "render/Pipelines.h"
+#include "render/RtShadowPass.h"
 #include "spv/RestirBruteForce.comp.h"
+#include "spv/RestirBruteForce.rgen.h"
 #include "spv/RestirInitial.comp.h"
+#include "spv/RestirInitial.rgen.h"
 #include "spv/RestirSpatial.comp.h"
+#include "spv/RestirSpatial.rgen.h"
 #include "vk/Barriers.h"
 #include "vk/VkCheck.h"
 
@@ -21,7 +25,6 @@ namespace {
 
 constexpr VkDeviceSize kImageTexelBytes = 8;  // RGBA16F
 constexpr uint32_t kNoId = 0xffffffffu;
-constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kStorageRw =
     VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
 
@@ -69,8 +72,16 @@ uint32_t RestirHistorySlots::used() const {
 }
 
 RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
-    : m_device(device), m_desc(desc), m_slots(uint32_t(desc.images.size())) {
-    assert(device.rayPath() == vk::RayPath::Query);
+    : m_device(device),
+      m_desc(desc),
+      m_path(device.rayPath()),
+      m_stage(m_path == vk::RayPath::Query ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+                                           : VK_PIPELINE_STAGE_2_RAY_TRACING_SHADER_BIT_KHR),
+      m_shader_stages(RtShadowPass::shaderStages(m_path)),
+      m_bind(m_path == vk::RayPath::Query ? VK_PIPELINE_BIND_POINT_COMPUTE
+                                          : VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR),
+      m_slots(uint32_t(desc.images.size())) {
+    assert(m_path != vk::RayPath::None);
     m_region = desc.max_width * desc.max_height;
     m_history_regions = uint32_t(desc.images.size());
     assert(m_history_regions + 2 <= LANTERN_RESTIR_REGIONS);
@@ -101,7 +112,7 @@ RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
 
 void RestirPass::createLayouts(const RestirPassDesc& desc) {
     const VkDevice dev = m_device.handle();
-    const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
+    const VkShaderStageFlags cs = m_shader_stages;  // the any-hit shader reads 0, 2-4 too
     const uint32_t views = LANTERN_MAX_VIEWS;
     const VkDescriptorSetLayoutBinding bindings[8] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, cs, nullptr},
@@ -193,10 +204,18 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
 void RestirPass::createPipelines(VkPipelineCache cache) {
     const VkDevice dev = m_device.handle();
     const VkPipelineLayout layout = m_pipeline_layout.get();
-    m_initial = createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirInitial_comp));
-    m_spatial = createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirSpatial_comp));
-    m_brute_force =
-        createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirBruteForce_comp));
+    if (m_path == vk::RayPath::Pipeline) {
+        const ShaderCode raygens[kPassCount] = {LANTERN_SHADER(kSpv_RestirInitial_rgen),
+                                                LANTERN_SHADER(kSpv_RestirSpatial_rgen),
+                                                LANTERN_SHADER(kSpv_RestirBruteForce_rgen)};
+        m_rt = std::make_unique<ShadowRayPipeline>(m_device, layout, cache, raygens);
+        return;
+    }
+    const ShaderCode shaders[kPassCount] = {LANTERN_SHADER(kSpv_RestirInitial_comp),
+                                            LANTERN_SHADER(kSpv_RestirSpatial_comp),
+                                            LANTERN_SHADER(kSpv_RestirBruteForce_comp)};
+    for (uint32_t p = 0; p < kPassCount; ++p)
+        m_compute[p] = createComputePipeline(dev, layout, cache, shaders[p]);
 }
 
 void RestirPass::beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights) {
@@ -209,11 +228,14 @@ void RestirPass::beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::
     if (n > 0) std::memcpy(m_alias[slot].mapped(), m_table.data(), n * sizeof(gpu::AliasEntryGpu));
 }
 
-void RestirPass::dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
+void RestirPass::dispatch(VkCommandBuffer cmd, Pass pass, const gpu::RestirPush& push,
                           uint32_t width, uint32_t height) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-    vkCmdPushConstants(cmd, m_pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
-                       &push);
+    vkCmdPushConstants(cmd, m_pipeline_layout.get(), m_shader_stages, 0, sizeof(push), &push);
+    if (m_rt) {
+        m_rt->trace(cmd, pass, width, height);
+        return;
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_compute[pass].get());
     const uint32_t g = LANTERN_PASS_GROUP;
     vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
 }
@@ -227,17 +249,16 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
                         bool read_back) {
     // Earlier passes (this frame's other views, the last frame) are done with the reservoirs
     // and the image (the lighting pass read it).
-    vk::memoryBarrier(cmd, kCompute | VK_PIPELINE_STAGE_2_COPY_BIT | m_desc.image_readers,
+    vk::memoryBarrier(cmd, m_stage | VK_PIPELINE_STAGE_2_COPY_BIT | m_desc.image_readers,
                       VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      kCompute, kStorageRw);
+                      m_stage, kStorageRw);
     const VkDescriptorSet sets[3] = {scene_set, gbuffer_set, m_sets[slot]};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline_layout.get(), 0, 3,
-                            sets, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, m_bind, m_pipeline_layout.get(), 0, 3, sets, 0, nullptr);
     gpu::RestirPush push{};
     push.view = view;
     push.frame = uint32_t(m_frame);
     if (settings.brute_force) {
-        dispatch(cmd, m_brute_force.get(), push, width, height);
+        dispatch(cmd, kBruteForce, push, width, height);
     } else {
         const RestirHistorySlots::Use use = m_slots.acquire(view_id, width, height);
         const uint32_t scratch[2] = {m_history_regions, m_history_regions + 1};
@@ -259,20 +280,20 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
             } else {
                 push.in_region = scratch[(k - 1) % 2];
             }
-            dispatch(cmd, k == 0 ? m_initial.get() : m_spatial.get(), push, width, height);
+            dispatch(cmd, k == 0 ? kInitial : kSpatial, push, width, height);
             if (!last)
-                vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kCompute,
+                vk::memoryBarrier(cmd, m_stage, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_stage,
                                   kStorageRw);
         }
         if (passes == 1 && use.slot >= 0) {
-            vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+            vk::memoryBarrier(cmd, m_stage, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                               VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
             const VkBufferCopy copy{0, 0, VkDeviceSize(width) * height * sizeof(gpu::ReservoirGpu)};
             vkCmdCopyBuffer(cmd, m_regions[scratch[0]].handle(), m_regions[history].handle(), 1,
                             &copy);
         }
     }
-    vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_desc.image_readers,
+    vk::memoryBarrier(cmd, m_stage, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_desc.image_readers,
                       VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
     if (read_back && !m_readback.empty()) copyOut(cmd, slot, view, width, height);
 }
@@ -284,7 +305,7 @@ void RestirPass::copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint
     vk::ImageTransition t;
     t.image = m_desc.image_handles[view];
     t.range = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    t.src_stage = kCompute | m_desc.image_readers;
+    t.src_stage = m_stage | m_desc.image_readers;
     t.src_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
     t.old_layout = VK_IMAGE_LAYOUT_GENERAL;
     t.dst_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
@@ -301,7 +322,7 @@ void RestirPass::copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint
     t.src_stage = VK_PIPELINE_STAGE_2_COPY_BIT;
     t.src_access = VK_ACCESS_2_NONE;
     t.old_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    t.dst_stage = m_desc.image_readers | kCompute;
+    t.dst_stage = m_desc.image_readers | m_stage;
     t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
     t.new_layout = VK_IMAGE_LAYOUT_GENERAL;
     vk::transition(cmd, t);

@@ -7,22 +7,30 @@
 // lighting pass adds instead of its cluster loop. A brute-force mode (RestirBruteForce.comp:
 // every light, one ray each) writes the same image for tests.
 //
-// Contract: render thread; created at renderer start on a Device with ray queries
-// (vk::RayPath::Query; the RT-pipeline variant is not written yet). Owns its set 2 layout,
-// pipeline layout (sets 0 scene, 1 G-buffer, 2 this; its own RestirPush), the three
-// pipelines, one set per frame slot, the alias-table upload buffers (per frame slot), the
-// reservoir buffers and the history slots. Reservoirs: one buffer (region) per history slot
-// (max_views of them, each at the largest view size, so a view whose scale changes keeps its
-// history) + two scratch regions shared by all views (their passes are ordered by barriers);
-// separate buffers, as one would pass lavapipe's 128 MiB maxStorageBufferRange.
-// History slots are keyed by stable view id (ViewRequest::view_id), never by a view's index;
-// an id not drawn for MotionHistory::kViewHistoryFrames frames frees its slot.
+// Both ray paths, as RtShadowPass: on a ray-query device (vk::RayPath::Query) the three
+// passes are compute shaders; on one with RT pipelines only (Pipeline, the H100's driver)
+// they are the same sources built as ray generation shaders (shaders/RtPath.glsl) of one
+// ShadowRayPipeline, one SBT, launched with vkCmdTraceRaysKHR. Same set layouts (stages
+// aside), push constants, reservoir buffers and barriers (at the path's shader stage).
+//
+// Contract: render thread; created at renderer start on a Device with a ray path (the one
+// it traces by). Owns its set 2 layout, pipeline layout (sets 0 scene, 1 G-buffer, 2 this;
+// its own RestirPush), the pipelines (three compute, or one RT pipeline with its SBT), one
+// set per frame slot, the alias-table upload buffers (per frame slot), the reservoir buffers
+// and the history slots. Reservoirs: one buffer (region) per history slot (max_views of
+// them, each at the largest view size, so a view whose scale changes keeps its history) +
+// two scratch regions shared by all views (their passes are ordered by barriers); separate
+// buffers, as one would pass lavapipe's 128 MiB maxStorageBufferRange. History slots are
+// keyed by stable view id (ViewRequest::view_id), never by a view's index; an id not drawn
+// for MotionHistory::kViewHistoryFrames frames frees its slot.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
+#include "render/ShadowRayPipeline.h"
 #include "shared/Gpu.h"
 #include "vk/Device.h"
 #include "vk/Owned.h"
@@ -104,25 +112,34 @@ public:
     std::vector<glm::vec4> readback(uint32_t slot, uint32_t view, uint32_t width,
                                     uint32_t height) const;
     const RestirHistorySlots& historySlots() const { return m_slots; }
+    vk::RayPath path() const { return m_path; }
+    // The shader stage its passes run in (compute, or ray tracing).
+    VkPipelineStageFlags2 stage() const { return m_stage; }
 
 private:
     void createLayouts(const RestirPassDesc& desc);
     void writeSets(const RestirPassDesc& desc);
     void createPipelines(VkPipelineCache cache);
-    void dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
-                  uint32_t width, uint32_t height);
+    enum Pass : uint32_t { kInitial, kSpatial, kBruteForce, kPassCount };
+    void dispatch(VkCommandBuffer cmd, Pass pass, const gpu::RestirPush& push, uint32_t width,
+                  uint32_t height);
     void copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint32_t width,
                  uint32_t height);
 
     const vk::Device& m_device;
     RestirPassDesc m_desc;
+    vk::RayPath m_path;
+    VkPipelineStageFlags2 m_stage;
+    VkShaderStageFlags m_shader_stages;
+    VkPipelineBindPoint m_bind;
     vk::Owned<VkDescriptorSetLayout> m_layout;
     vk::Owned<VkPipelineLayout> m_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    vk::Owned<VkPipeline> m_initial, m_spatial, m_brute_force;
-    std::vector<VkDescriptorSet> m_sets;  // per frame slot
-    std::vector<vk::Buffer> m_alias;      // per frame slot
-    std::vector<vk::Buffer> m_readback;   // per frame slot (debug_readback)
+    vk::Owned<VkPipeline> m_compute[kPassCount];  // Query: by Pass
+    std::unique_ptr<ShadowRayPipeline> m_rt;      // Pipeline: its raygen shaders by Pass
+    std::vector<VkDescriptorSet> m_sets;          // per frame slot
+    std::vector<vk::Buffer> m_alias;              // per frame slot
+    std::vector<vk::Buffer> m_readback;           // per frame slot (debug_readback)
     std::vector<gpu::AliasEntryGpu> m_table;
     std::vector<float> m_weights;
     std::vector<vk::Buffer> m_regions;  // history slots, then two scratch

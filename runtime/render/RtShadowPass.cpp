@@ -1,27 +1,16 @@
 #include "render/RtShadowPass.h"
 
 #include <cassert>
-#include <cstring>
 
 #include "render/PassHelpers.h"
 #include "render/Pipelines.h"
 #include "shared/Gpu.h"
-#include "spv/RtShadow.rahit.h"
 #include "spv/RtShadow.rgen.h"
-#include "spv/RtShadow.rmiss.h"
 #include "spv/RtShadowQuery.comp.h"
 #include "vk/Commands.h"
 #include "vk/VkCheck.h"
 
 namespace lantern::render {
-
-namespace {
-
-VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) {
-    return a <= 1 ? v : (v + a - 1) / a * a;
-}
-
-}  // namespace
 
 VkShaderStageFlags RtShadowPass::shaderStages(vk::RayPath path) {
     switch (path) {
@@ -147,70 +136,10 @@ void RtShadowPass::createQueryPipeline(VkPipelineCache cache) {
     m_pipeline = {dev, pipeline};
 }
 
-// Groups: 0 ray generation, 1 miss, 2 a triangle hit group with only an any-hit shader
-// (shadow rays skip closest hits; the any-hit shader runs on alpha-masked geometry alone,
-// the rest is built opaque).
 void RtShadowPass::createRtPipeline(VkPipelineCache cache) {
-    const VkDevice dev = m_device.handle();
-    vk::Owned<VkShaderModule> rgen(
-        dev, vk::createShaderModule(dev, kSpv_RtShadow_rgen, sizeof(kSpv_RtShadow_rgen)));
-    vk::Owned<VkShaderModule> rmiss(
-        dev, vk::createShaderModule(dev, kSpv_RtShadow_rmiss, sizeof(kSpv_RtShadow_rmiss)));
-    vk::Owned<VkShaderModule> rahit(
-        dev, vk::createShaderModule(dev, kSpv_RtShadow_rahit, sizeof(kSpv_RtShadow_rahit)));
-    VkPipelineShaderStageCreateInfo stages[3];
-    for (auto& stage : stages) stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    stages[0].stage = VK_SHADER_STAGE_RAYGEN_BIT_KHR;
-    stages[0].module = rgen.get();
-    stages[0].pName = "main";
-    stages[1].stage = VK_SHADER_STAGE_MISS_BIT_KHR;
-    stages[1].module = rmiss.get();
-    stages[1].pName = "main";
-    stages[2].stage = VK_SHADER_STAGE_ANY_HIT_BIT_KHR;
-    stages[2].module = rahit.get();
-    stages[2].pName = "main";
-    VkRayTracingShaderGroupCreateInfoKHR groups[3];
-    for (uint32_t g = 0; g < 3; ++g) {
-        groups[g] = {VK_STRUCTURE_TYPE_RAY_TRACING_SHADER_GROUP_CREATE_INFO_KHR};
-        groups[g].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_GENERAL_KHR;
-        groups[g].generalShader = g < 2 ? g : VK_SHADER_UNUSED_KHR;
-        groups[g].closestHitShader = VK_SHADER_UNUSED_KHR;
-        groups[g].anyHitShader = VK_SHADER_UNUSED_KHR;
-        groups[g].intersectionShader = VK_SHADER_UNUSED_KHR;
-    }
-    groups[2].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR;
-    groups[2].anyHitShader = 2;
-    VkRayTracingPipelineCreateInfoKHR info{VK_STRUCTURE_TYPE_RAY_TRACING_PIPELINE_CREATE_INFO_KHR};
-    info.stageCount = 3;
-    info.pStages = stages;
-    info.groupCount = 3;
-    info.pGroups = groups;
-    info.maxPipelineRayRecursionDepth = 1;
-    info.layout = m_pipeline_layout.get();
-    VkPipeline pipeline = VK_NULL_HANDLE;
-    VK_CHECK(
-        vkCreateRayTracingPipelinesKHR(dev, VK_NULL_HANDLE, cache, 1, &info, nullptr, &pipeline));
-    m_pipeline = {dev, pipeline};
-
-    const auto& limits = m_device.info();
-    const VkDeviceSize handle = limits.sbt_handle_size;
-    const VkDeviceSize stride = alignUp(handle, limits.sbt_handle_alignment);
-    const VkDeviceSize base = std::max<VkDeviceSize>(limits.sbt_base_alignment, 1);
-    const VkDeviceSize region = alignUp(stride, base);  // one record per region
-    std::vector<uint8_t> handles(handle * 3);
-    VK_CHECK(
-        vkGetRayTracingShaderGroupHandlesKHR(dev, pipeline, 0, 3, handles.size(), handles.data()));
-    m_sbt = vk::Buffer(m_device, {region * 3 + base,
-                                  VK_BUFFER_USAGE_SHADER_BINDING_TABLE_BIT_KHR |
-                                      VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT,
-                                  vk::MemoryUse::Upload});
-    const VkDeviceAddress address = m_sbt.deviceAddress();
-    const VkDeviceAddress first = alignUp(address, base);
-    auto* bytes = static_cast<uint8_t*>(m_sbt.mapped()) + (first - address);
-    for (uint32_t g = 0; g < 3; ++g) std::memcpy(bytes + g * region, &handles[g * handle], handle);
-    m_raygen = {first, region, region};  // the raygen region's stride must equal its size
-    m_miss = {first + region, stride, stride};
-    m_hit = {first + 2 * region, stride, stride};
+    const ShaderCode raygen = LANTERN_SHADER(kSpv_RtShadow_rgen);
+    m_rt = std::make_unique<ShadowRayPipeline>(m_device, m_pipeline_layout.get(), cache,
+                                               std::span(&raygen, 1));
 }
 
 void RtShadowPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
@@ -219,7 +148,7 @@ void RtShadowPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
     const VkPipelineBindPoint bind = m_path == vk::RayPath::Query
                                          ? VK_PIPELINE_BIND_POINT_COMPUTE
                                          : VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR;
-    vkCmdBindPipeline(cmd, bind, m_pipeline.get());
+    if (m_path == vk::RayPath::Query) vkCmdBindPipeline(cmd, bind, m_pipeline.get());
     const VkDescriptorSet sets[3] = {scene_set, gbuffer_set, m_sets[slot]};
     vkCmdBindDescriptorSets(cmd, bind, m_pipeline_layout.get(), 0, 3, sets, 0, nullptr);
     const gpu::DrawPush push{0, 0, view, sun_only ? LANTERN_RT_SHADOW_SUN_ONLY : 0u};
@@ -228,7 +157,7 @@ void RtShadowPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
         const uint32_t g = LANTERN_RT_GROUP;
         vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
     } else {
-        vkCmdTraceRaysKHR(cmd, &m_raygen, &m_miss, &m_hit, &m_callable, width, height, 1);
+        m_rt->trace(cmd, 0, width, height);
     }
 }
 

@@ -9,13 +9,16 @@
 // path asked for. Owns its set 2 layout (the TLAS, the views' mask images as storage, the
 // alpha test's geometry table, indices and vertices), the
 // pipeline layout (sets 0 scene, 1 G-buffer, 2 this), the pipeline, the SBT and one set
-// per frame slot; the masks stay in GENERAL layout for their whole life.
+// per frame slot, and on the pipeline path the ShadowRayPipeline (with its SBT); the masks stay
+// in GENERAL layout for their whole life.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
+#include "render/ShadowRayPipeline.h"
 #include "vk/Device.h"
 #include "vk/Owned.h"
 #include "vk/Resources.h"
@@ -66,10 +69,9 @@ private:
     vk::Owned<VkDescriptorSetLayout> m_layout;
     vk::Owned<VkPipelineLayout> m_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    vk::Owned<VkPipeline> m_pipeline;
-    std::vector<VkDescriptorSet> m_sets;  // per frame slot
-    vk::Buffer m_sbt;                     // raygen, miss, hit group records
-    VkStridedDeviceAddressRegionKHR m_raygen{}, m_miss{}, m_hit{}, m_callable{};
+    vk::Owned<VkPipeline> m_pipeline;         // Query
+    std::unique_ptr<ShadowRayPipeline> m_rt;  // Pipeline: its SBT too
+    std::vector<VkDescriptorSet> m_sets;      // per frame slot
 };
 
 }  // namespace lantern::render

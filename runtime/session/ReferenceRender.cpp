@@ -180,7 +180,7 @@ Result<ReferenceImage> referenceImage(RenderSession& session, const ReferenceKey
     render::Renderer& renderer = session.renderer();
     if (!renderer.referenceAvailable())
         return makeError(
-            "the reference needs a device with ray query (VK_KHR_ray_query) and "
+            "the reference needs a device that traces rays (ray query or an RT pipeline) and "
             "compute lighting passes; this renderer traces by " +
             std::string(vk::rayPathName(renderer.rtPath())));
     const render::RenderToggles before = renderer.toggles();

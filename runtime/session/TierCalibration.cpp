@@ -103,8 +103,8 @@ tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     c.acceleration_structure = info.acceleration_structure;
     c.ray_query = info.ray_query;
     c.ray_tracing_pipeline = info.ray_tracing_pipeline;
-    // The renderer draws raster, rt-shadows (by ray query or RT pipeline) and restir-di (by
-    // ray query; possibleTiers needs ray_query for it); restir-gi is not written yet.
+    // The renderer draws raster, rt-shadows and restir-di (each by ray query or RT pipeline);
+    // restir-gi is not written yet.
     c.implemented = {true, true, true, false};
     return c;
 }
@@ -195,7 +195,7 @@ std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> fo
     if (*forced == tier::Tier::RtShadows && !session.renderer().rtShadowsAvailable())
         return flag + "the device was created without ray tracing";
     if (*forced == tier::Tier::RestirDi && !session.renderer().restirAvailable())
-        return flag + "the device was created without ray queries";
+        return flag + "the device was created without ray tracing";
     return {};
 }
 

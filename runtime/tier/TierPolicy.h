@@ -50,8 +50,8 @@ struct Capabilities {
     bool acceleration_structure = false;
     bool ray_query = false;
     bool ray_tracing_pipeline = false;
-    // Tiers this build's renderer draws (restir-di by ray query only: possibleTiers says
-    // "needs ray query in this build" without it; restir-gi is not written yet).
+    // Tiers this build's renderer draws (rt-shadows and restir-di by either ray path;
+    // restir-gi is not written yet).
     std::array<bool, kTierCount> implemented = {true, true, true, false};
 };
 

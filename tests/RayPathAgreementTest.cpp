@@ -1,0 +1,288 @@
+// The two ray paths of restir-di and of the reference agree (lavapipe 25 has both: a
+// session per path, DeviceDesc::rt_path Query or Pipeline). restir-di: with the same seeds
+// (frame numbers, pixels) every frame of both paths, reuse off and on, on a floor with an
+// occluder and 64 point lights and on the arena (alpha-masked leaves: the any-hit shader's
+// alpha test against the ray query's candidate loop), compared per frame as the ReSTIR image
+// itself (linear RGBA16F) and as the tonemapped frame. The reference: its HDR image of both
+// paths by relMSE. 160x90, at most 8 frames per run; validation on.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "GltfTestAssets.h"
+#include "GpuTestUtil.h"
+#include "image/HdrImage.h"
+#include "image/ImageCompare.h"
+#include "render/Camera.h"
+#include "session/ReferenceRender.h"
+
+using namespace lantern;
+
+namespace {
+
+constexpr uint32_t kW = 160, kH = 90;
+
+// A 12 m floor and a 2 m cube 1 m over it (RestirTest's floor scene), dielectric.
+std::filesystem::path writeFloorScene(const test::TempDir& dir) {
+    test::AssetBuilder a;
+    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
+    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
+    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
+    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
+    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
+                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
+    std::vector<float> pos, nrm;
+    std::vector<uint32_t> idx;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int sign = -1; sign <= 1; sign += 2) {
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const uint32_t base = uint32_t(pos.size() / 3);
+            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+            for (const auto& c : corners) {
+                float p[3], n[3] = {0, 0, 0};
+                p[axis] = float(sign);
+                p[u] = c[0] * float(sign);
+                p[v] = c[1];
+                n[axis] = float(sign);
+                pos.insert(pos.end(), {p[0], p[1] + 2.0f, p[2]});
+                nrm.insert(nrm.end(), {n[0], n[1], n[2]});
+            }
+            idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+        }
+    }
+    const int cp = a.add(pos, test::kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(cp)]["min"] = {-1, 1, -1};
+    a.gltf["accessors"][size_t(cp)]["max"] = {1, 3, 1};
+    a.addPrimitive({{"POSITION", cp}, {"NORMAL", a.add(nrm, test::kFloat, "VEC3", 3)}},
+                   a.add(idx, test::kUnsignedInt, "SCALAR", 1));
+    a.gltf["materials"] = nlohmann::json::array(
+        {{{"doubleSided", true},
+          {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}}});
+    a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+    a.gltf["meshes"][1]["primitives"][0]["material"] = 0;
+    return a.writeGltf(dir.path(), "floor");
+}
+
+// 64 point lights on an 8x8 grid over the floor, colours and powers from a fixed seed.
+std::vector<gpu::LightGpu> gridLights() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<gpu::LightGpu> out;
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j) {
+            gpu::LightGpu l{};
+            l.position_range = {-5.25f + 1.5f * float(i), 0.5f + u(rng), -5.25f + 1.5f * float(j),
+                                4.0f};
+            l.color_intensity = {0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng),
+                                 0.2f + 2.0f * u(rng)};
+            l.direction_type = {0, -1, 0, float(LANTERN_LIGHT_POINT)};
+            l.cone = {-1, 1, 0, 0};
+            out.push_back(l);
+        }
+    return out;
+}
+
+render::Camera floorCamera() {
+    render::Camera c;
+    c.eye = {-7.0f, 9.0f, -8.0f};
+    c.target = {0.0f, 0.5f, 0.0f};
+    return c;
+}
+
+std::unique_ptr<session::RenderSession> pathSession(const std::filesystem::path& scene,
+                                                    vk::RayPathRequest path, bool reference) {
+    auto desc = test::sessionDesc(scene, 1, kW, kH);
+    desc.device.ray_tracing = vk::RayTracing::On;
+    desc.device.rt_path = path;
+    desc.renderer.debug_restir_readback = !reference;
+    if (reference) {  // the reference writes hdr as a storage image: compute lighting passes
+        desc.renderer.passes = render::PassKind::Compute;
+        desc.renderer.debug_hdr_readback = true;
+    }
+    auto s = session::RenderSession::create(desc);
+    REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
+    const vk::RayPath want =
+        path == vk::RayPathRequest::Query ? vk::RayPath::Query : vk::RayPath::Pipeline;
+    REQUIRE(s.value()->renderer().rtPath() == want);
+    if (reference)
+        REQUIRE(s.value()->renderer().referenceAvailable());
+    else
+        REQUIRE(s.value()->renderer().restirAvailable());
+    return std::move(s.value());
+}
+
+struct Frame {
+    Image8 ldr;
+    std::vector<glm::vec4> restir;
+};
+
+// One frame of one view, completed at once: the tonemapped image and the ReSTIR image.
+Frame renderFrame(render::Renderer& renderer, const render::Camera& camera,
+                  std::span<const gpu::LightGpu> lights) {
+    auto views = test::requestsFor({camera}, kW, kH);
+    views[0].read_restir = true;
+    Frame out;
+    const auto keep = [&](const render::CompletedFrame& f) {
+        for (const auto& v : f.images) {
+            out.ldr.width = v.width;
+            out.ldr.height = v.height;
+            out.ldr.rgba.assign(v.rgba, v.rgba + size_t(v.width) * v.height * 4);
+        }
+        for (const auto& img : f.restir) out.restir = img.texels;
+    };
+    render::FrameContent content;
+    content.lights = lights;
+    renderer.render(views, keep, content);
+    renderer.flush(keep);
+    REQUIRE(out.restir.size() == size_t(kW) * kH);
+    REQUIRE(out.ldr.rgba.size() == size_t(kW) * kH * 4);
+    return out;
+}
+
+render::RenderToggles restirToggles(bool temporal, uint32_t spatial, bool brute_force) {
+    render::RenderToggles t;
+    t.restir_di = true;
+    t.restir_temporal = temporal;
+    t.restir_spatial_passes = spatial;
+    t.restir_brute_force = brute_force;
+    return t;
+}
+
+struct Agreement {
+    double worst_ldr_rmse = 0.0;  // of 255, over frames
+    int worst_ldr_max = 0;
+    double worst_restir_rel = 0.0;  // max |a - b| / (|b| + 1e-3) over pixels and channels
+    double lit_share = 0.0;         // ReSTIR image pixels with light, the last frame
+};
+
+// Both paths `frames` frames of the same toggles from a fresh history (a frame without
+// restir-di first), compared frame by frame.
+Agreement compareRuns(session::RenderSession& query, session::RenderSession& pipeline,
+                      const render::RenderToggles& toggles, uint32_t frames,
+                      const render::Camera& camera, std::span<const gpu::LightGpu> lights) {
+    Agreement a;
+    for (session::RenderSession* s : {&query, &pipeline}) {
+        s->renderer().setToggles(render::RenderToggles{});
+        test::renderFrames(s->renderer(), test::requestsFor({camera}, kW, kH), 1);
+        s->renderer().setToggles(toggles);
+    }
+    for (uint32_t f = 0; f < frames; ++f) {
+        const Frame q = renderFrame(query.renderer(), camera, lights);
+        const Frame p = renderFrame(pipeline.renderer(), camera, lights);
+        const CompareResult c = compareImages(q.ldr, p.ldr, 2);
+        a.worst_ldr_rmse = std::max(a.worst_ldr_rmse, c.rmse);
+        a.worst_ldr_max = std::max(a.worst_ldr_max, c.max_diff);
+        size_t lit = 0;
+        for (size_t i = 0; i < q.restir.size(); ++i) {
+            for (int ch = 0; ch < 3; ++ch) {
+                const double d = std::abs(double(q.restir[i][ch]) - double(p.restir[i][ch]));
+                a.worst_restir_rel =
+                    std::max(a.worst_restir_rel, d / (std::abs(double(q.restir[i][ch])) + 1e-3));
+            }
+            lit += q.restir[i].r + q.restir[i].g + q.restir[i].b > 0.0f ? 1 : 0;
+        }
+        a.lit_share = double(lit) / double(q.restir.size());
+    }
+    return a;
+}
+
+void checkAgreement(const char* what, const Agreement& a) {
+    MESSAGE(std::string(what) << ": per-frame worst tonemapped rmse " << a.worst_ldr_rmse
+                              << "/255, max " << a.worst_ldr_max
+                              << "/255; ReSTIR image worst relative difference "
+                              << a.worst_restir_rel << "; lit share " << a.lit_share);
+    CHECK(a.lit_share > 0.2);  // there is light to compare
+    CHECK(a.worst_ldr_rmse < 0.5);
+    CHECK(a.worst_ldr_max <= 2);
+    CHECK(a.worst_restir_rel < 0.01);
+}
+
+}  // namespace
+
+TEST_CASE("restir-di: ray-query and RT-pipeline paths agree frame by frame, reuse off and on") {
+    test::TempDir dir;
+    const auto scene = writeFloorScene(dir);
+    auto query = pathSession(scene, vk::RayPathRequest::Query, false);
+    auto pipeline = pathSession(scene, vk::RayPathRequest::Pipeline, false);
+    CHECK_FALSE(pipeline->device().info().ray_query);
+    const auto lights = gridLights();
+    const render::Camera camera = floorCamera();
+    checkAgreement("brute force", compareRuns(*query, *pipeline, restirToggles(false, 0, true), 1,
+                                              camera, lights));
+    checkAgreement("RIS only", compareRuns(*query, *pipeline, restirToggles(false, 0, false), 4,
+                                           camera, lights));
+    checkAgreement(
+        "temporal + spatial x2",
+        compareRuns(*query, *pipeline, restirToggles(true, 2, false), 8, camera, lights));
+    CHECK(query->device().validationMessageCount() == 0);
+    CHECK(pipeline->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("restir-di: ray-query and RT-pipeline paths agree on the arena (alpha-tested leaves)") {
+    const auto scene = test::defaultScene();
+    auto query = pathSession(scene, vk::RayPathRequest::Query, false);
+    auto pipeline = pathSession(scene, vk::RayPathRequest::Pipeline, false);
+    const auto& sd = query->scene();
+    const render::Camera camera = render::orbitCameras(sd.bounds_min, sd.bounds_max, 1).front();
+    const Agreement a =
+        compareRuns(*query, *pipeline, restirToggles(true, 2, false), 6, camera, {});
+    MESSAGE("arena, temporal + spatial x2: per-frame worst tonemapped rmse "
+            << a.worst_ldr_rmse << "/255, max " << a.worst_ldr_max
+            << "/255; ReSTIR image worst relative difference " << a.worst_restir_rel
+            << "; lit share " << a.lit_share);
+    CHECK(a.lit_share > 0.05);
+    CHECK(a.worst_ldr_rmse < 0.5);
+    CHECK(a.worst_ldr_max <= 2);
+    CHECK(a.worst_restir_rel < 0.01);
+    CHECK(query->device().validationMessageCount() == 0);
+    CHECK(pipeline->device().validationMessageCount() == 0);
+}
+
+TEST_CASE("reference: ray-query and RT-pipeline paths draw the same image") {
+    test::TempDir dir;
+    const auto floor = writeFloorScene(dir);
+    const auto lights = gridLights();
+    render::FrameContent content;
+    content.lights = lights;
+    const auto arena = test::defaultScene();
+    struct Case {
+        const char* name;
+        std::filesystem::path scene;
+        const render::FrameContent* content;
+    };
+    const render::FrameContent none;
+    for (const Case& c : {Case{"floor, 64 lights", floor, &content}, Case{"arena", arena, &none}}) {
+        auto query = pathSession(c.scene, vk::RayPathRequest::Query, true);
+        auto pipeline = pathSession(c.scene, vk::RayPathRequest::Pipeline, true);
+        const auto& sd = query->scene();
+        const render::Camera camera =
+            c.content == &content ? floorCamera()
+                                  : render::orbitCameras(sd.bounds_min, sd.bounds_max, 1).front();
+        render::RenderToggles on;
+        on.reference = true;
+        ImageF images[2];
+        session::RenderSession* sessions[2] = {query.get(), pipeline.get()};
+        for (int i = 0; i < 2; ++i) {
+            sessions[i]->renderer().setToggles(on);
+            auto img = session::renderHdr(*sessions[i], camera, kW, kH, *c.content);
+            REQUIRE_MESSAGE(img.ok(), (img.ok() ? "" : img.error()));
+            images[i] = std::move(*img);
+        }
+        double sum = 0.0;
+        for (float f : images[0].rgb) sum += f;
+        auto rel = relMse(images[1], images[0]);
+        REQUIRE(rel.ok());
+        MESSAGE(std::string(c.name) << ": reference by RT pipeline vs ray query, relMSE " << *rel
+                                    << ", mean radiance " << sum / double(images[0].rgb.size()));
+        CHECK(sum > 0.0);
+        CHECK(*rel < 1e-4);
+        CHECK(query->device().validationMessageCount() == 0);
+        CHECK(pipeline->device().validationMessageCount() == 0);
+    }
+}
