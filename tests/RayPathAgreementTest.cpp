@@ -4,7 +4,8 @@
 // occluder and 64 point lights and on the arena (alpha-masked leaves: the any-hit shader's
 // alpha test against the ray query's candidate loop), compared per frame as the ReSTIR image
 // itself (linear RGBA16F) and as the tonemapped frame. The reference: its HDR image of both
-// paths by relMSE. 160x90, at most 8 frames per run; validation on.
+// paths by relMSE. Measured identical on lavapipe 25 (0 difference everywhere); the bounds
+// leave room for another driver's rounding. 160x90, at most 8 frames per run; validation on.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -281,7 +282,9 @@ TEST_CASE("reference: ray-query and RT-pipeline paths draw the same image") {
         MESSAGE(std::string(c.name) << ": reference by RT pipeline vs ray query, relMSE " << *rel
                                     << ", mean radiance " << sum / double(images[0].rgb.size()));
         CHECK(sum > 0.0);
-        CHECK(*rel < 1e-4);
+        // Measured 0 (the paths trace the same rays through the same BVH); rays of half the
+        // length on the pipeline path made 5e-5 (floor) and 0.017 (arena).
+        CHECK(*rel < 1e-6);
         CHECK(query->device().validationMessageCount() == 0);
         CHECK(pipeline->device().validationMessageCount() == 0);
     }
