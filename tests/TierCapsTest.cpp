@@ -161,4 +161,19 @@ TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per si
     REQUIRE(rt["cases"].size() == 2);
     CHECK(rt["cases"][0]["gpu_pass_ms_median"]["rt_shadow_rays_all_views"].get<double>() > 0.0);
     CHECK(rt["cases"][0]["gpu_pass_ms_median"].contains("tlas_build"));
+    // restir-di against the reference at equal rays per pixel: RIS alone vs the tier's reuse,
+    // each frame alone; reuse must lower the error (the issue's goal is 10x: the bench says).
+    const auto& di = j["tiers"][2];
+    CHECK(di["tier"] == "restir-di");
+    REQUIRE(di["possible"] == true);
+    REQUIRE(di.contains("restir"));
+    const auto& rs = di["restir"];
+    INFO(rs.dump());
+    REQUIRE(rs["relmse_per_frame_restir"].size() == rs["frames"].get<size_t>());
+    REQUIRE(rs["relmse_per_frame_ris"].size() == rs["frames"].get<size_t>());
+    const double ris = rs["relmse_ris"].get<double>(), restir = rs["relmse_restir"].get<double>();
+    CHECK(restir > 0.0);
+    CHECK(rs["relmse_ratio"].get<double>() == doctest::Approx(ris / restir));
+    CHECK(ris > restir);
+    CHECK(di["relmse"].get<double>() == doctest::Approx(restir));
 }

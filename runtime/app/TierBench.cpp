@@ -1,5 +1,6 @@
 #include "app/TierBench.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -46,11 +47,54 @@ bool measureSize(session::RenderSessionDesc desc, Size size, uint32_t frames,
     return true;
 }
 
-// The tiers this build draws and can compare with the reference. The ReSTIR tiers join here
-// when the renderer draws them (session::applyTier switches to them): relmseAgainstReference
-// is the same call for every tier.
+// The tiers this build draws and can compare with the reference (session::applyTier switches
+// to them): relmseSeries is the same call for every tier.
 bool drawnTier(tier::Tier t, const render::Renderer& r) {
-    return t == tier::Tier::Raster || (t == tier::Tier::RtShadows && r.rtShadowsAvailable());
+    return t == tier::Tier::Raster || (t == tier::Tier::RtShadows && r.rtShadowsAvailable()) ||
+           (t == tier::Tier::RestirDi && r.restirAvailable());
+}
+
+double medianOf(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// The frames of a still camera over which restir-di's reservoirs fill (M reaches its cap of
+// 20 x the current in about that many), and the last ones whose per-frame relMSE counts.
+constexpr uint32_t kRestirFrames = 16;
+constexpr uint32_t kRestirJudged = 8;
+
+// restir-di at equal rays per pixel (one shadow ray per pixel for the point lights, one for
+// the sun, in both): RIS alone (temporal and spatial reuse off) against the tier's reuse, each
+// frame's relMSE alone; the median of the last kRestirJudged frames of each and their ratio
+// (the goal: ReSTIR >= 10x lower). Returns the "restir" object; "relmse" of the tier
+// is its reuse median.
+json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
+                  const ImageF& reference) {
+    render::Renderer& renderer = s.renderer();
+    const render::RenderToggles before = renderer.toggles();
+    json out = {{"frames", kRestirFrames}, {"judged_last_frames", kRestirJudged},
+                {"rays_per_pixel", 1},     {"temporal", before.restir_temporal},
+                {"spatial_passes", before.restir_spatial_passes}};
+    for (const bool reuse : {true, false}) {
+        render::RenderToggles t = before;
+        t.restir_temporal = reuse && before.restir_temporal;
+        t.restir_spatial_passes = reuse ? before.restir_spatial_passes : 0;
+        renderer.setToggles(t);
+        auto series = session::relmseSeries(s, tier::Tier::RestirDi, key, reference,
+                                            kRestirFrames);
+        renderer.setToggles(before);
+        if (!series) {
+            out["error"] = series.error();
+            return out;
+        }
+        const std::vector<double> last(series->end() - kRestirJudged, series->end());
+        out[reuse ? "relmse_per_frame_restir" : "relmse_per_frame_ris"] = *series;
+        out[reuse ? "relmse_restir" : "relmse_ris"] = medianOf(last);
+    }
+    const double restir = out["relmse_restir"].get<double>();
+    out["relmse_ratio"] = restir > 0.0 ? out["relmse_ris"].get<double>() / restir : 0.0;
+    return out;
 }
 
 // The reference of the scene's first orbit camera at 160x90 (from the cache where it is; "ms"
@@ -98,6 +142,13 @@ json referenceAndRelmse(session::RenderSessionDesc desc, json& tiers,
     out["cache_file"] = cache.pathOf(*key).string();
     for (size_t t = 0; t < possible.size(); ++t) {
         if (!possible[t].possible || !drawnTier(possible[t].tier, (*s)->renderer())) continue;
+        if (possible[t].tier == tier::Tier::RestirDi) {
+            json r = restirRelmse(**s, *key, ref->image);
+            if (r.contains("relmse_restir")) tiers[t]["relmse"] = r["relmse_restir"];
+            if (r.contains("error")) tiers[t]["relmse_error"] = r["error"];
+            tiers[t]["restir"] = std::move(r);
+            continue;
+        }
         auto e = session::relmseAgainstReference(**s, possible[t].tier, *key, ref->image);
         if (e)
             tiers[t]["relmse"] = *e;
@@ -140,10 +191,16 @@ int benchTiers(const session::RenderSessionDesc& given, uint32_t frames,
         else
             std::printf("reference 160x90: %.1f ms%s\n", reference["ms"].get<double>(),
                         reference["cached"].get<bool>() ? " (cached)" : "");
-        for (const auto& t : tiers)
+        for (const auto& t : tiers) {
             if (t.contains("relmse"))
                 std::printf("%-10s relMSE vs reference %.5f\n",
                             t["tier"].get<std::string>().c_str(), t["relmse"].get<double>());
+            if (t.contains("restir") && t["restir"].contains("relmse_ratio"))
+                std::printf("%-10s RIS alone %.5f, ReSTIR %.5f: %.1fx lower (goal 10x)\n", "",
+                            t["restir"]["relmse_ris"].get<double>(),
+                            t["restir"]["relmse_restir"].get<double>(),
+                            t["restir"]["relmse_ratio"].get<double>());
+        }
     }
     const json out = {{"schema", "lantern.bench.tiers/1"},
                       {"device", info.name},

@@ -201,16 +201,36 @@ Result<ReferenceImage> referenceImage(RenderSession& session, const ReferenceKey
 Result<double> relmseAgainstReference(RenderSession& session, tier::Tier tier,
                                       const ReferenceKey& key, const ImageF& reference,
                                       const render::FrameContent& content) {
+    auto series = relmseSeries(session, tier, key, reference, 1, content);
+    if (!series) return makeError(series.error());
+    return series->front();
+}
+
+Result<std::vector<double>> relmseSeries(RenderSession& session, tier::Tier tier,
+                                         const ReferenceKey& key, const ImageF& reference,
+                                         uint32_t frames, const render::FrameContent& content) {
     render::Renderer& renderer = session.renderer();
     const render::RenderToggles before = renderer.toggles();
     render::RenderToggles toggles = before;
     toggles.reference = false;
     renderer.setToggles(toggles);
     applyTier(renderer, tier);
-    auto image = renderHdr(session, key.camera, key.width, key.height, content);
+    std::vector<double> out;
+    for (uint32_t f = 0; f < frames; ++f) {
+        auto image = renderHdr(session, key.camera, key.width, key.height, content);
+        if (!image) {
+            renderer.setToggles(before);
+            return makeError(image.error());
+        }
+        auto e = relMse(*image, reference, renderer.desc().exposure);
+        if (!e) {
+            renderer.setToggles(before);
+            return makeError(e.error());
+        }
+        out.push_back(*e);
+    }
     renderer.setToggles(before);
-    if (!image) return makeError(image.error());
-    return relMse(*image, reference, renderer.desc().exposure);
+    return out;
 }
 
 }  // namespace lantern::session

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/Result.h"
 #include "image/HdrImage.h"
@@ -91,5 +92,11 @@ Result<ReferenceKey> referenceKeyFor(const RenderSession& session, const render:
 Result<double> relmseAgainstReference(RenderSession& session, tier::Tier tier,
                                       const ReferenceKey& key, const ImageF& reference,
                                       const render::FrameContent& content = {});
+// The same for `frames` consecutive frames with the camera still: each frame's relMSE alone
+// (no averaging of output frames), in order. The ReSTIR tiers' reservoirs accumulate over
+// them (the first frame starts without history: the call before ends with other toggles).
+Result<std::vector<double>> relmseSeries(RenderSession& session, tier::Tier tier,
+                                         const ReferenceKey& key, const ImageF& reference,
+                                         uint32_t frames, const render::FrameContent& content = {});
 
 }  // namespace lantern::session
