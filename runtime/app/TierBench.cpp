@@ -73,16 +73,17 @@ json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
                   const ImageF& reference) {
     render::Renderer& renderer = s.renderer();
     const render::RenderToggles before = renderer.toggles();
-    json out = {{"frames", kRestirFrames}, {"judged_last_frames", kRestirJudged},
-                {"rays_per_pixel", 1},     {"temporal", before.restir_temporal},
+    json out = {{"frames", kRestirFrames},
+                {"judged_last_frames", kRestirJudged},
+                {"rays_per_pixel", 1},
+                {"temporal", before.restir_temporal},
                 {"spatial_passes", before.restir_spatial_passes}};
     for (const bool reuse : {true, false}) {
         render::RenderToggles t = before;
         t.restir_temporal = reuse && before.restir_temporal;
         t.restir_spatial_passes = reuse ? before.restir_spatial_passes : 0;
         renderer.setToggles(t);
-        auto series = session::relmseSeries(s, tier::Tier::RestirDi, key, reference,
-                                            kRestirFrames);
+        auto series = session::relmseSeries(s, tier::Tier::RestirDi, key, reference, kRestirFrames);
         renderer.setToggles(before);
         if (!series) {
             out["error"] = series.error();
