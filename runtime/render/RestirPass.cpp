@@ -199,8 +199,25 @@ void RestirPass::createPipelines(VkPipelineCache cache) {
         createComputePipeline(dev, layout, cache, LANTERN_SHADER(kSpv_RestirBruteForce_comp));
 }
 
+bool lightsContinue(std::span<const gpu::LightGpu> prev, std::span<const gpu::LightGpu> cur) {
+    if (prev.size() != cur.size()) return false;
+    for (size_t i = 0; i < cur.size(); ++i) {
+        const glm::vec4 a = prev[i].position_range, b = cur[i].position_range;
+        const float range = std::max(a.w, b.w);
+        if (glm::length(glm::vec3(b) - glm::vec3(a)) > kLightJumpRanges * range) return false;
+        const float pa = lightPower(prev[i]), pb = lightPower(cur[i]);
+        if (std::max(pa, pb) > kLightPowerJump * std::min(pa, pb)) return false;
+    }
+    return true;
+}
+
 void RestirPass::beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights) {
     m_frame = frame;
+    if (m_slots.used() > 0 && !lightsContinue(m_prev_lights, lights)) {
+        m_slots.reset();
+        ++m_light_jumps;
+    }
+    m_prev_lights.assign(lights.begin(), lights.end());
     m_slots.beginFrame(frame, 60);
     m_weights.clear();
     for (const gpu::LightGpu& l : lights) m_weights.push_back(lightPower(l));

@@ -84,6 +84,18 @@ private:
     std::vector<Entry> m_entries;
 };
 
+// Whether reservoirs made with `prev` (last frame's light buffer) may be reused with `cur`:
+// false where a light id now names another light (the count changed: a player's lantern came
+// or went and shifted the ids after it), a light jumped more than kLightJumpRanges of its
+// range in one frame (a respawn, a wrap-around), or its power changed more than
+// kLightPowerJump times. Reservoirs carry visibility found with the old lights (an occluded
+// sample's W is 0) and M-weight it 20 to 1 against this frame's candidates: after such a jump
+// the image would take ~20 frames to catch up (measured: relMSE 1.7 the frame after a 6 m jump
+// against 0.005 still). Motion within those bounds is followed frame by frame (ids re-evaluated).
+inline constexpr float kLightJumpRanges = 0.25f;
+inline constexpr float kLightPowerJump = 2.0f;
+bool lightsContinue(std::span<const gpu::LightGpu> prev, std::span<const gpu::LightGpu> cur);
+
 class RestirPass {
 public:
     RestirPass(const vk::Device& device, const RestirPassDesc& desc);
@@ -91,7 +103,8 @@ public:
     RestirPass& operator=(const RestirPass&) = delete;
 
     // Before recording frame `frame` in frame slot `slot`: the alias table of `lights` (the
-    // frame's light buffer, same order) into the slot's buffer; stale history slots freed.
+    // frame's light buffer, same order) into the slot's buffer; stale history slots freed, and
+    // every history dropped where the lights do not continue last frame's (lightsContinue).
     void beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights);
     // View `view`'s passes (its G-buffer sampled-readable, its motion target written).
     // `read_back`: with debug_readback, copy its image into the slot's readback buffer.
@@ -104,6 +117,8 @@ public:
     std::vector<glm::vec4> readback(uint32_t slot, uint32_t view, uint32_t width,
                                     uint32_t height) const;
     const RestirHistorySlots& historySlots() const { return m_slots; }
+    // Frames whose history was dropped because the lights jumped (lightsContinue false).
+    uint64_t lightJumps() const { return m_light_jumps; }
 
 private:
     void createLayouts(const RestirPassDesc& desc);
@@ -130,6 +145,8 @@ private:
     uint32_t m_history_regions = 0;
     uint64_t m_frame = 0;
     RestirHistorySlots m_slots;
+    std::vector<gpu::LightGpu> m_prev_lights;
+    uint64_t m_light_jumps = 0;
 };
 
 }  // namespace lantern::render

@@ -1,0 +1,162 @@
+// The restir tests' shared scene and helpers: a floor with a floating cube, point lights in
+// a few and a many-light arrangement, a session with ReSTIR image readback, one frame's ReSTIR
+// images, and the per-pixel relMSE of those linear images. Test-only; render thread.
+#pragma once
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "GltfTestAssets.h"
+#include "GpuTestUtil.h"
+#include "render/RestirPass.h"
+
+namespace lantern::test::restir {
+
+constexpr uint32_t kW = 160, kH = 90;
+
+// A 12 m ground plane and a 2 m cube floating 1 m above it (tests/RtShadowsTest.cpp's
+// occluder scene), dielectric (metallic 0) so lights show as diffuse pools.
+inline std::filesystem::path writeFloorScene(const TempDir& dir) {
+    AssetBuilder a;
+    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
+    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
+    const int gp = a.add(ground, kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
+    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
+    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, kFloat, "VEC3", 3)}},
+                   a.add(quad, kUnsignedInt, "SCALAR", 1));
+    std::vector<float> pos, nrm;
+    std::vector<uint32_t> idx;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (int sign = -1; sign <= 1; sign += 2) {
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const uint32_t base = uint32_t(pos.size() / 3);
+            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+            for (const auto& c : corners) {
+                float p[3], n[3] = {0, 0, 0};
+                p[axis] = float(sign);
+                p[u] = c[0] * float(sign);
+                p[v] = c[1];
+                n[axis] = float(sign);
+                pos.insert(pos.end(), {p[0], p[1] + 2.0f, p[2]});
+                nrm.insert(nrm.end(), {n[0], n[1], n[2]});
+            }
+            idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+        }
+    }
+    const int cp = a.add(pos, kFloat, "VEC3", 3);
+    a.gltf["accessors"][size_t(cp)]["min"] = {-1, 1, -1};
+    a.gltf["accessors"][size_t(cp)]["max"] = {1, 3, 1};
+    a.addPrimitive({{"POSITION", cp}, {"NORMAL", a.add(nrm, kFloat, "VEC3", 3)}},
+                   a.add(idx, kUnsignedInt, "SCALAR", 1));
+    a.gltf["materials"] = nlohmann::json::array(
+        {{{"doubleSided", true},
+          {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}}});
+    a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+    a.gltf["meshes"][1]["primitives"][0]["material"] = 0;
+    return a.writeGltf(dir.path(), "floor");
+}
+
+inline gpu::LightGpu pointLight(glm::vec3 p, glm::vec3 colour, float intensity, float range) {
+    gpu::LightGpu l{};
+    l.position_range = glm::vec4(p, range);
+    l.color_intensity = glm::vec4(colour, intensity);
+    l.direction_type = glm::vec4(0, -1, 0, float(LANTERN_LIGHT_POINT));
+    l.cone = glm::vec4(-1, 1, 0, 0);
+    return l;
+}
+
+// Three lights of unequal power around the cube, low enough that it shadows each.
+inline std::vector<gpu::LightGpu> fewLights() {
+    return {pointLight({-3.0f, 1.5f, 0.0f}, {1.0f, 0.8f, 0.6f}, 6.0f, 9.0f),
+            pointLight({3.0f, 1.2f, 1.0f}, {0.5f, 0.7f, 1.0f}, 3.0f, 9.0f),
+            pointLight({0.0f, 1.0f, -3.5f}, {1.0f, 1.0f, 1.0f}, 1.5f, 9.0f)};
+}
+
+// 64 lights on an 8x8 grid 0.5 m over the floor, colours and powers spread by a fixed seed.
+inline std::vector<gpu::LightGpu> manyLights() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<gpu::LightGpu> out;
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j) {
+            const glm::vec3 p{-5.25f + 1.5f * float(i), 0.5f + u(rng), -5.25f + 1.5f * float(j)};
+            const glm::vec3 c{0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng), 0.3f + 0.7f * u(rng)};
+            out.push_back(pointLight(p, c, 0.2f + 2.0f * u(rng), 4.0f));
+        }
+    return out;
+}
+
+inline render::Camera floorCamera() {
+    render::Camera c;
+    c.eye = {-7.0f, 9.0f, -8.0f};
+    c.target = {0.0f, 0.5f, 0.0f};
+    return c;
+}
+
+inline std::unique_ptr<session::RenderSession> restirSession(const std::filesystem::path& scene,
+                                                      uint32_t views) {
+    auto desc = sessionDesc(scene, views, kW, kH);
+    desc.device.ray_tracing = vk::RayTracing::On;
+    desc.renderer.debug_restir_readback = true;
+    auto s = session::RenderSession::create(desc);
+    REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
+    REQUIRE(s.value()->renderer().restirAvailable());
+    return std::move(s.value());
+}
+
+using Texels = std::vector<glm::vec4>;
+
+// One frame of `views`, completed at once: each view's ReSTIR image by view index.
+inline std::vector<Texels> renderRestir(render::Renderer& renderer, std::vector<render::ViewRequest> views,
+                                 std::span<const gpu::LightGpu> lights) {
+    for (auto& v : views) {
+        v.readback = false;
+        v.read_restir = true;
+    }
+    std::vector<Texels> out(views.size());
+    const auto keep = [&](const render::CompletedFrame& f) {
+        for (const auto& img : f.restir) out[img.view] = img.texels;
+    };
+    render::FrameContent content;
+    content.lights = lights;
+    renderer.render(views, keep, content);
+    renderer.flush(keep);
+    for (const Texels& t : out) REQUIRE(t.size() == size_t(kW) * kH);
+    return out;
+}
+
+inline double lum(const glm::vec4& c) {
+    return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+}
+
+// Per-pixel relative MSE against `ref` over the pixels the reference lights.
+inline double relMse(const Texels& img, const Texels& ref) {
+    double sum = 0.0;
+    size_t n = 0;
+    for (size_t i = 0; i < ref.size(); ++i) {
+        const double r = lum(ref[i]);
+        if (r <= 1e-4) continue;
+        const double d = lum(img[i]) - r;
+        sum += d * d / (r * r);
+        ++n;
+    }
+    REQUIRE(n > ref.size() / 4);
+    return sum / double(n);
+}
+
+inline render::RenderToggles restirToggles(bool temporal, uint32_t spatial, bool brute_force) {
+    render::RenderToggles t;
+    t.restir_di = true;
+    t.restir_temporal = temporal;
+    t.restir_spatial_passes = spatial;
+    t.restir_brute_force = brute_force;
+    return t;
+}
+
+}  // namespace lantern::test::restir
