@@ -62,11 +62,12 @@ TEST_CASE("restir-di: a light that jumps is lit where it is now, not where it wa
         hidden_count += hidden[i] ? 1 : 0;
     }
     const double leak = lightIn(now, hidden) / std::max<size_t>(hidden_count, 1);
-    const double lit_mean = lightIn(ref_after, lit) / double(std::count(lit.begin(), lit.end(), true));
+    const double lit_mean =
+        lightIn(ref_after, lit) / double(std::count(lit.begin(), lit.end(), true));
     const double rel_before = relMse(last_before, ref_before), rel_after = relMse(now, ref_after);
-    MESSAGE("light jump: " << hidden_count << " pixels newly shadowed, their mean light "
-                           << leak << " (lit pixels' mean " << lit_mean << "); relMSE still "
-                           << rel_before << ", first frame after the jump " << rel_after);
+    MESSAGE("light jump: " << hidden_count << " pixels newly shadowed, their mean light " << leak
+                           << " (lit pixels' mean " << lit_mean << "); relMSE still " << rel_before
+                           << ", first frame after the jump " << rel_after);
     REQUIRE(hidden_count > 100);
     CHECK(leak < 0.02 * lit_mean);
     // The first frame after the jump is as good as a start from scratch (RIS with spatial

@@ -100,7 +100,7 @@ inline render::Camera floorCamera() {
 }
 
 inline std::unique_ptr<session::RenderSession> restirSession(const std::filesystem::path& scene,
-                                                      uint32_t views) {
+                                                             uint32_t views) {
     auto desc = sessionDesc(scene, views, kW, kH);
     desc.device.ray_tracing = vk::RayTracing::On;
     desc.renderer.debug_restir_readback = true;
@@ -113,8 +113,9 @@ inline std::unique_ptr<session::RenderSession> restirSession(const std::filesyst
 using Texels = std::vector<glm::vec4>;
 
 // One frame of `views`, completed at once: each view's ReSTIR image by view index.
-inline std::vector<Texels> renderRestir(render::Renderer& renderer, std::vector<render::ViewRequest> views,
-                                 std::span<const gpu::LightGpu> lights) {
+inline std::vector<Texels> renderRestir(render::Renderer& renderer,
+                                        std::vector<render::ViewRequest> views,
+                                        std::span<const gpu::LightGpu> lights) {
     for (auto& v : views) {
         v.readback = false;
         v.read_restir = true;
