@@ -12,6 +12,7 @@
 
 #include "GltfTestAssets.h"
 #include "GpuTestUtil.h"
+#include "OccluderScene.h"
 #include "SessionTestUtil.h"
 #include "image/Image.h"
 #include "image/ImageCompare.h"
@@ -31,39 +32,8 @@ constexpr uint32_t kW = 320, kH = 180;
 // (no punctual lights): the cube's shadow falls on the ground toward -x, -z.
 std::filesystem::path writeOccluderScene(const test::TempDir& dir) {
     test::AssetBuilder a;
-    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
-    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
-    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
-    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
-    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
-    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
-    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
-                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
-    // The cube: 6 faces of 4 vertices, outward normals, counter-clockwise from outside.
-    std::vector<float> pos, nrm;
-    std::vector<uint32_t> idx;
-    for (int axis = 0; axis < 3; ++axis) {
-        for (int sign = -1; sign <= 1; sign += 2) {
-            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-            const uint32_t base = uint32_t(pos.size() / 3);
-            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
-            for (const auto& c : corners) {
-                float p[3], n[3] = {0, 0, 0};
-                p[axis] = float(sign);
-                p[u] = c[0] * float(sign);  // flipping u keeps the winding outward
-                p[v] = c[1];
-                n[axis] = float(sign);
-                pos.insert(pos.end(), {p[0], p[1] + 2.0f, p[2]});
-                nrm.insert(nrm.end(), {n[0], n[1], n[2]});
-            }
-            idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-        }
-    }
-    const int cp = a.add(pos, test::kFloat, "VEC3", 3);
-    a.gltf["accessors"][size_t(cp)]["min"] = {-1, 1, -1};
-    a.gltf["accessors"][size_t(cp)]["max"] = {1, 3, 1};
-    a.addPrimitive({{"POSITION", cp}, {"NORMAL", a.add(nrm, test::kFloat, "VEC3", 3)}},
-                   a.add(idx, test::kUnsignedInt, "SCALAR", 1));
+    test::addGround(a);
+    test::addCube(a, {0.0f, 2.0f, 0.0f}, 1.0f);
     // Both sides of the cube's faces lit: whichever winding the generator produced.
     a.gltf["materials"] = nlohmann::json::array({{{"doubleSided", true}}});
     a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
@@ -79,17 +49,12 @@ constexpr float kCutoutHeight = 2.5f;
 
 std::filesystem::path writeCutoutScene(const test::TempDir& dir) {
     test::AssetBuilder a;
-    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
-    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
-    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
-    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
-    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
-    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
-    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
-                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
+    test::addGround(a);
     const float h = kCutoutHeight;
     const std::vector<float> cut = {-1, h, -1, -1, h, 1, 1, h, 1, 1, h, -1};
     const std::vector<float> uv = {0, 0, 0, 1, 1, 1, 1, 0};
+    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
     const int cp = a.add(cut, test::kFloat, "VEC3", 3);
     a.gltf["accessors"][size_t(cp)]["min"] = {-1, h, -1};
     a.gltf["accessors"][size_t(cp)]["max"] = {1, h, 1};
