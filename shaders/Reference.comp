@@ -9,15 +9,20 @@
 // has it, added onto the emissive the G-buffer pass left in hdr. The rays start where
 // RtShadow.glsl's do (off the surface along the turned geometric normal) and stop
 // LANTERN_RT_LIGHT_CLEARANCE short of a point light, so a pixel both passes trace sees the
-// same occluders. Every light today is a delta light (points, spots, the sun): one sample
-// is exact, so the pass takes none of ReferencePass's samples; a sampled light would loop
-// over them here, seeded by the sample index.
+// same occluders. Delta lights (points, spots, the sun) are exact with one sample; every
+// emissive triangle of the scene gets ref.spp points uniform on its area (EmissiveLights.glsl,
+// as restir-di samples them), each behind its own ray that stops just short of the emitter,
+// averaged: `--spp N` is N samples per triangle per pixel.
 #define LANTERN_RT_SHADER  // Lighting.glsl without the cluster loop
+#define LANTERN_OWN_PUSH   // ReferencePush
 #include "Common.glsl"
 #include "Pbr.glsl"
 #include "Lighting.glsl"
 #include "Gbuffer.glsl"
 #include "RtAlpha.glsl"
+#include "EmissiveLights.glsl"
+
+layout(push_constant) uniform ReferenceBlock { ReferencePush ref; };
 
 layout(local_size_x = LANTERN_RT_GROUP, local_size_y = LANTERN_RT_GROUP) in;
 layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
@@ -25,8 +30,22 @@ layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS]
 layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 3) uniform sampler2D gbuffer_material[LANTERN_MAX_VIEWS];
 layout(set = 2, binding = 0) uniform accelerationStructureEXT tlas;
+layout(set = 2, binding = 5, std430) readonly buffer EmissiveBlock {
+    EmissiveTriangleGpu emissive_triangles[];
+};
 // The view's HDR target: its emissive in, emissive + light out.
 layout(set = 3, binding = 0, rgba16f) uniform image2D hdr;
+
+uint g_rng;
+uint pcg(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+float random01() {
+    g_rng = pcg(g_rng);
+    return float(g_rng >> 8u) * (1.0 / 16777216.0);
+}
 
 #include "RtOccluded.glsl"
 
@@ -34,14 +53,14 @@ layout(set = 3, binding = 0, rgba16f) uniform image2D hdr;
 // blocks it up to tmax (no ray where tmax <= 0: the light is closer than its clearance), else
 // 0; always 1 with the test hook LANTERN_REFERENCE_NO_VISIBILITY.
 float visible(vec3 origin, vec3 ng, vec3 dir, float tmax) {
-    if ((draw.pad & LANTERN_REFERENCE_NO_VISIBILITY) != 0u) return 1.0;
+    if ((ref.flags & LANTERN_REFERENCE_NO_VISIBILITY) != 0u) return 1.0;
     if (dot(ng, dir) <= 0.0) return 0.0;
     if (tmax <= 0.0) return 1.0;
     return occluded(origin, dir, tmax) ? 0.0 : 1.0;
 }
 
 vec3 referenceShade(ViewGpu v, ivec2 p) {
-    float depth = texelFetch(gbuffer_depth[draw.view], p, 0).r;
+    float depth = texelFetch(gbuffer_depth[ref.view], p, 0).r;
     vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
     if (depth >= 1.0) {
         vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
@@ -50,10 +69,10 @@ vec3 referenceShade(ViewGpu v, ivec2 p) {
     }
     vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
     vec3 world = h.xyz / h.w;
-    vec4 normals = texelFetch(gbuffer_normals[draw.view], p, 0);
-    vec4 material = texelFetch(gbuffer_material[draw.view], p, 0);
+    vec4 normals = texelFetch(gbuffer_normals[ref.view], p, 0);
+    vec4 material = texelFetch(gbuffer_material[ref.view], p, 0);
     Surface s;
-    s.albedo = texelFetch(gbuffer_albedo[draw.view], p, 0).rgb;
+    s.albedo = texelFetch(gbuffer_albedo[ref.view], p, 0).rgb;
     s.metallic = material.x;
     s.roughness = material.y;
     s.f0 = mix(vec3(0.04), s.albedo, s.metallic);
@@ -91,12 +110,31 @@ vec3 referenceShade(ViewGpu v, ivec2 p) {
         if (!any(greaterThan(c, vec3(0.0)))) continue;  // no ray where the light adds nothing
         color += c * visible(origin, ng, l, d - float(LANTERN_RT_LIGHT_CLEARANCE));
     }
+
+    // The test hook compares with the raster path, which has no area lights: none then.
+    g_rng = pcg(uint(p.x) + pcg(uint(p.y) + pcg(ref.seed)));
+    uint spp = max(ref.spp, 1u);
+    uint triangles = (ref.flags & LANTERN_REFERENCE_NO_VISIBILITY) != 0u ? 0u : ref.triangles;
+    for (uint t = 0u; t < triangles; ++t) {
+        EmissiveTriangleGpu tri = emissive_triangles[t];
+        vec3 sum = vec3(0.0);
+        for (uint k = 0u; k < spp; ++k) {
+            float u1 = random01();
+            vec2 bary = uniformTriangleBary(u1, random01());
+            vec3 c = triangleContribution(s, world, tri, bary);
+            if (!any(greaterThan(c, vec3(0.0)))) continue;
+            vec3 to_light = trianglePoint(tri, bary) - origin;
+            float d = length(to_light);
+            sum += c * visible(origin, ng, to_light / d, emitterRayLength(d));
+        }
+        color += sum * (tri.p0_area.w / float(spp));
+    }
     return color;
 }
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    ViewGpu v = views[draw.view];
+    ViewGpu v = views[ref.view];
     if (p.x >= int(v.viewport.z) || p.y >= int(v.viewport.w)) return;
     vec4 emissive = imageLoad(hdr, p);
     imageStore(hdr, p, vec4(emissive.rgb + referenceShade(v, p), emissive.a));

@@ -1,7 +1,10 @@
 // restir-di, shared by its compute passes (RestirInitial.comp, RestirSpatial.comp,
 // RestirBruteForce.comp): set 2's bindings, the pixel's surface from the G-buffer, the
-// target function p̂ (unshadowed BRDF · Li · cos, the same attenuation and BRDF as
-// Lighting.glsl's point lights), reservoirs, random numbers and the shadow ray.
+// target function p̂ (unshadowed BRDF · Li · cos: Lighting.glsl's attenuation for point
+// lights, EmissiveLights.glsl's for a point on an emissive triangle), reservoirs, random
+// numbers and the shadow ray (visible(): RtOccluded.glsl's occluded(), whatever traces it).
+// A light sample is (light id, barycentrics): a point light's id is its index in the frame's
+// light buffer, a triangle's LANTERN_RESTIR_TRIANGLE_BIT | its index in emissive_triangles.
 // Ray query only (runtime/render/RestirPass.h).
 #extension GL_EXT_ray_query : require
 #define LANTERN_RT_SHADER
@@ -11,6 +14,7 @@
 #include "Lighting.glsl"
 #include "Gbuffer.glsl"
 #include "RtAlpha.glsl"
+#include "EmissiveLights.glsl"
 
 layout(local_size_x = LANTERN_PASS_GROUP, local_size_y = LANTERN_PASS_GROUP) in;
 
@@ -26,6 +30,9 @@ layout(set = 2, binding = 5, std430) buffer ReservoirBlock {
 } reservoir_regions[LANTERN_RESTIR_REGIONS];
 layout(set = 2, binding = 6, std430) readonly buffer AliasBlock { AliasEntryGpu alias_table[]; };
 layout(set = 2, binding = 7) uniform sampler2D motion_targets[LANTERN_MAX_VIEWS];
+layout(set = 2, binding = 8, std430) readonly buffer EmissiveBlock {
+    EmissiveTriangleGpu emissive_triangles[];
+};
 layout(push_constant) uniform RestirBlock { RestirPush rp; };
 
 // ---- random numbers: a PCG hash per pixel, frame and pass, then a counter.
@@ -77,9 +84,17 @@ bool loadPixel(uint view, ivec2 p, out Pixel px) {
     return true;
 }
 
-// ---- the target function: light `id`'s unshadowed contribution at the pixel, exactly
-// Lighting.glsl's pointLights() term for it.
-vec3 lightContribution(Pixel px, uint id) {
+bool isTriangle(uint id) { return (id & LANTERN_RESTIR_TRIANGLE_BIT) != 0u; }
+
+// ---- the target function: sample (id, bary)'s unshadowed contribution at the pixel: a point
+// light's exactly Lighting.glsl's pointLights() term; a triangle's per unit area.
+vec3 lightContribution(Pixel px, uint id, vec2 bary) {
+    if (id == LANTERN_RESTIR_NO_LIGHT) return vec3(0.0);
+    if (isTriangle(id)) {
+        uint t = id & ~LANTERN_RESTIR_TRIANGLE_BIT;
+        if (t >= rp.triangles) return vec3(0.0);
+        return triangleContribution(px.s, px.world, emissive_triangles[t], bary);
+    }
     if (id >= frame.counts.x) return vec3(0.0);
     LightGpu light = lights[id];
     vec3 to_light = light.position_range.xyz - px.world;
@@ -98,59 +113,83 @@ vec3 lightContribution(Pixel px, uint id) {
 }
 
 float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
-float targetPdf(Pixel px, uint id) { return luminance(lightContribution(px, id)); }
+float targetPdf(Pixel px, uint id, vec2 bary) { return luminance(lightContribution(px, id, bary)); }
 
-// ---- the shadow ray toward light `id` (RtShadow.glsl's rule: stops LANTERN_RT_LIGHT_CLEARANCE
-// short of the light; the first confirmed hit ends it; masked geometry alpha-tested).
+bool sameSample(uint a, vec2 a_bary, uint b, vec2 b_bary) {
+    return a == b && (!isTriangle(a) || a_bary == b_bary);
+}
+
+// ---- the shadow ray toward sample (id, bary) (a point light: RtShadow.glsl's rule, stops
+// LANTERN_RT_LIGHT_CLEARANCE short of the light; a triangle: stops just short of the point,
+// so the emitter does not shadow itself; the first confirmed hit ends it; masked geometry
+// alpha-tested).
 #include "RtOccluded.glsl"
 
-bool visible(Pixel px, uint id) {
-    vec3 to_light = lights[id].position_range.xyz - px.origin;
-    float d = length(to_light);
-    float tmax = d - float(LANTERN_RT_LIGHT_CLEARANCE);
+bool visible(Pixel px, uint id, vec2 bary) {
+    vec3 to_light;
+    float tmax;
+    if (isTriangle(id)) {
+        to_light = trianglePoint(emissive_triangles[id & ~LANTERN_RESTIR_TRIANGLE_BIT], bary) -
+                   px.origin;
+        tmax = emitterRayLength(length(to_light));
+    } else {
+        to_light = lights[id].position_range.xyz - px.origin;
+        tmax = length(to_light) - float(LANTERN_RT_LIGHT_CLEARANCE);
+    }
     if (tmax <= 0.0) return true;
-    return !occluded(px.origin, to_light / d, tmax);
+    return !occluded(px.origin, normalize(to_light), tmax);
 }
 
 // ---- reservoirs (weighted reservoir sampling; w_sum lives only while one is built).
 struct Builder {
     uint light;
+    vec2 bary;
     float w_sum;
     float m;
     float p_hat;  // of the kept sample at this pixel
 };
 
-Builder emptyBuilder() { return Builder(LANTERN_RESTIR_NO_LIGHT, 0.0, 0.0, 0.0); }
+Builder emptyBuilder() { return Builder(LANTERN_RESTIR_NO_LIGHT, vec2(0.0), 0.0, 0.0, 0.0); }
 
-void addSample(inout Builder b, uint id, float w, float m, float p_hat) {
+// Returns whether the sample was kept.
+bool addSample(inout Builder b, uint id, vec2 bary, float w, float m, float p_hat) {
     b.m += m;
-    if (w <= 0.0) return;
+    if (w <= 0.0) return false;
     b.w_sum += w;
     if (random01() * b.w_sum < w) {
         b.light = id;
+        b.bary = bary;
         b.p_hat = p_hat;
+        return true;
     }
+    return false;
 }
 
 // Another reservoir (temporal or a neighbour's) merged in: its sample re-evaluated here.
-void mergeReservoir(inout Builder b, Pixel px, ReservoirGpu r, float m) {
-    float p_hat = r.light == LANTERN_RESTIR_NO_LIGHT ? 0.0 : targetPdf(px, r.light);
-    addSample(b, r.light, p_hat * r.weight * m, m, p_hat);
+bool mergeReservoir(inout Builder b, Pixel px, ReservoirGpu r, float m) {
+    float p_hat = targetPdf(px, r.light, r.bary);
+    return addSample(b, r.light, r.bary, p_hat * r.weight * m, m, p_hat);
 }
 
-ReservoirGpu finish(Builder b, Pixel px) {
+// W = w_sum / (m_norm · p̂): m_norm is b.m (biased 1/M) or the unbiased mode's Z.
+ReservoirGpu finishWith(Builder b, Pixel px, float m_norm) {
     ReservoirGpu r;
     r.light = b.light;
-    r.weight = b.p_hat > 0.0 && b.m > 0.0 ? b.w_sum / (b.m * b.p_hat) : 0.0;
+    r.bary = b.bary;
+    r.weight = b.p_hat > 0.0 && m_norm > 0.0 ? b.w_sum / (m_norm * b.p_hat) : 0.0;
     if (r.weight == 0.0) r.light = LANTERN_RESTIR_NO_LIGHT;
     r.m = b.m;
     r.depth = px.depth;
-    r.normal = vec4(px.ng, 0.0);
+    r.normal = packSnorm2x16(octEncode(px.ng));
+    r.pad = 0u;
     return r;
 }
+ReservoirGpu finish(Builder b, Pixel px) { return finishWith(b, px, b.m); }
+
+vec3 reservoirNormal(ReservoirGpu r) { return octDecode(unpackSnorm2x16(r.normal)); }
 
 ReservoirGpu skyReservoir() {
-    return ReservoirGpu(LANTERN_RESTIR_NO_LIGHT, 0.0, 0.0, 0.0, vec4(0.0));
+    return ReservoirGpu(LANTERN_RESTIR_NO_LIGHT, 0.0, 0.0, 0.0, vec2(0.0), 0u, 0u);
 }
 
 // Another pixel's surface is the same surface: view depth within 10 %, normals within 25°.
@@ -160,17 +199,18 @@ bool similarSurface(float depth, vec3 normal, float other_depth, vec3 other_norm
     return dot(normal, other_normal) >= 0.906307787;  // cos 25°
 }
 
-// The last pass: the pixel's shaded point light from its final reservoir. A sample reused
-// from another pixel or frame gets its own shadow ray here (`traced`: the light this pixel's
-// initial ray already tested visible, or LANTERN_RESTIR_NO_LIGHT); blocked, it shades 0 and
-// the stored reservoir's W becomes 0, so no later frame or neighbour reuses it.
-void shadeOut(ivec2 p, Pixel px, inout ReservoirGpu r, bool surface, uint traced) {
+// The last pass: the pixel's shaded light from its final reservoir. A sample reused from
+// another pixel gets its own shadow ray here (`traced`, `traced_bary`: the sample this
+// pixel's initial pass already tested visible, or LANTERN_RESTIR_NO_LIGHT); blocked, it
+// shades 0.
+void shadeOut(ivec2 p, Pixel px, inout ReservoirGpu r, bool surface, uint traced,
+              vec2 traced_bary) {
     vec3 c = vec3(0.0);
     if (surface && r.light != LANTERN_RESTIR_NO_LIGHT && r.weight > 0.0) {
-        if (r.light != traced && !visible(px, r.light))
+        if (!sameSample(r.light, r.bary, traced, traced_bary) && !visible(px, r.light, r.bary))
             r.weight = 0.0;
         else
-            c = lightContribution(px, r.light) * r.weight;
+            c = lightContribution(px, r.light, r.bary) * r.weight;
     }
     imageStore(restir_images[rp.view], p, vec4(c, 1.0));
 }

@@ -1,15 +1,19 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// restir-di, pass 1 per view: LANTERN_RESTIR_CANDIDATES lights drawn from the frame's
-// alias table (source pdf = power share), resampled by p̂ (RIS); one shadow ray for the kept
-// one (blocked: W = 0, the sample stays for M); then, with LANTERN_RESTIR_TEMPORAL, the
-// reservoir at the pixel's previous position in the same view id's history merged in (its M
-// capped at LANTERN_RESTIR_TEMPORAL_CAP × this one's) unless the surface there differs.
+// restir-di, pass 1 per view: LANTERN_RESTIR_CANDIDATES light samples drawn from the frame's
+// alias table over every light (point lights, then the emissive triangles; source pdf = the
+// power share, a triangle's divided by its area with the point uniform on it), resampled by p̂
+// (RIS); one shadow ray for the kept one (blocked: W = 0, the sample stays for M); then, with
+// LANTERN_RESTIR_TEMPORAL, the reservoir at the pixel's previous position in the same view
+// id's history merged in (its M capped at LANTERN_RESTIR_TEMPORAL_CAP × this one's) unless
+// the surface there differs; a history sample that wins gets its own shadow ray (at most two
+// rays per pixel), so what this pass writes — next frame's history — is visibility-checked.
 #include "RestirCommon.glsl"
 
 ReservoirGpu initialCandidates(Pixel px) {
     Builder b = emptyBuilder();
-    uint n = frame.counts.x;
+    uint points = frame.counts.x;
+    uint n = points + rp.triangles;
     if (n == 0u) return finish(b, px);
     for (int k = 0; k < LANTERN_RESTIR_CANDIDATES; ++k) {
         uint i = min(uint(random01() * float(n)), n - 1u);
@@ -20,12 +24,20 @@ ReservoirGpu initialCandidates(Pixel px) {
             b.m += 1.0;
             continue;
         }
-        float p_hat = targetPdf(px, i);
-        addSample(b, i, p_hat / source, 1.0, p_hat);
+        uint id = i;
+        vec2 bary = vec2(0.0);
+        if (i >= points) {
+            id = LANTERN_RESTIR_TRIANGLE_BIT | (i - points);
+            float u1 = random01();
+            bary = uniformTriangleBary(u1, random01());
+            source /= emissive_triangles[i - points].p0_area.w;
+        }
+        float p_hat = targetPdf(px, id, bary);
+        addSample(b, id, bary, p_hat / source, 1.0, p_hat);
     }
     ReservoirGpu r = finish(b, px);
     if ((rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u && r.light != LANTERN_RESTIR_NO_LIGHT &&
-        !visible(px, r.light))
+        !visible(px, r.light, r.bary))
         r.weight = 0.0;
     return r;
 }
@@ -41,13 +53,14 @@ void main() {
         reservoir_regions[rp.out_region].r[out_index] = skyReservoir();
         ReservoirGpu sky = skyReservoir();
         if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u)
-            shadeOut(p, px, sky, false, LANTERN_RESTIR_NO_LIGHT);
+            shadeOut(p, px, sky, false, LANTERN_RESTIR_NO_LIGHT, vec2(0.0));
         return;
     }
     seedRandom(p, 0u);
     ReservoirGpu r = initialCandidates(px);
     // The initial sample's ray said visible where W is still > 0.
     uint traced = r.weight > 0.0 ? r.light : LANTERN_RESTIR_NO_LIGHT;
+    vec2 traced_bary = r.bary;
     vec4 motion = texelFetch(motion_targets[rp.view], p, 0);
     if ((rp.flags & LANTERN_RESTIR_TEMPORAL) != 0u && motion.z > 0.5) {
         vec2 prev = (vec2(p) + 0.5 + motion.xy) * vec2(rp.prev_width, rp.prev_height) /
@@ -57,15 +70,27 @@ void main() {
             ReservoirGpu h = reservoir_regions[rp.in_region].r[uint(q.y) * rp.prev_width + uint(q.x)];
             // motion.w: this point's view depth in the previous camera, against the depth the
             // history's reservoir was made at.
-            if (similarSurface(motion.w, px.ng, h.depth, h.normal.xyz)) {
+            if (similarSurface(motion.w, px.ng, h.depth, reservoirNormal(h))) {
                 Builder b = emptyBuilder();
-                float p_hat = r.light == LANTERN_RESTIR_NO_LIGHT ? 0.0 : targetPdf(px, r.light);
-                addSample(b, r.light, p_hat * r.weight * r.m, r.m, p_hat);
+                float p_hat = targetPdf(px, r.light, r.bary);
+                addSample(b, r.light, r.bary, p_hat * r.weight * r.m, r.m, p_hat);
                 mergeReservoir(b, px, h, min(h.m, float(LANTERN_RESTIR_TEMPORAL_CAP) * r.m));
                 r = finish(b, px);
             }
         }
     }
-    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced);
+    // The history's sample won: trace it here too, so the reservoir stored as next frame's
+    // history (the temporal result) never keeps a light this pixel no longer sees (a moved
+    // light or occluder), whether or not a spatial pass follows.
+    if ((rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u && r.weight > 0.0 &&
+        !sameSample(r.light, r.bary, traced, traced_bary)) {
+        if (visible(px, r.light, r.bary)) {
+            traced = r.light;
+            traced_bary = r.bary;
+        } else {
+            r.weight = 0.0;
+        }
+    }
+    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced, traced_bary);
     reservoir_regions[rp.out_region].r[out_index] = r;
 }

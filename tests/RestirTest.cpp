@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -261,8 +262,9 @@ TEST_CASE("restir-di: without reuse the mean of frames converges to the brute-fo
 
 // Each frame alone against the brute-force sum. Temporal reuse alone: the error falls as M
 // grows (16 frames: well under half of the first's). Temporal + 2 spatial passes: far below
-// RIS alone from the first frame, but it levels off after a few frames (the biased spatial
-// merge's floor, see runtime/render/README.md), so only its ratio to RIS is asserted.
+// RIS alone from the first frame, and it does not rise as frames go on (the history keeps the
+// temporal reservoirs: spatial output fed back made the biased merge compound, 0.042 at frame
+// 4 → 0.072 at 16), ending at or below temporal alone.
 TEST_CASE("restir-di: a still camera's per-frame error falls as reservoirs accumulate") {
     test::TempDir dir;
     auto s = restirSession(writeFloorScene(dir), 1);
@@ -292,6 +294,54 @@ TEST_CASE("restir-di: a still camera's per-frame error falls as reservoirs accum
     CHECK(temporal.back() < ris / 4.0);
     CHECK(full.front() < ris / 4.0);
     CHECK(full.back() < ris / 4.0);
+    CHECK(full.back() <= full[3] * 1.05);  // no rise from frame 4 to 16 (5 %: noise)
+    CHECK(full.back() <= temporal.back());
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
+// Spatial reuse alone (no temporal, so frames are independent), the mean of 32 frames against
+// the brute-force sum on the occluder scene: the unbiased mode (visibility-aware 1/Z) gets the
+// whole image's light right, the biased 1/M merge is off by a stated bound (leaks past shadow
+// edges, darkens where neighbours see other lights).
+TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, biased near it") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = fewLights();
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    r.setToggles(restirToggles(false, 0, true));
+    const Texels ref = renderRestir(r, views, lights).at(0);
+    const auto meanOf = [&](bool unbiased) {
+        render::RenderToggles t = restirToggles(false, 2, false);
+        t.restir_unbiased = unbiased;
+        r.setToggles(t);
+        constexpr uint32_t kFrames = 32;
+        Texels mean(ref.size(), glm::vec4(0.0f));
+        for (uint32_t f = 0; f < kFrames; ++f) {
+            const Texels img = renderRestir(r, views, lights).at(0);
+            for (size_t i = 0; i < img.size(); ++i) mean[i] += img[i] / float(kFrames);
+        }
+        double sum_mean = 0.0, sum_ref = 0.0, leak = 0.0;
+        for (size_t i = 0; i < ref.size(); ++i) {
+            sum_mean += lum(mean[i]);
+            sum_ref += lum(ref[i]);
+            if (lum(ref[i]) == 0.0) leak += lum(mean[i]);
+        }
+        REQUIRE(sum_ref > 0.0);
+        return std::array<double, 3>{sum_mean / sum_ref, relMse(mean, ref), leak / sum_ref};
+    };
+    const auto unbiased = meanOf(true);
+    const auto biased = meanOf(false);
+    MESSAGE(
+        "restir-di spatial x2, no temporal, mean of 32 frames: image light mean/ref, relMSE "
+        "of the mean, light in fully shadowed pixels / all: unbiased "
+        << unbiased[0] << ", " << unbiased[1] << ", " << unbiased[2] << "; biased " << biased[0]
+        << ", " << biased[1] << ", " << biased[2]);
+    CHECK(unbiased[0] == doctest::Approx(1.0).epsilon(0.02));
+    CHECK(unbiased[2] < 1e-3);
+    CHECK(unbiased[1] < biased[1]);
+    // The biased merge's stated bound: its image light within 10 % of the sum.
+    CHECK(biased[0] == doctest::Approx(1.0).epsilon(0.10));
     CHECK(s->device().validationMessageCount() == 0);
 }
 

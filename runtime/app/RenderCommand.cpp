@@ -51,9 +51,16 @@ int runRender(RenderOptions& options, const char* who) {
         }
         render::RenderToggles toggles = r.toggles();
         toggles.reference = true;
+        toggles.reference_spp = options.spp;
         r.setToggles(toggles);
-        std::printf("reference: every light with its own ray, %u spp (delta lights: 1 is exact)\n",
+        std::printf("reference: every light with its own ray, %u spp per emissive triangle "
+                    "(delta lights: 1 is exact)\n",
                     options.spp);
+    }
+    if (options.restir_unbiased) {
+        render::RenderToggles toggles = (*session)->renderer().toggles();
+        toggles.restir_unbiased = true;
+        (*session)->renderer().setToggles(toggles);
     }
     if (options.tier != tier::Tier::Raster)
         std::printf("tier %s, rays by %s\n", tier::tierName(options.tier),

@@ -95,8 +95,10 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
               "draw the reference of the direct light (every light with its own shadow ray, no "
               "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
     args.number("--spp", o.spp, 1, 65536,
-                "--reference: samples per pixel of sampled lights (today's lights are all delta "
-                "lights: one sample is exact)");
+                "--reference: samples per emissive triangle per pixel, each with its own ray "
+                "(point lights and the sun are exact with one)");
+    args.flag("--restir-unbiased", o.restir_unbiased,
+              "restir-di: spatial reuse normalised by visibility (unbiased; a ray per neighbour)");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
@@ -108,6 +110,8 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     if (!tier || *tier == tier::Tier::RestirGi)
         return makeError("--tier '" + tier_name + "': expected raster, rt-shadows or restir-di");
     o.tier = *tier;
+    if (o.restir_unbiased && o.tier != tier::Tier::RestirDi)
+        return makeError("--restir-unbiased: only with --tier restir-di");
     if (o.spp != render::kReferenceDefaultSpp && !o.reference)
         return makeError("--spp: only with --reference (samples of the reference)");
     if (o.reference && o.tier != tier::Tier::Raster)

@@ -33,6 +33,8 @@ struct RenderOptions {
     // of the tier's lighting, and an HDR .pfm per view beside the PNG.
     bool reference = false;
     uint32_t spp = render::kReferenceDefaultSpp;
+    // --restir-unbiased: restir-di's spatial reuse with the visibility-aware normalisation.
+    bool restir_unbiased = false;
 
     std::vector<render::ViewRequest> requests(const SceneData& scene) const;
 };
@@ -52,7 +54,7 @@ void declareSessionFlags(Args& args, SessionFlags& flags);
 Result<void> applySessionFlags(const SessionFlags& flags, session::RenderSessionDesc& session);
 
 // `lantern render`'s command line: --scene --views --size --frames --camera --out --tier
-// --reference --spp --device --validation --mutate --exposure --rt-path; fails on anything else.
+// --reference --spp --restir-unbiased --device --validation --mutate --exposure --rt-path; fails on anything else.
 // `help` is set (and nothing else) when --help printed the usage.
 struct RenderCommandLine {
     RenderOptions options;

@@ -11,22 +11,24 @@
 namespace lantern::render {
 
 ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& desc)
-    : m_device(device) {
+    : m_device(device), m_triangles(desc.triangle_count) {
     assert(device.rayPath() == vk::RayPath::Query);
     const VkDevice dev = m_device.handle();
     const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    // Bindings 2-4 are RtAlpha.glsl's; 1 is RtShadowPass's masks, unused here.
-    const VkDescriptorSetLayoutBinding bindings[4] = {
+    // Bindings 2-4 are RtAlpha.glsl's; 1 is RtShadowPass's masks, unused here; 5 the
+    // emissive triangles.
+    const VkDescriptorSetLayoutBinding bindings[5] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, stage, nullptr},
         {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stage, nullptr},
         {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stage, nullptr},
-        {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stage, nullptr}};
-    const VkDescriptorBindingFlags flags[4] = {0, 0, 0, 0};
+        {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stage, nullptr},
+        {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stage, nullptr}};
+    const VkDescriptorBindingFlags flags[5] = {0, 0, 0, 0, 0};
     m_layout = {dev, createSetLayout(dev, bindings, flags)};
 
     const VkDescriptorSetLayout sets[4] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get(),
                                            desc.hdr_layout};
-    const VkPushConstantRange push{stage, 0, sizeof(gpu::DrawPush)};
+    const VkPushConstantRange push{stage, 0, sizeof(gpu::ReferencePush)};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 4;
     pl.pSetLayouts = sets;
@@ -40,7 +42,7 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
 
     const uint32_t slots = uint32_t(desc.tlas.size());
     const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
-                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3 * slots}};
+                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 * slots}};
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool.maxSets = slots;
     pool.poolSizeCount = 2;
@@ -48,9 +50,10 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
     VkDescriptorPool pool_handle = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
     m_pool = {dev, pool_handle};
-    const VkDescriptorBufferInfo buffers[3] = {{desc.geometries, 0, VK_WHOLE_SIZE},
+    const VkDescriptorBufferInfo buffers[4] = {{desc.geometries, 0, VK_WHOLE_SIZE},
                                                {desc.indices, 0, VK_WHOLE_SIZE},
-                                               {desc.vertices, 0, VK_WHOLE_SIZE}};
+                                               {desc.vertices, 0, VK_WHOLE_SIZE},
+                                               {desc.triangles, 0, VK_WHOLE_SIZE}};
     for (uint32_t s = 0; s < slots; ++s) {
         VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
         alloc.descriptorPool = pool_handle;
@@ -64,32 +67,33 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
             VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
         as.accelerationStructureCount = 1;
         as.pAccelerationStructures = &desc.tlas[s];
-        VkWriteDescriptorSet w[4];
+        VkWriteDescriptorSet w[5];
         for (auto& write : w) write = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w[0].pNext = &as;
         w[0].dstSet = set;
         w[0].dstBinding = 0;
         w[0].descriptorCount = 1;
         w[0].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
-        for (uint32_t b = 0; b < 3; ++b) {
+        for (uint32_t b = 0; b < 4; ++b) {
             w[1 + b].dstSet = set;
             w[1 + b].dstBinding = 2 + b;
             w[1 + b].descriptorCount = 1;
             w[1 + b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
             w[1 + b].pBufferInfo = &buffers[b];
         }
-        vkUpdateDescriptorSets(dev, 4, w, 0, nullptr);
+        vkUpdateDescriptorSets(dev, 5, w, 0, nullptr);
     }
 }
 
 void ReferencePass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                            VkDescriptorSet gbuffer_set, VkDescriptorSet hdr_set, uint32_t view,
-                           uint32_t width, uint32_t height, uint32_t flags) {
+                           uint32_t width, uint32_t height, uint32_t flags, uint32_t spp,
+                           uint32_t seed) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline.get());
     const VkDescriptorSet sets[4] = {scene_set, gbuffer_set, m_sets[slot], hdr_set};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline_layout.get(), 0, 4,
                             sets, 0, nullptr);
-    const gpu::DrawPush push{0, 0, view, flags};
+    const gpu::ReferencePush push{view, flags, spp, seed, m_triangles, 0, 0, 0};
     vkCmdPushConstants(cmd, m_pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
                        &push);
     const uint32_t g = LANTERN_RT_GROUP;

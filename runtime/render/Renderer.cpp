@@ -128,6 +128,7 @@ void Renderer::createRayTracing() {
     pass.indices = m_scene.indices().handle();
     pass.vertices = m_scene.vertices().handle();
     m_rt_pass = std::make_unique<RtShadowPass>(m_device, pass);
+    createEmissive();
     createRestir();
     createReference();
 }

@@ -118,6 +118,9 @@ struct RenderToggles {
     // Tests: every light at every pixel with one shadow ray each, in place of the reservoirs
     // (what ReSTIR converges to).
     bool restir_brute_force = false;
+    // Spatial reuse normalised by visibility (RestirSettings::unbiased): unbiased, one more
+    // shadow ray per neighbour. Off: the biased 1/M merge (light leaks past shadow edges).
+    bool restir_unbiased = false;
     // The reference of the direct light (ReferencePass, shaders/Reference.comp) in place of
     // the deferred lighting pass: every light behind its own ray, no tiles, no cap. Only where
     // referenceAvailable(); rt_shadows is then not drawn (the reference traces its own rays).
@@ -125,6 +128,9 @@ struct RenderToggles {
     // Test hook: the reference's rays all count as unblocked (the raster path's unshadowed
     // point lights), LANTERN_REFERENCE_NO_VISIBILITY.
     bool reference_no_visibility = false;
+    // The reference's samples per emissive triangle per pixel (`--spp N`), each with its own
+    // shadow ray; delta lights are exact with one.
+    uint32_t reference_spp = 1;
 };
 
 // One mesh of the scene placed this frame (not part of the glTF's node tree).
@@ -388,6 +394,7 @@ private:
     bool rtOn() const { return (m_toggles.rt_shadows || restirOn()) && m_rt_pass != nullptr; }
     // restir-di (RendererRestir.cpp).
     void createRestir();
+    void createEmissive();  // m_emissive, before createRestir and createReference
     void recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                       const ViewRequest& request);
     void collectRestir(const FrameSlot& slot, CompletedFrame& done) const;
@@ -457,6 +464,9 @@ private:
     std::unique_ptr<RtShadowPass> m_rt_pass;
     std::unique_ptr<RestirPass> m_restir;
     std::unique_ptr<ReferencePass> m_reference;
+    // The static scene's emissive triangles (SceneLighting::emissive_triangles), uploaded once
+    // for restir-di and the reference (at least one entry, so the binding is never empty).
+    vk::Buffer m_emissive;
     VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
     // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.
     VkPipelineStageFlags2 m_gbuffer_readers = VK_PIPELINE_STAGE_2_NONE;

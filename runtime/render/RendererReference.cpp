@@ -1,6 +1,7 @@
 // Renderer, the reference (RenderToggles::reference, ReferencePass) in place of the deferred
 // lighting pass, and the HDR readback (RendererDesc::debug_hdr_readback) that the reference
 // cache and relMSE read.
+#include <algorithm>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -30,6 +31,8 @@ void Renderer::createReference() {
     desc.geometries = m_rt_scene->geometryTable();
     desc.indices = m_scene.indices().handle();
     desc.vertices = m_scene.vertices().handle();
+    desc.triangles = m_emissive.handle();
+    desc.triangle_count = uint32_t(m_lighting.emissive_triangles.size());
     m_reference = std::make_unique<ReferencePass>(m_device, desc);
 }
 
@@ -39,7 +42,8 @@ void Renderer::recordReference(VkCommandBuffer cmd, const FrameSlot& slot, uint3
                                const ViewRequest& r) {
     const uint32_t flags = m_toggles.reference_no_visibility ? LANTERN_REFERENCE_NO_VISIBILITY : 0u;
     m_reference->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set,
-                        m_targets[view].hdr_storage, view, r.width, r.height, flags);
+                        m_targets[view].hdr_storage, view, r.width, r.height, flags,
+                        std::max(m_toggles.reference_spp, 1u), uint32_t(slot.frame));
 }
 
 // After tonemap read hdr: a copy into the slot's readback buffer; hdr stays a copy source

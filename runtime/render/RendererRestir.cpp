@@ -1,11 +1,28 @@
 // Renderer, restir-di (RenderToggles::restir_di): the RestirPass made beside the shadow
 // rays on a ray-query device, its passes recorded per view between the rt-shadows mask and
 // the lighting pass, and tests' copies of the ReSTIR images collected.
+#include <algorithm>
+#include <cstring>
+
+#include "render/EmissiveTriangles.h"
 #include "render/Renderer.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
 
 namespace lantern::render {
+
+// Host-visible (written once, read by every frame's passes); one zero entry where the scene
+// has no emissive triangle, so the bindings stay valid.
+void Renderer::createEmissive() {
+    const auto& triangles = m_lighting.emissive_triangles;
+    const size_t n = std::max<size_t>(triangles.size(), 1);
+    m_emissive = vk::Buffer(m_device, {n * sizeof(gpu::EmissiveTriangleGpu),
+                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+    std::memset(m_emissive.mapped(), 0, n * sizeof(gpu::EmissiveTriangleGpu));
+    if (!triangles.empty())
+        std::memcpy(m_emissive.mapped(), triangles.data(),
+                    triangles.size() * sizeof(gpu::EmissiveTriangleGpu));
+}
 
 // Ray query only: the RT-pipeline variant (ray generation shaders for the three passes) is
 // not written yet, so a device with RT pipelines alone has no restir-di.
@@ -28,6 +45,9 @@ void Renderer::createRestir() {
     desc.max_width = m_desc.max_width;
     desc.max_height = m_desc.max_height;
     desc.light_capacity = uint32_t(m_lighting.lights.size() + m_desc.max_dynamic_lights);
+    desc.triangles = m_emissive.handle();
+    for (const gpu::EmissiveTriangleGpu& t : m_lighting.emissive_triangles)
+        desc.triangle_weights.push_back(emissivePower(t));
     desc.image_readers = passStage();
     desc.debug_readback = m_desc.debug_restir_readback;
     m_restir = std::make_unique<RestirPass>(m_device, desc);
@@ -39,6 +59,7 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     settings.temporal = m_toggles.restir_temporal;
     settings.spatial_passes = m_toggles.restir_spatial_passes;
     settings.brute_force = m_toggles.restir_brute_force;
+    settings.unbiased = m_toggles.restir_unbiased;
     m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
                      r.view_id, r.width, r.height, settings, r.read_restir);
 }

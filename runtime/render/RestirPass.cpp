@@ -84,7 +84,7 @@ RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
     }
     for (size_t s = 0; s < desc.tlas.size(); ++s) {
         m_alias.emplace_back(
-            m_device, vk::BufferDesc{std::max<VkDeviceSize>(desc.light_capacity, 1) *
+            m_device, vk::BufferDesc{std::max<VkDeviceSize>(aliasCapacity(), 1) *
                                          sizeof(gpu::AliasEntryGpu),
                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
         if (desc.debug_readback) {
@@ -103,7 +103,7 @@ void RestirPass::createLayouts(const RestirPassDesc& desc) {
     const VkDevice dev = m_device.handle();
     const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
     const uint32_t views = LANTERN_MAX_VIEWS;
-    const VkDescriptorSetLayoutBinding bindings[8] = {
+    const VkDescriptorSetLayoutBinding bindings[9] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, cs, nullptr},
         {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, views, cs, nullptr},
         {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
@@ -111,9 +111,10 @@ void RestirPass::createLayouts(const RestirPassDesc& desc) {
         {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, LANTERN_RESTIR_REGIONS, cs, nullptr},
         {6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
-        {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr}};
+        {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr},
+        {8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr}};
     const VkDescriptorBindingFlags partial = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
-    const VkDescriptorBindingFlags flags[8] = {0, partial, 0, 0, 0, partial, 0, partial};
+    const VkDescriptorBindingFlags flags[9] = {0, partial, 0, 0, 0, partial, 0, partial, 0};
     m_layout = {dev, createSetLayout(dev, bindings, flags)};
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get()};
     const VkPushConstantRange push{cs, 0, sizeof(gpu::RestirPush)};
@@ -133,7 +134,7 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
     const VkDescriptorPoolSize sizes[4] = {
         {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (4 + LANTERN_RESTIR_REGIONS) * slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (5 + LANTERN_RESTIR_REGIONS) * slots},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS * slots}};
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool.maxSets = slots;
@@ -167,8 +168,9 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
                                                    {m_alias[s].handle(), 0, VK_WHOLE_SIZE}};
         std::vector<VkDescriptorBufferInfo> regions;
         for (const vk::Buffer& b : m_regions) regions.push_back({b.handle(), 0, VK_WHOLE_SIZE});
-        VkWriteDescriptorSet w[8];
-        for (uint32_t b = 0; b < 8; ++b) {
+        const VkDescriptorBufferInfo triangles{desc.triangles, 0, VK_WHOLE_SIZE};
+        VkWriteDescriptorSet w[9];
+        for (uint32_t b = 0; b < 9; ++b) {
             w[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
             w[b].dstSet = set;
             w[b].dstBinding = b;
@@ -186,7 +188,8 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
         w[7].descriptorCount = uint32_t(motion.size());
         w[7].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[7].pImageInfo = motion.data();
-        vkUpdateDescriptorSets(dev, 8, w, 0, nullptr);
+        w[8].pBufferInfo = &triangles;
+        vkUpdateDescriptorSets(dev, 9, w, 0, nullptr);
     }
 }
 
@@ -202,11 +205,17 @@ void RestirPass::createPipelines(VkPipelineCache cache) {
 void RestirPass::beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights) {
     m_frame = frame;
     m_slots.beginFrame(frame, 60);
+    // Point lights first (index = light id), then the triangles (index - point lights =
+    // triangle index): one table, so candidates go where the power is, whatever its kind.
     m_weights.clear();
-    for (const gpu::LightGpu& l : lights) m_weights.push_back(lightPower(l));
+    const size_t points = std::min<size_t>(lights.size(), m_desc.light_capacity);
+    for (size_t i = 0; i < points; ++i) m_weights.push_back(lightPower(lights[i]));
+    m_weights.insert(m_weights.end(), m_desc.triangle_weights.begin(),
+                     m_desc.triangle_weights.end());
     buildAliasTable(m_weights, m_table);
-    const size_t n = std::min<size_t>(m_table.size(), std::max(m_desc.light_capacity, 1u));
-    if (n > 0) std::memcpy(m_alias[slot].mapped(), m_table.data(), n * sizeof(gpu::AliasEntryGpu));
+    if (!m_table.empty())
+        std::memcpy(m_alias[slot].mapped(), m_table.data(),
+                    m_table.size() * sizeof(gpu::AliasEntryGpu));
 }
 
 void RestirPass::dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
@@ -218,9 +227,12 @@ void RestirPass::dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::R
     vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
 }
 
-// Reservoir regions: history slot s is region s, scratch A and B after them. Passes
-// ping-pong A/B; the last one writes the view's history slot (with a slot), which the next
-// frame's initial pass reads as "previous". A lone initial pass writes A, copied to the slot.
+// Reservoir regions: history slot s is region s, scratch A and B after them. The initial
+// pass (RIS + temporal) reads the slot's previous reservoirs and writes A; the spatial passes
+// ping-pong A/B, the first also copying its input (the temporal result) into the slot, which
+// the next frame reads as "previous". The history holds temporal reservoirs only: spatial
+// output fed back made the biased merge compound frame after frame (per-frame error rose
+// from frame 4 to 16). A lone initial pass writes A, copied to the slot.
 void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                         VkDescriptorSet gbuffer_set, uint32_t view, uint32_t view_id,
                         uint32_t width, uint32_t height, const RestirSettings& settings,
@@ -236,6 +248,7 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
     gpu::RestirPush push{};
     push.view = view;
     push.frame = uint32_t(m_frame);
+    push.triangles = uint32_t(m_desc.triangle_weights.size());
     if (settings.brute_force) {
         dispatch(cmd, m_brute_force.get(), push, width, height);
     } else {
@@ -245,11 +258,12 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
         const uint32_t passes = 1 + settings.spatial_passes;
         // Scale the 1080p radius to this view's height, at least 1.5 pixels.
         push.radius = std::max(1.5f, float(LANTERN_RESTIR_RADIUS_1080P) * float(height) / 1080.0f);
+        push.history_region = history;
         for (uint32_t k = 0; k < passes; ++k) {
             const bool last = k + 1 == passes;
             push.pass = k;
             push.flags = last ? LANTERN_RESTIR_SHADE : 0u;
-            push.out_region = last && use.slot >= 0 && k > 0 ? history : scratch[k % 2];
+            push.out_region = scratch[k % 2];
             if (k == 0) {
                 push.flags |= LANTERN_RESTIR_VISIBILITY;
                 if (settings.temporal && use.history) push.flags |= LANTERN_RESTIR_TEMPORAL;
@@ -258,6 +272,8 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
                 push.prev_height = use.height;
             } else {
                 push.in_region = scratch[(k - 1) % 2];
+                if (k == 1 && use.slot >= 0) push.flags |= LANTERN_RESTIR_STORE_HISTORY;
+                if (settings.unbiased) push.flags |= LANTERN_RESTIR_UNBIASED;
             }
             dispatch(cmd, k == 0 ? m_initial.get() : m_spatial.get(), push, width, height);
             if (!last)

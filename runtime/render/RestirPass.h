@@ -1,4 +1,5 @@
-// RestirPass: the restir-di tier's direct light from every point light of the frame, per
+// RestirPass: the restir-di tier's direct light from every light of the frame — its point
+// lights and the scene's emissive triangles (EmissiveTriangles.h) —, per
 // view after its G-buffer (and the sun's rt-shadows mask): RIS over
 // LANTERN_RESTIR_CANDIDATES lights drawn from a power alias table + one shadow ray
 // (RestirInitial.comp), temporal reuse of the same view id's reservoirs reprojected by the
@@ -44,7 +45,12 @@ struct RestirPassDesc {
     VkBuffer vertices = VK_NULL_HANDLE;
     uint32_t max_width = 0;
     uint32_t max_height = 0;
-    uint32_t light_capacity = 0;  // the most lights a frame has (the alias table's size)
+    uint32_t light_capacity = 0;  // the most point lights a frame has
+    // The scene's emissive triangles (EmissiveTriangleGpu, at least one entry) and their
+    // power weights (emissivePower; one per triangle, none without): the alias table's
+    // entries after the point lights'.
+    VkBuffer triangles = VK_NULL_HANDLE;
+    std::vector<float> triangle_weights;
     // The stages that read the ReSTIR image after the last pass (the lighting pass).
     VkPipelineStageFlags2 image_readers = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
     bool debug_readback = false;  // tests: readback() copies of the images
@@ -54,6 +60,9 @@ struct RestirSettings {
     bool temporal = true;
     uint32_t spatial_passes = 2;
     bool brute_force = false;  // every light, one ray each; no reservoirs (tests)
+    // Spatial reuse with the visibility-aware 1/Z normalisation (LANTERN_RESTIR_UNBIASED):
+    // a shadow ray from each merged neighbour to the kept sample. Off: biased 1/M.
+    bool unbiased = false;
 };
 
 // Which history slot each stable view id uses. Plain CPU data (unit-testable).
@@ -91,7 +100,8 @@ public:
     RestirPass& operator=(const RestirPass&) = delete;
 
     // Before recording frame `frame` in frame slot `slot`: the alias table of `lights` (the
-    // frame's light buffer, same order) into the slot's buffer; stale history slots freed.
+    // frame's light buffer, same order) and the emissive triangles into the slot's buffer;
+    // stale history slots freed.
     void beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights);
     // View `view`'s passes (its G-buffer sampled-readable, its motion target written).
     // `read_back`: with debug_readback, copy its image into the slot's readback buffer.
@@ -113,6 +123,7 @@ private:
                   uint32_t width, uint32_t height);
     void copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint32_t width,
                  uint32_t height);
+    size_t aliasCapacity() const { return m_desc.light_capacity + m_desc.triangle_weights.size(); }
 
     const vk::Device& m_device;
     RestirPassDesc m_desc;

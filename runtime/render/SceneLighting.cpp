@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/EmissiveTriangles.h"
+
 namespace lantern::render {
 
 namespace {
@@ -48,6 +50,7 @@ SceneLighting lightingFor(const SceneData& scene) {
                      [](const gpu::LightGpu& a, const gpu::LightGpu& b) {
                          return a.color_intensity.w > b.color_intensity.w;
                      });
+    lighting.emissive_triangles = collectEmissiveTriangles(scene);
     return lighting;
 }
 

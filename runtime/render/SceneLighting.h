@@ -1,6 +1,7 @@
 // SceneLighting: the lights a scene is drawn with, in the renderer's terms: the sun
 // (from the scene's first directional light, else a default moonlit sky) and the
-// point/spot lights sorted brightest first. Plain data, built once per scene.
+// point/spot lights sorted brightest first, the emissive triangles. Plain data, built once
+// per scene.
 #pragma once
 
 #include <vector>
@@ -17,6 +18,9 @@ struct SceneLighting {
     glm::vec3 sun_radiance{3.0f, 2.9f, 2.7f};
     float ambient_scale = 1.0f;
     std::vector<gpu::LightGpu> lights;
+    // The static scene's emitting triangles (EmissiveTriangles.h): restir-di's and the
+    // reference's area lights; the raster tiers only see them as emissive surfaces.
+    std::vector<gpu::EmissiveTriangleGpu> emissive_triangles;
 };
 
 SceneLighting lightingFor(const SceneData& scene);

@@ -25,7 +25,7 @@ namespace {
 
 // Bump when C++ code that shapes the reference changes meaning (light packing, the
 // G-buffer's formats): the shaders' hash does not see it.
-constexpr uint64_t kReferenceCacheVersion = 1;
+constexpr uint64_t kReferenceCacheVersion = 2;  // 2: emissive triangles as lights
 
 constexpr uint64_t kFnvBasis = 0xcbf29ce484222325ull;
 
@@ -186,6 +186,7 @@ Result<ReferenceImage> referenceImage(RenderSession& session, const ReferenceKey
     const render::RenderToggles before = renderer.toggles();
     render::RenderToggles toggles = before;
     toggles.reference = true;
+    toggles.reference_spp = key.spp;  // samples per emissive triangle per pixel
     renderer.setToggles(toggles);
     auto image = renderHdr(session, key.camera, key.width, key.height, content);
     renderer.setToggles(before);

@@ -50,6 +50,21 @@ using uint = uint32_t;
 // The reference pass (shaders/Reference.comp), flags in DrawPush.pad: test hook, every
 // shadow ray counts as unblocked (the raster path's unshadowed point lights, to compare with).
 #define LANTERN_REFERENCE_NO_VISIBILITY 1u
+// The reference pass's push constants (its own, not DrawPush): the view, LANTERN_REFERENCE_*
+// flags, the samples per emissive triangle per pixel (`--spp N`: N area samples of each
+// triangle, each with its own shadow ray; point lights and the sun are exact with one), a
+// seed (the frame), and how many emissive triangles the scene's triangle buffer holds.
+struct ReferencePush {
+    uint view;
+    uint flags;
+    uint spp;
+    uint seed;
+    uint triangles;
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+LANTERN_GPU_SIZE(ReferencePush, 32);
 // Local size (8x8) of the per-view compute passes: deferred lighting and tonemap.
 #define LANTERN_PASS_GROUP 8
 
@@ -167,6 +182,15 @@ LANTERN_GPU_SIZE(LightGpu, 64);
 #define LANTERN_RESTIR_TEMPORAL 1u    // the initial pass merges the slot's previous reservoirs
 #define LANTERN_RESTIR_SHADE 2u       // the pass writes the view's ReSTIR image
 #define LANTERN_RESTIR_VISIBILITY 4u  // the initial pass traces its sample's shadow ray
+// The (first) spatial pass also copies its input — the temporal result — into the view's
+// history region (RestirPush.history_region): the next frame reuses the temporal reservoirs,
+// never the spatial ones, so the spatial merge's bias and M do not feed back frame after frame.
+#define LANTERN_RESTIR_STORE_HISTORY 8u
+// Spatial reuse normalised by visibility (RestirSettings::unbiased): the kept sample's weight
+// is divided by the M of the reservoirs (centre + neighbours) that could have produced it —
+// its target there non-zero and a shadow ray from that pixel unblocked — instead of all M
+// (the 1/Z weights of Bitterli et al. 2020); one shadow ray per neighbour.
+#define LANTERN_RESTIR_UNBIASED 16u
 
 // One entry of the frame's light alias table (Vose), built on the CPU each frame over every
 // light of the frame, weights = power (runtime/render/AliasTable.h). Pick i uniformly; keep
@@ -179,19 +203,40 @@ struct AliasEntryGpu {
 };
 LANTERN_GPU_SIZE(AliasEntryGpu, 16);
 
-// One pixel's reservoir: the chosen light (by id: its index in the frame's light buffer,
-// re-evaluated wherever it is reused, so a moving light stays right), the unbiased contribution
-// weight W (0: the sample's shadow ray was blocked), the candidates it stands for (M), and the
-// surface it was made at (view depth in metres, world normal) for the reuse passes'
-// disocclusion tests.
+// One pixel's reservoir: the chosen light sample — the light by id (a point light: its
+// index in the frame's light buffer; an emissive triangle: LANTERN_RESTIR_TRIANGLE_BIT | its
+// index in the scene's triangle buffer) and, for a triangle, the point on it (barycentrics of
+// p1 and p2) —, re-evaluated wherever it is reused, so a moving light stays right; the
+// unbiased contribution weight W (0: the sample's shadow ray was blocked); the candidates it
+// stands for (M); and the surface it was made at (view depth in metres, the world normal
+// octahedron-encoded as two snorm16) for the reuse passes' disocclusion tests.
 struct ReservoirGpu {
     uint light;
     float weight;
     float m;
     float depth;
-    vec4 normal;  // xyz: the interpolated surface normal, toward the camera; w: 0
+    vec2 bary;    // a triangle's sample point: p0 + bary.x * (p1 - p0) + bary.y * (p2 - p0)
+    uint normal;  // packSnorm2x16(octEncode(n)): the interpolated normal, toward the camera
+    uint pad;
 };
 LANTERN_GPU_SIZE(ReservoirGpu, 32);
+
+// Emissive triangles as lights (runtime/render/EmissiveTriangles.h): a light id with this bit
+// is a triangle of the scene's emissive triangle buffer. Their alias-table entries follow the
+// point lights'.
+#define LANTERN_RESTIR_TRIANGLE_BIT 0x80000000u
+// restir-di's brute-force mode: samples per emissive triangle per pixel (stratified 4 x 4).
+#define LANTERN_RESTIR_BRUTE_TRIANGLE_SAMPLES 16
+
+// One emissive triangle of the static scene, world space, collected at scene upload: where
+// it is, how much it emits. Front face: cross(e1, e2) (the instance's mirroring undone).
+struct EmissiveTriangleGpu {
+    vec4 p0_area;   // xyz: first corner, w: area (m^2)
+    vec4 e1;        // xyz: p1 - p0
+    vec4 e2;        // xyz: p2 - p0
+    vec4 emission;  // rgb: emitted radiance (emissive factor x strength), w: 1 two-sided
+};
+LANTERN_GPU_SIZE(EmissiveTriangleGpu, 64);
 
 // Reservoir regions (one storage buffer each: a history slot per view, then two scratch; one
 // buffer of them all would pass lavapipe's 128 MiB maxStorageBufferRange).
@@ -207,9 +252,9 @@ struct RestirPush {
     uint out_region;  // the reservoirs written
     uint prev_width;  // the previous reservoirs' view size (temporal)
     uint prev_height;
-    float radius;  // spatial radius, pixels
-    uint pad0;
-    uint pad1;
+    float radius;         // spatial radius, pixels
+    uint history_region;  // with LANTERN_RESTIR_STORE_HISTORY: where the input is copied
+    uint triangles;       // emissive triangles in the alias table (after frame.counts.x lights)
     uint pad2;
 };
 LANTERN_GPU_SIZE(RestirPush, 48);
