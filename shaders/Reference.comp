@@ -9,10 +9,10 @@
 // has it, added onto the emissive the G-buffer pass left in hdr. The rays start where
 // RtShadow.glsl's do (off the surface along the turned geometric normal) and stop
 // LANTERN_RT_LIGHT_CLEARANCE short of a point light, so a pixel both passes trace sees the
-// same occluders. Delta lights (points, spots, the sun) are exact with one sample; every
-// emissive triangle of the scene gets ref.spp points uniform on its area (EmissiveLights.glsl,
-// as restir-di samples them), each behind its own ray that stops just short of the emitter,
-// averaged: `--spp N` is N samples per triangle per pixel.
+// same occluders. Delta lights (points, spots, the sun) are exact with one sample; the
+// emissive triangles get ref.spp points per pixel (`--spp N`), each a triangle drawn by power
+// and a point uniform on it (EmissiveLights.glsl, as restir-di samples them), each behind its
+// own ray that stops just short of the emitter: unbiased, N rays whatever the triangle count.
 #define LANTERN_RT_SHADER  // Lighting.glsl without the cluster loop
 #define LANTERN_OWN_PUSH   // ReferencePush
 #include "Common.glsl"
@@ -111,23 +111,36 @@ vec3 referenceShade(ViewGpu v, ivec2 p) {
         color += c * visible(origin, ng, l, d - float(LANTERN_RT_LIGHT_CLEARANCE));
     }
 
-    // The test hook compares with the raster path, which has no area lights: none then.
+    // The emissive triangles: ref.spp points, a triangle drawn by power (binary search of the
+    // CDF in e1.w), the point uniform on it; estimate f · V · area / P(triangle). The test hook
+    // compares with the raster path, which has no area lights: none then.
     g_rng = pcg(uint(p.x) + pcg(uint(p.y) + pcg(ref.seed)));
     uint spp = max(ref.spp, 1u);
-    uint triangles = (ref.flags & LANTERN_REFERENCE_NO_VISIBILITY) != 0u ? 0u : ref.triangles;
-    for (uint t = 0u; t < triangles; ++t) {
-        EmissiveTriangleGpu tri = emissive_triangles[t];
+    uint n = (ref.flags & LANTERN_REFERENCE_NO_VISIBILITY) != 0u ? 0u : ref.triangles;
+    if (n > 0u && emissive_triangles[n - 1u].e1.w > 0.0) {
         vec3 sum = vec3(0.0);
         for (uint k = 0u; k < spp; ++k) {
+            float u = random01();
+            uint lo = 0u, hi = n - 1u;
+            while (lo < hi) {
+                uint mid = (lo + hi) / 2u;
+                if (emissive_triangles[mid].e1.w > u)
+                    hi = mid;
+                else
+                    lo = mid + 1u;
+            }
+            EmissiveTriangleGpu tri = emissive_triangles[lo];
+            float pick = tri.e1.w - (lo > 0u ? emissive_triangles[lo - 1u].e1.w : 0.0);
             float u1 = random01();
             vec2 bary = uniformTriangleBary(u1, random01());
             vec3 c = triangleContribution(s, world, tri, bary);
-            if (!any(greaterThan(c, vec3(0.0)))) continue;
+            if (pick <= 0.0 || !any(greaterThan(c, vec3(0.0)))) continue;
             vec3 to_light = trianglePoint(tri, bary) - origin;
             float d = length(to_light);
-            sum += c * visible(origin, ng, to_light / d, emitterRayLength(d));
+            sum += c * (tri.p0_area.w / pick) *
+                   visible(origin, ng, to_light / d, emitterRayLength(d));
         }
-        color += sum * (tri.p0_area.w / float(spp));
+        color += sum / float(spp);
     }
     return color;
 }

@@ -4,7 +4,7 @@
 // rectangles, the rectangle-to-point form factor); the floor's radiance toward the eye is
 // that integral weighted by Pbr.glsl's BRDF, which a 64 x 64 midpoint rule over the square
 // computes to < 0.1 % (checked against the closed form first). ReSTIR without reuse (mean over
-// frames), its brute-force mode and the reference (64 samples per triangle) match it. Linear
+// frames), its brute-force mode and the reference (256 samples by power) match it. Linear
 // images: the ReSTIR image itself; the reference's HDR minus the same scene's with the
 // square dark (the sky's ambient, the same in both). 160x90, validation on.
 #include <doctest/doctest.h>
@@ -210,6 +210,8 @@ TEST_CASE("emissive triangles: collected in world space with area, front face an
         CHECK(render::emissivePower(t) == doctest::Approx(0.25 * kRadiance * t.p0_area.w));
     }
     CHECK(area == doctest::Approx(4.0 * kHalf * kHalf));
+    CHECK(triangles[0].e1.w == doctest::Approx(0.5));  // the power CDF: two equal halves
+    CHECK(triangles[1].e1.w == 1.0f);
     CHECK(render::lightingFor(*scene).emissive_triangles.size() == 2);
 }
 
@@ -274,11 +276,11 @@ TEST_CASE("restir-di and the reference: a floor under an emissive square matches
     const auto [brute_ratio, brute_worst] = patch([&](size_t i) { return lum(brute[i]); });
 
     // The reference, less the same scene's with the square dark (the sky's ambient).
-    const ImageF ref_lit = referenceHdr(*lit, 64);
+    const ImageF ref_lit = referenceHdr(*lit, 256);
     CHECK(lit->device().validationMessageCount() == 0);
     lit.reset();
     auto dark = emitterSession(writeEmitterScene(dir, 0.0f, "dark"));
-    const ImageF ref_dark = referenceHdr(*dark, 64);
+    const ImageF ref_dark = referenceHdr(*dark, 1);
     const auto ref_at = [&](size_t i) {
         const uint32_t x = uint32_t(i % kW), y = uint32_t(i / kW);
         return lum(ref_lit.at(x, y)) - lum(ref_dark.at(x, y));
@@ -287,10 +289,10 @@ TEST_CASE("restir-di and the reference: a floor under an emissive square matches
     MESSAGE("emissive square, " << want.size() << " floor pixels, mean / analytic (worst pixel): "
                                 << "ReSTIR no reuse, mean of 32 frames " << restir_ratio << " ("
                                 << restir_worst << "); brute force " << brute_ratio << " ("
-                                << brute_worst << "); reference 64 spp " << ref_ratio << " ("
+                                << brute_worst << "); reference 256 spp " << ref_ratio << " ("
                                 << ref_worst << ")");
-    // Unbiased estimators: the patch means within 2 % (half floats, 16 / 64 samples per
-    // triangle per pixel, 32 one-sample frames); single pixels within 15 %.
+    // Unbiased estimators: the patch means within 2 % (half floats, 16 per triangle / 256 by power
+    // per pixel, 32 one-sample frames); single pixels within 15 %.
     CHECK(restir_ratio == doctest::Approx(1.0).epsilon(0.02));
     CHECK(brute_ratio == doctest::Approx(1.0).epsilon(0.02));
     CHECK(ref_ratio == doctest::Approx(1.0).epsilon(0.02));

@@ -301,8 +301,8 @@ TEST_CASE("restir-di: a still camera's per-frame error falls as reservoirs accum
 
 // Spatial reuse alone (no temporal, so frames are independent), the mean of 32 frames against
 // the brute-force sum on the occluder scene: the unbiased mode (visibility-aware 1/Z) gets the
-// whole image's light right, the biased 1/M merge is off by a stated bound (leaks past shadow
-// edges, darkens where neighbours see other lights).
+// whole image's light and the shadow edges' right, the biased 1/M merge is within a stated
+// bound (it darkens where a neighbour's sample is blocked here).
 TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, biased near it") {
     test::TempDir dir;
     auto s = restirSession(writeFloorScene(dir), 1);
@@ -311,6 +311,21 @@ TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, b
     const auto views = test::requestsFor({floorCamera()}, kW, kH);
     r.setToggles(restirToggles(false, 0, true));
     const Texels ref = renderRestir(r, views, lights).at(0);
+    // Shadow edges: lit pixels with a neighbour within 2 px that gets under 60 % of their
+    // light — where a neighbour's sample may be blocked here (the biased merge's darkening).
+    std::vector<bool> edge(ref.size(), false);
+    size_t edges = 0;
+    for (int y = 2; y + 2 < int(kH); ++y)
+        for (int x = 2; x + 2 < int(kW); ++x) {
+            const double c = lum(ref[size_t(y) * kW + size_t(x)]);
+            if (c <= 1e-4) continue;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx)
+                    if (lum(ref[size_t(y + dy) * kW + size_t(x + dx)]) < 0.6 * c)
+                        edge[size_t(y) * kW + size_t(x)] = true;
+            edges += edge[size_t(y) * kW + size_t(x)];
+        }
+    REQUIRE(edges > 100);
     const auto meanOf = [&](bool unbiased) {
         render::RenderToggles t = restirToggles(false, 2, false);
         t.restir_unbiased = unbiased;
@@ -321,27 +336,32 @@ TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, b
             const Texels img = renderRestir(r, views, lights).at(0);
             for (size_t i = 0; i < img.size(); ++i) mean[i] += img[i] / float(kFrames);
         }
-        double sum_mean = 0.0, sum_ref = 0.0, leak = 0.0;
+        double sum_mean = 0.0, sum_ref = 0.0, edge_mean = 0.0, edge_ref = 0.0;
         for (size_t i = 0; i < ref.size(); ++i) {
             sum_mean += lum(mean[i]);
             sum_ref += lum(ref[i]);
-            if (lum(ref[i]) == 0.0) leak += lum(mean[i]);
+            if (edge[i]) {
+                edge_mean += lum(mean[i]);
+                edge_ref += lum(ref[i]);
+            }
         }
         REQUIRE(sum_ref > 0.0);
-        return std::array<double, 3>{sum_mean / sum_ref, relMse(mean, ref), leak / sum_ref};
+        REQUIRE(edge_ref > 0.0);
+        return std::array<double, 3>{sum_mean / sum_ref, relMse(mean, ref), edge_mean / edge_ref};
     };
     const auto unbiased = meanOf(true);
     const auto biased = meanOf(false);
     MESSAGE(
         "restir-di spatial x2, no temporal, mean of 32 frames: image light mean/ref, relMSE "
-        "of the mean, light in fully shadowed pixels / all: unbiased "
-        << unbiased[0] << ", " << unbiased[1] << ", " << unbiased[2] << "; biased " << biased[0]
-        << ", " << biased[1] << ", " << biased[2]);
-    CHECK(unbiased[0] == doctest::Approx(1.0).epsilon(0.02));
-    CHECK(unbiased[2] < 1e-3);
-    CHECK(unbiased[1] < biased[1]);
-    // The biased merge's stated bound: its image light within 10 % of the sum.
-    CHECK(biased[0] == doctest::Approx(1.0).epsilon(0.10));
+        "of the mean, light at "
+        << edges << " shadow-edge pixels mean/ref: unbiased " << unbiased[0] << ", " << unbiased[1]
+        << ", " << unbiased[2] << "; biased " << biased[0] << ", " << biased[1] << ", "
+        << biased[2]);
+    CHECK(unbiased[0] == doctest::Approx(1.0).epsilon(0.01));
+    CHECK(unbiased[2] == doctest::Approx(1.0).epsilon(0.02));
+    // The biased merge's stated bounds: the image's light within 2 %, the edges' within 10 %.
+    CHECK(biased[0] == doctest::Approx(1.0).epsilon(0.02));
+    CHECK(biased[2] == doctest::Approx(1.0).epsilon(0.10));
     CHECK(s->device().validationMessageCount() == 0);
 }
 

@@ -53,9 +53,10 @@ int runRender(RenderOptions& options, const char* who) {
         toggles.reference = true;
         toggles.reference_spp = options.spp;
         r.setToggles(toggles);
-        std::printf("reference: every light with its own ray, %u spp per emissive triangle "
-                    "(delta lights: 1 is exact)\n",
-                    options.spp);
+        std::printf(
+            "reference: every light with its own ray, %u emissive samples per pixel "
+            "(delta lights: 1 is exact)\n",
+            options.spp);
     }
     if (options.restir_unbiased) {
         render::RenderToggles toggles = (*session)->renderer().toggles();

@@ -95,8 +95,8 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
               "draw the reference of the direct light (every light with its own shadow ray, no "
               "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
     args.number("--spp", o.spp, 1, 65536,
-                "--reference: samples per emissive triangle per pixel, each with its own ray "
-                "(point lights and the sun are exact with one)");
+                "--reference: emissive-triangle samples per pixel (by power), each with its own "
+                "ray (point lights and the sun are exact with one)");
     args.flag("--restir-unbiased", o.restir_unbiased,
               "restir-di: spatial reuse normalised by visibility (unbiased; a ray per neighbour)");
     auto parsed = args.parse(argc, argv, 2);

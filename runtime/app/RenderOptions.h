@@ -54,7 +54,8 @@ void declareSessionFlags(Args& args, SessionFlags& flags);
 Result<void> applySessionFlags(const SessionFlags& flags, session::RenderSessionDesc& session);
 
 // `lantern render`'s command line: --scene --views --size --frames --camera --out --tier
-// --reference --spp --restir-unbiased --device --validation --mutate --exposure --rt-path; fails on anything else.
+// --reference --spp --restir-unbiased --device --validation --mutate --exposure --rt-path;
+// fails on anything else.
 // `help` is set (and nothing else) when --help printed the usage.
 struct RenderCommandLine {
     RenderOptions options;

@@ -35,6 +35,15 @@ std::vector<gpu::EmissiveTriangleGpu> collectEmissiveTriangles(const SceneData& 
             }
         }
     }
+    // The power CDF in e1.w, for the reference's draws by power (a binary search).
+    double total = 0.0;
+    for (const gpu::EmissiveTriangleGpu& t : out) total += emissivePower(t);
+    double running = 0.0;
+    for (gpu::EmissiveTriangleGpu& t : out) {
+        running += emissivePower(t);
+        t.e1.w = total > 0.0 ? float(running / total) : 0.0f;
+    }
+    if (!out.empty() && total > 0.0) out.back().e1.w = 1.0f;
     return out;
 }
 

@@ -16,7 +16,7 @@ namespace lantern::render {
 
 // One entry per emitting triangle with non-zero area, front face = the glTF winding after
 // the instance's transform (a mirroring transform swaps e1 and e2), two-sided where the
-// material is double-sided.
+// material is double-sided; e1.w the power CDF (emissivePower, normalised; the last is 1).
 std::vector<gpu::EmissiveTriangleGpu> collectEmissiveTriangles(const SceneData& scene);
 
 // A triangle's weight in restir-di's alias table, in the point lights' unit (lightPower:

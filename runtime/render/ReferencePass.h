@@ -1,7 +1,7 @@
 // ReferencePass: the reference of the direct light (`lantern render --reference`,
 // RenderToggles::reference), one compute dispatch per view in place of the deferred
 // lighting pass: per G-buffer pixel every light of the frame with its own ray-query shadow
-// ray, every emissive triangle with N area samples (`--spp N`) each with its own ray, the
+// ray, N points on the emissive triangles (`--spp N`, by power) each with its own ray, the
 // sun with one, the sky's ambient and the emissive as the deferred pass has them
 // (shaders/Reference.comp) — no tiles, no cluster cap, no reuse. It is what the tiers'
 // direct light is measured against (relMSE, image/ImageMetrics.h). Not included: shadows
@@ -48,7 +48,7 @@ public:
 
     // Adds view `view`'s light onto its hdr (GENERAL, its emissive written, its G-buffer
     // sampled-readable) over width x height pixels. `flags`: LANTERN_REFERENCE_* (Gpu.h);
-    // `spp`: area samples per emissive triangle per pixel; `seed`: their random numbers.
+    // `spp`: emissive-light samples per pixel (by power); `seed`: their random numbers.
     void record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                 VkDescriptorSet gbuffer_set, VkDescriptorSet hdr_set, uint32_t view, uint32_t width,
                 uint32_t height, uint32_t flags, uint32_t spp, uint32_t seed);

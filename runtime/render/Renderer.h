@@ -128,8 +128,8 @@ struct RenderToggles {
     // Test hook: the reference's rays all count as unblocked (the raster path's unshadowed
     // point lights), LANTERN_REFERENCE_NO_VISIBILITY.
     bool reference_no_visibility = false;
-    // The reference's samples per emissive triangle per pixel (`--spp N`), each with its own
-    // shadow ray; delta lights are exact with one.
+    // The reference's emissive-light samples per pixel (`--spp N`, triangles drawn by power),
+    // each with its own shadow ray; delta lights are exact with one.
     uint32_t reference_spp = 1;
 };
 

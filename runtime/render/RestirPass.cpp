@@ -84,9 +84,9 @@ RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
     }
     for (size_t s = 0; s < desc.tlas.size(); ++s) {
         m_alias.emplace_back(
-            m_device, vk::BufferDesc{std::max<VkDeviceSize>(aliasCapacity(), 1) *
-                                         sizeof(gpu::AliasEntryGpu),
-                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+            m_device,
+            vk::BufferDesc{std::max<VkDeviceSize>(aliasCapacity(), 1) * sizeof(gpu::AliasEntryGpu),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
         if (desc.debug_readback) {
             m_readback.emplace_back(
                 m_device,

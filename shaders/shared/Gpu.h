@@ -51,9 +51,9 @@ using uint = uint32_t;
 // shadow ray counts as unblocked (the raster path's unshadowed point lights, to compare with).
 #define LANTERN_REFERENCE_NO_VISIBILITY 1u
 // The reference pass's push constants (its own, not DrawPush): the view, LANTERN_REFERENCE_*
-// flags, the samples per emissive triangle per pixel (`--spp N`: N area samples of each
-// triangle, each with its own shadow ray; point lights and the sun are exact with one), a
-// seed (the frame), and how many emissive triangles the scene's triangle buffer holds.
+// flags, the emissive-light samples per pixel (`--spp N`: N points drawn from the triangles by
+// power, uniform on the area, each with its own shadow ray; point lights and the sun are
+// exact with one), a seed (the frame), and how many emissive triangles the buffer holds.
 struct ReferencePush {
     uint view;
     uint flags;
@@ -232,7 +232,7 @@ LANTERN_GPU_SIZE(ReservoirGpu, 32);
 // it is, how much it emits. Front face: cross(e1, e2) (the instance's mirroring undone).
 struct EmissiveTriangleGpu {
     vec4 p0_area;   // xyz: first corner, w: area (m^2)
-    vec4 e1;        // xyz: p1 - p0
+    vec4 e1;        // xyz: p1 - p0, w: the power CDF over the triangles (through this one)
     vec4 e2;        // xyz: p2 - p0
     vec4 emission;  // rgb: emitted radiance (emissive factor x strength), w: 1 two-sided
 };
