@@ -15,6 +15,11 @@ layout(set = 1, binding = 4) uniform sampler2D shadow_masks[LANTERN_MAX_VIEWS];
 // restir-di (draw.pad & LANTERN_LIGHTING_RESTIR): the view's ReSTIR image, the point lights'
 // light from each pixel's reservoir sample, its shadow ray traced (runtime/render/RestirPass.h).
 layout(set = 1, binding = 5) uniform sampler2D restir_images[LANTERN_MAX_VIEWS];
+// restir-gi (draw.pad & LANTERN_LIGHTING_RESTIR_GI): the view's GI image, one bounce of diffuse
+// indirect light per unit albedo (runtime/render/RestirGiPass.h). It replaces the SH
+// irradiance in the ambient's diffuse term (its rays that miss bring the sky, and they are
+// occluded where the SH is not, so no occlusion texture either); the specular ambient stays.
+layout(set = 1, binding = 6) uniform sampler2D restir_gi_images[LANTERN_MAX_VIEWS];
 
 // shade(): every pixel the G-buffer holds gets the sky's ambient, the sun and its clustered point
 // lights, added onto its emissive; pixels nothing covered get the sky.
@@ -37,7 +42,15 @@ vec3 shade(ViewGpu v, ivec2 p) {
     s.f0 = mix(vec3(0.04), s.albedo, s.metallic);
     s.n = octDecode(normals.xy);
     s.v = normalize(v.camera_position.xyz - world);
-    vec3 color = shadeAmbient(s, material.z);
+    vec3 color;
+    if ((draw.pad & LANTERN_LIGHTING_RESTIR_GI) != 0u) {
+        vec3 f = ambientFresnel(s);
+        vec3 gi = texelFetch(restir_gi_images[draw.view], p, 0).rgb;
+        color = (1.0 - f) * (1.0 - s.metallic) * s.albedo * gi +
+                ambientSpecular(s, f) * material.z * frame.env_params.y;
+    } else {
+        color = shadeAmbient(s, material.z);
+    }
     vec4 mask = vec4(1.0);
     float sun = 1.0;
     if ((draw.pad & LANTERN_LIGHTING_RT_SHADOWS) != 0u) {

@@ -60,16 +60,25 @@ vec3 evalShIrradiance(vec3 n) {
     return max(r, vec3(0.0));
 }
 
-// Image-based ambient: SH irradiance for diffuse, pre-filtered radiance + split-sum
-// BRDF LUT for specular.
-vec3 shadeAmbient(Surface s, float occlusion) {
+// The ambient's Fresnel term (its diffuse share is (1 - f) (1 - metallic)).
+vec3 ambientFresnel(Surface s) {
+    return fresnelSchlickRoughness(s.f0, max(dot(s.n, s.v), 1e-4), s.roughness);
+}
+
+// The ambient's specular: pre-filtered radiance + split-sum BRDF LUT (no occlusion, no scale).
+vec3 ambientSpecular(Surface s, vec3 f) {
     float n_dot_v = max(dot(s.n, s.v), 1e-4);
-    vec3 f = fresnelSchlickRoughness(s.f0, n_dot_v, s.roughness);
-    vec3 diffuse = (1.0 - f) * (1.0 - s.metallic) * s.albedo * evalShIrradiance(s.n);
     vec3 r = reflect(-s.v, s.n);
     float lod = s.roughness * (frame.env_params.x - 1.0);
     vec3 prefiltered = textureLod(env_radiance, equirectUv(r), lod).rgb;
     vec2 lut = texture(brdf_lut, vec2(n_dot_v, s.roughness)).rg;
-    vec3 specular = prefiltered * (f * lut.x + lut.y);
-    return (diffuse + specular) * occlusion * frame.env_params.y;
+    return prefiltered * (f * lut.x + lut.y);
+}
+
+// Image-based ambient: SH irradiance for diffuse, pre-filtered radiance + split-sum
+// BRDF LUT for specular.
+vec3 shadeAmbient(Surface s, float occlusion) {
+    vec3 f = ambientFresnel(s);
+    vec3 diffuse = (1.0 - f) * (1.0 - s.metallic) * s.albedo * evalShIrradiance(s.n);
+    return (diffuse + ambientSpecular(s, f)) * occlusion * frame.env_params.y;
 }

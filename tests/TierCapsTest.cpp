@@ -106,10 +106,9 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     const auto bogus = test::runProgram(exe + " caps --tier fastest");
     CHECK(bogus.exit_code == 2);
     CHECK(bogus.output.find("--tier 'fastest': expected raster, rt-shadows") != std::string::npos);
-    const auto restir = test::runProgram(exe + " caps --tier restir-gi --no-calibration");
-    CHECK(restir.exit_code == 2);
-    CHECK(restir.output.find("restir-gi is not possible on") != std::string::npos);
-    CHECK(restir.output.find("not in this build") != std::string::npos);
+    // Every tier is in this build and lavapipe 25 has ray queries: restir-gi is forced too.
+    const auto gi = capsJson("--tier restir-gi --no-calibration");
+    CHECK(gi["chosen_tier"] == "restir-gi");
     const auto dir = freshDir("lantern-caps-forced-test");
     const auto forced = capsJson("--tier raster --cache-dir " + dir.string());
     CHECK(forced["chosen_tier"] == "raster");

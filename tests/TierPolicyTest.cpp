@@ -90,8 +90,8 @@ TEST_CASE("tier policy: lavapipe 25 has RT on a CPU, only measured costs put it 
     CHECK(p[1].reason.find("device type CPU") != std::string::npos);
     CHECK(p[2].possible);  // restir-di by ray query
     CHECK(p[2].path == RtPath::RayQuery);
-    CHECK_FALSE(p[3].possible);  // restir-gi: not in this build
-    CHECK(p[3].reason == "not in this build");
+    CHECK(p[3].possible);  // restir-gi by ray query
+    CHECK(p[3].path == RtPath::RayQuery);
     {
         // 48 ms per view of rt-shadows: over the CPU's 33.3 ms budget at full scale, so the
         // scale drops first (0.75: 27 ms fits).
@@ -180,8 +180,9 @@ TEST_CASE("tier policy: --tier forces a possible tier and names why an impossibl
     const std::string why =
         TierPolicy::checkForced(raster13("llvmpipe", DeviceKind::Cpu), Tier::RtShadows);
     CHECK(why == "rt-shadows is not possible on llvmpipe: no VK_KHR_acceleration_structure");
-    CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirGi).find("not in this build") !=
-          std::string::npos);
+    CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirGi).empty());
+    CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirGi)
+              .find("restir-gi: needs ray query in this build") != std::string::npos);
     CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirDi).empty());
     // The RT-pipeline path of restir-di is not written: the H100's driver (no ray query) can't.
     CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirDi)

@@ -44,7 +44,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
     for (const auto& cam : cameras)
         requests.push_back({cam, c.size.width, c.size.height, true, uint32_t(requests.size())});
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
-    std::vector<double> tlas_ms, rt_ms, restir_ms;
+    std::vector<double> tlas_ms, rt_ms, restir_ms, restir_gi_ms;
     uint64_t first_measured = 0;
     auto collect = [&](const render::CompletedFrame& f) {
         if (f.frame < first_measured || !f.timings.valid) return;
@@ -52,11 +52,12 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         shadow_ms.push_back(f.timings.shadow_ms);
         record_ms.push_back(f.timings.cpu_record_ms);
         tlas_ms.push_back(f.timings.tlas_ms);
-        double fw = 0, tm = 0, rb = 0, rt = 0, rs = 0;
+        double fw = 0, tm = 0, rb = 0, rt = 0, rs = 0, gi = 0;
         for (size_t v = 0; v < f.timings.forward_ms.size(); ++v) {
             fw += f.timings.forward_ms[v];
             rt += f.timings.rt_shadow_ms[v];
             rs += f.timings.restir_ms[v];
+            gi += f.timings.restir_gi_ms[v];
             tm += f.timings.tonemap_ms[v];
             rb += f.timings.readback_ms[v];
         }
@@ -65,6 +66,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         readback_ms.push_back(rb);
         rt_ms.push_back(rt);
         restir_ms.push_back(rs);
+        restir_gi_ms.push_back(gi);
     };
     auto& renderer = session.renderer();
     renderer.flush(nullptr);
@@ -88,7 +90,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         const std::vector<double> pipelined_record_ms = record_ms;  // fenced records wait
         gpu_ms.clear(), shadow_ms.clear(), tlas_ms.clear();
         forward_ms.clear(), tonemap_ms.clear(), readback_ms.clear(), rt_ms.clear();
-        restir_ms.clear();
+        restir_ms.clear(), restir_gi_ms.clear();
         renderer.setPassTiming(render::PassTiming::Fences);
         first_measured = renderer.nextFrame() + 1;  // its first frame waited for the last
         for (uint32_t i = 0; i < 1 + frames; ++i) renderer.render(requests, collect);
@@ -110,6 +112,7 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
               {"forward_all_views", median(forward_ms)},
               {"rt_shadow_rays_all_views", median(rt_ms)},
               {"restir_all_views", median(restir_ms)},
+              {"restir_gi_all_views", median(restir_gi_ms)},
               {"tonemap_all_views", median(tonemap_ms)},
               {"readback_all_views", median(readback_ms)}}}};
 }

@@ -22,9 +22,11 @@ void printTimings(const render::FrameTimings& t, uint32_t views) {
     }
     std::printf("GPU times of the last frame (ms): shadow %.3f tlas %.3f", t.shadow_ms, t.tlas_ms);
     for (uint32_t v = 0; v < views; ++v) {
-        std::printf(" | view%u forward %.3f (rays %.3f restir %.3f) tonemap %.3f readback %.3f", v,
-                    t.forward_ms[v], t.rt_shadow_ms[v], t.restir_ms[v], t.tonemap_ms[v],
-                    t.readback_ms[v]);
+        std::printf(
+            " | view%u forward %.3f (rays %.3f restir %.3f gi %.3f) tonemap %.3f "
+            "readback %.3f",
+            v, t.forward_ms[v], t.rt_shadow_ms[v], t.restir_ms[v], t.restir_gi_ms[v],
+            t.tonemap_ms[v], t.readback_ms[v]);
     }
     std::printf(" | frame %.3f; CPU record %.3f\n", t.gpu_total_ms, t.cpu_record_ms);
 }

@@ -90,7 +90,7 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
                 "a camera (eye, target, vertical fov in degrees); repeatable, one view each");
     args.value("--out", out_dir, "DIR", "where the PNGs go");
     std::string tier_name = "raster";
-    args.value("--tier", tier_name, "raster|rt-shadows|restir-di", "the tier drawn");
+    args.value("--tier", tier_name, "raster|rt-shadows|restir-di|restir-gi", "the tier drawn");
     args.flag("--reference", o.reference,
               "draw the reference of the direct light (every light with its own shadow ray, no "
               "tile cap, no reuse; needs ray query) and write an HDR viewN.pfm beside each PNG");
@@ -105,8 +105,9 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     }
     if (auto r = applySessionFlags(session, o.session); !r) return makeError(r.error());
     const auto tier = tier::tierFromName(tier_name);
-    if (!tier || *tier == tier::Tier::RestirGi)
-        return makeError("--tier '" + tier_name + "': expected raster, rt-shadows or restir-di");
+    if (!tier)
+        return makeError("--tier '" + tier_name +
+                         "': expected raster, rt-shadows, restir-di or restir-gi");
     o.tier = *tier;
     if (o.spp != render::kReferenceDefaultSpp && !o.reference)
         return makeError("--spp: only with --reference (samples of the reference)");

@@ -30,6 +30,7 @@ bool measureSize(session::RenderSessionDesc desc, Size size, uint32_t frames,
         const tier::Tier which = possible[t].tier;
         if (which == tier::Tier::RtShadows && !(*s)->renderer().rtShadowsAvailable()) continue;
         if (which == tier::Tier::RestirDi && !(*s)->renderer().restirAvailable()) continue;
+        if (which == tier::Tier::RestirGi && !(*s)->renderer().restirGiAvailable()) continue;
         session::applyTier((*s)->renderer(), which);
         tiers[t]["rt_path"] =
             which == tier::Tier::Raster ? "none" : vk::rayPathName((*s)->renderer().rtPath());

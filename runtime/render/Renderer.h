@@ -23,6 +23,7 @@
 #include "render/LightClusters.h"
 #include "render/MotionHistory.h"
 #include "render/ReferencePass.h"
+#include "render/RestirGiPass.h"
 #include "render/RestirPass.h"
 #include "render/RtScene.h"
 #include "render/RtShadowPass.h"
@@ -118,6 +119,15 @@ struct RenderToggles {
     // Tests: every light at every pixel with one shadow ray each, in place of the reservoirs
     // (what ReSTIR converges to).
     bool restir_brute_force = false;
+    // The restir-gi tier (RestirGiPass): restir-di (implied) + one indirect bounce by ReSTIR GI,
+    // the diffuse indirect light replacing the ambient's SH irradiance. Only where
+    // restirGiAvailable() (ray queries).
+    bool restir_gi = false;
+    bool restir_gi_temporal = true;         // reuse of the view id's last GI reservoirs
+    uint32_t restir_gi_spatial_passes = 1;  // spatial reuse passes (0..2)
+    // Tests: many cosine rays per pixel, every light at each hit, in place of the reservoirs.
+    bool restir_gi_brute_force = false;
+    bool restir_gi_sky = true;  // test hook off: a GI ray that misses brings no sky light
     // The reference of the direct light (ReferencePass, shaders/Reference.comp) in place of
     // the deferred lighting pass: every light behind its own ray, no tiles, no cap. Only where
     // referenceAvailable(); rt_shadows is then not drawn (the reference traces its own rays).
@@ -173,6 +183,8 @@ struct ViewRequest {
     // With RendererDesc::debug_restir_readback on a restir-di frame: CompletedFrame::restir.
     // Not together with read_motion (the motion target would leave the layout ReSTIR reads).
     bool read_restir = false;
+    // The same for restir-gi's GI image (CompletedFrame::restir_gi), on a restir-gi frame.
+    bool read_restir_gi = false;
     bool read_hdr = false;  // with RendererDesc::debug_hdr_readback: CompletedFrame::hdr
 };
 
@@ -210,10 +222,11 @@ struct CompletedFrame {
     uint64_t frame = 0;
     FrameTimings timings;
     std::vector<ViewImage> images;
-    std::vector<uint32_t> view_ids;   // per view of the frame, in its order
-    std::vector<MotionImage> motion;  // views that asked (read_motion) on a motion frame
-    std::vector<MotionImage> restir;  // views that asked (read_restir) on a restir-di frame
-    std::vector<HdrImage> hdr;        // views that asked (read_hdr)
+    std::vector<uint32_t> view_ids;      // per view of the frame, in its order
+    std::vector<MotionImage> motion;     // views that asked (read_motion) on a motion frame
+    std::vector<MotionImage> restir;     // views that asked (read_restir) on a restir-di frame
+    std::vector<MotionImage> restir_gi;  // views that asked (read_restir_gi) at restir-gi
+    std::vector<HdrImage> hdr;           // views that asked (read_hdr)
 };
 
 using FrameCallback = std::function<void(const CompletedFrame&)>;
@@ -266,6 +279,8 @@ public:
     vk::RayPath rtPath() const;
     // restir-di can be drawn: rays by ray query (the RT-pipeline variant is not written yet).
     bool restirAvailable() const { return m_restir != nullptr; }
+    // restir-gi can be drawn (beside restir-di: ray queries).
+    bool restirGiAvailable() const { return m_restir_gi != nullptr; }
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
     // The reference (RenderToggles::reference) can be drawn: a ray-query device (DeviceDesc::
@@ -292,6 +307,7 @@ private:
         vk::Image shadow_mask;  // rt-shadows: RGBA8, always in GENERAL layout
         vk::Image motion;       // RGBA16F, written on motion-vector frames only
         vk::Image restir;       // restir-di: the point lights' light, RGBA16F, always GENERAL
+        vk::Image restir_gi;    // restir-gi: diffuse indirect light per albedo, likewise
         VkDescriptorSet hdr_storage = VK_NULL_HANDLE;  // hdr for the lighting pass to add to
         VkDescriptorSet ldr_storage = VK_NULL_HANDLE;  // ldr for tonemap to write
         std::vector<vk::Buffer> readback;              // ring
@@ -324,6 +340,7 @@ private:
         bool rt_shadows = false;  // recorded at rt-shadows (its ray timings mean something)
         bool motion = false;      // recorded with motion vectors
         bool restir = false;      // recorded at restir-di
+        bool restir_gi = false;   // recorded at restir-gi (restir set too)
         bool fenced = false;      // recorded with PassTiming::Fences
         std::vector<uint64_t> fence_stamps;  // Fences: steady ns at each mark's wait
     };
@@ -384,13 +401,19 @@ private:
                      const ViewRequest& request, const ViewDrawLists& lists);
     void createGbufferLayout();
     void createRayTracing();
-    bool restirOn() const { return m_toggles.restir_di && m_restir != nullptr; }
+    // restir-gi implies restir-di.
+    bool restirOn() const {
+        return (m_toggles.restir_di || m_toggles.restir_gi) && m_restir != nullptr;
+    }
     bool rtOn() const { return (m_toggles.rt_shadows || restirOn()) && m_rt_pass != nullptr; }
     // restir-di (RendererRestir.cpp).
     void createRestir();
     void recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                       const ViewRequest& request);
     void collectRestir(const FrameSlot& slot, CompletedFrame& done) const;
+    bool restirGiOn() const { return m_toggles.restir_gi && m_restir_gi != nullptr; }
+    void recordRestirGi(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
+                        const ViewRequest& request);
     // The stage of the lighting and tonemap passes (compute or fragment, PassKind).
     VkPipelineStageFlags2 passStage() const {
         return m_compute_passes ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
@@ -456,6 +479,7 @@ private:
     std::unique_ptr<RtScene> m_rt_scene;
     std::unique_ptr<RtShadowPass> m_rt_pass;
     std::unique_ptr<RestirPass> m_restir;
+    std::unique_ptr<RestirGiPass> m_restir_gi;
     std::unique_ptr<ReferencePass> m_reference;
     VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
     // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.

@@ -76,11 +76,11 @@ void beginHdrPass(VkCommandBuffer cmd, const vk::Image& hdr, const vk::Image& de
 
 void Renderer::createGbufferLayout() {
     const VkDevice dev = m_device.handle();
-    // depth, albedo, normals, material, shadow mask, ReSTIR image; the shadow rays read depth
-    // and normals, restir-di's passes (compute) the first four.
-    VkDescriptorSetLayoutBinding bindings[6];
-    VkDescriptorBindingFlags flags[6];
-    for (uint32_t b = 0; b < 6; ++b) {
+    // depth, albedo, normals, material, shadow mask, ReSTIR image, GI image; the shadow rays
+    // read depth and normals, the ReSTIR passes (compute) the first four.
+    VkDescriptorSetLayoutBinding bindings[7];
+    VkDescriptorBindingFlags flags[7];
+    for (uint32_t b = 0; b < 7; ++b) {
         const VkShaderStageFlags rays = b == 0 || b == 2 ? m_rt_stages : 0;
         bindings[b] = {b, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS,
                        VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | rays, nullptr};
@@ -110,7 +110,7 @@ void Renderer::writeGbufferSet() {
     const VkDescriptorSetLayout layout = m_gbuffer_layout.get();
     alloc.pSetLayouts = &layout;
     VK_CHECK(vkAllocateDescriptorSets(m_device.handle(), &alloc, &m_gbuffer_set));
-    std::vector<VkDescriptorImageInfo> images[6];
+    std::vector<VkDescriptorImageInfo> images[7];
     for (const ViewTargets& t : m_targets) {
         const VkSampler s = m_nearest_clamp.handle();
         images[0].push_back({s, t.depth.view(), VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL});
@@ -119,9 +119,10 @@ void Renderer::writeGbufferSet() {
         images[3].push_back({s, t.material.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
         images[4].push_back({s, t.shadow_mask.view(), VK_IMAGE_LAYOUT_GENERAL});
         images[5].push_back({s, t.restir.view(), VK_IMAGE_LAYOUT_GENERAL});
+        images[6].push_back({s, t.restir_gi.view(), VK_IMAGE_LAYOUT_GENERAL});
     }
-    VkWriteDescriptorSet w[6] = {};
-    for (uint32_t b = 0; b < 6; ++b) {
+    VkWriteDescriptorSet w[7] = {};
+    for (uint32_t b = 0; b < 7; ++b) {
         w[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
         w[b].dstSet = m_gbuffer_set;
         w[b].dstBinding = b;
@@ -129,7 +130,7 @@ void Renderer::writeGbufferSet() {
         w[b].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[b].pImageInfo = images[b].data();
     }
-    vkUpdateDescriptorSets(m_device.handle(), 6, w, 0, nullptr);
+    vkUpdateDescriptorSets(m_device.handle(), 7, w, 0, nullptr);
 }
 
 void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, const ViewRequest& r) {
@@ -182,6 +183,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRtDone));
     if (slot.restir) recordRestir(cmd, slot, v, r);
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRestirDone));
+    if (slot.restir_gi) recordRestirGi(cmd, slot, v, r);
+    mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRestirGiDone));
     if (referenceOn())
         recordReference(cmd, slot, v, r);
     else
@@ -270,7 +273,8 @@ void Renderer::recordLighting(VkCommandBuffer cmd, const FrameSlot& slot, const 
     vkCmdBindDescriptorSets(cmd, point, m_lighting_pipeline_layout.get(), first,
                             m_compute_passes ? 3 : 1, &sets[first], 0, nullptr);
     const uint32_t flags = (slot.rt_shadows ? LANTERN_LIGHTING_RT_SHADOWS : 0u) |
-                           (slot.restir ? LANTERN_LIGHTING_RESTIR : 0u);
+                           (slot.restir ? LANTERN_LIGHTING_RESTIR : 0u) |
+                           (slot.restir_gi ? LANTERN_LIGHTING_RESTIR_GI : 0u);
     const gpu::DrawPush push{0, 0, view, flags};
     vkCmdPushConstants(cmd, m_lighting_pipeline_layout.get(), lightingPushStages(), 0, sizeof(push),
                        &push);

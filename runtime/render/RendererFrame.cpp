@@ -44,7 +44,8 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
-    slot.restir = restirOn() && !referenceOn();             // the reference replaces the lighting
+    slot.restir = restirOn() && !referenceOn();  // the reference replaces the lighting
+    slot.restir_gi = slot.restir && restirGiOn();
     slot.motion = m_toggles.motion_vectors || slot.restir;  // ReSTIR reprojects by them
     if (slot.motion)
         m_history.beginFrame(slot.frame);
@@ -55,6 +56,10 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
         m_restir->beginFrame(slot.frame, uint32_t(slot.frame % m_frames_in_flight), m_frame_lights);
     else if (m_restir)
         m_restir->reset();  // a frame without it breaks every reservoir history
+    if (slot.restir_gi)
+        m_restir_gi->beginFrame(slot.frame);
+    else if (m_restir_gi)
+        m_restir_gi->reset();
     writeFrameData(slot, views, content);
     record(slot, views, content);
 
@@ -113,9 +118,14 @@ double Renderer::warmUp(const FrameContent& content) {
         const RenderToggles before = m_toggles;
         m_toggles.rt_shadows = !before.rt_shadows;
         m_toggles.restir_di = false;
+        m_toggles.restir_gi = false;
         render(views, {}, warm);
         if (restirAvailable()) {
             m_toggles.restir_di = true;  // its three pipelines and the lighting's variant
+            render(views, {}, warm);
+        }
+        if (restirGiAvailable()) {
+            m_toggles.restir_gi = true;
             render(views, {}, warm);
         }
         m_toggles = before;
@@ -124,6 +134,7 @@ double Renderer::warmUp(const FrameContent& content) {
     m_next_frame = 0;
     m_history.reset();  // its frame numbers start again
     if (m_restir) m_restir->reset();
+    if (m_restir_gi) m_restir_gi->reset();
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
         .count();
 }
@@ -212,6 +223,9 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
                                 : 0.0);
             t.restir_ms.push_back(
                 slot.restir ? ms(viewQuery(v, kViewRtDone), viewQuery(v, kViewRestirDone)) : 0.0);
+            t.restir_gi_ms.push_back(
+                slot.restir_gi ? ms(viewQuery(v, kViewRestirDone), viewQuery(v, kViewRestirGiDone))
+                               : 0.0);
             t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }

@@ -94,6 +94,9 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
             mask.image = t.restir.handle();
             mask.range = t.restir.range();
             barriers.push_back(vk::toBarrier(mask));
+            mask.image = t.restir_gi.handle();
+            mask.range = t.restir_gi.range();
+            barriers.push_back(vk::toBarrier(mask));
         }
         vk::imageBarriers(cmd, barriers.data(), uint32_t(barriers.size()));
         m_masks_ready = true;

@@ -1,6 +1,7 @@
-// Renderer, restir-di (RenderToggles::restir_di): the RestirPass made beside the shadow
-// rays on a ray-query device, its passes recorded per view between the rt-shadows mask and
-// the lighting pass, and tests' copies of the ReSTIR images collected.
+// Renderer, restir-di (RenderToggles::restir_di) and restir-gi (RenderToggles::restir_gi): the
+// RestirPass and RestirGiPass made beside the shadow rays on a ray-query device, their passes
+// recorded per view between the rt-shadows mask and the lighting pass, and tests' copies of
+// the ReSTIR and GI images collected.
 #include "render/Renderer.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
@@ -31,6 +32,38 @@ void Renderer::createRestir() {
     desc.image_readers = passStage();
     desc.debug_readback = m_desc.debug_restir_readback;
     m_restir = std::make_unique<RestirPass>(m_device, desc);
+
+    RestirGiPassDesc gi;
+    gi.scene_layout = desc.scene_layout;
+    gi.gbuffer_layout = desc.gbuffer_layout;
+    gi.cache = desc.cache;
+    gi.tlas = desc.tlas;
+    for (uint32_t s = 0; s < kFramesInFlight; ++s) gi.alias.push_back(m_restir->aliasTable(s));
+    for (const ViewTargets& t : m_targets) {
+        gi.images.push_back(t.restir_gi.view());
+        gi.image_handles.push_back(t.restir_gi.handle());
+    }
+    gi.motion = desc.motion;
+    gi.sampler = desc.sampler;
+    gi.geometries = desc.geometries;
+    gi.indices = desc.indices;
+    gi.vertices = desc.vertices;
+    gi.max_width = desc.max_width;
+    gi.max_height = desc.max_height;
+    gi.image_readers = desc.image_readers;
+    gi.debug_readback = desc.debug_readback;
+    m_restir_gi = std::make_unique<RestirGiPass>(m_device, gi);
+}
+
+void Renderer::recordRestirGi(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
+                              const ViewRequest& r) {
+    RestirGiSettings settings;
+    settings.temporal = m_toggles.restir_gi_temporal;
+    settings.spatial_passes = m_toggles.restir_gi_spatial_passes;
+    settings.brute_force = m_toggles.restir_gi_brute_force;
+    settings.sky = m_toggles.restir_gi_sky;
+    m_restir_gi->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
+                        r.view_id, r.width, r.height, settings, r.read_restir_gi);
 }
 
 void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
@@ -45,13 +78,19 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
 
 void Renderer::collectRestir(const FrameSlot& slot, CompletedFrame& done) const {
     if (!slot.restir || !m_desc.debug_restir_readback) return;
+    const uint32_t s = uint32_t(slot.frame % m_frames_in_flight);
     for (uint32_t v = 0; v < slot.requests.size(); ++v) {
         const ViewRequest& r = slot.requests[v];
-        if (!r.read_restir) continue;
-        MotionImage image{v, r.view_id, r.width, r.height, {}};
-        image.texels =
-            m_restir->readback(uint32_t(slot.frame % m_frames_in_flight), v, r.width, r.height);
-        done.restir.push_back(std::move(image));
+        if (r.read_restir) {
+            MotionImage image{v, r.view_id, r.width, r.height, {}};
+            image.texels = m_restir->readback(s, v, r.width, r.height);
+            done.restir.push_back(std::move(image));
+        }
+        if (r.read_restir_gi && slot.restir_gi) {
+            MotionImage image{v, r.view_id, r.width, r.height, {}};
+            image.texels = m_restir_gi->readback(s, v, r.width, r.height);
+            done.restir_gi.push_back(std::move(image));
+        }
     }
 }
 

@@ -104,6 +104,8 @@ public:
     std::vector<glm::vec4> readback(uint32_t slot, uint32_t view, uint32_t width,
                                     uint32_t height) const;
     const RestirHistorySlots& historySlots() const { return m_slots; }
+    // Frame slot `slot`'s alias table (restir-gi draws its hit points' light from it).
+    VkBuffer aliasTable(uint32_t slot) const { return m_alias[slot].handle(); }
 
 private:
     void createLayouts(const RestirPassDesc& desc);

@@ -109,7 +109,8 @@ std::optional<tier::Calibration> cachedCalibration(const std::filesystem::path& 
     for (const auto& p : possible) {
         if (!p.possible ||
             (p.tier == tier::Tier::RtShadows && device.rayPath() == vk::RayPath::None) ||
-            (p.tier == tier::Tier::RestirDi && device.rayPath() != vk::RayPath::Query))
+            ((p.tier == tier::Tier::RestirDi || p.tier == tier::Tier::RestirGi) &&
+             device.rayPath() != vk::RayPath::Query))
             continue;
         bool has = false;
         for (const auto& smp : lookup.hit->samples) has = has || smp.tier == p.tier;

@@ -65,6 +65,7 @@ std::vector<tier::Tier> drawableTiers(const tier::Capabilities& caps,
         if (!p.possible) continue;
         if (p.tier == tier::Tier::RtShadows && !renderer.rtShadowsAvailable()) continue;
         if (p.tier == tier::Tier::RestirDi && !renderer.restirAvailable()) continue;
+        if (p.tier == tier::Tier::RestirGi && !renderer.restirGiAvailable()) continue;
         tiers.push_back(p.tier);
     }
     return tiers;
@@ -82,6 +83,7 @@ void applyTier(render::Renderer& renderer, tier::Tier t) {
     render::RenderToggles toggles = renderer.toggles();
     toggles.rt_shadows = t == tier::Tier::RtShadows && renderer.rtShadowsAvailable();
     toggles.restir_di = t == tier::Tier::RestirDi && renderer.restirAvailable();
+    toggles.restir_gi = t == tier::Tier::RestirGi && renderer.restirGiAvailable();
     renderer.setToggles(toggles);
 }
 
@@ -103,9 +105,9 @@ tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     c.acceleration_structure = info.acceleration_structure;
     c.ray_query = info.ray_query;
     c.ray_tracing_pipeline = info.ray_tracing_pipeline;
-    // The renderer draws raster, rt-shadows (by ray query or RT pipeline) and restir-di (by
-    // ray query; possibleTiers needs ray_query for it); restir-gi is not written yet.
-    c.implemented = {true, true, true, false};
+    // The renderer draws raster, rt-shadows (by ray query or RT pipeline), restir-di and
+    // restir-gi (by ray query; possibleTiers needs ray_query for them).
+    c.implemented = {true, true, true, true};
     return c;
 }
 
@@ -195,6 +197,8 @@ std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> fo
     if (*forced == tier::Tier::RtShadows && !session.renderer().rtShadowsAvailable())
         return flag + "the device was created without ray tracing";
     if (*forced == tier::Tier::RestirDi && !session.renderer().restirAvailable())
+        return flag + "the device was created without ray queries";
+    if (*forced == tier::Tier::RestirGi && !session.renderer().restirGiAvailable())
         return flag + "the device was created without ray queries";
     return {};
 }

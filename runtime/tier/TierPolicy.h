@@ -50,9 +50,9 @@ struct Capabilities {
     bool acceleration_structure = false;
     bool ray_query = false;
     bool ray_tracing_pipeline = false;
-    // Tiers this build's renderer draws (restir-di by ray query only: possibleTiers says
-    // "needs ray query in this build" without it; restir-gi is not written yet).
-    std::array<bool, kTierCount> implemented = {true, true, true, false};
+    // Tiers this build's renderer draws (restir-di and restir-gi by ray query only:
+    // possibleTiers says "needs ray query in this build" without it).
+    std::array<bool, kTierCount> implemented = {true, true, true, true};
 };
 
 struct Possibility {

@@ -214,6 +214,30 @@ struct RestirPush {
 };
 LANTERN_GPU_SIZE(RestirPush, 48);
 
+// restir-gi (runtime/render/RestirGiPass.h, shaders/RestirGiCommon.glsl): one indirect
+// bounce by ReSTIR GI (Ouyang et al. 2021). The deferred lighting pass's flag (DrawPush.pad):
+// the view's GI image (diffuse indirect light per unit albedo) replaces the SH irradiance in
+// the ambient's diffuse term.
+#define LANTERN_LIGHTING_RESTIR_GI 4u
+#define LANTERN_RESTIR_GI_TEMPORAL_CAP 20  // temporal M at most this many times the current M
+#define LANTERN_RESTIR_GI_NEIGHBOURS 5     // per spatial pass
+#define LANTERN_RESTIR_GI_BRUTE_RAYS 32    // brute force: cosine rays per pixel per frame
+// RestirPush.flags of the GI passes, beside LANTERN_RESTIR_TEMPORAL and LANTERN_RESTIR_SHADE:
+// test hook, a ray that leaves the scene brings no sky light.
+#define LANTERN_RESTIR_GI_NO_SKY 8u
+
+// One pixel's GI reservoir: the sample point a ray from the pixel found (a surface hit, or a
+// point 1e4 m away along a ray that missed: the sky), its outgoing radiance toward the pixel
+// that traced it (kept for reuse: the hit's shading is treated as view-independent), W and M,
+// and the surface of the pixel it belongs to (disocclusion tests of the reuse passes).
+struct GiReservoirGpu {
+    vec4 position;  // xyz: the sample point (world), w: W
+    vec4 normal;    // xyz: the sample point's normal (toward the pixel), w: M
+    vec4 radiance;  // rgb: outgoing radiance at the sample point, a: 0
+    vec4 surface;   // xyz: the pixel's geometric normal, w: its view depth (metres; 0: none)
+};
+LANTERN_GPU_SIZE(GiReservoirGpu, 64);
+
 // One draw: which instance, material and view. Pushed per draw. `pad` is 0 for scene
 // draws; the deferred lighting pass gets LANTERN_LIGHTING_* flags in it.
 struct DrawPush {
