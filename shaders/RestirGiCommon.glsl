@@ -186,10 +186,18 @@ GiBuilder emptyGiBuilder() {
     return GiBuilder(none, 0.0, 0.0, 0.0);
 }
 
+// The direction from pixel `px` to a sample, from the ray origin (off the surface): for the
+// pixel's own sample exactly the direction it was drawn in, so the cosine in p̂ and in the
+// image is the sampling pdf's (from the surface point instead, a grazing ray's cosine grew by
+// offset / distance and the estimate with it).
+vec3 giDirection(Pixel px, GiSample s) {
+    return s.position - px.origin;
+}
+
 // The target at pixel `px` of a sample: its radiance's luminance times the cosine at the pixel,
 // 0 where the sample's surface faces away from the pixel.
 float giTarget(Pixel px, GiSample s) {
-    vec3 d = s.position - px.world;
+    vec3 d = giDirection(px, s);
     float len = length(d);
     if (len <= 1e-4) return 0.0;
     d /= len;
@@ -262,7 +270,7 @@ void shadeGi(ivec2 p, Pixel px, GiReservoirGpu r, bool surface, bool check) {
     vec3 c = vec3(0.0);
     if (surface && r.position.w > 0.0) {
         GiSample s = reservoirSample(r);
-        vec3 d = normalize(s.position - px.world);
+        vec3 d = normalize(giDirection(px, s));
         if (!check || giVisible(px, s))
             c = s.radiance * (max(dot(px.s.n, d), 0.0) / kPi) * r.position.w;
     }

@@ -30,11 +30,15 @@ void main() {
         ivec2 q = p + ivec2(round(vec2(cos(a), sin(a)) * r));
         if (q == p || q.x < 0 || q.y < 0 || q.x >= width || q.y >= height) continue;
         GiReservoirGpu n = gi_regions[rp.in_region].r[uint(q.y * width + q.x)];
-        if (n.position.w <= 0.0 || !similarSurface(px.depth, px.ng, n.surface.w, n.surface.xyz))
-            continue;
+        // A neighbour whose sample brings nothing (W = 0) still counts its M: skipping it
+        // would divide by too few candidates and brighten everything dark rays surround.
+        if (!similarSurface(px.depth, px.ng, n.surface.w, n.surface.xyz)) continue;
         Pixel qx;
         if (!loadPixel(rp.view, q, qx)) continue;
-        mergeGi(b, px, n, n.normal.w, reconnectionJacobian(qx.world, px.world, reservoirSample(n)));
+        float jacobian = n.position.w > 0.0
+                             ? reconnectionJacobian(qx.world, px.world, reservoirSample(n))
+                             : 0.0;
+        mergeGi(b, px, n, n.normal.w, jacobian);
     }
     GiReservoirGpu out_r = finishGi(b, px);
     // Even the centre's own sample gets the ray: it may be a reprojected one.

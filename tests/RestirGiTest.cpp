@@ -14,6 +14,7 @@
 
 #include "GltfTestAssets.h"
 #include "GpuTestUtil.h"
+#include "image/HdrImage.h"
 #include "render/Ibl.h"
 #include "render/SceneLighting.h"
 
@@ -71,22 +72,19 @@ std::filesystem::path writeScene(const test::TempDir& dir, const Mesh& m, bool n
     a.gltf["accessors"][size_t(p)]["max"] = {hi.x, hi.y, hi.z};
     a.addPrimitive({{"POSITION", p}, {"NORMAL", a.add(m.nrm, test::kFloat, "VEC3", 3)}},
                    a.add(m.idx, test::kUnsignedInt, "SCALAR", 1));
-    a.gltf["materials"] = nlohmann::json::array(
-        {{{"doubleSided", true},
-          {"pbrMetallicRoughness",
-           {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}},
-            {"metallicFactor", 0.0},
-            {"roughnessFactor", 1.0}}}}});
+    a.gltf["materials"] = nlohmann::json::array({{{"doubleSided", true},
+                                                  {"pbrMetallicRoughness",
+                                                   {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}},
+                                                    {"metallicFactor", 0.0},
+                                                    {"roughnessFactor", 1.0}}}}});
     a.gltf["meshes"][0]["primitives"][0]["material"] = 0;
     if (no_sun) {
-        a.gltf["nodes"].push_back(
-            {{"rotation", {-0.7071068, 0, 0, 0.7071068}},
-             {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+        a.gltf["nodes"].push_back({{"rotation", {-0.7071068, 0, 0, 0.7071068}},
+                                   {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
         a.gltf["scenes"][0]["nodes"].push_back(a.gltf["nodes"].size() - 1);
         a.gltf["extensionsUsed"] = {"KHR_lights_punctual"};
         a.gltf["extensions"] = {
-            {"KHR_lights_punctual",
-             {{"lights", {{{"type", "directional"}, {"intensity", 0.0}}}}}}};
+            {"KHR_lights_punctual", {{"lights", {{{"type", "directional"}, {"intensity", 0.0}}}}}}};
     }
     return a.writeGltf(dir.path(), name);
 }
@@ -194,15 +192,18 @@ void forget(render::Renderer& r, const render::Camera& camera) {
     test::renderFrames(r, test::requestsFor({camera}, kW, kH), 1);
 }
 
-// Per-pixel relative MSE against `ref` over the pixels the reference lights.
+// Per-pixel relative MSE against `ref` over the pixels with indirect light, with the
+// project's ε (image/HdrImage.h): a pixel darker than ~0.01 counts absolutely, so the
+// reference's own noise on a pixel with almost no light (512 rays miss the rare bright
+// path there) does not decide the figure.
 double relMse(const Texels& img, const Texels& ref) {
     double sum = 0.0;
     size_t n = 0;
     for (size_t i = 0; i < ref.size(); ++i) {
         const double r = lum(ref[i]);
-        if (r <= 1e-4) continue;
+        if (r <= 0.0) continue;
         const double d = lum(img[i]) - r;
-        sum += d * d / (r * r);
+        sum += d * d / (r * r + kRelMseEpsilon);
         ++n;
     }
     REQUIRE(n > ref.size() / 4);
@@ -270,7 +271,8 @@ TEST_CASE("restir-gi: a still camera's per-frame error falls as reservoirs accum
     forget(r, wallCamera());
     r.setToggles(giToggles(true, 1, false, false));
     std::vector<double> rel;
-    for (uint32_t f = 0; f < 16; ++f) rel.push_back(relMse(renderGi(r, wallCamera(), lights).gi, ref));
+    for (uint32_t f = 0; f < 16; ++f)
+        rel.push_back(relMse(renderGi(r, wallCamera(), lights).gi, ref));
     MESSAGE("restir-gi per-frame relMSE: no reuse " << alone << "; temporal + spatial: frame 1 "
                                                     << rel.front() << ", 4 " << rel[3] << ", 16 "
                                                     << rel.back());

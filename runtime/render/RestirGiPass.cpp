@@ -23,7 +23,9 @@ constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BI
 constexpr VkPipelineStageFlags2 kCopy = VK_PIPELINE_STAGE_2_COPY_BIT;
 constexpr VkAccessFlags2 kStorageRw =
     VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-constexpr uint32_t kBindings = 7;  // 0-4, 6, 7, 8: RestirPass's numbers, 5 unused
+// RestirPass's numbers 0-7 + 8 (the GI reservoirs). Binding 5 (restir-di's reservoirs) is
+// declared by RestirCommon.glsl but never written or read here: partially bound, empty.
+constexpr uint32_t kBindings = 9;
 
 }  // namespace
 
@@ -71,14 +73,14 @@ void RestirGiPass::createLayouts(const RestirGiPassDesc& desc) {
         {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, LANTERN_RESTIR_REGIONS, cs, nullptr},
         {6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
-        {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr}};
+        {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr},
+        {8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, LANTERN_RESTIR_REGIONS, cs, nullptr}};
     const VkDescriptorBindingFlags partial = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
-    const VkDescriptorBindingFlags flags[kBindings + 1] = {0, partial, 0, 0, 0, 0, partial, partial};
-    VkDescriptorSetLayoutBinding all[kBindings + 1];
-    std::copy(bindings, bindings + kBindings, all);
-    all[kBindings] = {8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, LANTERN_RESTIR_REGIONS, cs, nullptr};
-    m_layout = {dev, createSetLayout(dev, all, flags)};
+    const VkDescriptorBindingFlags flags[kBindings] = {0,       partial, 0,       0,      0,
+                                                       partial, 0,       partial, partial};
+    m_layout = {dev, createSetLayout(dev, bindings, flags)};
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get()};
     const VkPushConstantRange push{cs, 0, sizeof(gpu::RestirPush)};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -97,7 +99,7 @@ void RestirGiPass::writeSets(const RestirGiPassDesc& desc) {
     const VkDescriptorPoolSize sizes[4] = {
         {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (4 + LANTERN_RESTIR_REGIONS) * slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (4 + 2 * LANTERN_RESTIR_REGIONS) * slots},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS * slots}};
     VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool.maxSets = slots;
@@ -197,7 +199,8 @@ void RestirGiPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
         const uint32_t spatial = std::min(settings.spatial_passes, 2u);
         push.radius = std::max(1.5f, float(LANTERN_RESTIR_RADIUS_1080P) * float(height) / 1080.0f);
         push.flags = sky | (spatial == 0 ? LANTERN_RESTIR_SHADE : 0u);
-        if (settings.temporal && use.history && use.slot >= 0) push.flags |= LANTERN_RESTIR_TEMPORAL;
+        if (settings.temporal && use.history && use.slot >= 0)
+            push.flags |= LANTERN_RESTIR_TEMPORAL;
         push.in_region = use.slot >= 0 ? uint32_t(use.slot) : 0u;
         push.out_region = scratch[0];
         push.prev_width = use.width;
