@@ -252,8 +252,10 @@ TEST_CASE("restir-gi: a wall in shadow gets the floor's bounce, as much as brute
                                << "; restir-di there at most " << di_max);
     CHECK(wall > ref.gi.size() / 10);
     CHECK(sum_ref / double(wall) > 1e-3);
-    CHECK(sum_mean / sum_ref == doctest::Approx(1.0).epsilon(0.05));
-    CHECK(sum_reuse / sum_ref == doctest::Approx(1.0).epsilon(0.15));
+    // Unbiased without reuse (24 frames over ~3800 pixels: well within 4 %); the biased
+    // spatial reuse within 8 % (measured 1.005 and 0.973 on lavapipe 25).
+    CHECK(std::abs(sum_mean / sum_ref - 1.0) < 0.04);
+    CHECK(std::abs(sum_reuse / sum_ref - 1.0) < 0.08);
     CHECK(di_max == 0.0);
     CHECK(s->device().validationMessageCount() == 0);
 }
@@ -331,7 +333,8 @@ TEST_CASE("restir-gi: rays that miss bring the sky; a closed box has no indirect
                                          << "; sky off: at most " << dark_max);
         CHECK(n > gi.size() / 2);
         CHECK(expect > 0.01);
-        CHECK(sum / double(n) == doctest::Approx(expect).epsilon(0.10));
+        // Measured 0.5 % apart: the environment map's texels against the analytic sky.
+        CHECK(std::abs(sum / double(n) / expect - 1.0) < 0.05);
         CHECK(dark_max == 0.0);
         CHECK(s->device().validationMessageCount() == 0);
     }
