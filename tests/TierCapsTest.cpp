@@ -42,14 +42,15 @@ TEST_CASE("tier calibration: medians per possible tier, cached, remeasured when 
     CHECK(first->source == "measured");
     CHECK(first->cache_reason.find("no cache file") == 0);
     const auto caps = session::tierCapabilities((*session)->device().info());
-    // Possible on the device and drawable by this renderer (rt-shadows and restir-di need a
-    // device made with ray tracing, which this session's is not).
+    // Possible on the device and drawable by this renderer (rt-shadows and the ReSTIR tiers
+    // need a device made with ray tracing, which this session's is not).
     size_t possible = 0;
     const render::Renderer& renderer = (*session)->renderer();
     for (const auto& p : tier::possibleTiers(caps))
         possible += p.possible &&
                             (p.tier != tier::Tier::RtShadows || renderer.rtShadowsAvailable()) &&
-                            (p.tier != tier::Tier::RestirDi || renderer.restirAvailable())
+                            (p.tier != tier::Tier::RestirDi || renderer.restirAvailable()) &&
+                            (p.tier != tier::Tier::RestirGi || renderer.restirGiAvailable())
                         ? 1
                         : 0;
     REQUIRE(possible >= 1);
@@ -106,9 +107,12 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     const auto bogus = test::runProgram(exe + " caps --tier fastest");
     CHECK(bogus.exit_code == 2);
     CHECK(bogus.output.find("--tier 'fastest': expected raster, rt-shadows") != std::string::npos);
-    // Every tier is in this build and lavapipe 25 has ray queries: restir-gi is forced too.
+    // Every tier is in this build and lavapipe 25 has ray queries: restir-gi is not refused.
     const auto gi = capsJson("--tier restir-gi --no-calibration");
-    CHECK(gi["chosen_tier"] == "restir-gi");
+    const auto& gi_tiers = gi["devices"][gi["chosen_device"].get<size_t>()]["tiers"];
+    REQUIRE(gi_tiers.size() == 4);
+    CHECK(gi_tiers[3]["tier"] == "restir-gi");
+    CHECK(gi_tiers[3]["possible"] == true);
     const auto dir = freshDir("lantern-caps-forced-test");
     const auto forced = capsJson("--tier raster --cache-dir " + dir.string());
     CHECK(forced["chosen_tier"] == "raster");
@@ -117,10 +121,11 @@ TEST_CASE("lantern caps --tier: forced when possible, refused with the reason wh
     const auto rt = capsJson("--tier rt-shadows --cache-dir " + dir.string());
     CHECK(rt["chosen_tier"] == "rt-shadows");
     CHECK(rt["rt_path"] == "ray-query");
-    // A device made with rays calibrates restir-di too (lavapipe has ray queries).
-    REQUIRE(rt["tier_costs"].size() == 3);
+    // A device made with rays calibrates the ReSTIR tiers too (lavapipe has ray queries).
+    REQUIRE(rt["tier_costs"].size() == 4);
     CHECK(rt["tier_costs"][1]["tier"] == "rt-shadows");
     CHECK(rt["tier_costs"][2]["tier"] == "restir-di");
+    CHECK(rt["tier_costs"][3]["tier"] == "restir-gi");
     CHECK(rt["tier_costs"][1]["ms_1_view_640x360"].get<double>() > 0.0);
     std::filesystem::remove_all(dir);
 }
@@ -160,4 +165,11 @@ TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per si
     REQUIRE(rt["cases"].size() == 2);
     CHECK(rt["cases"][0]["gpu_pass_ms_median"]["rt_shadow_rays_all_views"].get<double>() > 0.0);
     CHECK(rt["cases"][0]["gpu_pass_ms_median"].contains("tlas_build"));
+    // restir-gi: its own passes' time beside restir-di's.
+    const auto& gi = j["tiers"][3];
+    CHECK(gi["tier"] == "restir-gi");
+    CHECK(gi["possible"] == true);
+    REQUIRE(gi["cases"].size() == 2);
+    CHECK(gi["cases"][0]["gpu_pass_ms_median"]["restir_all_views"].get<double>() > 0.0);
+    CHECK(gi["cases"][0]["gpu_pass_ms_median"]["restir_gi_all_views"].get<double>() > 0.0);
 }
