@@ -480,6 +480,7 @@ private:
     std::unique_ptr<RtShadowPass> m_rt_pass;
     std::unique_ptr<RestirPass> m_restir;
     std::unique_ptr<RestirGiPass> m_restir_gi;
+    uint64_t m_gi_light_jumps = 0;  // RestirPass::lightJumps() when restir-gi last looked
     std::unique_ptr<ReferencePass> m_reference;
     VkShaderStageFlags m_rt_stages = 0;  // what sets 0 and 1 add for the shadow ray shaders
     // Who reads the G-buffer after it is written: the lighting pass, and the shadow rays.

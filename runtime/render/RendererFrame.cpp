@@ -56,10 +56,15 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
         m_restir->beginFrame(slot.frame, uint32_t(slot.frame % m_frames_in_flight), m_frame_lights);
     else if (m_restir)
         m_restir->reset();  // a frame without it breaks every reservoir history
-    if (slot.restir_gi)
+    // The GI reservoirs hold their samples' radiance: stale, too, when restir-di saw the
+    // lights jump.
+    const bool jumped = m_restir && m_restir->lightJumps() != m_gi_light_jumps;
+    if (m_restir) m_gi_light_jumps = m_restir->lightJumps();
+    if (slot.restir_gi && !jumped)
         m_restir_gi->beginFrame(slot.frame);
     else if (m_restir_gi)
         m_restir_gi->reset();
+    if (slot.restir_gi && jumped) m_restir_gi->beginFrame(slot.frame);
     writeFrameData(slot, views, content);
     record(slot, views, content);
 
