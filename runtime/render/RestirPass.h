@@ -138,6 +138,8 @@ public:
     vk::RayPath path() const { return m_path; }
     // The shader stage its passes run in (compute, or ray tracing).
     VkPipelineStageFlags2 stage() const { return m_stage; }
+    // Frame slot `slot`'s alias table (restir-gi draws its hit points' light from it).
+    VkBuffer aliasTable(uint32_t slot) const { return m_alias[slot].handle(); }
     // Frames whose history was dropped because the lights jumped (lightsContinue false).
     uint64_t lightJumps() const { return m_light_jumps; }
 
