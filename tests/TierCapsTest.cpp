@@ -178,6 +178,18 @@ TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per si
     CHECK(di["tier"] == "restir-di");
     REQUIRE(di["possible"] == true);
     REQUIRE(di.contains("restir"));
+    // Each ReSTIR pass timed on its own (fences on lavapipe); the parts add up to the whole.
+    REQUIRE(di["cases"].size() == 2);
+    for (const auto& c : di["cases"]) {
+        const auto& p = c["gpu_pass_ms_median"];
+        INFO(p.dump());
+        CHECK(p["restir_initial_all_views"].get<double>() > 0.0);
+        CHECK(p["restir_spatial_all_views"].get<double>() > 0.0);
+        // Medians of parts need not add to the median of the sum exactly: 25 % slack.
+        CHECK(p["restir_initial_all_views"].get<double>() +
+                  p["restir_spatial_all_views"].get<double>() ==
+              doctest::Approx(p["restir_all_views"].get<double>()).epsilon(0.25));
+    }
     const auto& rs = di["restir"];
     INFO(rs.dump());
     REQUIRE(rs["relmse_per_frame_restir"].size() == rs["frames"].get<size_t>());

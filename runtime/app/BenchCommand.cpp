@@ -44,7 +44,8 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
     for (const auto& cam : cameras)
         requests.push_back({cam, c.size.width, c.size.height, true, uint32_t(requests.size())});
     std::vector<double> host_ms, gpu_ms, shadow_ms, forward_ms, tonemap_ms, readback_ms, record_ms;
-    std::vector<double> tlas_ms, rt_ms, restir_ms, restir_gi_ms;
+    std::vector<double> tlas_ms, rt_ms, restir_ms, restir_gi_ms, restir_initial_ms,
+        restir_spatial_ms;
     uint64_t first_measured = 0;
     auto collect = [&](const render::CompletedFrame& f) {
         if (f.frame < first_measured || !f.timings.valid) return;
@@ -52,12 +53,14 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         shadow_ms.push_back(f.timings.shadow_ms);
         record_ms.push_back(f.timings.cpu_record_ms);
         tlas_ms.push_back(f.timings.tlas_ms);
-        double fw = 0, tm = 0, rb = 0, rt = 0, rs = 0, gi = 0;
+        double fw = 0, tm = 0, rb = 0, rt = 0, rs = 0, gi = 0, ri = 0, rsp = 0;
         for (size_t v = 0; v < f.timings.forward_ms.size(); ++v) {
             fw += f.timings.forward_ms[v];
             rt += f.timings.rt_shadow_ms[v];
             rs += f.timings.restir_ms[v];
             gi += f.timings.restir_gi_ms[v];
+            ri += f.timings.restir_initial_ms[v];
+            rsp += f.timings.restir_spatial_ms[v];
             tm += f.timings.tonemap_ms[v];
             rb += f.timings.readback_ms[v];
         }
@@ -67,6 +70,8 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         rt_ms.push_back(rt);
         restir_ms.push_back(rs);
         restir_gi_ms.push_back(gi);
+        restir_initial_ms.push_back(ri);
+        restir_spatial_ms.push_back(rsp);
     };
     auto& renderer = session.renderer();
     renderer.flush(nullptr);
@@ -90,7 +95,8 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
         const std::vector<double> pipelined_record_ms = record_ms;  // fenced records wait
         gpu_ms.clear(), shadow_ms.clear(), tlas_ms.clear();
         forward_ms.clear(), tonemap_ms.clear(), readback_ms.clear(), rt_ms.clear();
-        restir_ms.clear(), restir_gi_ms.clear();
+        restir_ms.clear(), restir_gi_ms.clear(), restir_initial_ms.clear(),
+            restir_spatial_ms.clear();
         renderer.setPassTiming(render::PassTiming::Fences);
         first_measured = renderer.nextFrame() + 1;  // its first frame waited for the last
         for (uint32_t i = 0; i < 1 + frames; ++i) renderer.render(requests, collect);
@@ -113,6 +119,8 @@ json runRenderCase(session::RenderSession& session, const RenderCase& c, uint32_
               {"rt_shadow_rays_all_views", median(rt_ms)},
               {"restir_all_views", median(restir_ms)},
               {"restir_gi_all_views", median(restir_gi_ms)},
+              {"restir_initial_all_views", median(restir_initial_ms)},
+              {"restir_spatial_all_views", median(restir_spatial_ms)},
               {"tonemap_all_views", median(tonemap_ms)},
               {"readback_all_views", median(readback_ms)}}}};
 }

@@ -16,10 +16,11 @@ inline constexpr uint32_t kFrameQueries = 4;
 // skips a pass writes its two stamps back to back), so reading them never waits.
 enum ViewQuery : uint32_t {
     kViewBegin = 0,
-    kViewGbufferDone,   // between the G-buffer pass and the shadow rays
-    kViewRtDone,        // after the rt-shadows mask pass
-    kViewRestirDone,    // after restir-di's passes
-    kViewRestirGiDone,  // after restir-gi's passes, before the lighting pass
+    kViewGbufferDone,        // between the G-buffer pass and the shadow rays
+    kViewRtDone,             // after the rt-shadows mask pass
+    kViewRestirInitialDone,  // after restir-di's initial (RIS + temporal) pass
+    kViewRestirDone,         // after restir-di's passes
+    kViewRestirGiDone,       // after restir-gi's passes, before the lighting pass
     kViewEnd,
     kTonemapBegin,
     kTonemapEnd,

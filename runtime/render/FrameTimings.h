@@ -16,6 +16,8 @@ struct FrameTimings {
     std::vector<double> gbuffer_ms;    // per view: the G-buffer pass of forward_ms
     std::vector<double> rt_shadow_ms;  // per view: rt-shadows' mask pass of forward_ms
     std::vector<double> restir_ms;     // per view: restir-di's passes of forward_ms (all of them)
+    std::vector<double> restir_initial_ms;  // ... of which the initial pass (RIS + temporal)
+    std::vector<double> restir_spatial_ms;  // ... and the spatial passes (and the shading)
     std::vector<double> restir_gi_ms;  // per view: restir-gi's passes of forward_ms (all of them)
     std::vector<double> tonemap_ms;    // per view
     std::vector<double> readback_ms;   // per view: image → host buffer copy

@@ -182,7 +182,10 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     if (slot.motion) recordMotionDone(cmd, slot, v, r);
     if (rtOn() && !referenceOn()) recordRtShadows(cmd, slot, v, r);
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRtDone));
-    if (slot.restir) recordRestir(cmd, slot, v, r);
+    if (slot.restir)
+        recordRestir(cmd, slot, v, r);  // marks kViewRestirInitialDone between its passes
+    else
+        mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRestirInitialDone));
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRestirDone));
     if (slot.restir_gi) recordRestirGi(cmd, slot, v, r);
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewRestirGiDone));

@@ -228,6 +228,12 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
                                 : 0.0);
             t.restir_ms.push_back(
                 slot.restir ? ms(viewQuery(v, kViewRtDone), viewQuery(v, kViewRestirDone)) : 0.0);
+            t.restir_initial_ms.push_back(
+                slot.restir ? ms(viewQuery(v, kViewRtDone), viewQuery(v, kViewRestirInitialDone))
+                            : 0.0);
+            t.restir_spatial_ms.push_back(slot.restir ? ms(viewQuery(v, kViewRestirInitialDone),
+                                                           viewQuery(v, kViewRestirDone))
+                                                      : 0.0);
             t.restir_gi_ms.push_back(
                 slot.restir_gi ? ms(viewQuery(v, kViewRestirDone), viewQuery(v, kViewRestirGiDone))
                                : 0.0);

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "render/EmissiveTriangles.h"
+#include "render/FrameQueries.h"
 #include "render/Renderer.h"
 #include "render/SceneGpu.h"
 #include "shared/Gpu.h"
@@ -98,7 +99,10 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     settings.brute_force = m_toggles.restir_brute_force;
     settings.unbiased = m_toggles.restir_unbiased;
     m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
-                     r.view_id, r.width, r.height, settings, r.read_restir);
+                     r.view_id, r.width, r.height, settings, r.read_restir, [&] {
+                         mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+                              viewQuery(v, kViewRestirInitialDone));
+                     });
 }
 
 void Renderer::collectRestir(const FrameSlot& slot, CompletedFrame& done) const {

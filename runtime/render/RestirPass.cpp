@@ -275,7 +275,7 @@ void RestirPass::dispatch(VkCommandBuffer cmd, Pass pass, const gpu::RestirPush&
 void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                         VkDescriptorSet gbuffer_set, uint32_t view, uint32_t view_id,
                         uint32_t width, uint32_t height, const RestirSettings& settings,
-                        bool read_back) {
+                        bool read_back, const std::function<void()>& after_initial) {
     // Earlier passes (this frame's other views, the last frame) are done with the reservoirs
     // and the image (the lighting pass read it).
     vk::memoryBarrier(cmd, m_stage | VK_PIPELINE_STAGE_2_COPY_BIT | m_desc.image_readers,
@@ -283,12 +283,18 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
                       m_stage, kStorageRw);
     const VkDescriptorSet sets[3] = {scene_set, gbuffer_set, m_sets[slot]};
     vkCmdBindDescriptorSets(cmd, m_bind, m_pipeline_layout.get(), 0, 3, sets, 0, nullptr);
+    const auto mark = [&] {
+        if (!after_initial) return;
+        after_initial();
+        vkCmdBindDescriptorSets(cmd, m_bind, m_pipeline_layout.get(), 0, 3, sets, 0, nullptr);
+    };
     gpu::RestirPush push{};
     push.view = view;
     push.frame = uint32_t(m_frame);
     push.triangles = uint32_t(m_desc.triangle_weights.size());
     if (settings.brute_force) {
         dispatch(cmd, kBruteForce, push, width, height);
+        mark();
     } else {
         const RestirHistorySlots::Use use = m_slots.acquire(view_id, width, height);
         const uint32_t scratch[2] = {m_history_regions, m_history_regions + 1};
@@ -314,6 +320,7 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
                 if (settings.unbiased) push.flags |= LANTERN_RESTIR_UNBIASED;
             }
             dispatch(cmd, k == 0 ? kInitial : kSpatial, push, width, height);
+            if (k == 0) mark();
             if (!last)
                 vk::memoryBarrier(cmd, m_stage, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_stage,
                                   kStorageRw);

@@ -27,6 +27,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -126,9 +127,13 @@ public:
     void beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::LightGpu> lights);
     // View `view`'s passes (its G-buffer sampled-readable, its motion target written).
     // `read_back`: with debug_readback, copy its image into the slot's readback buffer.
+    // `after_initial`: called once between the initial (or brute-force) pass and the spatial
+    // ones — the renderer's timing mark; it may end and restart the command buffer
+    // (PassTiming::Fences), so the pass binds its sets again after it.
     void record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scene_set,
                 VkDescriptorSet gbuffer_set, uint32_t view, uint32_t view_id, uint32_t width,
-                uint32_t height, const RestirSettings& settings, bool read_back);
+                uint32_t height, const RestirSettings& settings, bool read_back,
+                const std::function<void()>& after_initial = {});
     // A frame drawn without restir-di (or a restart of frame numbers) breaks every history.
     void reset() { m_slots.reset(); }
     // Tests: view `view`'s image as copied in frame slot `slot` (RGBA16F texels, rows of width).
