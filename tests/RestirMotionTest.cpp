@@ -160,11 +160,12 @@ TEST_CASE("restir-di: an orbiting camera's reuse stays below RIS alone on every 
     MESSAGE("orbit " << kStepDegrees << " deg a frame, per-frame relMSE medians of frames 9-24: "
                      << "reuse " << med_reuse << ", RIS alone " << med_ris << " (ratio "
                      << med_ris / med_reuse << "); worst frame reuse/RIS " << worst_ratio);
-    // Measured: 8.0x lower; with the reprojection ignoring motion 0.30x (worst frame 15x RIS);
-    // with the depth/normal rejection off (disoccluded pixels keep another surface's
-    // reservoirs) 5.2x. Deterministic seeds on one device: the bound sits between.
+    // Measured: 16.3x lower (worst frame 0.10x RIS); with the depth/normal rejection off
+    // (disoccluded pixels keep another surface's reservoirs) 9.3x; with the reprojection
+    // ignoring motion (before the history kept temporal reservoirs only) 0.30x, worst frame 15x
+    // RIS. Deterministic seeds on one device: the bound sits between.
     CHECK(worst_ratio < 0.75);
-    CHECK(med_reuse < med_ris / 6.5);
+    CHECK(med_reuse < med_ris / 12.0);
     CHECK(s->device().validationMessageCount() == 0);
     CHECK(other->device().validationMessageCount() == 0);
 }
