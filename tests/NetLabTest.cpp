@@ -137,7 +137,7 @@ TEST_CASE("netns lab: namespaces of a run that died are removed by prefix and a 
     CHECK(NetLab::removeStale() >= 1);
     CHECK(NetLab::listNamespaces(dead).empty());
     bool gone = false;
-    for (int i = 0; i < 100 && !gone; ++i) {
+    for (int i = 0; i < 250 && !gone; ++i) {  // up to 5 s: a loaded machine reaps slowly
         gone = kill(orphan, 0) != 0;
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

@@ -9,6 +9,9 @@ foreach(test IN LISTS lantern_tests_TESTS)
     set_tests_properties("${test}" PROPERTIES RESOURCE_LOCK lantern_processes)
   endif()
   if(test MATCHES "^(net faults|netns lab|play netns): ")
-    set_tests_properties("${test}" PROPERTIES SKIP_REGULAR_EXPRESSION "LANTERN-SKIP: ")
+    # Alone, too: they time processes in namespaces (a host answering within 2 s, a killed
+    # orphan gone), and a lavapipe test beside them on the 2 cores made both fail once.
+    set_tests_properties("${test}" PROPERTIES SKIP_REGULAR_EXPRESSION "LANTERN-SKIP: "
+                                              RUN_SERIAL TRUE)
   endif()
 endforeach()
