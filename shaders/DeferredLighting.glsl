@@ -4,6 +4,7 @@
 #include "Pbr.glsl"
 #include "Lighting.glsl"
 #include "Gbuffer.glsl"
+#include "Lens.glsl"
 
 layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 1) uniform sampler2D gbuffer_albedo[LANTERN_MAX_VIEWS];
@@ -25,14 +26,9 @@ layout(set = 1, binding = 6) uniform sampler2D restir_gi_images[LANTERN_MAX_VIEW
 // lights, added onto its emissive; pixels nothing covered get the sky.
 vec3 shade(ViewGpu v, ivec2 p) {
     float depth = texelFetch(gbuffer_depth[draw.view], p, 0).r;
-    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
-    if (depth >= 1.0) {
-        vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
-        vec3 dir = normalize(far_point.xyz / far_point.w - v.camera_position.xyz);
-        return textureLod(env_radiance, equirectUv(dir), 0.0).rgb;
-    }
-    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
-    vec3 world = h.xyz / h.w;
+    vec2 uv = (vec2(p) + 0.5) / v.viewport.zw;
+    if (depth >= 1.0) return textureLod(env_radiance, equirectUv(lensRay(v, uv)), 0.0).rgb;
+    vec3 world = lensPosition(v, uv, depth);
     vec4 normals = texelFetch(gbuffer_normals[draw.view], p, 0);
     vec4 material = texelFetch(gbuffer_material[draw.view], p, 0);
     Surface s;

@@ -19,6 +19,7 @@
 #include "Pbr.glsl"
 #include "Lighting.glsl"
 #include "Gbuffer.glsl"
+#include "Lens.glsl"
 #include "RtAlpha.glsl"
 #include "EmissiveLights.glsl"
 
@@ -63,14 +64,9 @@ float visible(vec3 origin, vec3 ng, vec3 dir, float tmax) {
 
 vec3 referenceShade(ViewGpu v, ivec2 p) {
     float depth = texelFetch(gbuffer_depth[ref.view], p, 0).r;
-    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
-    if (depth >= 1.0) {
-        vec4 far_point = v.inv_view_proj * vec4(ndc, 1.0, 1.0);
-        vec3 dir = normalize(far_point.xyz / far_point.w - v.camera_position.xyz);
-        return textureLod(env_radiance, equirectUv(dir), 0.0).rgb;
-    }
-    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
-    vec3 world = h.xyz / h.w;
+    vec2 uv = (vec2(p) + 0.5) / v.viewport.zw;
+    if (depth >= 1.0) return textureLod(env_radiance, equirectUv(lensRay(v, uv)), 0.0).rgb;
+    vec3 world = lensPosition(v, uv, depth);
     vec4 normals = texelFetch(gbuffer_normals[ref.view], p, 0);
     vec4 material = texelFetch(gbuffer_material[ref.view], p, 0);
     Surface s;

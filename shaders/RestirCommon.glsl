@@ -14,6 +14,7 @@
 #include "Pbr.glsl"
 #include "Lighting.glsl"
 #include "Gbuffer.glsl"
+#include "Lens.glsl"
 #include "RtAlpha.glsl"
 #include "EmissiveLights.glsl"
 
@@ -66,9 +67,7 @@ bool loadPixel(uint view, ivec2 p, out Pixel px) {
     ViewGpu v = views[view];
     float depth = texelFetch(gbuffer_depth[view], p, 0).r;
     if (depth >= 1.0) return false;  // the sky
-    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
-    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
-    px.world = h.xyz / h.w;
+    px.world = lensPosition(v, (vec2(p) + 0.5) / v.viewport.zw, depth);
     vec4 normals = texelFetch(gbuffer_normals[view], p, 0);
     vec4 material = texelFetch(gbuffer_material[view], p, 0);
     px.s.albedo = texelFetch(gbuffer_albedo[view], p, 0).rgb;
@@ -82,8 +81,7 @@ bool loadPixel(uint view, ivec2 p, out Pixel px) {
     px.ng = octDecode(normals.zw);
     if (dot(px.ng, eye) < 0.0) px.ng = -px.ng;
     px.origin = px.world + px.ng * (0.01 + 0.002 * dist);  // as RtShadow.glsl
-    px.depth = -(v.view[0][2] * px.world.x + v.view[1][2] * px.world.y +
-                 v.view[2][2] * px.world.z + v.view[3][2]);
+    px.depth = lensViewDepth(v, px.world);
     return true;
 }
 

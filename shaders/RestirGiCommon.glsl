@@ -103,7 +103,8 @@ Pixel hitSurface(vec3 origin, vec3 dir, Hit hit, out vec3 emission) {
 // The closest hit along `dir` (alpha-masked geometry tested as shadow rays are).
 bool traceClosest(vec3 origin, vec3 dir, out Hit hit) {
     rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsNoneEXT, 0xFF, origin, 0.0, dir, kSkyDistance);
+    rayQueryInitializeEXT(q, tlas, gl_RayFlagsNoneEXT, LANTERN_RT_MASK_SHADOW, origin, 0.0, dir,
+                          kSkyDistance);
     while (rayQueryProceedEXT(q)) {
         if (rayQueryGetIntersectionTypeEXT(q, false) != gl_RayQueryCandidateIntersectionTriangleEXT)
             continue;

@@ -8,8 +8,8 @@
 // `tlas` declared first.
 bool occluded(vec3 origin, vec3 dir, float tmax) {
     rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, 0xFF, origin, 0.0, dir,
-                          tmax);
+    rayQueryInitializeEXT(q, tlas, gl_RayFlagsTerminateOnFirstHitEXT, LANTERN_RT_MASK_SHADOW,
+                          origin, 0.0, dir, tmax);
     while (rayQueryProceedEXT(q)) {
         if (rayQueryGetIntersectionTypeEXT(q, false) != gl_RayQueryCandidateIntersectionTriangleEXT)
             continue;

@@ -7,6 +7,8 @@
 // pixel's cluster list (brightest first, LightClusters.cpp) whose range reaches the pixel
 // — the same lights, in the same order, that the deferred lighting pass multiplies by the
 // mask's y, z, w. A surface that faces away from a light gets 0 without a ray.
+#include "Lens.glsl"
+
 layout(set = 1, binding = 0) uniform sampler2D gbuffer_depth[LANTERN_MAX_VIEWS];
 layout(set = 1, binding = 2) uniform sampler2D gbuffer_normals[LANTERN_MAX_VIEWS];
 layout(set = 2, binding = 1, rgba8) uniform writeonly image2D shadow_masks[LANTERN_MAX_VIEWS];
@@ -15,9 +17,7 @@ vec4 shadowMask(uint view, ivec2 p) {
     ViewGpu v = views[view];
     float depth = texelFetch(gbuffer_depth[view], p, 0).r;
     if (depth >= 1.0) return vec4(1.0);  // the sky
-    vec2 ndc = (vec2(p) + 0.5) / v.viewport.zw * 2.0 - 1.0;
-    vec4 h = v.inv_view_proj * vec4(ndc, depth, 1.0);
-    vec3 world = h.xyz / h.w;
+    vec3 world = lensPosition(v, (vec2(p) + 0.5) / v.viewport.zw, depth);
     vec3 eye = v.camera_position.xyz - world;
     float dist = length(eye);
     // The interpolated surface normal, turned toward the camera (double-sided surfaces).

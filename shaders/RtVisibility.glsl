@@ -13,7 +13,7 @@ layout(location = 0) rayPayloadEXT uint rt_unblocked;
 bool occluded(vec3 origin, vec3 dir, float tmax) {
     rt_unblocked = 0u;
     traceRayEXT(tlas, gl_RayFlagsTerminateOnFirstHitEXT | gl_RayFlagsSkipClosestHitShaderEXT,
-                0xFF, 0, 0, 0, origin, 0.0, dir, tmax, 0);
+                LANTERN_RT_MASK_SHADOW, 0, 0, 0, origin, 0.0, dir, tmax, 0);
     return rt_unblocked == 0u;
 }
 #else

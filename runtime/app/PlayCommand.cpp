@@ -159,6 +159,12 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
                "the tier this machine hosts at (default: the calibration decides)");
     args.value("--telemetry-dir", telemetry_dir, "DIR",
                "where the telemetry file goes (lantern report reads it)");
+    std::string primary = "raster";
+    args.value("--primary", primary, "raster|rt",
+               "with --tier restir-di|restir-gi: the G-buffer by camera rays (ray queries)");
+    std::optional<std::string> lens_text;
+    args.value("--lens", lens_text, "pinhole|fisheye:DEG",
+               "every view's lens; fisheye (equidistant, DEG <= 180) needs --primary rt");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
@@ -203,6 +209,17 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
             return makeError("--tier '" + *tier_name +
                              "': expected raster, rt-shadows, restir-di or restir-gi");
     }
+    std::vector<LensOption> lenses;
+    if (lens_text) {
+        auto lens = parseLensOption(*lens_text, 1);
+        if (!lens) return makeError(lens.error());
+        lenses.push_back(*lens);
+        d.game.lens = lens->lens;
+    }
+    const bool restir =
+        d.forced_tier == tier::Tier::RestirDi || d.forced_tier == tier::Tier::RestirGi;
+    if (auto r = checkPrimary(primary, restir, lenses, &d.game.rt_primary); !r)
+        return makeError(r.error());
     // As `lantern host`: the device has rays where the tier this machine hosts at may trace.
     if (!p.offline) d.game.device.ray_tracing = session::hostRayTracing(d.forced_tier);
     return p;

@@ -65,6 +65,19 @@ int runRender(RenderOptions& options, const char* who) {
         toggles.restir_unbiased = true;
         (*session)->renderer().setToggles(toggles);
     }
+    if (options.rt_primary) {
+        auto& r = (*session)->renderer();
+        if (!r.rtPrimaryAvailable()) {
+            std::fprintf(stderr,
+                         "%s: --primary rt: needs ray tracing by ray query; this device traces "
+                         "by %s\n",
+                         who, vk::rayPathName(r.rtPath()));
+            return 2;
+        }
+        render::RenderToggles toggles = r.toggles();
+        toggles.rt_primary = true;
+        r.setToggles(toggles);
+    }
     if (options.tier != tier::Tier::Raster)
         std::printf("tier %s, rays by %s\n", tier::tierName(options.tier),
                     vk::rayPathName((*session)->renderer().rtPath()));

@@ -6,9 +6,49 @@
 
 namespace lantern::app {
 
+Result<LensOption> parseLensOption(const std::string& text, uint32_t max_views) {
+    LensOption o;
+    std::string rest = text;
+    const size_t colon = text.find(':');
+    if (colon != std::string::npos && colon > 0 && text.find_first_not_of("0123456789") == colon) {
+        const int view = std::stoi(text.substr(0, colon));
+        if (view >= int(max_views))
+            return makeError("--lens '" + text + "': view " + std::to_string(view) +
+                             " does not exist (views 0.." + std::to_string(max_views - 1) + ")");
+        o.view = view;
+        rest = text.substr(colon + 1);
+    }
+    auto lens = render::parseLens(rest);
+    if (!lens) return makeError(lens.error());
+    o.lens = *lens;
+    return o;
+}
+
+Result<void> checkPrimary(const std::string& primary, bool restir_tier,
+                          const std::vector<LensOption>& lenses, bool* rt_primary) {
+    if (primary != "raster" && primary != "rt")
+        return makeError("--primary '" + primary + "': expected raster or rt");
+    *rt_primary = primary == "rt";
+    if (*rt_primary && !restir_tier)
+        return makeError(
+            "--primary rt: only with --tier restir-di or restir-gi (the other tiers draw their "
+            "G-buffer by raster)");
+    for (const LensOption& l : lenses) {
+        if (l.lens.kind == render::LensKind::Fisheye && !*rt_primary)
+            return makeError(
+                "--lens fisheye: needs --primary rt (a raster G-buffer has a "
+                "pinhole projection only)");
+    }
+    return {};
+}
+
 std::vector<render::ViewRequest> RenderOptions::requests(const SceneData& scene) const {
     std::vector<render::Camera> chosen = cameras;
     if (chosen.empty()) chosen = render::orbitCameras(scene.bounds_min, scene.bounds_max, views);
+    for (const LensOption& l : lenses) {
+        for (size_t v = 0; v < chosen.size(); ++v)
+            if (l.view < 0 || size_t(l.view) == v) chosen[v].lens = l.lens;
+    }
     std::vector<render::ViewRequest> out;
     for (const auto& camera : chosen)
         out.push_back({camera, size.width, size.height, true, uint32_t(out.size())});
@@ -99,6 +139,14 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
                 "ray (point lights and the sun are exact with one)");
     args.flag("--restir-unbiased", o.restir_unbiased,
               "restir-di: spatial reuse normalised by visibility (unbiased; a ray per neighbour)");
+    std::string primary = "raster";
+    args.value("--primary", primary, "raster|rt",
+               "restir-di / restir-gi: the G-buffer by raster or by camera rays (needs ray "
+               "queries; allows --lens fisheye)");
+    std::vector<std::string> lenses;
+    args.values("--lens", lenses, "[V:]pinhole|fisheye:DEG",
+                "every view's lens, or view V's (repeatable, later wins); fisheye: equidistant, "
+                "DEG (at most 180) across the width, needs --primary rt");
     auto parsed = args.parse(argc, argv, 2);
     if (!parsed) return makeError(parsed.error());
     if (*parsed) {
@@ -113,6 +161,14 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
     o.tier = *tier;
     if (o.restir_unbiased && o.tier != tier::Tier::RestirDi)
         return makeError("--restir-unbiased: only with --tier restir-di");
+    for (const auto& text : lenses) {
+        auto lens = parseLensOption(text, LANTERN_MAX_VIEWS);
+        if (!lens) return makeError(lens.error());
+        o.lenses.push_back(*lens);
+    }
+    const bool restir = o.tier == tier::Tier::RestirDi || o.tier == tier::Tier::RestirGi;
+    if (auto r = checkPrimary(primary, restir, o.lenses, &o.rt_primary); !r)
+        return makeError(r.error());
     if (o.spp != render::kReferenceDefaultSpp && !o.reference)
         return makeError("--spp: only with --reference (samples of the reference)");
     if (o.reference && o.tier != tier::Tier::Raster)
@@ -140,6 +196,12 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
         return makeError("--camera: at most " + std::to_string(LANTERN_MAX_VIEWS) + " cameras");
     }
     if (!o.cameras.empty()) o.views = static_cast<uint32_t>(o.cameras.size());
+    for (const LensOption& l : o.lenses) {
+        if (l.view >= int(o.views))
+            return makeError("--lens " + std::to_string(l.view) + ":...: there are " +
+                             std::to_string(o.views) + " views (0.." + std::to_string(o.views - 1) +
+                             ")");
+    }
     o.out_dir = out_dir;
     o.session.renderer.max_views = o.views;
     o.session.renderer.max_width = o.size.width;

@@ -21,6 +21,17 @@ struct RenderDefaults {
     std::filesystem::path out_dir = ".";
 };
 
+struct LensOption {
+    int view = -1;  // -1: every view
+    render::Lens lens;
+};
+// "[V:]pinhole|fisheye:DEG" as --lens takes it (V < max_views).
+Result<LensOption> parseLensOption(const std::string& text, uint32_t max_views);
+// The --primary / --lens rules shared by render, play and bench: --primary is raster or rt,
+// rt only at a ReSTIR tier, a fisheye only with --primary rt.
+Result<void> checkPrimary(const std::string& primary, bool restir_tier,
+                          const std::vector<LensOption>& lenses, bool* rt_primary);
+
 struct RenderOptions {
     session::RenderSessionDesc session;
     uint32_t views = 1;
@@ -35,6 +46,10 @@ struct RenderOptions {
     uint32_t spp = render::kReferenceDefaultSpp;
     // --restir-unbiased: restir-di's spatial reuse with the visibility-aware normalisation.
     bool restir_unbiased = false;
+    // --primary rt: the ReSTIR tiers' G-buffer by camera rays (render::RtGbufferPass).
+    bool rt_primary = false;
+    // --lens [V:]pinhole|fisheye:DEG, in order: a lens for every view, or for view V only.
+    std::vector<LensOption> lenses;
 
     std::vector<render::ViewRequest> requests(const SceneData& scene) const;
 };
@@ -54,9 +69,9 @@ void declareSessionFlags(Args& args, SessionFlags& flags);
 Result<void> applySessionFlags(const SessionFlags& flags, session::RenderSessionDesc& session);
 
 // `lantern render`'s command line: --scene --views --size --frames --camera --out --tier
-// --reference --spp --restir-unbiased --device --validation --mutate --exposure --rt-path;
-// fails on anything else.
-// `help` is set (and nothing else) when --help printed the usage.
+// --reference --spp --restir-unbiased --primary --lens --device --validation --mutate --exposure
+// --rt-path; fails on anything else. `help` is set (and nothing else) when --help printed the
+// usage.
 struct RenderCommandLine {
     RenderOptions options;
     bool help = false;

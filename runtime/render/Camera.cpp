@@ -77,4 +77,25 @@ Result<Camera> parseCamera(const std::string& text) {
     return c;
 }
 
+Result<Lens> parseLens(const std::string& text) {
+    if (text == "pinhole") return Lens{};
+    const std::string prefix = "fisheye:";
+    if (text.rfind(prefix, 0) != 0)
+        return makeError("--lens '" + text + "': expected pinhole or fisheye:DEG");
+    const std::string number = text.substr(prefix.size());
+    float degrees = 0.0f;
+    try {
+        size_t used = 0;
+        degrees = std::stof(number, &used);
+        if (used != number.size()) throw std::invalid_argument(number);
+    } catch (const std::exception&) {
+        return makeError("--lens '" + text + "': '" + number + "' is not a number of degrees");
+    }
+    if (!(degrees > 0.0f) || degrees > kMaxFisheyeDegrees) {
+        return makeError("--lens '" + text +
+                         "': a fisheye spans more than 0 and at most 180 degrees");
+    }
+    return Lens{LensKind::Fisheye, degrees};
+}
+
 }  // namespace lantern::render

@@ -10,22 +10,27 @@ void MotionHistory::beginFrame(uint64_t frame) {
                   [&](const ViewEntry& e) { return frame - e.frame > kViewHistoryFrames; });
 }
 
-MotionHistory::ViewHistory MotionHistory::view(uint32_t id, const glm::mat4& view_proj) {
+MotionHistory::ViewHistory MotionHistory::view(uint32_t id, const glm::mat4& view_proj,
+                                               const glm::mat4& view, const glm::vec4& lens) {
     ViewHistory h;
     if (id == kNoViewId) return h;
     auto it = std::find_if(m_views.begin(), m_views.end(),
                            [&](const ViewEntry& e) { return e.id == id; });
     if (it == m_views.end()) {
-        m_views.push_back({id, m_frame, view_proj});
+        m_views.push_back({id, m_frame, view_proj, view, lens});
         return h;
     }
     if (it->frame == m_frame) return h;  // the id twice in one frame
     h.known = true;
     h.previous_frame = it->frame + 1 == m_frame;
     h.view_proj = it->view_proj;
+    h.view = it->view;
+    h.lens = it->lens;
     h.frame = it->frame;
     it->frame = m_frame;
     it->view_proj = view_proj;
+    it->view = view;
+    it->lens = lens;
     return h;
 }
 

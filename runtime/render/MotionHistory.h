@@ -31,6 +31,8 @@ public:
         bool known = false;           // the id was drawn before, within kViewHistoryFrames
         bool previous_frame = false;  // ... in the frame just before this one
         glm::mat4 view_proj{1.0f};    // its camera then (known only)
+        glm::mat4 view{1.0f};         // ... its world-to-view matrix
+        glm::vec4 lens{0.0f};         // ... and lens (gpu::LensGpu's four words as given)
         uint64_t frame = 0;           // the frame it was drawn in (known only)
     };
 
@@ -39,7 +41,10 @@ public:
     // The history of `id` before this frame, and records this frame's camera for it. An id
     // seen twice in one frame (a caller's mistake) gets no history the second time and
     // leaves the first one's camera; kNoViewId never has any.
-    ViewHistory view(uint32_t id, const glm::mat4& view_proj);
+    // `view` and `lens` ride along (a fisheye reprojects through them).
+    ViewHistory view(uint32_t id, const glm::mat4& view_proj,
+                     const glm::mat4& view = glm::mat4(1.0f),
+                     const glm::vec4& lens = glm::vec4(0.0f));
 
     // This frame's dynamic instances in the caller's order (key 0: no history). Returns,
     // per instance, last frame's world matrix, or the zero matrix where there is none:
@@ -57,6 +62,8 @@ private:
         uint32_t id = 0;
         uint64_t frame = 0;
         glm::mat4 view_proj{1.0f};
+        glm::mat4 view{1.0f};
+        glm::vec4 lens{0.0f};
     };
     struct KeyedWorld {
         uint32_t key = 0;

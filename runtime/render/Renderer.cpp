@@ -131,6 +131,28 @@ void Renderer::createRayTracing() {
     createEmissive();
     createRestir();
     createReference();
+    createRtGbuffer();
+}
+
+// Ray-traced primary visibility: a fragment shader with ray queries, drawn into the G-buffer
+// pass's own targets (with motion: it runs at the ReSTIR tiers only).
+void Renderer::createRtGbuffer() {
+    if (m_device.rayPath() != vk::RayPath::Query || !m_restir) return;
+    RtGbufferPassDesc desc;
+    desc.scene_layout = m_scene_layout.get();
+    desc.gbuffer_layout = m_gbuffer_layout.get();
+    desc.cache = m_desc.pipeline_cache;
+    for (uint32_t s = 0; s < kFramesInFlight; ++s) {
+        desc.tlas.push_back(m_rt_scene->tlas(s));
+        desc.scene_instances.push_back(m_rt_scene->sceneInstances(s));
+    }
+    desc.geometries = m_rt_scene->geometryTable();
+    desc.indices = m_scene.indices().handle();
+    desc.vertices = m_scene.vertices().handle();
+    desc.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat,
+                          kMotionFormat};
+    desc.depth_format = kDepthFormat;
+    m_rt_gbuffer = std::make_unique<RtGbufferPass>(m_device, desc);
 }
 
 void Renderer::createLayouts() {

@@ -25,6 +25,7 @@
 #include "render/ReferencePass.h"
 #include "render/RestirGiPass.h"
 #include "render/RestirPass.h"
+#include "render/RtGbufferPass.h"
 #include "render/RtScene.h"
 #include "render/RtShadowPass.h"
 #include "render/SceneGpu.h"
@@ -131,6 +132,14 @@ struct RenderToggles {
     // Tests: many cosine rays per pixel, every light at each hit, in place of the reservoirs.
     bool restir_gi_brute_force = false;
     bool restir_gi_sky = true;  // test hook off: a GI ray that misses brings no sky light
+    // Ray-traced primary visibility (RtGbufferPass): at the ReSTIR tiers only (ignored
+    // elsewhere), each view's G-buffer is written by camera rays instead of raster draws,
+    // through the view's lens (Camera::lens: a fisheye only here). Only where
+    // rtPrimaryAvailable() (ray queries).
+    bool rt_primary = false;
+    // Test hook: a fisheye's motion vectors project the previous position through a pinhole
+    // (the camera's yfov) instead of the previous fisheye, i.e. a broken lens reprojection.
+    bool rt_primary_pinhole_motion = false;
     // The reference of the direct light (ReferencePass, shaders/Reference.comp) in place of
     // the deferred lighting pass: every light behind its own ray, no tiles, no cap. Only where
     // referenceAvailable(); rt_shadows is then not drawn (the reference traces its own rays).
@@ -287,6 +296,8 @@ public:
     bool restirAvailable() const { return m_restir != nullptr; }
     // restir-gi can be drawn (beside restir-di: ray queries).
     bool restirGiAvailable() const { return m_restir_gi != nullptr; }
+    // RenderToggles::rt_primary can be drawn (a ray-query device with restir-di).
+    bool rtPrimaryAvailable() const { return m_rt_gbuffer != nullptr && m_restir != nullptr; }
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
     // The reference (RenderToggles::reference) can be drawn: a device with a ray path (ray
@@ -348,6 +359,7 @@ private:
         bool motion = false;      // recorded with motion vectors
         bool restir = false;      // recorded at restir-di
         bool restir_gi = false;   // recorded at restir-gi (restir set too)
+        bool rt_primary = false;  // G-buffers by camera rays (restir set too)
         bool fenced = false;      // recorded with PassTiming::Fences
         std::vector<uint64_t> fence_stamps;  // Fences: steady ns at each mark's wait
     };
@@ -388,6 +400,9 @@ private:
                     VkRect2D area);
     bool updateShadowFromCache(VkCommandBuffer cmd, vk::ImageTransition& map);
     void drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLists& lists, bool motion);
+    void createRtGbuffer();
+    // The view's lens as the shaders see it (a fisheye only on rt_primary frames).
+    gpu::LensGpu lensOf(const FrameSlot& slot, const ViewRequest& request) const;
     // Motion vectors (RendererMotion.cpp).
     void writeMotionData(FrameSlot& slot, std::span<const DynamicInstance> dynamic);
     void viewMotion(const ViewRequest& request, gpu::ViewGpu& view);
@@ -495,6 +510,7 @@ private:
     std::unique_ptr<RestirGiPass> m_restir_gi;
     uint64_t m_gi_light_jumps = 0;  // RestirPass::lightJumps() when restir-gi last looked
     std::unique_ptr<ReferencePass> m_reference;
+    std::unique_ptr<RtGbufferPass> m_rt_gbuffer;  // ray-traced primary visibility
     // The static scene's emissive triangles (SceneLighting::emissive_triangles), uploaded once
     // for restir-di and the reference (at least one entry, so the binding is never empty).
     vk::Buffer m_emissive;

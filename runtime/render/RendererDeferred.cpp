@@ -174,7 +174,10 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
         attachment(target.depth.view(), VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, far_depth);
     beginPass(cmd, r.width, r.height, gbuffer, targets, &depth_write);
     m_cull = VK_CULL_MODE_NONE;
-    drawGbuffer(cmd, v, m_view_draws, slot.motion);
+    if (slot.rt_primary)  // camera rays instead of the draws (RtGbufferPass)
+        m_rt_gbuffer->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, v);
+    else
+        drawGbuffer(cmd, v, m_view_draws, slot.motion);
     vkCmdEndRendering(cmd);
 
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_GRAPHICS_BIT, viewQuery(v, kViewGbufferDone));
@@ -193,7 +196,10 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
         recordReference(cmd, slot, v, r);
     else
         recordLighting(cmd, slot, target, v, r);
-    drawBlended(cmd, target, v, r, m_view_draws);
+    // A fisheye's image has no raster projection: its blended surfaces are not drawn.
+    static const ViewDrawLists kNoDraws;
+    const bool fisheye = slot.rt_primary && r.camera.lens.kind == LensKind::Fisheye;
+    drawBlended(cmd, target, v, r, fisheye ? kNoDraws : m_view_draws);
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, viewQuery(v, kViewEnd));
 }
 

@@ -47,6 +47,7 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     slot.restir = restirOn() && !referenceOn();  // the reference replaces the lighting
     slot.restir_gi = slot.restir && restirGiOn();
     slot.motion = m_toggles.motion_vectors || slot.restir;  // ReSTIR reprojects by them
+    slot.rt_primary = slot.restir && m_toggles.rt_primary && rtPrimaryAvailable();
     if (slot.motion)
         m_history.beginFrame(slot.frame);
     else
@@ -357,7 +358,10 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.viewport = glm::vec4(0.0f, 0.0f, float(r.width), float(r.height));
         const ClusterGrid grid = clusterGrid(r.width, r.height);
         g.tiles = glm::uvec4(grid.tiles_x, grid.tiles_y, 0u, first_cluster);
+        g.lens = lensOf(slot, r);
         g.prev_view_proj = g.view_proj;
+        g.prev_view = g.view;
+        g.prev_lens = g.lens;
         if (slot.motion) viewMotion(r, g);
         view_data[v] = g;
         const ClusterStats stats = cullLightsClustered(

@@ -2,6 +2,7 @@
 // goes into the frame's buffers (each view's previous camera, each instance's previous
 // world matrix), the G-buffer pass writes the motion target (shaders/Gbuffer.glsl), and
 // tests may read a view's target back (RendererDesc::debug_motion_readback).
+#include <algorithm>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -34,11 +35,27 @@ void Renderer::writeMotionData(FrameSlot& slot, std::span<const DynamicInstance>
     std::memcpy(out, prev.data(), prev.size_bytes());
 }
 
+gpu::LensGpu Renderer::lensOf(const FrameSlot& slot, const ViewRequest& r) const {
+    gpu::LensGpu lens{LANTERN_LENS_PINHOLE, 0.0f, r.camera.znear, r.camera.zfar};
+    if (slot.rt_primary && r.camera.lens.kind == LensKind::Fisheye) {
+        lens.kind = LANTERN_LENS_FISHEYE;
+        // The width spans fov_degrees: half a width at half the angle.
+        lens.f = 0.5f / glm::radians(
+                            0.5f * std::clamp(r.camera.lens.fov_degrees, 1.0f, kMaxFisheyeDegrees));
+    }
+    return lens;
+}
+
 // The view's camera the last time its id was drawn, and whether that was last frame.
 void Renderer::viewMotion(const ViewRequest& request, gpu::ViewGpu& view) {
-    const MotionHistory::ViewHistory h = m_history.view(request.view_id, view.view_proj);
+    const MotionHistory::ViewHistory h = m_history.view(
+        request.view_id, view.view_proj, view.view,
+        glm::vec4(float(view.lens.kind), view.lens.f, view.lens.near, view.lens.far));
     if (!h.known) return;
     view.prev_view_proj = h.view_proj;
+    view.prev_view = h.view;
+    view.prev_lens = {uint32_t(h.lens.x), h.lens.y, h.lens.z, h.lens.w};
+    if (m_toggles.rt_primary_pinhole_motion) view.prev_lens.kind = LANTERN_LENS_PINHOLE;
     view.tiles.z = LANTERN_VIEW_HISTORY | (h.previous_frame ? LANTERN_VIEW_HISTORY_LAST_FRAME : 0u);
 }
 

@@ -107,8 +107,11 @@ void Renderer::recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameConte
     if (rtOn() || referenceOn()) {  // the reference traces the same TLAS
         const auto dynamic = content.instances.first(
             std::min<size_t>(content.instances.size(), m_desc.max_dynamic_instances));
-        m_rt_scene->recordBuild(cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic,
-                                m_rt_pass->stage() | (referenceOn() ? m_reference->stage() : 0));
+        const VkPipelineStageFlags2 readers =
+            m_rt_pass->stage() | (referenceOn() ? m_reference->stage() : 0) |
+            (slot.rt_primary ? VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT : 0);
+        m_rt_scene->recordBuild(cmd, uint32_t(slot.frame % m_frames_in_flight), dynamic, readers,
+                                slot.rt_primary);
     }
     mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, kTlasEnd);
 }

@@ -27,12 +27,13 @@ VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) {
 // `geometry_base`: the instance's mesh's first entry of the geometry table, which the ray
 // shaders read as the custom index (shaders/RtAlpha.glsl).
 VkAccelerationStructureInstanceKHR instanceOf(const glm::mat4& world, uint32_t geometry_base,
-                                              VkDeviceAddress blas) {
+                                              VkDeviceAddress blas,
+                                              uint32_t mask = LANTERN_RT_MASK_SHADOW) {
     VkAccelerationStructureInstanceKHR out{};
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) out.transform.matrix[r][c] = world[c][r];  // row-major 3x4
     out.instanceCustomIndex = geometry_base & 0xFFFFFFu;
-    out.mask = 0xFF;
+    out.mask = mask;
     out.instanceShaderBindingTableRecordOffset = 0;
     // Shadow rays hit both faces: a wall's back face shadows as its front does.
     out.flags = VK_GEOMETRY_INSTANCE_TRIANGLE_FACING_CULL_DISABLE_BIT_KHR;
@@ -88,14 +89,19 @@ RtScene::RtScene(const vk::Device& device, const SceneGpu& scene, uint32_t slots
         slot.scratch = vk::Buffer(
             device, {sizes.buildScratchSize + m_scratch_align,
                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | address, vk::MemoryUse::DeviceLocal});
+        slot.scene_instances = vk::Buffer(
+            device,
+            {sizeof(uint32_t) * count, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
         slot.tlas = vk::AccelerationStructure(device, {VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR,
                                                        sizes.accelerationStructureSize});
         // The static instances never change: written once per slot.
         auto* out = static_cast<VkAccelerationStructureInstanceKHR*>(slot.instances.mapped());
+        auto* index = static_cast<uint32_t*>(slot.scene_instances.mapped());
         for (size_t k = 0; k < m_static_instances.size(); ++k) {
             const uint32_t i = m_static_instances[k];
             const uint32_t mesh = scene.staticInstanceMesh(i);
             out[k] = instanceOf(statics[i].world, m_geometry_base[mesh], m_blas[mesh].address());
+            index[k] = i;
         }
         m_slots.push_back(std::move(slot));
     }
@@ -192,14 +198,18 @@ void RtScene::buildBottomLevels(const vk::Device& device, const SceneGpu& scene)
 
 uint32_t RtScene::recordBuild(VkCommandBuffer cmd, uint32_t slot_index,
                               std::span<const DynamicInstance> dynamic,
-                              VkPipelineStageFlags2 reader) {
+                              VkPipelineStageFlags2 reader, bool primary) {
     Slot& slot = m_slots[slot_index];
     auto* out = static_cast<VkAccelerationStructureInstanceKHR*>(slot.instances.mapped());
+    auto* index = static_cast<uint32_t*>(slot.scene_instances.mapped());
+    const uint32_t statics = uint32_t(m_scene.staticInstances().size());
     uint32_t n = uint32_t(m_static_instances.size());
     for (size_t i = 0; i < dynamic.size() && i < m_max_dynamic; ++i) {
         const DynamicInstance& d = dynamic[i];
-        if (!d.cast_shadow || d.mesh >= m_blas.size() || !m_blas[d.mesh]) continue;
-        out[n++] = instanceOf(d.world, m_geometry_base[d.mesh], m_blas[d.mesh].address());
+        if (!(d.cast_shadow || primary) || d.mesh >= m_blas.size() || !m_blas[d.mesh]) continue;
+        index[n] = statics + uint32_t(i);  // the renderer's instance buffer: statics, then these
+        out[n++] = instanceOf(d.world, m_geometry_base[d.mesh], m_blas[d.mesh].address(),
+                              d.cast_shadow ? LANTERN_RT_MASK_SHADOW : LANTERN_RT_MASK_PRIMARY);
     }
     // The BLASes were built by an earlier submission: its build writes before this read.
     vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,

@@ -56,12 +56,18 @@ public:
     RtScene(const RtScene&) = delete;
     RtScene& operator=(const RtScene&) = delete;
 
-    // Writes slot `slot`'s instances (static, then `dynamic` that cast shadows), records
-    // the TLAS build and the barrier that makes it visible to the shadow ray shaders at
-    // `reader` (compute or ray tracing shader stage). Returns the instance count.
+    // Writes slot `slot`'s instances (static, then `dynamic` that cast shadows; with
+    // `primary` — ray-traced primary visibility — the others too, under instance mask
+    // LANTERN_RT_MASK_PRIMARY, which shadow rays leave out), records the TLAS build and the
+    // barrier that makes it visible to the ray shaders at `reader`. Returns the instance count.
     uint32_t recordBuild(VkCommandBuffer cmd, uint32_t slot,
-                         std::span<const DynamicInstance> dynamic, VkPipelineStageFlags2 reader);
+                         std::span<const DynamicInstance> dynamic, VkPipelineStageFlags2 reader,
+                         bool primary = false);
     VkAccelerationStructureKHR tlas(uint32_t slot) const { return m_slots[slot].tlas.handle(); }
+    // Per TLAS instance of slot `slot` (a hit's instance id), its index in the renderer's
+    // instance buffer (static instances, then the frame's dynamic ones): a storage buffer of
+    // uints, host-written by recordBuild.
+    VkBuffer sceneInstances(uint32_t slot) const { return m_slots[slot].scene_instances.handle(); }
     const RtSceneStats& stats() const { return m_stats; }
     // The geometry table (gpu::RtGeometryGpu), a storage buffer of at least one entry.
     VkBuffer geometryTable() const { return m_geometries.handle(); }
@@ -70,6 +76,7 @@ private:
     struct Slot {
         vk::Buffer instances;  // VkAccelerationStructureInstanceKHR, host-written
         vk::Buffer scratch;
+        vk::Buffer scene_instances;  // per TLAS instance, its instance buffer index
         vk::AccelerationStructure tlas;
     };
     void buildBottomLevels(const vk::Device& device, const SceneGpu& scene);

@@ -8,6 +8,7 @@
 
 #include "render/SceneLighting.h"
 #include "scene/SceneMerge.h"
+#include "vk/Device.h"
 
 namespace lantern::session {
 
@@ -41,6 +42,17 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
     auto created = RenderSession::create(session);
     if (!created) return makeError(created.error());
     host->m_session = std::move(created.value());
+    if (desc.rt_primary) {
+        render::Renderer& renderer = host->m_session->renderer();
+        if (!renderer.rtPrimaryAvailable())
+            return makeError(std::string("--primary rt: needs ray tracing by ray query; this "
+                                         "device traces by ") +
+                             vk::rayPathName(renderer.rtPath()));
+        render::RenderToggles toggles = renderer.toggles();
+        toggles.rt_primary = true;
+        renderer.setToggles(toggles);
+    }
+    host->m_lens = desc.lens;
     for (size_t kind = 0; kind < 3; ++kind) {
         const int32_t mesh = findMesh(host->m_session->scene(), kMeshNames[kind]);
         if (mesh < 0) {
@@ -257,6 +269,7 @@ void GameHost::addRequest(game::PlayerId player, uint32_t width, uint32_t height
                                   [&](const game::ViewCamera& c) { return c.player == player; });
     render::ViewRequest r;
     if (cam != m_description.cameras.end()) r.camera = toCamera(*cam);
+    r.camera.lens = m_lens;
     r.width = std::clamp(width, 16u, limits.max_width);
     r.height = std::clamp(height, 16u, limits.max_height);
     r.readback = readback;

@@ -45,6 +45,11 @@ struct GameHostDesc {
     // One throw-away frame at create, so no shown frame waits for shader compiles
     // (Renderer::warmUp). Off only where a test counts frames from the first one drawn.
     bool warm_up = true;
+    // `--primary rt`: the ReSTIR tiers' G-buffer by camera rays (RenderToggles::rt_primary;
+    // refused where the renderer cannot), and every view's lens (`--lens`; a fisheye is drawn
+    // only at those tiers).
+    bool rt_primary = false;
+    render::Lens lens;
 };
 
 // A thin peer's player drawn this frame at the size the host streams it.
@@ -140,6 +145,7 @@ private:
     std::array<uint32_t, 3> m_meshes{};  // game::MeshKind → scene mesh
     double m_time = 0.0;
     double m_warm_up_ms = 0.0;
+    render::Lens m_lens;  // every view's
     // Reused every frame.
     game::FrameDescription m_description;
     std::vector<render::ViewRequest> m_requests;

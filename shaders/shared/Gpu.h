@@ -45,6 +45,10 @@ using uint = uint32_t;
 // opaque cap and base plate 0.16 m from the light: at 0.08 m their frames cut the walls'
 // glow into hard wedges (seen on the H200 at 1280x720), which no lamp in a game does.
 #define LANTERN_RT_LIGHT_CLEARANCE 0.25
+// TLAS instance masks: shadow casters (every shadow and GI ray's cull mask), and instances
+// only the camera rays see (ray-traced primary visibility: fireflies, which cast no shadow).
+#define LANTERN_RT_MASK_SHADOW 0x01u
+#define LANTERN_RT_MASK_PRIMARY 0x02u
 // Local size of the ray-query shadow mask compute pass.
 #define LANTERN_RT_GROUP 8
 // The reference pass (shaders/Reference.comp), flags in DrawPush.pad: test hook, every
@@ -105,6 +109,23 @@ struct FrameGpu {
 };
 LANTERN_GPU_SIZE(FrameGpu, 64 + 16 * 4 + 16 * 9);
 
+// A view's lens (shaders/Lens.glsl: lensRay / lensProject, the one place that maps pixels to
+// rays and back). Pinhole: the view's projection matrix says everything (f unused). Fisheye
+// (equidistant, `--lens fisheye:DEG`, only with ray-traced primary visibility): a pixel at
+// distance r from the view's centre, in units of the view's width, sees the ray at angle
+// theta = r / f off the view axis (r = f theta), so f = 0.5 / (DEG / 2 in radians): the width
+// spans DEG degrees, the corners a little more. near/far: the camera's clip distances (rays
+// start and end there).
+#define LANTERN_LENS_PINHOLE 0u
+#define LANTERN_LENS_FISHEYE 1u
+struct LensGpu {
+    uint kind;  // LANTERN_LENS_*
+    float f;    // fisheye: view widths per radian
+    float near;
+    float far;
+};
+LANTERN_GPU_SIZE(LensGpu, 16);
+
 // One camera. Its light clusters start at cluster tiles.w of the cluster buffer.
 // prev_view_proj: the camera of the same view id (ViewRequest::view_id, not the index in
 // this frame's list) the last time it was drawn; meaningful where tiles.z has
@@ -118,8 +139,13 @@ struct ViewGpu {
     vec4 viewport;         // x, y, width, height in pixels of the view's sub-rectangle
     uvec4 tiles;  // x: tiles across, y: tiles down, z: LANTERN_VIEW_* flags, w: first cluster
     mat4 prev_view_proj;
+    // The same view id's world-to-view matrix and lens then (a fisheye reprojects through
+    // them: Lens.glsl); with no history, this frame's.
+    mat4 prev_view;
+    LensGpu lens;
+    LensGpu prev_lens;
 };
-LANTERN_GPU_SIZE(ViewGpu, 64 * 5 + 16 * 3);
+LANTERN_GPU_SIZE(ViewGpu, 64 * 6 + 16 * 5);
 
 // Binding 10 of the scene set holds, per instance (same index), its world matrix in the
 // previous frame: static instances their own (they never move), dynamic ones last
