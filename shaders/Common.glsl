@@ -30,7 +30,18 @@ vec2 equirectUv(vec3 dir) {
     return vec2(atan(dir.x, -dir.z) / (2.0 * kPi) + 0.5, acos(clamp(dir.y, -1.0, 1.0)) / kPi);
 }
 
+// LANTERN_TEXTURE_GRADIENTS (the ray-traced G-buffer, RtGbuffer.frag): the caller sets each UV
+// set's screen-space derivatives (ray differentials on the hit's triangle) and the material's
+// textures are sampled with them, as a raster's helper lanes would give them.
+#ifdef LANTERN_TEXTURE_GRADIENTS
+vec2 g_uv_dx[2], g_uv_dy[2];
+#endif
 vec4 sampleMaterialTexture(int slot, int index, vec2 uv0, vec2 uv1, int uv_bits) {
-    vec2 uv = ((uv_bits >> slot) & 1) != 0 ? uv1 : uv0;
+    int set = (uv_bits >> slot) & 1;
+    vec2 uv = set != 0 ? uv1 : uv0;
+#ifdef LANTERN_TEXTURE_GRADIENTS
+    return textureGrad(textures[nonuniformEXT(index)], uv, g_uv_dx[set], g_uv_dy[set]);
+#else
     return texture(textures[nonuniformEXT(index)], uv);
+#endif
 }

@@ -6,9 +6,11 @@
 // fisheye) and write the raster G-buffer's targets with its encodings (Gbuffer.glsl) and
 // material (Material.glsl's evalMaterial, the same call as GbufferMain.glsl's). A fragment
 // shader rather than compute: the targets stay colour / depth attachments (D32 depth and the
-// sRGB albedo cannot be storage images), every reader and barrier stays the raster's, and
-// texture() keeps its implicit LOD from the quad's UVs (mip by screen-space UV derivatives,
-// as raster, except across silhouettes where the quad's neighbours hit other surfaces).
+// sRGB albedo cannot be storage images) and every reader and barrier stays the raster's.
+// Texture LOD: ray differentials — the rays of the next pixel right and down meet the hit
+// triangle's plane, and their UVs minus this pixel's are the derivatives textureGrad gets
+// (LANTERN_TEXTURE_GRADIENTS), what a raster's quad gives on that triangle. (The quad's own
+// derivatives were wrong in whole 2x2 blocks wherever it straddled a UV seam.)
 //
 // The hit: the closest triangle of the TLAS, every candidate tested in the loop
 // (gl_RayFlagsNoOpaqueEXT) by the raster pass's rules: a back face of a single-sided material
@@ -17,6 +19,7 @@
 // shadow rays' test: factor alpha × texture alpha at mip 0 vs the cutoff; the raster
 // G-buffer tests evalMaterial's alpha, which also has the vertex colour and the tint).
 // Nothing hit: the raster's clear values (the sky).
+#define LANTERN_TEXTURE_GRADIENTS
 #include "Common.glsl"
 #include "Pbr.glsl"
 #include "Material.glsl"
@@ -62,6 +65,21 @@ bool frontFacing(Tri t, mat4x3 o2w, vec3 dir) {
     vec3 p1 = o2w * vec4(vertexFloats4(t.v1, 0u).xyz, 1.0);
     vec3 p2 = o2w * vec4(vertexFloats4(t.v2, 0u).xyz, 1.0);
     return dot(cross(p1 - p0, p2 - p0), dir) < 0.0;
+}
+
+// The barycentric weights (of p0, p0 + e1, p0 + e2) where the ray meets the triangle's
+// plane; `own` (no derivative: mip 0) where the ray runs along it.
+vec3 planeBarycentrics(vec3 origin, vec3 dir, vec3 p0, vec3 e1, vec3 e2, vec3 own) {
+    vec3 n = cross(e1, e2);
+    float along = dot(dir, n);
+    if (abs(along) < 1e-12) return own;
+    vec3 p = origin + dir * (dot(p0 - origin, n) / along) - p0;
+    float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2);
+    float d20 = dot(p, e1), d21 = dot(p, e2);
+    float denom = d00 * d11 - d01 * d01;
+    if (abs(denom) < 1e-20) return own;
+    float b1 = (d11 * d20 - d01 * d21) / denom, b2 = (d00 * d21 - d01 * d20) / denom;
+    return vec3(1.0 - b1 - b2, b1, b2);
 }
 
 void writeSky() {
@@ -128,10 +146,26 @@ void main() {
     vec4 colour = vertexFloats4(t.v0, 14u) * w.x + vertexFloats4(t.v1, 14u) * w.y +
                   vertexFloats4(t.v2, 14u) * w.z;
     InstanceGpu inst = instances[instance];
+    // Ray differentials: this pixel's neighbours' rays on the triangle's (world) plane.
+    vec3 p0 = (inst.world * vec4(vertexFloats4(t.v0, 0u).xyz, 1.0)).xyz;
+    vec3 e1 = (inst.world * vec4(vertexFloats4(t.v1, 0u).xyz, 1.0)).xyz - p0;
+    vec3 e2 = (inst.world * vec4(vertexFloats4(t.v2, 0u).xyz, 1.0)).xyz - p0;
+    vec2 step = 1.0 / v.viewport.zw;
+    vec3 wx = planeBarycentrics(origin, lensRay(v, uv + vec2(step.x, 0.0)), p0, e1, e2, w);
+    vec3 wy = planeBarycentrics(origin, lensRay(v, uv + vec2(0.0, step.y)), p0, e1, e2, w);
+    vec4 uv_v0 = vertexFloats4(t.v0, uint(LANTERN_VERTEX_UV0));
+    vec4 uv_v1 = vertexFloats4(t.v1, uint(LANTERN_VERTEX_UV0));
+    vec4 uv_v2 = vertexFloats4(t.v2, uint(LANTERN_VERTEX_UV0));
+    vec4 uvs_x = uv_v0 * wx.x + uv_v1 * wx.y + uv_v2 * wx.z;
+    vec4 uvs_y = uv_v0 * wy.x + uv_v1 * wy.y + uv_v2 * wy.z;
     vec3 world = (inst.world * vec4(position, 1.0)).xyz;
     vec3 world_normal = normalize(mat3(inst.normal_world) * normal);
     vec4 world_tangent = vec4(normalize(mat3(inst.world) * tangent.xyz), tangent.w);
 
+    g_uv_dx[0] = uvs_x.xy - uvs.xy;
+    g_uv_dx[1] = uvs_x.zw - uvs.zw;
+    g_uv_dy[0] = uvs_y.xy - uvs.xy;
+    g_uv_dy[1] = uvs_y.zw - uvs.zw;
     MaterialGpu m = materials[t.g.material];
     MaterialSample ms = evalMaterial(m, world_normal, world_tangent, uvs.xy, uvs.zw, colour,
                                      inst.tint, front);
