@@ -17,6 +17,7 @@
 #include "image/HdrImage.h"
 #include "render/Ibl.h"
 #include "render/SceneLighting.h"
+#include "session/TierCalibration.h"
 
 using namespace lantern;
 
@@ -356,4 +357,36 @@ TEST_CASE("restir-gi: rays that miss bring the sky, a closed box has no indirect
         CHECK(worst == 0.0);
         CHECK(s->device().validationMessageCount() == 0);
     }
+}
+
+// Each reservoir region is one storage buffer that one descriptor sees whole. At 2560x1440 a
+// GI region (64 B a pixel) is 225 MiB, past lavapipe's 128 MiB maxStorageBufferRange: the
+// tier is not made (its descriptor writes were a validation error before), says why, and the
+// device's other tiers stay; restir-di's 32 B reservoirs still fit.
+TEST_CASE(
+    "restir-gi: views too large for the device's storage buffers refuse the tier, saying so") {
+    test::TempDir dir;
+    Mesh floor;
+    floor.quad({-6, 0, -6}, {-6, 0, 6}, {6, 0, 6}, {6, 0, -6}, {0, 1, 0});
+    auto desc = test::sessionDesc(writeScene(dir, floor, false, "floor"), 1, 2560, 1440);
+    desc.device.ray_tracing = vk::RayTracing::On;
+    auto s = session::RenderSession::create(desc);
+    REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
+    const uint64_t limit = (*s)->device().info().max_storage_buffer_range;
+    MESSAGE("maxStorageBufferRange " << limit);
+    if (uint64_t(2560) * 1440 * sizeof(gpu::GiReservoirGpu) <= limit) {
+        // A device with larger buffers (not lavapipe): nothing to refuse.
+        MESSAGE("SKIPPED the refusal: this device's storage buffers hold a 1440p GI region");
+        CHECK((*s)->renderer().restirGiAvailable());
+        return;
+    }
+    const render::Renderer& r = (*s)->renderer();
+    CHECK(r.restirAvailable());
+    CHECK_FALSE(r.restirGiAvailable());
+    const std::string why = session::checkForcedTier(**s, tier::Tier::RestirGi);
+    MESSAGE(why);
+    CHECK(why.find("--tier restir-gi: views up to 2560x1440 need 225.0 MiB") == 0);
+    CHECK(why.find("more than this device's maxStorageBufferRange") != std::string::npos);
+    CHECK(session::checkForcedTier(**s, tier::Tier::RestirDi).empty());
+    CHECK((*s)->device().validationMessageCount() == 0);
 }

@@ -287,6 +287,10 @@ public:
     bool restirAvailable() const { return m_restir != nullptr; }
     // restir-gi can be drawn (beside restir-di: ray queries).
     bool restirGiAvailable() const { return m_restir_gi != nullptr; }
+    // Why restir-di / restir-gi cannot be drawn (empty when they can): no ray path, no ray
+    // query, or views too large for the device's reservoir buffers.
+    const std::string& restirBlocker() const { return m_restir_blocker; }
+    const std::string& restirGiBlocker() const { return m_restir_gi_blocker; }
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
     // The reference (RenderToggles::reference) can be drawn: a device with a ray path (ray
@@ -493,6 +497,8 @@ private:
     std::unique_ptr<RtShadowPass> m_rt_pass;
     std::unique_ptr<RestirPass> m_restir;
     std::unique_ptr<RestirGiPass> m_restir_gi;
+    std::string m_restir_blocker = "the device was created without ray tracing";
+    std::string m_restir_gi_blocker = "the device was created without ray queries";
     uint64_t m_gi_light_jumps = 0;  // RestirPass::lightJumps() when restir-gi last looked
     std::unique_ptr<ReferencePass> m_reference;
     // The static scene's emissive triangles (SceneLighting::emissive_triangles), uploaded once

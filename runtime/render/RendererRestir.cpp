@@ -4,6 +4,7 @@
 // per view between the rt-shadows mask and the lighting pass, and tests' copies of the ReSTIR
 // and GI images collected.
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include "render/EmissiveTriangles.h"
@@ -27,9 +28,36 @@ void Renderer::createEmissive() {
                     triangles.size() * sizeof(gpu::EmissiveTriangleGpu));
 }
 
+namespace {
+
+// Each reservoir region is one storage buffer of max_width x max_height reservoirs, which one
+// descriptor must see whole: past the device's maxStorageBufferRange (lavapipe: 128 MiB, so
+// restir-gi's 64-byte reservoirs stop at 1920x1080) the tier is not made, and says why.
+std::string regionTooLarge(uint32_t width, uint32_t height, uint64_t bytes_per_pixel,
+                           uint64_t limit) {
+    const uint64_t bytes = uint64_t(width) * height * bytes_per_pixel;
+    if (limit == 0 || bytes <= limit) return {};
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "views up to %ux%u need %.1f MiB of reservoirs a region, more than this "
+                  "device's maxStorageBufferRange (%.1f MiB): at most %llu pixels a view",
+                  width, height, double(bytes) / (1 << 20), double(limit) / (1 << 20),
+                  static_cast<unsigned long long>(limit / bytes_per_pixel));
+    return text;
+}
+
+}  // namespace
+
 // By the device's ray path: compute + ray query, or ray generation shaders (RestirPass.h).
 void Renderer::createRestir() {
     if (m_device.rayPath() == vk::RayPath::None || !m_rt_scene) return;
+    const uint64_t limit = m_device.info().max_storage_buffer_range;
+    m_restir_blocker =
+        regionTooLarge(m_desc.max_width, m_desc.max_height, sizeof(gpu::ReservoirGpu), limit);
+    if (!m_restir_blocker.empty()) {
+        m_restir_gi_blocker = "restir-gi needs restir-di: " + m_restir_blocker;
+        return;
+    }
     RestirPassDesc desc;
     desc.scene_layout = m_scene_layout.get();
     desc.gbuffer_layout = m_gbuffer_layout.get();
@@ -56,6 +84,9 @@ void Renderer::createRestir() {
 
     // restir-gi's passes are compute with ray queries only (no RT-pipeline variant yet).
     if (m_device.rayPath() != vk::RayPath::Query) return;
+    m_restir_gi_blocker =
+        regionTooLarge(desc.max_width, desc.max_height, sizeof(gpu::GiReservoirGpu), limit);
+    if (!m_restir_gi_blocker.empty()) return;
     RestirGiPassDesc gi;
     gi.scene_layout = desc.scene_layout;
     gi.gbuffer_layout = desc.gbuffer_layout;

@@ -197,9 +197,9 @@ std::string checkForcedTier(RenderSession& session, std::optional<tier::Tier> fo
     if (*forced == tier::Tier::RtShadows && !session.renderer().rtShadowsAvailable())
         return flag + "the device was created without ray tracing";
     if (*forced == tier::Tier::RestirDi && !session.renderer().restirAvailable())
-        return flag + "the device was created without ray tracing";
+        return flag + session.renderer().restirBlocker();
     if (*forced == tier::Tier::RestirGi && !session.renderer().restirGiAvailable())
-        return flag + "the device was created without ray queries";
+        return flag + session.renderer().restirGiBlocker();
     return {};
 }
 

@@ -64,6 +64,7 @@ void readProperties(PhysicalDeviceInfo& info) {
     std::copy(std::begin(p.pipelineCacheUUID), std::end(p.pipelineCacheUUID),
               info.pipeline_cache_uuid.begin());
     info.max_image_dimension_2d = p.limits.maxImageDimension2D;
+    info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
     info.timestamp_period_ns = p.limits.timestampPeriod;
     info.timestamp_compute_and_graphics = p.limits.timestampComputeAndGraphics == VK_TRUE;
 

@@ -35,6 +35,9 @@ struct PhysicalDeviceInfo {
     std::array<uint8_t, VK_UUID_SIZE> pipeline_cache_uuid{};  // a pipeline cache's identity
     std::vector<MemoryHeapInfo> heaps;
     uint32_t max_image_dimension_2d = 0;
+    // The largest storage buffer one descriptor may see (lavapipe: 128 MiB): bounds the
+    // ReSTIR passes' reservoir regions, one buffer each.
+    uint64_t max_storage_buffer_range = 0;
     float timestamp_period_ns = 0.0f;
     bool timestamp_compute_and_graphics = false;
     uint32_t queue_family = UINT32_MAX;  // graphics + compute + transfer
