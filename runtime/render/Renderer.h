@@ -298,6 +298,10 @@ public:
     bool restirGiAvailable() const { return m_restir_gi != nullptr; }
     // RenderToggles::rt_primary can be drawn (a ray-query device with restir-di).
     bool rtPrimaryAvailable() const { return m_rt_gbuffer != nullptr && m_restir != nullptr; }
+    // Why restir-di / restir-gi cannot be drawn (empty when they can): no ray path, no ray
+    // query, or views too large for the device's reservoir buffers.
+    const std::string& restirBlocker() const { return m_restir_blocker; }
+    const std::string& restirGiBlocker() const { return m_restir_gi_blocker; }
     const RtSceneStats* rtSceneStats() const;
     void retire(vk::AccelerationStructure&& as);
     // The reference (RenderToggles::reference) can be drawn: a device with a ray path (ray
@@ -508,6 +512,8 @@ private:
     std::unique_ptr<RtShadowPass> m_rt_pass;
     std::unique_ptr<RestirPass> m_restir;
     std::unique_ptr<RestirGiPass> m_restir_gi;
+    std::string m_restir_blocker = "the device was created without ray tracing";
+    std::string m_restir_gi_blocker = "the device was created without ray queries";
     uint64_t m_gi_light_jumps = 0;  // RestirPass::lightJumps() when restir-gi last looked
     std::unique_ptr<ReferencePass> m_reference;
     std::unique_ptr<RtGbufferPass> m_rt_gbuffer;  // ray-traced primary visibility
