@@ -67,30 +67,35 @@ TEST_CASE("rt-primary: a pinhole's camera rays light the image as the raster G-b
         double max_far_share;
     };
     test::TempDir dir;
+    // Measured: floor 0 (not one 8-bit step), DamagedHelmet rmse 0.72 with 0.014 % of pixels
+    // off by > 16 (before the ray differentials: 9.4 at 480x270, whole 2x2 quads on UV seams).
     const Case cases[] = {{"floor", writeFloorScene(dir), 1.0, 0.005},
                           // Textures (mip by the quad's UV derivatives), normal map, emission.
-                          {"DamagedHelmet", test::samplePath("DamagedHelmet"), 4.0, 0.05}};
+                          {"DamagedHelmet", test::samplePath("DamagedHelmet"), 2.0, 0.005}};
     for (const Case& c : cases) {
+        // A session each, so both draw frame 0 (the brute force jitters the emissive
+        // triangles' samples per frame: the helmet's emission is a light).
         auto s = rtSession(c.scene, kW, kH);
-        auto& r = s->renderer();
+        auto s_rays = rtSession(c.scene, kW, kH);
         const SceneData& data = s->scene();
         render::Camera camera = c.name == std::string("floor")
                                     ? floorCamera()
                                     : render::orbitCameras(data.bounds_min, data.bounds_max, 1)[0];
         const auto views = test::requestsFor({camera}, kW, kH);
-        r.setToggles(bruteForce(false));
-        const Image8 raster = test::renderFrames(r, views)[0];
-        r.setToggles(bruteForce(true));
-        const Image8 rays = test::renderFrames(r, views)[0];
+        s->renderer().setToggles(bruteForce(false));
+        const Image8 raster = test::renderFrames(s->renderer(), views)[0];
+        s_rays->renderer().setToggles(bruteForce(true));
+        const Image8 rays = test::renderFrames(s_rays->renderer(), views)[0];
         const ImageDiff d = compare(raster, rays);
-        MESSAGE(c.name << ": RT primary vs raster G-buffer (restir-di brute force, 160x90): rmse "
-                       << d.rmse << " of 255, " << 100.0 * d.far_share
-                       << " % of pixels off by > 16");
+        MESSAGE(std::string(c.name)
+                << ": RT primary vs raster G-buffer (restir-di brute force, 160x90): rmse "
+                << d.rmse << " of 255, " << 100.0 * d.far_share << " % of pixels off by > 16");
         CHECK(d.rmse < c.max_rmse);
         CHECK(d.far_share < c.max_far_share);
         // Not trivially equal: a lit scene, drawn.
         CHECK(compare(raster, Image8::make(raster.width, raster.height)).rmse > 20.0);
         CHECK(s->device().validationMessageCount() == 0);
+        CHECK(s_rays->device().validationMessageCount() == 0);
     }
 }
 
