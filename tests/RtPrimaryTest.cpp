@@ -202,12 +202,14 @@ TEST_CASE("rt-primary: a 180 degree fisheye sees 85 degrees off-axis, where r = 
 namespace {
 
 render::Camera orbitFisheye(float degrees) {
+    // Closer than the pinhole orbit (5.4 m from the cube, not 13.6): the floor fills most of
+    // the 120 degree view.
     render::Camera c = floorCamera();
     const float a = glm::radians(degrees);
-    const glm::vec3 e = c.eye - c.target;
+    const glm::vec3 e = (c.eye - c.target) * 0.4f;
     c.eye = c.target + glm::vec3(e.x * std::cos(a) - e.z * std::sin(a), e.y,
                                  e.x * std::sin(a) + e.z * std::cos(a));
-    c.lens = {render::LensKind::Fisheye, 150.0f};
+    c.lens = {render::LensKind::Fisheye, 120.0f};
     return c;
 }
 
@@ -254,12 +256,16 @@ OrbitResult fisheyeOrbit(bool pinhole_motion) {
 TEST_CASE("rt-primary: an orbiting fisheye's temporal reuse reprojects through the lens") {
     const OrbitResult lens = fisheyeOrbit(false);
     const OrbitResult broken = fisheyeOrbit(true);
-    MESSAGE("150 degree fisheye orbiting 4 deg a frame: RIS alone / reuse median relMSE "
+    MESSAGE("120 degree fisheye orbiting 4 deg a frame: RIS alone / reuse median relMSE "
             << lens.median_ratio << " (worst frame reuse/RIS " << lens.worst
             << "); reprojected through a pinhole instead: " << broken.median_ratio << " (worst "
             << broken.worst << ")");
-    CHECK(lens.median_ratio > 6.0);
-    CHECK(lens.worst < 0.75);
+    // Measured: 26.4x lower (worst frame 0.09x RIS); through a pinhole 10.5x (spatial reuse
+    // still works, temporal merges mostly land on other surfaces or are rejected). The bound
+    // sits between, so the broken reprojection fails it.
+    CHECK(lens.median_ratio > 16.0);
+    CHECK(lens.worst < 0.5);
+    CHECK_FALSE(broken.median_ratio > 16.0);
     CHECK(broken.median_ratio < lens.median_ratio / 2.0);
 }
 
