@@ -52,12 +52,49 @@ bool slabTiles(const glm::vec3& c, float r, float z0, float z1, const glm::mat4&
     return true;
 }
 
-// Calls fn(x0, y0, x1, y1, k) once per depth slice the light's sphere reaches, with that
-// slice's tiles. The slabs are widened a little: the shader's log2 may put a pixel at a
-// slice edge into the neighbouring slice.
+// Whether a sphere (view-space centre c, radius r) reaches the froxel of tile (x, y)
+// between view depths z0 < z1. slabTiles' rect holds every tile of the box around the
+// sphere's widest cross-section, so a round light's corner tiles are in it though no
+// pixel of theirs is in reach, and each costs every pixel of its tile a loop turn (a SIMD
+// lane that skips a light pays for it anyway on a CPU device). The test: the box around
+// the froxel's 8 corners in a frame whose z is the tile's centre ray (a view-aligned box
+// of an off-axis froxel is as loose as the rect); the box holds the froxel, so a light
+// that reaches any of its pixels is kept. Perspective only (a corner is
+// d ((ndc + P20) / P00, (ndc + P21) / P11, -1) at view distance d); else true.
+bool sphereReachesFroxel(const glm::vec3& c, float r, float z0, float z1, uint32_t x, uint32_t y,
+                         const glm::mat4& proj, const ClusterGrid& grid) {
+    if (proj[2][3] != -1.0f || proj[3][3] != 0.0f) return true;
+    auto ray = [&](float nx, float ny) {
+        return glm::vec3((nx + proj[2][0]) / proj[0][0], (ny + proj[2][1]) / proj[1][1], -1.0f);
+    };
+    auto ndc = [](uint32_t pixel, uint32_t pixels) {
+        return float(std::min(pixel, pixels)) / float(pixels) * 2.0f - 1.0f;
+    };
+    const float nx[2] = {ndc(x * kTile, grid.width), ndc((x + 1) * kTile, grid.width)};
+    const float ny[2] = {ndc(y * kTile, grid.height), ndc((y + 1) * kTile, grid.height)};
+    const glm::vec3 w = glm::normalize(ray(0.5f * (nx[0] + nx[1]), 0.5f * (ny[0] + ny[1])));
+    const glm::vec3 e1 = glm::normalize(glm::cross(glm::vec3(0.0f, 1.0f, 0.0f), w));
+    const glm::vec3 e2 = glm::cross(w, e1);
+    const float zs[2] = {std::max(z0, 0.0f), z1};
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (int i = 0; i < 8; ++i) {
+        const glm::vec3 p = zs[(i >> 2) & 1] * ray(nx[i & 1], ny[(i >> 1) & 1]);
+        const glm::vec3 q(glm::dot(p, e1), glm::dot(p, e2), glm::dot(p, w));
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
+    }
+    const glm::vec3 cq(glm::dot(c, e1), glm::dot(c, e2), glm::dot(c, w));
+    const glm::vec3 off = cq - glm::clamp(cq, lo, hi);
+    const float reach = r * 1.001f + 1e-4f;  // float slack: never drop a light on the boundary
+    return glm::dot(off, off) <= reach * reach;
+}
+
+// Calls fn(x, y, k) once per cluster the light's sphere reaches: per depth slice, the
+// tiles of the slab's rect whose froxel box the sphere touches. The slabs are widened a
+// little: the shader's log2 may put a pixel at a slice edge into the neighbouring slice.
 template <class Fn>
-void forEachSlab(const gpu::LightGpu& light, const glm::mat4& view, const glm::mat4& proj,
-                 const ClusterGrid& grid, Fn&& fn) {
+void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view, const glm::mat4& proj,
+                    const ClusterGrid& grid, Fn&& fn) {
     const glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(light.position_range), 1.0f));
     const float r = light.position_range.w;
     const float d = -c.z;
@@ -71,7 +108,10 @@ void forEachSlab(const gpu::LightGpu& light, const glm::mat4& view, const glm::m
         z1 = std::min(z1 * 1.001f, d + r);
         if (z1 < z0) continue;
         ClusterFootprint f;
-        if (slabTiles(c, r, z0, z1, proj, grid, &f)) fn(f.x0, f.y0, f.x1, f.y1, k);
+        if (!slabTiles(c, r, z0, z1, proj, grid, &f)) continue;
+        for (uint32_t y = f.y0; y <= f.y1; ++y)
+            for (uint32_t x = f.x0; x <= f.x1; ++x)
+                if (sphereReachesFroxel(c, r, z0, z1, x, y, proj, grid)) fn(x, y, k);
     }
 }
 
@@ -118,15 +158,18 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     }
     std::vector<uint32_t>& counts = out.counts;
     counts.assign(clusters, 0);
+    // The clusters of each light, found once: light n's are hits[hit_ends[n-1], hit_ends[n]).
+    out.hits.clear();
+    out.hit_ends.resize(lights.size());
     for (size_t n = 0; n < lights.size(); ++n) {
-        bool listed = false;
-        forEachSlab(lights[at(n)], view, proj, grid,
-                    [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint32_t k) {
-                        listed = true;
-                        for (uint32_t y = y0; y <= y1; ++y)
-                            for (uint32_t x = x0; x <= x1; ++x) ++counts[clusterOf(grid, x, y, k)];
-                    });
-        stats.lights_listed += listed ? 1 : 0;
+        const size_t before = out.hits.size();
+        forEachCluster(lights[at(n)], view, proj, grid, [&](uint32_t x, uint32_t y, uint32_t k) {
+            const uint32_t cl = clusterOf(grid, x, y, k);
+            out.hits.push_back(cl);
+            ++counts[cl];
+        });
+        out.hit_ends[n] = uint32_t(out.hits.size());
+        stats.lights_listed += out.hits.size() > before ? 1 : 0;
     }
     uint64_t total = 0;
     for (uint32_t n : counts) total += n;
@@ -149,16 +192,12 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     }
     for (size_t n = 0; n < lights.size(); ++n) {
         const uint32_t i = at(n);
-        forEachSlab(lights[i], view, proj, grid,
-                    [&](uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1, uint32_t k) {
-                        for (uint32_t y = y0; y <= y1; ++y)
-                            for (uint32_t x = x0; x <= x1; ++x) {
-                                const uint32_t cl = clusterOf(grid, x, y, k);
-                                if (counts[cl] == 0) continue;
-                                --counts[cl];
-                                out.indices[starts[cl]++] = i;
-                            }
-                    });
+        for (uint32_t h = n == 0 ? 0 : out.hit_ends[n - 1]; h < out.hit_ends[n]; ++h) {
+            const uint32_t cl = out.hits[h];
+            if (counts[cl] == 0) continue;
+            --counts[cl];
+            out.indices[starts[cl]++] = i;
+        }
     }
     out.used = offset;
     return stats;

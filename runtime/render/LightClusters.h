@@ -2,7 +2,8 @@
 // into LANTERN_TILE_SIZE-pixel screen tiles times LANTERN_CLUSTER_SLICES depth slices
 // (slice 0 is [0, near), then log-spaced to far, the last one beyond); every point/spot
 // light is listed in each cluster its sphere of influence touches (per slice, the tiles of
-// the sphere's widest cross-section within that slice), so a pixel loops only
+// the sphere's widest cross-section within that slice whose froxel the sphere reaches:
+// a round light skips its rect's corners), so a pixel loops only
 // over the lights that can reach its depth — a firefly behind a wall is not paid for by
 // the pixels in front of it. Lists have no per-cluster cap: an index buffer shared by all
 // views holds them, and only when that runs out are the faintest lights of a cluster
@@ -44,6 +45,8 @@ struct ClusterOutput {
     // ever written, since a GPU's host-visible VRAM is uncached for CPU reads.
     std::vector<uint32_t> counts;
     std::vector<uint32_t> starts;
+    std::vector<uint32_t> hits;      // one view's (light, cluster) pairs, by light
+    std::vector<uint32_t> hit_ends;  // per light: its hits end here
 };
 
 // The clusters of one light in one slice: tiles [x0, x1] x [y0, y1], slice k.
