@@ -25,8 +25,9 @@ MaterialSample evalMaterial(MaterialGpu m, vec3 normal, vec4 tangent, vec2 uv0, 
 
     float metallic = m.params.x;
     float roughness = m.params.y;
+    vec4 mr = vec4(1.0);
     if (m.texture_a.y >= 0) {
-        vec4 mr = sampleMaterialTexture(1, m.texture_a.y, uv0, uv1, uv_bits);
+        mr = sampleMaterialTexture(1, m.texture_a.y, uv0, uv1, uv_bits);
         roughness *= mr.g;
         metallic *= mr.b;
     }
@@ -47,7 +48,10 @@ MaterialSample evalMaterial(MaterialGpu m, vec3 normal, vec4 tangent, vec2 uv0, 
     r.n = n;
     r.occlusion = 1.0;
     if (m.texture_a.w >= 0) {
-        float ao = sampleMaterialTexture(3, m.texture_a.w, uv0, uv1, uv_bits).r;
+        // Occlusion in the metallic-roughness map's red (glTF's ORM packing, also what
+        // SceneGpu packs separate maps into): the same slot and UV set reuse that fetch.
+        const bool packed = m.texture_a.w == m.texture_a.y && ((uv_bits >> 1) & 1) == ((uv_bits >> 3) & 1);
+        float ao = packed ? mr.r : sampleMaterialTexture(3, m.texture_a.w, uv0, uv1, uv_bits).r;
         r.occlusion = 1.0 + m.params.w * (ao - 1.0);
     }
     r.emissive = m.emissive.rgb * tint.rgb;

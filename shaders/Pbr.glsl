@@ -2,28 +2,34 @@
 // Fresnel-Schlick) plus Lambert diffuse, weighted so energy is conserved:
 // the diffuse share is (1 - F) (1 - metallic).
 
-float distributionGgx(float n_dot_h, float alpha) {
-    float a2 = alpha * alpha;
-    float d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-    return a2 / (kPi * d * d);
+// GGX distribution times Smith-Schlick visibility (k = alpha / 2, Karis 2013) folded
+// with the 1/(4 NL NV) term: a2 / (pi d^2) * NV / G(NV) * NL / G(NL) / max(4 NV NL, 1e-4),
+// as one divide (a CPU device pays per divide, and this runs per light per pixel).
+float specularGgxSmith(float n_dot_h, float n_dot_v, float n_dot_l, float alpha) {
+    const float a2 = alpha * alpha;
+    const float d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+    const float k = alpha * 0.5;
+    const float g = (n_dot_v * (1.0 - k) + k) * (n_dot_l * (1.0 - k) + k);
+    const float nvl = n_dot_v * n_dot_l;
+    return a2 * nvl / (kPi * d * d * g * max(4.0 * nvl, 1e-4));
 }
 
-// Smith-Schlick with k = alpha / 2 (Karis 2013), folded with the 1/(4 NL NV) term.
-float visibilitySmithSchlick(float n_dot_v, float n_dot_l, float alpha) {
-    float k = alpha * 0.5;
-    float gv = n_dot_v / (n_dot_v * (1.0 - k) + k);
-    float gl = n_dot_l / (n_dot_l * (1.0 - k) + k);
-    return gv * gl / max(4.0 * n_dot_v * n_dot_l, 1e-4);
+// (1 - cos)^5 by multiplies: pow() is exp2(log2()) on llvmpipe, and this runs per light
+// per pixel (the sun, every point light of the cluster, the ambient).
+float schlickWeight(float cos_theta) {
+    const float m = 1.0 - clamp(cos_theta, 0.0, 1.0);
+    const float m2 = m * m;
+    return m2 * m2 * m;
 }
 
 vec3 fresnelSchlick(vec3 f0, float cos_theta) {
     if ((frame.counts.z & LANTERN_MUTATE_NO_FRESNEL) != 0u) return f0;
-    return f0 + (1.0 - f0) * pow(1.0 - clamp(cos_theta, 0.0, 1.0), 5.0);
+    return f0 + (1.0 - f0) * schlickWeight(cos_theta);
 }
 
 vec3 fresnelSchlickRoughness(vec3 f0, float cos_theta, float roughness) {
     if ((frame.counts.z & LANTERN_MUTATE_NO_FRESNEL) != 0u) return f0;
-    return f0 + (max(vec3(1.0 - roughness), f0) - f0) * pow(1.0 - clamp(cos_theta, 0.0, 1.0), 5.0);
+    return f0 + (max(vec3(1.0 - roughness), f0) - f0) * schlickWeight(cos_theta);
 }
 
 struct Surface {
@@ -43,8 +49,7 @@ vec3 shadeLight(Surface s, vec3 l, vec3 e) {
     float n_dot_v = max(dot(s.n, s.v), 1e-4);
     float alpha = max(s.roughness * s.roughness, 0.002);
     vec3 f = fresnelSchlick(s.f0, dot(h, s.v));
-    vec3 specular = f * distributionGgx(max(dot(s.n, h), 0.0), alpha) *
-                    visibilitySmithSchlick(n_dot_v, n_dot_l, alpha);
+    vec3 specular = f * specularGgxSmith(max(dot(s.n, h), 0.0), n_dot_v, n_dot_l, alpha);
     vec3 diffuse = (1.0 - f) * (1.0 - s.metallic) * s.albedo / kPi;
     return (diffuse + specular) * e * n_dot_l;
 }

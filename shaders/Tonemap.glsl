@@ -52,7 +52,10 @@ vec3 tonemapPixel(ivec2 p) {
     vec3 color = acesFilm(hdr * pc.params.x);
     int scale = int(pc.view_rect.y);
     if (scale > 0) {
-        ivec2 q = (p - ivec2(4 * scale)) / scale;  // 4 px margin
+        // 4 px margin. A float divide truncated, as the integer one truncates (exact: the
+        // operands are small integers): llvmpipe has no vector integer divide by a
+        // non-constant and splits it into one divide per lane, for every pixel.
+        ivec2 q = ivec2(vec2(p - ivec2(4 * scale)) / float(scale));
         if (glyphPixel(pc.view_rect.x, q)) color = vec3(1.0);
         else if (glyphPixel(pc.view_rect.x, q - ivec2(1))) color = vec3(0.005);  // shadow, 0.06 encoded
     }

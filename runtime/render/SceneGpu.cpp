@@ -135,8 +135,12 @@ Result<void> SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCom
 
 int32_t SceneGpu::slotFor(const TextureRef& ref) {
     if (ref.image < 0) return -1;
-    const TextureSlot slot{static_cast<uint32_t>(ref.image + 1),
-                           static_cast<uint32_t>(ref.sampler + 1)};
+    return slotForImage(static_cast<uint32_t>(ref.image + 1),
+                        static_cast<uint32_t>(ref.sampler + 1));
+}
+
+int32_t SceneGpu::slotForImage(uint32_t image, uint32_t sampler) {
+    const TextureSlot slot{image, sampler};
     for (size_t i = 0; i < m_slots.size(); ++i) {
         if (m_slots[i].image == slot.image && m_slots[i].sampler == slot.sampler) {
             return static_cast<int32_t>(i);
@@ -144,6 +148,43 @@ int32_t SceneGpu::slotFor(const TextureRef& ref) {
     }
     m_slots.push_back(slot);
     return static_cast<int32_t>(m_slots.size() - 1);
+}
+
+// glTF's occlusion-roughness-metal layout: a material whose occlusion and
+// metallic-roughness maps are separate images of one size, UV set and sampler gets one
+// image of both (R: occlusion, G: roughness, B: metal; the MR map's red is unused), and
+// both slots point at it, so the material shader fetches it once (Material.glsl reuses
+// the fetch when the two slots and UV sets match). The texels are the same and mips are
+// per channel, so the image is too; one fetch less a pixel where it applies (the
+// arena's paving). -1: not packable.
+Result<int32_t> SceneGpu::packedOcclusionSlot(const vk::Device& device,
+                                              vk::ImmediateCommands& commands,
+                                              const SceneData& scene, const MaterialData& m) {
+    const TextureRef& mr = m.metallic_roughness;
+    const TextureRef& ao = m.occlusion;
+    if (mr.image < 0 || ao.image < 0 || mr.image == ao.image || mr.tex_coord != ao.tex_coord ||
+        mr.sampler != ao.sampler)
+        return -1;
+    const ImageData& a = scene.images[static_cast<size_t>(mr.image)];
+    const ImageData& b = scene.images[static_cast<size_t>(ao.image)];
+    if (a.width != b.width || a.height != b.height || a.srgb || b.srgb ||
+        a.rgba.size() != b.rgba.size())
+        return -1;
+    const auto key = std::make_pair(mr.image, ao.image);
+    for (const auto& [k, image] : m_packed)
+        if (k == key) return slotForImage(image, static_cast<uint32_t>(mr.sampler + 1));
+    std::vector<uint8_t> rgba = a.rgba;
+    for (size_t i = 0; i < rgba.size(); i += 4) rgba[i] = b.rgba[i];
+    auto uploaded = uploadTexture(device, commands, rgba.data(), a.width, a.height, false);
+    if (!uploaded) {
+        return makeError((b.source.empty() ? scene.source : b.source) + ": " +
+                         (b.field.empty() ? b.name : b.field) +
+                         ": packed with its metallic-roughness map: " + uploaded.error());
+    }
+    m_images.push_back(std::move(*uploaded));
+    const uint32_t image = static_cast<uint32_t>(m_images.size() - 1);
+    m_packed.push_back({key, image});
+    return slotForImage(image, static_cast<uint32_t>(mr.sampler + 1));
 }
 
 Result<void> SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
@@ -159,6 +200,9 @@ Result<void> SceneGpu::buildMaterials(const vk::Device& device, vk::ImmediateCom
             glm::vec4(m.metallic_factor, m.roughness_factor, m.normal.scale, m.occlusion.scale);
         g.texture_a = glm::ivec4(slotFor(m.base_color), slotFor(m.metallic_roughness),
                                  slotFor(m.normal), slotFor(m.occlusion));
+        auto packed = packedOcclusionSlot(device, commands, scene, m);
+        if (!packed) return makeError(packed.error());
+        if (*packed >= 0) g.texture_a.y = g.texture_a.w = *packed;
         const TextureRef* refs[5] = {&m.base_color, &m.metallic_roughness, &m.normal, &m.occlusion,
                                      &m.emissive};
         int uv_bits = 0;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -93,6 +94,9 @@ private:
                                 const SceneData& scene);
     void buildDraws(const SceneData& scene);
     int32_t slotFor(const TextureRef& ref);
+    int32_t slotForImage(uint32_t image, uint32_t sampler);
+    Result<int32_t> packedOcclusionSlot(const vk::Device& device, vk::ImmediateCommands& commands,
+                                        const SceneData& scene, const MaterialData& m);
 
     vk::Buffer m_vertices;
     vk::Buffer m_indices;
@@ -100,6 +104,8 @@ private:
     std::vector<vk::Image> m_images;      // [0] is a 1x1 white default
     std::vector<vk::Sampler> m_samplers;  // [0] is the glTF default sampler
     std::vector<TextureSlot> m_slots;
+    // (metallic-roughness image, occlusion image) → their packed image in m_images.
+    std::vector<std::pair<std::pair<int32_t, int32_t>, uint32_t>> m_packed;
     std::vector<DrawItem> m_draws;
     std::vector<std::vector<DrawItem>> m_mesh_draws;
     std::vector<gpu::InstanceGpu> m_static_instances;
