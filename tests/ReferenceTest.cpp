@@ -17,6 +17,7 @@
 
 #include "GltfTestAssets.h"
 #include "GpuTestUtil.h"
+#include "OccluderScene.h"
 #include "SessionTestUtil.h"
 #include "image/HdrImage.h"
 #include "render/Camera.h"
@@ -43,38 +44,8 @@ constexpr float kAlbedo = 0.8f;
 std::filesystem::path writeAnalyticScene(const test::TempDir& dir, float intensity,
                                          const std::string& name = "analytic") {
     test::AssetBuilder a;
-    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
-    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
-    const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
-    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
-    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
-    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
-    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
-                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
-    std::vector<float> pos, nrm;
-    std::vector<uint32_t> idx;
-    for (int axis = 0; axis < 3; ++axis) {
-        for (int sign = -1; sign <= 1; sign += 2) {
-            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-            const uint32_t base = uint32_t(pos.size() / 3);
-            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
-            for (const auto& c : corners) {
-                float p[3], n[3] = {0, 0, 0};
-                p[axis] = float(sign);
-                p[u] = c[0] * float(sign);
-                p[v] = c[1];
-                n[axis] = float(sign);
-                pos.insert(pos.end(), {p[0] * 0.5f, p[1] * 0.5f + 1.0f, p[2] * 0.5f});
-                nrm.insert(nrm.end(), {n[0], n[1], n[2]});
-            }
-            idx.insert(idx.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-        }
-    }
-    const int cp = a.add(pos, test::kFloat, "VEC3", 3);
-    a.gltf["accessors"][size_t(cp)]["min"] = {-0.5, 0.5, -0.5};
-    a.gltf["accessors"][size_t(cp)]["max"] = {0.5, 1.5, 0.5};
-    a.addPrimitive({{"POSITION", cp}, {"NORMAL", a.add(nrm, test::kFloat, "VEC3", 3)}},
-                   a.add(idx, test::kUnsignedInt, "SCALAR", 1));
+    test::addGround(a);
+    test::addCube(a, {0.0f, 1.0f, 0.0f}, 0.5f);
     a.gltf["materials"] =
         nlohmann::json::array({{{"doubleSided", true},
                                 {"pbrMetallicRoughness",

@@ -16,6 +16,7 @@
 
 #include "GltfTestAssets.h"
 #include "GpuTestUtil.h"
+#include "OccluderScene.h"
 #include "image/HdrImage.h"
 #include "render/AliasTable.h"
 #include "render/Camera.h"
@@ -38,14 +39,8 @@ constexpr float kRadiance = 3.0f;  // emissive factor 1 x KHR_materials_emissive
 std::filesystem::path writeEmitterScene(const test::TempDir& dir, float strength,
                                         const std::string& name) {
     test::AssetBuilder a;
-    const std::vector<float> ground = {-6, 0, -6, -6, 0, 6, 6, 0, 6, 6, 0, -6};
-    const std::vector<float> up = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+    test::addGround(a);
     const std::vector<uint32_t> quad = {0, 1, 2, 0, 2, 3};
-    const int gp = a.add(ground, test::kFloat, "VEC3", 3);
-    a.gltf["accessors"][size_t(gp)]["min"] = {-6, 0, -6};
-    a.gltf["accessors"][size_t(gp)]["max"] = {6, 0, 6};
-    a.addPrimitive({{"POSITION", gp}, {"NORMAL", a.add(up, test::kFloat, "VEC3", 3)}},
-                   a.add(quad, test::kUnsignedInt, "SCALAR", 1));
     const float h = kHeight, s = kHalf;
     const std::vector<float> square = {-s, h, -s, s, h, -s, s, h, s, -s, h, s};
     const std::vector<float> down = {0, -1, 0, 0, -1, 0, 0, -1, 0, 0, -1, 0};
