@@ -52,38 +52,52 @@ bool slabTiles(const glm::vec3& c, float r, float z0, float z1, const glm::mat4&
     return true;
 }
 
-// Whether a sphere (view-space centre c, radius r) reaches the froxel of tile (x, y)
-// between view depths z0 < z1. slabTiles' rect holds every tile of the box around the
-// sphere's widest cross-section, so a round light's corner tiles are in it though no
-// pixel of theirs is in reach, and each costs every pixel of its tile a loop turn (a SIMD
-// lane that skips a light pays for it anyway on a CPU device). The test: the box around
-// the froxel's 8 corners in a frame whose z is the tile's centre ray (a view-aligned box
-// of an off-axis froxel is as loose as the rect); the box holds the froxel, so a light
-// that reaches any of its pixels is kept. Perspective only (a corner is
-// d ((ndc + P20) / P00, (ndc + P21) / P11, -1) at view distance d); else true.
-bool sphereReachesFroxel(const glm::vec3& c, float r, float z0, float z1, uint32_t x, uint32_t y,
-                         const glm::mat4& proj, const ClusterGrid& grid) {
-    if (proj[2][3] != -1.0f || proj[3][3] != 0.0f) return true;
+// The tile frames of a view (ClusterTileFrame), for sphereReachesFroxel. Perspective only (a
+// corner ray is ((ndc + P20) / P00, (ndc + P21) / P11, -1) per unit of view distance); other
+// projections get none, and keep every tile of the rect.
+void buildTileFrames(const glm::mat4& proj, const ClusterGrid& grid,
+                     std::vector<ClusterTileFrame>& frames) {
+    frames.clear();
+    if (proj[2][3] != -1.0f || proj[3][3] != 0.0f) return;
     auto ray = [&](float nx, float ny) {
         return glm::vec3((nx + proj[2][0]) / proj[0][0], (ny + proj[2][1]) / proj[1][1], -1.0f);
     };
     auto ndc = [](uint32_t pixel, uint32_t pixels) {
         return float(std::min(pixel, pixels)) / float(pixels) * 2.0f - 1.0f;
     };
-    const float nx[2] = {ndc(x * kTile, grid.width), ndc((x + 1) * kTile, grid.width)};
-    const float ny[2] = {ndc(y * kTile, grid.height), ndc((y + 1) * kTile, grid.height)};
-    const glm::vec3 w = glm::normalize(ray(0.5f * (nx[0] + nx[1]), 0.5f * (ny[0] + ny[1])));
-    const glm::vec3 e1 = glm::normalize(glm::cross(glm::vec3(0.0f, 1.0f, 0.0f), w));
-    const glm::vec3 e2 = glm::cross(w, e1);
-    const float zs[2] = {std::max(z0, 0.0f), z1};
-    glm::vec3 lo(1e30f), hi(-1e30f);
-    for (int i = 0; i < 8; ++i) {
-        const glm::vec3 p = zs[(i >> 2) & 1] * ray(nx[i & 1], ny[(i >> 1) & 1]);
-        const glm::vec3 q(glm::dot(p, e1), glm::dot(p, e2), glm::dot(p, w));
-        lo = glm::min(lo, q);
-        hi = glm::max(hi, q);
+    frames.resize(size_t(grid.tiles_x) * grid.tiles_y);
+    for (uint32_t y = 0; y < grid.tiles_y; ++y) {
+        for (uint32_t x = 0; x < grid.tiles_x; ++x) {
+            const float nx[2] = {ndc(x * kTile, grid.width), ndc((x + 1) * kTile, grid.width)};
+            const float ny[2] = {ndc(y * kTile, grid.height), ndc((y + 1) * kTile, grid.height)};
+            ClusterTileFrame& f = frames[size_t(y) * grid.tiles_x + x];
+            f.w = glm::normalize(ray(0.5f * (nx[0] + nx[1]), 0.5f * (ny[0] + ny[1])));
+            f.e1 = glm::normalize(glm::cross(glm::vec3(0.0f, 1.0f, 0.0f), f.w));
+            f.e2 = glm::cross(f.w, f.e1);
+            f.lo = glm::vec3(1e30f);
+            f.hi = glm::vec3(-1e30f);
+            for (int i = 0; i < 4; ++i) {
+                const glm::vec3 p = ray(nx[i & 1], ny[(i >> 1) & 1]);
+                const glm::vec3 q(glm::dot(p, f.e1), glm::dot(p, f.e2), glm::dot(p, f.w));
+                f.lo = glm::min(f.lo, q);
+                f.hi = glm::max(f.hi, q);
+            }
+        }
     }
-    const glm::vec3 cq(glm::dot(c, e1), glm::dot(c, e2), glm::dot(c, w));
+}
+
+// Whether a sphere (view-space centre c, radius r) reaches the froxel of a tile between
+// view depths 0 <= z0 < z1. slabTiles' rect holds every tile of the box around the
+// sphere's widest cross-section, so a round light's corner tiles are in it though no pixel
+// of theirs is in reach, and each costs every pixel of its tile a loop turn (a SIMD lane
+// that skips a light pays for it anyway on a CPU device). The test: the box around the
+// froxel's 8 corners in the tile's frame (a view-aligned box of an off-axis froxel is as
+// loose as the rect); the box holds the froxel, so a light that reaches any of its pixels
+// is kept. The corners scale with depth, so the box is the tile's extent times z0 and z1.
+bool sphereReachesFroxel(const glm::vec3& c, float r, float z0, float z1,
+                         const ClusterTileFrame& f) {
+    const glm::vec3 lo = glm::min(f.lo * z0, f.lo * z1), hi = glm::max(f.hi * z0, f.hi * z1);
+    const glm::vec3 cq(glm::dot(c, f.e1), glm::dot(c, f.e2), glm::dot(c, f.w));
     const glm::vec3 off = cq - glm::clamp(cq, lo, hi);
     const float reach = r * 1.001f + 1e-4f;  // float slack: never drop a light on the boundary
     return glm::dot(off, off) <= reach * reach;
@@ -94,7 +108,7 @@ bool sphereReachesFroxel(const glm::vec3& c, float r, float z0, float z1, uint32
 // little: the shader's log2 may put a pixel at a slice edge into the neighbouring slice.
 template <class Fn>
 void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view, const glm::mat4& proj,
-                    const ClusterGrid& grid, Fn&& fn) {
+                    const ClusterGrid& grid, const std::vector<ClusterTileFrame>& frames, Fn&& fn) {
     const glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(light.position_range), 1.0f));
     const float r = light.position_range.w;
     const float d = -c.z;
@@ -111,7 +125,9 @@ void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view, const glm
         if (!slabTiles(c, r, z0, z1, proj, grid, &f)) continue;
         for (uint32_t y = f.y0; y <= f.y1; ++y)
             for (uint32_t x = f.x0; x <= f.x1; ++x)
-                if (sphereReachesFroxel(c, r, z0, z1, x, y, proj, grid)) fn(x, y, k);
+                if (frames.empty() || sphereReachesFroxel(c, r, std::max(z0, 0.0f), z1,
+                                                          frames[size_t(y) * grid.tiles_x + x]))
+                    fn(x, y, k);
     }
 }
 
@@ -159,15 +175,17 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     std::vector<uint32_t>& counts = out.counts;
     counts.assign(clusters, 0);
     // The clusters of each light, found once: light n's are hits[hit_ends[n-1], hit_ends[n]).
+    buildTileFrames(proj, grid, out.tile_frames);
     out.hits.clear();
     out.hit_ends.resize(lights.size());
     for (size_t n = 0; n < lights.size(); ++n) {
         const size_t before = out.hits.size();
-        forEachCluster(lights[at(n)], view, proj, grid, [&](uint32_t x, uint32_t y, uint32_t k) {
-            const uint32_t cl = clusterOf(grid, x, y, k);
-            out.hits.push_back(cl);
-            ++counts[cl];
-        });
+        forEachCluster(lights[at(n)], view, proj, grid, out.tile_frames,
+                       [&](uint32_t x, uint32_t y, uint32_t k) {
+                           const uint32_t cl = clusterOf(grid, x, y, k);
+                           out.hits.push_back(cl);
+                           ++counts[cl];
+                       });
         out.hit_ends[n] = uint32_t(out.hits.size());
         stats.lights_listed += out.hits.size() > before ? 1 : 0;
     }
