@@ -128,19 +128,30 @@ bool sameSample(uint a, vec2 a_bary, uint b, vec2 b_bary) {
 // alpha-tested).
 #include "RtVisibility.glsl"
 
+// The ray is the reference's and rt-shadows' own (Reference.comp, RtShadow.glsl): toward a
+// point light along the direction from the surface point (not from the offset origin) for the
+// light's distance from it less the clearance, and nothing where the geometric face has the
+// light behind it. Aimed from the origin instead, rays beside the arena's lanterns (a light
+// a few cm from its housing) passed where the reference's are blocked: 12 pixels lit 5-10x
+// too bright held 88 % of restir-di's relMSE there, RIS alone and brute force alike.
 bool visible(Pixel px, uint id, vec2 bary) {
-    vec3 to_light;
+    vec3 dir;
     float tmax;
     if (isTriangle(id)) {
-        to_light = trianglePoint(emissive_triangles[id & ~LANTERN_RESTIR_TRIANGLE_BIT], bary) -
-                   px.origin;
-        tmax = emitterRayLength(length(to_light));
+        vec3 to_light =
+            trianglePoint(emissive_triangles[id & ~LANTERN_RESTIR_TRIANGLE_BIT], bary) - px.origin;
+        float d = length(to_light);
+        dir = to_light / max(d, 1e-6);
+        tmax = emitterRayLength(d);
     } else {
-        to_light = lights[id].position_range.xyz - px.origin;
-        tmax = length(to_light) - float(LANTERN_RT_LIGHT_CLEARANCE);
+        vec3 to_light = lights[id].position_range.xyz - px.world;
+        float d = max(length(to_light), 1e-3);
+        dir = to_light / d;
+        tmax = d - float(LANTERN_RT_LIGHT_CLEARANCE);
     }
+    if (dot(px.ng, dir) <= 0.0) return false;
     if (tmax <= 0.0) return true;
-    return !occluded(px.origin, normalize(to_light), tmax);
+    return !occluded(px.origin, dir, tmax);
 }
 
 // ---- reservoirs (weighted reservoir sampling; w_sum lives only while one is built).

@@ -33,6 +33,22 @@ inline std::filesystem::path writeFloorScene(const TempDir& dir) {
     return a.writeGltf(dir.path(), "floor");
 }
 
+// The floor under a grating: 8 x 8 cubes of 16 cm, 40 cm apart, 1.2 m up, so a light above
+// casts a fine checker of shadows a few pixels wide — most lit floor pixels then have
+// shadowed pixels within the spatial radius, where the biased merge darkens.
+inline std::filesystem::path writeGratingScene(const TempDir& dir) {
+    AssetBuilder a;
+    addGround(a);
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j)
+            addCube(a, {-1.4f + 0.4f * float(i), 1.2f, -1.4f + 0.4f * float(j)}, 0.08f);
+    a.gltf["materials"] = nlohmann::json::array(
+        {{{"doubleSided", true},
+          {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}}});
+    for (auto& mesh : a.gltf["meshes"]) mesh["primitives"][0]["material"] = 0;
+    return a.writeGltf(dir.path(), "grating");
+}
+
 inline gpu::LightGpu pointLight(glm::vec3 p, glm::vec3 colour, float intensity, float range) {
     gpu::LightGpu l{};
     l.position_range = glm::vec4(p, range);
@@ -68,6 +84,20 @@ inline render::Camera floorCamera() {
     c.eye = {-7.0f, 9.0f, -8.0f};
     c.target = {0.0f, 0.5f, 0.0f};
     return c;
+}
+
+// Looking down on the grating's shadows from the side of the second light.
+inline render::Camera gratingCamera() {
+    render::Camera c;
+    c.eye = {0.0f, 6.0f, -4.0f};
+    c.target = {0.0f, 0.0f, 0.0f};
+    return c;
+}
+
+// A bright light over the grating and a dimmer one off to the side (their shadows cross).
+inline std::vector<gpu::LightGpu> gratingLights() {
+    return {pointLight({0.1f, 3.5f, 0.05f}, {1.0f, 0.9f, 0.8f}, 8.0f, 12.0f),
+            pointLight({-2.5f, 2.5f, 1.5f}, {0.6f, 0.8f, 1.0f}, 3.0f, 12.0f)};
 }
 
 inline std::unique_ptr<session::RenderSession> restirSession(const std::filesystem::path& scene,
@@ -120,6 +150,45 @@ inline double relMse(const Texels& img, const Texels& ref) {
     }
     REQUIRE(n > ref.size() / 4);
     return sum / double(n);
+}
+
+// Shadow edges of `ref`: lit pixels with a pixel within 2 px that gets under 60 % of their
+// light — where a neighbour's sample may be blocked here (the biased merge's darkening).
+inline std::vector<bool> shadowEdges(const Texels& ref) {
+    std::vector<bool> edge(ref.size(), false);
+    for (int y = 2; y + 2 < int(kH); ++y)
+        for (int x = 2; x + 2 < int(kW); ++x) {
+            const double c = lum(ref[size_t(y) * kW + size_t(x)]);
+            if (c <= 1e-4) continue;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx)
+                    if (lum(ref[size_t(y + dy) * kW + size_t(x + dx)]) < 0.6 * c)
+                        edge[size_t(y) * kW + size_t(x)] = true;
+        }
+    return edge;
+}
+
+// The light of `img` over `ref`'s, summed over the pixels where `mask` is true (all: empty).
+inline double lightRatio(const Texels& img, const Texels& ref, const std::vector<bool>& mask) {
+    double sum_img = 0.0, sum_ref = 0.0;
+    for (size_t i = 0; i < ref.size(); ++i) {
+        if (!mask.empty() && !mask[i]) continue;
+        sum_img += lum(img[i]);
+        sum_ref += lum(ref[i]);
+    }
+    REQUIRE(sum_ref > 0.0);
+    return sum_img / sum_ref;
+}
+
+// The mean ReSTIR image of `frames` frames of one view.
+inline Texels meanRestir(render::Renderer& r, const std::vector<render::ViewRequest>& views,
+                         std::span<const gpu::LightGpu> lights, uint32_t frames) {
+    Texels mean(size_t(kW) * kH, glm::vec4(0.0f));
+    for (uint32_t f = 0; f < frames; ++f) {
+        const Texels img = renderRestir(r, views, lights).at(0);
+        for (size_t i = 0; i < img.size(); ++i) mean[i] += img[i] / float(frames);
+    }
+    return mean;
 }
 
 inline render::RenderToggles restirToggles(bool temporal, uint32_t spatial, bool brute_force) {

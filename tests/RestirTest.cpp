@@ -167,43 +167,16 @@ TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, b
     const auto views = test::requestsFor({floorCamera()}, kW, kH);
     r.setToggles(restirToggles(false, 0, true));
     const Texels ref = renderRestir(r, views, lights).at(0);
-    // Shadow edges: lit pixels with a neighbour within 2 px that gets under 60 % of their
-    // light — where a neighbour's sample may be blocked here (the biased merge's darkening).
-    std::vector<bool> edge(ref.size(), false);
-    size_t edges = 0;
-    for (int y = 2; y + 2 < int(kH); ++y)
-        for (int x = 2; x + 2 < int(kW); ++x) {
-            const double c = lum(ref[size_t(y) * kW + size_t(x)]);
-            if (c <= 1e-4) continue;
-            for (int dy = -2; dy <= 2; ++dy)
-                for (int dx = -2; dx <= 2; ++dx)
-                    if (lum(ref[size_t(y + dy) * kW + size_t(x + dx)]) < 0.6 * c)
-                        edge[size_t(y) * kW + size_t(x)] = true;
-            edges += edge[size_t(y) * kW + size_t(x)];
-        }
+    const std::vector<bool> edge = shadowEdges(ref);
+    const size_t edges = size_t(std::count(edge.begin(), edge.end(), true));
     REQUIRE(edges > 100);
     const auto meanOf = [&](bool unbiased) {
         render::RenderToggles t = restirToggles(false, 2, false);
         t.restir_unbiased = unbiased;
         r.setToggles(t);
-        constexpr uint32_t kFrames = 32;
-        Texels mean(ref.size(), glm::vec4(0.0f));
-        for (uint32_t f = 0; f < kFrames; ++f) {
-            const Texels img = renderRestir(r, views, lights).at(0);
-            for (size_t i = 0; i < img.size(); ++i) mean[i] += img[i] / float(kFrames);
-        }
-        double sum_mean = 0.0, sum_ref = 0.0, edge_mean = 0.0, edge_ref = 0.0;
-        for (size_t i = 0; i < ref.size(); ++i) {
-            sum_mean += lum(mean[i]);
-            sum_ref += lum(ref[i]);
-            if (edge[i]) {
-                edge_mean += lum(mean[i]);
-                edge_ref += lum(ref[i]);
-            }
-        }
-        REQUIRE(sum_ref > 0.0);
-        REQUIRE(edge_ref > 0.0);
-        return std::array<double, 3>{sum_mean / sum_ref, relMse(mean, ref), edge_mean / edge_ref};
+        const Texels mean = meanRestir(r, views, lights, 32);
+        return std::array<double, 3>{lightRatio(mean, ref, {}), relMse(mean, ref),
+                                     lightRatio(mean, ref, edge)};
     };
     const auto unbiased = meanOf(true);
     const auto biased = meanOf(false);
@@ -218,6 +191,45 @@ TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, b
     // The biased merge's stated bounds: the image's light within 2 %, the edges' within 10 %.
     CHECK(biased[0] == doctest::Approx(1.0).epsilon(0.02));
     CHECK(biased[2] == doctest::Approx(1.0).epsilon(0.10));
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
+// Where the biased merge is visibly off: a grating's shadows a few pixels wide, so most lit
+// pixels have shadowed neighbours whose reservoirs hold a blocked sample (W = 0) but count
+// their M in the biased 1/M; the unbiased Z counts only neighbours that see the kept sample.
+// Spatial reuse alone (frames independent), the mean of 32 frames against the brute-force
+// sum: unbiased within 3 % of it at the shadow edges, biased darker by more than 8 %.
+TEST_CASE("restir-di: at a grating's fine shadows the unbiased mode converges, biased darkens") {
+    test::TempDir dir;
+    auto s = restirSession(writeGratingScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = gratingLights();
+    const auto views = test::requestsFor({gratingCamera()}, kW, kH);
+    r.setToggles(restirToggles(false, 0, true));
+    const Texels ref = renderRestir(r, views, lights).at(0);
+    const std::vector<bool> edge = shadowEdges(ref);
+    const size_t edges = size_t(std::count(edge.begin(), edge.end(), true));
+    REQUIRE(edges > 1000);
+    struct Figures {
+        double image, edges, relmse;
+    };
+    const auto meanOf = [&](bool unbiased) {
+        render::RenderToggles t = restirToggles(false, 2, false);
+        t.restir_unbiased = unbiased;
+        r.setToggles(t);
+        const Texels mean = meanRestir(r, views, lights, 32);
+        return Figures{lightRatio(mean, ref, {}), lightRatio(mean, ref, edge), relMse(mean, ref)};
+    };
+    const Figures unbiased = meanOf(true);
+    const Figures biased = meanOf(false);
+    MESSAGE("grating, spatial x2, mean of 32 frames, mean/ref light over the image and at "
+            << edges << " shadow-edge pixels, relMSE of the mean: unbiased " << unbiased.image
+            << ", " << unbiased.edges << ", " << unbiased.relmse << "; biased " << biased.image
+            << ", " << biased.edges << ", " << biased.relmse);
+    CHECK(unbiased.edges == doctest::Approx(1.0).epsilon(0.03));
+    CHECK(unbiased.image == doctest::Approx(1.0).epsilon(0.02));
+    CHECK(biased.edges < 0.92);
+    CHECK(biased.relmse > 2.0 * unbiased.relmse);
     CHECK(s->device().validationMessageCount() == 0);
 }
 

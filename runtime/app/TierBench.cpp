@@ -65,37 +65,98 @@ double medianOf(std::vector<double> v) {
 constexpr uint32_t kRestirFrames = 16;
 constexpr uint32_t kRestirJudged = 8;
 
-// restir-di at equal rays per pixel (one shadow ray per pixel for the point lights, one for
-// the sun, in both): RIS alone (temporal and spatial reuse off) against the tier's reuse, each
-// frame's relMSE alone; the median of the last kRestirJudged frames of each and their ratio
-// (the goal: ReSTIR >= 10x lower). Returns the "restir" object; "relmse" of the tier
-// is its reuse median.
+// The luminance of every pixel in all three channels: relMSE on it leaves out the error of
+// colour alone (one light sample of one colour where lights of several colours meet).
+ImageF luminanceOf(const ImageF& in) {
+    ImageF out = in;
+    for (size_t i = 0; i + 2 < out.rgb.size(); i += 3) {
+        const float y = 0.2126f * in.rgb[i] + 0.7152f * in.rgb[i + 1] + 0.0722f * in.rgb[i + 2];
+        out.rgb[i] = out.rgb[i + 1] = out.rgb[i + 2] = y;
+    }
+    return out;
+}
+
+// One restir-di setting's kRestirFrames still frames against the reference: each frame's
+// relMSE alone, and over the judged (last) frames the median of each frame's luminance relMSE
+// and the relMSE of their mean image. The mean's error is what no frame count removes (bias,
+// and the reference's own noise) plus the frames' variance over kRestirJudged (less where
+// temporal reuse correlates them); the luminance error leaves out colour noise.
+Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey& key,
+                          const ImageF& reference) {
+    render::Renderer& renderer = s.renderer();
+    session::applyTier(renderer, tier::Tier::RestirDi);
+    const double exposure = renderer.desc().exposure;
+    const ImageF reference_luma = luminanceOf(reference);
+    std::vector<double> series, luma;
+    ImageF mean = ImageF::make(reference.width, reference.height);
+    for (uint32_t f = 0; f < kRestirFrames; ++f) {
+        auto image = session::renderHdr(s, key.camera, key.width, key.height);
+        if (!image) return makeError(image.error());
+        auto e = relMse(*image, reference, exposure);
+        if (!e) return makeError(e.error());
+        series.push_back(*e);
+        if (f + kRestirJudged < kRestirFrames) continue;
+        auto l = relMse(luminanceOf(*image), reference_luma, exposure);
+        if (!l) return makeError(l.error());
+        luma.push_back(*l);
+        for (size_t i = 0; i < mean.rgb.size(); ++i) mean.rgb[i] += image->rgb[i] / kRestirJudged;
+    }
+    auto of_mean = relMse(mean, reference, exposure);
+    if (!of_mean) return makeError(of_mean.error());
+    const std::vector<double> last(series.end() - kRestirJudged, series.end());
+    return json{{"per_frame", series},
+                {"median", medianOf(last)},
+                {"luminance_median", medianOf(luma)},
+                {"of_mean", *of_mean}};
+}
+
+// restir-di against the reference: RIS alone (temporal and spatial reuse off) against the
+// tier's reuse, biased (the default) and unbiased, each frame's relMSE alone; the median of
+// the last kRestirJudged frames of each and their ratio (the goal: ReSTIR >= 10x
+// lower). Rays per pixel: RIS alone traces one (the kept candidate); the reuse traces that one,
+// one more where the temporal history's sample wins, and one in the last spatial pass where a
+// neighbour's sample wins (the final visibility); unbiased adds one per merged neighbour and
+// one for each pass's result. Returns the "restir" object; "relmse" of the tier is its
+// biased reuse median.
 json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
                   const ImageF& reference) {
     render::Renderer& renderer = s.renderer();
     const render::RenderToggles before = renderer.toggles();
     json out = {{"frames", kRestirFrames},
                 {"judged_last_frames", kRestirJudged},
-                {"rays_per_pixel", 1},
+                {"rays_per_pixel_ris", 1},
+                {"rays_per_pixel_restir_max", 3},
                 {"temporal", before.restir_temporal},
                 {"spatial_passes", before.restir_spatial_passes}};
-    for (const bool reuse : {true, false}) {
+    struct Mode {
+        const char* name;
+        bool reuse;
+        bool unbiased;
+    };
+    for (const Mode m : {Mode{"restir", true, false}, Mode{"restir_unbiased", true, true},
+                         Mode{"ris", false, false}}) {
         render::RenderToggles t = before;
-        t.restir_temporal = reuse && before.restir_temporal;
-        t.restir_spatial_passes = reuse ? before.restir_spatial_passes : 0;
+        t.restir_temporal = m.reuse && before.restir_temporal;
+        t.restir_spatial_passes = m.reuse ? before.restir_spatial_passes : 0;
+        t.restir_unbiased = m.unbiased;
         renderer.setToggles(t);
-        auto series = session::relmseSeries(s, tier::Tier::RestirDi, key, reference, kRestirFrames);
+        auto series = restirSeries(s, key, reference);
         renderer.setToggles(before);
         if (!series) {
             out["error"] = series.error();
             return out;
         }
-        const std::vector<double> last(series->end() - kRestirJudged, series->end());
-        out[reuse ? "relmse_per_frame_restir" : "relmse_per_frame_ris"] = *series;
-        out[reuse ? "relmse_restir" : "relmse_ris"] = medianOf(last);
+        const std::string name = m.name;
+        out["relmse_per_frame_" + name] = (*series)["per_frame"];
+        out["relmse_" + name] = (*series)["median"];
+        out["relmse_luminance_" + name] = (*series)["luminance_median"];
+        out["relmse_of_mean_" + name] = (*series)["of_mean"];
     }
+    const double ris = out["relmse_ris"].get<double>();
     const double restir = out["relmse_restir"].get<double>();
-    out["relmse_ratio"] = restir > 0.0 ? out["relmse_ris"].get<double>() / restir : 0.0;
+    const double unbiased = out["relmse_restir_unbiased"].get<double>();
+    out["relmse_ratio"] = restir > 0.0 ? ris / restir : 0.0;
+    out["relmse_ratio_unbiased"] = unbiased > 0.0 ? ris / unbiased : 0.0;
     return out;
 }
 
