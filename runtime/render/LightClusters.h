@@ -2,7 +2,8 @@
 // into LANTERN_TILE_SIZE-pixel screen tiles times LANTERN_CLUSTER_SLICES depth slices
 // (slice 0 is [0, near), then log-spaced to far, the last one beyond); every point/spot
 // light is listed in each cluster its sphere of influence touches (per slice, the tiles of
-// the sphere's widest cross-section within that slice), so a pixel loops only
+// the sphere's widest cross-section within that slice whose froxel the sphere reaches:
+// a round light skips its rect's corners), so a pixel loops only
 // over the lights that can reach its depth — a firefly behind a wall is not paid for by
 // the pixels in front of it. Lists have no per-cluster cap: an index buffer shared by all
 // views holds them, and only when that runs out are the faintest lights of a cluster
@@ -31,6 +32,13 @@ ClusterGrid clusterGrid(uint32_t width, uint32_t height);
 // The depth slice of a view-space distance (metres along -z), as the shader computes it.
 uint32_t clusterSlice(float depth);
 
+// One screen tile's frame along its centre ray (w) and the extent of its corner rays in it
+// per unit of view distance: the box the froxel test of LightClusters.cpp scales by depth.
+struct ClusterTileFrame {
+    glm::vec3 e1{0.0f}, e2{0.0f}, w{0.0f};
+    glm::vec3 lo{0.0f}, hi{0.0f};
+};
+
 // Where a frame's cluster data goes: `headers` holds (offset, count) pairs per cluster;
 // offsets index `indices`, of `capacity` uints, where lists go from `used` on. Headers and
 // lists may share one buffer (the renderer's: headers first, `used` starting past them).
@@ -44,6 +52,9 @@ struct ClusterOutput {
     // ever written, since a GPU's host-visible VRAM is uncached for CPU reads.
     std::vector<uint32_t> counts;
     std::vector<uint32_t> starts;
+    std::vector<uint32_t> hits;                 // one view's (light, cluster) pairs, by light
+    std::vector<uint32_t> hit_ends;             // per light: its hits end here
+    std::vector<ClusterTileFrame> tile_frames;  // one view's, per tile; empty: not perspective
 };
 
 // The clusters of one light in one slice: tiles [x0, x1] x [y0, y1], slice k.
