@@ -67,7 +67,7 @@ TEST_CASE("rt-primary: a pinhole's camera rays light the image as the raster G-b
         double max_far_share;
     };
     test::TempDir dir;
-    // Measured: floor 0 (not one 8-bit step), DamagedHelmet rmse 0.72 with 0.014 % of pixels
+    // Measured: floor 0 (not one 8-bit step), DamagedHelmet rmse 0.63 with 0.007 % of pixels
     // off by > 16 (before the ray differentials: 9.4 at 480x270, whole 2x2 quads on UV seams).
     const Case cases[] = {{"floor", writeFloorScene(dir), 1.0, 0.005},
                           // Textures (mip by the quad's UV derivatives), normal map, emission.
