@@ -1,5 +1,5 @@
-// Small recording helpers shared by the renderer's .cpp files: attachments and the
-// begin of a dynamic-rendering pass over the top-left of its targets. Renderer-internal.
+// Small helpers shared by the renderer's .cpp files: set layouts and sets, attachments and
+// the begin of a dynamic-rendering pass over the top-left of its targets. Renderer-internal.
 #pragma once
 
 #include <span>
@@ -25,6 +25,28 @@ inline VkDescriptorSetLayout createSetLayout(VkDevice dev,
     VkDescriptorSetLayout layout = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorSetLayout(dev, &info, nullptr, &layout));
     return layout;
+}
+
+// One set of `layout` from `pool` (the passes' per-frame-slot sets).
+inline VkDescriptorSet allocateSet(VkDevice dev, VkDescriptorPool pool,
+                                   VkDescriptorSetLayout layout) {
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = pool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &layout;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &set));
+    return set;
+}
+
+// The pNext of a write of one acceleration structure; `tlas` must outlive the update.
+inline VkWriteDescriptorSetAccelerationStructureKHR tlasWrite(
+    const VkAccelerationStructureKHR& tlas) {
+    VkWriteDescriptorSetAccelerationStructureKHR as{
+        VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+    as.accelerationStructureCount = 1;
+    as.pAccelerationStructures = &tlas;
+    return as;
 }
 
 inline void setViewport(VkCommandBuffer cmd, uint32_t width, uint32_t height) {

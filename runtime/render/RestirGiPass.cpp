@@ -117,18 +117,9 @@ void RestirGiPass::writeSets(const RestirGiPassDesc& desc) {
     std::vector<VkDescriptorBufferInfo> regions;
     for (const vk::Buffer& b : m_regions) regions.push_back({b.handle(), 0, VK_WHOLE_SIZE});
     for (uint32_t s = 0; s < slots; ++s) {
-        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-        alloc.descriptorPool = pool_handle;
-        alloc.descriptorSetCount = 1;
-        const VkDescriptorSetLayout layout = m_layout.get();
-        alloc.pSetLayouts = &layout;
-        VkDescriptorSet set = VK_NULL_HANDLE;
-        VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &set));
+        const VkDescriptorSet set = allocateSet(dev, pool_handle, m_layout.get());
         m_sets.push_back(set);
-        VkWriteDescriptorSetAccelerationStructureKHR as{
-            VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
-        as.accelerationStructureCount = 1;
-        as.pAccelerationStructures = &desc.tlas[s];
+        const VkWriteDescriptorSetAccelerationStructureKHR as = tlasWrite(desc.tlas[s]);
         // Bindings 2, 3, 4, 6 in that order, then 8.
         const VkDescriptorBufferInfo buffers[5] = {{desc.geometries, 0, VK_WHOLE_SIZE},
                                                    {desc.indices, 0, VK_WHOLE_SIZE},

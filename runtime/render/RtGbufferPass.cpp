@@ -65,18 +65,9 @@ RtGbufferPass::RtGbufferPass(const vk::Device& device, const RtGbufferPassDesc& 
     VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
     m_pool = {dev, pool_handle};
     for (uint32_t s = 0; s < slots; ++s) {
-        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-        alloc.descriptorPool = pool_handle;
-        alloc.descriptorSetCount = 1;
-        const VkDescriptorSetLayout layout = m_layout.get();
-        alloc.pSetLayouts = &layout;
-        VkDescriptorSet set = VK_NULL_HANDLE;
-        VK_CHECK(vkAllocateDescriptorSets(dev, &alloc, &set));
+        const VkDescriptorSet set = allocateSet(dev, pool_handle, m_layout.get());
         m_sets.push_back(set);
-        VkWriteDescriptorSetAccelerationStructureKHR as{
-            VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
-        as.accelerationStructureCount = 1;
-        as.pAccelerationStructures = &desc.tlas[s];
+        const VkWriteDescriptorSetAccelerationStructureKHR as = tlasWrite(desc.tlas[s]);
         const VkDescriptorBufferInfo buffers[4] = {{desc.geometries, 0, VK_WHOLE_SIZE},
                                                    {desc.indices, 0, VK_WHOLE_SIZE},
                                                    {desc.vertices, 0, VK_WHOLE_SIZE},
