@@ -27,6 +27,18 @@ inline VkDescriptorSetLayout createSetLayout(VkDevice dev,
     return layout;
 }
 
+// A pool of `max_sets` sets holding `sizes` descriptors in all.
+inline VkDescriptorPool createPool(VkDevice dev, uint32_t max_sets,
+                                   std::span<const VkDescriptorPoolSize> sizes) {
+    VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    info.maxSets = max_sets;
+    info.poolSizeCount = static_cast<uint32_t>(sizes.size());
+    info.pPoolSizes = sizes.data();
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(dev, &info, nullptr, &pool));
+    return pool;
+}
+
 // One set of `layout` from `pool` (the passes' per-frame-slot sets).
 inline VkDescriptorSet allocateSet(VkDevice dev, VkDescriptorPool pool,
                                    VkDescriptorSetLayout layout) {

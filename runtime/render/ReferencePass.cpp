@@ -51,12 +51,7 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
     const uint32_t slots = uint32_t(desc.tlas.size());
     const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
                                            {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4 * slots}};
-    VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = slots;
-    pool.poolSizeCount = 2;
-    pool.pPoolSizes = sizes;
-    VkDescriptorPool pool_handle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
+    const VkDescriptorPool pool_handle = createPool(dev, slots, sizes);
     m_pool = {dev, pool_handle};
     const VkDescriptorBufferInfo buffers[4] = {{desc.geometries, 0, VK_WHOLE_SIZE},
                                                {desc.indices, 0, VK_WHOLE_SIZE},

@@ -147,12 +147,7 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (5 + LANTERN_RESTIR_REGIONS) * slots},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS * slots}};
-    VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = slots;
-    pool.poolSizeCount = 4;
-    pool.pPoolSizes = sizes;
-    VkDescriptorPool pool_handle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
+    const VkDescriptorPool pool_handle = createPool(dev, slots, sizes);
     m_pool = {dev, pool_handle};
     std::vector<VkDescriptorImageInfo> images, motion;
     for (VkImageView v : desc.images)

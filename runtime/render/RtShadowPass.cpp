@@ -73,12 +73,7 @@ void RtShadowPass::writeSets(const RtShadowPassDesc& desc) {
         {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3 * slots}};
-    VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool.maxSets = slots;
-    pool.poolSizeCount = 3;
-    pool.pPoolSizes = sizes;
-    VkDescriptorPool pool_handle = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(dev, &pool, nullptr, &pool_handle));
+    const VkDescriptorPool pool_handle = createPool(dev, slots, sizes);
     m_pool = {dev, pool_handle};
     std::vector<VkDescriptorImageInfo> masks;
     for (VkImageView v : desc.masks) masks.push_back({VK_NULL_HANDLE, v, VK_IMAGE_LAYOUT_GENERAL});
