@@ -27,6 +27,20 @@ inline VkDescriptorSetLayout createSetLayout(VkDevice dev,
     return layout;
 }
 
+// A pipeline layout of `sets` (in set order) and one push-constant range.
+inline VkPipelineLayout createPipelineLayout(VkDevice dev,
+                                             std::span<const VkDescriptorSetLayout> sets,
+                                             const VkPushConstantRange& push) {
+    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    info.setLayoutCount = static_cast<uint32_t>(sets.size());
+    info.pSetLayouts = sets.data();
+    info.pushConstantRangeCount = 1;
+    info.pPushConstantRanges = &push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(dev, &info, nullptr, &layout));
+    return layout;
+}
+
 // A pool of `max_sets` sets holding `sizes` descriptors in all.
 inline VkDescriptorPool createPool(VkDevice dev, uint32_t max_sets,
                                    std::span<const VkDescriptorPoolSize> sizes) {

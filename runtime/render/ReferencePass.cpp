@@ -31,13 +31,7 @@ ReferencePass::ReferencePass(const vk::Device& device, const ReferencePassDesc& 
     const VkDescriptorSetLayout sets[4] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get(),
                                            desc.hdr_layout};
     const VkPushConstantRange push{stage, 0, sizeof(gpu::ReferencePush)};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 4;
-    pl.pSetLayouts = sets;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    const VkPipelineLayout pipeline_layout = createPipelineLayout(dev, sets, push);
     m_pipeline_layout = {dev, pipeline_layout};
     if (m_path == vk::RayPath::Query) {
         m_pipeline = createComputePipeline(dev, pipeline_layout, desc.cache,

@@ -92,13 +92,7 @@ void Renderer::createGbufferLayout() {
     const VkDescriptorSetLayout sets[3] = {m_scene_layout.get(), m_gbuffer_layout.get(),
                                            m_storage_layout.get()};
     const VkPushConstantRange push{lightingPushStages(), 0, sizeof(gpu::DrawPush)};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 3;
-    pl.pSetLayouts = sets;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    const VkPipelineLayout pipeline_layout = createPipelineLayout(dev, sets, push);
     m_lighting_pipeline_layout = {dev, pipeline_layout};
 }
 

@@ -84,13 +84,7 @@ void RestirGiPass::createLayouts(const RestirGiPassDesc& desc) {
     m_layout = {dev, createSetLayout(dev, bindings, flags)};
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get()};
     const VkPushConstantRange push{cs, 0, sizeof(gpu::RestirPush)};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 3;
-    pl.pSetLayouts = sets;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &layout));
+    const VkPipelineLayout layout = createPipelineLayout(dev, sets, push);
     m_pipeline_layout = {dev, layout};
 }
 

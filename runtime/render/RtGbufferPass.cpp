@@ -34,13 +34,7 @@ RtGbufferPass::RtGbufferPass(const vk::Device& device, const RtGbufferPassDesc& 
     // The scene layout's push range, so set 0 stays compatible with the scene draws' layout.
     const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                    sizeof(gpu::DrawPush)};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 3;
-    pl.pSetLayouts = sets;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    const VkPipelineLayout pipeline_layout = createPipelineLayout(dev, sets, push);
     m_pipeline_layout = {dev, pipeline_layout};
 
     GraphicsPipelineDesc p;

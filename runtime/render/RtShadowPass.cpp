@@ -56,13 +56,7 @@ void RtShadowPass::createLayouts(const RtShadowPassDesc& desc) {
 
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, layout};
     const VkPushConstantRange push{stages, 0, sizeof(gpu::DrawPush)};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 3;
-    pl.pSetLayouts = sets;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(dev, &pl, nullptr, &pipeline_layout));
+    const VkPipelineLayout pipeline_layout = createPipelineLayout(dev, sets, push);
     m_pipeline_layout = {dev, pipeline_layout};
 }
 
