@@ -36,8 +36,28 @@ constexpr size_t kVariantCount = std::size(kVariants);
 
 struct Samples {
     std::vector<double> host, gpu, shadow, views_pass, gbuffer, tonemap, readback;
-    std::vector<double> light_entries, max_lights_per_cluster;
+    std::vector<double> light_entries, max_lights_per_cluster, cpu_record, cpu_clusters;
+    // Per view v: its G-buffer pass, its whole pass, and what it drew.
+    std::vector<std::vector<double>> view_gbuffer, view_pass;
+    std::vector<render::FrameTimings::ViewDraws> view_draws;  // the last measured frame's
 };
+
+json perView(const Samples& s) {
+    json views = json::array();
+    for (size_t v = 0; v < s.view_gbuffer.size(); ++v) {
+        json j = {{"gbuffer_ms_median", median(s.view_gbuffer[v])},
+                  {"view_ms_median", median(s.view_pass[v])}};
+        if (v < s.view_draws.size()) {
+            const auto& d = s.view_draws[v];
+            j["draws"] = {{"opaque", d.opaque}, {"masked", d.masked}, {"blended", d.blended}};
+            j["triangles"] = {{"opaque", d.opaque_triangles},
+                              {"masked", d.masked_triangles},
+                              {"blended", d.blended_triangles}};
+        }
+        views.push_back(j);
+    }
+    return views;
+}
 
 json summary(const Samples& s) {
     return {{"host_frame_ms_median", median(s.host)},
@@ -51,6 +71,10 @@ json summary(const Samples& s) {
             // Light indices in every view's clusters, and the most in one cluster.
             {"light_entries_median", median(s.light_entries)},
             {"max_lights_per_cluster_median", median(s.max_lights_per_cluster)},
+            // CPU: render()'s filling and recording, and of it the light-cluster build.
+            {"cpu_record_ms_median", median(s.cpu_record)},
+            {"cpu_clusters_ms_median", median(s.cpu_clusters)},
+            {"per_view", perView(s)},
             {"frames", s.host.size()}};
 }
 
@@ -84,8 +108,15 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
         s.shadow.push_back(t.shadow_ms);
         s.light_entries.push_back(double(t.light_entries));
         s.max_lights_per_cluster.push_back(double(t.max_lights_per_cluster));
+        s.cpu_record.push_back(t.cpu_record_ms);
+        s.cpu_clusters.push_back(t.cpu_clusters_ms);
+        s.view_draws = t.view_draws;
+        s.view_gbuffer.resize(t.forward_ms.size());
+        s.view_pass.resize(t.forward_ms.size());
         double pass = 0, gb = 0, tm = 0, rb = 0;
         for (size_t v = 0; v < t.forward_ms.size(); ++v) {
+            s.view_gbuffer[v].push_back(t.gbuffer_ms[v]);
+            s.view_pass[v].push_back(t.forward_ms[v]);
             pass += t.forward_ms[v];
             gb += t.gbuffer_ms[v];
             tm += t.tonemap_ms[v];

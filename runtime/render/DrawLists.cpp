@@ -71,4 +71,18 @@ void buildViewDraws(std::span<const std::vector<DrawItem>* const> lists, uint32_
         });
 }
 
+void countViewDraws(const ViewDrawLists& lists, FrameTimings::ViewDraws& out) {
+    auto triangles = [](const std::vector<const DrawItem*>& draws) {
+        uint64_t n = 0;
+        for (const DrawItem* d : draws) n += d->index_count / 3;
+        return n;
+    };
+    out.opaque = uint32_t(lists.opaque.size());
+    out.masked = uint32_t(lists.masked.size());
+    out.blended = uint32_t(lists.blended.size());
+    out.opaque_triangles = triangles(lists.opaque);
+    out.masked_triangles = triangles(lists.masked);
+    out.blended_triangles = triangles(lists.blended);
+}
+
 }  // namespace lantern::render

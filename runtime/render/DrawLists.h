@@ -12,6 +12,7 @@
 
 #include <glm/glm.hpp>
 
+#include "render/FrameTimings.h"
 #include "render/SceneGpu.h"
 
 namespace lantern::render {
@@ -35,5 +36,8 @@ struct ViewDrawLists {
 // `view` shows: inside its frustum and not hidden in it (hidden_in_views bit).
 void buildViewDraws(std::span<const std::vector<DrawItem>* const> lists, uint32_t view,
                     const glm::mat4& view_proj, const glm::vec3& eye, ViewDrawLists& out);
+
+// The lists' draw and triangle counts (FrameTimings: what a view costs to rasterize).
+void countViewDraws(const ViewDrawLists& lists, FrameTimings::ViewDraws& out);
 
 }  // namespace lantern::render

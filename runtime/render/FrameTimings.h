@@ -23,6 +23,14 @@ struct FrameTimings {
     std::vector<double> readback_ms;   // per view: image → host buffer copy
     double gpu_total_ms = 0.0;         // first to last timestamp of the frame
     double cpu_record_ms = 0.0;        // render(): CPU time to fill buffers and record
+    double cpu_clusters_ms = 0.0;      // ... of which the light-cluster build (all views)
+    // Per view: the G-buffer's draws after frustum culling (opaque and alpha-masked) and
+    // their triangles; the blended draws drawn over the lit image.
+    struct ViewDraws {
+        uint32_t opaque = 0, masked = 0, blended = 0;
+        uint64_t opaque_triangles = 0, masked_triangles = 0, blended_triangles = 0;
+    };
+    std::vector<ViewDraws> view_draws;
     // Clustered lights of the frame (all views): light-cluster pairs listed, the longest
     // list of one cluster, entries dropped because the list buffer was full.
     uint64_t light_entries = 0;

@@ -356,6 +356,8 @@ private:
         uint64_t frame = 0;
         std::vector<ViewRequest> requests;
         double record_ms = 0.0;
+        double clusters_ms = 0.0;  // of record_ms: the light-cluster build
+        std::vector<FrameTimings::ViewDraws> view_draws;
         uint64_t light_entries = 0;
         uint32_t max_lights_per_cluster = 0;
         uint64_t light_entries_dropped = 0;

@@ -155,6 +155,7 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
 
     const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
     buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);
+    countViewDraws(m_view_draws, slot.view_draws[v]);
     VkClearValue zero{};
     VkClearValue far_depth{};
     far_depth.depthStencil = {1.0f, 0};

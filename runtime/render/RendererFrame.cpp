@@ -44,6 +44,7 @@ uint64_t Renderer::render(std::span<const ViewRequest> views, const FrameCallbac
     const auto start = std::chrono::steady_clock::now();
     slot.frame = m_next_frame++;
     slot.requests.assign(views.begin(), views.end());
+    slot.view_draws.assign(views.size(), {});
     slot.restir = restirOn() && !referenceOn();  // the reference replaces the lighting
     slot.restir_gi = slot.restir && restirGiOn();
     slot.motion = m_toggles.motion_vectors || slot.restir;  // ReSTIR reprojects by them
@@ -244,6 +245,8 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
         t.gpu_total_ms = ms(kTlasBegin, viewQuery(view_count - 1, kReadbackEnd));
     }
     done.timings.cpu_record_ms = slot.record_ms;
+    done.timings.cpu_clusters_ms = slot.clusters_ms;
+    done.timings.view_draws = slot.view_draws;
     done.timings.light_entries = slot.light_entries;
     done.timings.max_lights_per_cluster = slot.max_lights_per_cluster;
     done.timings.light_entries_dropped = slot.light_entries_dropped;
@@ -345,6 +348,7 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     uint32_t first_cluster = 0;
     slot.light_entries = 0;
     slot.max_lights_per_cluster = 0;
+    slot.clusters_ms = 0.0;
     for (uint32_t v = 0; v < views.size(); ++v) {
         const ViewRequest& r = views[v];
         assert(r.width <= m_desc.max_width && r.height <= m_desc.max_height);
@@ -364,9 +368,13 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.prev_lens = g.lens;
         if (slot.motion) viewMotion(r, g);
         view_data[v] = g;
+        const auto cull_start = std::chrono::steady_clock::now();
         const ClusterStats stats = cullLightsClustered(
             m_frame_lights, g.view, g.proj, grid, first_cluster, m_desc.reference_lights,
             m_desc.cluster_light_cap, m_cluster_out, m_light_order);
+        slot.clusters_ms +=
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cull_start)
+                .count();
         slot.light_entries += stats.entries;
         slot.max_lights_per_cluster = std::max(slot.max_lights_per_cluster, stats.max_per_cluster);
         first_cluster += grid.clusters();
