@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 
 namespace lantern::render {
 
@@ -106,13 +107,37 @@ bool sphereReachesFroxel(const glm::vec3& c, float r, float z0, float z1,
 // Calls fn(x, y, k) once per cluster the light's sphere reaches: per depth slice, the
 // tiles of the slab's rect whose froxel box the sphere touches. The slabs are widened a
 // little: the shader's log2 may put a pixel at a slice edge into the neighbouring slice.
+// The four side planes of a projection in view space (x, y, z: normal pointing inside,
+// unit length; w: offset): a light wholly outside one reaches no cluster, and is dropped
+// before its slices are projected (most of the arena's lights are off screen in a view).
+struct SidePlanes {
+    glm::vec4 planes[4];
+};
+
+SidePlanes sidePlanes(const glm::mat4& proj) {
+    auto row = [&](int r) { return glm::vec4(proj[0][r], proj[1][r], proj[2][r], proj[3][r]); };
+    const glm::vec4 r0 = row(0), r1 = row(1), r3 = row(3);
+    SidePlanes s{{r3 + r0, r3 - r0, r3 + r1, r3 - r1}};
+    for (glm::vec4& p : s.planes) p /= std::max(glm::length(glm::vec3(p)), 1e-20f);
+    return s;
+}
+
+bool outsideSides(const SidePlanes& s, const glm::vec3& c, float r) {
+    for (const glm::vec4& p : s.planes) {
+        if (glm::dot(glm::vec3(p), c) + p.w < -r * 1.001f - 1e-4f) return true;
+    }
+    return false;
+}
+
 template <class Fn>
 void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view, const glm::mat4& proj,
-                    const ClusterGrid& grid, const std::vector<ClusterTileFrame>& frames, Fn&& fn) {
+                    const ClusterGrid& grid, const std::vector<ClusterTileFrame>& frames,
+                    const SidePlanes& sides, Fn&& fn) {
     const glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(light.position_range), 1.0f));
     const float r = light.position_range.w;
     const float d = -c.z;
     if (d + r <= 0.0f) return;  // entirely behind the camera
+    if (outsideSides(sides, c, r)) return;
     const uint32_t k0 = clusterSlice(std::max(d - r, 0.0f) * 0.999f);
     const uint32_t k1 = clusterSlice((d + r) * 1.001f);
     for (uint32_t k = k0; k <= k1; ++k) {
@@ -176,11 +201,12 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     counts.assign(clusters, 0);
     // The clusters of each light, found once: light n's are hits[hit_ends[n-1], hit_ends[n]).
     buildTileFrames(proj, grid, out.tile_frames);
+    const SidePlanes sides = sidePlanes(proj);
     out.hits.clear();
     out.hit_ends.resize(lights.size());
     for (size_t n = 0; n < lights.size(); ++n) {
         const size_t before = out.hits.size();
-        forEachCluster(lights[at(n)], view, proj, grid, out.tile_frames,
+        forEachCluster(lights[at(n)], view, proj, grid, out.tile_frames, sides,
                        [&](uint32_t x, uint32_t y, uint32_t k) {
                            const uint32_t cl = clusterOf(grid, x, y, k);
                            out.hits.push_back(cl);
@@ -196,27 +222,34 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
     if (cap_per_cluster > 0) cap = std::min(cap, cap_per_cluster);
     std::vector<uint32_t>& starts = out.starts;
     starts.resize(clusters);
-    uint32_t offset = out.used;
+    std::vector<uint32_t>& staged_headers = out.staged_headers;
+    staged_headers.resize(size_t(clusters) * 2);
+    uint32_t offset = 0;  // into this view's lists; out.used on in `indices`
     for (uint32_t c = 0; c < clusters; ++c) {
         const uint32_t n = std::min(counts[c], cap);
         out.dropped += counts[c] - n;
         stats.entries += n;
         stats.max_per_cluster = std::max(stats.max_per_cluster, n);
         starts[c] = offset;
-        headers[c * 2] = offset;
-        headers[c * 2 + 1] = n;
+        staged_headers[c * 2] = out.used + offset;
+        staged_headers[c * 2 + 1] = n;
         counts[c] = n;  // from here: the room left in the cluster's list
         offset += n;
     }
+    std::vector<uint32_t>& staged = out.staged_indices;
+    staged.resize(offset);
     for (size_t n = 0; n < lights.size(); ++n) {
         const uint32_t i = at(n);
         for (uint32_t h = n == 0 ? 0 : out.hit_ends[n - 1]; h < out.hit_ends[n]; ++h) {
             const uint32_t cl = out.hits[h];
             if (counts[cl] == 0) continue;
             --counts[cl];
-            out.indices[starts[cl]++] = i;
+            staged[starts[cl]++] = i;
         }
     }
+    std::memcpy(headers, staged_headers.data(), staged_headers.size() * sizeof(uint32_t));
+    std::memcpy(out.indices + out.used, staged.data(), staged.size() * sizeof(uint32_t));
+    offset += out.used;
     out.used = offset;
     return stats;
 }

@@ -55,6 +55,11 @@ struct ClusterOutput {
     std::vector<uint32_t> hits;                 // one view's (light, cluster) pairs, by light
     std::vector<uint32_t> hit_ends;             // per light: its hits end here
     std::vector<ClusterTileFrame> tile_frames;  // one view's, per tile; empty: not perspective
+    // One view's headers and lists, built in cached memory and copied out in one go: the
+    // lists are filled in light order, a scattered write per entry, and a GPU's mapped
+    // buffer is write-combined (a scattered write there costs a bus transaction each).
+    std::vector<uint32_t> staged_headers;
+    std::vector<uint32_t> staged_indices;
 };
 
 // The clusters of one light in one slice: tiles [x0, x1] x [y0, y1], slice k.
