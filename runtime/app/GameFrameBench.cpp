@@ -27,20 +27,39 @@ struct Variant {
     render::RenderToggles toggles;
 };
 
+render::RenderToggles toggles(bool point_lights, bool shadow_cache, bool coarse_lods) {
+    render::RenderToggles t;
+    t.point_lights = point_lights;
+    t.static_shadow_cache = shadow_cache;
+    t.coarse_lods = coarse_lods;
+    return t;
+}
+
+// full_detail: all_lights with every draw at its full level of detail, so what the coarse
+// levels save is measured side by side in one process (this VM's load comes in bursts).
 const Variant kVariants[] = {
-    {"all_lights", {true, true}},
-    {"no_point_lights", {false, true}},
-    {"shadow_redrawn", {true, false}},
+    {"all_lights", toggles(true, true, true)},
+    {"no_point_lights", toggles(false, true, true)},
+    {"shadow_redrawn", toggles(true, false, true)},
+    {"full_detail", toggles(true, true, false)},
 };
 constexpr size_t kVariantCount = std::size(kVariants);
 
 struct Samples {
     std::vector<double> host, gpu, shadow, views_pass, gbuffer, tonemap, readback;
     std::vector<double> light_entries, max_lights_per_cluster, cpu_record, cpu_clusters;
-    // Per view v: its G-buffer pass, its whole pass, and what it drew.
+    // Per view v, per frame: its G-buffer pass, its whole pass, and what it drew.
     std::vector<std::vector<double>> view_gbuffer, view_pass;
-    std::vector<render::FrameTimings::ViewDraws> view_draws;  // the last measured frame's
+    std::vector<std::vector<render::FrameTimings::ViewDraws>> view_draws;
 };
+
+// The median frame's of one count (the players move: each frame draws another set).
+template <class Field>
+double medianOf(const std::vector<render::FrameTimings::ViewDraws>& frames, Field field) {
+    std::vector<double> v;
+    for (const auto& d : frames) v.push_back(double(d.*field));
+    return median(v);
+}
 
 json perView(const Samples& s) {
     json views = json::array();
@@ -48,11 +67,15 @@ json perView(const Samples& s) {
         json j = {{"gbuffer_ms_median", median(s.view_gbuffer[v])},
                   {"view_ms_median", median(s.view_pass[v])}};
         if (v < s.view_draws.size()) {
+            using D = render::FrameTimings::ViewDraws;
             const auto& d = s.view_draws[v];
-            j["draws"] = {{"opaque", d.opaque}, {"masked", d.masked}, {"blended", d.blended}};
-            j["triangles"] = {{"opaque", d.opaque_triangles},
-                              {"masked", d.masked_triangles},
-                              {"blended", d.blended_triangles}};
+            j["draws_median"] = {{"opaque", medianOf(d, &D::opaque)},
+                                 {"masked", medianOf(d, &D::masked)},
+                                 {"blended", medianOf(d, &D::blended)},
+                                 {"coarse", medianOf(d, &D::coarse)}};
+            j["triangles_median"] = {{"opaque", medianOf(d, &D::opaque_triangles)},
+                                     {"masked", medianOf(d, &D::masked_triangles)},
+                                     {"blended", medianOf(d, &D::blended_triangles)}};
         }
         views.push_back(j);
     }
@@ -110,7 +133,8 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
         s.max_lights_per_cluster.push_back(double(t.max_lights_per_cluster));
         s.cpu_record.push_back(t.cpu_record_ms);
         s.cpu_clusters.push_back(t.cpu_clusters_ms);
-        s.view_draws = t.view_draws;
+        s.view_draws.resize(t.view_draws.size());
+        for (size_t v = 0; v < t.view_draws.size(); ++v) s.view_draws[v].push_back(t.view_draws[v]);
         s.view_gbuffer.resize(t.forward_ms.size());
         s.view_pass.resize(t.forward_ms.size());
         double pass = 0, gb = 0, tm = 0, rb = 0;

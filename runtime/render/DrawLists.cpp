@@ -31,50 +31,57 @@ void ViewDrawLists::clear() {
     opaque.clear();
     masked.clear();
     blended.clear();
+    coarse = 0;
 }
 
 void buildViewDraws(std::span<const std::vector<DrawItem>* const> lists, uint32_t view,
-                    const glm::mat4& view_proj, const glm::vec3& eye, ViewDrawLists& out) {
+                    const glm::mat4& view_proj, const glm::vec3& eye, float pixels_per_unit,
+                    ViewDrawLists& out) {
     out.clear();
     const Frustum frustum = Frustum::fromViewProj(view_proj);
     for (const std::vector<DrawItem>* list : lists) {
         for (const DrawItem& d : *list) {
             if (((d.hidden_in_views >> view) & 1u) != 0) continue;
             if (!frustum.intersects(d.bounds_min, d.bounds_max)) continue;
-            switch (d.alpha_mode) {
-                case AlphaMode::Opaque:
-                    out.opaque.push_back(&d);
-                    break;
-                case AlphaMode::Mask:
-                    out.masked.push_back(&d);
-                    break;
-                case AlphaMode::Blend:
-                    out.blended.push_back(&d);
-                    break;
-            }
+            std::vector<DrawItem>& to = d.alpha_mode == AlphaMode::Opaque ? out.opaque
+                                        : d.alpha_mode == AlphaMode::Mask ? out.masked
+                                                                          : out.blended;
+            to.push_back(d);
+            if (d.lod_index_count == 0 || pixels_per_unit <= 0.0f) continue;
+            // The sphere around the box, seen from its nearest point: never coarse too early.
+            const glm::vec3 centre = (d.bounds_min + d.bounds_max) * 0.5f;
+            const float radius = 0.5f * glm::length(d.bounds_max - d.bounds_min);
+            const float distance = glm::length(centre - eye) - radius;
+            if (distance <= 0.0f || radius * pixels_per_unit >= kLodRadiusPixels * distance)
+                continue;
+            DrawItem& coarse = to.back();
+            coarse.first_index = d.lod_first_index;
+            coarse.index_count = d.lod_index_count;
+            coarse.vertex_offset = d.lod_vertex_offset;
+            ++out.coarse;
         }
     }
     // Distance to the box, not its centre: the ground a view stands on is nearest.
-    auto distance2 = [&](const DrawItem* d) {
-        const glm::vec3 nearest = glm::clamp(eye, d->bounds_min, d->bounds_max);
+    auto distance2 = [&](const DrawItem& d) {
+        const glm::vec3 nearest = glm::clamp(eye, d.bounds_min, d.bounds_max);
         return glm::dot(nearest - eye, nearest - eye);
     };
-    auto front_to_back = [&](const DrawItem* a, const DrawItem* b) {
+    auto front_to_back = [&](const DrawItem& a, const DrawItem& b) {
         return distance2(a) < distance2(b);
     };
     std::stable_sort(out.opaque.begin(), out.opaque.end(), front_to_back);
     std::stable_sort(out.masked.begin(), out.masked.end(), front_to_back);
     // Back to front by centre, as before: ties keep scene order, so it is stable.
     std::stable_sort(
-        out.blended.begin(), out.blended.end(), [&](const DrawItem* a, const DrawItem* b) {
-            return glm::distance(a->world_center, eye) > glm::distance(b->world_center, eye);
+        out.blended.begin(), out.blended.end(), [&](const DrawItem& a, const DrawItem& b) {
+            return glm::distance(a.world_center, eye) > glm::distance(b.world_center, eye);
         });
 }
 
 void countViewDraws(const ViewDrawLists& lists, FrameTimings::ViewDraws& out) {
-    auto triangles = [](const std::vector<const DrawItem*>& draws) {
+    auto triangles = [](const std::vector<DrawItem>& draws) {
         uint64_t n = 0;
-        for (const DrawItem* d : draws) n += d->index_count / 3;
+        for (const DrawItem& d : draws) n += d.index_count / 3;
         return n;
     };
     out.opaque = uint32_t(lists.opaque.size());
@@ -83,6 +90,7 @@ void countViewDraws(const ViewDrawLists& lists, FrameTimings::ViewDraws& out) {
     out.opaque_triangles = triangles(lists.opaque);
     out.masked_triangles = triangles(lists.masked);
     out.blended_triangles = triangles(lists.blended);
+    out.coarse = lists.coarse;
 }
 
 }  // namespace lantern::render

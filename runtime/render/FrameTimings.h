@@ -28,6 +28,7 @@ struct FrameTimings {
     // their triangles; the blended draws drawn over the lit image.
     struct ViewDraws {
         uint32_t opaque = 0, masked = 0, blended = 0;
+        uint32_t coarse = 0;  // of them: drawn at their coarse level (DrawLists.h)
         uint64_t opaque_triangles = 0, masked_triangles = 0, blended_triangles = 0;
     };
     std::vector<ViewDraws> view_draws;

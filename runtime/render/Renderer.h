@@ -101,6 +101,7 @@ struct RendererDesc {
 struct RenderToggles {
     bool point_lights = true;         // off: sun and sky only (the lights' floor)
     bool static_shadow_cache = true;  // off: every shadow caster drawn every frame
+    bool coarse_lods = true;          // off: every draw at full detail (DrawLists.h)
     // The rt-shadows tier: the sun and each pixel's first cluster lights shadowed by rays
     // (RtShadowPass) instead of the shadow map. Only where rtShadowsAvailable(); the
     // shadow map is still drawn for the blended (forward) surfaces.
@@ -536,10 +537,11 @@ private:
     // Reused every frame, so recording allocates nothing once they have grown.
     ViewDrawLists m_view_draws;
     ClusterOutput m_cluster_out;
-    uint32_t m_cluster_headers = 0;                            // header words of the largest views
-    uint32_t m_cluster_words = 0;                              // the whole cluster buffer
-    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};    // this frame's, by view
-    VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;  // the cull mode last set
+    uint32_t m_cluster_headers = 0;                          // header words of the largest views
+    uint32_t m_cluster_words = 0;                            // the whole cluster buffer
+    std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};  // this frame's, by view
+    std::array<float, LANTERN_MAX_VIEWS> m_view_pixels_per_unit{};  // buildViewDraws' LOD scale
+    VkCullModeFlags m_cull = VK_CULL_MODE_FLAG_BITS_MAX_ENUM;       // the cull mode last set
     std::vector<DrawItem> m_frame_draws;
     std::vector<gpu::LightGpu> m_frame_lights;
     std::vector<uint32_t> m_light_order;  // m_frame_lights' indices, brightest first

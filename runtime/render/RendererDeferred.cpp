@@ -154,7 +154,8 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
     vk::imageBarriers(cmd, before, targets + 1);
 
     const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
-    buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);
+    buildViewDraws(lists, v, m_view_proj[v], r.camera.eye,
+                   m_toggles.coarse_lods ? m_view_pixels_per_unit[v] : 0.0f, m_view_draws);
     countViewDraws(m_view_draws, slot.view_draws[v]);
     VkClearValue zero{};
     VkClearValue far_depth{};
@@ -253,12 +254,12 @@ void Renderer::drawGbuffer(VkCommandBuffer cmd, uint32_t view, const ViewDrawLis
                            bool motion) {
     const VkPipeline opaque = motion ? m_gbuffer_motion_pipeline.get() : m_gbuffer_pipeline.get();
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, opaque);
-    for (const DrawItem* d : lists.opaque) issue(cmd, *d, view, true);
+    for (const DrawItem& d : lists.opaque) issue(cmd, d, view, true);
     if (lists.masked.empty()) return;
     const VkPipeline masked =
         motion ? m_gbuffer_masked_motion_pipeline.get() : m_gbuffer_masked_pipeline.get();
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked);
-    for (const DrawItem* d : lists.masked) issue(cmd, *d, view, true);
+    for (const DrawItem& d : lists.masked) issue(cmd, d, view, true);
 }
 
 // The view's light added onto the emissive in hdr: a compute dispatch, or a full-screen
@@ -298,7 +299,7 @@ void Renderer::drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint3
     if (!m_compute_passes) {
         if (!lists.blended.empty()) {
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
-            for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
+            for (const DrawItem& d : lists.blended) issue(cmd, d, view, true);
         }
         vkCmdEndRendering(cmd);
         vk::transition(cmd, toSampled(target.hdr, passStage()));
@@ -319,7 +320,7 @@ void Renderer::drawBlended(VkCommandBuffer cmd, const ViewTargets& target, uint3
         beginHdrPass(cmd, target.hdr, target.depth, r.width, r.height);
         m_cull = VK_CULL_MODE_NONE;
         vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, m_blend_pipeline.get());
-        for (const DrawItem* d : lists.blended) issue(cmd, *d, view, true);
+        for (const DrawItem& d : lists.blended) issue(cmd, d, view, true);
         vkCmdEndRendering(cmd);
         hdr = toSampled(target.hdr, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT);
     } else {

@@ -357,6 +357,10 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.proj = projectionMatrix(r.camera, float(r.width) / float(r.height));
         g.view_proj = g.proj * g.view;
         m_view_proj[v] = g.view_proj;
+        // A pinhole's perspective only (other lenses keep full detail).
+        const bool pinhole = r.camera.lens.kind == LensKind::Pinhole && g.proj[2][3] == -1.0f;
+        m_view_pixels_per_unit[v] =
+            pinhole ? std::abs(g.proj[1][1]) * 0.5f * float(r.height) : 0.0f;
         g.inv_view_proj = glm::inverse(g.view_proj);
         g.camera_position = glm::vec4(r.camera.eye, 0.0f);
         g.viewport = glm::vec4(0.0f, 0.0f, float(r.width), float(r.height));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <string_view>
 
 #include "render/Upload.h"
 #include "shared/Gpu.h"
@@ -247,6 +248,7 @@ void SceneGpu::buildDraws(const SceneData& scene) {
             m_mesh_draws[mesh].push_back(d);
         }
     }
+    attachLods(scene);
     for (uint32_t i = 0; i < scene.instances.size(); ++i) {
         const auto& inst = scene.instances[i];
         appendDraws(inst.mesh, i, inst.world, m_draws);
@@ -256,6 +258,27 @@ void SceneGpu::buildDraws(const SceneData& scene) {
     std::stable_sort(m_draws.begin(), m_draws.end(), [](const DrawItem& a, const DrawItem& b) {
         return static_cast<int>(a.alpha_mode) < static_cast<int>(b.alpha_mode);
     });
+}
+
+// "<name>.lod1" is the coarse level of mesh "<name>" when their primitives pair up.
+void SceneGpu::attachLods(const SceneData& scene) {
+    for (size_t lod = 0; lod < scene.meshes.size(); ++lod) {
+        const std::string& name = scene.meshes[lod].name;
+        constexpr std::string_view kSuffix = ".lod1";
+        if (name.size() <= kSuffix.size() || !name.ends_with(kSuffix)) continue;
+        const std::string base = name.substr(0, name.size() - kSuffix.size());
+        for (size_t mesh = 0; mesh < scene.meshes.size(); ++mesh) {
+            if (scene.meshes[mesh].name != base) continue;
+            std::vector<DrawItem>& fine = m_mesh_draws[mesh];
+            const std::vector<DrawItem>& coarse = m_mesh_draws[lod];
+            if (fine.size() != coarse.size()) continue;
+            for (size_t p = 0; p < fine.size(); ++p) {
+                fine[p].lod_first_index = coarse[p].first_index;
+                fine[p].lod_index_count = coarse[p].index_count;
+                fine[p].lod_vertex_offset = coarse[p].vertex_offset;
+            }
+        }
+    }
 }
 
 void SceneGpu::appendDraws(uint32_t mesh, uint32_t instance, const glm::mat4& world,

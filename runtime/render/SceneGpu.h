@@ -40,6 +40,12 @@ struct DrawItem {
     glm::vec3 world_center{0.0f};  // for back-to-front sorting of blended draws
     glm::vec3 bounds_min{0.0f};    // world-space box (object space in the mesh templates)
     glm::vec3 bounds_max{0.0f};
+    // The primitive in its mesh's coarse level (a mesh named "<name>.lod1" with as many
+    // primitives): drawn in a view where the draw is a few pixels wide (DrawLists.h).
+    // lod_index_count 0: the mesh has none.
+    uint32_t lod_first_index = 0;
+    uint32_t lod_index_count = 0;
+    int32_t lod_vertex_offset = 0;
 };
 
 // A bindless slot: one image sampled through one sampler.
@@ -93,6 +99,7 @@ private:
     Result<void> buildMaterials(const vk::Device& device, vk::ImmediateCommands& commands,
                                 const SceneData& scene);
     void buildDraws(const SceneData& scene);
+    void attachLods(const SceneData& scene);
     int32_t slotFor(const TextureRef& ref);
     int32_t slotForImage(uint32_t image, uint32_t sampler);
     Result<int32_t> packedOcclusionSlot(const vk::Device& device, vk::ImmediateCommands& commands,

@@ -61,6 +61,13 @@ void addFirefly(GltfWriter& writer) {
     const MeshData sphere = plain(makeSphere(kFireflyRadius, 8, 16));
     const int mesh = writer.addMesh("firefly", {Primitive{writer.addGeometry(sphere), material}});
     writer.addNode({.name = "firefly", .mesh = mesh});
+    // Its coarse level (the renderer's "<mesh>.lod1" convention, SceneGpu.h): 64 triangles
+    // for 256, drawn for the many fireflies a few pixels wide, where an octagon's silhouette
+    // is within a third of a pixel of the sphere's and a CPU rasterizer pays per triangle.
+    const MeshData coarse = plain(makeSphere(kFireflyRadius, 4, 8));
+    const int lod =
+        writer.addMesh("firefly.lod1", {Primitive{writer.addGeometry(coarse), material}});
+    writer.addNode({.name = "firefly.lod1", .mesh = lod});
 }
 
 void addHandLantern(GltfWriter& writer) {
