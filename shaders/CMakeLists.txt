@@ -4,7 +4,8 @@
 file(GLOB LANTERN_SHADER_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/*.comp ${CMAKE_CURRENT_SOURCE_DIR}/*.rgen
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.rmiss ${CMAKE_CURRENT_SOURCE_DIR}/*.rahit)
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.rmiss ${CMAKE_CURRENT_SOURCE_DIR}/*.rahit
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.rchit)
 set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spv)
 file(MAKE_DIRECTORY ${out_dir})
 set(outputs)
@@ -24,7 +25,7 @@ endforeach()
 # second time as a ray generation shader with LANTERN_RT_PIPELINE defined, into
 # spv/<Name>.rgen.h (kSpv_<Name>_rgen), for devices with RT pipelines but no ray query.
 set(LANTERN_RT_PIPELINE_PASSES RestirInitial.comp RestirSpatial.comp RestirBruteForce.comp
-  Reference.comp)
+  Reference.comp RestirGiInitial.comp RestirGiSpatial.comp RestirGiBruteForce.comp)
 foreach(name ${LANTERN_RT_PIPELINE_PASSES})
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${name})
   string(REGEX REPLACE "\\.comp$" ".rgen" rgen ${name})

@@ -7,7 +7,7 @@
 #include "RestirGiCommon.glsl"
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 p = LANTERN_PIXEL_ID;
     ViewGpu v = views[rp.view];
     if (p.x >= int(v.viewport.z) || p.y >= int(v.viewport.w)) return;
     Pixel px;

@@ -2,7 +2,9 @@
 // RestirGiBruteForce.comp): one indirect bounce per G-buffer pixel by ReSTIR GI (Ouyang et
 // al. 2021). The pixel's surface, the alias table, light sampling, the shadow ray and the
 // random numbers are restir-di's (RestirCommon.glsl; set 2 has the same bindings, binding 1
-// being the view's GI image and binding 8 the GI reservoirs). Ray query only.
+// being the view's GI image and binding 9 the GI reservoirs). Built both ways as restir-di
+// (RtPath.glsl: compute + ray query, or ray generation shaders of one RT pipeline); the
+// bounce's closest hit is RtClosest.glsl's traceClosest, the shadow rays RtVisibility.glsl's.
 //
 // The sample: a cosine-weighted ray from the pixel (closest hit, alpha-tested); at the hit its
 // outgoing radiance toward the pixel = emission + ONE point light drawn from the alias table
@@ -13,6 +15,7 @@
 // diffuse indirect light per unit albedo, which DeferredLighting.glsl multiplies by the
 // diffuse weight.
 #include "RestirCommon.glsl"
+#include "RtClosest.glsl"
 
 layout(set = 2, binding = 9, std430) buffer GiReservoirBlock {
     GiReservoirGpu r[];
@@ -53,15 +56,7 @@ vec3 skyRadiance(vec3 dir) {
 
 // The hit point as a Pixel (RestirCommon.glsl's lightContribution / visible take one): seen
 // from the ray's origin, normals turned toward it.
-struct Hit {
-    float t;
-    uint table;  // the geometry table entry (instance custom index + geometry index)
-    uint primitive;
-    vec2 bary;
-    mat4x3 w2o;
-};
-
-Pixel hitSurface(vec3 origin, vec3 dir, Hit hit, out vec3 emission) {
+Pixel hitSurface(vec3 origin, vec3 dir, RtHit hit, out vec3 emission) {
     float t = hit.t;
     vec2 bary = hit.bary;
     mat4x3 w2o = hit.w2o;
@@ -98,31 +93,6 @@ Pixel hitSurface(vec3 origin, vec3 dir, Hit hit, out vec3 emission) {
     h.origin = h.world + ng * (0.01 + 0.002 * t);
     h.depth = t;
     return h;
-}
-
-// The closest hit along `dir` (alpha-masked geometry tested as shadow rays are).
-bool traceClosest(vec3 origin, vec3 dir, out Hit hit) {
-    rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsNoneEXT, LANTERN_RT_MASK_SHADOW, origin, 0.0, dir,
-                          kSkyDistance);
-    while (rayQueryProceedEXT(q)) {
-        if (rayQueryGetIntersectionTypeEXT(q, false) != gl_RayQueryCandidateIntersectionTriangleEXT)
-            continue;
-        if (rtAlphaSolid(rayQueryGetIntersectionInstanceCustomIndexEXT(q, false),
-                         rayQueryGetIntersectionGeometryIndexEXT(q, false),
-                         rayQueryGetIntersectionPrimitiveIndexEXT(q, false),
-                         rayQueryGetIntersectionBarycentricsEXT(q, false)))
-            rayQueryConfirmIntersectionEXT(q);
-    }
-    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT)
-        return false;
-    hit.t = rayQueryGetIntersectionTEXT(q, true);
-    hit.table = uint(rayQueryGetIntersectionInstanceCustomIndexEXT(q, true)) +
-                uint(rayQueryGetIntersectionGeometryIndexEXT(q, true));
-    hit.primitive = uint(rayQueryGetIntersectionPrimitiveIndexEXT(q, true));
-    hit.bary = rayQueryGetIntersectionBarycentricsEXT(q, true);
-    hit.w2o = rayQueryGetIntersectionWorldToObjectEXT(q, true);
-    return true;
 }
 
 // The sun behind its shadow ray.
@@ -162,8 +132,10 @@ vec3 allLightsAt(Pixel h) {
 // The sample along `dir` from pixel `px`: the hit and its outgoing radiance, or the sky.
 GiSample traceSample(Pixel px, vec3 dir, bool every_light) {
     GiSample s;
-    Hit hit;
-    if (!traceClosest(px.origin, dir, hit)) {
+    RtHit hit;
+    // Closest hit, alpha-masked geometry tested as shadow rays are.
+    if (!traceClosest(px.origin, 0.0, dir, kSkyDistance, LANTERN_RT_MASK_SHADOW,
+                      LANTERN_RT_HIT_ALPHA, hit)) {
         s.position = px.origin + dir * kSkyDistance;
         s.normal = -dir;
         s.radiance = skyRadiance(dir);

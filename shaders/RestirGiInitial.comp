@@ -10,7 +10,7 @@
 #include "RestirGiCommon.glsl"
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 p = LANTERN_PIXEL_ID;
     ViewGpu v = views[rp.view];
     int width = int(v.viewport.z);
     if (p.x >= width || p.y >= int(v.viewport.w)) return;

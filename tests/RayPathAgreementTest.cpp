@@ -4,8 +4,10 @@
 // occluder and 64 point lights and on the arena (alpha-masked leaves: the any-hit shader's
 // alpha test against the ray query's candidate loop), compared per frame as the ReSTIR image
 // itself (linear RGBA16F) and as the tonemapped frame. The reference: its HDR image of both
-// paths by relMSE. Measured identical on lavapipe 25 (0 difference everywhere); the bounds
-// leave room for another driver's rounding. 160x90, at most 8 frames per run; validation on.
+// paths by relMSE. restir-gi likewise, its GI image and the frame (the bounce's closest hit:
+// the ray query's candidate loop against the closest-hit + any-hit shaders). Measured
+// identical on lavapipe 25 (0 difference everywhere); the bounds leave room for another
+// driver's rounding. 160x90, at most 8 frames per run; validation on.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -91,14 +93,15 @@ std::unique_ptr<session::RenderSession> pathSession(const std::filesystem::path&
 
 struct Frame {
     Image8 ldr;
-    std::vector<glm::vec4> restir;
+    std::vector<glm::vec4> restir;  // restir-di's image, or restir-gi's with `gi`
 };
 
-// One frame of one view, completed at once: the tonemapped image and the ReSTIR image.
+// One frame of one view, completed at once: the tonemapped image and the ReSTIR (or GI) image.
 Frame renderFrame(render::Renderer& renderer, const render::Camera& camera,
-                  std::span<const gpu::LightGpu> lights) {
+                  std::span<const gpu::LightGpu> lights, bool gi = false) {
     auto views = test::requestsFor({camera}, kW, kH);
-    views[0].read_restir = true;
+    views[0].read_restir = !gi;
+    views[0].read_restir_gi = gi;
     Frame out;
     const auto keep = [&](const render::CompletedFrame& f) {
         for (const auto& v : f.images) {
@@ -106,7 +109,7 @@ Frame renderFrame(render::Renderer& renderer, const render::Camera& camera,
             out.ldr.height = v.height;
             out.ldr.rgba.assign(v.rgba, v.rgba + size_t(v.width) * v.height * 4);
         }
-        for (const auto& img : f.restir) out.restir = img.texels;
+        for (const auto& img : gi ? f.restir_gi : f.restir) out.restir = img.texels;
     };
     render::FrameContent content;
     content.lights = lights;
@@ -138,6 +141,7 @@ struct Agreement {
 Agreement compareRuns(session::RenderSession& query, session::RenderSession& pipeline,
                       const render::RenderToggles& toggles, uint32_t frames,
                       const render::Camera& camera, std::span<const gpu::LightGpu> lights) {
+    const bool gi = toggles.restir_gi;
     Agreement a;
     for (session::RenderSession* s : {&query, &pipeline}) {
         s->renderer().setToggles(render::RenderToggles{});
@@ -145,8 +149,8 @@ Agreement compareRuns(session::RenderSession& query, session::RenderSession& pip
         s->renderer().setToggles(toggles);
     }
     for (uint32_t f = 0; f < frames; ++f) {
-        const Frame q = renderFrame(query.renderer(), camera, lights);
-        const Frame p = renderFrame(pipeline.renderer(), camera, lights);
+        const Frame q = renderFrame(query.renderer(), camera, lights, gi);
+        const Frame p = renderFrame(pipeline.renderer(), camera, lights, gi);
         const CompareResult c = compareImages(q.ldr, p.ldr, 2);
         a.worst_ldr_rmse = std::max(a.worst_ldr_rmse, c.rmse);
         a.worst_ldr_max = std::max(a.worst_ldr_max, c.max_diff);
@@ -164,12 +168,12 @@ Agreement compareRuns(session::RenderSession& query, session::RenderSession& pip
     return a;
 }
 
-void checkAgreement(const char* what, const Agreement& a) {
+void checkAgreement(const char* what, const Agreement& a, double min_lit_share = 0.2) {
     MESSAGE(std::string(what) << ": per-frame worst tonemapped rmse " << a.worst_ldr_rmse
                               << "/255, max " << a.worst_ldr_max
                               << "/255; ReSTIR image worst relative difference "
                               << a.worst_restir_rel << "; lit share " << a.lit_share);
-    CHECK(a.lit_share > 0.2);  // there is light to compare
+    CHECK(a.lit_share > min_lit_share);  // there is light to compare
     CHECK(a.worst_ldr_rmse < 0.5);
     CHECK(a.worst_ldr_max <= 2);
     CHECK(a.worst_restir_rel < 0.01);
@@ -212,6 +216,73 @@ TEST_CASE("restir-di: ray-query and RT-pipeline paths agree on the arena (alpha-
     CHECK(a.worst_ldr_rmse < 0.5);
     CHECK(a.worst_ldr_max <= 2);
     CHECK(a.worst_restir_rel < 0.01);
+    CHECK(query->device().validationMessageCount() == 0);
+    CHECK(pipeline->device().validationMessageCount() == 0);
+}
+
+render::RenderToggles giToggles(bool temporal, uint32_t spatial, bool brute_force) {
+    render::RenderToggles t = restirToggles(true, 2, false);
+    t.restir_gi = true;
+    t.restir_gi_temporal = temporal;
+    t.restir_gi_spatial_passes = spatial;
+    t.restir_gi_brute_force = brute_force;
+    return t;
+}
+
+// restir-gi's bounce: a closest-hit ray by ray query's candidate loop, or by traceRayEXT with
+// RtClosest.rchit and the alpha-testing any-hit shader (ShadowRayPipeline's hit group 1).
+TEST_CASE("restir-gi: ray-query and RT-pipeline paths agree frame by frame, reuse off and on") {
+    test::TempDir dir;
+    struct Case {
+        const char* name;
+        std::filesystem::path scene;
+        bool floor;
+    };
+    for (const Case& c : {Case{"floor, 64 lights", writeFloorScene(dir), true},
+                          Case{"arena", test::defaultScene(), false}}) {
+        auto query = pathSession(c.scene, vk::RayPathRequest::Query, false);
+        auto pipeline = pathSession(c.scene, vk::RayPathRequest::Pipeline, false);
+        REQUIRE(query->renderer().restirGiAvailable());
+        REQUIRE(pipeline->renderer().restirGiAvailable());
+        const auto& sd = query->scene();
+        const render::Camera camera =
+            c.floor ? floorCamera() : render::orbitCameras(sd.bounds_min, sd.bounds_max, 1).front();
+        const std::vector<gpu::LightGpu> lights =
+            c.floor ? gridLights() : std::vector<gpu::LightGpu>{};
+        const std::string name = std::string("restir-gi, ") + c.name;
+        if (c.floor)
+            checkAgreement(
+                (name + ", brute force").c_str(),
+                compareRuns(*query, *pipeline, giToggles(false, 0, true), 1, camera, lights));
+        checkAgreement((name + ", temporal + spatial").c_str(),
+                       compareRuns(*query, *pipeline, giToggles(true, 1, false), c.floor ? 6 : 4,
+                                   camera, lights),
+                       c.floor ? 0.2 : 0.05);
+        CHECK(query->device().validationMessageCount() == 0);
+        CHECK(pipeline->device().validationMessageCount() == 0);
+    }
+}
+
+// Camera rays: RtGbuffer.frag's ray query against RtGbuffer.rgen (closest-hit + the raster's
+// face and alpha rules in RtPrimary.rahit) and the copy into the attachments. The lit frame and
+// the ReSTIR / GI image read every G-buffer target (depth, normals, albedo, material, motion).
+TEST_CASE("rt-primary: ray-query and RT-pipeline paths agree, pinhole and 180 degree fisheye") {
+    const auto scene = test::defaultScene();
+    auto query = pathSession(scene, vk::RayPathRequest::Query, false);
+    auto pipeline = pathSession(scene, vk::RayPathRequest::Pipeline, false);
+    REQUIRE(query->renderer().rtPrimaryAvailable());
+    REQUIRE(pipeline->renderer().rtPrimaryAvailable());
+    const auto& sd = query->scene();
+    render::Camera camera = render::orbitCameras(sd.bounds_min, sd.bounds_max, 1).front();
+    render::RenderToggles di = restirToggles(true, 2, false);
+    di.rt_primary = true;
+    const Agreement pinhole = compareRuns(*query, *pipeline, di, 4, camera, {});
+    checkAgreement("rt-primary, arena, pinhole, restir-di", pinhole, 0.05);
+    camera.lens = {render::LensKind::Fisheye, 180.0f};
+    render::RenderToggles gi = giToggles(true, 1, false);
+    gi.rt_primary = true;
+    checkAgreement("rt-primary, arena, fisheye 180, restir-gi",
+                   compareRuns(*query, *pipeline, gi, 3, camera, {}), 0.05);
     CHECK(query->device().validationMessageCount() == 0);
     CHECK(pipeline->device().validationMessageCount() == 0);
 }

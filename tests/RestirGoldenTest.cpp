@@ -2,7 +2,8 @@
 // tier's default) and restir-gi, each from a fresh session after a fixed number of still
 // frames, so the reservoirs' random numbers (seeded by pixel, frame index and pass) and the
 // history they build are the same every run; rt-shadows' arena golden is RtShadowsTest's
-// (RtShadowsArena.png). 160x90 on lavapipe 25 (ray query), validation on.
+// (RtShadowsArena.png). 160x90 on lavapipe 25 (ray query; restir-gi's golden by RT pipeline
+// too, the path of the H100's driver), validation on.
 #include <doctest/doctest.h>
 
 #include "GpuTestUtil.h"
@@ -19,12 +20,14 @@ constexpr uint32_t kW = 160, kH = 90;
 // already shows the reused image) while staying within the issue's 32.
 constexpr uint32_t kFrames = 12;
 
-Image8 tierImage(tier::Tier t) {
+Image8 tierImage(tier::Tier t, vk::RayPathRequest path = vk::RayPathRequest::Auto) {
     auto desc = test::sessionDesc(test::defaultScene(), 1, kW, kH);
     desc.device.ray_tracing = vk::RayTracing::On;
+    desc.device.rt_path = path;
     auto s = session::RenderSession::create(desc);
     REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
     render::Renderer& r = (*s)->renderer();
+    if (path == vk::RayPathRequest::Pipeline) REQUIRE(r.rtPath() == vk::RayPath::Pipeline);
     REQUIRE(r.restirGiAvailable());
     session::applyTier(r, t);
     const SceneData& sd = (*s)->scene();
@@ -63,4 +66,8 @@ TEST_CASE("restir goldens: restir-di (biased) on the arena after 12 still frames
 
 TEST_CASE("restir goldens: restir-gi on the arena after 12 still frames") {
     checkTierGolden(tierImage(tier::Tier::RestirGi), "RestirGiArena");
+}
+
+TEST_CASE("restir goldens: restir-gi by RT pipeline matches the same golden") {
+    checkTierGolden(tierImage(tier::Tier::RestirGi, vk::RayPathRequest::Pipeline), "RestirGiArena");
 }

@@ -181,8 +181,8 @@ TEST_CASE("tier policy: --tier forces a possible tier and names why an impossibl
         TierPolicy::checkForced(raster13("llvmpipe", DeviceKind::Cpu), Tier::RtShadows);
     CHECK(why == "rt-shadows is not possible on llvmpipe: no VK_KHR_acceleration_structure");
     CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirGi).empty());
-    CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirGi)
-              .find("restir-gi: needs ray query in this build") != std::string::npos);
+    // restir-gi by the RT pipeline too (its bounce by closest-hit shader, ShadowRayPipeline).
+    CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirGi).empty());
     CHECK(TierPolicy::checkForced(fullRtGpu(), Tier::RestirDi).empty());
     // restir-di by the RT pipeline where there is no ray query (the H100's driver).
     CHECK(TierPolicy::checkForced(nvidiaNoRayQuery(), Tier::RestirDi).empty());
@@ -190,6 +190,9 @@ TEST_CASE("tier policy: --tier forces a possible tier and names why an impossibl
     CHECK(nvidia[2].tier == Tier::RestirDi);
     CHECK(nvidia[2].possible);
     CHECK(nvidia[2].path == RtPath::Pipeline);
+    CHECK(nvidia[3].tier == Tier::RestirGi);
+    CHECK(nvidia[3].possible);
+    CHECK(nvidia[3].path == RtPath::Pipeline);
     TierPolicy forced(lavapipe25(), perMpix(11, 480), Tier::RtShadows);
     const Decision d = forced.decide(work(1, 640, 360));
     CHECK(d.tier == Tier::RtShadows);  // even over budget

@@ -68,10 +68,9 @@ int runRender(RenderOptions& options, const char* who) {
     if (options.rt_primary) {
         auto& r = (*session)->renderer();
         if (!r.rtPrimaryAvailable()) {
-            std::fprintf(stderr,
-                         "%s: --primary rt: needs ray tracing by ray query; this device traces "
-                         "by %s\n",
-                         who, vk::rayPathName(r.rtPath()));
+            std::fprintf(
+                stderr, "%s: --primary rt: needs ray tracing and restir-di: %s\n", who,
+                r.restirBlocker().empty() ? "no RT G-buffer pass" : r.restirBlocker().c_str());
             return 2;
         }
         render::RenderToggles toggles = r.toggles();

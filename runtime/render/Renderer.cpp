@@ -134,10 +134,10 @@ void Renderer::createRayTracing() {
     createRtGbuffer();
 }
 
-// Ray-traced primary visibility: a fragment shader with ray queries, drawn into the G-buffer
-// pass's own targets (with motion: it runs at the ReSTIR tiers only).
+// Ray-traced primary visibility into the G-buffer pass's own targets (with motion: it runs at
+// the ReSTIR tiers only): a fragment shader with ray queries, or a raygen shader + a copy.
 void Renderer::createRtGbuffer() {
-    if (m_device.rayPath() != vk::RayPath::Query || !m_restir) return;
+    if (m_device.rayPath() == vk::RayPath::None || !m_restir) return;
     RtGbufferPassDesc desc;
     desc.scene_layout = m_scene_layout.get();
     desc.gbuffer_layout = m_gbuffer_layout.get();
@@ -152,6 +152,8 @@ void Renderer::createRtGbuffer() {
     desc.color_formats = {kHdrFormat, kAlbedoFormat, kNormalsFormat, kMaterialFormat,
                           kMotionFormat};
     desc.depth_format = kDepthFormat;
+    desc.max_width = m_desc.max_width;
+    desc.max_height = m_desc.max_height;
     m_rt_gbuffer = std::make_unique<RtGbufferPass>(m_device, desc);
 }
 

@@ -125,7 +125,7 @@ struct RenderToggles {
     bool restir_unbiased = false;
     // The restir-gi tier (RestirGiPass): restir-di (implied) + one indirect bounce by ReSTIR GI,
     // the diffuse indirect light replacing the ambient's SH irradiance. Only where
-    // restirGiAvailable() (ray queries).
+    // restirGiAvailable() (either ray path, as restir-di).
     bool restir_gi = false;
     bool restir_gi_temporal = true;         // reuse of the view id's last GI reservoirs
     uint32_t restir_gi_spatial_passes = 1;  // spatial reuse passes (0..2)
@@ -135,7 +135,7 @@ struct RenderToggles {
     // Ray-traced primary visibility (RtGbufferPass): at the ReSTIR tiers only (ignored
     // elsewhere), each view's G-buffer is written by camera rays instead of raster draws,
     // through the view's lens (Camera::lens: a fisheye only here). Only where
-    // rtPrimaryAvailable() (ray queries).
+    // rtPrimaryAvailable() (either ray path).
     bool rt_primary = false;
     // Test hook: a fisheye's motion vectors project the previous position through a pinhole
     // (the camera's yfov) instead of the previous fisheye, i.e. a broken lens reprojection.
@@ -294,12 +294,12 @@ public:
     vk::RayPath rtPath() const;
     // restir-di can be drawn: a device with a ray path (ray query or RT pipeline, rtPath()).
     bool restirAvailable() const { return m_restir != nullptr; }
-    // restir-gi can be drawn (beside restir-di: ray queries).
+    // restir-gi can be drawn (beside restir-di, by the same ray path).
     bool restirGiAvailable() const { return m_restir_gi != nullptr; }
-    // RenderToggles::rt_primary can be drawn (a ray-query device with restir-di).
+    // RenderToggles::rt_primary can be drawn (a device with a ray path and restir-di).
     bool rtPrimaryAvailable() const { return m_rt_gbuffer != nullptr && m_restir != nullptr; }
-    // Why restir-di / restir-gi cannot be drawn (empty when they can): no ray path, no ray
-    // query, or views too large for the device's reservoir buffers.
+    // Why restir-di / restir-gi cannot be drawn (empty when they can): no ray path, or views
+    // too large for the device's reservoir buffers.
     const std::string& restirBlocker() const { return m_restir_blocker; }
     const std::string& restirGiBlocker() const { return m_restir_gi_blocker; }
     const RtSceneStats* rtSceneStats() const;
@@ -513,7 +513,7 @@ private:
     std::unique_ptr<RestirPass> m_restir;
     std::unique_ptr<RestirGiPass> m_restir_gi;
     std::string m_restir_blocker = "the device was created without ray tracing";
-    std::string m_restir_gi_blocker = "the device was created without ray queries";
+    std::string m_restir_gi_blocker = "the device was created without ray tracing";
     uint64_t m_gi_light_jumps = 0;  // RestirPass::lightJumps() when restir-gi last looked
     std::unique_ptr<ReferencePass> m_reference;
     std::unique_ptr<RtGbufferPass> m_rt_gbuffer;  // ray-traced primary visibility

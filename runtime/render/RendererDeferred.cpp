@@ -152,6 +152,10 @@ void Renderer::recordView(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v, cons
         vk::toBarrier(toAttachment(target.motion, fs | VK_PIPELINE_STAGE_2_COPY_BIT))};
     const uint32_t targets = slot.motion ? 5 : 4;  // colour targets of the G-buffer pass
     vk::imageBarriers(cmd, before, targets + 1);
+    // By RT pipeline the camera rays are traced before the pass (RtGbufferPass::trace).
+    if (slot.rt_primary)
+        m_rt_gbuffer->trace(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, v, r.width,
+                            r.height);
 
     const std::vector<DrawItem>* lists[] = {&m_scene.draws(), &m_frame_draws};
     buildViewDraws(lists, v, m_view_proj[v], r.camera.eye, m_view_draws);

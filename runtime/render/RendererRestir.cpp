@@ -1,8 +1,8 @@
 // Renderer, restir-di (RenderToggles::restir_di) and restir-gi (RenderToggles::restir_gi): the
 // RestirPass made beside the shadow rays on a device with a ray path (ray query or RT
-// pipeline, as rt-shadows) and the RestirGiPass on a ray-query device, their passes recorded
-// per view between the rt-shadows mask and the lighting pass, and tests' copies of the ReSTIR
-// and GI images collected.
+// pipeline, as rt-shadows) and the RestirGiPass beside it (the same ray path), their passes
+// recorded per view between the rt-shadows mask and the lighting pass, and tests' copies of the
+// ReSTIR and GI images collected.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -82,8 +82,6 @@ void Renderer::createRestir() {
     desc.debug_readback = m_desc.debug_restir_readback;
     m_restir = std::make_unique<RestirPass>(m_device, desc);
 
-    // restir-gi's passes are compute with ray queries only (no RT-pipeline variant yet).
-    if (m_device.rayPath() != vk::RayPath::Query) return;
     m_restir_gi_blocker =
         regionTooLarge(desc.max_width, desc.max_height, sizeof(gpu::GiReservoirGpu), limit);
     if (!m_restir_gi_blocker.empty()) return;

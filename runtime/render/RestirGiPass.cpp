@@ -8,9 +8,13 @@
 
 #include "render/PassHelpers.h"
 #include "render/Pipelines.h"
+#include "render/RtShadowPass.h"
 #include "spv/RestirGiBruteForce.comp.h"
+#include "spv/RestirGiBruteForce.rgen.h"
 #include "spv/RestirGiInitial.comp.h"
+#include "spv/RestirGiInitial.rgen.h"
 #include "spv/RestirGiSpatial.comp.h"
+#include "spv/RestirGiSpatial.rgen.h"
 #include "vk/Barriers.h"
 #include "vk/VkCheck.h"
 
@@ -19,7 +23,6 @@ namespace lantern::render {
 namespace {
 
 constexpr VkDeviceSize kImageTexelBytes = 8;  // RGBA16F
-constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkPipelineStageFlags2 kCopy = VK_PIPELINE_STAGE_2_COPY_BIT;
 constexpr VkAccessFlags2 kStorageRw =
     VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
@@ -30,8 +33,16 @@ constexpr uint32_t kBindings = 10;
 }  // namespace
 
 RestirGiPass::RestirGiPass(const vk::Device& device, const RestirGiPassDesc& desc)
-    : m_device(device), m_desc(desc), m_slots(uint32_t(desc.images.size())) {
-    assert(device.rayPath() == vk::RayPath::Query);
+    : m_device(device),
+      m_desc(desc),
+      m_path(device.rayPath()),
+      m_stage(m_path == vk::RayPath::Query ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+                                           : VK_PIPELINE_STAGE_2_RAY_TRACING_SHADER_BIT_KHR),
+      m_shader_stages(RtShadowPass::shaderStages(m_path)),
+      m_bind(m_path == vk::RayPath::Query ? VK_PIPELINE_BIND_POINT_COMPUTE
+                                          : VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR),
+      m_slots(uint32_t(desc.images.size())) {
+    assert(m_path != vk::RayPath::None);
     assert(desc.alias.size() == desc.tlas.size());
     m_region = desc.max_width * desc.max_height;
     m_history_regions = uint32_t(desc.images.size());
@@ -53,19 +64,32 @@ RestirGiPass::RestirGiPass(const vk::Device& device, const RestirGiPassDesc& des
     }
     createLayouts(desc);
     writeSets(desc);
+    createPipelines(desc.cache);
+}
+
+// As RestirPass: three compute pipelines, or the same sources as the raygen shaders of one
+// RT pipeline, which also traces the bounce's closest-hit rays (RayHits::Closest).
+void RestirGiPass::createPipelines(VkPipelineCache cache) {
     const VkDevice dev = m_device.handle();
     const VkPipelineLayout layout = m_pipeline_layout.get();
-    m_initial =
-        createComputePipeline(dev, layout, desc.cache, LANTERN_SHADER(kSpv_RestirGiInitial_comp));
-    m_spatial =
-        createComputePipeline(dev, layout, desc.cache, LANTERN_SHADER(kSpv_RestirGiSpatial_comp));
-    m_brute_force = createComputePipeline(dev, layout, desc.cache,
-                                          LANTERN_SHADER(kSpv_RestirGiBruteForce_comp));
+    if (m_path == vk::RayPath::Pipeline) {
+        const ShaderCode raygens[kPassCount] = {LANTERN_SHADER(kSpv_RestirGiInitial_rgen),
+                                                LANTERN_SHADER(kSpv_RestirGiSpatial_rgen),
+                                                LANTERN_SHADER(kSpv_RestirGiBruteForce_rgen)};
+        m_rt =
+            std::make_unique<ShadowRayPipeline>(m_device, layout, cache, raygens, RayHits::Closest);
+        return;
+    }
+    const ShaderCode shaders[kPassCount] = {LANTERN_SHADER(kSpv_RestirGiInitial_comp),
+                                            LANTERN_SHADER(kSpv_RestirGiSpatial_comp),
+                                            LANTERN_SHADER(kSpv_RestirGiBruteForce_comp)};
+    for (uint32_t p = 0; p < kPassCount; ++p)
+        m_compute[p] = createComputePipeline(dev, layout, cache, shaders[p]);
 }
 
 void RestirGiPass::createLayouts(const RestirGiPassDesc& desc) {
     const VkDevice dev = m_device.handle();
-    const VkShaderStageFlags cs = VK_SHADER_STAGE_COMPUTE_BIT;
+    const VkShaderStageFlags cs = m_shader_stages;  // the any-hit shaders read 0, 2-4 too
     const uint32_t views = LANTERN_MAX_VIEWS;
     const VkDescriptorSetLayoutBinding bindings[kBindings] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, cs, nullptr},
@@ -145,11 +169,14 @@ void RestirGiPass::beginFrame(uint64_t frame) {
     m_slots.beginFrame(frame, 60);
 }
 
-void RestirGiPass::dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
+void RestirGiPass::dispatch(VkCommandBuffer cmd, Pass pass, const gpu::RestirPush& push,
                             uint32_t width, uint32_t height) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-    vkCmdPushConstants(cmd, m_pipeline_layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push),
-                       &push);
+    vkCmdPushConstants(cmd, m_pipeline_layout.get(), m_shader_stages, 0, sizeof(push), &push);
+    if (m_rt) {
+        m_rt->trace(cmd, pass, width, height);
+        return;
+    }
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_compute[pass].get());
     const uint32_t g = LANTERN_PASS_GROUP;
     vkCmdDispatch(cmd, (width + g - 1) / g, (height + g - 1) / g, 1);
 }
@@ -163,12 +190,11 @@ void RestirGiPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
                           uint32_t width, uint32_t height, const RestirGiSettings& settings,
                           bool read_back) {
     // Earlier passes (other views, the last frame's copy and lighting) are done.
-    vk::memoryBarrier(cmd, kCompute | kCopy | m_desc.image_readers,
+    vk::memoryBarrier(cmd, m_stage | kCopy | m_desc.image_readers,
                       VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                      kCompute, kStorageRw);
+                      m_stage, kStorageRw);
     const VkDescriptorSet sets[3] = {scene_set, gbuffer_set, m_sets[slot]};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, m_pipeline_layout.get(), 0, 3,
-                            sets, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, m_bind, m_pipeline_layout.get(), 0, 3, sets, 0, nullptr);
     gpu::RestirPush push{};
     push.view = view;
     push.frame = uint32_t(m_frame);
@@ -176,7 +202,7 @@ void RestirGiPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
     const uint32_t sky = settings.sky ? 0u : LANTERN_RESTIR_GI_NO_SKY;
     if (settings.brute_force) {
         push.flags = sky;
-        dispatch(cmd, m_brute_force.get(), push, width, height);
+        dispatch(cmd, kBruteForce, push, width, height);
     } else {
         const RestirHistorySlots::Use use = m_slots.acquire(view_id, width, height);
         const uint32_t scratch[2] = {m_history_regions, m_history_regions + 1};
@@ -189,8 +215,8 @@ void RestirGiPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
         push.out_region = scratch[0];
         push.prev_width = use.width;
         push.prev_height = use.height;
-        dispatch(cmd, m_initial.get(), push, width, height);
-        vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kCompute | kCopy,
+        dispatch(cmd, kInitial, push, width, height);
+        vk::memoryBarrier(cmd, m_stage, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_stage | kCopy,
                           VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_TRANSFER_READ_BIT);
         if (use.slot >= 0) {
             const VkBufferCopy copy{0, 0,
@@ -204,12 +230,12 @@ void RestirGiPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet sc
             push.in_region = scratch[(k - 1) % 2];
             push.out_region = scratch[k % 2];
             if (k == 2)  // A is written again: the copy out of it is done
-                vk::memoryBarrier(cmd, kCompute | kCopy, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                                  kCompute, kStorageRw);
-            dispatch(cmd, m_spatial.get(), push, width, height);
+                vk::memoryBarrier(cmd, m_stage | kCopy, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                  m_stage, kStorageRw);
+            dispatch(cmd, kSpatial, push, width, height);
         }
     }
-    vk::memoryBarrier(cmd, kCompute, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_desc.image_readers,
+    vk::memoryBarrier(cmd, m_stage, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, m_desc.image_readers,
                       VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
     if (read_back && !m_readback.empty()) copyOut(cmd, slot, view, width, height);
 }
@@ -220,7 +246,7 @@ void RestirGiPass::copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, ui
     vk::ImageTransition t;
     t.image = m_desc.image_handles[view];
     t.range = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    t.src_stage = kCompute | m_desc.image_readers;
+    t.src_stage = m_stage | m_desc.image_readers;
     t.src_access = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
     t.old_layout = VK_IMAGE_LAYOUT_GENERAL;
     t.dst_stage = kCopy;
@@ -237,7 +263,7 @@ void RestirGiPass::copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, ui
     t.src_stage = kCopy;
     t.src_access = VK_ACCESS_2_NONE;
     t.old_layout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    t.dst_stage = m_desc.image_readers | kCompute;
+    t.dst_stage = m_desc.image_readers | m_stage;
     t.dst_access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
     t.new_layout = VK_IMAGE_LAYOUT_GENERAL;
     vk::transition(cmd, t);

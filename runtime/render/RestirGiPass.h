@@ -8,17 +8,23 @@
 // weight in place of the ambient's SH irradiance. A brute-force mode (RestirGiBruteForce.comp:
 // many rays, every light) writes the same image for tests.
 //
-// Contract: render thread; created at renderer start beside a RestirPass (ray queries only),
+// Both ray paths, as RestirPass: compute shaders with ray queries (vk::RayPath::Query), or the
+// same sources built as ray generation shaders (shaders/RtPath.glsl) of one ShadowRayPipeline
+// with closest hits (RayHits::Closest: the bounce's ray is RtClosest.glsl's traceClosest).
+//
+// Contract: render thread; created at renderer start beside a RestirPass (same ray path),
 // whose alias tables (per frame slot) it reads, so RestirPass::beginFrame runs first each
-// frame. Owns its set 2 layout (RestirPass's bindings 0-4, 6, 7 + binding 8, the GI
-// reservoirs), pipeline layout (sets 0 scene, 1 G-buffer, 2 this; gpu::RestirPush), its three
-// pipelines, one set per frame slot, the GI reservoir buffers and its own RestirHistorySlots.
-// Reservoirs: one buffer per history slot (max views, each at the largest view size) holding
-// the view id's temporal reservoirs, + two scratch buffers for the spatial passes; spatial
-// results never feed back into the history (as in the paper).
+// frame. Owns its set 2 layout (RestirPass's bindings 0-8 + binding 9, the GI
+// reservoirs), pipeline layout (sets 0 scene, 1 G-buffer, 2 this; gpu::RestirPush), its
+// pipelines (three compute, or one RT pipeline with its SBT), one set per frame slot, the GI
+// reservoir buffers and its own RestirHistorySlots. Reservoirs: one buffer per history slot (max
+// views, each at the largest view size) holding the view id's temporal reservoirs, + two scratch
+// buffers for the spatial passes; spatial results never feed back into the history (as in the
+// paper).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "render/RestirPass.h"
@@ -83,8 +89,10 @@ public:
 private:
     void createLayouts(const RestirGiPassDesc& desc);
     void writeSets(const RestirGiPassDesc& desc);
-    void dispatch(VkCommandBuffer cmd, VkPipeline pipeline, const gpu::RestirPush& push,
-                  uint32_t width, uint32_t height);
+    void createPipelines(VkPipelineCache cache);
+    enum Pass : uint32_t { kInitial, kSpatial, kBruteForce, kPassCount };
+    void dispatch(VkCommandBuffer cmd, Pass pass, const gpu::RestirPush& push, uint32_t width,
+                  uint32_t height);
     void copyOut(VkCommandBuffer cmd, uint32_t slot, uint32_t view, uint32_t width,
                  uint32_t height);
 
@@ -93,11 +101,16 @@ private:
     vk::Owned<VkDescriptorSetLayout> m_layout;
     vk::Owned<VkPipelineLayout> m_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
-    vk::Owned<VkPipeline> m_initial, m_spatial, m_brute_force;
-    std::vector<VkDescriptorSet> m_sets;  // per frame slot
-    std::vector<vk::Buffer> m_readback;   // per frame slot (debug_readback)
-    std::vector<vk::Buffer> m_regions;    // history slots, then two scratch
-    uint32_t m_region = 0;                // reservoirs per region (max_width * max_height)
+    vk::RayPath m_path;
+    VkPipelineStageFlags2 m_stage;  // the passes' shader stage (compute, or ray tracing)
+    VkShaderStageFlags m_shader_stages;
+    VkPipelineBindPoint m_bind;
+    vk::Owned<VkPipeline> m_compute[kPassCount];  // Query: by Pass
+    std::unique_ptr<ShadowRayPipeline> m_rt;      // Pipeline: its raygen shaders by Pass
+    std::vector<VkDescriptorSet> m_sets;          // per frame slot
+    std::vector<vk::Buffer> m_readback;           // per frame slot (debug_readback)
+    std::vector<vk::Buffer> m_regions;            // history slots, then two scratch
+    uint32_t m_region = 0;                        // reservoirs per region (max_width * max_height)
     uint32_t m_history_regions = 0;
     uint64_t m_frame = 0;
     RestirHistorySlots m_slots;

@@ -4,6 +4,9 @@
 #include <cassert>
 #include <cstring>
 
+#include "spv/RtClosest.rchit.h"
+#include "spv/RtClosest.rmiss.h"
+#include "spv/RtPrimary.rahit.h"
 #include "spv/RtShadow.rahit.h"
 #include "spv/RtShadow.rmiss.h"
 #include "vk/Commands.h"
@@ -19,43 +22,77 @@ VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) {
 
 }  // namespace
 
-// Groups: the ray generation shaders 0..n-1, then the miss shader, then a triangle hit group
-// with only an any-hit shader (shadow rays skip closest hits; the any-hit shader runs on
-// alpha-masked geometry alone, the rest is built opaque).
+// Shader modules: the raygen shaders 0..n-1, then RtShadow.rmiss, RtShadow.rahit and, with
+// closest hits, RtClosest.rmiss, RtClosest.rchit, RtPrimary.rahit. Groups: the raygens, the
+// misses (shadow, closest), the triangle hit groups (shadow: any-hit only; alpha and primary:
+// closest-hit + their any-hit). The any-hit shaders run on non-opaque geometry alone: the
+// masked geometry, and all of it for PRIMARY rays (gl_RayFlagsNoOpaqueEXT).
 ShadowRayPipeline::ShadowRayPipeline(const vk::Device& device, VkPipelineLayout layout,
-                                     VkPipelineCache cache, std::span<const ShaderCode> raygens) {
+                                     VkPipelineCache cache, std::span<const ShaderCode> raygens,
+                                     RayHits hits) {
     assert(device.rayPath() == vk::RayPath::Pipeline && !raygens.empty());
     const VkDevice dev = device.handle();
     const uint32_t n = uint32_t(raygens.size());
+    const bool closest = hits == RayHits::Closest;
+    std::vector<ShaderCode> codes(raygens.begin(), raygens.end());
+    std::vector<VkShaderStageFlagBits> kinds(n, VK_SHADER_STAGE_RAYGEN_BIT_KHR);
+    const auto add = [&](ShaderCode code, VkShaderStageFlagBits kind) {
+        codes.push_back(code);
+        kinds.push_back(kind);
+        return uint32_t(codes.size() - 1);
+    };
+    const uint32_t shadow_miss =
+        add(LANTERN_SHADER(kSpv_RtShadow_rmiss), VK_SHADER_STAGE_MISS_BIT_KHR);
+    const uint32_t shadow_any =
+        add(LANTERN_SHADER(kSpv_RtShadow_rahit), VK_SHADER_STAGE_ANY_HIT_BIT_KHR);
+    std::vector<VkRayTracingShaderGroupCreateInfoKHR> groups;
+    const auto group = [&](VkRayTracingShaderGroupTypeKHR type, uint32_t general, uint32_t chit,
+                           uint32_t ahit) {
+        VkRayTracingShaderGroupCreateInfoKHR g{
+            VK_STRUCTURE_TYPE_RAY_TRACING_SHADER_GROUP_CREATE_INFO_KHR};
+        g.type = type;
+        g.generalShader = general;
+        g.closestHitShader = chit;
+        g.anyHitShader = ahit;
+        g.intersectionShader = VK_SHADER_UNUSED_KHR;
+        groups.push_back(g);
+    };
+    constexpr uint32_t kNone = VK_SHADER_UNUSED_KHR;
+    constexpr auto kGeneral = VK_RAY_TRACING_SHADER_GROUP_TYPE_GENERAL_KHR;
+    constexpr auto kTriangles = VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR;
+    for (uint32_t i = 0; i < n; ++i) group(kGeneral, i, kNone, kNone);
+    group(kGeneral, shadow_miss, kNone, kNone);
+    uint32_t misses = 1, hit_groups = 1;
+    if (closest) {
+        const uint32_t miss =
+            add(LANTERN_SHADER(kSpv_RtClosest_rmiss), VK_SHADER_STAGE_MISS_BIT_KHR);
+        const uint32_t chit =
+            add(LANTERN_SHADER(kSpv_RtClosest_rchit), VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR);
+        const uint32_t primary_any =
+            add(LANTERN_SHADER(kSpv_RtPrimary_rahit), VK_SHADER_STAGE_ANY_HIT_BIT_KHR);
+        group(kGeneral, miss, kNone, kNone);
+        group(kTriangles, kNone, kNone, shadow_any);
+        group(kTriangles, kNone, chit, shadow_any);   // LANTERN_RT_HIT_ALPHA
+        group(kTriangles, kNone, chit, primary_any);  // LANTERN_RT_HIT_PRIMARY
+        misses = 2;
+        hit_groups = 3;
+    } else {
+        group(kTriangles, kNone, kNone, shadow_any);
+    }
     std::vector<vk::Owned<VkShaderModule>> modules;
-    for (const ShaderCode& code : raygens)
-        modules.emplace_back(dev, vk::createShaderModule(dev, code.code, code.size_bytes));
-    modules.emplace_back(
-        dev, vk::createShaderModule(dev, kSpv_RtShadow_rmiss, sizeof(kSpv_RtShadow_rmiss)));
-    modules.emplace_back(
-        dev, vk::createShaderModule(dev, kSpv_RtShadow_rahit, sizeof(kSpv_RtShadow_rahit)));
-    std::vector<VkPipelineShaderStageCreateInfo> stages(n + 2);
-    std::vector<VkRayTracingShaderGroupCreateInfoKHR> groups(n + 2);
-    for (uint32_t i = 0; i < n + 2; ++i) {
+    std::vector<VkPipelineShaderStageCreateInfo> stages(codes.size());
+    for (size_t i = 0; i < codes.size(); ++i) {
+        modules.emplace_back(dev, vk::createShaderModule(dev, codes[i].code, codes[i].size_bytes));
         stages[i] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-        stages[i].stage = i < n    ? VK_SHADER_STAGE_RAYGEN_BIT_KHR
-                          : i == n ? VK_SHADER_STAGE_MISS_BIT_KHR
-                                   : VK_SHADER_STAGE_ANY_HIT_BIT_KHR;
+        stages[i].stage = kinds[i];
         stages[i].module = modules[i].get();
         stages[i].pName = "main";
-        groups[i] = {VK_STRUCTURE_TYPE_RAY_TRACING_SHADER_GROUP_CREATE_INFO_KHR};
-        groups[i].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_GENERAL_KHR;
-        groups[i].generalShader = i <= n ? i : VK_SHADER_UNUSED_KHR;
-        groups[i].closestHitShader = VK_SHADER_UNUSED_KHR;
-        groups[i].anyHitShader = VK_SHADER_UNUSED_KHR;
-        groups[i].intersectionShader = VK_SHADER_UNUSED_KHR;
     }
-    groups[n + 1].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR;
-    groups[n + 1].anyHitShader = n + 1;
+    const uint32_t count = uint32_t(groups.size());
     VkRayTracingPipelineCreateInfoKHR info{VK_STRUCTURE_TYPE_RAY_TRACING_PIPELINE_CREATE_INFO_KHR};
-    info.stageCount = n + 2;
+    info.stageCount = uint32_t(stages.size());
     info.pStages = stages.data();
-    info.groupCount = n + 2;
+    info.groupCount = count;
     info.pGroups = groups.data();
     info.maxPipelineRayRecursionDepth = 1;
     info.layout = layout;
@@ -63,28 +100,42 @@ ShadowRayPipeline::ShadowRayPipeline(const vk::Device& device, VkPipelineLayout 
     VK_CHECK(
         vkCreateRayTracingPipelinesKHR(dev, VK_NULL_HANDLE, cache, 1, &info, nullptr, &pipeline));
     m_pipeline = {dev, pipeline};
+    writeSbt(device, n, misses, hit_groups);
+}
 
+// The SBT: each raygen record in a region of its own (a raygen region's stride must equal its
+// size), then the miss records in one region, then the hit group records in one region.
+void ShadowRayPipeline::writeSbt(const vk::Device& device, uint32_t raygens, uint32_t misses,
+                                 uint32_t hit_groups) {
+    const VkDevice dev = device.handle();
+    const uint32_t count = raygens + misses + hit_groups;
     const auto& limits = device.info();
     const VkDeviceSize handle = limits.sbt_handle_size;
     const VkDeviceSize stride = alignUp(handle, limits.sbt_handle_alignment);
     const VkDeviceSize base = std::max<VkDeviceSize>(limits.sbt_base_alignment, 1);
-    const VkDeviceSize region = alignUp(stride, base);  // one record per region
-    std::vector<uint8_t> handles(handle * (n + 2));
-    VK_CHECK(vkGetRayTracingShaderGroupHandlesKHR(dev, pipeline, 0, n + 2, handles.size(),
+    const VkDeviceSize region = alignUp(stride, base);  // one raygen record
+    const VkDeviceSize miss_bytes = alignUp(stride * misses, base);
+    const VkDeviceSize hit_bytes = alignUp(stride * hit_groups, base);
+    std::vector<uint8_t> handles(handle * count);
+    VK_CHECK(vkGetRayTracingShaderGroupHandlesKHR(dev, m_pipeline.get(), 0, count, handles.size(),
                                                   handles.data()));
-    m_sbt = vk::Buffer(device, {region * (n + 2) + base,
+    m_sbt = vk::Buffer(device, {region * raygens + miss_bytes + hit_bytes + base,
                                 VK_BUFFER_USAGE_SHADER_BINDING_TABLE_BIT_KHR |
                                     VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT,
                                 vk::MemoryUse::Upload});
     const VkDeviceAddress address = m_sbt.deviceAddress();
     const VkDeviceAddress first = alignUp(address, base);
     auto* bytes = static_cast<uint8_t*>(m_sbt.mapped()) + (first - address);
-    for (uint32_t g = 0; g < n + 2; ++g)
-        std::memcpy(bytes + g * region, &handles[g * handle], handle);
-    for (uint32_t g = 0; g < n; ++g)  // a raygen region's stride must equal its size
-        m_raygen.push_back({first + g * region, region, region});
-    m_miss = {first + n * region, stride, stride};
-    m_hit = {first + (n + 1) * region, stride, stride};
+    const VkDeviceSize miss_at = region * raygens, hit_at = miss_at + miss_bytes;
+    for (uint32_t g = 0; g < count; ++g) {
+        const VkDeviceSize at = g < raygens            ? g * region
+                                : g < raygens + misses ? miss_at + (g - raygens) * stride
+                                                       : hit_at + (g - raygens - misses) * stride;
+        std::memcpy(bytes + at, &handles[g * handle], handle);
+    }
+    for (uint32_t g = 0; g < raygens; ++g) m_raygen.push_back({first + g * region, region, region});
+    m_miss = {first + miss_at, stride, stride * misses};
+    m_hit = {first + hit_at, stride, stride * hit_groups};
 }
 
 void ShadowRayPipeline::trace(VkCommandBuffer cmd, uint32_t raygen, uint32_t width,

@@ -45,9 +45,9 @@ Result<std::unique_ptr<GameHost>> GameHost::create(const GameHostDesc& desc) {
     if (desc.rt_primary) {
         render::Renderer& renderer = host->m_session->renderer();
         if (!renderer.rtPrimaryAvailable())
-            return makeError(std::string("--primary rt: needs ray tracing by ray query; this "
-                                         "device traces by ") +
-                             vk::rayPathName(renderer.rtPath()));
+            return makeError(std::string("--primary rt: needs ray tracing and restir-di: ") +
+                             (renderer.restirBlocker().empty() ? "no RT G-buffer pass"
+                                                               : renderer.restirBlocker()));
         render::RenderToggles toggles = renderer.toggles();
         toggles.rt_primary = true;
         renderer.setToggles(toggles);

@@ -95,8 +95,6 @@ std::vector<Possibility> possibleTiers(const Capabilities& caps) {
             p.reason = rt;
         } else if (!caps.implemented[uint32_t(t)]) {
             p.reason = "not in this build";
-        } else if (t == Tier::RestirGi && !caps.ray_query) {
-            p.reason = std::string(tierName(t)) + ": needs ray query in this build";
         } else {
             p.possible = true;
             p.path = rtPathFor(caps);

@@ -50,8 +50,8 @@ struct Capabilities {
     bool acceleration_structure = false;
     bool ray_query = false;
     bool ray_tracing_pipeline = false;
-    // Tiers this build's renderer draws (rt-shadows and restir-di by either ray path; restir-gi
-    // by ray query only: possibleTiers says "needs ray query in this build" without it).
+    // Tiers this build's renderer draws (rt-shadows, restir-di and restir-gi by either ray
+    // path: ray query or RT pipeline).
     std::array<bool, kTierCount> implemented = {true, true, true, true};
 };
 
