@@ -282,7 +282,7 @@ TEST_CASE("rt-primary: ray-query and RT-pipeline paths agree, pinhole and 180 de
     render::RenderToggles gi = giToggles(true, 1, false);
     gi.rt_primary = true;
     checkAgreement("rt-primary, arena, fisheye 180, restir-gi",
-                   compareRuns(*query, *pipeline, gi, 3, camera, {}), 0.05);
+                   compareRuns(*query, *pipeline, gi, 3, camera, {}), 0.02);  // mostly sky
     CHECK(query->device().validationMessageCount() == 0);
     CHECK(pipeline->device().validationMessageCount() == 0);
 }

@@ -160,8 +160,9 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
     args.value("--telemetry-dir", telemetry_dir, "DIR",
                "where the telemetry file goes (lantern report reads it)");
     std::string primary = "raster";
-    args.value("--primary", primary, "raster|rt",
-               "with --tier restir-di|restir-gi: the G-buffer by camera rays (ray queries)");
+    args.value(
+        "--primary", primary, "raster|rt",
+        "with --tier restir-di|restir-gi: the G-buffer by camera rays (ray query or RT pipeline)");
     std::optional<std::string> lens_text;
     args.value("--lens", lens_text, "pinhole|fisheye:DEG",
                "every view's lens; fisheye (equidistant, DEG <= 180) needs --primary rt");

@@ -141,8 +141,8 @@ Result<RenderCommandLine> parseRenderOptions(int argc, char** argv,
               "restir-di: spatial reuse normalised by visibility (unbiased; a ray per neighbour)");
     std::string primary = "raster";
     args.value("--primary", primary, "raster|rt",
-               "restir-di / restir-gi: the G-buffer by raster or by camera rays (needs ray "
-               "queries; allows --lens fisheye)");
+               "restir-di / restir-gi: the G-buffer by raster or by camera rays (ray query or "
+               "RT pipeline; allows --lens fisheye)");
     std::vector<std::string> lenses;
     args.values("--lens", lenses, "[V:]pinhole|fisheye:DEG",
                 "every view's lens, or view V's (repeatable, later wins); fisheye: equidistant, "

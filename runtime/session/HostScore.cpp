@@ -107,10 +107,7 @@ std::optional<tier::Calibration> cachedCalibration(const std::filesystem::path& 
     if (!lookup.hit) return std::nullopt;
     const auto possible = tier::possibleTiers(tierCapabilities(device.info()));
     for (const auto& p : possible) {
-        if (!p.possible ||
-            ((p.tier == tier::Tier::RtShadows || p.tier == tier::Tier::RestirDi) &&
-             device.rayPath() == vk::RayPath::None) ||
-            (p.tier == tier::Tier::RestirGi && device.rayPath() != vk::RayPath::Query))
+        if (!p.possible || (p.tier != tier::Tier::Raster && device.rayPath() == vk::RayPath::None))
             continue;
         bool has = false;
         for (const auto& smp : lookup.hit->samples) has = has || smp.tier == p.tier;

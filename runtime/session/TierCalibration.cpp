@@ -105,8 +105,8 @@ tier::Capabilities tierCapabilities(const vk::PhysicalDeviceInfo& info) {
     c.acceleration_structure = info.acceleration_structure;
     c.ray_query = info.ray_query;
     c.ray_tracing_pipeline = info.ray_tracing_pipeline;
-    // The renderer draws raster, rt-shadows and restir-di (each by ray query or RT pipeline)
-    // and restir-gi (by ray query; possibleTiers needs ray_query for it).
+    // The renderer draws raster, rt-shadows, restir-di and restir-gi (each by ray query or RT
+    // pipeline).
     c.implemented = {true, true, true, true};
     return c;
 }
