@@ -290,3 +290,22 @@ TEST_CASE("rt-primary: --primary and --lens refuse what they cannot draw, naming
     expect("render --tier restir-di --primary rt --lens barrel", "--lens 'barrel': expected");
     expect("play --frames 1 --primary rt", "--primary rt: only with --tier restir-di");
 }
+
+// The H100's driver has RT pipelines and no ray query: the RT-only variant with its fisheye
+// and the GI tier run there (--rt-path pipeline forces that path on lavapipe), validation clean.
+TEST_CASE("rt-primary: render draws --primary rt with a fisheye and restir-gi by RT pipeline") {
+    const std::string exe = test::lanternProgram();
+    test::TempDir dir;
+    for (const char* args : {"--tier restir-gi", "--tier restir-di --primary rt --lens fisheye:180",
+                             "--tier restir-gi --primary rt --lens fisheye:180"}) {
+        const auto r = test::runProgram(exe + " render " + std::string(args) +
+                                        " --rt-path pipeline --validation --size 64x36 --frames 2 "
+                                        "--out " +
+                                        dir.path().string());
+        INFO("lantern render " << args << ":\n" << r.output);
+        CHECK(r.exit_code == 0);
+        CHECK(r.output.find("rays by rt-pipeline") != std::string::npos);
+        CHECK(r.output.find("validation") == r.output.find("validation on"));  // no messages
+        CHECK(std::filesystem::exists(dir.path() / "view0.png"));
+    }
+}
