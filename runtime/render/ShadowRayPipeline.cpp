@@ -20,34 +20,21 @@ VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) {
     return a <= 1 ? v : (v + a - 1) / a * a;
 }
 
-}  // namespace
+// A pipeline's shaders (one stage each) and groups, in SBT order.
+struct PipelineShaders {
+    std::vector<ShaderCode> codes;
+    std::vector<VkShaderStageFlagBits> kinds;
+    std::vector<VkRayTracingShaderGroupCreateInfoKHR> groups;
+    uint32_t misses = 1;
+    uint32_t hit_groups = 1;
 
-// Shader modules: the raygen shaders 0..n-1, then RtShadow.rmiss, RtShadow.rahit and, with
-// closest hits, RtClosest.rmiss, RtClosest.rchit, RtPrimary.rahit. Groups: the raygens, the
-// misses (shadow, closest), the triangle hit groups (shadow: any-hit only; alpha and primary:
-// closest-hit + their any-hit). The any-hit shaders run on non-opaque geometry alone: the
-// masked geometry, and all of it for PRIMARY rays (gl_RayFlagsNoOpaqueEXT).
-ShadowRayPipeline::ShadowRayPipeline(const vk::Device& device, VkPipelineLayout layout,
-                                     VkPipelineCache cache, std::span<const ShaderCode> raygens,
-                                     RayHits hits) {
-    assert(device.rayPath() == vk::RayPath::Pipeline && !raygens.empty());
-    const VkDevice dev = device.handle();
-    const uint32_t n = uint32_t(raygens.size());
-    const bool closest = hits == RayHits::Closest;
-    std::vector<ShaderCode> codes(raygens.begin(), raygens.end());
-    std::vector<VkShaderStageFlagBits> kinds(n, VK_SHADER_STAGE_RAYGEN_BIT_KHR);
-    const auto add = [&](ShaderCode code, VkShaderStageFlagBits kind) {
+    uint32_t add(ShaderCode code, VkShaderStageFlagBits kind) {
         codes.push_back(code);
         kinds.push_back(kind);
         return uint32_t(codes.size() - 1);
-    };
-    const uint32_t shadow_miss =
-        add(LANTERN_SHADER(kSpv_RtShadow_rmiss), VK_SHADER_STAGE_MISS_BIT_KHR);
-    const uint32_t shadow_any =
-        add(LANTERN_SHADER(kSpv_RtShadow_rahit), VK_SHADER_STAGE_ANY_HIT_BIT_KHR);
-    std::vector<VkRayTracingShaderGroupCreateInfoKHR> groups;
-    const auto group = [&](VkRayTracingShaderGroupTypeKHR type, uint32_t general, uint32_t chit,
-                           uint32_t ahit) {
+    }
+    void group(VkRayTracingShaderGroupTypeKHR type, uint32_t general, uint32_t chit,
+               uint32_t ahit) {
         VkRayTracingShaderGroupCreateInfoKHR g{
             VK_STRUCTURE_TYPE_RAY_TRACING_SHADER_GROUP_CREATE_INFO_KHR};
         g.type = type;
@@ -56,51 +43,75 @@ ShadowRayPipeline::ShadowRayPipeline(const vk::Device& device, VkPipelineLayout 
         g.anyHitShader = ahit;
         g.intersectionShader = VK_SHADER_UNUSED_KHR;
         groups.push_back(g);
-    };
+    }
+};
+
+// Shaders: the raygen shaders 0..n-1, then RtShadow.rmiss, RtShadow.rahit and, with closest
+// hits, RtClosest.rmiss, RtClosest.rchit, RtPrimary.rahit. Groups: the raygens, the misses
+// (shadow, closest), the triangle hit groups (shadow: any-hit only; alpha and primary:
+// closest-hit + their any-hit). The any-hit shaders run on non-opaque geometry alone: the
+// masked geometry, and all of it for PRIMARY rays (gl_RayFlagsNoOpaqueEXT).
+PipelineShaders describe(std::span<const ShaderCode> raygens, RayHits hits) {
     constexpr uint32_t kNone = VK_SHADER_UNUSED_KHR;
     constexpr auto kGeneral = VK_RAY_TRACING_SHADER_GROUP_TYPE_GENERAL_KHR;
     constexpr auto kTriangles = VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR;
-    for (uint32_t i = 0; i < n; ++i) group(kGeneral, i, kNone, kNone);
-    group(kGeneral, shadow_miss, kNone, kNone);
-    uint32_t misses = 1, hit_groups = 1;
-    if (closest) {
+    PipelineShaders p;
+    for (const ShaderCode& code : raygens)
+        p.group(kGeneral, p.add(code, VK_SHADER_STAGE_RAYGEN_BIT_KHR), kNone, kNone);
+    const uint32_t shadow_miss =
+        p.add(LANTERN_SHADER(kSpv_RtShadow_rmiss), VK_SHADER_STAGE_MISS_BIT_KHR);
+    const uint32_t shadow_any =
+        p.add(LANTERN_SHADER(kSpv_RtShadow_rahit), VK_SHADER_STAGE_ANY_HIT_BIT_KHR);
+    p.group(kGeneral, shadow_miss, kNone, kNone);
+    if (hits == RayHits::Closest) {
         const uint32_t miss =
-            add(LANTERN_SHADER(kSpv_RtClosest_rmiss), VK_SHADER_STAGE_MISS_BIT_KHR);
+            p.add(LANTERN_SHADER(kSpv_RtClosest_rmiss), VK_SHADER_STAGE_MISS_BIT_KHR);
         const uint32_t chit =
-            add(LANTERN_SHADER(kSpv_RtClosest_rchit), VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR);
+            p.add(LANTERN_SHADER(kSpv_RtClosest_rchit), VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR);
         const uint32_t primary_any =
-            add(LANTERN_SHADER(kSpv_RtPrimary_rahit), VK_SHADER_STAGE_ANY_HIT_BIT_KHR);
-        group(kGeneral, miss, kNone, kNone);
-        group(kTriangles, kNone, kNone, shadow_any);
-        group(kTriangles, kNone, chit, shadow_any);   // LANTERN_RT_HIT_ALPHA
-        group(kTriangles, kNone, chit, primary_any);  // LANTERN_RT_HIT_PRIMARY
-        misses = 2;
-        hit_groups = 3;
+            p.add(LANTERN_SHADER(kSpv_RtPrimary_rahit), VK_SHADER_STAGE_ANY_HIT_BIT_KHR);
+        p.group(kGeneral, miss, kNone, kNone);
+        p.misses = 2;
+        p.hit_groups = 3;
+        p.group(kTriangles, kNone, kNone, shadow_any);
+        p.group(kTriangles, kNone, chit, shadow_any);   // LANTERN_RT_HIT_ALPHA
+        p.group(kTriangles, kNone, chit, primary_any);  // LANTERN_RT_HIT_PRIMARY
     } else {
-        group(kTriangles, kNone, kNone, shadow_any);
+        p.group(kTriangles, kNone, kNone, shadow_any);
     }
+    return p;
+}
+
+}  // namespace
+
+ShadowRayPipeline::ShadowRayPipeline(const vk::Device& device, VkPipelineLayout layout,
+                                     VkPipelineCache cache, std::span<const ShaderCode> raygens,
+                                     RayHits hits) {
+    assert(device.rayPath() == vk::RayPath::Pipeline && !raygens.empty());
+    const VkDevice dev = device.handle();
+    const PipelineShaders p = describe(raygens, hits);
     std::vector<vk::Owned<VkShaderModule>> modules;
-    std::vector<VkPipelineShaderStageCreateInfo> stages(codes.size());
-    for (size_t i = 0; i < codes.size(); ++i) {
-        modules.emplace_back(dev, vk::createShaderModule(dev, codes[i].code, codes[i].size_bytes));
+    std::vector<VkPipelineShaderStageCreateInfo> stages(p.codes.size());
+    for (size_t i = 0; i < p.codes.size(); ++i) {
+        modules.emplace_back(dev,
+                             vk::createShaderModule(dev, p.codes[i].code, p.codes[i].size_bytes));
         stages[i] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-        stages[i].stage = kinds[i];
+        stages[i].stage = p.kinds[i];
         stages[i].module = modules[i].get();
         stages[i].pName = "main";
     }
-    const uint32_t count = uint32_t(groups.size());
     VkRayTracingPipelineCreateInfoKHR info{VK_STRUCTURE_TYPE_RAY_TRACING_PIPELINE_CREATE_INFO_KHR};
     info.stageCount = uint32_t(stages.size());
     info.pStages = stages.data();
-    info.groupCount = count;
-    info.pGroups = groups.data();
-    info.maxPipelineRayRecursionDepth = 1;
+    info.groupCount = uint32_t(p.groups.size());
+    info.pGroups = p.groups.data();
+    info.maxPipelineRayRecursionDepth = 1;  // only raygen shaders trace
     info.layout = layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
     VK_CHECK(
         vkCreateRayTracingPipelinesKHR(dev, VK_NULL_HANDLE, cache, 1, &info, nullptr, &pipeline));
     m_pipeline = {dev, pipeline};
-    writeSbt(device, n, misses, hit_groups);
+    writeSbt(device, uint32_t(raygens.size()), p.misses, p.hit_groups);
 }
 
 // The SBT: each raygen record in a region of its own (a raygen region's stride must equal its
