@@ -4,7 +4,9 @@
 // the frame at every pixel, one shadow ray each, and every emissive triangle with
 // LANTERN_RESTIR_BRUTE_TRIANGLE_SAMPLES area samples (stratified 4 x 4, jittered per frame),
 // a ray each, written where the ReSTIR image goes. No reservoirs: what the ReSTIR estimator
-// converges to (exactly for point lights; for triangles its frames average to it).
+// converges to (exactly for point lights; for triangles its frames average to it). The
+// LANTERN_RESTIR_BRUTE_* flags leave out the rays (unshadowed light), the point lights or the
+// triangles.
 #include "RestirCommon.glsl"
 
 void main() {
@@ -13,14 +15,17 @@ void main() {
     if (p.x >= int(v.viewport.z) || p.y >= int(v.viewport.w)) return;
     Pixel px;
     vec3 sum = vec3(0.0);
+    bool rays = (rp.flags & LANTERN_RESTIR_BRUTE_NO_VISIBILITY) == 0u;
+    uint points = (rp.flags & LANTERN_RESTIR_BRUTE_NO_POINTS) != 0u ? 0u : frame.counts.x;
+    uint triangles = (rp.flags & LANTERN_RESTIR_BRUTE_NO_TRIANGLES) != 0u ? 0u : rp.triangles;
     if (loadPixel(rp.view, p, px)) {
-        for (uint i = 0u; i < frame.counts.x; ++i) {
+        for (uint i = 0u; i < points; ++i) {
             vec3 c = lightContribution(px, i, vec2(0.0));
-            if (luminance(c) > 0.0 && visible(px, i, vec2(0.0))) sum += c;
+            if (luminance(c) > 0.0 && (!rays || visible(px, i, vec2(0.0)))) sum += c;
         }
         seedRandom(p, 2u);
         const int kSide = 4;  // kSide² = LANTERN_RESTIR_BRUTE_TRIANGLE_SAMPLES
-        for (uint t = 0u; t < rp.triangles; ++t) {
+        for (uint t = 0u; t < triangles; ++t) {
             uint id = LANTERN_RESTIR_TRIANGLE_BIT | t;
             float area = emissive_triangles[t].p0_area.w;
             vec3 tri = vec3(0.0);
@@ -29,7 +34,7 @@ void main() {
                 float u2 = (float(k % kSide) + random01()) / float(kSide);
                 vec2 bary = uniformTriangleBary(u1, u2);
                 vec3 c = lightContribution(px, id, bary);
-                if (luminance(c) > 0.0 && visible(px, id, bary)) tri += c;
+                if (luminance(c) > 0.0 && (!rays || visible(px, id, bary))) tri += c;
             }
             sum += tri * (area / float(kSide * kSide));
         }

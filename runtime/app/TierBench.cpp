@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/RestirErrorMap.h"
 #include "render/Camera.h"
 #include "session/ReferenceRender.h"
 #include "session/TierCalibration.h"
@@ -80,9 +81,10 @@ ImageF luminanceOf(const ImageF& in) {
 // relMSE alone, and over the judged (last) frames the median of each frame's luminance relMSE
 // and the relMSE of their mean image. The mean's error is what no frame count removes (bias,
 // and the reference's own noise) plus the frames' variance over kRestirJudged (less where
-// temporal reuse correlates them); the luminance error leaves out colour noise.
+// temporal reuse correlates them); the luminance error leaves out colour noise. `frames`
+// gets every frame's image (the error map's).
 Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey& key,
-                          const ImageF& reference) {
+                          const ImageF& reference, std::vector<ImageF>& frames) {
     render::Renderer& renderer = s.renderer();
     session::applyTier(renderer, tier::Tier::RestirDi);
     const double exposure = renderer.desc().exposure;
@@ -95,6 +97,7 @@ Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey
         auto e = relMse(*image, reference, exposure);
         if (!e) return makeError(e.error());
         series.push_back(*e);
+        frames.push_back(*image);
         if (f + kRestirJudged < kRestirFrames) continue;
         auto l = relMse(luminanceOf(*image), reference_luma, exposure);
         if (!l) return makeError(l.error());
@@ -117,7 +120,7 @@ Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey
 // one more where the temporal history's sample wins, and one in the last spatial pass where a
 // neighbour's sample wins (the final visibility); unbiased adds one per merged neighbour and
 // one for each pass's result. Returns the "restir" object; "relmse" of the tier is its
-// biased reuse median.
+// biased reuse median; "error_map": where the error lives (RestirErrorMap.h).
 json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
                   const ImageF& reference) {
     render::Renderer& renderer = s.renderer();
@@ -130,17 +133,24 @@ json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
                 {"spatial_passes", before.restir_spatial_passes}};
     struct Mode {
         const char* name;
-        bool reuse;
+        bool temporal;
+        bool spatial;
         bool unbiased;
     };
-    for (const Mode m : {Mode{"restir", true, false}, Mode{"restir_unbiased", true, true},
-                         Mode{"ris", false, false}}) {
+    std::vector<ModeFrames> frames;
+    // After the judged three (their frame seeds as before), each reuse alone: what temporal
+    // and spatial reuse each bring (diagnostics, not in the ratio).
+    for (const Mode m :
+         {Mode{"restir", true, true, false}, Mode{"restir_unbiased", true, true, true},
+          Mode{"ris", false, false, false}, Mode{"temporal_only", true, false, false},
+          Mode{"spatial_only", false, true, false}}) {
         render::RenderToggles t = before;
-        t.restir_temporal = m.reuse && before.restir_temporal;
-        t.restir_spatial_passes = m.reuse ? before.restir_spatial_passes : 0;
+        t.restir_temporal = m.temporal && before.restir_temporal;
+        t.restir_spatial_passes = m.spatial ? before.restir_spatial_passes : 0;
         t.restir_unbiased = m.unbiased;
         renderer.setToggles(t);
-        auto series = restirSeries(s, key, reference);
+        frames.push_back({m.name, {}});
+        auto series = restirSeries(s, key, reference, frames.back().frames);
         renderer.setToggles(before);
         if (!series) {
             out["error"] = series.error();
@@ -157,6 +167,8 @@ json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
     const double unbiased = out["relmse_restir_unbiased"].get<double>();
     out["relmse_ratio"] = restir > 0.0 ? ris / restir : 0.0;
     out["relmse_ratio_unbiased"] = unbiased > 0.0 ? ris / unbiased : 0.0;
+    out["error_map"] = restirErrorMap(s, key, reference, frames, kRestirJudged);
+    renderer.setToggles(before);
     return out;
 }
 

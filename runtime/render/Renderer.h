@@ -120,6 +120,7 @@ struct RenderToggles {
     // Tests: every light at every pixel with one shadow ray each, in place of the reservoirs
     // (what ReSTIR converges to).
     bool restir_brute_force = false;
+    uint32_t restir_brute_flags = 0;  // LANTERN_RESTIR_BRUTE_*: lights or rays left out
     // Spatial reuse normalised by visibility (RestirSettings::unbiased): unbiased, one more
     // shadow ray per neighbour. Off: the biased 1/M merge (light leaks past shadow edges).
     bool restir_unbiased = false;

@@ -128,6 +128,7 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     settings.temporal = m_toggles.restir_temporal;
     settings.spatial_passes = m_toggles.restir_spatial_passes;
     settings.brute_force = m_toggles.restir_brute_force;
+    settings.brute_flags = m_toggles.restir_brute_flags;
     settings.unbiased = m_toggles.restir_unbiased;
     m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
                      r.view_id, r.width, r.height, settings, r.read_restir, [&] {

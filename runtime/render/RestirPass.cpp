@@ -273,6 +273,7 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
     push.frame = uint32_t(m_frame);
     push.triangles = uint32_t(m_desc.triangle_weights.size());
     if (settings.brute_force) {
+        push.flags = settings.brute_flags;
         dispatch(cmd, kBruteForce, push, width, height);
         mark();
     } else {

@@ -217,6 +217,11 @@ LANTERN_GPU_SIZE(LightGpu, 64);
 // its target there non-zero and a shadow ray from that pixel unblocked — instead of all M
 // (the 1/Z weights of Bitterli et al. 2020); one shadow ray per neighbour.
 #define LANTERN_RESTIR_UNBIASED 16u
+// restir-di's brute force only (RestirSettings::brute_flags: the bench's error map draws it
+// four ways to class pixels): no shadow rays, no point lights, no emissive triangles.
+#define LANTERN_RESTIR_BRUTE_NO_VISIBILITY 32u
+#define LANTERN_RESTIR_BRUTE_NO_POINTS 64u
+#define LANTERN_RESTIR_BRUTE_NO_TRIANGLES 128u
 
 // One entry of the frame's light alias table (Vose), built on the CPU each frame over every
 // light of the frame, weights = power (runtime/render/AliasTable.h). Pick i uniformly; keep
