@@ -2,12 +2,20 @@
 #extension GL_GOOGLE_include_directive : require
 // restir-di, spatial reuse (run twice per view): the pixel's reservoir merged with
 // LANTERN_RESTIR_NEIGHBOURS random neighbours' within rp.radius pixels whose surface is the
-// same (10 % depth, 25° normal, from what the reservoirs recorded). Biased by default (W
-// normalised by every merged M): a neighbour's sample may be blocked here or have no target
-// here, so light leaks past shadow edges and darkens where neighbours see other lights. With
-// LANTERN_RESTIR_UNBIASED the kept sample is normalised by Z, the M of the merged reservoirs
-// (centre included) whose pixel gives it a non-zero target and an unblocked shadow ray
-// (Bitterli et al. 2020, the 1/Z weights with visibility): one ray per merged neighbour.
+// same (10 % depth, 25° normal, from what the reservoirs recorded), each sample resampled with
+// the generalized balance heuristic's MIS weight M_i p̂_i(y) / Σ_j M_j p̂_j(y) over the merged
+// reservoirs j, each p̂ at its own pixel (Lin et al. 2022; (k+1)² target evaluations, no ray).
+// The plain 1/M weights (Bitterli et al. 2020) gave a neighbour's sample M_i / ΣM of the pixel
+// however much brighter it is here than there: wherever p̂ changes fast from pixel to pixel
+// (a light a few cm from a surface, grazing light) that made fireflies — on the arena both
+// spatial passes took the per-frame relMSE from temporal reuse's 0.0007 up to 0.0028. Picking
+// by 1/M and correcting only the kept sample's weight (their Eq. 22 variant) was worse still
+// (0.014): where every reservoir holds the same light, its W then depends on which copy won.
+// Biased by default (the weights leave out visibility: a neighbour's blocked sample still
+// counts there, so light darkens and leaks at shadow edges); with LANTERN_RESTIR_UNBIASED the
+// kept sample's weight is rescaled to the weights with visibility (a shadow ray from each merged
+// neighbour; the sample's own reservoir saw it, as every pass's output is then
+// visibility-checked at its own pixel).
 #include "RestirCommon.glsl"
 
 void main() {
@@ -28,12 +36,13 @@ void main() {
         return;
     }
     seedRandom(p, 1u);
-    Builder b = emptyBuilder();
-    mergeReservoir(b, px, centre, centre.m);
-    // The merged neighbours (pixel, M), for the unbiased normalisation.
-    ivec2 merged[LANTERN_RESTIR_NEIGHBOURS];
-    float merged_m[LANTERN_RESTIR_NEIGHBOURS];
-    int count = 0;
+    // The merged reservoirs (the centre first) and their pixels' surfaces, for the MIS weights.
+    const int kMerged = LANTERN_RESTIR_NEIGHBOURS + 1;
+    ReservoirGpu res[kMerged];
+    Pixel pix[kMerged];
+    res[0] = centre;
+    pix[0] = px;
+    int count = 1;
     for (int k = 0; k < LANTERN_RESTIR_NEIGHBOURS; ++k) {
         float a = random01() * 2.0 * kPi;
         float r = rp.radius * sqrt(random01());
@@ -41,24 +50,42 @@ void main() {
         if (q == p || q.x < 0 || q.y < 0 || q.x >= width || q.y >= height) continue;
         ReservoirGpu n = reservoir_regions[rp.in_region].r[uint(q.y * width + q.x)];
         if (!similarSurface(px.depth, px.ng, n.depth, reservoirNormal(n))) continue;
-        mergeReservoir(b, px, n, n.m);
-        merged[count] = q;
-        merged_m[count] = n.m;
+        if (!loadPixel(rp.view, q, pix[count])) continue;
+        res[count] = n;
         ++count;
     }
-    float m_norm = b.m;
-    if ((rp.flags & LANTERN_RESTIR_UNBIASED) != 0u && b.light != LANTERN_RESTIR_NO_LIGHT) {
-        // The centre could have produced the sample (its target here is b.p_hat > 0; its
-        // visibility here is the final shadow ray's); each neighbour where its own surface
-        // gives it a target and sees it.
-        m_norm = centre.m;
-        for (int k = 0; k < count; ++k) {
-            Pixel qx;
-            if (!loadPixel(rp.view, merged[k], qx)) continue;
-            if (targetPdf(qx, b.light, b.bary) <= 0.0) continue;
-            if (!visible(qx, b.light, b.bary)) continue;
-            m_norm += merged_m[k];
+    // Resampling weight of reservoir i's sample y: m_i(y) · p̂_here(y) · W_i with the
+    // generalized balance heuristic m_i(y) = M_i p̂_i(y) / Σ_j M_j p̂_j(y) (each p̂ at its own
+    // pixel, visibility left out); then W = w_sum / p̂_here(y). kept_sum: Σ_j M_j p̂_j(y) of the
+    // kept sample.
+    Builder b = emptyBuilder();
+    float kept_sum = 0.0;
+    for (int i = 0; i < count; ++i) {
+        ReservoirGpu ri = res[i];
+        float w = 0.0, p_here = 0.0, sum = 0.0;
+        if (ri.light != LANTERN_RESTIR_NO_LIGHT && ri.weight > 0.0) {
+            p_here = targetPdf(px, ri.light, ri.bary);
+            float own = 0.0;
+            for (int j = 0; j < count; ++j) {
+                float t = j == 0 ? p_here : targetPdf(pix[j], ri.light, ri.bary);
+                if (j == i) own = t;
+                sum += res[j].m * t;
+            }
+            if (sum > 0.0) w = ri.m * own / sum * p_here * ri.weight;
         }
+        if (addSample(b, ri.light, ri.bary, w, ri.m, p_here)) kept_sum = sum;
+    }
+    float m_norm = 1.0;
+    if ((rp.flags & LANTERN_RESTIR_UNBIASED) != 0u && b.light != LANTERN_RESTIR_NO_LIGHT &&
+        kept_sum > 0.0) {
+        // The weights again with visibility: Σ_j M_j p̂_j V_j / Σ_j M_j p̂_j, a neighbour's V_j by
+        // a shadow ray from it (the centre's is the final ray's: blocked, the light is 0).
+        float seen = res[0].m * b.p_hat;
+        for (int j = 1; j < count; ++j) {
+            float t = targetPdf(pix[j], b.light, b.bary);
+            if (t > 0.0 && visible(pix[j], b.light, b.bary)) seen += res[j].m * t;
+        }
+        m_norm = seen / kept_sum;
     }
     ReservoirGpu out_r = finishWith(b, px, m_norm);
     // Unbiased: every pass's output estimates the shadowed light at its own pixel (W = 0

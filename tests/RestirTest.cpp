@@ -155,8 +155,45 @@ TEST_CASE("restir-di: a still camera's per-frame error falls as reservoirs accum
     CHECK(s->device().validationMessageCount() == 0);
 }
 
+// Lights a few cm over the floor (the arena's lanterns beside their housing): p̂ ∝ 1/d² changes
+// several-fold from one pixel to the next, where the plain 1/M spatial merge gave a neighbour's
+// sample its M's share of the pixel however much brighter it is here, and both spatial passes
+// raised the per-frame error over temporal reuse alone (the arena: 0.0028 against 0.0007).
+// With the balance-heuristic weights the spatial passes lower it.
+TEST_CASE("restir-di: spatial reuse lowers the error where the target changes fast per pixel") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    std::vector<gpu::LightGpu> lights = manyLights();
+    for (size_t i = 0; i < lights.size(); ++i) {
+        lights[i].position_range.y = 0.04f + 0.02f * float(i % 4);
+        lights[i].position_range.w = 1.5f;
+        lights[i].color_intensity.w *= 0.05f;
+    }
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    r.setToggles(restirToggles(false, 0, true));
+    const Texels ref = renderRestir(r, views, lights).at(0);
+    const auto lastFrames = [&](uint32_t spatial) {
+        r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
+        test::renderFrames(r, views, 1);
+        r.setToggles(restirToggles(true, spatial, false));
+        double sum = 0.0;
+        for (uint32_t f = 0; f < 16; ++f) {
+            const double e = relMse(renderRestir(r, views, lights).at(0), ref);
+            if (f >= 12) sum += e / 4.0;
+        }
+        return sum;
+    };
+    const double temporal = lastFrames(0);
+    const double full = lastFrames(2);
+    MESSAGE("lights 4-10 cm over the floor, per-frame relMSE (frames 13-16): temporal only "
+            << temporal << ", temporal + spatial x2 " << full);
+    CHECK(full < 0.8 * temporal);
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
 // Spatial reuse alone (no temporal, so frames are independent), the mean of 32 frames against
-// the brute-force sum on the occluder scene: the unbiased mode (visibility-aware 1/Z) gets the
+// the brute-force sum on the occluder scene: the unbiased mode (visibility-aware weights) gets the
 // whole image's light and the shadow edges' right, the biased 1/M merge is within a stated
 // bound (it darkens where a neighbour's sample is blocked here).
 TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, biased near it") {

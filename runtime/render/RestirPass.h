@@ -70,8 +70,8 @@ struct RestirSettings {
     uint32_t spatial_passes = 2;
     bool brute_force = false;  // every light, one ray each; no reservoirs (tests)
     uint32_t brute_flags = 0;  // LANTERN_RESTIR_BRUTE_*: what the brute force leaves out
-    // Spatial reuse with the visibility-aware 1/Z normalisation (LANTERN_RESTIR_UNBIASED):
-    // a shadow ray from each merged neighbour to the kept sample. Off: biased 1/M.
+    // Spatial reuse with visibility-aware MIS weights (LANTERN_RESTIR_UNBIASED): a shadow ray
+    // from each merged neighbour to the kept sample. Off: the weights without visibility.
     bool unbiased = false;
 };
 

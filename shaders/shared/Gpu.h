@@ -212,10 +212,10 @@ LANTERN_GPU_SIZE(LightGpu, 64);
 // history region (RestirPush.history_region): the next frame reuses the temporal reservoirs,
 // never the spatial ones, so the spatial merge's bias and M do not feed back frame after frame.
 #define LANTERN_RESTIR_STORE_HISTORY 8u
-// Spatial reuse normalised by visibility (RestirSettings::unbiased): the kept sample's weight
-// is divided by the M of the reservoirs (centre + neighbours) that could have produced it —
-// its target there non-zero and a shadow ray from that pixel unblocked — instead of all M
-// (the 1/Z weights of Bitterli et al. 2020); one shadow ray per neighbour.
+// Spatial reuse normalised by visibility (RestirSettings::unbiased): the kept sample's MIS
+// weight (RestirSpatial.comp: the generalized balance heuristic over the merged reservoirs)
+// counts a neighbour only where a shadow ray from it to the sample is unblocked; one shadow
+// ray per merged neighbour.
 #define LANTERN_RESTIR_UNBIASED 16u
 // restir-di's brute force only (RestirSettings::brute_flags: the bench's error map draws it
 // four ways to class pixels): no shadow rays, no point lights, no emissive triangles.
