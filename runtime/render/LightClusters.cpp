@@ -247,8 +247,11 @@ ClusterStats cullLightsClustered(const std::vector<gpu::LightGpu>& lights, const
             staged[starts[cl]++] = i;
         }
     }
-    std::memcpy(headers, staged_headers.data(), staged_headers.size() * sizeof(uint32_t));
-    std::memcpy(out.indices + out.used, staged.data(), staged.size() * sizeof(uint32_t));
+    // An empty vector's data() may be null, which memcpy must not get even for 0 bytes.
+    if (!staged_headers.empty())
+        std::memcpy(headers, staged_headers.data(), staged_headers.size() * sizeof(uint32_t));
+    if (!staged.empty())
+        std::memcpy(out.indices + out.used, staged.data(), staged.size() * sizeof(uint32_t));
     offset += out.used;
     out.used = offset;
     return stats;
