@@ -24,11 +24,12 @@ bool glyphPixel(uint view, ivec2 cell_pixel) {
     uint col = uint(cell_pixel.x) % 6u;
     uint row = uint(cell_pixel.y);
     if (index >= uint(LANTERN_HUD_CHARS) || row >= 7u || col >= 5u) return false;
-    uint base = view * uint(LANTERN_HUD_CHARS);
-    for (uint i = 0u; i <= index; ++i) {
-        if (hud[base + i] == 0u) return false;  // the line ended before this cell
-    }
-    uint c = hud[base + index];
+    // The host writes 0 into every cell from the line's end on (RendererFrame.cpp), so this
+    // cell's own 0 says the line ended before it. No walk over the cells before it: a CPU
+    // device runs a loop for as long as any pixel of its block needs it, returned or not,
+    // and that walk was half of this pass at 640x360 on lavapipe.
+    uint c = hud[view * uint(LANTERN_HUD_CHARS) + index];
+    if (c == 0u) return false;
     uint g = (c >= 32u && c <= 126u) ? c - 32u : 95u;
     return ((glyphs[g * 8u + row] >> (4u - col)) & 1u) != 0u;
 }

@@ -295,8 +295,8 @@ void Renderer::gatherContent(FrameSlot& slot, const FrameContent& content) {
     if (slot.motion) writeMotionData(slot, content.instances.first(dynamic_count));
     auto* hud = static_cast<uint32_t*>(slot.hud.mapped());
     for (uint32_t v = 0; v < m_desc.max_views; ++v) {
-        const std::string_view line =
-            v < content.hud.size() ? std::string_view(content.hud[v]) : "";
+        std::string_view line = v < content.hud.size() ? std::string_view(content.hud[v]) : "";
+        line = line.substr(0, line.find('\0'));  // Tonemap.glsl reads a 0 cell as the end
         const size_t n = std::min<size_t>(line.size(), LANTERN_HUD_CHARS - 1);
         for (size_t c = 0; c < LANTERN_HUD_CHARS; ++c) {
             hud[v * LANTERN_HUD_CHARS + c] = c < n ? static_cast<unsigned char>(line[c]) : 0u;
