@@ -1,0 +1,21 @@
+#!/usr/bin/env python3
+"""mkvar.py NAME SHADER[,SHADER] FILE 'old' 'new' [FILE 'old' 'new' ...]: a scratch shader variant."""
+import os, shutil, subprocess, sys
+name, shaders = sys.argv[1], sys.argv[2].split(',')
+src = f"/tmp/cpuhost3/src/{name}"
+shutil.rmtree(src, ignore_errors=True)
+shutil.copytree("/work/wt-cpuhost3/shaders", src)
+args = sys.argv[3:]
+for i in range(0, len(args), 3):
+    f, old, new = args[i:i + 3]
+    p = f"{src}/{f}"
+    s = open(p).read()
+    assert old in s, (f, old)
+    open(p, "w").write(s.replace(old, new))
+out = f"/tmp/cpuhost3/spv/{name}"
+os.makedirs(out, exist_ok=True)
+for sh in shaders:
+    ident = "kSpv_" + sh.replace(".", "_")
+    subprocess.run(["glslangValidator", "--quiet", "--target-env", "vulkan1.3", "-I" + src,
+                    "-o", f"{out}/{ident}.spv", f"{src}/{sh}"], check=True)
+print("ok", name)
