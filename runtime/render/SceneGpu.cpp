@@ -27,27 +27,17 @@ VkSamplerAddressMode toVk(Wrap w) {
     }
 }
 
-vk::SamplerDesc toVk(const SamplerData& s, float anisotropy, bool mip_blend) {
+vk::SamplerDesc toVk(const SamplerData& s, float anisotropy) {
     vk::SamplerDesc d;
     d.mag_filter = toVk(s.mag_filter);
     d.min_filter = toVk(s.min_filter);
-    d.mip_mode = s.mip_filter == MipFilter::Nearest || !mip_blend ? VK_SAMPLER_MIPMAP_MODE_NEAREST
-                                                                  : VK_SAMPLER_MIPMAP_MODE_LINEAR;
+    d.mip_mode = s.mip_filter == MipFilter::Nearest ? VK_SAMPLER_MIPMAP_MODE_NEAREST
+                                                    : VK_SAMPLER_MIPMAP_MODE_LINEAR;
     d.max_lod = s.mip_filter == MipFilter::None ? 0.25f : VK_LOD_CLAMP_NONE;
     d.address_u = toVk(s.wrap_s);
     d.address_v = toVk(s.wrap_t);
     d.anisotropy = s.mip_filter == MipFilter::Linear ? anisotropy : 0.0f;
     return d;
-}
-
-// Whether a glTF sampler's linear mip filter blends two levels (trilinear) or takes the
-// nearest one (bilinear in one level). Trilinear where the hardware filters; the nearest
-// level on a CPU device, where a trilinear fetch is two bilinear ones in the shader:
-// lavapipe's arena G-buffer pass took about a quarter less (640x360, two views,
-// docs/bench/cpuhost3-ab-2026-12-24/), for a visible step where the level changes on a
-// receding floor.
-bool textureMipBlend(const vk::PhysicalDeviceInfo& info) {
-    return info.type != VK_PHYSICAL_DEVICE_TYPE_CPU;
 }
 
 }  // namespace
@@ -137,10 +127,9 @@ Result<void> SceneGpu::uploadTextures(const vk::Device& device, vk::ImmediateCom
         m_images.push_back(std::move(*uploaded));
     }
     const float anisotropy = textureAnisotropy(device.info());
-    const bool mip_blend = textureMipBlend(device.info());
-    m_samplers.emplace_back(device, toVk(SamplerData{}, anisotropy, mip_blend));
+    m_samplers.emplace_back(device, toVk(SamplerData{}, anisotropy));
     for (const auto& sampler : scene.samplers)
-        m_samplers.emplace_back(device, toVk(sampler, anisotropy, mip_blend));
+        m_samplers.emplace_back(device, toVk(sampler, anisotropy));
     m_slots.push_back({0, 0});
     return {};
 }
