@@ -85,6 +85,31 @@ TEST_CASE("lighting: clustered point lights match the brute-force reference in t
     CHECK_FALSE(withinGoldenTolerance(dc));
 }
 
+// The compute cluster build (ClusterBuildPass, forced on lavapipe) draws the CPU build's
+// image, and so passes the same reference comparison.
+TEST_CASE("lighting: compute-built clusters draw the CPU-built image and match the reference") {
+    render::RenderToggles gpu;
+    gpu.cluster_build = render::ClusterBuild::Gpu;
+    render::RenderToggles cpu;
+    cpu.cluster_build = render::ClusterBuild::Cpu;
+    render::RendererDesc reference;
+    reference.reference_lights = true;
+    const uint32_t frames = 40;
+    const Played a = play({}, gpu, frames);
+    const Played b = play({}, cpu, frames);
+    const Played r = play(reference, {}, frames);
+    CHECK(a.validation_messages == 0);
+    CHECK(a.dropped == 0);
+    CHECK(a.max_lights_per_cluster == b.max_lights_per_cluster);
+    const CompareResult d = compareImages(a.image, b.image);
+    INFO("compute vs CPU clusters: rmse " << d.rmse << ", max " << d.max_diff);
+    CHECK(d.rmse == doctest::Approx(0.0));
+    const CompareResult dr = compareImages(a.image, r.image);
+    INFO("compute clusters vs reference: rmse " << dr.rmse << ", " << dr.share_over * 100
+                                                << " % of pixels off");
+    CHECK(withinGoldenTolerance(dr));
+}
+
 TEST_CASE("shadows: the cached static shadow map gives the image of every caster redrawn") {
     const uint32_t frames = 40;  // players walk: their shadows move over cached texels
     render::RenderToggles cached;

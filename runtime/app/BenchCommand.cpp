@@ -177,7 +177,8 @@ Result<std::vector<Size>> parseSizeList(const std::string& text) {
     return sizes;
 }
 
-int benchGame(const session::RenderSessionDesc& session, uint32_t frames, Size size, bool as_json) {
+int benchGame(const session::RenderSessionDesc& session, uint32_t frames, Size size, bool as_json,
+              render::ClusterBuild clusters) {
     const game::GameBenchResult sim = game::measureTicksPerSecond(8, 6000);
     json views = json::array();
     std::string device;
@@ -187,6 +188,7 @@ int benchGame(const session::RenderSessionDesc& session, uint32_t frames, Size s
         o.frames = frames;
         o.width = size.width;
         o.height = size.height;
+        o.clusters = clusters;
         json r = benchGameFrames(o, n);
         if (r.contains("error")) {
             std::fprintf(stderr, "lantern bench: %s\n", r["error"].get<std::string>().c_str());
@@ -234,6 +236,7 @@ struct BenchLine {
     ElectionBenchLine election_line;
     uint32_t frames = 30, seconds = 8;
     std::string out_dir;
+    render::ClusterBuild clusters = render::ClusterBuild::Auto;
     session::RenderSessionDesc session;
     std::vector<Size> sizes;
 };
@@ -242,7 +245,7 @@ Result<BenchLine> parseBench(int argc, char** argv) {
     BenchLine b;
     Args args("bench",
               "bench --render|--game|--tiers|--stream|--election [--json] [--frames K]\n"
-              "              [--sizes WxH,...] [--seconds S] [--out DIR]\n"
+              "              [--sizes WxH,...] [--seconds S] [--out DIR] [--clusters cpu|gpu]\n"
               "              [--runs N] [--peers N] [--size WxH] [--netns LAB]",
               "--render: host frame cost for 1/2/4 views at each size.\n"
               "--game: the game host's frame cost, 1/2/4 local views, at one size.\n"
@@ -266,6 +269,9 @@ Result<BenchLine> parseBench(int argc, char** argv) {
     args.value(
         "--sizes", sizes, "WxH,...",
         "--render/--tiers: view sizes (default 640x360,1280x720); --game: one (default 640x360)");
+    std::optional<std::string> clusters;
+    args.value("--clusters", clusters, "cpu|gpu",
+               "--game: build the light clusters on the CPU or by compute (default: by device)");
     args.number("--seconds", b.seconds, 1, 600, "--stream: seconds per case");
     args.value("--out", b.out_dir, "DIR",
                "--stream: where its files go (default lantern-runs/bench-stream-TIME)");
@@ -283,6 +289,10 @@ Result<BenchLine> parseBench(int argc, char** argv) {
     auto list = parseSizeList(sizes.value_or(b.game ? "640x360" : "640x360,1280x720"));
     if (!list) return makeError(list.error());
     if (b.game && list->size() != 1) return makeError("--sizes: --game takes one size");
+    if (clusters && *clusters != "cpu" && *clusters != "gpu")
+        return makeError("--clusters: cpu or gpu, not '" + *clusters + "'");
+    if (clusters)
+        b.clusters = *clusters == "cpu" ? render::ClusterBuild::Cpu : render::ClusterBuild::Gpu;
     b.sizes = *list;
     return b;
 }
@@ -298,7 +308,8 @@ int benchCommand(int argc, char** argv) {
     session::RenderSessionDesc& session = line->session;
     const bool as_json = line->as_json;
     if (line->stream) return benchStreamCommand(session, as_json, line->seconds, line->out_dir);
-    if (line->game) return benchGame(session, line->frames, line->sizes.front(), as_json);
+    if (line->game)
+        return benchGame(session, line->frames, line->sizes.front(), as_json, line->clusters);
     if (line->tiers) return benchTiers(session, line->frames, line->sizes, as_json);
     const std::vector<Size>& sizes = line->sizes;
     const uint32_t frames = line->frames;

@@ -51,6 +51,10 @@ struct Samples {
     // Per view v, per frame: its G-buffer pass, its whole pass, and what it drew.
     std::vector<std::vector<double>> view_gbuffer, view_pass;
     std::vector<std::vector<render::FrameTimings::ViewDraws>> view_draws;
+    // The light-cluster build (GameFrameBench's gpuclusters keys): its GPU time, and how many
+    // frames built them by compute.
+    std::vector<double> clusters;
+    size_t gpu_cluster_frames = 0;
 };
 
 // The median frame's of one count (the players move: each frame draws another set).
@@ -133,6 +137,8 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
         s.max_lights_per_cluster.push_back(double(t.max_lights_per_cluster));
         s.cpu_record.push_back(t.cpu_record_ms);
         s.cpu_clusters.push_back(t.cpu_clusters_ms);
+        s.clusters.push_back(t.clusters_ms);
+        s.gpu_cluster_frames += t.gpu_clusters ? 1 : 0;
         s.view_draws.resize(t.view_draws.size());
         for (size_t v = 0; v < t.view_draws.size(); ++v) s.view_draws[v].push_back(t.view_draws[v]);
         s.view_gbuffer.resize(t.forward_ms.size());
@@ -152,6 +158,9 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
         s.readback.push_back(rb);
         variant_of.erase(it);
     };
+    render::RenderToggles first = kVariants[0].toggles;
+    first.cluster_build = o.clusters;
+    renderer.setToggles(first);  // the warm-up compiles the build the variants use
     // Warm-up: every pipeline compiled, the shadow cache filled.
     for (uint32_t i = 0; i < 8; ++i) (*host)->frame(1.0 / 60.0, rects, nullptr, collect);
     // Turns of kBlock frames per variant; the first kSettle of a turn are not measured
@@ -161,7 +170,9 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
     auto last = std::chrono::steady_clock::now();
     for (uint32_t turn = 0; turn < turns; ++turn) {
         for (size_t v = 0; v < kVariantCount; ++v) {
-            renderer.setToggles(kVariants[v].toggles);
+            render::RenderToggles t = kVariants[v].toggles;
+            t.cluster_build = o.clusters;
+            renderer.setToggles(t);
             for (uint32_t i = 0; i < kBlock; ++i) {
                 const bool measured = i >= kSettle;
                 if (measured) variant_of[renderer.nextFrame()] = v;
@@ -179,6 +190,17 @@ json benchGameFrames(const GameFrameBenchOptions& o, uint32_t views) {
     renderer.setToggles({});
     json out = {{"views", views}, {"view_width", rects[0].width}, {"view_height", rects[0].height}};
     for (size_t v = 0; v < kVariantCount; ++v) out[kVariants[v].name] = summary(samples[v]);
+    // The light-cluster build: which one ran ("gpu" when every measured frame built them by
+    // compute, "cpu" when none did) and its GPU time beside the other passes.
+    for (size_t v = 0; v < kVariantCount; ++v) {
+        const Samples& s = samples[v];
+        json& j = out[kVariants[v].name];
+        j["gpu_pass_ms_median"]["clusters"] = median(s.clusters);
+        j["cluster_build"] = s.gpu_cluster_frames == 0                   ? "cpu"
+                             : s.gpu_cluster_frames == s.clusters.size() ? "gpu"
+                                                                         : "mixed";
+    }
+    out["cluster_build"] = out["all_lights"]["cluster_build"];
     const double all = out["all_lights"]["gpu_frame_ms_median"].get<double>();
     const double none = out["no_point_lights"]["gpu_frame_ms_median"].get<double>();
     out["lights_ratio"] = none > 0 ? all / none : 0.0;

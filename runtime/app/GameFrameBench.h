@@ -18,6 +18,8 @@ struct GameFrameBenchOptions {
     session::RenderSessionDesc session;  // device, scene (its folder holds the arena and props)
     uint32_t frames = 30;                // measured frames per variant and case
     uint32_t width = 640, height = 360;  // per view
+    // Where every variant builds its light clusters (`--clusters`); the JSON says which ran.
+    render::ClusterBuild clusters = render::ClusterBuild::Auto;
 };
 
 // One JSON object per view count: host and GPU frame medians per variant and pass, the

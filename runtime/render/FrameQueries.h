@@ -10,7 +10,9 @@ inline constexpr uint32_t kShadowBegin = 0;
 inline constexpr uint32_t kShadowEnd = 1;
 inline constexpr uint32_t kTlasBegin = 2;  // rt-shadows' TLAS build (back to back without it)
 inline constexpr uint32_t kTlasEnd = 3;
-inline constexpr uint32_t kFrameQueries = 4;
+inline constexpr uint32_t kClustersBegin = 4;  // the compute light-cluster build (back to
+inline constexpr uint32_t kClustersEnd = 5;    // back when the CPU built them)
+inline constexpr uint32_t kFrameQueries = 6;
 
 // Per view, after the frame's slots. Every slot is written every frame (a tier that
 // skips a pass writes its two stamps back to back), so reading them never waits.

@@ -12,6 +12,8 @@ struct FrameTimings {
     bool fenced = false;  // PassTiming::Fences: each pass submitted alone and waited for
     double shadow_ms = 0.0;
     double tlas_ms = 0.0;              // rt-shadows: the TLAS build of the frame (0 at raster)
+    double clusters_ms = 0.0;          // the compute light-cluster build, all views (0: CPU)
+    bool gpu_clusters = false;         // the light clusters were built by compute
     std::vector<double> forward_ms;    // per view: G-buffer + lighting (with sky) + blended
     std::vector<double> gbuffer_ms;    // per view: the G-buffer pass of forward_ms
     std::vector<double> rt_shadow_ms;  // per view: rt-shadows' mask pass of forward_ms
@@ -23,7 +25,7 @@ struct FrameTimings {
     std::vector<double> readback_ms;   // per view: image → host buffer copy
     double gpu_total_ms = 0.0;         // first to last timestamp of the frame
     double cpu_record_ms = 0.0;        // render(): CPU time to fill buffers and record
-    double cpu_clusters_ms = 0.0;      // ... of which the light-cluster build (all views)
+    double cpu_clusters_ms = 0.0;      // ... of which the CPU light-cluster build (all views)
     // Per view: the G-buffer's draws after frustum culling (opaque and alpha-masked) and
     // their triangles; the blended draws drawn over the lit image.
     struct ViewDraws {

@@ -19,6 +19,7 @@
 
 #include <glm/glm.hpp>
 
+#include "shared/ClusterMath.h"
 #include "shared/Gpu.h"
 
 namespace lantern::render {
@@ -31,13 +32,6 @@ struct ClusterGrid {
 ClusterGrid clusterGrid(uint32_t width, uint32_t height);
 // The depth slice of a view-space distance (metres along -z), as the shader computes it.
 uint32_t clusterSlice(float depth);
-
-// One screen tile's frame along its centre ray (w) and the extent of its corner rays in it
-// per unit of view distance: the box the froxel test of LightClusters.cpp scales by depth.
-struct ClusterTileFrame {
-    glm::vec3 e1{0.0f}, e2{0.0f}, w{0.0f};
-    glm::vec3 lo{0.0f}, hi{0.0f};
-};
 
 // Where a frame's cluster data goes: `headers` holds (offset, count) pairs per cluster;
 // offsets index `indices`, of `capacity` uints, where lists go from `used` on. Headers and
@@ -52,9 +46,9 @@ struct ClusterOutput {
     // ever written, since a GPU's host-visible VRAM is uncached for CPU reads.
     std::vector<uint32_t> counts;
     std::vector<uint32_t> starts;
-    std::vector<uint32_t> hits;                 // one view's (light, cluster) pairs, by light
-    std::vector<uint32_t> hit_ends;             // per light: its hits end here
-    std::vector<ClusterTileFrame> tile_frames;  // one view's, per tile; empty: not perspective
+    std::vector<uint32_t> hits;                      // one view's (light, cluster) pairs, by light
+    std::vector<uint32_t> hit_ends;                  // per light: its hits end here
+    std::vector<gpu::ClusterTileFrame> tile_frames;  // one view's, per tile; empty: not perspective
     // One view's headers and lists, built in cached memory and copied out in one go: the
     // lists are filled in light order, a scattered write per entry, and a GPU's mapped
     // buffer is write-combined (a scattered write there costs a bus transaction each).

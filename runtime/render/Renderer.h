@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "render/Camera.h"
+#include "render/ClusterBuildPass.h"
 #include "render/DrawLists.h"
 #include "render/FrameTimings.h"
 #include "render/LightClusters.h"
@@ -96,12 +97,19 @@ struct RendererDesc {
     bool debug_hdr_readback = false;
 };
 
+// Where the light clusters are built. Auto: on the CPU on a CPU device (llvmpipe's "GPU" is
+// the same cores, and there the CPU build is the cheaper one), by compute elsewhere (on the
+// H200 the CPU build bounded the host frame). Either path can be forced: tests run the
+// compute build on lavapipe, the bench runs both side by side.
+enum class ClusterBuild { Auto, Cpu, Gpu };
+
 // Switches that may change between frames: the bench compares a frame with and without
 // each, side by side in one run.
 struct RenderToggles {
     bool point_lights = true;         // off: sun and sky only (the lights' floor)
     bool static_shadow_cache = true;  // off: every shadow caster drawn every frame
     bool coarse_lods = true;          // off: every draw at full detail (DrawLists.h)
+    ClusterBuild cluster_build = ClusterBuild::Auto;  // LightClusters.h or ClusterBuildPass.h
     // The rt-shadows tier: the sun and each pixel's first cluster lights shadowed by rays
     // (RtShadowPass) instead of the shadow map. Only where rtShadowsAvailable(); the
     // shadow map is still drawn for the blended (forward) surfaces.
@@ -370,6 +378,8 @@ private:
         bool rt_primary = false;  // G-buffers by camera rays (restir set too)
         bool fenced = false;      // recorded with PassTiming::Fences
         std::vector<uint64_t> fence_stamps;  // Fences: steady ns at each mark's wait
+        // Its light clusters were built by ClusterBuildPass (and its stats come from there).
+        bool gpu_clusters = false;
     };
 
     void createLayouts();
@@ -468,6 +478,10 @@ private:
         return m_compute_passes ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS;
     }
     void recordTlas(VkCommandBuffer cmd, FrameSlot& slot, const FrameContent& content);
+    // Light clusters (RendererClusters.cpp): which build a frame gets, the compute one's
+    // creation at its first frame and its recording.
+    bool gpuClustersFor() const;
+    void recordClusters(VkCommandBuffer cmd, FrameSlot& slot);
     void recordRtShadows(VkCommandBuffer cmd, FrameSlot& slot, uint32_t view,
                          const ViewRequest& request);
     void issue(VkCommandBuffer cmd, const DrawItem& d, uint32_t view, bool cull_back_faces);
@@ -538,6 +552,8 @@ private:
     // Reused every frame, so recording allocates nothing once they have grown.
     ViewDrawLists m_view_draws;
     ClusterOutput m_cluster_out;
+    std::unique_ptr<ClusterBuildPass> m_cluster_build;       // made at the first frame that uses it
+    std::vector<ClusterGrid> m_cluster_grids;                // this frame's, by view
     uint32_t m_cluster_headers = 0;                          // header words of the largest views
     uint32_t m_cluster_words = 0;                            // the whole cluster buffer
     std::array<glm::mat4, LANTERN_MAX_VIEWS> m_view_proj{};  // this frame's, by view

@@ -242,10 +242,19 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
             t.tonemap_ms.push_back(ms(viewQuery(v, kTonemapBegin), viewQuery(v, kTonemapEnd)));
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }
-        t.gpu_total_ms = ms(kTlasBegin, viewQuery(view_count - 1, kReadbackEnd));
+        t.clusters_ms = slot.gpu_clusters ? ms(kClustersBegin, kClustersEnd) : 0.0;
+        t.gpu_total_ms = ms(kClustersBegin, viewQuery(view_count - 1, kReadbackEnd));
     }
     done.timings.cpu_record_ms = slot.record_ms;
     done.timings.cpu_clusters_ms = slot.clusters_ms;
+    done.timings.gpu_clusters = slot.gpu_clusters;
+    if (slot.gpu_clusters) {
+        const ClusterBuildStats s =
+            m_cluster_build->stats(uint32_t(slot.frame % m_frames_in_flight));
+        slot.light_entries = s.entries;
+        slot.max_lights_per_cluster = s.max_per_cluster;
+        slot.light_entries_dropped = s.dropped;
+    }
     done.timings.view_draws = slot.view_draws;
     done.timings.light_entries = slot.light_entries;
     done.timings.max_lights_per_cluster = slot.max_lights_per_cluster;
@@ -349,6 +358,8 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
     slot.light_entries = 0;
     slot.max_lights_per_cluster = 0;
     slot.clusters_ms = 0.0;
+    slot.gpu_clusters = gpuClustersFor();
+    m_cluster_grids.clear();
     for (uint32_t v = 0; v < views.size(); ++v) {
         const ViewRequest& r = views[v];
         assert(r.width <= m_desc.max_width && r.height <= m_desc.max_height);
@@ -372,16 +383,18 @@ void Renderer::writeFrameData(FrameSlot& slot, std::span<const ViewRequest> view
         g.prev_lens = g.lens;
         if (slot.motion) viewMotion(r, g);
         view_data[v] = g;
+        m_cluster_grids.push_back(grid);
+        first_cluster += grid.clusters();
+        if (slot.gpu_clusters) continue;  // recordClusters builds them
         const auto cull_start = std::chrono::steady_clock::now();
         const ClusterStats stats = cullLightsClustered(
-            m_frame_lights, g.view, g.proj, grid, first_cluster, m_desc.reference_lights,
-            m_desc.cluster_light_cap, m_cluster_out, m_light_order);
+            m_frame_lights, g.view, g.proj, grid, first_cluster - grid.clusters(),
+            m_desc.reference_lights, m_desc.cluster_light_cap, m_cluster_out, m_light_order);
         slot.clusters_ms +=
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cull_start)
                 .count();
         slot.light_entries += stats.entries;
         slot.max_lights_per_cluster = std::max(slot.max_lights_per_cluster, stats.max_per_cluster);
-        first_cluster += grid.clusters();
     }
     slot.light_entries_dropped = m_cluster_out.dropped;
 }

@@ -21,6 +21,7 @@ void Renderer::record(FrameSlot& slot, std::span<const ViewRequest> views,
     beginRecording(slot);
     const VkCommandBuffer cmd = slot.cmd;
     vkCmdResetQueryPool(cmd, slot.queries.get(), 0, m_queries_per_frame);
+    recordClusters(cmd, slot);
     recordTlas(cmd, slot, content);
     recordShadow(cmd, slot);
     for (uint32_t v = 0; v < views.size(); ++v) {
