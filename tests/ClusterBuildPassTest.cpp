@@ -13,6 +13,7 @@
 
 #include "render/ClusterBuildPass.h"
 #include "render/LightClusters.h"
+#include "vk/Barriers.h"
 #include "vk/Commands.h"
 #include "vk/Device.h"
 

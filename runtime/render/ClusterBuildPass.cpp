@@ -61,6 +61,9 @@ void ClusterBuildPass::createSlots(const ClusterBuildDesc& desc) {
     const VkDescriptorPoolSize sizes[1] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindings * slots}};
     m_pool = {dev, createPool(dev, slots, sizes)};
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    m_zeros = vk::Buffer(m_device, {sizeof(uint32_t) * LANTERN_CLUSTER_COUNTER_WORDS,
+                                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::Upload});
+    std::memset(m_zeros.mapped(), 0, sizeof(uint32_t) * LANTERN_CLUSTER_COUNTER_WORDS);
     for (uint32_t s = 0; s < slots; ++s) {
         Slot slot;
         slot.order =
@@ -117,10 +120,11 @@ void ClusterBuildPass::record(VkCommandBuffer cmd, const ClusterBuildFrame& fram
     const uint32_t lights = std::min<uint32_t>(uint32_t(frame.order.size()), m_max_lights);
     if (lights > 0) std::memcpy(slot.order.mapped(), frame.order.data(), sizeof(uint32_t) * lights);
     slot.views = uint32_t(frame.grids.size());
-    // The counters start at 0: the last frame of this slot has completed (its fence), so
-    // nothing reads them any more.
-    vkCmdFillBuffer(cmd, slot.counters.handle(), 0, VK_WHOLE_SIZE, 0);
-    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+    // The counters start at 0 (copied from zeros: the last frame of this slot has completed,
+    // its fence, so nothing reads them any more).
+    const VkBufferCopy zero{0, 0, sizeof(uint32_t) * LANTERN_CLUSTER_COUNTER_WORDS};
+    vkCmdCopyBuffer(cmd, m_zeros.handle(), slot.counters.handle(), 1, &zero);
+    vk::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                       VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
                       VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
     gpu::ClusterPush push{};

@@ -91,6 +91,7 @@ private:
     vk::Owned<VkPipelineLayout> m_pipeline_layout;
     vk::Owned<VkDescriptorPool> m_pool;
     vk::Owned<VkPipeline> m_footprint, m_lights, m_alloc;
+    vk::Buffer m_zeros;  // what the counters are reset from
     std::vector<Slot> m_slots;
 };
 
