@@ -243,7 +243,8 @@ void Renderer::complete(FrameSlot& slot, const FrameCallback& on_complete) {
             t.readback_ms.push_back(ms(viewQuery(v, kReadbackBegin), viewQuery(v, kReadbackEnd)));
         }
         t.clusters_ms = slot.gpu_clusters ? ms(kClustersBegin, kClustersEnd) : 0.0;
-        t.gpu_total_ms = ms(kClustersBegin, viewQuery(view_count - 1, kReadbackEnd));
+        t.gpu_total_ms = ms(slot.gpu_clusters ? kClustersBegin : kTlasBegin,
+                            viewQuery(view_count - 1, kReadbackEnd));
     }
     done.timings.cpu_record_ms = slot.record_ms;
     done.timings.cpu_clusters_ms = slot.clusters_ms;
