@@ -43,10 +43,13 @@ bool outsideSides(const SidePlanes& s, const glm::vec3& c, float r) {
 
 // Calls fn(x, y, k) once per cluster the light's sphere reaches: per depth slice, the
 // tiles of the slab's rect whose froxel box the sphere touches.
+// Flattened: the shared test functions have external linkage (inline, in a header), and
+// GCC left the froxel test out of line in the tile loop, which cost the build 7 %.
 template <class Fn>
-void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view, const glm::mat4& proj,
-                    const ClusterGrid& grid, const std::vector<ClusterTileFrame>& frames,
-                    const SidePlanes& sides, Fn&& fn) {
+[[gnu::flatten]] void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view,
+                                     const glm::mat4& proj, const ClusterGrid& grid,
+                                     const std::vector<ClusterTileFrame>& frames,
+                                     const SidePlanes& sides, Fn&& fn) {
     const glm::vec3 c = glm::vec3(view * glm::vec4(glm::vec3(light.position_range), 1.0f));
     const float r = light.position_range.w;
     if (-c.z + r <= 0.0f) return;  // entirely behind the camera
