@@ -43,8 +43,9 @@ bool outsideSides(const SidePlanes& s, const glm::vec3& c, float r) {
 
 // Calls fn(x, y, k) once per cluster the light's sphere reaches: per depth slice, the
 // tiles of the slab's rect whose froxel box the sphere touches.
-// Flattened: the shared test functions have external linkage (inline, in a header), and
-// GCC left the froxel test out of line in the tile loop, which cost the build 7 %.
+// Flattened: the shared test functions have external linkage (inline, in a header) and GCC
+// left the froxel test out of line in the tile loop (+7 % on the build); with every call
+// inlined, glm's matrix product too, it is 0.26 ms for 500 lights at 640x360, was 0.42.
 template <class Fn>
 [[gnu::flatten]] void forEachCluster(const gpu::LightGpu& light, const glm::mat4& view,
                                      const glm::mat4& proj, const ClusterGrid& grid,
