@@ -38,6 +38,14 @@ layout(set = 2, binding = 8, std430) readonly buffer EmissiveBlock {
     EmissiveTriangleGpu emissive_triangles[];
 };
 layout(push_constant) uniform RestirBlock { RestirPush rp; };
+#ifndef LANTERN_RESTIR_GI_PASS
+layout(set = 2, binding = 10, std430) buffer RayCountBlock { uint restir_rays[]; };
+void countRay() {
+    if ((rp.flags & LANTERN_RESTIR_COUNT_RAYS) != 0u) atomicAdd(restir_rays[0], 1u);
+}
+#else
+void countRay() {}  // restir-gi's set 2 has no counter
+#endif
 
 // ---- random numbers: a PCG hash per pixel, frame and pass, then a counter.
 uint g_rng;
@@ -114,7 +122,16 @@ vec3 lightContribution(Pixel px, uint id, vec2 bary) {
 }
 
 float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
-float targetPdf(Pixel px, uint id, vec2 bary) { return luminance(lightContribution(px, id, bary)); }
+bool shadowRay(Pixel px, uint id, vec2 bary, out vec3 dir, out float tmax);
+// p̂ takes the part of visibility that costs no ray: 0 where the geometric face has the light
+// behind it (visible() says blocked there without tracing), so such a light is never kept, or
+// reused, to shade 0.
+float targetPdf(Pixel px, uint id, vec2 bary) {
+    float y = luminance(lightContribution(px, id, bary));  // 0 for an id out of range
+    vec3 dir;
+    float tmax;
+    return y > 0.0 && shadowRay(px, id, bary, dir, tmax) ? y : 0.0;
+}
 
 bool sameSample(uint a, vec2 a_bary, uint b, vec2 b_bary) {
     return a == b && (!isTriangle(a) || a_bary == b_bary);
@@ -132,9 +149,9 @@ bool sameSample(uint a, vec2 a_bary, uint b, vec2 b_bary) {
 // light behind it. Aimed from the origin instead, rays beside the arena's lanterns (a light
 // a few cm from its housing) passed where the reference's are blocked: 12 pixels lit 5-10x
 // too bright held 88 % of restir-di's relMSE there, RIS alone and brute force alike.
-bool visible(Pixel px, uint id, vec2 bary) {
-    vec3 dir;
-    float tmax;
+// The ray's direction and length (tmax <= 0: nothing between); false where the geometric face
+// has the light behind it (no ray: unlit, as the reference).
+bool shadowRay(Pixel px, uint id, vec2 bary, out vec3 dir, out float tmax) {
     if (isTriangle(id)) {
         vec3 to_light =
             trianglePoint(emissive_triangles[id & ~LANTERN_RESTIR_TRIANGLE_BIT], bary) - px.origin;
@@ -147,8 +164,15 @@ bool visible(Pixel px, uint id, vec2 bary) {
         dir = to_light / d;
         tmax = d - float(LANTERN_RT_LIGHT_CLEARANCE);
     }
-    if (dot(px.ng, dir) <= 0.0) return false;
+    return dot(px.ng, dir) > 0.0;
+}
+
+bool visible(Pixel px, uint id, vec2 bary) {
+    vec3 dir;
+    float tmax;
+    if (!shadowRay(px, id, bary, dir, tmax)) return false;
     if (tmax <= 0.0) return true;
+    countRay();
     return !occluded(px.origin, dir, tmax);
 }
 
@@ -197,6 +221,13 @@ ReservoirGpu finishWith(Builder b, Pixel px, float m_norm) {
     return r;
 }
 ReservoirGpu finish(Builder b, Pixel px) { return finishWith(b, px, b.m); }
+
+// A history region (twice the largest view) holds the view's history reservoirs, then from
+// this offset each pixel's fallback: the temporal merge's result had its winner been blocked
+// (RestirInitial.comp), which the last pass's ray puts in the history where it is.
+uint fallbackOffset(ViewGpu v) {
+    return max(uint(v.viewport.z) * uint(v.viewport.w), rp.prev_width * rp.prev_height);
+}
 
 vec3 reservoirNormal(ReservoirGpu r) { return octDecode(unpackSnorm2x16(r.normal)); }
 

@@ -14,6 +14,7 @@
 // Target p̂ = luminance(L) · cos at the receiving pixel; the image is L · cos / π · W: the
 // diffuse indirect light per unit albedo, which DeferredLighting.glsl multiplies by the
 // diffuse weight.
+#define LANTERN_RESTIR_GI_PASS
 #include "RestirCommon.glsl"
 #include "RtClosest.glsl"
 

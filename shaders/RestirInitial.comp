@@ -58,9 +58,16 @@ void main() {
     }
     seedRandom(p, 0u);
     ReservoirGpu r = initialCandidates(px);
-    // The initial sample's ray said visible where W is still > 0.
-    uint traced = r.weight > 0.0 ? r.light : LANTERN_RESTIR_NO_LIGHT;
+    // The initial sample's ray said visible where W is still > 0 (without
+    // LANTERN_RESTIR_VISIBILITY no ray: the shaded sample's is the pixel's one ray).
+    const bool rays = (rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u;
+    uint traced = rays && r.weight > 0.0 ? r.light : LANTERN_RESTIR_NO_LIGHT;
     vec2 traced_bary = r.bary;
+    // What the merge keeps where its winner turns out blocked: the loser alone over both M
+    // (the three-ray design's result had it traced the winner first). Stored beside the
+    // history (LANTERN_RESTIR_WRITE_BACK) for the last pass's ray.
+    ReservoirGpu fallback = finish(emptyBuilder(), px);
+    fallback.m = r.m;
     vec4 motion = texelFetch(motion_targets[rp.view], p, 0);
     if ((rp.flags & LANTERN_RESTIR_TEMPORAL) != 0u && motion.z > 0.5) {
         vec2 prev = (vec2(p) + 0.5 + motion.xy) * vec2(rp.prev_width, rp.prev_height) /
@@ -72,9 +79,20 @@ void main() {
             // history's reservoir was made at.
             if (similarSurface(motion.w, px.ng, h.depth, reservoirNormal(h))) {
                 Builder b = emptyBuilder();
-                float p_hat = targetPdf(px, r.light, r.bary);
-                addSample(b, r.light, r.bary, p_hat * r.weight * r.m, r.m, p_hat);
-                mergeReservoir(b, px, h, min(h.m, float(LANTERN_RESTIR_TEMPORAL_CAP) * r.m));
+                float p_c = targetPdf(px, r.light, r.bary);
+                float w_c = p_c * r.weight * r.m;
+                addSample(b, r.light, r.bary, w_c, r.m, p_c);
+                float m_h = min(h.m, float(LANTERN_RESTIR_TEMPORAL_CAP) * r.m);
+                float p_h = targetPdf(px, h.light, h.bary);
+                float w_h = p_h * h.weight * m_h;
+                bool h_won = addSample(b, h.light, h.bary, w_h, m_h, p_h);
+                Builder lost = emptyBuilder();
+                lost.m = b.m;
+                if (h_won)
+                    addSample(lost, r.light, r.bary, w_c, 0.0, p_c);
+                else
+                    addSample(lost, h.light, h.bary, w_h, 0.0, p_h);
+                fallback = finish(lost, px);
                 r = finish(b, px);
             }
         }
@@ -82,8 +100,7 @@ void main() {
     // The history's sample won: trace it here too, so the reservoir stored as next frame's
     // history (the temporal result) never keeps a light this pixel no longer sees (a moved
     // light or occluder), whether or not a spatial pass follows.
-    if ((rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u && r.weight > 0.0 &&
-        !sameSample(r.light, r.bary, traced, traced_bary)) {
+    if (rays && r.weight > 0.0 && !sameSample(r.light, r.bary, traced, traced_bary)) {
         if (visible(px, r.light, r.bary)) {
             traced = r.light;
             traced_bary = r.bary;
@@ -91,6 +108,15 @@ void main() {
             r.weight = 0.0;
         }
     }
+    const bool was_kept = r.weight > 0.0;
     if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced, traced_bary);
+    if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u) {
+        // The last pass's ray (this one's, without spatial passes) found the winner blocked:
+        // the history takes the fallback.
+        if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u && was_kept && r.weight == 0.0)
+            r = fallback;
+        else
+            reservoir_regions[rp.in_region].r[out_index + fallbackOffset(v)] = fallback;
+    }
     reservoir_regions[rp.out_region].r[out_index] = r;
 }

@@ -58,6 +58,12 @@ void main() {
     // generalized balance heuristic m_i(y) = M_i p̂_i(y) / Σ_j M_j p̂_j(y) (each p̂ at its own
     // pixel, visibility left out); then W = w_sum / p̂_here(y). kept_sum: Σ_j M_j p̂_j(y) of the
     // kept sample.
+    // Each reservoir's confidence: its M, a neighbour's scaled down where the centre's own
+    // history is already long (TUNE).
+    float conf[kMerged];
+    float m_ref = uintBitsToFloat(rp.pad2);
+    float scale = m_ref > 0.0 ? min(1.0, m_ref / max(res[0].m, 1.0)) : 1.0;
+    for (int i = 0; i < count; ++i) conf[i] = i == 0 ? res[0].m : res[i].m * scale;
     Builder b = emptyBuilder();
     float kept_sum = 0.0;
     for (int i = 0; i < count; ++i) {
@@ -69,21 +75,21 @@ void main() {
             for (int j = 0; j < count; ++j) {
                 float t = j == 0 ? p_here : targetPdf(pix[j], ri.light, ri.bary);
                 if (j == i) own = t;
-                sum += res[j].m * t;
+                sum += conf[j] * t;
             }
-            if (sum > 0.0) w = ri.m * own / sum * p_here * ri.weight;
+            if (sum > 0.0) w = conf[i] * own / sum * p_here * ri.weight;
         }
-        if (addSample(b, ri.light, ri.bary, w, ri.m, p_here)) kept_sum = sum;
+        if (addSample(b, ri.light, ri.bary, w, conf[i], p_here)) kept_sum = sum;
     }
     float m_norm = 1.0;
     if ((rp.flags & LANTERN_RESTIR_UNBIASED) != 0u && b.light != LANTERN_RESTIR_NO_LIGHT &&
         kept_sum > 0.0) {
         // The weights again with visibility: Σ_j M_j p̂_j V_j / Σ_j M_j p̂_j, a neighbour's V_j by
         // a shadow ray from it (the centre's is the final ray's: blocked, the light is 0).
-        float seen = res[0].m * b.p_hat;
+        float seen = conf[0] * b.p_hat;
         for (int j = 1; j < count; ++j) {
             float t = targetPdf(pix[j], b.light, b.bary);
-            if (t > 0.0 && visible(pix[j], b.light, b.bary)) seen += res[j].m * t;
+            if (t > 0.0 && visible(pix[j], b.light, b.bary)) seen += conf[j] * t;
         }
         m_norm = seen / kept_sum;
     }
@@ -97,6 +103,17 @@ void main() {
         else
             out_r.weight = 0.0;
     }
+    const bool was_kept = out_r.weight > 0.0;
     if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, out_r, true, traced, out_r.bary);
     reservoir_regions[rp.out_region].r[out_index] = out_r;
+    // The shaded sample's ray is what this pixel learnt about visibility this frame: keep it
+    // for the next frame (final visibility reuse, as RTXDI's).
+    if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u && was_kept && out_r.weight == 0.0) {
+        // Blocked here, and the history's own sample: the history takes the temporal merge's
+        // fallback (RestirInitial.comp). A neighbour's sample blocked here leaves it alone.
+        ReservoirGpu h = reservoir_regions[rp.history_region].r[out_index];
+        if (sameSample(h.light, h.bary, out_r.light, out_r.bary))
+            reservoir_regions[rp.history_region].r[out_index] =
+                reservoir_regions[rp.history_region].r[out_index + fallbackOffset(v)];
+    }
 }

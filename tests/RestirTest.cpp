@@ -348,3 +348,82 @@ TEST_CASE("restir-di: its lit image matches rt-shadows' where both trace every l
     CHECK(r.restirFramesRecorded() >= 9);
     CHECK(s->device().validationMessageCount() == 0);
 }
+
+// Equal rays (the bench's relmse_ratio compares RIS alone and ReSTIR at equal rays per
+// pixel): the tier traces one shadow ray a lit pixel, the shaded sample's (final visibility:
+// its result written back into the history), as RIS alone does; the earlier design traced the
+// kept candidate, the temporal winner and a reused sample too.
+TEST_CASE("restir-di: the reuse traces no more shadow rays than RIS alone") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = manyLights();
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    const auto raysOf = [&](render::RenderToggles t) {
+        r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
+        test::renderFrames(r, views, 1);
+        t.restir_count_rays = true;
+        r.setToggles(t);
+        renderRestir(r, views, lights);  // the history's first frame, not counted
+        r.resetRestirRays();
+        for (int f = 0; f < 4; ++f) renderRestir(r, views, lights);
+        return double(r.restirRaysTraced()) / (4.0 * kW * kH);
+    };
+    const double ris = raysOf(restirToggles(false, 0, false));
+    const double reuse = raysOf(restirToggles(true, 2, false));
+    render::RenderToggles three = restirToggles(true, 2, false);
+    three.restir_final_visibility = false;
+    const double three_rays = raysOf(three);
+    MESSAGE("shadow rays per pixel: RIS alone " << ris << ", temporal + spatial x2 " << reuse
+                                                << ", the three-ray design " << three_rays);
+    CHECK(ris > 0.3);
+    CHECK(reuse <= ris * 1.001 + 1e-4);
+    CHECK(reuse > 0.9 * ris);
+    CHECK(three_rays > 1.2 * ris);
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
+// At a grating's shadow edges a neighbour's sample is often blocked here: spatial reuse that
+// gives a long-lived neighbour's reservoir as much say as the pixel's own history made the
+// still camera's per-frame error there worse than temporal reuse alone (the arena's penumbra:
+// 0.026 against 0.004). Per-frame relMSE over the shadow-edge pixels, frames 13-16.
+TEST_CASE("restir-di: spatial reuse does not raise a still camera's error at shadow edges") {
+    test::TempDir dir;
+    auto s = restirSession(writeGratingScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = gratingLights();
+    const auto views = test::requestsFor({gratingCamera()}, kW, kH);
+    r.setToggles(restirToggles(false, 0, true));
+    const Texels ref = renderRestir(r, views, lights).at(0);
+    const std::vector<bool> edge = shadowEdges(ref);
+    const auto edgeError = [&](const Texels& img) {
+        double sum = 0.0;
+        size_t n = 0;
+        for (size_t i = 0; i < ref.size(); ++i) {
+            const double c = lum(ref[i]);
+            if (!edge[i] || c <= 1e-4) continue;
+            const double d = lum(img[i]) - c;
+            sum += d * d / (c * c);
+            ++n;
+        }
+        REQUIRE(n > 1000);
+        return sum / double(n);
+    };
+    const auto lastFrames = [&](uint32_t spatial) {
+        r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
+        test::renderFrames(r, views, 1);
+        r.setToggles(restirToggles(true, spatial, false));
+        double sum = 0.0;
+        for (uint32_t f = 0; f < 16; ++f) {
+            const double e = edgeError(renderRestir(r, views, lights).at(0));
+            if (f >= 12) sum += e / 4.0;
+        }
+        return sum;
+    };
+    const double temporal = lastFrames(0);
+    const double full = lastFrames(2);
+    MESSAGE("grating shadow edges, per-frame relMSE (frames 13-16): temporal only "
+            << temporal << ", temporal + spatial x2 " << full);
+    CHECK(full <= temporal);
+    CHECK(s->device().validationMessageCount() == 0);
+}

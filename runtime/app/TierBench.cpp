@@ -86,11 +86,17 @@ ImageF luminanceOf(const ImageF& in) {
 Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey& key,
                           const ImageF& reference, std::vector<ImageF>& frames) {
     render::Renderer& renderer = s.renderer();
+    // Every setting starts cold: a frame without restir-di drops the reservoir histories
+    // (before, each setting inherited the last one's, so the unbiased mode started converged).
+    session::applyTier(renderer, tier::Tier::Raster);
+    if (auto cold = session::renderHdr(s, key.camera, key.width, key.height); !cold)
+        return makeError(cold.error());
     session::applyTier(renderer, tier::Tier::RestirDi);
     const double exposure = renderer.desc().exposure;
     const ImageF reference_luma = luminanceOf(reference);
     std::vector<double> series, luma;
     ImageF mean = ImageF::make(reference.width, reference.height);
+    renderer.resetRestirRays();  // renderHdr flushes: no frame in flight here or after
     for (uint32_t f = 0; f < kRestirFrames; ++f) {
         auto image = session::renderHdr(s, key.camera, key.width, key.height);
         if (!image) return makeError(image.error());
@@ -107,7 +113,9 @@ Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey
     auto of_mean = relMse(mean, reference, exposure);
     if (!of_mean) return makeError(of_mean.error());
     const std::vector<double> last(series.end() - kRestirJudged, series.end());
+    const double pixels = double(key.width) * key.height * kRestirFrames;
     return json{{"per_frame", series},
+                {"rays_per_pixel", double(renderer.restirRaysTraced()) / pixels},
                 {"median", medianOf(last)},
                 {"luminance_median", medianOf(luma)},
                 {"of_mean", *of_mean}};
@@ -116,38 +124,46 @@ Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey
 // restir-di against the reference: RIS alone (temporal and spatial reuse off) against the
 // tier's reuse, biased (the default) and unbiased, each frame's relMSE alone; the median of
 // the last kRestirJudged frames of each and their ratio (the goal: ReSTIR >= 10x
-// lower). Rays per pixel: RIS alone traces one (the kept candidate); the reuse traces that one,
-// one more where the temporal history's sample wins, and one in the last spatial pass where a
-// neighbour's sample wins (the final visibility); unbiased adds one per merged neighbour and
-// one for each pass's result. Returns the "restir" object; "relmse" of the tier is its
-// biased reuse median; "error_map": where the error lives (RestirErrorMap.h).
+// lower) at equal rays per pixel. Rays are counted, not assumed (RenderToggles::
+// restir_count_rays: every shadow ray a pass traces, over every pixel of the 16 frames, sky
+// included): RIS alone traces one a surface pixel (the kept candidate's), the biased reuse one
+// too (final visibility: only the shaded sample is traced, RestirSettings::final_visibility),
+// so `rays_equal` says whether the ratio compares equal rays; the unbiased mode traces more
+// (a ray per merged neighbour and per pass's result), its ratio is not at equal rays and
+// `rays_per_pixel_restir_unbiased` says how many. Returns the "restir" object; "relmse" of
+// the tier is its biased reuse median; "error_map": where the error lives (RestirErrorMap.h).
 json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
                   const ImageF& reference) {
     render::Renderer& renderer = s.renderer();
     const render::RenderToggles before = renderer.toggles();
     json out = {{"frames", kRestirFrames},
                 {"judged_last_frames", kRestirJudged},
-                {"rays_per_pixel_ris", 1},
-                {"rays_per_pixel_restir_max", 3},
                 {"temporal", before.restir_temporal},
                 {"spatial_passes", before.restir_spatial_passes}};
+    // rays: 1 the tier's one ray a pixel (final visibility), 3 the earlier design's kept
+    // candidate + temporal winner + final ray.
     struct Mode {
         const char* name;
         bool temporal;
         bool spatial;
         bool unbiased;
+        int rays = 1;
     };
     std::vector<ModeFrames> frames;
-    // After the judged three (their frame seeds as before), each reuse alone: what temporal
-    // and spatial reuse each bring (diagnostics, not in the ratio).
+    // After the judged three (their frame seeds as before): each reuse alone, what temporal
+    // and spatial reuse each bring, and the three-ray design of before (diagnostics, not in
+    // the ratio).
     for (const Mode m :
          {Mode{"restir", true, true, false}, Mode{"restir_unbiased", true, true, true},
           Mode{"ris", false, false, false}, Mode{"temporal_only", true, false, false},
-          Mode{"spatial_only", false, true, false}}) {
+          Mode{"spatial_only", false, true, false}, Mode{"restir_3rays", true, true, false, 3},
+          Mode{"temporal_only_3rays", true, false, false, 3}}) {
         render::RenderToggles t = before;
         t.restir_temporal = m.temporal && before.restir_temporal;
         t.restir_spatial_passes = m.spatial ? before.restir_spatial_passes : 0;
         t.restir_unbiased = m.unbiased;
+        t.restir_final_visibility = m.rays == 1;
+        t.restir_count_rays = true;
         renderer.setToggles(t);
         frames.push_back({m.name, {}});
         auto series = restirSeries(s, key, reference, frames.back().frames);
@@ -161,12 +177,20 @@ json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
         out["relmse_" + name] = (*series)["median"];
         out["relmse_luminance_" + name] = (*series)["luminance_median"];
         out["relmse_of_mean_" + name] = (*series)["of_mean"];
+        out["rays_per_pixel_" + name] = (*series)["rays_per_pixel"];
     }
     const double ris = out["relmse_ris"].get<double>();
     const double restir = out["relmse_restir"].get<double>();
     const double unbiased = out["relmse_restir_unbiased"].get<double>();
     out["relmse_ratio"] = restir > 0.0 ? ris / restir : 0.0;
     out["relmse_ratio_unbiased"] = unbiased > 0.0 ? ris / unbiased : 0.0;
+    // Both trace at most one ray a pixel, the reuse on a few more pixels (RIS alone traces none
+    // where its kept candidate has no light): the ratio were RIS's error to fall in proportion
+    // to its rays, the conservative figure.
+    const double ray_share = out["rays_per_pixel_restir"].get<double>() /
+                             std::max(out["rays_per_pixel_ris"].get<double>(), 1e-9);
+    out["rays_restir_over_ris"] = ray_share;
+    out["relmse_ratio_per_ray"] = restir > 0.0 ? ris / restir / std::max(ray_share, 1.0) : 0.0;
     out["error_map"] = restirErrorMap(s, key, reference, frames, kRestirJudged);
     renderer.setToggles(before);
     return out;

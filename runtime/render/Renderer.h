@@ -125,6 +125,17 @@ struct RenderToggles {
     // Spatial reuse normalised by visibility (RestirSettings::unbiased): unbiased, one more
     // shadow ray per neighbour. Off: the biased 1/M merge (light leaks past shadow edges).
     bool restir_unbiased = false;
+    // The bench: restir-di's passes count their shadow rays (restirRaysTraced).
+    bool restir_count_rays = false;
+    // restir-di's one shadow ray a pixel (RestirSettings::final_visibility): only the shaded
+    // sample is traced, its result written back into the history. Off: the kept candidate
+    // and the temporal winner are traced too (up to 3 rays a pixel).
+    bool restir_final_visibility = true;
+    // With final_visibility: the history is the shaded (spatial) reservoir, not the temporal.
+    bool restir_history_final = false;
+    // Spatial reuse's confidence in a neighbour (RestirSettings::neighbour_m_ref); < 0: the
+    // pass's default.
+    float restir_neighbour_m_ref = -1.0f;
     // The restir-gi tier (RestirGiPass): restir-di (implied) + one indirect bounce by ReSTIR GI,
     // the diffuse indirect light replacing the ambient's SH irradiance. Only where
     // restirGiAvailable() (either ray path, as restir-di).
@@ -293,6 +304,11 @@ public:
     uint64_t rtFramesRecorded() const { return m_rt_frames; }
     // The same for restir-di (its frames are not counted above).
     uint64_t restirFramesRecorded() const { return m_restir_frames; }
+    // Shadow rays restir-di traced with restir_count_rays since the last reset (after flush).
+    uint64_t restirRaysTraced() const { return m_restir ? m_restir->raysTraced() : 0; }
+    void resetRestirRays() {
+        if (m_restir) m_restir->resetRays();
+    }
     vk::RayPath rtPath() const;
     // restir-di can be drawn: a device with a ray path (ray query or RT pipeline, rtPath()).
     bool restirAvailable() const { return m_restir != nullptr; }

@@ -53,7 +53,7 @@ void Renderer::createRestir() {
     if (m_device.rayPath() == vk::RayPath::None || !m_rt_scene) return;
     const uint64_t limit = m_device.info().max_storage_buffer_range;
     m_restir_blocker =
-        regionTooLarge(m_desc.max_width, m_desc.max_height, sizeof(gpu::ReservoirGpu), limit);
+        regionTooLarge(m_desc.max_width, m_desc.max_height, 2 * sizeof(gpu::ReservoirGpu), limit);
     if (!m_restir_blocker.empty()) {
         m_restir_gi_blocker = "restir-gi needs restir-di: " + m_restir_blocker;
         return;
@@ -128,6 +128,10 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     settings.brute_force = m_toggles.restir_brute_force;
     settings.brute_flags = m_toggles.restir_brute_flags;
     settings.unbiased = m_toggles.restir_unbiased;
+    settings.count_rays = m_toggles.restir_count_rays;
+    settings.final_visibility = m_toggles.restir_final_visibility;
+    settings.history_final = m_toggles.restir_history_final;
+    settings.neighbour_m_ref = m_toggles.restir_neighbour_m_ref;
     m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
                      r.view_id, r.width, r.height, settings, r.read_restir, [&] {
                          mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstdlib>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -29,6 +30,8 @@ constexpr VkAccessFlags2 kStorageRw =
     VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
 
 }  // namespace
+
+const float kNeighbourMRef = 0.0f;  // TUNE
 
 void RestirHistorySlots::beginFrame(uint64_t frame, uint64_t keep_frames) {
     m_frame = frame;
@@ -85,13 +88,14 @@ RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
     m_region = desc.max_width * desc.max_height;
     m_history_regions = uint32_t(desc.images.size());
     assert(m_history_regions + 2 <= LANTERN_RESTIR_REGIONS);
+    // A history slot's region: the history, then each pixel's fallback (RestirInitial.comp).
     for (uint32_t i = 0; i < m_history_regions + 2; ++i) {  // + two scratch
-        m_regions.emplace_back(
-            m_device,
-            vk::BufferDesc{VkDeviceSize(m_region) * sizeof(gpu::ReservoirGpu),
-                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                               VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                           vk::MemoryUse::DeviceLocal});
+        const VkDeviceSize reservoirs = VkDeviceSize(m_region) * (i < m_history_regions ? 2 : 1);
+        m_regions.emplace_back(m_device, vk::BufferDesc{reservoirs * sizeof(gpu::ReservoirGpu),
+                                                        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                                            VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                                            VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                        vk::MemoryUse::DeviceLocal});
     }
     for (size_t s = 0; s < desc.tlas.size(); ++s) {
         m_alias.emplace_back(
@@ -105,6 +109,9 @@ RestirPass::RestirPass(const vk::Device& device, const RestirPassDesc& desc)
                                VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::Readback});
         }
     }
+    m_ray_count = vk::Buffer(
+        m_device, vk::BufferDesc{16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::Upload});
+    resetRays();
     createLayouts(desc);
     writeSets(desc);
     createPipelines(desc.cache);
@@ -114,7 +121,7 @@ void RestirPass::createLayouts(const RestirPassDesc& desc) {
     const VkDevice dev = m_device.handle();
     const VkShaderStageFlags cs = m_shader_stages;  // the any-hit shader reads 0, 2-4 too
     const uint32_t views = LANTERN_MAX_VIEWS;
-    const VkDescriptorSetLayoutBinding bindings[9] = {
+    const VkDescriptorSetLayoutBinding bindings[10] = {
         {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, cs, nullptr},
         {1, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, views, cs, nullptr},
         {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
@@ -123,9 +130,10 @@ void RestirPass::createLayouts(const RestirPassDesc& desc) {
         {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, LANTERN_RESTIR_REGIONS, cs, nullptr},
         {6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
         {7, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, views, cs, nullptr},
-        {8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr}};
+        {8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},
+        {10, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr}};  // 9 is restir-gi's
     const VkDescriptorBindingFlags partial = VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT;
-    const VkDescriptorBindingFlags flags[9] = {0, partial, 0, 0, 0, partial, 0, partial, 0};
+    const VkDescriptorBindingFlags flags[10] = {0, partial, 0, 0, 0, partial, 0, partial, 0, 0};
     m_layout = {dev, createSetLayout(dev, bindings, flags)};
     const VkDescriptorSetLayout sets[3] = {desc.scene_layout, desc.gbuffer_layout, m_layout.get()};
     const VkPushConstantRange push{cs, 0, sizeof(gpu::RestirPush)};
@@ -139,7 +147,7 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
     const VkDescriptorPoolSize sizes[4] = {
         {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, slots},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, LANTERN_MAX_VIEWS * slots},
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (5 + LANTERN_RESTIR_REGIONS) * slots},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (6 + LANTERN_RESTIR_REGIONS) * slots},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, LANTERN_MAX_VIEWS * slots}};
     const VkDescriptorPool pool_handle = createPool(dev, slots, sizes);
     m_pool = {dev, pool_handle};
@@ -160,8 +168,9 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
         std::vector<VkDescriptorBufferInfo> regions;
         for (const vk::Buffer& b : m_regions) regions.push_back({b.handle(), 0, VK_WHOLE_SIZE});
         const VkDescriptorBufferInfo triangles{desc.triangles, 0, VK_WHOLE_SIZE};
-        VkWriteDescriptorSet w[9];
-        for (uint32_t b = 0; b < 9; ++b) {
+        const VkDescriptorBufferInfo rays{m_ray_count.handle(), 0, VK_WHOLE_SIZE};
+        VkWriteDescriptorSet w[10];
+        for (uint32_t b = 0; b < 10; ++b) {
             w[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
             w[b].dstSet = set;
             w[b].dstBinding = b;
@@ -180,7 +189,9 @@ void RestirPass::writeSets(const RestirPassDesc& desc) {
         w[7].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
         w[7].pImageInfo = motion.data();
         w[8].pBufferInfo = &triangles;
-        vkUpdateDescriptorSets(dev, 9, w, 0, nullptr);
+        w[9].dstBinding = 10;
+        w[9].pBufferInfo = &rays;
+        vkUpdateDescriptorSets(dev, 10, w, 0, nullptr);
     }
 }
 
@@ -234,6 +245,16 @@ void RestirPass::beginFrame(uint64_t frame, uint32_t slot, std::span<const gpu::
                     m_table.size() * sizeof(gpu::AliasEntryGpu));
 }
 
+uint64_t RestirPass::raysTraced() const {
+    uint32_t n = 0;
+    std::memcpy(&n, m_ray_count.mapped(), sizeof(n));  // coherent memory
+    return n;
+}
+
+void RestirPass::resetRays() {
+    std::memset(m_ray_count.mapped(), 0, 16);
+}
+
 void RestirPass::dispatch(VkCommandBuffer cmd, Pass pass, const gpu::RestirPush& push,
                           uint32_t width, uint32_t height) {
     vkCmdPushConstants(cmd, m_pipeline_layout.get(), m_shader_stages, 0, sizeof(push), &push);
@@ -272,8 +293,9 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
     push.view = view;
     push.frame = uint32_t(m_frame);
     push.triangles = uint32_t(m_desc.triangle_weights.size());
+    const uint32_t count = settings.count_rays ? LANTERN_RESTIR_COUNT_RAYS : 0u;
     if (settings.brute_force) {
-        push.flags = settings.brute_flags;
+        push.flags = settings.brute_flags | count;
         dispatch(cmd, kBruteForce, push, width, height);
         mark();
     } else {
@@ -284,13 +306,20 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
         // Scale the 1080p radius to this view's height, at least 1.5 pixels.
         push.radius = std::max(1.5f, float(LANTERN_RESTIR_RADIUS_1080P) * float(height) / 1080.0f);
         push.history_region = history;
+        float m_ref = settings.neighbour_m_ref < 0.0f ? kNeighbourMRef : settings.neighbour_m_ref;
+        if (const char* e = std::getenv("LANTERN_RESTIR_MREF"))
+            m_ref = float(std::atof(e));  // TUNE
+        std::memcpy(&push.pad2, &m_ref, sizeof(m_ref));
+        const bool one_ray = settings.final_visibility && !settings.unbiased;
         for (uint32_t k = 0; k < passes; ++k) {
             const bool last = k + 1 == passes;
             push.pass = k;
-            push.flags = last ? LANTERN_RESTIR_SHADE : 0u;
+            push.flags = (last ? LANTERN_RESTIR_SHADE : 0u) | count;
             push.out_region = scratch[k % 2];
+            if (one_ray && use.slot >= 0 && (k == 0 || last))
+                push.flags |= LANTERN_RESTIR_WRITE_BACK;
             if (k == 0) {
-                push.flags |= LANTERN_RESTIR_VISIBILITY;
+                if (!one_ray) push.flags |= LANTERN_RESTIR_VISIBILITY;
                 if (settings.temporal && use.history) push.flags |= LANTERN_RESTIR_TEMPORAL;
                 push.in_region = history;
                 push.prev_width = use.width;

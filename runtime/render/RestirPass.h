@@ -73,6 +73,18 @@ struct RestirSettings {
     // Spatial reuse with visibility-aware MIS weights (LANTERN_RESTIR_UNBIASED): a shadow ray
     // from each merged neighbour to the kept sample. Off: the weights without visibility.
     bool unbiased = false;
+    // The bench: every shadow ray traced adds to raysTraced() (an atomic per ray).
+    bool count_rays = false;
+    // One shadow ray a pixel (biased mode): only the shaded sample is traced and its result
+    // written back into the history (LANTERN_RESTIR_WRITE_BACK), or with history_final the
+    // shaded reservoir is the history. Off: the kept candidate and the temporal winner are
+    // traced too (up to 3 rays a pixel). The unbiased mode keeps those rays.
+    bool final_visibility = true;
+    bool history_final = false;
+    // A neighbour's M counts in the spatial merge scaled by min(1, neighbour_m_ref / M of the
+    // pixel's own reservoir): full where the pixel's history is short (a disocclusion), less
+    // where it is already long. 0: plain M; < 0: kNeighbourMRef.
+    float neighbour_m_ref = -1.0f;
 };
 
 // Which history slot each stable view id uses. Plain CPU data (unit-testable).
@@ -112,6 +124,7 @@ private:
 // the image would take ~20 frames to catch up (measured: relMSE 1.7 the frame after a 6 m jump
 // against 0.005 still). Motion within those bounds is followed frame by frame (ids re-evaluated).
 inline constexpr float kLightJumpRanges = 0.25f;
+extern const float kNeighbourMRef;
 inline constexpr float kLightPowerJump = 2.0f;
 bool lightsContinue(std::span<const gpu::LightGpu> prev, std::span<const gpu::LightGpu> cur);
 
@@ -148,6 +161,10 @@ public:
     VkBuffer aliasTable(uint32_t slot) const { return m_alias[slot].handle(); }
     // Frames whose history was dropped because the lights jumped (lightsContinue false).
     uint64_t lightJumps() const { return m_light_jumps; }
+    // Shadow rays traced by passes recorded with RestirSettings::count_rays since
+    // resetRays(); read and reset only while no frame is in flight (after Renderer::flush).
+    uint64_t raysTraced() const;
+    void resetRays();
 
 private:
     void createLayouts(const RestirPassDesc& desc);
@@ -174,6 +191,7 @@ private:
     std::vector<VkDescriptorSet> m_sets;          // per frame slot
     std::vector<vk::Buffer> m_alias;              // per frame slot
     std::vector<vk::Buffer> m_readback;           // per frame slot (debug_readback)
+    vk::Buffer m_ray_count;                       // binding 10: one uint (count_rays)
     std::vector<gpu::AliasEntryGpu> m_table;
     std::vector<float> m_weights;
     std::vector<vk::Buffer> m_regions;  // history slots, then two scratch

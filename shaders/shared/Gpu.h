@@ -222,6 +222,15 @@ LANTERN_GPU_SIZE(LightGpu, 64);
 #define LANTERN_RESTIR_BRUTE_NO_VISIBILITY 32u
 #define LANTERN_RESTIR_BRUTE_NO_POINTS 64u
 #define LANTERN_RESTIR_BRUTE_NO_TRIANGLES 128u
+// The bench's ray count (RestirSettings::count_rays): every shadow ray a restir-di pass traces
+// adds one to set 2's binding 10 (RestirPass::raysTraced).
+#define LANTERN_RESTIR_COUNT_RAYS 256u
+// The last spatial pass's shadow ray (the shaded sample's, the pixel's one ray with
+// RestirSettings::final_visibility) written back into the view's history: blocked, the
+// history's reservoir of the same sample gets W = 0, so an occluded sample does not persist.
+#define LANTERN_RESTIR_WRITE_BACK 512u
+// ... or the shaded reservoir (its W = 0 where blocked) becomes the history.
+#define LANTERN_RESTIR_HISTORY_FINAL 1024u
 
 // One entry of the frame's light alias table (Vose), built on the CPU each frame over every
 // light of the frame, weights = power (runtime/render/AliasTable.h). Pick i uniformly; keep
