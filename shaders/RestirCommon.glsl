@@ -257,3 +257,40 @@ void shadeOut(ivec2 p, Pixel px, inout ReservoirGpu r, bool surface, uint traced
     }
     imageStore(restir_images[rp.view], p, vec4(c, 1.0));
 }
+
+// One shadow ray a pixel (LANTERN_RESTIR_WRITE_BACK on the last pass): shades `r`, the pixel's
+// final reservoir, and keeps what the ray learnt in `hist`, the pixel's temporal result as
+// stored for the next frame (ReservoirGpu.pad: bit 0 its sample was traced visible here this
+// frame, bit 1 last frame), `fallback` the temporal merge's loser alone (RestirInitial.comp).
+// The final sample traced last frame and found visible here is shaded without a ray, which
+// tests the merge's candidate instead (it lost): blocked, its weight leaves the history's, so
+// the history's W counts visible candidates only, as the three-ray design's did. Otherwise
+// the final sample is traced; blocked and the history's own, the history takes the fallback.
+// Returns whether `hist` changed.
+bool shadeOneRay(ivec2 p, Pixel px, inout ReservoirGpu r, inout ReservoirGpu hist,
+                 ReservoirGpu fallback) {
+    bool own = r.weight > 0.0 && hist.weight > 0.0 &&
+               sameSample(hist.light, hist.bary, r.light, r.bary);
+    if (own && (hist.pad & 2u) != 0u) {
+        vec3 c = lightContribution(px, r.light, r.bary) * r.weight;
+        imageStore(restir_images[rp.view], p, vec4(c, 1.0));
+        if (fallback.weight > 0.0 && !visible(px, fallback.light, fallback.bary)) {
+            float p_hist = targetPdf(px, hist.light, hist.bary);
+            float p_c = targetPdf(px, fallback.light, fallback.bary);
+            if (p_hist > 0.0) hist.weight = max(hist.weight - fallback.weight * p_c / p_hist, 0.0);
+        }
+        hist.pad = 0u;
+        return true;
+    }
+    shadeOut(p, px, r, true, LANTERN_RESTIR_NO_LIGHT, vec2(0.0));
+    if (!own) {
+        if (hist.pad == 0u) return false;
+        hist.pad = 0u;
+        return true;
+    }
+    if (r.weight == 0.0)
+        hist = fallback;
+    else
+        hist.pad = 1u;
+    return true;
+}

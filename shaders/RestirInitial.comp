@@ -68,6 +68,7 @@ void main() {
     // history (LANTERN_RESTIR_WRITE_BACK) for the last pass's ray.
     ReservoirGpu fallback = finish(emptyBuilder(), px);
     fallback.m = r.m;
+    bool known = false;  // the merge kept the history's sample, traced visible here last frame
     vec4 motion = texelFetch(motion_targets[rp.view], p, 0);
     if ((rp.flags & LANTERN_RESTIR_TEMPORAL) != 0u && motion.z > 0.5) {
         vec2 prev = (vec2(p) + 0.5 + motion.xy) * vec2(rp.prev_width, rp.prev_height) /
@@ -86,6 +87,7 @@ void main() {
                 float p_h = targetPdf(px, h.light, h.bary);
                 float w_h = p_h * h.weight * m_h;
                 bool h_won = addSample(b, h.light, h.bary, w_h, m_h, p_h);
+                known = h_won && (h.pad & 1u) != 0u;
                 Builder lost = emptyBuilder();
                 lost.m = b.m;
                 if (h_won)
@@ -94,6 +96,7 @@ void main() {
                     addSample(lost, h.light, h.bary, w_h, 0.0, p_h);
                 fallback = finish(lost, px);
                 r = finish(b, px);
+                r.pad = known ? 2u : 0u;
             }
         }
     }
@@ -108,15 +111,18 @@ void main() {
             r.weight = 0.0;
         }
     }
-    const bool was_kept = r.weight > 0.0;
-    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced, traced_bary);
+    const bool shade = (rp.flags & LANTERN_RESTIR_SHADE) != 0u;
     if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u) {
-        // The last pass's ray (this one's, without spatial passes) found the winner blocked:
-        // the history takes the fallback.
-        if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u && was_kept && r.weight == 0.0)
-            r = fallback;
-        else
+        // The last pass's ray (this one's, without spatial passes) goes into r, the history;
+        // else the fallback waits beside the history for the last pass.
+        if (shade) {
+            ReservoirGpu shaded = r;
+            shadeOneRay(p, px, shaded, r, fallback);
+        } else {
             reservoir_regions[rp.in_region].r[out_index + fallbackOffset(v)] = fallback;
+        }
+    } else if (shade) {
+        shadeOut(p, px, r, true, traced, traced_bary);
     }
     reservoir_regions[rp.out_region].r[out_index] = r;
 }

@@ -58,10 +58,12 @@ void main() {
     // generalized balance heuristic m_i(y) = M_i p̂_i(y) / Σ_j M_j p̂_j(y) (each p̂ at its own
     // pixel, visibility left out); then W = w_sum / p̂_here(y). kept_sum: Σ_j M_j p̂_j(y) of the
     // kept sample.
-    // Each reservoir's confidence: its M, a neighbour's scaled down where the centre's own
-    // history is already long (TUNE).
+    // Each reservoir's confidence: its M, a neighbour's scaled by min(1, m_ref / the centre's M)
+    // (rp.neighbour_m_ref; 0: plain M), so a neighbour's long history counts
+    // fully where this pixel's own is short (a disocclusion) and less where it is long. Any
+    // confidences keep the balance heuristic's weights summing to one.
     float conf[kMerged];
-    float m_ref = uintBitsToFloat(rp.pad2);
+    float m_ref = rp.neighbour_m_ref;
     float scale = m_ref > 0.0 ? min(1.0, m_ref / max(res[0].m, 1.0)) : 1.0;
     for (int i = 0; i < count; ++i) conf[i] = i == 0 ? res[0].m : res[i].m * scale;
     Builder b = emptyBuilder();
@@ -103,17 +105,16 @@ void main() {
         else
             out_r.weight = 0.0;
     }
-    const bool was_kept = out_r.weight > 0.0;
-    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, out_r, true, traced, out_r.bary);
-    reservoir_regions[rp.out_region].r[out_index] = out_r;
-    // The shaded sample's ray is what this pixel learnt about visibility this frame: keep it
-    // for the next frame (final visibility reuse, as RTXDI's).
-    if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u && was_kept && out_r.weight == 0.0) {
-        // Blocked here, and the history's own sample: the history takes the temporal merge's
-        // fallback (RestirInitial.comp). A neighbour's sample blocked here leaves it alone.
-        ReservoirGpu h = reservoir_regions[rp.history_region].r[out_index];
-        if (sameSample(h.light, h.bary, out_r.light, out_r.bary))
-            reservoir_regions[rp.history_region].r[out_index] =
-                reservoir_regions[rp.history_region].r[out_index + fallbackOffset(v)];
+    if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u) {
+        // One ray a pixel: the shaded sample's, or the merge's candidate's where the shaded
+        // one was seen here last frame; what it finds goes into the history (RestirCommon).
+        uint fallback_index = out_index + fallbackOffset(v);
+        ReservoirGpu hist = reservoir_regions[rp.history_region].r[out_index];
+        ReservoirGpu fallback = reservoir_regions[rp.history_region].r[fallback_index];
+        if (shadeOneRay(p, px, out_r, hist, fallback))
+            reservoir_regions[rp.history_region].r[out_index] = hist;
+    } else if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) {
+        shadeOut(p, px, out_r, true, traced, out_r.bary);
     }
+    reservoir_regions[rp.out_region].r[out_index] = out_r;
 }

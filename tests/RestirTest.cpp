@@ -376,18 +376,24 @@ TEST_CASE("restir-di: the reuse traces no more shadow rays than RIS alone") {
     const double three_rays = raysOf(three);
     MESSAGE("shadow rays per pixel: RIS alone " << ris << ", temporal + spatial x2 " << reuse
                                                 << ", the three-ray design " << three_rays);
+    // At most one a pixel each; the reuse on a few more pixels (RIS alone traces none where
+    // its kept candidate has no light).
     CHECK(ris > 0.3);
-    CHECK(reuse <= ris * 1.001 + 1e-4);
+    CHECK(reuse <= 1.0);
+    CHECK(reuse <= ris * 1.05);
     CHECK(reuse > 0.9 * ris);
     CHECK(three_rays > 1.2 * ris);
     CHECK(s->device().validationMessageCount() == 0);
 }
 
-// At a grating's shadow edges a neighbour's sample is often blocked here: spatial reuse that
-// gives a long-lived neighbour's reservoir as much say as the pixel's own history made the
-// still camera's per-frame error there worse than temporal reuse alone (the arena's penumbra:
-// 0.026 against 0.004). Per-frame relMSE over the shadow-edge pixels, frames 13-16.
-TEST_CASE("restir-di: spatial reuse does not raise a still camera's error at shadow edges") {
+// One ray a pixel loses the three-ray design's test of every kept candidate: a candidate that
+// loses the temporal merge is never traced, so where it is blocked its weight stays in the
+// history's W and the history shades the unshadowed light. Where the shaded sample was seen
+// here last frame the one ray tests the candidate instead and takes a blocked one's weight out
+// (RestirCommon.glsl's shadeOneRay). Temporal reuse alone on the grating, a still camera,
+// per-frame relMSE over the shadow-edge pixels (frames 13-16): one ray against three.
+TEST_CASE(
+    "restir-di: one ray a pixel keeps temporal reuse's error at shadow edges near three rays'") {
     test::TempDir dir;
     auto s = restirSession(writeGratingScene(dir), 1);
     render::Renderer& r = s->renderer();
@@ -409,10 +415,12 @@ TEST_CASE("restir-di: spatial reuse does not raise a still camera's error at sha
         REQUIRE(n > 1000);
         return sum / double(n);
     };
-    const auto lastFrames = [&](uint32_t spatial) {
+    const auto lastFrames = [&](bool one_ray) {
         r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
         test::renderFrames(r, views, 1);
-        r.setToggles(restirToggles(true, spatial, false));
+        render::RenderToggles t = restirToggles(true, 0, false);
+        t.restir_final_visibility = one_ray;
+        r.setToggles(t);
         double sum = 0.0;
         for (uint32_t f = 0; f < 16; ++f) {
             const double e = edgeError(renderRestir(r, views, lights).at(0));
@@ -420,10 +428,13 @@ TEST_CASE("restir-di: spatial reuse does not raise a still camera's error at sha
         }
         return sum;
     };
-    const double temporal = lastFrames(0);
-    const double full = lastFrames(2);
-    MESSAGE("grating shadow edges, per-frame relMSE (frames 13-16): temporal only "
-            << temporal << ", temporal + spatial x2 " << full);
-    CHECK(full <= temporal);
+    r.setToggles(restirToggles(false, 0, false));
+    const double ris = edgeError(renderRestir(r, views, lights).at(0));
+    const double one = lastFrames(true);
+    const double three = lastFrames(false);
+    MESSAGE("grating shadow edges, temporal reuse alone, per-frame relMSE (frames 13-16): one ray "
+            << one << ", three rays " << three << "; RIS alone (one frame) " << ris);
+    CHECK(one < ris / 4.0);
+    CHECK(one < 2.0 * three);
     CHECK(s->device().validationMessageCount() == 0);
 }

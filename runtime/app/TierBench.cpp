@@ -126,12 +126,12 @@ Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey
 // the last kRestirJudged frames of each and their ratio (the goal: ReSTIR >= 10x
 // lower) at equal rays per pixel. Rays are counted, not assumed (RenderToggles::
 // restir_count_rays: every shadow ray a pass traces, over every pixel of the 16 frames, sky
-// included): RIS alone traces one a surface pixel (the kept candidate's), the biased reuse one
-// too (final visibility: only the shaded sample is traced, RestirSettings::final_visibility),
-// so `rays_equal` says whether the ratio compares equal rays; the unbiased mode traces more
-// (a ray per merged neighbour and per pass's result), its ratio is not at equal rays and
-// `rays_per_pixel_restir_unbiased` says how many. Returns the "restir" object; "relmse" of
-// the tier is its biased reuse median; "error_map": where the error lives (RestirErrorMap.h).
+// included): RIS alone traces at most one a pixel (its kept candidate's), the biased reuse too
+// (RestirSettings::final_visibility), on a few more pixels (`rays_restir_over_ris`;
+// `relmse_ratio_per_ray` divides the ratio by it); the unbiased mode traces ~10x more (a ray
+// per merged neighbour and per pass's result): its ratio is not at equal rays. Returns the "restir"
+// object; "relmse" of the tier is its biased reuse median; "error_map": where the error lives
+// (RestirErrorMap.h).
 json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
                   const ImageF& reference) {
     render::Renderer& renderer = s.renderer();

@@ -127,12 +127,9 @@ struct RenderToggles {
     bool restir_unbiased = false;
     // The bench: restir-di's passes count their shadow rays (restirRaysTraced).
     bool restir_count_rays = false;
-    // restir-di's one shadow ray a pixel (RestirSettings::final_visibility): only the shaded
-    // sample is traced, its result written back into the history. Off: the kept candidate
-    // and the temporal winner are traced too (up to 3 rays a pixel).
+    // restir-di's one shadow ray a pixel (RestirSettings::final_visibility). Off: the kept
+    // candidate, the temporal winner and a reused sample are traced (up to 3 rays a pixel).
     bool restir_final_visibility = true;
-    // With final_visibility: the history is the shaded (spatial) reservoir, not the temporal.
-    bool restir_history_final = false;
     // Spatial reuse's confidence in a neighbour (RestirSettings::neighbour_m_ref); < 0: the
     // pass's default.
     float restir_neighbour_m_ref = -1.0f;

@@ -130,7 +130,6 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     settings.unbiased = m_toggles.restir_unbiased;
     settings.count_rays = m_toggles.restir_count_rays;
     settings.final_visibility = m_toggles.restir_final_visibility;
-    settings.history_final = m_toggles.restir_history_final;
     settings.neighbour_m_ref = m_toggles.restir_neighbour_m_ref;
     m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
                      r.view_id, r.width, r.height, settings, r.read_restir, [&] {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cassert>
-#include <cstdlib>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -31,7 +30,10 @@ constexpr VkAccessFlags2 kStorageRw =
 
 }  // namespace
 
-const float kNeighbourMRef = 0.0f;  // TUNE
+// The unbiased mode's spatial confidence in a neighbour (RestirSettings::neighbour_m_ref): on
+// the arena its per-frame relMSE 0.00129 -> 0.00088 (docs/bench/lavapipe-2026-12-24-restir10);
+// the biased one-ray tier's rose 0.00140 -> 0.00147, so it keeps plain M.
+const float kNeighbourMRefUnbiased = 128.0f;
 
 void RestirHistorySlots::beginFrame(uint64_t frame, uint64_t keep_frames) {
     m_frame = frame;
@@ -306,10 +308,9 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
         // Scale the 1080p radius to this view's height, at least 1.5 pixels.
         push.radius = std::max(1.5f, float(LANTERN_RESTIR_RADIUS_1080P) * float(height) / 1080.0f);
         push.history_region = history;
-        float m_ref = settings.neighbour_m_ref < 0.0f ? kNeighbourMRef : settings.neighbour_m_ref;
-        if (const char* e = std::getenv("LANTERN_RESTIR_MREF"))
-            m_ref = float(std::atof(e));  // TUNE
-        std::memcpy(&push.pad2, &m_ref, sizeof(m_ref));
+        push.neighbour_m_ref = settings.neighbour_m_ref >= 0.0f ? settings.neighbour_m_ref
+                               : settings.unbiased              ? kNeighbourMRefUnbiased
+                                                                : 0.0f;
         const bool one_ray = settings.final_visibility && !settings.unbiased;
         for (uint32_t k = 0; k < passes; ++k) {
             const bool last = k + 1 == passes;

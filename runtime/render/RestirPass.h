@@ -75,15 +75,16 @@ struct RestirSettings {
     bool unbiased = false;
     // The bench: every shadow ray traced adds to raysTraced() (an atomic per ray).
     bool count_rays = false;
-    // One shadow ray a pixel (biased mode): only the shaded sample is traced and its result
-    // written back into the history (LANTERN_RESTIR_WRITE_BACK), or with history_final the
-    // shaded reservoir is the history. Off: the kept candidate and the temporal winner are
-    // traced too (up to 3 rays a pixel). The unbiased mode keeps those rays.
+    // One shadow ray a pixel (biased mode; LANTERN_RESTIR_WRITE_BACK): the shaded sample's, or
+    // where that one was seen here last frame the temporal merge's candidate's; what it finds
+    // is written back into the history (RestirCommon.glsl's shadeOneRay). Off: the kept
+    // candidate, the temporal winner and a reused sample are each traced (up to 3 rays a
+    // pixel). The unbiased mode keeps those rays.
     bool final_visibility = true;
-    bool history_final = false;
     // A neighbour's M counts in the spatial merge scaled by min(1, neighbour_m_ref / M of the
     // pixel's own reservoir): full where the pixel's history is short (a disocclusion), less
-    // where it is already long. 0: plain M; < 0: kNeighbourMRef.
+    // where it is already long. 0: plain M; < 0: the mode's default (kNeighbourMRefUnbiased
+    // for the unbiased mode, plain M for the biased one).
     float neighbour_m_ref = -1.0f;
 };
 
@@ -124,7 +125,7 @@ private:
 // the image would take ~20 frames to catch up (measured: relMSE 1.7 the frame after a 6 m jump
 // against 0.005 still). Motion within those bounds is followed frame by frame (ids re-evaluated).
 inline constexpr float kLightJumpRanges = 0.25f;
-extern const float kNeighbourMRef;
+extern const float kNeighbourMRefUnbiased;
 inline constexpr float kLightPowerJump = 2.0f;
 bool lightsContinue(std::span<const gpu::LightGpu> prev, std::span<const gpu::LightGpu> cur);
 

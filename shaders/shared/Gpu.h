@@ -225,12 +225,10 @@ LANTERN_GPU_SIZE(LightGpu, 64);
 // The bench's ray count (RestirSettings::count_rays): every shadow ray a restir-di pass traces
 // adds one to set 2's binding 10 (RestirPass::raysTraced).
 #define LANTERN_RESTIR_COUNT_RAYS 256u
-// The last spatial pass's shadow ray (the shaded sample's, the pixel's one ray with
-// RestirSettings::final_visibility) written back into the view's history: blocked, the
-// history's reservoir of the same sample gets W = 0, so an occluded sample does not persist.
+// One shadow ray a pixel (RestirSettings::final_visibility): the initial pass stores its
+// temporal merge's fallback beside the history, and the last pass writes what its one ray
+// found back into the history (RestirCommon.glsl's shadeOneRay).
 #define LANTERN_RESTIR_WRITE_BACK 512u
-// ... or the shaded reservoir (its W = 0 where blocked) becomes the history.
-#define LANTERN_RESTIR_HISTORY_FINAL 1024u
 
 // One entry of the frame's light alias table (Vose), built on the CPU each frame over every
 // light of the frame, weights = power (runtime/render/AliasTable.h). Pick i uniformly; keep
@@ -292,10 +290,10 @@ struct RestirPush {
     uint out_region;  // the reservoirs written
     uint prev_width;  // the previous reservoirs' view size (temporal)
     uint prev_height;
-    float radius;         // spatial radius, pixels
-    uint history_region;  // with LANTERN_RESTIR_STORE_HISTORY: where the input is copied
-    uint triangles;       // emissive triangles in the alias table (after frame.counts.x lights)
-    uint pad2;
+    float radius;           // spatial radius, pixels
+    uint history_region;    // with LANTERN_RESTIR_STORE_HISTORY: where the input is copied
+    uint triangles;         // emissive triangles in the alias table (after frame.counts.x lights)
+    float neighbour_m_ref;  // spatial: RestirSettings::neighbour_m_ref (0: plain M)
 };
 LANTERN_GPU_SIZE(RestirPush, 48);
 
