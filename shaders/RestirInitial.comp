@@ -3,11 +3,13 @@
 // restir-di, pass 1 per view: LANTERN_RESTIR_CANDIDATES light samples drawn from the frame's
 // alias table over every light (point lights, then the emissive triangles; source pdf = the
 // power share, a triangle's divided by its area with the point uniform on it), resampled by p̂
-// (RIS); one shadow ray for the kept one (blocked: W = 0, the sample stays for M); then, with
-// LANTERN_RESTIR_TEMPORAL, the reservoir at the pixel's previous position in the same view
-// id's history merged in (its M capped at LANTERN_RESTIR_TEMPORAL_CAP × this one's) unless
-// the surface there differs; a history sample that wins gets its own shadow ray (at most two
-// rays per pixel), so what this pass writes — next frame's history — is visibility-checked.
+// (RIS); then, with LANTERN_RESTIR_TEMPORAL, the reservoir at the pixel's previous position in
+// the same view id's history merged in (its M capped at LANTERN_RESTIR_TEMPORAL_CAP × this
+// one's) unless the surface there differs. One ray a pixel (LANTERN_RESTIR_WRITE_BACK): no ray
+// here; the merge's fallback (the loser alone) is stored beside the history for the last
+// pass's ray (RestirCommon.glsl's shadeOneRay). The three-ray design (LANTERN_RESTIR_VISIBILITY:
+// the unbiased mode's) traces the kept candidate (blocked: W = 0, the sample stays for M) and
+// a history sample that wins, so what this pass writes is visibility-checked.
 #include "RestirCommon.glsl"
 
 ReservoirGpu initialCandidates(Pixel px) {

@@ -12,7 +12,8 @@
 // by 1/M and correcting only the kept sample's weight (their Eq. 22 variant) was worse still
 // (0.014): where every reservoir holds the same light, its W then depends on which copy won.
 // Biased by default (the weights leave out visibility: a neighbour's blocked sample still
-// counts there, so light darkens and leaks at shadow edges); with LANTERN_RESTIR_UNBIASED the
+// counts there, so light darkens and leaks at shadow edges; the last pass's one ray a pixel is
+// RestirCommon.glsl's shadeOneRay, which feeds the history); with LANTERN_RESTIR_UNBIASED the
 // kept sample's weight is rescaled to the weights with visibility (a shadow ray from each merged
 // neighbour; the sample's own reservoir saw it, as every pass's output is then
 // visibility-checked at its own pixel).

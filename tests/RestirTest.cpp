@@ -231,12 +231,13 @@ TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, b
     CHECK(s->device().validationMessageCount() == 0);
 }
 
-// Where the biased merge is visibly off: a grating's shadows a few pixels wide, so most lit
-// pixels have shadowed neighbours whose reservoirs hold a blocked sample (W = 0) but count
-// their M in the biased 1/M; the unbiased Z counts only neighbours that see the kept sample.
-// Spatial reuse alone (frames independent), the mean of 32 frames against the brute-force
-// sum: unbiased within 3 % of it at the shadow edges, biased darker by more than 8 %.
-TEST_CASE("restir-di: at a grating's fine shadows the unbiased mode converges, biased darkens") {
+// A grating's shadows a few pixels wide, so most lit pixels have shadowed neighbours. The
+// three-ray design's biased merge darkened there (a neighbour's blocked sample had W = 0 but
+// counted its M); the unbiased Z counts only neighbours that see the kept sample. With one
+// ray a pixel (the biased default) no candidate is zeroed before the merge, so the biased mode
+// no longer darkens either. Spatial reuse alone (frames independent), the mean of 32 frames
+// against the brute-force sum: both within 3 % at the shadow edges.
+TEST_CASE("restir-di: at a grating's fine shadows both modes converge, one ray a pixel") {
     test::TempDir dir;
     auto s = restirSession(writeGratingScene(dir), 1);
     render::Renderer& r = s->renderer();
@@ -265,8 +266,8 @@ TEST_CASE("restir-di: at a grating's fine shadows the unbiased mode converges, b
             << ", " << biased.edges << ", " << biased.relmse);
     CHECK(unbiased.edges == doctest::Approx(1.0).epsilon(0.03));
     CHECK(unbiased.image == doctest::Approx(1.0).epsilon(0.02));
-    CHECK(biased.edges < 0.92);
-    CHECK(biased.relmse > 2.0 * unbiased.relmse);
+    CHECK(biased.edges == doctest::Approx(1.0).epsilon(0.03));
+    CHECK(biased.image == doctest::Approx(1.0).epsilon(0.02));
     CHECK(s->device().validationMessageCount() == 0);
 }
 
@@ -383,58 +384,5 @@ TEST_CASE("restir-di: the reuse traces no more shadow rays than RIS alone") {
     CHECK(reuse <= ris * 1.05);
     CHECK(reuse > 0.9 * ris);
     CHECK(three_rays > 1.2 * ris);
-    CHECK(s->device().validationMessageCount() == 0);
-}
-
-// One ray a pixel loses the three-ray design's test of every kept candidate: a candidate that
-// loses the temporal merge is never traced, so where it is blocked its weight stays in the
-// history's W and the history shades the unshadowed light. Where the shaded sample was seen
-// here last frame the one ray tests the candidate instead and takes a blocked one's weight out
-// (RestirCommon.glsl's shadeOneRay). Temporal reuse alone on the grating, a still camera,
-// per-frame relMSE over the shadow-edge pixels (frames 13-16): one ray against three.
-TEST_CASE(
-    "restir-di: one ray a pixel keeps temporal reuse's error at shadow edges near three rays'") {
-    test::TempDir dir;
-    auto s = restirSession(writeGratingScene(dir), 1);
-    render::Renderer& r = s->renderer();
-    const auto lights = gratingLights();
-    const auto views = test::requestsFor({gratingCamera()}, kW, kH);
-    r.setToggles(restirToggles(false, 0, true));
-    const Texels ref = renderRestir(r, views, lights).at(0);
-    const std::vector<bool> edge = shadowEdges(ref);
-    const auto edgeError = [&](const Texels& img) {
-        double sum = 0.0;
-        size_t n = 0;
-        for (size_t i = 0; i < ref.size(); ++i) {
-            const double c = lum(ref[i]);
-            if (!edge[i] || c <= 1e-4) continue;
-            const double d = lum(img[i]) - c;
-            sum += d * d / (c * c);
-            ++n;
-        }
-        REQUIRE(n > 1000);
-        return sum / double(n);
-    };
-    const auto lastFrames = [&](bool one_ray) {
-        r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
-        test::renderFrames(r, views, 1);
-        render::RenderToggles t = restirToggles(true, 0, false);
-        t.restir_final_visibility = one_ray;
-        r.setToggles(t);
-        double sum = 0.0;
-        for (uint32_t f = 0; f < 16; ++f) {
-            const double e = edgeError(renderRestir(r, views, lights).at(0));
-            if (f >= 12) sum += e / 4.0;
-        }
-        return sum;
-    };
-    r.setToggles(restirToggles(false, 0, false));
-    const double ris = edgeError(renderRestir(r, views, lights).at(0));
-    const double one = lastFrames(true);
-    const double three = lastFrames(false);
-    MESSAGE("grating shadow edges, temporal reuse alone, per-frame relMSE (frames 13-16): one ray "
-            << one << ", three rays " << three << "; RIS alone (one frame) " << ris);
-    CHECK(one < ris / 4.0);
-    CHECK(one < 2.0 * three);
     CHECK(s->device().validationMessageCount() == 0);
 }

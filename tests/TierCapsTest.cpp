@@ -199,4 +199,11 @@ TEST_CASE("lantern bench --tiers --json: per possible tier, 1 and 4 views per si
     CHECK(rs["relmse_ratio"].get<double>() == doctest::Approx(ris / restir));
     CHECK(ris > restir);
     CHECK(di["relmse"].get<double>() == doctest::Approx(restir));
+    // The rays, counted: at most one a pixel each side (equal rays), the three-ray design more.
+    const double rays_ris = rs["rays_per_pixel_ris"].get<double>();
+    CHECK(rays_ris > 0.0);
+    CHECK(rays_ris <= 1.0);
+    CHECK(rs["rays_per_pixel_restir"].get<double>() <= 1.0);
+    CHECK(rs["rays_restir_over_ris"].get<double>() < 1.1);
+    CHECK(rs["rays_per_pixel_restir_3rays"].get<double>() > rays_ris);
 }

@@ -30,8 +30,9 @@ void Renderer::createEmissive() {
 
 namespace {
 
-// Each reservoir region is one storage buffer of max_width x max_height reservoirs, which one
-// descriptor must see whole: past the device's maxStorageBufferRange (lavapipe: 128 MiB, so
+// Each reservoir region is one storage buffer of max_width x max_height reservoirs (restir-di's
+// history regions twice that: the history, then each pixel's fallback), which one descriptor
+// must see whole: past the device's maxStorageBufferRange (lavapipe: 128 MiB, so
 // restir-gi's 64-byte reservoirs stop at 1920x1080) the tier is not made, and says why.
 std::string regionTooLarge(uint32_t width, uint32_t height, uint64_t bytes_per_pixel,
                            uint64_t limit) {

@@ -320,7 +320,9 @@ void RestirPass::record(VkCommandBuffer cmd, uint32_t slot, VkDescriptorSet scen
             if (one_ray && use.slot >= 0 && (k == 0 || last))
                 push.flags |= LANTERN_RESTIR_WRITE_BACK;
             if (k == 0) {
-                if (!one_ray) push.flags |= LANTERN_RESTIR_VISIBILITY;
+                // A frame with no history (a disocclusion of the whole view, a light jump) traces
+                // its candidates too: nothing reused can stand for them yet.
+                if (!one_ray || !use.history) push.flags |= LANTERN_RESTIR_VISIBILITY;
                 if (settings.temporal && use.history) push.flags |= LANTERN_RESTIR_TEMPORAL;
                 push.in_region = history;
                 push.prev_width = use.width;

@@ -1,7 +1,7 @@
 // RestirPass: the restir-di tier's direct light from every light of the frame — its point
 // lights and the scene's emissive triangles (EmissiveTriangles.h) —, per
-// view after its G-buffer (and the sun's rt-shadows mask): RIS over
-// LANTERN_RESTIR_CANDIDATES lights drawn from a power alias table + one shadow ray
+// view after its G-buffer (and the sun's rt-shadows mask): RIS over LANTERN_RESTIR_CANDIDATES
+// lights from a power alias table, one shadow ray a pixel (RestirSettings::final_visibility)
 // (RestirInitial.comp), temporal reuse of the same view id's reservoirs reprojected by the
 // motion target (same pass), spatial reuse (RestirSpatial.comp, 2 passes), the last pass
 // writing the view's ReSTIR image (RGBA16F: the point lights' light) that the deferred
@@ -18,8 +18,8 @@
 // it traces by). Owns its set 2 layout, pipeline layout (sets 0 scene, 1 G-buffer, 2 this;
 // its own RestirPush), the pipelines (three compute, or one RT pipeline with its SBT), one
 // set per frame slot, the alias-table upload buffers (per frame slot), the reservoir buffers
-// and the history slots. Reservoirs: one buffer (region) per history slot (max_views of
-// them, each at the largest view size, so a view whose scale changes keeps its history) +
+// and the history slots. Reservoirs: one buffer (region) per history slot (max_views of them,
+// each twice the largest view: the history, then the fallbacks; a view's scale may change) +
 // two scratch regions shared by all views (their passes are ordered by barriers); separate
 // buffers, as one would pass lavapipe's 128 MiB maxStorageBufferRange. History slots are
 // keyed by stable view id (ViewRequest::view_id), never by a view's index; an id not drawn
