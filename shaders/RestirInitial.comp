@@ -3,11 +3,13 @@
 // restir-di, pass 1 per view: LANTERN_RESTIR_CANDIDATES light samples drawn from the frame's
 // alias table over every light (point lights, then the emissive triangles; source pdf = the
 // power share, a triangle's divided by its area with the point uniform on it), resampled by p̂
-// (RIS); one shadow ray for the kept one (blocked: W = 0, the sample stays for M); then, with
-// LANTERN_RESTIR_TEMPORAL, the reservoir at the pixel's previous position in the same view
-// id's history merged in (its M capped at LANTERN_RESTIR_TEMPORAL_CAP × this one's) unless
-// the surface there differs; a history sample that wins gets its own shadow ray (at most two
-// rays per pixel), so what this pass writes — next frame's history — is visibility-checked.
+// (RIS); then, with LANTERN_RESTIR_TEMPORAL, the reservoir at the pixel's previous position in
+// the same view id's history merged in (its M capped at LANTERN_RESTIR_TEMPORAL_CAP × this
+// one's) unless the surface there differs. One ray a pixel (LANTERN_RESTIR_WRITE_BACK): no ray
+// here; the merge's fallback (the loser alone) is stored beside the history for the last
+// pass's ray (RestirCommon.glsl's shadeOneRay). The three-ray design (LANTERN_RESTIR_VISIBILITY:
+// the unbiased mode's) traces the kept candidate (blocked: W = 0, the sample stays for M) and
+// a history sample that wins, so what this pass writes is visibility-checked.
 #include "RestirCommon.glsl"
 
 ReservoirGpu initialCandidates(Pixel px) {
@@ -58,9 +60,17 @@ void main() {
     }
     seedRandom(p, 0u);
     ReservoirGpu r = initialCandidates(px);
-    // The initial sample's ray said visible where W is still > 0.
-    uint traced = r.weight > 0.0 ? r.light : LANTERN_RESTIR_NO_LIGHT;
+    // The initial sample's ray said visible where W is still > 0 (without
+    // LANTERN_RESTIR_VISIBILITY no ray: the shaded sample's is the pixel's one ray).
+    const bool rays = (rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u;
+    uint traced = rays && r.weight > 0.0 ? r.light : LANTERN_RESTIR_NO_LIGHT;
     vec2 traced_bary = r.bary;
+    // What the merge keeps where its winner turns out blocked: the loser alone over both M
+    // (the three-ray design's result had it traced the winner first). Stored beside the
+    // history (LANTERN_RESTIR_WRITE_BACK) for the last pass's ray.
+    ReservoirGpu fallback = finish(emptyBuilder(), px);
+    fallback.m = r.m;
+    bool known = false;  // the merge kept the history's sample, traced visible here last frame
     vec4 motion = texelFetch(motion_targets[rp.view], p, 0);
     if ((rp.flags & LANTERN_RESTIR_TEMPORAL) != 0u && motion.z > 0.5) {
         vec2 prev = (vec2(p) + 0.5 + motion.xy) * vec2(rp.prev_width, rp.prev_height) /
@@ -72,18 +82,30 @@ void main() {
             // history's reservoir was made at.
             if (similarSurface(motion.w, px.ng, h.depth, reservoirNormal(h))) {
                 Builder b = emptyBuilder();
-                float p_hat = targetPdf(px, r.light, r.bary);
-                addSample(b, r.light, r.bary, p_hat * r.weight * r.m, r.m, p_hat);
-                mergeReservoir(b, px, h, min(h.m, float(LANTERN_RESTIR_TEMPORAL_CAP) * r.m));
+                float p_c = targetPdf(px, r.light, r.bary);
+                float w_c = p_c * r.weight * r.m;
+                addSample(b, r.light, r.bary, w_c, r.m, p_c);
+                float m_h = min(h.m, float(LANTERN_RESTIR_TEMPORAL_CAP) * r.m);
+                float p_h = targetPdf(px, h.light, h.bary);
+                float w_h = p_h * h.weight * m_h;
+                bool h_won = addSample(b, h.light, h.bary, w_h, m_h, p_h);
+                known = h_won && (h.pad & 1u) != 0u;
+                Builder lost = emptyBuilder();
+                lost.m = b.m;
+                if (h_won)
+                    addSample(lost, r.light, r.bary, w_c, 0.0, p_c);
+                else
+                    addSample(lost, h.light, h.bary, w_h, 0.0, p_h);
+                fallback = finish(lost, px);
                 r = finish(b, px);
+                r.pad = known ? 2u : 0u;
             }
         }
     }
     // The history's sample won: trace it here too, so the reservoir stored as next frame's
     // history (the temporal result) never keeps a light this pixel no longer sees (a moved
     // light or occluder), whether or not a spatial pass follows.
-    if ((rp.flags & LANTERN_RESTIR_VISIBILITY) != 0u && r.weight > 0.0 &&
-        !sameSample(r.light, r.bary, traced, traced_bary)) {
+    if (rays && r.weight > 0.0 && !sameSample(r.light, r.bary, traced, traced_bary)) {
         if (visible(px, r.light, r.bary)) {
             traced = r.light;
             traced_bary = r.bary;
@@ -91,6 +113,18 @@ void main() {
             r.weight = 0.0;
         }
     }
-    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, r, true, traced, traced_bary);
+    const bool shade = (rp.flags & LANTERN_RESTIR_SHADE) != 0u;
+    if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u) {
+        // The last pass's ray (this one's, without spatial passes) goes into r, the history;
+        // else the fallback waits beside the history for the last pass.
+        if (shade) {
+            ReservoirGpu shaded = r;
+            shadeOneRay(p, px, shaded, r, fallback);
+        } else {
+            reservoir_regions[rp.in_region].r[out_index + fallbackOffset(v)] = fallback;
+        }
+    } else if (shade) {
+        shadeOut(p, px, r, true, traced, traced_bary);
+    }
     reservoir_regions[rp.out_region].r[out_index] = r;
 }

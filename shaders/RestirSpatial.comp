@@ -12,7 +12,8 @@
 // by 1/M and correcting only the kept sample's weight (their Eq. 22 variant) was worse still
 // (0.014): where every reservoir holds the same light, its W then depends on which copy won.
 // Biased by default (the weights leave out visibility: a neighbour's blocked sample still
-// counts there, so light darkens and leaks at shadow edges); with LANTERN_RESTIR_UNBIASED the
+// counts there, so light darkens and leaks at shadow edges; the last pass's one ray a pixel is
+// RestirCommon.glsl's shadeOneRay, which feeds the history); with LANTERN_RESTIR_UNBIASED the
 // kept sample's weight is rescaled to the weights with visibility (a shadow ray from each merged
 // neighbour; the sample's own reservoir saw it, as every pass's output is then
 // visibility-checked at its own pixel).
@@ -58,6 +59,14 @@ void main() {
     // generalized balance heuristic m_i(y) = M_i p̂_i(y) / Σ_j M_j p̂_j(y) (each p̂ at its own
     // pixel, visibility left out); then W = w_sum / p̂_here(y). kept_sum: Σ_j M_j p̂_j(y) of the
     // kept sample.
+    // Each reservoir's confidence: its M, a neighbour's scaled by min(1, m_ref / the centre's M)
+    // (rp.neighbour_m_ref; 0: plain M), so a neighbour's long history counts
+    // fully where this pixel's own is short (a disocclusion) and less where it is long. Any
+    // confidences keep the balance heuristic's weights summing to one.
+    float conf[kMerged];
+    float m_ref = rp.neighbour_m_ref;
+    float scale = m_ref > 0.0 ? min(1.0, m_ref / max(res[0].m, 1.0)) : 1.0;
+    for (int i = 0; i < count; ++i) conf[i] = i == 0 ? res[0].m : res[i].m * scale;
     Builder b = emptyBuilder();
     float kept_sum = 0.0;
     for (int i = 0; i < count; ++i) {
@@ -69,21 +78,21 @@ void main() {
             for (int j = 0; j < count; ++j) {
                 float t = j == 0 ? p_here : targetPdf(pix[j], ri.light, ri.bary);
                 if (j == i) own = t;
-                sum += res[j].m * t;
+                sum += conf[j] * t;
             }
-            if (sum > 0.0) w = ri.m * own / sum * p_here * ri.weight;
+            if (sum > 0.0) w = conf[i] * own / sum * p_here * ri.weight;
         }
-        if (addSample(b, ri.light, ri.bary, w, ri.m, p_here)) kept_sum = sum;
+        if (addSample(b, ri.light, ri.bary, w, conf[i], p_here)) kept_sum = sum;
     }
     float m_norm = 1.0;
     if ((rp.flags & LANTERN_RESTIR_UNBIASED) != 0u && b.light != LANTERN_RESTIR_NO_LIGHT &&
         kept_sum > 0.0) {
         // The weights again with visibility: Σ_j M_j p̂_j V_j / Σ_j M_j p̂_j, a neighbour's V_j by
         // a shadow ray from it (the centre's is the final ray's: blocked, the light is 0).
-        float seen = res[0].m * b.p_hat;
+        float seen = conf[0] * b.p_hat;
         for (int j = 1; j < count; ++j) {
             float t = targetPdf(pix[j], b.light, b.bary);
-            if (t > 0.0 && visible(pix[j], b.light, b.bary)) seen += res[j].m * t;
+            if (t > 0.0 && visible(pix[j], b.light, b.bary)) seen += conf[j] * t;
         }
         m_norm = seen / kept_sum;
     }
@@ -97,6 +106,16 @@ void main() {
         else
             out_r.weight = 0.0;
     }
-    if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) shadeOut(p, px, out_r, true, traced, out_r.bary);
+    if ((rp.flags & LANTERN_RESTIR_WRITE_BACK) != 0u) {
+        // One ray a pixel: the shaded sample's, or the merge's candidate's where the shaded
+        // one was seen here last frame; what it finds goes into the history (RestirCommon).
+        uint fallback_index = out_index + fallbackOffset(v);
+        ReservoirGpu hist = reservoir_regions[rp.history_region].r[out_index];
+        ReservoirGpu fallback = reservoir_regions[rp.history_region].r[fallback_index];
+        if (shadeOneRay(p, px, out_r, hist, fallback))
+            reservoir_regions[rp.history_region].r[out_index] = hist;
+    } else if ((rp.flags & LANTERN_RESTIR_SHADE) != 0u) {
+        shadeOut(p, px, out_r, true, traced, out_r.bary);
+    }
     reservoir_regions[rp.out_region].r[out_index] = out_r;
 }

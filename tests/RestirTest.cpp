@@ -231,12 +231,13 @@ TEST_CASE("restir-di: unbiased spatial reuse converges to the brute-force sum, b
     CHECK(s->device().validationMessageCount() == 0);
 }
 
-// Where the biased merge is visibly off: a grating's shadows a few pixels wide, so most lit
-// pixels have shadowed neighbours whose reservoirs hold a blocked sample (W = 0) but count
-// their M in the biased 1/M; the unbiased Z counts only neighbours that see the kept sample.
-// Spatial reuse alone (frames independent), the mean of 32 frames against the brute-force
-// sum: unbiased within 3 % of it at the shadow edges, biased darker by more than 8 %.
-TEST_CASE("restir-di: at a grating's fine shadows the unbiased mode converges, biased darkens") {
+// A grating's shadows a few pixels wide, so most lit pixels have shadowed neighbours. The
+// three-ray design's biased merge darkened there (a neighbour's blocked sample had W = 0 but
+// counted its M); the unbiased Z counts only neighbours that see the kept sample. With one
+// ray a pixel (the biased default) no candidate is zeroed before the merge, so the biased mode
+// no longer darkens either. Spatial reuse alone (frames independent), the mean of 32 frames
+// against the brute-force sum: both within 3 % at the shadow edges.
+TEST_CASE("restir-di: at a grating's fine shadows both modes converge, one ray a pixel") {
     test::TempDir dir;
     auto s = restirSession(writeGratingScene(dir), 1);
     render::Renderer& r = s->renderer();
@@ -265,8 +266,8 @@ TEST_CASE("restir-di: at a grating's fine shadows the unbiased mode converges, b
             << ", " << biased.edges << ", " << biased.relmse);
     CHECK(unbiased.edges == doctest::Approx(1.0).epsilon(0.03));
     CHECK(unbiased.image == doctest::Approx(1.0).epsilon(0.02));
-    CHECK(biased.edges < 0.92);
-    CHECK(biased.relmse > 2.0 * unbiased.relmse);
+    CHECK(biased.edges == doctest::Approx(1.0).epsilon(0.03));
+    CHECK(biased.image == doctest::Approx(1.0).epsilon(0.02));
     CHECK(s->device().validationMessageCount() == 0);
 }
 
@@ -346,5 +347,42 @@ TEST_CASE("restir-di: its lit image matches rt-shadows' where both trace every l
     CHECK(worst <= 2);
     CHECK(sum_restir / sum_rt == doctest::Approx(1.0).epsilon(0.03));
     CHECK(r.restirFramesRecorded() >= 9);
+    CHECK(s->device().validationMessageCount() == 0);
+}
+
+// Equal rays (the bench's relmse_ratio compares RIS alone and ReSTIR at equal rays per
+// pixel): the tier traces one shadow ray a lit pixel, the shaded sample's (final visibility:
+// its result written back into the history), as RIS alone does; the earlier design traced the
+// kept candidate, the temporal winner and a reused sample too.
+TEST_CASE("restir-di: the reuse traces no more shadow rays than RIS alone") {
+    test::TempDir dir;
+    auto s = restirSession(writeFloorScene(dir), 1);
+    render::Renderer& r = s->renderer();
+    const auto lights = manyLights();
+    const auto views = test::requestsFor({floorCamera()}, kW, kH);
+    const auto raysOf = [&](render::RenderToggles t) {
+        r.setToggles(render::RenderToggles{});  // a frame without restir-di: no history
+        test::renderFrames(r, views, 1);
+        t.restir_count_rays = true;
+        r.setToggles(t);
+        renderRestir(r, views, lights);  // the history's first frame, not counted
+        r.resetRestirRays();
+        for (int f = 0; f < 4; ++f) renderRestir(r, views, lights);
+        return double(r.restirRaysTraced()) / (4.0 * kW * kH);
+    };
+    const double ris = raysOf(restirToggles(false, 0, false));
+    const double reuse = raysOf(restirToggles(true, 2, false));
+    render::RenderToggles three = restirToggles(true, 2, false);
+    three.restir_final_visibility = false;
+    const double three_rays = raysOf(three);
+    MESSAGE("shadow rays per pixel: RIS alone " << ris << ", temporal + spatial x2 " << reuse
+                                                << ", the three-ray design " << three_rays);
+    // At most one a pixel each; the reuse on a few more pixels (RIS alone traces none where
+    // its kept candidate has no light).
+    CHECK(ris > 0.3);
+    CHECK(reuse <= 1.0);
+    CHECK(reuse <= ris * 1.05);
+    CHECK(reuse > 0.9 * ris);
+    CHECK(three_rays > 1.2 * ris);
     CHECK(s->device().validationMessageCount() == 0);
 }

@@ -30,8 +30,9 @@ void Renderer::createEmissive() {
 
 namespace {
 
-// Each reservoir region is one storage buffer of max_width x max_height reservoirs, which one
-// descriptor must see whole: past the device's maxStorageBufferRange (lavapipe: 128 MiB, so
+// Each reservoir region is one storage buffer of max_width x max_height reservoirs (restir-di's
+// history regions twice that: the history, then each pixel's fallback), which one descriptor
+// must see whole: past the device's maxStorageBufferRange (lavapipe: 128 MiB, so
 // restir-gi's 64-byte reservoirs stop at 1920x1080) the tier is not made, and says why.
 std::string regionTooLarge(uint32_t width, uint32_t height, uint64_t bytes_per_pixel,
                            uint64_t limit) {
@@ -53,7 +54,7 @@ void Renderer::createRestir() {
     if (m_device.rayPath() == vk::RayPath::None || !m_rt_scene) return;
     const uint64_t limit = m_device.info().max_storage_buffer_range;
     m_restir_blocker =
-        regionTooLarge(m_desc.max_width, m_desc.max_height, sizeof(gpu::ReservoirGpu), limit);
+        regionTooLarge(m_desc.max_width, m_desc.max_height, 2 * sizeof(gpu::ReservoirGpu), limit);
     if (!m_restir_blocker.empty()) {
         m_restir_gi_blocker = "restir-gi needs restir-di: " + m_restir_blocker;
         return;
@@ -128,6 +129,9 @@ void Renderer::recordRestir(VkCommandBuffer cmd, FrameSlot& slot, uint32_t v,
     settings.brute_force = m_toggles.restir_brute_force;
     settings.brute_flags = m_toggles.restir_brute_flags;
     settings.unbiased = m_toggles.restir_unbiased;
+    settings.count_rays = m_toggles.restir_count_rays;
+    settings.final_visibility = m_toggles.restir_final_visibility;
+    settings.neighbour_m_ref = m_toggles.restir_neighbour_m_ref;
     m_restir->record(cmd, uint32_t(slot.frame % m_frames_in_flight), slot.set, m_gbuffer_set, v,
                      r.view_id, r.width, r.height, settings, r.read_restir, [&] {
                          mark(cmd, slot, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,

@@ -1,7 +1,7 @@
 // RestirPass: the restir-di tier's direct light from every light of the frame — its point
 // lights and the scene's emissive triangles (EmissiveTriangles.h) —, per
-// view after its G-buffer (and the sun's rt-shadows mask): RIS over
-// LANTERN_RESTIR_CANDIDATES lights drawn from a power alias table + one shadow ray
+// view after its G-buffer (and the sun's rt-shadows mask): RIS over LANTERN_RESTIR_CANDIDATES
+// lights from a power alias table, one shadow ray a pixel (RestirSettings::final_visibility)
 // (RestirInitial.comp), temporal reuse of the same view id's reservoirs reprojected by the
 // motion target (same pass), spatial reuse (RestirSpatial.comp, 2 passes), the last pass
 // writing the view's ReSTIR image (RGBA16F: the point lights' light) that the deferred
@@ -18,8 +18,8 @@
 // it traces by). Owns its set 2 layout, pipeline layout (sets 0 scene, 1 G-buffer, 2 this;
 // its own RestirPush), the pipelines (three compute, or one RT pipeline with its SBT), one
 // set per frame slot, the alias-table upload buffers (per frame slot), the reservoir buffers
-// and the history slots. Reservoirs: one buffer (region) per history slot (max_views of
-// them, each at the largest view size, so a view whose scale changes keeps its history) +
+// and the history slots. Reservoirs: one buffer (region) per history slot (max_views of them,
+// each twice the largest view: the history, then the fallbacks; a view's scale may change) +
 // two scratch regions shared by all views (their passes are ordered by barriers); separate
 // buffers, as one would pass lavapipe's 128 MiB maxStorageBufferRange. History slots are
 // keyed by stable view id (ViewRequest::view_id), never by a view's index; an id not drawn
@@ -73,6 +73,19 @@ struct RestirSettings {
     // Spatial reuse with visibility-aware MIS weights (LANTERN_RESTIR_UNBIASED): a shadow ray
     // from each merged neighbour to the kept sample. Off: the weights without visibility.
     bool unbiased = false;
+    // The bench: every shadow ray traced adds to raysTraced() (an atomic per ray).
+    bool count_rays = false;
+    // One shadow ray a pixel (biased mode; LANTERN_RESTIR_WRITE_BACK): the shaded sample's, or
+    // where that one was seen here last frame the temporal merge's candidate's; what it finds
+    // is written back into the history (RestirCommon.glsl's shadeOneRay). Off: the kept
+    // candidate, the temporal winner and a reused sample are each traced (up to 3 rays a
+    // pixel). The unbiased mode keeps those rays.
+    bool final_visibility = true;
+    // A neighbour's M counts in the spatial merge scaled by min(1, neighbour_m_ref / M of the
+    // pixel's own reservoir): full where the pixel's history is short (a disocclusion), less
+    // where it is already long. 0: plain M; < 0: the mode's default (kNeighbourMRefUnbiased
+    // for the unbiased mode, plain M for the biased one).
+    float neighbour_m_ref = -1.0f;
 };
 
 // Which history slot each stable view id uses. Plain CPU data (unit-testable).
@@ -112,6 +125,7 @@ private:
 // the image would take ~20 frames to catch up (measured: relMSE 1.7 the frame after a 6 m jump
 // against 0.005 still). Motion within those bounds is followed frame by frame (ids re-evaluated).
 inline constexpr float kLightJumpRanges = 0.25f;
+extern const float kNeighbourMRefUnbiased;
 inline constexpr float kLightPowerJump = 2.0f;
 bool lightsContinue(std::span<const gpu::LightGpu> prev, std::span<const gpu::LightGpu> cur);
 
@@ -148,6 +162,10 @@ public:
     VkBuffer aliasTable(uint32_t slot) const { return m_alias[slot].handle(); }
     // Frames whose history was dropped because the lights jumped (lightsContinue false).
     uint64_t lightJumps() const { return m_light_jumps; }
+    // Shadow rays traced by passes recorded with RestirSettings::count_rays since
+    // resetRays(); read and reset only while no frame is in flight (after Renderer::flush).
+    uint64_t raysTraced() const;
+    void resetRays();
 
 private:
     void createLayouts(const RestirPassDesc& desc);
@@ -174,6 +192,7 @@ private:
     std::vector<VkDescriptorSet> m_sets;          // per frame slot
     std::vector<vk::Buffer> m_alias;              // per frame slot
     std::vector<vk::Buffer> m_readback;           // per frame slot (debug_readback)
+    vk::Buffer m_ray_count;                       // binding 10: one uint (count_rays)
     std::vector<gpu::AliasEntryGpu> m_table;
     std::vector<float> m_weights;
     std::vector<vk::Buffer> m_regions;  // history slots, then two scratch

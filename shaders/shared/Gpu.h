@@ -222,6 +222,13 @@ LANTERN_GPU_SIZE(LightGpu, 64);
 #define LANTERN_RESTIR_BRUTE_NO_VISIBILITY 32u
 #define LANTERN_RESTIR_BRUTE_NO_POINTS 64u
 #define LANTERN_RESTIR_BRUTE_NO_TRIANGLES 128u
+// The bench's ray count (RestirSettings::count_rays): every shadow ray a restir-di pass traces
+// adds one to set 2's binding 10 (RestirPass::raysTraced).
+#define LANTERN_RESTIR_COUNT_RAYS 256u
+// One shadow ray a pixel (RestirSettings::final_visibility): the initial pass stores its
+// temporal merge's fallback beside the history, and the last pass writes what its one ray
+// found back into the history (RestirCommon.glsl's shadeOneRay).
+#define LANTERN_RESTIR_WRITE_BACK 512u
 
 // One entry of the frame's light alias table (Vose), built on the CPU each frame over every
 // light of the frame, weights = power (runtime/render/AliasTable.h). Pick i uniformly; keep
@@ -283,10 +290,10 @@ struct RestirPush {
     uint out_region;  // the reservoirs written
     uint prev_width;  // the previous reservoirs' view size (temporal)
     uint prev_height;
-    float radius;         // spatial radius, pixels
-    uint history_region;  // with LANTERN_RESTIR_STORE_HISTORY: where the input is copied
-    uint triangles;       // emissive triangles in the alias table (after frame.counts.x lights)
-    uint pad2;
+    float radius;           // spatial radius, pixels
+    uint history_region;    // with LANTERN_RESTIR_STORE_HISTORY: where the input is copied
+    uint triangles;         // emissive triangles in the alias table (after frame.counts.x lights)
+    float neighbour_m_ref;  // spatial: RestirSettings::neighbour_m_ref (0: plain M)
 };
 LANTERN_GPU_SIZE(RestirPush, 48);
 
