@@ -360,9 +360,10 @@ TEST_CASE("restir-gi: rays that miss bring the sky, a closed box has no indirect
 }
 
 // Each reservoir region is one storage buffer that one descriptor sees whole. At 2560x1440 a
-// GI region (64 B a pixel) is 225 MiB, past lavapipe's 128 MiB maxStorageBufferRange: the
-// tier is not made (its descriptor writes were a validation error before), says why, and the
-// device's other tiers stay; restir-di's 32 B reservoirs still fit.
+// GI region (64 B a pixel) is 225 MiB, and so is a restir-di history region (its 32 B
+// reservoirs, then each pixel's fallback), past lavapipe's 128 MiB maxStorageBufferRange:
+// neither tier is made (their descriptor writes were a validation error before), each says
+// why, and the device's other tiers stay.
 TEST_CASE(
     "restir-gi: views too large for the device's storage buffers refuse the tier, saying so") {
     test::TempDir dir;
@@ -374,19 +375,26 @@ TEST_CASE(
     REQUIRE_MESSAGE(s.ok(), (s.ok() ? "" : s.error()));
     const uint64_t limit = (*s)->device().info().max_storage_buffer_range;
     MESSAGE("maxStorageBufferRange " << limit);
-    if (uint64_t(2560) * 1440 * sizeof(gpu::GiReservoirGpu) <= limit) {
+    const uint64_t region = uint64_t(2560) * 1440 * sizeof(gpu::GiReservoirGpu);
+    static_assert(sizeof(gpu::GiReservoirGpu) == 2 * sizeof(gpu::ReservoirGpu));
+    if (region <= limit) {
         // A device with larger buffers (not lavapipe): nothing to refuse.
         MESSAGE("SKIPPED the refusal: this device's storage buffers hold a 1440p GI region");
         CHECK((*s)->renderer().restirGiAvailable());
         return;
     }
     const render::Renderer& r = (*s)->renderer();
-    CHECK(r.restirAvailable());
+    CHECK_FALSE(r.restirAvailable());
     CHECK_FALSE(r.restirGiAvailable());
-    const std::string why = session::checkForcedTier(**s, tier::Tier::RestirGi);
-    MESSAGE(why);
-    CHECK(why.find("--tier restir-gi: views up to 2560x1440 need 225.0 MiB") == 0);
-    CHECK(why.find("more than this device's maxStorageBufferRange") != std::string::npos);
-    CHECK(session::checkForcedTier(**s, tier::Tier::RestirDi).empty());
+    const std::string di = session::checkForcedTier(**s, tier::Tier::RestirDi);
+    const std::string gi = session::checkForcedTier(**s, tier::Tier::RestirGi);
+    MESSAGE(di);
+    MESSAGE(gi);
+    CHECK(di.find("--tier restir-di: views up to 2560x1440 need 225.0 MiB") == 0);
+    CHECK(di.find("more than this device's maxStorageBufferRange") != std::string::npos);
+    CHECK(gi.find("--tier restir-gi: restir-gi needs restir-di: views up to 2560x1440 need "
+                  "225.0 MiB") == 0);
+    CHECK(session::checkForcedTier(**s, tier::Tier::RtShadows).empty());
+    CHECK(session::checkForcedTier(**s, tier::Tier::Raster).empty());
     CHECK((*s)->device().validationMessageCount() == 0);
 }
