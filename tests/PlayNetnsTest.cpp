@@ -38,9 +38,17 @@ PlayCluster labCluster(const std::string& name) {
     return playCluster(name, 120, {"--discovery", kNetLabIface});
 }
 
-std::vector<std::string> scored(uint32_t score) {
-    return {"--score-override", std::to_string(score)};
+std::vector<std::string> scored(uint32_t score, std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {"--score-override", std::to_string(score)};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
 }
+
+// Staggered starts meet inside one window only if the last one's first beacons reach the
+// first one before its window ends: with 1.5 s, 0.8 s of stagger, a slower process start
+// on a loaded machine and 5 % loss on both ends of every link, that failed in CI (B heard
+// C only, hosted, and A joined it, as the rules say). 4 s holds eight beacons of A.
+const std::vector<std::string> kLongWindow = {"--discovery-window-ms", "4000"};
 
 // machine → score of that machine's player in a roster record.
 std::map<std::string, int64_t> scoreByMachine(const nlohmann::json& roster) {
@@ -64,12 +72,13 @@ TEST_CASE(
     PlayCluster c = labCluster("netns-elect");
     // Started in the order B, C, A, 0.4 s apart (inside one discovery window): A, the
     // highest, is neither first nor last.
-    REQUIRE(c.start("B", scored(200), nodePrefix(*lab, 1)).ok());
+    REQUIRE(c.start("B", scored(200, kLongWindow), nodePrefix(*lab, 1)).ok());
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
-    REQUIRE(c.start("C", scored(100), nodePrefix(*lab, 2)).ok());
+    REQUIRE(c.start("C", scored(100, kLongWindow), nodePrefix(*lab, 2)).ok());
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
-    REQUIRE(c.start("A", scored(300), nodePrefix(*lab, 0)).ok());
+    REQUIRE(c.start("A", scored(300, kLongWindow), nodePrefix(*lab, 0)).ok());
     settle(c, "A", {"B", "C"});
+    CHECK(c.find("A")->child->log().find(", for 4.0 s;") != std::string::npos);
     for (const char* name : {"B", "C"})
         for (const auto& r : kindOf(c.records(name), "role")) CHECK(r.value("to", "") != "host");
     // The peers reached A over the lab, not loopback.

@@ -61,10 +61,12 @@ struct NetworkFlags {
     std::string name, session;  // empty: not given
     std::optional<std::string> discovery, discovery_port, port, score_override, deaf_to, pin;
     uint32_t fps = 60, deaf_ms = 0;
+    uint32_t window_ms = uint32_t(net::kDiscoveryWindowUs / 1000);
 
     bool any() const {
         return !name.empty() || !session.empty() || discovery || discovery_port || port ||
-               score_override || deaf_to || pin;
+               score_override || deaf_to || pin ||
+               window_ms != uint32_t(net::kDiscoveryWindowUs / 1000);
     }
 };
 
@@ -76,6 +78,9 @@ void declareNetwork(Args& args, NetworkFlags& n) {
     args.value("--discovery", n.discovery, "IFACE[,IFACE...]",
                "interfaces to find peers on (default: every broadcast-capable one)");
     args.value("--discovery-port", n.discovery_port, "P", "discovery beacons' UDP port");
+    args.number("--discovery-window-ms", n.window_ms, 500, 60000,
+                "how long to listen for the others before the vote; longer where friends "
+                "start seconds apart or beacons get lost");
     args.value("--port", n.port, "P", "the port this machine hosts on, 0: any");
     args.number("--fps", n.fps, 1, 240, "host frame-rate cap");
     args.value("--score-override", n.score_override, "N",
@@ -113,6 +118,7 @@ Result<void> applyNetwork(const NetworkFlags& n, session::PlayDesc& d) {
         d.port = uint16_t(*p);
     }
     d.fps = n.fps;
+    d.discovery_window_us = uint64_t(n.window_ms) * 1000;
     d.deaf_seconds = double(n.deaf_ms) / 1000.0;
     if (n.score_override) {
         auto score = boundedNumber("--score-override", *n.score_override, 0, 1'000'000);
@@ -134,6 +140,7 @@ Result<PlayArgs> parsePlay(int argc, char** argv) {
         "play",
         "play [--session NAME] [--pin PIN] [--name NAME] [--local-players N] [--bot]\n"
         "            [--headless] [--discovery IFACE[,IFACE...]] [--discovery-port P] [--port P]\n"
+        "            [--discovery-window-ms MS]\n"
         "            [--seconds S] [--frames K] [--screenshot FILE] [--size WxH]\n"
         "            [--seed S] [--telemetry-dir DIR] [--score-override N]",
         "Everyone starts the same command: the peers of a session find each other on the\n"

@@ -18,6 +18,7 @@ net::ElectionConfig electionConfig(const DiscoveryDesc& d) {
     c.score = d.score;
     c.host_port = d.host_port;
     c.player_count = d.player_count;
+    c.discovery_window_us = d.discovery_window_us;
     return c;
 }
 

@@ -28,6 +28,7 @@ struct DiscoveryDesc {
     uint32_t score = 0;
     uint16_t host_port = 0;  // the ENet port this machine would host on (!= 0)
     uint8_t player_count = 1;
+    uint64_t discovery_window_us = net::kDiscoveryWindowUs;
     net::DiscoveryConfig socket;  // port and interfaces
     std::vector<std::string> deaf_to;
     uint64_t deaf_until_us = 0;

@@ -107,10 +107,13 @@ bool PlaySession::start() {
     dd.score = m_score.score;
     dd.host_port = m_port;
     dd.player_count = uint8_t(std::min<uint32_t>(m_desc.local_players, net::kMaxPlayers));
+    dd.discovery_window_us = m_desc.discovery_window_us;
     dd.socket = m_desc.discovery;
     dd.deaf_to = m_desc.deaf_to;
     dd.deaf_until_us = m_start_us + uint64_t(m_desc.deaf_seconds * 1e6);
-    auto discovery = Discovery::open(dd, m_start_us);
+    // The window opens with the socket: measuring the host score (a device, perhaps a
+    // calibration) and making the window must not use up the time to hear the others.
+    auto discovery = Discovery::open(dd, now());
     if (!discovery) {
         std::fprintf(stderr, "lantern play: %s\n", discovery.error().c_str());
         return false;
@@ -121,7 +124,7 @@ bool PlaySession::start() {
                 m_score.score, m_score.source.c_str(), m_score.reason.c_str());
     std::printf("lantern play: discovering on %s, port %u, for %.1f s; telemetry: %s\n",
                 m_discovery->targetsText().c_str(), m_discovery->socket().port(),
-                double(net::kDiscoveryWindowUs) / 1e6, m_sink->path().c_str());
+                double(m_desc.discovery_window_us) / 1e6, m_sink->path().c_str());
     std::fflush(stdout);
     m_sink->record("role", {{"to", "discovering"},
                             {"name", m_desc.name},
@@ -131,6 +134,7 @@ bool PlaySession::start() {
                             {"score_source", m_score.source},
                             {"host_port", uint64_t(m_port)},
                             {"discovery_port", uint64_t(m_discovery->socket().port())},
+                            {"window_ms", m_desc.discovery_window_us / 1000},
                             {"video", m_window->videoDriver()}});
     announceSecurity("lantern play", !m_desc.pin.empty(), m_sink.get());  // once per process
     return true;

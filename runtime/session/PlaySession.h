@@ -52,7 +52,10 @@ struct PlayDesc {
     uint32_t frames = 0;     // 0: no limit; frames shown (as host or as peer)
     std::string screenshot;  // the last picture shown, at exit
     std::filesystem::path telemetry_dir = ".";
-    net::DiscoveryConfig discovery;     // port and interfaces (empty: every broadcast one)
+    net::DiscoveryConfig discovery;  // port and interfaces (empty: every broadcast one)
+    // How long to listen before the vote, counted from the first beacon sent (not from the
+    // process start: the host score and the window may take a while before that).
+    uint64_t discovery_window_us = net::kDiscoveryWindowUs;
     uint16_t port = net::kDefaultPort;  // ENet port when hosting; 0: a free one
     std::optional<uint32_t> score_override;
     std::optional<tier::Tier> forced_tier;  // --tier NAME: hosting at it (else calibrated)
