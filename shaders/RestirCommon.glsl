@@ -258,6 +258,28 @@ void shadeOut(ivec2 p, Pixel px, inout ReservoirGpu r, bool surface, uint traced
     imageStore(restir_images[rp.view], p, vec4(c, 1.0));
 }
 
+// `hist` (the temporal merge's result) without the merge's candidate, which no ray tested:
+// its weight and its M leave it. `fallback` is the merge's loser alone over both M (pad bit 2:
+// the history won, the loser is the candidate).
+void dropCandidate(Pixel px, inout ReservoirGpu hist, ReservoirGpu fallback) {
+    float m_c = float(LANTERN_RESTIR_CANDIDATES);
+    float keep = hist.m / (hist.m - m_c);
+    if ((hist.pad & 4u) == 0u) {  // the candidate won: the history's sample alone
+        float m = hist.m;
+        hist = fallback;
+        hist.weight *= keep;
+        hist.m = m - m_c;
+        return;
+    }
+    float p_hist = targetPdf(px, hist.light, hist.bary);
+    if (p_hist <= 0.0) return;
+    float w_c = fallback.weight > 0.0
+                    ? fallback.weight * targetPdf(px, fallback.light, fallback.bary) / p_hist
+                    : 0.0;
+    hist.weight = max(hist.weight - w_c, 0.0) * keep;
+    hist.m -= m_c;
+}
+
 // One shadow ray a pixel (LANTERN_RESTIR_WRITE_BACK on the last pass): shades `r`, the pixel's
 // final reservoir, and keeps what the ray learnt in `hist`, the pixel's temporal result as
 // stored for the next frame (ReservoirGpu.pad: bit 0 its sample was traced visible here this
@@ -284,6 +306,17 @@ bool shadeOneRay(ivec2 p, Pixel px, inout ReservoirGpu r, inout ReservoirGpu his
     }
     shadeOut(p, px, r, true, LANTERN_RESTIR_NO_LIGHT, vec2(0.0));
     if (!own) {
+        // The ray went to a reused sample: neither the history's sample nor the merge's
+        // candidate was tested here, so the candidate stays out of the history (its weight and
+        // its M), whichever won: an untested candidate that a spatial frame left in stayed
+        // in the history for its ~20 frames (penumbra 0.019 with temporal reuse alone, 0.029
+        // with spatial reuse while the history is short).
+        // (M above one frame's candidates: a temporal merge made `hist`.)
+        if (hist.m > float(LANTERN_RESTIR_CANDIDATES) && hist.weight > 0.0) {
+            dropCandidate(px, hist, fallback);
+            hist.pad = 0u;
+            return true;
+        }
         if (hist.pad == 0u) return false;
         hist.pad = 0u;
         return true;

@@ -98,7 +98,9 @@ void main() {
                     addSample(lost, h.light, h.bary, w_h, 0.0, p_h);
                 fallback = finish(lost, px);
                 r = finish(b, px);
-                r.pad = known ? 2u : 0u;
+                // bit 1: known; bit 2: the history won (the fallback is the candidate alone),
+                // for shadeOneRay.
+                r.pad = (known ? 2u : 0u) | (h_won ? 4u : 0u);
             }
         }
     }

@@ -44,7 +44,17 @@ void main() {
     res[0] = centre;
     pix[0] = px;
     int count = 1;
-    for (int k = 0; k < LANTERN_RESTIR_NEIGHBOURS; ++k) {
+    // A long history (M of kSpatialMaxHistory frames' candidates) is left as it is: on the
+    // arena's still camera spatial reuse lowers the per-frame relMSE while the history is short
+    // (frame 1 0.0026 against temporal reuse alone's 0.0053) and raises it from about the
+    // sixth frame on (frame 15 0.0014 against 0.0010): each neighbour's sample brings its own
+    // p̂ ratio's noise into a converged estimate, and a reused sample takes the one ray a pixel
+    // that would have tested the temporal merge's candidate (RestirCommon.glsl's
+    // shadeOneRay). The unbiased mode keeps every neighbour.
+    const float kSpatialMaxHistory = 6.0;
+    bool reuse = (rp.flags & LANTERN_RESTIR_UNBIASED) != 0u ||
+                 centre.m < kSpatialMaxHistory * float(LANTERN_RESTIR_CANDIDATES);
+    for (int k = 0; k < (reuse ? LANTERN_RESTIR_NEIGHBOURS : 0); ++k) {
         float a = random01() * 2.0 * kPi;
         float r = rp.radius * sqrt(random01());
         ivec2 q = p + ivec2(round(vec2(cos(a), sin(a)) * r));

@@ -121,6 +121,27 @@ Result<json> restirSeries(session::RenderSession& s, const session::ReferenceKey
                 {"of_mean", *of_mean}};
 }
 
+// How much of the ratio is the judge's own noise. The reference's relMSE against one of
+// kFineSpp times its samples (the error map's "reference_noise": the reference's own error,
+// the fine one's 1/kFineSpp of it beside) is what an independent reference adds to every
+// per-frame relMSE (E[(x - ref)^2] = E[(x - truth)^2] + E[(ref - truth)^2]); "corrected"
+// subtracts it from both sides of the ratio, "vs_fine" is the ratio against the fine
+// reference itself. Both stay beside the raw relmse_ratio, which is the goal's figure.
+json judgeNoise(const json& restir, double ris, double reuse) {
+    const json& map = restir["error_map"];
+    json out = json::object();
+    if (!map.contains("reference_noise") || !map.contains("ris") || !map.contains("restir"))
+        return out;
+    const double noise = map["reference_noise"].get<double>();
+    out["reference_noise"] = noise;
+    out["reference_noise_share_of_restir"] = reuse > 0.0 ? noise / reuse : 0.0;
+    out["relmse_ratio_corrected"] = reuse > noise ? (ris - noise) / (reuse - noise) : 0.0;
+    const double ris_fine = map["ris"].value("relmse_vs_fine", 0.0);
+    const double reuse_fine = map["restir"].value("relmse_vs_fine", 0.0);
+    out["relmse_ratio_vs_fine"] = reuse_fine > 0.0 ? ris_fine / reuse_fine : 0.0;
+    return out;
+}
+
 // restir-di against the reference: RIS alone (temporal and spatial reuse off) against the
 // tier's reuse, biased (the default) and unbiased, each frame's relMSE alone; the median of
 // the last kRestirJudged frames of each and their ratio (the goal: ReSTIR >= 10x
@@ -192,6 +213,7 @@ json restirRelmse(session::RenderSession& s, const session::ReferenceKey& key,
     out["rays_restir_over_ris"] = ray_share;
     out["relmse_ratio_per_ray"] = restir > 0.0 ? ris / restir / std::max(ray_share, 1.0) : 0.0;
     out["error_map"] = restirErrorMap(s, key, reference, frames, kRestirJudged);
+    out["judge"] = judgeNoise(out, ris, restir);
     renderer.setToggles(before);
     return out;
 }
@@ -229,10 +251,19 @@ json referenceAndRelmse(session::RenderSessionDesc desc, json& tiers,
         return out;
     }
     // Its draw time warm (a first draw compiles the pipeline on lavapipe): the second of two.
+    // The two draws have their own seeds (the frame's): their relMSE is twice a reference's
+    // own (the emissive triangles' samples; point lights and the sun are exact).
     double draw_ms = 0.0;
+    std::vector<ImageF> draws;
     for (int i = 0; i < 2; ++i) {
         auto drawn = session::referenceImage(**s, *key, nullptr);
-        if (drawn) draw_ms = drawn->ms;
+        if (!drawn) continue;
+        draw_ms = drawn->ms;
+        draws.push_back(std::move(drawn->image));
+    }
+    if (draws.size() == 2) {
+        if (auto e = relMse(draws[0], draws[1], desc.renderer.exposure))
+            out["relmse_two_seeds"] = *e;
     }
     out["spp"] = key->spp;
     out["ms"] = draw_ms;
