@@ -93,10 +93,6 @@ bool loadPixel(uint view, ivec2 p, out Pixel px) {
     return true;
 }
 
-// The spatial passes leave a pixel alone whose temporal history holds this many frames'
-// candidates or more (RestirSpatial.comp).
-#define LANTERN_RESTIR_SPATIAL_MAX_HISTORY 6
-
 bool isTriangle(uint id) { return (id & LANTERN_RESTIR_TRIANGLE_BIT) != 0u; }
 
 // ---- the target function: sample (id, bary)'s unshadowed contribution at the pixel: a point

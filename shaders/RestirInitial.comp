@@ -101,10 +101,6 @@ void main() {
                 // bit 1: known; bit 2: the history won (the fallback is the candidate alone),
                 // for shadeOneRay.
                 r.pad = (known ? 2u : 0u) | (h_won ? 4u : 0u);
-                // bit 4: a long history, which the spatial passes leave as it is
-                // (RestirSpatial.comp).
-                if (r.m >= float(LANTERN_RESTIR_SPATIAL_MAX_HISTORY * LANTERN_RESTIR_CANDIDATES))
-                    r.pad |= 16u;
             }
         }
     }

@@ -44,18 +44,7 @@ void main() {
     res[0] = centre;
     pix[0] = px;
     int count = 1;
-    // A long history (ReservoirGpu.pad bit 4: the temporal merge's M is
-    // LANTERN_RESTIR_SPATIAL_MAX_HISTORY frames' candidates or more) is left as it is: on the
-    // arena's still camera spatial reuse lowers the per-frame relMSE while the history is short
-    // (frame 1 0.0026 against temporal reuse alone's 0.0053) and raises it from about the
-    // sixth frame on (frame 15 0.0014 against 0.0010): each neighbour's sample brings its own
-    // p̂ ratio's noise into a converged estimate, and a reused sample takes the one ray a pixel
-    // that would have tested the temporal merge's candidate (RestirCommon.glsl's
-    // shadeOneRay). The unbiased mode keeps every neighbour.
-    // The mark is the temporal history's, not this reservoir's M, which the first pass's
-    // neighbours already raised (counting it would drop the second pass).
-    bool reuse = (rp.flags & LANTERN_RESTIR_UNBIASED) != 0u || (centre.pad & 16u) == 0u;
-    for (int k = 0; k < (reuse ? LANTERN_RESTIR_NEIGHBOURS : 0); ++k) {
+    for (int k = 0; k < LANTERN_RESTIR_NEIGHBOURS; ++k) {
         float a = random01() * 2.0 * kPi;
         float r = rp.radius * sqrt(random01());
         ivec2 q = p + ivec2(round(vec2(cos(a), sin(a)) * r));
@@ -108,7 +97,6 @@ void main() {
         m_norm = seen / kept_sum;
     }
     ReservoirGpu out_r = finishWith(b, px, m_norm);
-    out_r.pad = centre.pad & 16u;  // the long-history mark, for the next pass
     // Unbiased: every pass's output estimates the shadowed light at its own pixel (W = 0
     // where the kept sample is blocked here), as the next pass's Z assumes.
     uint traced = LANTERN_RESTIR_NO_LIGHT;
