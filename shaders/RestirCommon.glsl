@@ -287,7 +287,8 @@ void dropCandidate(Pixel px, inout ReservoirGpu hist, ReservoirGpu fallback) {
 // The final sample traced last frame and found visible here is shaded without a ray, which
 // tests the merge's candidate instead (it lost): blocked, its weight leaves the history's, so
 // the history's W counts visible candidates only, as the three-ray design's did. Otherwise
-// the final sample is traced; blocked and the history's own, the history takes the fallback.
+// the final sample is traced; blocked and the history's own, the history takes the fallback;
+// another pixel's (a spatial reuse), the untested candidate leaves the history (dropCandidate).
 // Returns whether `hist` changed.
 bool shadeOneRay(ivec2 p, Pixel px, inout ReservoirGpu r, inout ReservoirGpu hist,
                  ReservoirGpu fallback) {
@@ -308,10 +309,11 @@ bool shadeOneRay(ivec2 p, Pixel px, inout ReservoirGpu r, inout ReservoirGpu his
     if (!own) {
         // The ray went to a reused sample: neither the history's sample nor the merge's
         // candidate was tested here, so the candidate stays out of the history (its weight and
-        // its M), whichever won: an untested candidate that a spatial frame left in stayed
-        // in the history for its ~20 frames (penumbra 0.019 with temporal reuse alone, 0.029
-        // with spatial reuse while the history is short).
-        // (M above one frame's candidates: a temporal merge made `hist`.)
+        // its M), whichever won. Kept in, blocked or not, it stayed in W for the M cap's ~20
+        // frames: on the arena restir-di 0.00141 with it, 0.00088 without (penumbra 0.027 ->
+        // 0.017). Only here: leaving out every loser no ray tested (also where the ray went to
+        // the history's own sample) starves the history (0.00140, lit pixels 0.0071 -> 0.0100
+        // with temporal reuse alone). M above one frame's candidates: a temporal merge made it.
         if (hist.m > float(LANTERN_RESTIR_CANDIDATES) && hist.weight > 0.0) {
             dropCandidate(px, hist, fallback);
             hist.pad = 0u;
