@@ -2,8 +2,14 @@
 #include "net/NetThread.h"
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
+
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <ctime>
 
 namespace lantern::net {
 namespace {
@@ -15,11 +21,11 @@ bool isFrame(const NetEvent& e) {
     return e.kind == NetEvent::Kind::Receive && e.channel == Channel::Frames;
 }
 
-constexpr uint32_t kServiceTimeoutMs = 1;  // >= 1 kHz even when idle
-constexpr int kByeFlushLoops = 100;        // ~100 ms for Byes to be acknowledged
-// A paced slice due sooner than ENet's 1 ms timeout granularity is waited for with a
-// sleep instead; the floor keeps a clock that stands still (tests) from spinning a core.
-constexpr uint64_t kMinPacerSleepUs = 100;
+constexpr uint32_t kByeFlushTimeoutMs = 1;
+constexpr int kByeFlushLoops = 100;  // ~100 ms for Byes to be acknowledged
+// A paced slice is waited for to the µs (ppoll); the floor keeps a clock that stands
+// still (tests) from spinning a core.
+constexpr uint64_t kMinPacerWaitUs = 100;
 
 // A plain message's type byte (Wire.h framing), or None.
 MessageType peekType(std::span<const uint8_t> bytes) {
@@ -91,10 +97,34 @@ NetThread::NetThread(TransportConfig config, Clock clock, NetQueueLimits limits,
       m_incoming(limits.incoming, limits.control_reserve),
       m_pacing_queue_bytes(limits.pacing_queue_bytes),
       m_max_receive_per_second(limits.max_receive_per_second),
-      m_security(std::move(security)) {}
+      m_security(std::move(security)) {
+    m_wake_fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    m_service_wait_ms = std::max<uint32_t>(limits.service_wait_ms, 1);
+}
 
 NetThread::~NetThread() {
     stop();
+    if (m_wake_fd >= 0) ::close(m_wake_fd);
+}
+
+void NetThread::wake() {
+    if (m_wake_fd < 0) return;
+    const uint64_t one = 1;
+    // Full only after 2^64 - 2 unread wakes; a failed write still leaves it readable.
+    [[maybe_unused]] const ssize_t n = ::write(m_wake_fd, &one, sizeof one);
+}
+
+void NetThread::waitForWork(const Transport& transport, uint64_t wait_us) {
+    pollfd fds[2] = {{transport.socketFd(), POLLIN, 0}, {m_wake_fd, POLLIN, 0}};
+    const nfds_t count = m_wake_fd >= 0 ? 2 : 1;
+    const timespec timeout{time_t(wait_us / 1'000'000), long(wait_us % 1'000'000) * 1000};
+    const int r = ::ppoll(fds, count, &timeout, nullptr);
+    if (r > 0 && count == 2 && (fds[1].revents & POLLIN) != 0) {
+        uint64_t wakes = 0;
+        [[maybe_unused]] const ssize_t n = ::read(m_wake_fd, &wakes, sizeof wakes);
+        std::lock_guard lock(m_stats_mutex);
+        ++m_stats.wakes;
+    }
 }
 
 bool NetThread::start(std::string& error) {
@@ -223,14 +253,14 @@ void NetThread::sendNow(Transport& transport, PeerId peer, Channel channel,
 
 void NetThread::serviceUntilDue(Transport& transport, const Transport::EventSink& sink,
                                 uint64_t due_us) {
-    if (due_us >= uint64_t(kServiceTimeoutMs) * 1000) {
-        transport.service(kServiceTimeoutMs, sink);
-        return;
-    }
-    // A paced slice is due before ENet's 1 ms wait would end: poll, then sleep just that
-    // long rather than holding the slice for the rest of the millisecond.
+    // Service first (ENet sends what sendQueued gave it and takes what arrived), then wait
+    // outside ENet, where a queued packet can end the wait: ENet's own wait (select on its
+    // socket) would hold that packet until its timeout.
     transport.service(0, sink);
-    std::this_thread::sleep_for(std::chrono::microseconds(std::max(due_us, kMinPacerSleepUs)));
+    const uint64_t idle_us = uint64_t(m_service_wait_ms) * 1000;
+    if (!m_running.load()) return;
+    waitForWork(transport, std::min(idle_us, std::max(due_us, kMinPacerWaitUs)));
+    transport.service(0, sink);
 }
 
 void NetThread::deliver(Transport& transport, TransportEvent&& e) {
@@ -257,6 +287,7 @@ void NetThread::push(NetEvent&& e) {
     const bool essential = e.kind == NetEvent::Kind::Receive ? e.channel == Channel::Control
                                                              : e.kind != NetEvent::Kind::Dropped;
     count(m_incoming.push(std::move(e), essential), false);
+    if (m_event_notify) m_event_notify();
 }
 
 bool NetThread::onConnect(Transport& transport, NetEvent& e) {
@@ -416,7 +447,7 @@ void NetThread::finish(Transport& transport) {
     transport.disconnectAll();
     auto sink = [this, &transport](TransportEvent&& e) { deliver(transport, std::move(e)); };
     for (int i = 0; i < kByeFlushLoops && transport.connectedPeers() > 0; ++i) {
-        transport.service(kServiceTimeoutMs, sink);
+        transport.service(kByeFlushTimeoutMs, sink);
     }
 }
 
@@ -443,11 +474,13 @@ PushResult NetThread::send(PeerId peer, Channel channel, std::vector<uint8_t> by
     if (channel != Channel::Frames) frame_key = 0;
     PushResult r = m_outgoing.push({peer, channel, std::move(bytes), false, frame_key}, essential);
     count(r, true);
+    if (r == PushResult::Queued || r == PushResult::ReplacedOlderFrame) wake();
     return r;
 }
 
 void NetThread::disconnect(PeerId peer) {
     count(m_outgoing.push({peer, Channel::Control, {}, true}, true), true);
+    wake();
 }
 
 bool NetThread::poll(NetEvent& out) {
@@ -507,6 +540,7 @@ PeerSendStats NetThread::peerStats(PeerId peer) const {
 
 void NetThread::stop() {
     m_running.store(false);
+    wake();
     if (m_thread.joinable()) m_thread.join();
 }
 

@@ -10,6 +10,12 @@
 // Time: the net code never reads the wall clock; receive times come from the clock passed
 // in (µs, monotonic), so tests inject a fake one; it must be callable from any thread
 // (peerStats() reads it to age the pacing queue). ENet keeps its own time internally.
+// Waiting: between services the thread waits in poll() on the ENet socket and an eventfd
+// that send(), disconnect() and stop() signal, for at most NetQueueLimits::service_wait_ms
+// (1 ms: ENet's retransmit and ping timers are serviced at >= 1 kHz) or until the next
+// paced slice is due. A packet queued while the thread waits goes out at once rather than
+// when the wait ends; a datagram arriving ends the wait too. setEventNotify() lets the
+// owner be woken the same way when an event is queued for it.
 // Pacing: frame-channel packets of a peer with a pacing rate wait in that peer's Pacer
 // (net/Pacer.h: token bucket on the injected clock, latest frame wins, bounded bytes) on
 // the net thread; other channels and unpaced peers are sent as soon as they are drained.
@@ -122,6 +128,7 @@ struct NetStats {
     uint64_t oversize_received = 0;  // from the Transport
     uint64_t send_refused = 0;       // from the Transport
     uint64_t service_loops = 0;      // to check the >= 1 kHz service rate
+    uint64_t wakes = 0;              // waits ended early by send(), disconnect() or stop()
     uint64_t frame_bytes_sent = 0;   // frame-channel bytes handed to ENet, all peers
     uint64_t frame_packets_sent = 0;
     uint64_t pacer_superseded = 0;  // all peers, see PeerSendStats
@@ -158,6 +165,9 @@ struct NetQueueLimits {
     size_t control_reserve = 256;
     size_t pacing_queue_bytes = kDefaultPacingQueueBytes;  // per peer
     uint32_t max_receive_per_second = 0;                   // per peer; 0 = no limit
+    // The longest wait between two services when nothing arrives or is queued. ENet's
+    // timers want >= 1 kHz; tests lengthen it to show that a queued packet does not wait.
+    uint32_t service_wait_ms = 1;
 };
 
 class NetThread {
@@ -178,6 +188,10 @@ public:
                     uint64_t frame_key = 0);
     void disconnect(PeerId peer);  // Bye; the Disconnect event follows
     bool poll(NetEvent& out);
+    // `notify` runs on the net thread after each event is queued for poll() (e.g. to wake
+    // the owner's loop); it must be cheap and must not call back into this NetThread.
+    // Call before start().
+    void setEventNotify(std::function<void()> notify) { m_event_notify = std::move(notify); }
     std::deque<NetEvent> drainEvents() { return m_incoming.drainAll(); }
     // While paused the net thread keeps servicing ENet but stops handing out outgoing
     // packets: lets tests fill the outgoing queue deterministically.
@@ -222,6 +236,9 @@ private:
     size_t sealAndSend(Transport& transport, PeerId peer, Channel channel,
                        std::span<const uint8_t> bytes, PeerState* state);
     void serviceUntilDue(Transport& transport, const Transport::EventSink& sink, uint64_t due_us);
+    // Waits in poll() for the socket, a wake() or `wait_us`; clears the wake.
+    void waitForWork(const Transport& transport, uint64_t wait_us);
+    void wake();  // any thread: ends the net thread's current or next wait
     void deliver(Transport& transport, TransportEvent&& e);
     // Security steps of deliver(); false: the event goes no further (held, handled, dropped).
     bool onConnect(Transport& transport, NetEvent& e);
@@ -234,6 +251,9 @@ private:
 
     TransportConfig m_config;
     Clock m_clock;
+    int m_wake_fd = -1;  // eventfd; -1 if none could be made (then waits end by time)
+    uint32_t m_service_wait_ms;
+    std::function<void()> m_event_notify;
     PacketQueue<OutgoingPacket> m_outgoing;
     PacketQueue<NetEvent> m_incoming;
     std::thread m_thread;

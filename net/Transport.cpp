@@ -193,6 +193,10 @@ bool Transport::send(PeerId id, Channel channel, std::span<const uint8_t> bytes)
     return true;
 }
 
+int Transport::socketFd() const {
+    return int(m_host->socket);
+}
+
 void Transport::flush() {
     enet_host_flush(m_host);
 }

@@ -92,6 +92,9 @@ public:
 
     // The port actually bound (useful after binding port 0).
     uint16_t boundPort() const;
+    // The ENet host's UDP socket, for the owner to wait on (poll) between services; it
+    // stays ENet's: never read, written or closed through this.
+    int socketFd() const;
     // Queues one packet with the channel's ENet mode; false (and counted) if refused.
     bool send(PeerId peer, Channel channel, std::span<const uint8_t> bytes);
     // Sends queued packets now instead of at the next service.

@@ -70,7 +70,8 @@ inline PeerRun readPeer(const fs::path& file) {
             p.presents.push_back({r.value("presented_us", 0ull), frame});
             p.slices_shown += r.value("slices", 0ull);
             p.frames_shown += 1;
-            p.frames_complete += r.value("complete", 0);
+            const uint64_t slice_count = r.value("slice_count", 0ull);
+            p.frames_complete += slice_count != 0 && r.value("slices", 0ull) == slice_count;
             const double ito = r.value("input_to_photon_ms", -1.0);
             if (ito >= 0) p.input_to_photon_ms.push_back(ito);
         } else if (kind == "net") {

@@ -93,6 +93,25 @@ TEST_CASE("net transport: connect, control and frame round trip, injected clock"
     CHECK(at_client.receive_us == 42'000'000);
 }
 
+TEST_CASE("net transport: a packet queued while the net thread waits goes out at once") {
+    // The client's thread waits up to a minute between services when nothing happens, so
+    // only the wake that send() gives can put the packet on the wire within the 3 s that
+    // waitFor allows: without it the packet would sit in the queue until the wait ended.
+    NetQueueLimits slow;
+    slow.service_wait_ms = 60'000;
+    Pair p(slow);
+    std::this_thread::sleep_for(20ms);  // the client's thread is back in its wait
+    const NetStats before = p.client->stats();
+    CHECK(p.client->send(p.server_at_client, Channel::Control, counted(11)) ==
+          PushResult::Queued);
+    REQUIRE(waitFor(p.server, p.server_seen, hasKind(NetEvent::Kind::Receive)));
+    CHECK(findKind(p.server_seen, NetEvent::Kind::Receive)->bytes == counted(11));
+    const NetStats after = p.client->stats();
+    CHECK(after.wakes > before.wakes);
+    // One wake, one loop (the server's pings may add a few): not a minute of 1 kHz loops.
+    CHECK(after.service_loops - before.service_loops < 20);
+}
+
 TEST_CASE("net transport: a real Hello goes through encode, the transport and decode") {
     Pair p;
     Hello hello{kProtocolVersion, "laptop", 1280, 720, 16.0f / 9.0f, true, token(1)};

@@ -208,3 +208,34 @@ TEST_CASE("report session: the CSV has PresentMon's column names and a row per f
     CHECK(alpha.at("99")[column("MsAllInputToPhotonLatency")] == "NA");
     CHECK(alpha.at("99")[column("Complete")] == "0");
 }
+
+TEST_CASE("report session: decoded_ms makes the peer's parts add up to age, complete from slices") {
+    // A peer file as PeerSession writes it since decoded_ms: no `complete` field.
+    const fs::path dir = sessionDir("decoded");
+    fs::create_directories(dir);
+    const fs::path file = dir / "peer.jsonl";
+    {
+        std::ofstream out(file, std::ios::binary);
+        const char* id = "00000000000000c3";
+        out << report_test::line(1'000, "peer", id, "role", "\"name\":\"gamma\"");
+        const auto frame = [](int f, int slices, const char* decoded) {
+            return "\"frame\":" + std::to_string(f) + ",\"shown\":1,\"slices\":" +
+                   std::to_string(slices) +
+                   ",\"slice_count\":4,\"host_copy_ms\":0.25,\"host_encode_ms\":2,"
+                   "\"host_send_ms\":0.75,\"network_ms\":1,\"reassembly_ms\":0.5,"
+                   "\"decode_ms\":3,\"decoded_ms\":" +
+                   decoded + ",\"age_ms\":20,\"presented_us\":" + std::to_string(2'000 + f);
+        };
+        out << report_test::line(2'000, "peer", id, "peer_frame", frame(1, 4, "1.5"));
+        out << report_test::line(2'001, "peer", id, "peer_frame", frame(2, 3, "-1"));
+    }
+    const Session s = load({file});
+    REQUIRE(s.peers.size() == 1);
+    const JoinedFrame& whole = frameOf(s.peers[0], 1);
+    CHECK(whole.complete);
+    CHECK(stage(whole, Stage::Decode) == doctest::Approx(3.0));    // CPU time, as written
+    CHECK(stage(whole, Stage::Present) == doctest::Approx(14.0));  // 20 less 4.5 + 1.5
+    const JoinedFrame& partial = frameOf(s.peers[0], 2);
+    CHECK(!partial.complete);
+    CHECK(stage(partial, Stage::Present) == doctest::Approx(12.5));  // no decoded: decode_ms
+}

@@ -136,6 +136,18 @@ std::vector<double> toLastSlice(const std::map<std::string, std::vector<double>>
     return out;
 }
 
+// Per shown frame, the frame's last slice decoded → the present that showed it (the
+// peer loop's wake, upload and present): age_ms less every part before it. Empty for
+// telemetry without decoded_ms.
+std::vector<double> presentPart(const std::map<std::string, std::vector<double>>& f) {
+    std::vector<double> out = toLastSlice(f);
+    const std::vector<double>& decoded = field(f, "decoded_ms");
+    const std::vector<double>& age = field(f, "age_ms");
+    if (out.empty() || decoded.size() != out.size() || age.size() != out.size()) return {};
+    for (size_t i = 0; i < out.size(); ++i) out[i] = std::max(0.0, age[i] - out[i] - decoded[i]);
+    return out;
+}
+
 // One peer streamed at `width`x`height` for `seconds`: overhead and its parts.
 using Fields = std::map<std::string, std::vector<double>>;
 
@@ -178,8 +190,9 @@ json summarizePipeline(const LocalSessionResult& r, uint32_t width, uint32_t hei
     const Fields hs = atSize(r.host_stream_fields, width, height);
     json parts = json::object();
     for (const char* name : {"host_copy_ms", "host_encode_ms", "host_send_ms", "network_ms",
-                             "reassembly_ms", "decode_ms"})
+                             "reassembly_ms", "decode_ms", "decoded_ms"})
         parts[name] = percentiles(field(f, name));
+    parts["present_ms"] = percentiles(presentPart(f));
     json drops = json::object();
     for (const auto& [reason, n] : p.drops) drops[reason] = n;
     out.update({{"peer_exit_code", p.exit_code},
@@ -316,7 +329,10 @@ const char* kNotes =
     "--bot --headless` on loopback, separate processes; overhead = the peer's age_ms "
     "(host readback available -> presented on the peer, render excluded, host clock mapped "
     "to the peer's), linear-interpolated percentiles of shown frames; parts are the peer's "
-    "per-frame breakdown; pipeline figures use only the frames shown at the size asked for "
+    "per-frame breakdown (copy + encode + send + network + reassembly + decoded + present = age; "
+    "decoded_ms: last slice received -> the frame's last slice decoded; present_ms: the rest, "
+    "the peer loop's wake, upload and present; decode_ms: CPU time summed over decode threads, "
+    "partly under reassembly); pipeline figures use only the frames shown at the size asked for "
     "(sizes_shown counts all: the controller scales a view down when the host falls behind). "
     "The host renders on the same CPU while it streams (lavapipe), so "
     "the pipeline competes for cores the floor had to itself. ratio: overhead / floor at the "

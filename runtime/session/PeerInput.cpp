@@ -289,7 +289,7 @@ int runThinPeer(const ThinPeerDesc& desc_in, const std::atomic<bool>& stop) {
         session.step(ev);
         if (run_us != 0 && session.welcomed() && session.now() >= session.welcomeUs() + run_us)
             break;
-        std::this_thread::sleep_for(std::chrono::microseconds(500));
+        session.waitForWork(500);  // SDL input is polled at >= ~2 kHz, as before
     }
     if (!session.endReason().empty() && session.exitCode() != 0)
         std::fprintf(stderr, "lantern join: %s\n", session.endReason().c_str());

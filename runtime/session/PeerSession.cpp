@@ -53,6 +53,20 @@ int64_t PeerSession::hostOffset() const {
     return best ? best->offset_us : 0;
 }
 
+void PeerSession::notifyWork() {
+    {
+        std::lock_guard lock(m_work_mutex);
+        m_work = true;
+    }
+    m_work_cv.notify_one();
+}
+
+void PeerSession::waitForWork(uint64_t max_us) {
+    std::unique_lock lock(m_work_mutex);
+    m_work_cv.wait_for(lock, std::chrono::microseconds(max_us), [this] { return m_work; });
+    m_work = false;
+}
+
 void PeerSession::send(net::Channel channel, const net::Message& m) {
     std::vector<uint8_t> bytes = net::encode(m);
     if (m_connected && !bytes.empty()) m_net->send(m_host_peer, channel, std::move(bytes));
@@ -97,7 +111,8 @@ bool PeerSession::start(std::string& error) {
     m_views.resize(localPlayers());
     for (View& v : m_views)
         v.decoder = std::make_unique<stream::DecodeWorker>(
-            [this] { return now(); }, 1024, net::kMaxViewSide, m_desc.decode_threads);
+            [this] { return now(); }, 1024, net::kMaxViewSide, m_desc.decode_threads,
+            [this] { notifyWork(); });
     m_locals.resize(localPlayers());
     net::TransportConfig config;
     config.role = net::TransportRole::Client;
@@ -106,6 +121,7 @@ bool PeerSession::start(std::string& error) {
     m_net = std::make_unique<net::NetThread>(
         config, [this] { return now(); }, net::NetQueueLimits{},
         net::SecurityConfig{m_desc.pin, m_desc.session});
+    m_net->setEventNotify([this] { notifyWork(); });
     if (!m_net->start(error)) {
         error = "cannot reach " + m_desc.host + ":" + std::to_string(m_desc.port) + ": " + error;
         return false;
@@ -340,7 +356,7 @@ void PeerSession::drainDecodes() {
         for (const auto& r : m_results) {
             ++view.slices_done;
             if (r.status == stream::DecodeResult::Status::Decoded) {
-                view.decode_by_frame.push_back({r.frame_id, r.decode_us});
+                view.decode_by_frame.push_back({r.frame_id, r.decode_us, r.done_us});
                 m_window_stats.decode_us.push_back(double(r.decode_us));
             } else if (r.status == stream::DecodeResult::Status::Corrupt) {
                 ++m_totals.corrupt;
@@ -454,10 +470,13 @@ void PeerSession::retireFrames(View& view, std::vector<net::FrameRecord> frames)
     const size_t local = size_t(&view - m_views.data());
     const auto& sent_us = m_locals[local].sent_us;  // this view's player's inputs
     for (const net::FrameRecord& f : frames) {
-        uint32_t decode_us = 0;
-        std::erase_if(view.decode_by_frame, [&](const auto& p) {
-            if (p.first == f.frame_id) decode_us += p.second;
-            return p.first <= f.frame_id;
+        FrameTimes times;
+        std::erase_if(view.decode_by_frame, [&](const View::Decoded& d) {
+            if (d.frame == f.frame_id) {
+                times.decode_us += d.decode_us;
+                times.decoded_us = std::max(times.decoded_us, d.done_us);
+            }
+            return d.frame <= f.frame_id;
         });
         const uint32_t lost = f.slice_count - f.slices_received;
         m_window_stats.slices_received += f.slices_received;
@@ -475,7 +494,9 @@ void PeerSession::retireFrames(View& view, std::vector<net::FrameRecord> frames)
             ++m_window_stats.frames_partial;
             ++m_totals.frames_partial;
         }
-        double ito_ms = -1.0, age_ms = -1.0, first_ms = -1.0;
+        double& ito_ms = times.ito_ms;
+        double& age_ms = times.age_ms;
+        double& first_ms = times.first_ms;
         if (f.presented_us != 0) {
             ++m_totals.frames_shown;
             const uint64_t sent = sent_us[f.last_input_applied % sent_us.size()];
@@ -493,15 +514,21 @@ void PeerSession::retireFrames(View& view, std::vector<net::FrameRecord> frames)
             m_window_stats.age_us.push_back(age_ms * 1000.0);
             m_totals.age_us.push_back(age_ms * 1000.0);
         }
-        recordFrame(view, f, decode_us, ito_ms, age_ms, first_ms, offset);
+        recordFrame(view, f, times, offset);
     }
 }
 
-void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us,
-                              double ito_ms, double age_ms, double first_ms, int64_t offset) {
+// `complete` is not written: it is slices == slice_count (kMaxFields), and `decoded_ms`
+// takes its place, so that copy + encode + send + network + reassembly + decoded + the
+// present that follows add up to age_ms (decode_ms is CPU time, summed over threads).
+void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, const FrameTimes& times,
+                              int64_t offset) {
     const auto host_ms = [](uint64_t a, uint64_t b) {
         return b >= a ? double(b - a) / 1000.0 : 0.0;
     };
+    const double decoded_ms = times.decoded_us == 0 || f.last_receive_us == 0
+                                  ? -1.0
+                                  : host_ms(f.last_receive_us, times.decoded_us);
     m_telemetry->record(
         "peer_frame",
         {{"frame", uint64_t(f.frame_id)},
@@ -512,7 +539,6 @@ void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, uint3
          {"input_seq", uint64_t(f.last_input_applied)},
          {"slices", uint64_t(f.slices_received)},
          {"slice_count", uint64_t(f.slice_count)},
-         {"complete", f.complete() ? 1 : 0},
          {"shown", f.presented_us != 0 ? 1 : 0},
          {"bytes", uint64_t(f.bytes)},
          {"quality", uint64_t(f.quality)},
@@ -524,10 +550,11 @@ void PeerSession::recordFrame(const View& view, const net::FrameRecord& f, uint3
          {"network_ms",
           double(net::wrappingDiff(f.first_receive_us, f.send_us - uint64_t(offset))) / 1000.0},
          {"reassembly_ms", host_ms(f.first_receive_us, f.last_receive_us)},
-         {"decode_ms", double(decode_us) / 1000.0},
-         {"age_ms", age_ms},
-         {"first_shown_ms", first_ms},
-         {"input_to_photon_ms", ito_ms},
+         {"decode_ms", double(times.decode_us) / 1000.0},
+         {"decoded_ms", decoded_ms},
+         {"age_ms", times.age_ms},
+         {"first_shown_ms", times.first_ms},
+         {"input_to_photon_ms", times.ito_ms},
          {"presented_us", f.presented_us}});
 }
 

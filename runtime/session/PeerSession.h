@@ -9,8 +9,10 @@
 
 #include <array>
 #include <atomic>
+#include <condition_variable>
 #include <deque>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -71,6 +73,10 @@ public:
     void step(const platform::PeerWindowEvents& events);
     // Bye if still connected, the last frames' records, peer_exit, --screenshot.
     void finish();
+    // The loop's pause between steps: returns after `max_us`, or as soon as the net thread
+    // queued an event or a decode thread finished a slice since the last call, so a slice
+    // is handed to the decoder, and a decoded frame presented, without waiting out a sleep.
+    void waitForWork(uint64_t max_us);
 
     bool ended() const { return m_done; }
     PeerEnd end() const { return m_end; }
@@ -100,7 +106,11 @@ public:
         uint32_t last_dumped_frame = 0;
         uint64_t pending_since_us = 0;
         uint8_t quality = 0;
-        std::vector<std::pair<uint32_t, uint32_t>> decode_by_frame;  // (frame, µs) not retired
+        struct Decoded {
+            uint32_t frame = 0, decode_us = 0;
+            uint64_t done_us = 0;  // when its pixels were in the frame buffer
+        };
+        std::vector<Decoded> decode_by_frame;  // slices decoded, frames not retired
     };
     // One local player's input stream: its own sequence (per player on the host), its
     // own bot (seeded apart) and send times for its input-to-photon.
@@ -121,8 +131,14 @@ private:
     void presentIfNew();
     void uploadViews();
     void retireFrames(View& view, std::vector<net::FrameRecord> frames);
-    void recordFrame(const View& view, const net::FrameRecord& f, uint32_t decode_us, double ito_ms,
-                     double age_ms, double first_ms, int64_t offset);
+    struct FrameTimes {
+        uint32_t decode_us = 0;     // the frame's slices' decode times, summed
+        uint64_t decoded_us = 0;    // when its last slice was decoded; 0 if none was
+        double ito_ms = -1.0, age_ms = -1.0, first_ms = -1.0;
+    };
+    void recordFrame(const View& view, const net::FrameRecord& f, const FrameTimes& times,
+                     int64_t offset);
+    void notifyWork();  // net and decode threads: ends the current or next waitForWork
     void dumpWholeFrame(View& view, uint32_t frame_id);
     void sendInput(bool changed);
     net::InputSample nextSample(uint8_t local);
@@ -144,6 +160,10 @@ private:
     platform::PeerWindow* m_window;
     platform::InputRouter* m_input;
     MigrationMemory* m_memory;
+    // Before the net thread and decoders, which signal it until they are gone.
+    std::mutex m_work_mutex;
+    std::condition_variable m_work_cv;
+    bool m_work = false;
     std::unique_ptr<telemetry::DropLog> m_drop_log;  // `drop` records, one per reason per second
     std::unique_ptr<net::NetThread> m_net;
     std::vector<View> m_views;  // local-player order; [0] exists from start()

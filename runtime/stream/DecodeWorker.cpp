@@ -16,8 +16,10 @@ size_t defaultDecodeThreads() {
 }
 
 DecodeWorker::DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity,
-                           uint32_t max_view_side, size_t threads)
+                           uint32_t max_view_side, size_t threads,
+                           std::function<void()> on_result)
     : m_clock(std::move(clock_us)),
+      m_on_result(std::move(on_result)),
       m_capacity(std::max<size_t>(capacity, 1)),
       m_max_side(max_view_side),
       // Default-initialised, not zeroed: the pages stay untouched (and unbacked) until
@@ -124,10 +126,14 @@ void DecodeWorker::run(Thread& self) {
         } else {
             const uint64_t start = m_clock();
             decodeSlice(self, job, tables, taken, r);
-            r.decode_us = uint32_t(std::min<uint64_t>(m_clock() - start, UINT32_MAX));
+            r.done_us = m_clock();
+            r.decode_us = uint32_t(std::min<uint64_t>(r.done_us - start, UINT32_MAX));
         }
-        std::lock_guard lock(m_queue_mutex);
-        m_results.push_back(std::move(r));
+        {
+            std::lock_guard lock(m_queue_mutex);
+            m_results.push_back(std::move(r));
+        }
+        if (m_on_result) m_on_result();
     }
 }
 

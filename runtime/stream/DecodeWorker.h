@@ -57,6 +57,7 @@ struct DecodeResult {
     Status status = Status::Decoded;
     uint32_t frame_id = 0;
     uint32_t decode_us = 0;
+    uint64_t done_us = 0;  // the clock when its pixels were in the frame (Decoded)
     std::string error;  // Corrupt / BadTables: the decoder's message
 };
 
@@ -66,8 +67,11 @@ size_t defaultDecodeThreads();
 class DecodeWorker {
 public:
     // threads 0: defaultDecodeThreads(); 1: one thread, slices decoded in queue order.
+    // `on_result` (optional) runs on a decode thread after each result is queued, so the
+    // main thread can wait for work instead of polling; cheap, and never calls back in.
     explicit DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity = 1024,
-                          uint32_t max_view_side = net::kMaxViewSide, size_t threads = 0);
+                          uint32_t max_view_side = net::kMaxViewSide, size_t threads = 0,
+                          std::function<void()> on_result = {});
     ~DecodeWorker();
     DecodeWorker(const DecodeWorker&) = delete;
     DecodeWorker& operator=(const DecodeWorker&) = delete;
@@ -98,6 +102,7 @@ private:
     bool makeRoom(DecodeJob::Kind incoming);
 
     std::function<uint64_t()> m_clock;
+    std::function<void()> m_on_result;
     size_t m_capacity;
     std::mutex m_queue_mutex;
     std::array<SharedTables, kMaxQuality + 1> m_tables;  // guarded by m_queue_mutex

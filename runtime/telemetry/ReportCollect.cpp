@@ -38,10 +38,12 @@ PeerFrameRecord peerFrame(const json& j, uint64_t t_us) {
     f.t_us = t_us;
     f.frame = whole(j, "frame");
     f.presented_us = whole(j, "presented_us");
-    f.complete = whole(j, "complete") != 0;
     f.shown = whole(j, "shown") != 0 || f.presented_us != 0;
     f.slices = static_cast<uint32_t>(whole(j, "slices"));
     f.slice_count = static_cast<uint32_t>(whole(j, "slice_count"));
+    // Files before decoded_ms wrote `complete`; it is every slice arrived.
+    f.complete = j.contains("complete") ? whole(j, "complete") != 0
+                                        : f.slice_count != 0 && f.slices == f.slice_count;
     f.bytes = number(j, "bytes");
     f.quality = number(j, "quality");
     f.width = number(j, "width");
@@ -52,6 +54,7 @@ PeerFrameRecord peerFrame(const json& j, uint64_t t_us) {
     f.network_ms = number(j, "network_ms");
     f.reassembly_ms = number(j, "reassembly_ms");
     f.decode_ms = number(j, "decode_ms");
+    f.decoded_ms = latency(j, "decoded_ms");
     f.age_ms = latency(j, "age_ms");
     f.first_shown_ms = latency(j, "first_shown_ms");
     f.input_to_photon_ms = latency(j, "input_to_photon_ms");

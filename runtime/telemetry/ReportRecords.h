@@ -36,6 +36,7 @@ struct PeerFrameRecord {
     double host_copy_ms = kNotMeasured, host_encode_ms = kNotMeasured;
     double host_send_ms = kNotMeasured, network_ms = kNotMeasured;
     double reassembly_ms = kNotMeasured, decode_ms = kNotMeasured;
+    double decoded_ms = kNotMeasured;  // last slice received → its frame's last slice decoded
     double age_ms = kNotMeasured, first_shown_ms = kNotMeasured;
     double input_to_photon_ms = kNotMeasured;
 };

@@ -128,9 +128,12 @@ void peerStages(JoinedFrame& j, const PeerFrameRecord& f) {
     st[size_t(Stage::Reassembly)] = f.reassembly_ms;
     st[size_t(Stage::Decode)] = f.decode_ms;
     if (measured(f.age_ms)) {
+        // decode_ms is CPU time summed over decode threads, partly under reassembly; where
+        // the peer wrote decoded_ms (last slice in → decoded), the parts are a partition.
+        const double decode = measured(f.decoded_ms) ? f.decoded_ms : f.decode_ms;
         double known = 0.0;
         for (const double v : {f.host_copy_ms, f.host_encode_ms, f.host_send_ms, f.network_ms,
-                               f.reassembly_ms, f.decode_ms})
+                               f.reassembly_ms, decode})
             if (measured(v)) known += v;
         st[size_t(Stage::Present)] = std::max(0.0, f.age_ms - known);
     }
