@@ -94,16 +94,16 @@ TEST_CASE("net transport: connect, control and frame round trip, injected clock"
 }
 
 TEST_CASE("net transport: a packet queued while the net thread waits goes out at once") {
-    // The client's thread waits up to a minute between services when nothing happens, so
-    // only the wake that send() gives can put the packet on the wire within the 3 s that
-    // waitFor allows: without it the packet would sit in the queue until the wait ended.
+    // Both threads wait up to a minute between services when nothing arrives, so after the
+    // handshake neither side's ENet timers send anything (no pings to end the client's
+    // wait): only the wake that send() gives can put the packet on the wire within the 3 s
+    // that waitFor allows. Without it the packet would sit in the queue for the minute.
     NetQueueLimits slow;
     slow.service_wait_ms = 60'000;
-    Pair p(slow);
+    Pair p(slow, slow);
     std::this_thread::sleep_for(20ms);  // the client's thread is back in its wait
     const NetStats before = p.client->stats();
-    CHECK(p.client->send(p.server_at_client, Channel::Control, counted(11)) ==
-          PushResult::Queued);
+    CHECK(p.client->send(p.server_at_client, Channel::Control, counted(11)) == PushResult::Queued);
     REQUIRE(waitFor(p.server, p.server_seen, hasKind(NetEvent::Kind::Receive)));
     CHECK(findKind(p.server_seen, NetEvent::Kind::Receive)->bytes == counted(11));
     const NetStats after = p.client->stats();

@@ -219,8 +219,8 @@ TEST_CASE("report session: decoded_ms makes the peer's parts add up to age, comp
         const char* id = "00000000000000c3";
         out << report_test::line(1'000, "peer", id, "role", "\"name\":\"gamma\"");
         const auto frame = [](int f, int slices, const char* decoded) {
-            return "\"frame\":" + std::to_string(f) + ",\"shown\":1,\"slices\":" +
-                   std::to_string(slices) +
+            return "\"frame\":" + std::to_string(f) +
+                   ",\"shown\":1,\"slices\":" + std::to_string(slices) +
                    ",\"slice_count\":4,\"host_copy_ms\":0.25,\"host_encode_ms\":2,"
                    "\"host_send_ms\":0.75,\"network_ms\":1,\"reassembly_ms\":0.5,"
                    "\"decode_ms\":3,\"decoded_ms\":" +

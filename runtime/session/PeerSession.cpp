@@ -110,9 +110,9 @@ bool PeerSession::start(std::string& error) {
     // ids); each view decodes on its own worker, so one busy view never holds another.
     m_views.resize(localPlayers());
     for (View& v : m_views)
-        v.decoder = std::make_unique<stream::DecodeWorker>(
-            [this] { return now(); }, 1024, net::kMaxViewSide, m_desc.decode_threads,
-            [this] { notifyWork(); });
+        v.decoder = std::make_unique<stream::DecodeWorker>([this] { return now(); }, 1024,
+                                                           net::kMaxViewSide, m_desc.decode_threads,
+                                                           [this] { notifyWork(); });
     m_locals.resize(localPlayers());
     net::TransportConfig config;
     config.role = net::TransportRole::Client;

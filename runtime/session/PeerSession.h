@@ -132,8 +132,8 @@ private:
     void uploadViews();
     void retireFrames(View& view, std::vector<net::FrameRecord> frames);
     struct FrameTimes {
-        uint32_t decode_us = 0;     // the frame's slices' decode times, summed
-        uint64_t decoded_us = 0;    // when its last slice was decoded; 0 if none was
+        uint32_t decode_us = 0;   // the frame's slices' decode times, summed
+        uint64_t decoded_us = 0;  // when its last slice was decoded; 0 if none was
         double ito_ms = -1.0, age_ms = -1.0, first_ms = -1.0;
     };
     void recordFrame(const View& view, const net::FrameRecord& f, const FrameTimes& times,

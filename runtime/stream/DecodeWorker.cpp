@@ -16,8 +16,7 @@ size_t defaultDecodeThreads() {
 }
 
 DecodeWorker::DecodeWorker(std::function<uint64_t()> clock_us, size_t capacity,
-                           uint32_t max_view_side, size_t threads,
-                           std::function<void()> on_result)
+                           uint32_t max_view_side, size_t threads, std::function<void()> on_result)
     : m_clock(std::move(clock_us)),
       m_on_result(std::move(on_result)),
       m_capacity(std::max<size_t>(capacity, 1)),

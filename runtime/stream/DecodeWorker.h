@@ -58,7 +58,7 @@ struct DecodeResult {
     uint32_t frame_id = 0;
     uint32_t decode_us = 0;
     uint64_t done_us = 0;  // the clock when its pixels were in the frame (Decoded)
-    std::string error;  // Corrupt / BadTables: the decoder's message
+    std::string error;     // Corrupt / BadTables: the decoder's message
 };
 
 // Decode threads by default: min(4, hardware threads - 1), at least 1.
