@@ -1,11 +1,9 @@
 // PeerSession: the loop, input, the periodic figures and the end of a thin peer's run.
 #include <SDL2/SDL.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
-#include <thread>
 
 #include "game/BotInput.h"
 #include "session/InputWire.h"
