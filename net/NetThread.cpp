@@ -108,9 +108,13 @@ NetThread::~NetThread() {
 
 void NetThread::wake() {
     if (m_wake_fd < 0) return;
+    // One write per wait: a frame's slices are sent one by one from the encoder's threads,
+    // and once the eventfd is readable, more writes would only be more system calls.
+    if (m_wake_pending.exchange(true, std::memory_order_acq_rel)) return;
     const uint64_t one = 1;
-    // Full only after 2^64 - 2 unread wakes; a failed write still leaves it readable.
-    [[maybe_unused]] const ssize_t n = ::write(m_wake_fd, &one, sizeof one);
+    // A write that failed leaves no wake to clear: the next sender tries again.
+    if (::write(m_wake_fd, &one, sizeof one) < 0)
+        m_wake_pending.store(false, std::memory_order_release);
 }
 
 void NetThread::waitForWork(const Transport& transport, uint64_t wait_us) {
@@ -121,6 +125,9 @@ void NetThread::waitForWork(const Transport& transport, uint64_t wait_us) {
     if (r > 0 && count == 2 && (fds[1].revents & POLLIN) != 0) {
         uint64_t wakes = 0;
         [[maybe_unused]] const ssize_t n = ::read(m_wake_fd, &wakes, sizeof wakes);
+        // Cleared before the loop drains the queues again, so a sender that skipped its write
+        // because a wake was pending queued its packet before that drain.
+        m_wake_pending.store(false, std::memory_order_release);
         std::lock_guard lock(m_stats_mutex);
         ++m_stats.wakes;
     }

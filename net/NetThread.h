@@ -252,6 +252,7 @@ private:
     TransportConfig m_config;
     Clock m_clock;
     int m_wake_fd = -1;  // eventfd; -1 if none could be made (then waits end by time)
+    std::atomic<bool> m_wake_pending{false};  // the eventfd was written and not yet read
     uint32_t m_service_wait_ms;
     std::function<void()> m_event_notify;
     PacketQueue<OutgoingPacket> m_outgoing;
