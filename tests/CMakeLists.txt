@@ -11,10 +11,18 @@ if(LANTERN_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(lantern_tests PRIVATE -Wno-error=maybe-uninitialized)
 endif()
 target_link_libraries(lantern_tests PRIVATE lantern_runtime doctest::doctest)
+# The Khronos samples live beside the checkout (../shared), never in the repo: a clone made
+# elsewhere names them with -DLANTERN_SAMPLES_DIR, and is told at configure time if not.
+set(LANTERN_SAMPLES_DIR "${CMAKE_SOURCE_DIR}/../shared/gltf-samples" CACHE PATH
+    "the glTF sample models the tests load")
+if(NOT EXISTS "${LANTERN_SAMPLES_DIR}")
+  message(WARNING "LANTERN_SAMPLES_DIR ${LANTERN_SAMPLES_DIR}: not found; the tests that load "
+                  "the glTF samples will fail naming it (set -DLANTERN_SAMPLES_DIR=...)")
+endif()
 target_compile_definitions(lantern_tests PRIVATE
   LANTERN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   LANTERN_BINARY_DIR="${CMAKE_BINARY_DIR}"
-  LANTERN_SAMPLES_DIR="${CMAKE_SOURCE_DIR}/../shared/gltf-samples")
+  LANTERN_SAMPLES_DIR="${LANTERN_SAMPLES_DIR}")
 add_dependencies(lantern_tests lantern)
 doctest_discover_tests(lantern_tests
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
