@@ -83,12 +83,27 @@ bool validationRequestedByEnvironment() {
 #endif
 }
 
+// DeviceDesc::cpu_driver_nice, or LANTERN_CPU_DRIVER_NICE when set.
+static Result<int> cpuDriverNiceOf(const DeviceDesc& desc) {
+    const char* env = std::getenv("LANTERN_CPU_DRIVER_NICE");
+    if (env == nullptr || *env == '\0') return std::clamp(desc.cpu_driver_nice, 0, 19);
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (*end != '\0' || v < 0 || v > 19)
+        return makeError(std::string("LANTERN_CPU_DRIVER_NICE=") + env +
+                         ": not a nice value from 0 (leave the render threads) to 19");
+    return int(v);
+}
+
 Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
     if (auto loaded = loadVulkanLoader(); !loaded) return makeError(loaded.error());
     std::unique_ptr<Device> device(new Device());
     device->m_quiet = desc.quiet;
     device->m_simulated_allocation_limit = desc.simulated_allocation_limit;
     device->m_ray_tracing = desc.ray_tracing;
+    auto nice = cpuDriverNiceOf(desc);
+    if (!nice) return makeError(nice.error());
+    device->m_cpu_driver_nice = *nice;
     auto hidden = hiddenFeatures(desc);
     if (!hidden) return makeError(hidden.error());
     const bool validation = desc.validation || validationRequestedByEnvironment();
@@ -269,12 +284,23 @@ Result<void> Device::createLogicalDevice() {
     loadDeviceFunctions(m_device);
     vkGetDeviceQueue(m_device, m_info.queue_family, 0, &m_queue);
     vkGetPhysicalDeviceMemoryProperties(m_info.handle, &m_memory);
+    // lavapipe starts its rasterizer threads with the device.
+    if (m_info.type == VK_PHYSICAL_DEVICE_TYPE_CPU && m_cpu_driver_nice > 0)
+        m_cpu_threads = lowerCpuDriverThreads(m_cpu_driver_nice);
     if (!m_quiet) {
-        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s%s%s\n", m_info.index,
+        std::string threads;
+        if (m_cpu_threads.found > 0)
+            threads = ", " + std::to_string(m_cpu_threads.lowered) + " of " +
+                      std::to_string(m_cpu_threads.found) + " render threads at nice " +
+                      std::to_string(m_cpu_driver_nice);
+        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s%s%s%s\n", m_info.index,
                      m_info.name.c_str(), deviceTypeName(m_info.type), m_info.driver_name.c_str(),
                      m_info.driver_info.c_str(), validationEnabled() ? ", validation on" : "",
                      m_ray_path != RayPath::None ? ", rays by " : "",
-                     m_ray_path != RayPath::None ? rayPathName(m_ray_path) : "");
+                     m_ray_path != RayPath::None ? rayPathName(m_ray_path) : "", threads.c_str());
+        if (!m_cpu_threads.error.empty())
+            std::fprintf(stderr, "lantern: device %u: render threads left at their priority: %s\n",
+                         m_info.index, m_cpu_threads.error.c_str());
     }
     return {};
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/Result.h"
+#include "vk/CpuDriverThreads.h"
 #include "vk/PhysicalDeviceInfo.h"
 #include "vk/VkApi.h"
 
@@ -30,6 +31,10 @@ enum class RayPathRequest : uint8_t { Auto, Query, Pipeline };
 Result<RayPathRequest> parseRayPathRequest(std::string_view text);  // auto|query|pipeline
 
 enum class RayTracing : uint8_t { Off, OnGpu, On };
+
+// Why 10: CFS then weighs a render thread at ~1/10 of a nice-0 thread, so a slice's
+// encode or decode waits for no rasterizer, while the rasterizer keeps every idle cycle.
+constexpr int kCpuDriverNice = 10;
 
 struct DeviceDesc {
     int device_index = -1;    // -1: best by type (discrete > integrated > virtual > cpu)
@@ -52,6 +57,10 @@ struct DeviceDesc {
     RayPathRequest rt_path = RayPathRequest::Auto;
     // Tests: features treated as absent (LANTERN_HIDE_FEATURES=ray-query,... adds to them).
     HiddenFeatures hidden;
+    // On a CPU device, the driver's render threads at this nice value (vk/CpuDriverThreads.h:
+    // the streaming threads run before the rasterizer); 0 leaves them as they are.
+    // LANTERN_CPU_DRIVER_NICE=0..19 overrides it.
+    int cpu_driver_nice = kCpuDriverNice;
 };
 
 // Instance-level view used before a device is chosen (`lantern caps` lists all).
@@ -80,6 +89,9 @@ public:
     RayPath rayPath() const { return m_ray_path; }
     // VK_NULL_HANDLE when headless.
     VkSurfaceKHR surface() const { return m_surface; }
+    // The CPU driver's render threads after creation (none found on a GPU) and their nice.
+    const CpuDriverThreads& cpuDriverThreads() const { return m_cpu_threads; }
+    int cpuDriverNice() const { return m_cpu_driver_nice; }
 
     // DeviceDesc::simulated_allocation_limit (0 = off), for vk/Resources.
     uint64_t simulatedAllocationLimit() const { return m_simulated_allocation_limit; }
@@ -120,6 +132,8 @@ private:
     RayTracing m_ray_tracing = RayTracing::Off;
     RayPath m_ray_path = RayPath::None;
     uint64_t m_simulated_allocation_limit = 0;
+    CpuDriverThreads m_cpu_threads;
+    int m_cpu_driver_nice = 0;
 };
 
 // True when validation should be on: debug build, or LANTERN_VALIDATION=1.
