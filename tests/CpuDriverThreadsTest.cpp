@@ -1,7 +1,7 @@
 // The CPU driver's render threads run below the host's streaming threads
 // (vk/CpuDriverThreads.h): a real lavapipe device, its real llvmpipe threads.
 #include <doctest/doctest.h>
-
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <cstdlib>
@@ -13,10 +13,14 @@ using namespace lantern;
 
 namespace {
 
-std::unique_ptr<vk::Device> cpuDevice() {
+Result<std::unique_ptr<vk::Device>> makeDevice() {
     vk::DeviceDesc desc;
     desc.quiet = true;
-    auto device = vk::Device::create(desc);
+    return vk::Device::create(desc);
+}
+
+std::unique_ptr<vk::Device> cpuDevice() {
+    auto device = makeDevice();
     REQUIRE_MESSAGE(device.ok(), (device.ok() ? "" : device.error()));
     REQUIRE_MESSAGE(
         (*device)->info().type == VK_PHYSICAL_DEVICE_TYPE_CPU,
@@ -27,39 +31,52 @@ std::unique_ptr<vk::Device> cpuDevice() {
 }  // namespace
 
 TEST_CASE(
-    "vk device: a CPU device's render threads run at nice 10, the caller's thread at its own") {
-    unsetenv("LANTERN_CPU_DRIVER_NICE");
-    const int caller_before = getpriority(PRIO_PROCESS, 0);
+    "vk device: a CPU device's render threads run at SCHED_IDLE, the caller's thread as it was") {
+    unsetenv("LANTERN_CPU_DRIVER_PRIORITY");
+    const int caller_policy = sched_getscheduler(0);
+    const int caller_nice = getpriority(PRIO_PROCESS, 0);
     auto device = cpuDevice();
     const vk::CpuDriverThreads& t = device->cpuDriverThreads();
     CHECK(t.error.empty());
     REQUIRE(t.found >= 1);
     CHECK(t.lowered == t.found);
-    CHECK(device->cpuDriverNice() == vk::kCpuDriverNice);
-    const auto threads = vk::cpuDriverThreadNice();
+    CHECK(device->cpuDriverPriority() == vk::kCpuDriverIdle);
+    const auto threads = vk::cpuDriverThreadPriority();
     REQUIRE(threads.size() == t.found);
-    for (const vk::ThreadNice& n : threads)
-        CHECK_MESSAGE(n.nice == vk::kCpuDriverNice, "thread ", n.tid);
-    CHECK(getpriority(PRIO_PROCESS, 0) == caller_before);
+    for (const vk::ThreadPriority& p : threads) CHECK_MESSAGE(p.idle, "thread ", p.tid);
+    CHECK(sched_getscheduler(0) == caller_policy);
+    CHECK(getpriority(PRIO_PROCESS, 0) == caller_nice);
 }
 
 TEST_CASE(
-    "vk device: LANTERN_CPU_DRIVER_NICE=0 leaves the render threads, a bad value is an error "
+    "vk device: LANTERN_CPU_DRIVER_PRIORITY picks a nice value or none, a bad value is an error "
     "naming it") {
     {
-        setenv("LANTERN_CPU_DRIVER_NICE", "0", 1);
+        setenv("LANTERN_CPU_DRIVER_PRIORITY", "7", 1);
+        auto device = cpuDevice();
+        CHECK(device->cpuDriverThreads().lowered == device->cpuDriverThreads().found);
+        const auto threads = vk::cpuDriverThreadPriority();
+        REQUIRE(!threads.empty());
+        for (const vk::ThreadPriority& p : threads) {
+            CHECK(!p.idle);
+            CHECK(p.nice == 7);
+        }
+    }
+    {
+        setenv("LANTERN_CPU_DRIVER_PRIORITY", "0", 1);
         auto device = cpuDevice();
         CHECK(device->cpuDriverThreads().found == 0);  // not looked for
-        const auto threads = vk::cpuDriverThreadNice();
+        const auto threads = vk::cpuDriverThreadPriority();
         REQUIRE(!threads.empty());
-        for (const vk::ThreadNice& n : threads) CHECK(n.nice == getpriority(PRIO_PROCESS, 0));
+        for (const vk::ThreadPriority& p : threads) {
+            CHECK(!p.idle);
+            CHECK(p.nice == getpriority(PRIO_PROCESS, 0));
+        }
     }
-    setenv("LANTERN_CPU_DRIVER_NICE", "25", 1);
-    vk::DeviceDesc desc;
-    desc.quiet = true;
-    auto bad = vk::Device::create(desc);
-    unsetenv("LANTERN_CPU_DRIVER_NICE");
+    setenv("LANTERN_CPU_DRIVER_PRIORITY", "25", 1);
+    auto bad = makeDevice();
+    unsetenv("LANTERN_CPU_DRIVER_PRIORITY");
     REQUIRE(!bad.ok());
-    CHECK(bad.error().find("LANTERN_CPU_DRIVER_NICE=25") != std::string::npos);
-    CHECK(bad.error().find("0") != std::string::npos);
+    CHECK(bad.error().find("LANTERN_CPU_DRIVER_PRIORITY=25") != std::string::npos);
+    CHECK(bad.error().find("idle") != std::string::npos);
 }

@@ -37,76 +37,6 @@ std::pair<uint16_t, uint16_t> fitView(uint32_t w, uint32_t h, uint32_t max_w, ui
         uint16_t(std::clamp<uint32_t>(uint32_t(double(h) * f + 0.5), net::kMinViewSide, max_h))};
 }
 
-struct TierChoice {
-    tier::Decision decision;
-    std::string source = "none";                  // "measured", "cache", "none" (--no-calibration)
-    double raster_ms = 0.0, rt_shadows_ms = 0.0;  // calibrated, 1 view of 640x360
-};
-
-Result<TierChoice> chooseTier(GameHost& game, const HostSessionDesc& desc) {
-    TierChoice c;
-    if (!desc.calibrate_tier) {
-        // A forced tier is taken as it is; otherwise raster, unmeasured.
-        if (auto why = checkForcedTier(game.session(), desc.forced_tier); !why.empty())
-            return makeError(why);
-        c.decision.reasons = {"not calibrated (--no-calibration)"};
-        if (desc.forced_tier) {
-            c.decision.tier = *desc.forced_tier;
-            c.decision.forced = true;
-            c.decision.path = tier::rtPathFor(tierCapabilities(game.session().device().info()));
-            if (c.decision.tier == tier::Tier::Raster) c.decision.path = tier::RtPath::None;
-            c.decision.reasons.push_back(std::string("forced by --tier ") +
-                                         tier::tierName(*desc.forced_tier));
-        }
-        applyTier(game.session().renderer(), c.decision.tier);
-        std::fprintf(stderr, "tier %s (not calibrated): %s\n", tier::tierName(c.decision.tier),
-                     c.decision.reasonLine().c_str());
-        return c;
-    }
-    const auto& rd = game.session().renderer().desc();
-    tier::Workload work;
-    work.views = 1;
-    work.width = std::min(640u, rd.max_width);
-    work.height = std::min(360u, rd.max_height);
-    auto h = startHostTier(game.session(), {}, desc.forced_tier, work,
-                           desc.calibration ? &*desc.calibration : nullptr);
-    if (!h) return makeError(h.error());
-    c.decision = h->decision;
-    c.source = h->calibration.source;
-    for (const auto& cost : h->costs) {
-        if (cost.tier == tier::Tier::Raster) c.raster_ms = cost.predict(1, 0.2304);
-        if (cost.tier == tier::Tier::RtShadows) c.rt_shadows_ms = cost.predict(1, 0.2304);
-    }
-    return c;
-}
-
-// The reason that names the chosen tier's cost ("raster 11.0 ms for 1 view ..."), else
-// the last one.
-std::string_view deciding(const tier::Decision& d) {
-    const std::string prefix = std::string(tier::tierName(d.tier)) + " ";
-    for (const auto& r : d.reasons)
-        if (r.rfind(prefix, 0) == 0) return r;
-    return d.reasons.empty() ? std::string_view() : std::string_view(d.reasons.back());
-}
-
-// The `tier` record (DESIGN §8): the deciding reason with its figures (the record's one
-// long text), and the numbers beside it; every reason line went to stderr.
-void recordTier(telemetry::TelemetrySink& sink, const TierChoice& c) {
-    const tier::Decision& d = c.decision;
-    sink.record("tier", {{"tier", tier::tierName(d.tier)},
-                         {"rt_path", tier::rtPathName(d.path)},
-                         {"scale", d.scale},
-                         {"policy_scale", d.policy_scale},
-                         {"predicted_ms", d.predicted_ms},
-                         {"budget_ms", d.budget_ms},
-                         {"raster_ms", c.raster_ms},
-                         {"rt_shadows_ms", c.rt_shadows_ms},
-                         {"forced", d.forced ? 1 : 0},
-                         {"floor", d.floor ? 1 : 0},
-                         {"source", c.source},
-                         {"reason", deciding(d)}});
-}
-
 }  // namespace
 
 HostSession::HostSession(GameHost& game, const HostSessionDesc& desc)
@@ -117,8 +47,13 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     std::unique_ptr<HostSession> s(new HostSession(game, desc));
     s->m_telemetry = game.telemetry();
     // Before listening: the calibration frames must not compete with streaming.
-    auto tier = chooseTier(game, desc);
+    TierInPlayDesc td;
+    td.calibrate = desc.calibrate_tier;
+    td.forced = desc.forced_tier;
+    td.known = desc.calibration ? &*desc.calibration : nullptr;
+    auto tier = TierInPlay::choose(game, td);
     if (!tier) return makeError(tier.error());
+    s->m_tier.emplace(std::move(*tier));
     s->m_drop_log = std::make_unique<telemetry::DropLog>(s->m_telemetry);
     net::TransportConfig config;
     config.role = net::TransportRole::Server;
@@ -152,7 +87,7 @@ Result<std::unique_ptr<HostSession>> HostSession::create(GameHost& game,
     }
     // The tier decision of the calibration run (DESIGN §7, §8), also when the owner
     // writes the role record.
-    if (s->m_telemetry) recordTier(*s->m_telemetry, *tier);
+    if (s->m_telemetry) s->m_tier->record(*s->m_telemetry);
     if (desc.announce_security) announceSecurity("lantern host", !desc.pin.empty(), s->m_telemetry);
     return s;
 }
@@ -530,14 +465,34 @@ void HostSession::periodic(uint64_t now_us) {
     }
 }
 
+// The tier policy sees every remote view at its full size and the streaming controller's
+// smallest scale; each view is then drawn at the smaller of its link's and the policy's.
 void HostSession::rebuildViews() {
     m_views_dirty = false;
     m_remote_views.clear();
     m_view_peers.clear();
+    tier::Workload work;
+    work.views = 0;
+    uint64_t sum_w = 0, sum_h = 0;
     for (auto& l : m_links) {
         if (!l->welcomed) continue;
+        for (const net::Seat* seat : m_seats.seatsOf(l->peer)) {
+            ++work.views;
+            sum_w += seat->view_width;
+            sum_h += seat->view_height;
+            work.stream_scale = std::min(work.stream_scale, double(l->scale));
+        }
+    }
+    if (work.views > 0) {
+        work.width = uint32_t(sum_w / work.views);
+        work.height = uint32_t(sum_h / work.views);
+    }
+    const float tier_scale = float(m_tier->update(m_game, work, m_telemetry));
+    for (auto& l : m_links) {
+        if (!l->welcomed) continue;
+        const float scale = std::min(l->scale, tier_scale);
         const auto scaled = [&](uint16_t side) {
-            return std::max(16u, uint32_t(float(side) * l->scale + 0.5f) & ~1u);
+            return std::max(16u, uint32_t(float(side) * scale + 0.5f) & ~1u);
         };
         for (const net::Seat* seat : m_seats.seatsOf(l->peer)) {
             m_remote_views.push_back(

@@ -42,6 +42,7 @@
 #include "net/Wire.h"
 #include "session/GameHost.h"
 #include "session/TierCalibration.h"
+#include "session/TierInPlay.h"
 #include "stream/EncoderPool.h"
 #include "telemetry/DropLog.h"
 #include "tier/TierPolicy.h"
@@ -169,6 +170,7 @@ private:
     std::vector<RemoteView> m_remote_views;
     std::vector<net::PeerId> m_view_peers;  // per remote view: its link's peer
     bool m_views_dirty = false;             // a seat, size or scale changed since the last build
+    std::optional<TierInPlay> m_tier;       // set by create(); main thread
     std::thread m_sender;
     std::atomic<bool> m_running{true};
     uint64_t m_last_periodic_us = 0;

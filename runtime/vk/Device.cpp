@@ -83,15 +83,18 @@ bool validationRequestedByEnvironment() {
 #endif
 }
 
-// DeviceDesc::cpu_driver_nice, or LANTERN_CPU_DRIVER_NICE when set.
-static Result<int> cpuDriverNiceOf(const DeviceDesc& desc) {
-    const char* env = std::getenv("LANTERN_CPU_DRIVER_NICE");
-    if (env == nullptr || *env == '\0') return std::clamp(desc.cpu_driver_nice, 0, 19);
+// DeviceDesc::cpu_driver_priority, or LANTERN_CPU_DRIVER_PRIORITY when set.
+static Result<int> cpuDriverPriorityOf(const DeviceDesc& desc) {
+    const char* env = std::getenv("LANTERN_CPU_DRIVER_PRIORITY");
+    if (env == nullptr || *env == '\0')
+        return std::clamp(desc.cpu_driver_priority, 0, kCpuDriverIdle);
+    if (std::strcmp(env, "idle") == 0) return kCpuDriverIdle;
     char* end = nullptr;
     const long v = std::strtol(env, &end, 10);
     if (*end != '\0' || v < 0 || v > 19)
-        return makeError(std::string("LANTERN_CPU_DRIVER_NICE=") + env +
-                         ": not a nice value from 0 (leave the render threads) to 19");
+        return makeError(std::string("LANTERN_CPU_DRIVER_PRIORITY=") + env +
+                         ": not \"idle\" (SCHED_IDLE) or a nice value from 0 (leave the render "
+                         "threads) to 19");
     return int(v);
 }
 
@@ -101,9 +104,9 @@ Result<std::unique_ptr<Device>> Device::create(const DeviceDesc& desc) {
     device->m_quiet = desc.quiet;
     device->m_simulated_allocation_limit = desc.simulated_allocation_limit;
     device->m_ray_tracing = desc.ray_tracing;
-    auto nice = cpuDriverNiceOf(desc);
-    if (!nice) return makeError(nice.error());
-    device->m_cpu_driver_nice = *nice;
+    auto priority = cpuDriverPriorityOf(desc);
+    if (!priority) return makeError(priority.error());
+    device->m_cpu_driver_priority = *priority;
     auto hidden = hiddenFeatures(desc);
     if (!hidden) return makeError(hidden.error());
     const bool validation = desc.validation || validationRequestedByEnvironment();
@@ -285,14 +288,14 @@ Result<void> Device::createLogicalDevice() {
     vkGetDeviceQueue(m_device, m_info.queue_family, 0, &m_queue);
     vkGetPhysicalDeviceMemoryProperties(m_info.handle, &m_memory);
     // lavapipe starts its rasterizer threads with the device.
-    if (m_info.type == VK_PHYSICAL_DEVICE_TYPE_CPU && m_cpu_driver_nice > 0)
-        m_cpu_threads = lowerCpuDriverThreads(m_cpu_driver_nice);
+    if (m_info.type == VK_PHYSICAL_DEVICE_TYPE_CPU)
+        m_cpu_threads = lowerCpuDriverThreads(m_cpu_driver_priority);
     if (!m_quiet) {
         std::string threads;
         if (m_cpu_threads.found > 0)
             threads = ", " + std::to_string(m_cpu_threads.lowered) + " of " +
-                      std::to_string(m_cpu_threads.found) + " render threads at nice " +
-                      std::to_string(m_cpu_driver_nice);
+                      std::to_string(m_cpu_threads.found) + " render threads at " +
+                      cpuDriverPriorityName(m_cpu_driver_priority);
         std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s%s%s%s\n", m_info.index,
                      m_info.name.c_str(), deviceTypeName(m_info.type), m_info.driver_name.c_str(),
                      m_info.driver_info.c_str(), validationEnabled() ? ", validation on" : "",

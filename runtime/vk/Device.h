@@ -32,10 +32,6 @@ Result<RayPathRequest> parseRayPathRequest(std::string_view text);  // auto|quer
 
 enum class RayTracing : uint8_t { Off, OnGpu, On };
 
-// Why 10: CFS then weighs a render thread at ~1/10 of a nice-0 thread, so a slice's
-// encode or decode waits for no rasterizer, while the rasterizer keeps every idle cycle.
-constexpr int kCpuDriverNice = 10;
-
 struct DeviceDesc {
     int device_index = -1;    // -1: best by type (discrete > integrated > virtual > cpu)
     bool validation = false;  // also on with LANTERN_VALIDATION=1 or in debug builds
@@ -57,10 +53,10 @@ struct DeviceDesc {
     RayPathRequest rt_path = RayPathRequest::Auto;
     // Tests: features treated as absent (LANTERN_HIDE_FEATURES=ray-query,... adds to them).
     HiddenFeatures hidden;
-    // On a CPU device, the driver's render threads at this nice value (vk/CpuDriverThreads.h:
-    // the streaming threads run before the rasterizer); 0 leaves them as they are.
-    // LANTERN_CPU_DRIVER_NICE=0..19 overrides it.
-    int cpu_driver_nice = kCpuDriverNice;
+    // On a CPU device, how the driver's render threads run (vk/CpuDriverThreads.h: the
+    // streaming threads before the rasterizer): kCpuDriverIdle (SCHED_IDLE), a nice value
+    // 1..19, or 0 to leave them. LANTERN_CPU_DRIVER_PRIORITY=idle|0..19 overrides it.
+    int cpu_driver_priority = kCpuDriverIdle;
 };
 
 // Instance-level view used before a device is chosen (`lantern caps` lists all).
@@ -89,9 +85,10 @@ public:
     RayPath rayPath() const { return m_ray_path; }
     // VK_NULL_HANDLE when headless.
     VkSurfaceKHR surface() const { return m_surface; }
-    // The CPU driver's render threads after creation (none found on a GPU) and their nice.
+    // The CPU driver's render threads after creation (none looked for on a GPU) and the
+    // priority they were given.
     const CpuDriverThreads& cpuDriverThreads() const { return m_cpu_threads; }
-    int cpuDriverNice() const { return m_cpu_driver_nice; }
+    int cpuDriverPriority() const { return m_cpu_driver_priority; }
 
     // DeviceDesc::simulated_allocation_limit (0 = off), for vk/Resources.
     uint64_t simulatedAllocationLimit() const { return m_simulated_allocation_limit; }
@@ -133,7 +130,7 @@ private:
     RayPath m_ray_path = RayPath::None;
     uint64_t m_simulated_allocation_limit = 0;
     CpuDriverThreads m_cpu_threads;
-    int m_cpu_driver_nice = 0;
+    int m_cpu_driver_priority = 0;
 };
 
 // True when validation should be on: debug build, or LANTERN_VALIDATION=1.
