@@ -31,12 +31,16 @@ std::unique_ptr<vk::Device> cpuDevice() {
 }  // namespace
 
 TEST_CASE(
-    "vk device: a CPU device's render threads run at SCHED_IDLE, the caller's thread as it was") {
+    "vk device: a CPU device's render threads yield at SCHED_IDLE when asked, the caller's thread "
+    "as it was") {
     unsetenv("LANTERN_CPU_DRIVER_PRIORITY");
     const int caller_policy = sched_getscheduler(0);
     const int caller_nice = getpriority(PRIO_PROCESS, 0);
     auto device = cpuDevice();
-    const vk::CpuDriverThreads& t = device->cpuDriverThreads();
+    const auto before = vk::cpuDriverThreadPriority();
+    REQUIRE(!before.empty());
+    for (const vk::ThreadPriority& p : before) CHECK(!p.idle);  // until the host streams
+    const vk::CpuDriverThreads& t = device->yieldCpuRendering();
     CHECK(t.error.empty());
     REQUIRE(t.found >= 1);
     CHECK(t.lowered == t.found);
@@ -54,6 +58,7 @@ TEST_CASE(
     {
         setenv("LANTERN_CPU_DRIVER_PRIORITY", "7", 1);
         auto device = cpuDevice();
+        device->yieldCpuRendering();
         CHECK(device->cpuDriverThreads().lowered == device->cpuDriverThreads().found);
         const auto threads = vk::cpuDriverThreadPriority();
         REQUIRE(!threads.empty());
@@ -65,7 +70,7 @@ TEST_CASE(
     {
         setenv("LANTERN_CPU_DRIVER_PRIORITY", "0", 1);
         auto device = cpuDevice();
-        CHECK(device->cpuDriverThreads().found == 0);  // not looked for
+        CHECK(device->yieldCpuRendering().found == 0);  // not looked for
         const auto threads = vk::cpuDriverThreadPriority();
         REQUIRE(!threads.empty());
         for (const vk::ThreadPriority& p : threads) {

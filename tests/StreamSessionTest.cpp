@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <regex>
 #include <sstream>
 
@@ -321,6 +322,50 @@ TEST_CASE("stream session: lantern demo runs a host and thin peers and prints a 
     CHECK(html.str().find("<svg id=\"plot-frame-time\"") != std::string::npos);
     for (const char* peer : {"bot1", "bot2"}) CHECK(html.str().find(peer) != std::string::npos);
     CHECK(fs::exists(dir / "report.csv"));
+}
+
+// DESIGN §7: decisions during play are predicted for the current views from the calibrated
+// costs, scale first. Two 960x540 views are ~4.5x the pixels of the calibration's one
+// 640x360 view, far over a CPU device's 33 ms budget, so the host must draw them smaller.
+TEST_CASE(
+    "stream session: views over the host's budget are drawn at the tier policy's scale, and the "
+    "host says why") {
+    const fs::path dir = sessionDir("tier-in-play");
+    Process host(hostArgs(dir), dir / "host.log");
+    REQUIRE(host.started());
+    const uint16_t port = listeningPort(host, 60);
+    REQUIRE_MESSAGE(port != 0, host.log());
+    std::vector<std::unique_ptr<Process>> peers;
+    for (const char* name : {"A", "B"})
+        peers.push_back(std::make_unique<Process>(
+            joinArgs(port, dir, name, {"--bot", "--seconds", "5", "--size", "960x540"}),
+            dir / (std::string(name) + ".log")));
+    for (auto& p : peers) CHECK_MESSAGE(p->wait(60) == 0, p->log());
+    host.signal(SIGINT);
+    REQUIRE_MESSAGE(host.wait(30) == 0, host.log());
+
+    const auto host_lines = readJsonl(telemetryFiles(dir, "host").at(0));
+    const auto tiers = records(host_lines, "tier");
+    REQUIRE(tiers.size() >= 2);
+    CHECK(tiers[0]["workload"] == "1 view of 640x360");  // the start, before anyone joined
+    REQUIRE_MESSAGE(tiers[0]["budget_ms"].get<double>() == doctest::Approx(1000.0 / 30.0),
+                    "not a CPU device: this test needs lavapipe's budget");
+    const auto& last = tiers.back();
+    CHECK(last["workload"] == "2 views of 960x540");
+    const double scale = last["policy_scale"].get<double>();
+    CHECK(scale < 1.0);
+    const bool fits = last["predicted_ms"].get<double>() <= last["budget_ms"].get<double>() + 1e-9;
+    CHECK((fits || last["floor"] == 1));
+    CHECK(host.log().find("tier raster at scale") != std::string::npos);
+    CHECK(host.log().find("for 2 views of 960x540") != std::string::npos);
+    // Each peer's frames arrive at the policy's size or below (the link may ask less).
+    for (const char* name : {"A", "B"}) {
+        const auto frames = records(readJsonl(peerFileNamed(dir, name)), "peer_frame");
+        REQUIRE(!frames.empty());
+        const auto& f = frames.back();
+        CHECK(f["width"].get<double>() <= 960.0 * scale + 2.0);
+        CHECK(f["height"].get<double>() <= 540.0 * scale + 2.0);
+    }
 }
 
 TEST_SUITE_END();

@@ -257,6 +257,9 @@ Result<json> runPipeline(const StreamBenchOptions& o, uint32_t width, uint32_t h
     d.headless = true;
     d.width = width;
     d.height = height;
+    // The tier forced: the policy then keeps full scale (session/TierInPlay.h), so the views
+    // are streamed at the size asked for; a CPU host would draw 1280x720 at 0.375.
+    d.host_args = {"--tier", "raster"};
     d.out_dir = o.out_dir / (std::to_string(width) + "x" + std::to_string(height) +
                              (mode == "serial" ? "-serial" : ""));
     auto r = runLocalSession(d);

@@ -301,6 +301,12 @@ void GameHost::frame(double real_seconds, std::span<const ViewRect> rects,
     for (size_t i = 0; i < m_players.size() && i < rects.size(); ++i)
         addRequest(m_players[i], rects[i].width, rects[i].height, true, views);
     views.local_views = uint32_t(m_requests.size());
+    m_local_sizes = {};
+    for (const render::ViewRequest& r : m_requests) {
+        ++m_local_sizes.count;
+        m_local_sizes.sum_width += r.width;
+        m_local_sizes.sum_height += r.height;
+    }
     for (const RemoteView& r : remote) addRequest(r.player, r.width, r.height, true, views);
     render::FrameContent content;
     content.present = present;

@@ -122,6 +122,13 @@ public:
 
     double warmUpMs() const { return m_warm_up_ms; }  // 0: no warm-up frame was drawn
 
+    // The local views of the last frame (the tier policy's workload counts them too).
+    struct LocalViewSizes {
+        uint32_t count = 0;
+        uint64_t sum_width = 0, sum_height = 0;
+    };
+    const LocalViewSizes& localViewSizes() const { return m_local_sizes; }
+
 private:
     GameHost() = default;
     void warmUp();
@@ -145,6 +152,7 @@ private:
     std::array<uint32_t, 3> m_meshes{};  // game::MeshKind → scene mesh
     double m_time = 0.0;
     double m_warm_up_ms = 0.0;
+    LocalViewSizes m_local_sizes;
     render::Lens m_lens;  // every view's
     // Reused every frame.
     game::FrameDescription m_description;

@@ -465,15 +465,18 @@ void HostSession::periodic(uint64_t now_us) {
     }
 }
 
-// The tier policy sees every remote view at its full size and the streaming controller's
-// smallest scale; each view is then drawn at the smaller of its link's and the policy's.
+// The tier policy sees every view at its full size and the streaming controller's smallest
+// scale; each remote view is then drawn at the smaller of its link's and the policy's.
 void HostSession::rebuildViews() {
     m_views_dirty = false;
     m_remote_views.clear();
     m_view_peers.clear();
+    // The local views (a windowed host's players) are drawn at full size, but they are
+    // part of the frame the budget covers.
+    const GameHost::LocalViewSizes& local = m_game.localViewSizes();
     tier::Workload work;
-    work.views = 0;
-    uint64_t sum_w = 0, sum_h = 0;
+    work.views = local.count;
+    uint64_t sum_w = local.sum_width, sum_h = local.sum_height;
     for (auto& l : m_links) {
         if (!l->welcomed) continue;
         for (const net::Seat* seat : m_seats.seatsOf(l->peer)) {
@@ -488,6 +491,9 @@ void HostSession::rebuildViews() {
         work.height = uint32_t(sum_h / work.views);
     }
     const float tier_scale = float(m_tier->update(m_game, work, m_telemetry));
+    // Streaming from now on: on a CPU device the rasterizer yields to the encoder and the net
+    // thread (vk/CpuDriverThreads.h). Not before: calibration and warm-up keep their cores.
+    if (work.views > local.count) m_game.session().device().yieldCpuRendering();
     for (auto& l : m_links) {
         if (!l->welcomed) continue;
         const float scale = std::min(l->scale, tier_scale);

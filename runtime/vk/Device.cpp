@@ -287,25 +287,27 @@ Result<void> Device::createLogicalDevice() {
     loadDeviceFunctions(m_device);
     vkGetDeviceQueue(m_device, m_info.queue_family, 0, &m_queue);
     vkGetPhysicalDeviceMemoryProperties(m_info.handle, &m_memory);
-    // lavapipe starts its rasterizer threads with the device.
-    if (m_info.type == VK_PHYSICAL_DEVICE_TYPE_CPU)
-        m_cpu_threads = lowerCpuDriverThreads(m_cpu_driver_priority);
     if (!m_quiet) {
-        std::string threads;
-        if (m_cpu_threads.found > 0)
-            threads = ", " + std::to_string(m_cpu_threads.lowered) + " of " +
-                      std::to_string(m_cpu_threads.found) + " render threads at " +
-                      cpuDriverPriorityName(m_cpu_driver_priority);
-        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s%s%s%s\n", m_info.index,
+        std::fprintf(stderr, "lantern: device %u: %s (%s, %s %s)%s%s%s\n", m_info.index,
                      m_info.name.c_str(), deviceTypeName(m_info.type), m_info.driver_name.c_str(),
                      m_info.driver_info.c_str(), validationEnabled() ? ", validation on" : "",
                      m_ray_path != RayPath::None ? ", rays by " : "",
-                     m_ray_path != RayPath::None ? rayPathName(m_ray_path) : "", threads.c_str());
-        if (!m_cpu_threads.error.empty())
-            std::fprintf(stderr, "lantern: device %u: render threads left at their priority: %s\n",
-                         m_info.index, m_cpu_threads.error.c_str());
+                     m_ray_path != RayPath::None ? rayPathName(m_ray_path) : "");
     }
     return {};
+}
+
+const CpuDriverThreads& Device::yieldCpuRendering() {
+    if (m_cpu_yielded || m_info.type != VK_PHYSICAL_DEVICE_TYPE_CPU) return m_cpu_threads;
+    m_cpu_yielded = true;
+    // lavapipe started its rasterizer threads with the device.
+    m_cpu_threads = lowerCpuDriverThreads(m_cpu_driver_priority);
+    if (!m_quiet && m_cpu_threads.found > 0)
+        std::fprintf(stderr, "lantern: device %u: %zu of %zu render threads at %s%s%s\n",
+                     m_info.index, m_cpu_threads.lowered, m_cpu_threads.found,
+                     cpuDriverPriorityName(m_cpu_driver_priority).c_str(),
+                     m_cpu_threads.error.empty() ? "" : "; ", m_cpu_threads.error.c_str());
+    return m_cpu_threads;
 }
 
 Device::~Device() {

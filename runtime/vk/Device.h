@@ -53,9 +53,9 @@ struct DeviceDesc {
     RayPathRequest rt_path = RayPathRequest::Auto;
     // Tests: features treated as absent (LANTERN_HIDE_FEATURES=ray-query,... adds to them).
     HiddenFeatures hidden;
-    // On a CPU device, how the driver's render threads run (vk/CpuDriverThreads.h: the
-    // streaming threads before the rasterizer): kCpuDriverIdle (SCHED_IDLE), a nice value
-    // 1..19, or 0 to leave them. LANTERN_CPU_DRIVER_PRIORITY=idle|0..19 overrides it.
+    // On a CPU device, how the driver's render threads run once yieldCpuRendering() is
+    // called (vk/CpuDriverThreads.h): kCpuDriverIdle (SCHED_IDLE), a nice value 1..19, or 0
+    // to leave them. LANTERN_CPU_DRIVER_PRIORITY=idle|0..19 overrides it.
     int cpu_driver_priority = kCpuDriverIdle;
 };
 
@@ -85,8 +85,10 @@ public:
     RayPath rayPath() const { return m_ray_path; }
     // VK_NULL_HANDLE when headless.
     VkSurfaceKHR surface() const { return m_surface; }
-    // The CPU driver's render threads after creation (none looked for on a GPU) and the
-    // priority they were given.
+    // A CPU device's render threads drop to cpu_driver_priority, once (a no-op on a GPU,
+    // and after the first call). A host calls it when it starts streaming: its calibration
+    // and warm-up ran at normal priority, as must another host's on the same machine.
+    const CpuDriverThreads& yieldCpuRendering();
     const CpuDriverThreads& cpuDriverThreads() const { return m_cpu_threads; }
     int cpuDriverPriority() const { return m_cpu_driver_priority; }
 
@@ -130,6 +132,7 @@ private:
     RayPath m_ray_path = RayPath::None;
     uint64_t m_simulated_allocation_limit = 0;
     CpuDriverThreads m_cpu_threads;
+    bool m_cpu_yielded = false;
     int m_cpu_driver_priority = 0;
 };
 
