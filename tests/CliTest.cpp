@@ -72,6 +72,7 @@ TEST_CASE("cli: bad values are refused naming the flag and its range") {
     checkMessage("host --port=70000", "--port 70000: must be between 0 and 65535");
     checkMessage("host --port 1 --port 70000", "--port 70000: must be between");  // the last
     checkMessage("demo --peers 0", "lantern demo: --peers 0: must be between 1 and 7");
+    checkMessage("demo --tier fast", "lantern demo: --tier fast: not a tier (raster, rt-shadows");
     checkMessage("play --discovery-window-ms 100",
                  "lantern play: --discovery-window-ms 100: must be between 500 and 60000");
     checkMessage("join 127.0.0.1 --seconds x", "--seconds 'x': not a whole number");

@@ -12,6 +12,7 @@
 #include "app/LocalSession.h"
 #include "render/Renderer.h"
 #include "telemetry/ReportSession.h"
+#include "tier/TierPolicy.h"
 
 namespace lantern::app {
 
@@ -63,7 +64,7 @@ int demoCommand(int argc, char** argv) {
     bool want_headless = false;
     Args args("demo",
               "demo [--peers N] [--seconds S] [--headless] [--size WxH] [--out DIR] "
-              "[--frames-in-flight N]",
+              "[--frames-in-flight N] [--tier NAME]",
               "A headless host and N thin peers as separate processes on loopback, bots\n"
               "playing; a table per peer at the end, then the telemetry report of the run\n"
               "(`lantern report`'s summary) with report.html and report.csv in the run folder.");
@@ -77,7 +78,15 @@ int demoCommand(int argc, char** argv) {
     uint32_t in_flight = 0;
     args.number("--frames-in-flight", in_flight, 0, render::kFramesInFlight,
                 "passed to the host: 0 picks (1 on a CPU device, 2 on a GPU)");
+    std::optional<std::string> tier_name;
+    args.value("--tier", tier_name, "NAME",
+               "passed to the host: raster, rt-shadows, restir-di or restir-gi, drawn at full "
+               "scale (default: the host's policy, which lowers the views' scale to keep its "
+               "target rate)");
     auto parsed = args.parse(argc, argv, 2);
+    if (parsed && tier_name && !tier::tierFromName(*tier_name))
+        parsed = makeError("--tier " + *tier_name +
+                           ": not a tier (raster, rt-shadows, restir-di, restir-gi)");
     if (parsed && *parsed) return 0;
     if (parsed && size) {
         if (auto wh = parseSize(*size, "--size"))
@@ -92,6 +101,7 @@ int demoCommand(int argc, char** argv) {
     d.seconds = seconds;
     d.out_dir = out_dir;
     if (in_flight != 0) d.host_args = {"--frames-in-flight", std::to_string(in_flight)};
+    if (tier_name) d.host_args.insert(d.host_args.end(), {"--tier", *tier_name});
     const bool display =
         std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
     d.headless = want_headless || !display;
