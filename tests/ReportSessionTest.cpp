@@ -127,6 +127,23 @@ TEST_CASE("report session: drops are the sum of count, by side, stage and reason
     CHECK(summarize(alpha).drops == 17);
 }
 
+TEST_CASE("report session: a tier decided again during play says its scale and views") {
+    const auto files = report_test::writeSession(sessionDir("tier-in-play"));
+    {
+        std::ofstream out(files.host, std::ios::binary | std::ios::app);
+        out << report_test::line(report_test::kHostStart + 30, "host", "00000000000000aa", "tier",
+                                 "\"tier\":\"raster\",\"scale\":0.5,\"policy_scale\":0.5,"
+                                 "\"workload\":\"2 views of 640x360\",\"reason\":\"fits\"");
+    }
+    const Session s = load(files.all());
+    std::vector<std::string> texts;
+    for (const SessionEvent& e : s.events)
+        if (e.kind == "tier") texts.push_back(e.text);
+    REQUIRE(texts.size() == 2);
+    CHECK(texts[0] == "tier raster (only tier)");  // a record without a workload, as before
+    CHECK(texts[1] == "tier raster at scale 0.5 for 2 views of 640x360 (fits)");
+}
+
 TEST_CASE("report session: tier, role and migration records become changes when present") {
     const auto files = report_test::writeSession(sessionDir("changes"));
     const Session s = load(files.all());

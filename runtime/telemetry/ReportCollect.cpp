@@ -129,6 +129,12 @@ ChangeRecord change(const json& j, const std::string& kind, uint64_t t_us) {
         c.text = describeQuality(c, j);
     } else if (kind == "tier") {
         c.text = "tier " + text(j, "tier", "?");
+        // Since the host decides again during play: the scale it draws at, for which views.
+        if (const std::string work = text(j, "workload"); !work.empty()) {
+            char scale[32];
+            std::snprintf(scale, sizeof scale, " at scale %.3g", number(j, "policy_scale"));
+            c.text += scale + std::string(" for ") + work;
+        }
         if (const std::string reason = text(j, "reason"); !reason.empty())
             c.text += " (" + reason + ")";
     } else if (kind == "role") {
