@@ -153,9 +153,15 @@ TEST_CASE("stream session: two thin peers each see their own view, clocks line u
     CHECK(records(host_lines, "host_stream_frame").size() >= 10);
     CHECK(records(host_lines, "peer_joined").size() == 2);
     CHECK(!records(host_lines, "peer_summary").empty());
-    // The tier decided at start from the calibration run (measured, or this build's cache).
+    // The tier decided at start from the calibration run (measured, or this build's cache);
+    // a slower build (the sanitizers') may decide again for the two views (TierInPlay).
     const auto tier = records(host_lines, "tier");
-    REQUIRE(tier.size() == 1);
+    REQUIRE(!tier.empty());
+    CHECK(tier[0]["workload"] == "1 view of 640x360");
+    for (size_t i = 1; i < tier.size(); ++i) {  // one view or both, at the peers' size
+        const std::string work = tier[i]["workload"];
+        CHECK(work.find(" of 320x192") != std::string::npos);
+    }
     CHECK(tier[0]["tier"] == "raster");
     CHECK(tier[0]["raster_ms"].get<double>() > 0.0);
     CHECK(tier[0]["budget_ms"].get<double>() == doctest::Approx(1000.0 / 30.0));
